@@ -1,0 +1,1 @@
+"""pkm_pin: elastodynamics of robots (serial arms and parallel kinematic machines) on Pinocchio."""

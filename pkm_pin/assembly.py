@@ -1,0 +1,121 @@
+"""Raw stiffness and mass matrices over every nodal array and joint coordinate (seed §4-6).
+
+``K_raw`` sums the beam elements (seed eq. 4-6, rotated to world) and the joint springs
+``1/2 theta^T K_theta theta`` (seed eq. 34); ``M_raw`` sums the beam masses (consistent,
+seed eq. 39, or lumped, eq. 35-36), the rigid-body dyads at the centres of mass
+``diag(m 1, R I_G R^T)`` (eq. 35) and point masses moved to their node by ``G^T M G``.
+Both are scipy CSR matrices of size ``n_raw``; constraints are eliminated afterwards.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from .beam import consistent_mass_local, lumped_mass_local, stiffness_local, to_world
+from .connections import G_matrix
+from .errors import SpecError
+from .structure import Structure
+
+MASS_MODELS = ("consistent", "lumped")
+
+
+def _element_dofs(elements):
+    """(n_el, 12) raw DOF indices of the two nodes of each element."""
+    base = 6 * np.asarray(elements)
+    off = np.arange(6)
+    return np.concatenate([base[:, :1] + off, base[:, 1:] + off], axis=1)
+
+
+def _scatter(blocks, dofs, n):
+    """Sum (k, m, m) blocks on (k, m) DOF index rows into an n x n CSR matrix."""
+    if len(blocks) == 0:
+        return sp.csr_matrix((n, n))
+    rows = np.repeat(dofs, dofs.shape[1], axis=1).ravel()
+    cols = np.tile(dofs, (1, dofs.shape[1])).ravel()
+    return sp.csr_matrix((np.asarray(blocks).ravel(), (rows, cols)), shape=(n, n))
+
+
+def element_matrices(st: Structure, mass: str = "consistent"):
+    """World-axis element stiffness and mass matrices at the structure's pose.
+
+    Args:
+        st: the placed structure.
+        mass: ``"consistent"`` (distributed, seed §5.2) or ``"lumped"`` (seed §5.1).
+
+    Returns:
+        (Ke, Me), each (n_el, 12, 12).
+    """
+    if mass not in MASS_MODELS:
+        raise SpecError(f"mass model must be one of {MASS_MODELS}, got {mass!r}")
+    p = st.layout.el_props
+    if len(st.el_L) == 0:
+        return np.zeros((0, 12, 12)), np.zeros((0, 12, 12))
+    Kl = stiffness_local(p["E"], p["G"], p["A"], p["Iy"], p["Iz"], p["J"], st.el_L)
+    fn = consistent_mass_local if mass == "consistent" else lumped_mass_local
+    rot = p["rotary"]
+    Ml = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], st.el_L, rotary_inertia=False)
+    if np.any(rot):
+        Mr = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], st.el_L, rotary_inertia=True)
+        Ml = np.where(rot[:, None, None], Mr, Ml)
+    return to_world(Kl, st.el_R), to_world(Ml, st.el_R)
+
+
+def rigid_dyads(st: Structure):
+    """(n_rigid, 6, 6) mass dyads ``diag(m 1, R I_G R^T)`` of the rigid bodies in world axes."""
+    lay = st.layout
+    n = len(lay.rigid_nodes)
+    D = np.zeros((n, 6, 6))
+    if n:
+        R = st.joint_R[lay.node_joint[lay.rigid_nodes]]
+        D[:, [0, 1, 2], [0, 1, 2]] = lay.rigid_mass[:, None]
+        D[:, 3:, 3:] = R @ lay.rigid_inertia @ R.transpose(0, 2, 1)
+    return D
+
+
+def point_mass_dyads(st: Structure):
+    """Point masses moved to their nodes: list of (node, 6x6 ``G(d)^T M_P G(d)``)."""
+    out = []
+    lay = st.layout
+    for node, p, m, I in lay.point_masses:
+        j = lay.node_joint[node]
+        R = st.joint_R[j]
+        d = R @ p + st.joint_t[j] - st.nodes[node]
+        Mp = np.zeros((6, 6))
+        Mp[:3, :3] = m * np.eye(3)
+        Mp[3:, 3:] = R @ I @ R.T
+        G = G_matrix(d)[0]
+        out.append((node, G.T @ Mp @ G))
+    return out
+
+
+def raw_matrices(st: Structure, mass: str = "consistent"):
+    """Assemble ``K_raw`` and ``M_raw`` (CSR, ``n_raw x n_raw``).
+
+    Args:
+        st: the placed structure.
+        mass: beam mass model, ``"consistent"`` or ``"lumped"``.
+
+    Returns:
+        (K_raw, M_raw, (Ke, Me)) with the world element matrices for reuse.
+    """
+    lay = st.layout
+    n = lay.n_raw
+    Ke, Me = element_matrices(st, mass)
+    edofs = _element_dofs(lay.elements)
+    K = _scatter(Ke, edofs, n)
+    M = _scatter(Me, edofs, n)
+    rn = lay.rigid_nodes
+    if len(rn):
+        M = M + _scatter(rigid_dyads(st), 6 * rn[:, None] + np.arange(6), n)
+    pm = point_mass_dyads(st)
+    if pm:
+        M = M + _scatter([b for _, b in pm], np.array([6 * k + np.arange(6) for k, _ in pm]), n)
+    kd, kv = [], []
+    for c in lay.connections:
+        if c.stiffness is not None:
+            kd.extend(c.theta)
+            kv.extend(c.stiffness)
+    if kd:
+        K = K + sp.csr_matrix((kv, (kd, kd)), shape=(n, n))
+    return K.tocsr(), M.tocsr(), (Ke, Me)

@@ -1,0 +1,156 @@
+"""Joints of the elastic model: which nodes a joint couples, its state and coordinates (seed §3.1).
+
+A :class:`Connection` couples a point ``P`` of body A (the parent side) to the same point of
+body B: ``u_B(P) = u_A(P) + H theta`` with ``u_X(P) = G(P - x_X) u_X`` (seed eq. 1, 7, 9).
+Locked joints (and fixed URDF joints) have no coordinates, ``theta`` is empty.
+
+The *slave* of each tree connection is the side eliminated by the constraint: the flexible
+side when a rigid body meets a beam (so rigid bodies keep their centre-of-mass node, as in the
+seed's cases a and c), the child side otherwise. ``condense`` lists what the seed's cases a), b),
+c) minimise away: the joint coordinates, and for beam-beam joints the remaining joint node.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import SpecError
+
+#: joint states of the elastic model
+LOCKED, PASSIVE, ELASTIC = "locked", "passive", "elastic"
+
+
+@dataclass(frozen=True)
+class Connection:
+    """One joint of the elastic model.
+
+    Attributes:
+        name: URDF joint name (or loop-joint name).
+        kind: ``"joint"`` (pinocchio joint), ``"fixed"`` (fixed URDF joint) or ``"loop"``.
+        joint_id: pinocchio joint whose motion subspace gives H (kind ``"joint"``), else 0.
+        point_joint: pinocchio joint whose frame carries the joint point.
+        point_local: joint point in that frame (m).
+        H_local: (6, ndof) joint matrix in that frame (loop joints), or None.
+        node_a, node_b: parent-side and child-side nodes.
+        state: ``locked``, ``passive`` or ``elastic``.
+        ndof: number of joint coordinates kept (0 when locked).
+        dof0: index of the first joint coordinate in the raw DOF vector.
+        stiffness: (ndof,) joint stiffness (N m/rad or N/m) for elastic joints, else None.
+        slave: ``"a"`` or ``"b"``, the node the constraint eliminates.
+        condense_node: node condensed by ``condensation="cammarata"`` (-1 if none).
+    """
+
+    name: str
+    kind: str
+    joint_id: int
+    point_joint: int
+    point_local: np.ndarray
+    H_local: np.ndarray | None
+    node_a: int
+    node_b: int
+    state: str
+    ndof: int
+    dof0: int
+    stiffness: np.ndarray | None
+    slave: str
+    condense_node: int = -1
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Raw DOF indices of the joint coordinates."""
+        return np.arange(self.dof0, self.dof0 + self.ndof)
+
+    @property
+    def slave_node(self) -> int:
+        return self.node_b if self.slave == "b" else self.node_a
+
+    @property
+    def master_node(self) -> int:
+        return self.node_a if self.slave == "b" else self.node_b
+
+
+def joint_state(spec, name: str, nv: int, free_root: bool):
+    """Resolved (state, stiffness array) of a movable joint from the spec."""
+    if free_root and name not in spec.joints:
+        return PASSIVE, None
+    js = spec.joint(name)
+    if js.state != ELASTIC:
+        return js.state, None
+    k = np.atleast_1d(np.asarray(js.stiffness, float))
+    if k.size == 1:
+        k = np.repeat(k, nv)
+    if k.size != nv:
+        raise SpecError(f"joint {name!r} has {nv} degrees of freedom but {k.size} stiffness values")
+    return ELASTIC, k
+
+
+def choose_slave(kind_a: str, kind_b: str, slaved: set, node_a: int, node_b: int, state: str):
+    """Slave side and cammarata-condensed node of a tree connection (see module doc)."""
+    if kind_a == "flexible" and kind_b == "rigid" and node_a not in slaved:
+        return "a", -1
+    cond = node_a if (kind_a == "flexible" and kind_b == "flexible" and state != LOCKED) else -1
+    return "b", cond
+
+
+def tree_connections(builder, owner: dict, attach, dof0: int):
+    """Connections of the URDF tree (one per body, to its parent body).
+
+    Args:
+        builder: the layout builder (tree, spec, bodies, node ownership).
+        owner: link name -> body index.
+        attach: ``attach(link, p)`` -> node of the body owning ``link`` nearest to ``p``
+            (``p`` in the link's joint frame).
+        dof0: first raw DOF index for joint coordinates (6 x number of nodes).
+
+    Returns:
+        (connections, n_raw).
+    """
+    tree, model, spec = builder.tree, builder.robot.model, builder.spec
+    bodies = builder.bodies
+    node_body = builder.node_body
+    conns, slaved = [], set()
+    for bi, body in enumerate(bodies):
+        if body.kind == "ground":
+            continue
+        link = body.name
+        parent = tree.parent_link(link)
+        af = tree.attach_frame(link)
+        if tree.on_movable_joint(link):
+            k = tree.joint_of(link)
+            name, kind, jid = model.names[k], "joint", k
+            p_parent = np.array(model.jointPlacements[k].translation)
+            point_joint, point_local = k, np.zeros(3)
+            nv = model.joints[k].nv
+            free_root = model.joints[k].shortname() == "JointModelFreeFlyer"
+            state, stiff = joint_state(spec, name, nv, free_root)
+        else:
+            name, kind, jid = af.name, "fixed", 0
+            p_parent = np.array(af.placement.translation)
+            point_joint, point_local = af.parentJoint, p_parent
+            state, stiff, nv = LOCKED, None, 0
+        node_a = attach(parent, p_parent) if parent is not None else bodies[0].nodes[0]
+        node_b = body.nodes[0]
+        ndof = 0 if state == LOCKED else nv
+        slave, cond = choose_slave(bodies[node_body[node_a]].kind, body.kind, slaved, node_a, node_b, state)
+        c = Connection(name, kind, jid, point_joint, point_local, None, node_a, node_b, state, ndof, dof0,
+                       stiff, slave, cond)
+        slaved.add(c.slave_node)
+        conns.append(c)
+        dof0 += ndof
+    return conns, dof0
+
+
+def G_matrix(d):
+    """Rigid offset map ``G(d) = [[I, -[d]x], [0, I]]`` (seed eq. 7), batched over (n, 3) d."""
+    d = np.atleast_2d(d)
+    n = d.shape[0]
+    G = np.zeros((n, 6, 6))
+    idx = np.arange(6)
+    G[:, idx, idx] = 1.0
+    G[:, 0, 4], G[:, 0, 5] = d[:, 2], -d[:, 1]
+    G[:, 1, 3], G[:, 1, 5] = -d[:, 2], d[:, 0]
+    G[:, 2, 3], G[:, 2, 4] = d[:, 1], -d[:, 0]
+    return G

@@ -1,0 +1,176 @@
+"""Linear elastic isotropic materials for the beam elements.
+
+A :class:`Material` holds Young's modulus ``E`` (Pa), the shear modulus ``G`` (Pa) and the mass
+density ``rho`` (kg/m^3). Poisson's ratio follows from isotropy, ``nu = E / (2 G) - 1``.
+Named presets live in :data:`PRESETS`; :func:`get_material` looks them up and
+:func:`material_from_dict` builds a material from a TOML table.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from pkm_pin.errors import SpecError, UnknownNameError
+
+_NU_TOL = 1e-12  # round-off allowance on nu <= 0.5 (from_nu(E, 0.5) may give 0.5000000000000001)
+
+
+def _real(what: str, value: object) -> float:
+    """Return ``value`` as a finite float, or raise SpecError naming ``what``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise SpecError(f"{what} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise SpecError(f"{what} must be finite, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Material:
+    """A linear elastic isotropic material.
+
+    Poisson's ratio is derived from the isotropy relation ``G = E / (2 (1 + nu))``, i.e.
+    ``nu = E / (2 G) - 1`` (dimensionless); it must lie in (-1, 0.5] (thermodynamic stability
+    and incompressibility limit), so ``E/3 <= G < inf``.
+
+    Args:
+        E: Young's modulus (Pa), > 0.
+        G: Shear modulus (Pa), > 0.
+        rho: Mass density (kg/m^3), >= 0 (0 gives a massless beam).
+        name: Free label, e.g. the preset name ("" if anonymous).
+
+    Raises:
+        SpecError: For a non-finite, non-positive or inconsistent value (the message names it).
+    """
+
+    E: float
+    G: float
+    rho: float
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        label = f"material {self.name!r}: " if self.name else "material: "
+        E = _real(label + "E (Pa)", self.E)
+        G = _real(label + "G (Pa)", self.G)
+        rho = _real(label + "rho (kg/m^3)", self.rho)
+        if E <= 0.0:
+            raise SpecError(f"{label}Young's modulus E must be > 0 Pa, got {E!r}")
+        if G <= 0.0:
+            raise SpecError(f"{label}shear modulus G must be > 0 Pa, got {G!r}")
+        if rho < 0.0:
+            raise SpecError(f"{label}density rho must be >= 0 kg/m^3, got {rho!r}")
+        if not isinstance(self.name, str):
+            raise SpecError(f"material name must be a string, got {self.name!r}")
+        nu = E / (2.0 * G) - 1.0
+        if nu > 0.5 + _NU_TOL:
+            raise SpecError(
+                f"{label}E={E!r} Pa and G={G!r} Pa give Poisson's ratio nu = E/(2G) - 1 = "
+                f"{nu:.6g}, outside (-1, 0.5]; G must be >= E/3 = {E / 3.0:.6g} Pa"
+            )
+        object.__setattr__(self, "E", E)
+        object.__setattr__(self, "G", G)
+        object.__setattr__(self, "rho", rho)
+
+    @property
+    def nu(self) -> float:
+        """Poisson's ratio ``nu = E / (2 G) - 1`` (dimensionless)."""
+        return self.E / (2.0 * self.G) - 1.0
+
+    @classmethod
+    def from_nu(cls, E: float, nu: float, rho: float, name: str = "") -> Material:
+        """Build a material from Young's modulus and Poisson's ratio.
+
+        ``G = E / (2 (1 + nu))``.
+
+        Args:
+            E: Young's modulus (Pa), > 0.
+            nu: Poisson's ratio (dimensionless), in (-1, 0.5].
+            rho: Mass density (kg/m^3), >= 0.
+            name: Free label.
+
+        Raises:
+            SpecError: If a value is non-physical.
+        """
+        label = f"material {name!r}: " if name else "material: "
+        nu = _real(label + "nu", nu)
+        if not -1.0 < nu <= 0.5:
+            raise SpecError(f"{label}Poisson's ratio nu must be in (-1, 0.5], got {nu!r}")
+        E = _real(label + "E (Pa)", E)
+        return cls(E=E, G=E / (2.0 * (1.0 + nu)), rho=rho, name=name)
+
+    def as_dict(self) -> dict[str, float]:
+        """The TOML table of this material: ``{"E": ..., "G": ..., "rho": ...}`` (exact floats)."""
+        return {"E": self.E, "G": self.G, "rho": self.rho}
+
+
+#: Named materials. Nominal handbook values; give your own for a real design.
+#:
+#: - ``steel``: structural carbon steel, E = 210 GPa, nu = 0.30, rho = 7850 kg/m^3.
+#: - ``stainless_steel``: AISI 304, E = 193 GPa, nu = 0.29, rho = 8000 kg/m^3.
+#: - ``aluminium`` (alias ``aluminum``): wrought alloy (6061/7075 class), E = 70 GPa,
+#:   nu = 0.33, rho = 2700 kg/m^3.
+#: - ``titanium``: Ti-6Al-4V, E = 114 GPa, nu = 0.34, rho = 4430 kg/m^3.
+#: - ``cfrp``: quasi-isotropic [0/+-45/90]s carbon/epoxy laminate tube, in-plane
+#:   E = 70 GPa, G = 27 GPa (so nu ~ 0.30), rho = 1600 kg/m^3. Real tubes vary widely
+#:   (axial E from ~50 GPa to over 150 GPa for fibre-dominated lay-ups): prefer measured values.
+PRESETS: dict[str, Material] = {
+    "steel": Material.from_nu(2.1e11, 0.30, 7850.0, name="steel"),
+    "stainless_steel": Material.from_nu(1.93e11, 0.29, 8000.0, name="stainless_steel"),
+    "aluminium": Material.from_nu(7.0e10, 0.33, 2700.0, name="aluminium"),
+    "titanium": Material.from_nu(1.14e11, 0.34, 4430.0, name="titanium"),
+    "cfrp": Material(E=7.0e10, G=2.7e10, rho=1600.0, name="cfrp"),
+}
+PRESETS["aluminum"] = PRESETS["aluminium"]
+
+
+def get_material(name: str) -> Material:
+    """Return the preset material called ``name`` (case-insensitive).
+
+    Args:
+        name: A key of :data:`PRESETS` ("steel", "aluminium", "aluminum", "titanium", "cfrp", ...).
+
+    Raises:
+        UnknownNameError: If there is no such preset (the message lists the presets).
+    """
+    key = name.strip().lower() if isinstance(name, str) else name
+    try:
+        return PRESETS[key]
+    except (KeyError, TypeError):
+        raise UnknownNameError("material", str(name), PRESETS) from None
+
+
+MATERIAL_KEYS = ("E", "G", "nu", "rho")
+
+
+def material_from_dict(d: Mapping[str, object], name: str = "") -> Material:
+    """Build a material from a TOML table ``{E = ..., nu = ... (or G = ...), rho = ...}``.
+
+    Args:
+        d: Mapping with ``E`` (Pa), exactly one of ``nu`` (dimensionless) or ``G`` (Pa), and
+            ``rho`` (kg/m^3).
+        name: Label of the material (the TOML table name), "" for an inline table.
+
+    Raises:
+        SpecError: For an unknown or missing key, both or neither of ``nu``/``G``, or a
+            non-physical value.
+    """
+    label = f"material {name!r}" if name else "material table"
+    if not isinstance(d, Mapping):
+        raise SpecError(f"{label} must be a table {{E=..., nu=... or G=..., rho=...}}, got {d!r}")
+    unknown = sorted(set(d) - set(MATERIAL_KEYS))
+    if unknown:
+        raise SpecError(
+            f"unknown key(s) {', '.join(map(repr, unknown))} in {label}; "
+            f"valid keys: {', '.join(MATERIAL_KEYS)}"
+        )
+    missing = [k for k in ("E", "rho") if k not in d]
+    if missing:
+        raise SpecError(f"{label} misses key(s) {', '.join(missing)} (needs E, nu or G, rho)")
+    if ("nu" in d) == ("G" in d):
+        raise SpecError(f"{label} needs exactly one of 'nu' or 'G', got {'both' if 'nu' in d else 'neither'}")
+    if "nu" in d:
+        return Material.from_nu(d["E"], d["nu"], d["rho"], name=name)
+    return Material(E=d["E"], G=d["G"], rho=d["rho"], name=name)

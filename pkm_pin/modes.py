@@ -1,0 +1,134 @@
+"""Natural frequencies and mode shapes: ``(K - w^2 M) phi = 0`` (seed eq. 50, homogeneous part).
+
+The eigensolver is chosen by size: dense LAPACK (``eigh`` with ``subset_by_index``, only the
+wanted eigenpairs) below :data:`DENSE_LIMIT` coordinates, sparse shift-invert Lanczos
+(``eigsh`` around a small negative shift, so mechanisms with ``K`` singular still factorise)
+above. Shapes are M-orthonormal (``phi^T M phi = I``) with a deterministic sign (the largest
+nodal component positive). Zero-frequency (mechanism or free-body) modes are reported as such.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .errors import PkmPinError, SpecError
+from .model import ElasticModel
+
+#: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
+DENSE_LIMIT = 800
+#: eigenvalues below ZERO_RTOL * max(diag K / diag M) are zero modes (rad^2/s^2 scale)
+ZERO_RTOL = 1e-9
+SOLVERS = ("auto", "dense", "sparse")
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Lowest natural modes of an elastic model.
+
+    Attributes:
+        frequencies_hz: (k,) natural frequencies (Hz), ascending; zero modes are 0.
+        eigenvalues: (k,) ``w^2`` (rad^2/s^2).
+        shapes: (n, k) M-orthonormal shapes in the model's independent coordinates.
+        nodal: (k, n_nodes, 6) shapes on every node ``[ux uy uz rx ry rz]`` (world axes).
+        n_zero: number of zero-frequency (mechanism / rigid-body) modes among the k.
+        residuals: (k,) relative residuals ``|K phi - w^2 M phi| / |K phi|+|w^2 M phi|``.
+        solver: ``dense`` or ``sparse``.
+    """
+
+    frequencies_hz: np.ndarray
+    eigenvalues: np.ndarray
+    shapes: np.ndarray
+    nodal: np.ndarray
+    n_zero: int
+    residuals: np.ndarray
+    solver: str
+    model: ElasticModel
+
+    @property
+    def count(self) -> int:
+        return self.frequencies_hz.size
+
+    def frame_shape(self, frame: str) -> np.ndarray:
+        """(k, 6) displacement ``[u; r]`` of a frame's origin in each mode."""
+        m = self.model
+        return (m.frame_map(frame) @ m.expand(self.shapes)).T
+
+    def mechanism_shapes(self) -> np.ndarray:
+        """(n_zero, n_nodes, 6) nodal shapes of the zero modes."""
+        return self.nodal[: self.n_zero]
+
+    def check(self, atol: float = 1e-8) -> float:
+        """Largest of the eigen residuals and the M-orthonormality error; raises if > atol."""
+        S = self.shapes
+        orth = np.abs(S.T @ self.model.M @ S - np.eye(S.shape[1])).max(initial=0.0)
+        worst = max(float(self.residuals.max(initial=0.0)), float(orth))
+        if worst > atol:
+            raise PkmPinError(f"mode check failed: residual {worst:.2e} > {atol:.1e}")
+        return worst
+
+
+def _solve(K, M, k, solver):
+    n = K.shape[0]
+    if solver == "auto":
+        solver = "dense" if n <= DENSE_LIMIT else "sparse"
+    if solver == "dense" or k >= n - 1:
+        try:
+            w, V = sla.eigh(K, M, subset_by_index=[0, k - 1], driver="gvx" if k < n else "gv",
+                            check_finite=False)
+        except np.linalg.LinAlgError as e:
+            raise PkmPinError(f"mass matrix is not positive definite (a coordinate carries no mass): {e}") from e
+        return w, V, "dense"
+    Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
+    scale = float(np.max(np.abs(K.diagonal()) / np.maximum(np.abs(M.diagonal()), 1e-300)))
+    sigma = -1e-6 * scale
+    w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=sigma, which="LM")
+    order = np.argsort(w)
+    w, V = w[order], V[:, order]
+    # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
+    V = V / np.sqrt(np.einsum("ik,ik->k", V, M @ V))
+    return w, V, "sparse"
+
+
+def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto") -> Modes:
+    """Lowest ``count`` natural modes of an elastic model.
+
+    Args:
+        model: the model from :func:`~pkm_pin.model.build_model`.
+        count: number of modes (clipped to the number of coordinates).
+        solver: ``"auto"`` (by size), ``"dense"`` or ``"sparse"``.
+
+    Returns:
+        The :class:`Modes`.
+    """
+    if solver not in SOLVERS:
+        raise SpecError(f"solver must be one of {SOLVERS}, got {solver!r}")
+    n = model.n_dofs
+    if n == 0:
+        raise PkmPinError("the model has no degrees of freedom (everything is clamped or rigid and locked)")
+    if int(count) < 1:
+        raise SpecError(f"count must be >= 1, got {count}")
+    k = min(int(count), n)
+    K, M = model.K, model.M
+    w, V, used = _solve(K, M, k, solver)
+    scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
+    zero = w < ZERO_RTOL * scale
+    w = np.where(zero, 0.0, w)
+    x = model.expand(V)
+    nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
+    # deterministic sign: largest nodal component positive
+    flat = nodal.reshape(k, -1)
+    sgn = np.sign(flat[np.arange(k), np.argmax(np.abs(flat), axis=1)])
+    sgn[sgn == 0] = 1.0
+    V, nodal = V * sgn, nodal * sgn[:, None, None]
+    KV, MV = K @ V, (M @ V) * w
+    res = np.linalg.norm(KV - MV, axis=0) / np.maximum(np.linalg.norm(KV, axis=0) + np.linalg.norm(MV, axis=0), 1e-300)
+    res = np.where(zero, np.linalg.norm(KV, axis=0) / np.sqrt(scale) / max(np.abs(K).max(), 1e-300), res)
+    f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
+    for a in (f, w, V, nodal, res):
+        a.setflags(write=False)
+    return Modes(f, w, V, nodal, int(zero.sum()), res, used, model)
