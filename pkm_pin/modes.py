@@ -24,6 +24,8 @@ DENSE_LIMIT = 800
 #: eigenvalues below ZERO_RTOL * max(diag K / diag M) are zero modes (rad^2/s^2 scale)
 ZERO_RTOL = 1e-9
 SOLVERS = ("auto", "dense", "sparse")
+#: shift of the shift-invert solves, relative to max(diag K / diag M)
+SHIFT_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -76,17 +78,22 @@ def _solve(K, M, k, solver):
     n = K.shape[0]
     if solver == "auto":
         solver = "dense" if n <= DENSE_LIMIT else "sparse"
+    scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
+    sigma = SHIFT_RTOL * scale
     if solver == "dense" or k >= n - 1:
+        # dense shift-invert: the largest mu of M phi = mu (K + sigma M) phi are the lowest
+        # lambda = 1/mu - sigma, computed to relative (not absolute) accuracy
         try:
-            w, V = sla.eigh(K, M, subset_by_index=[0, k - 1], driver="gvx" if k < n else "gv",
-                            check_finite=False)
+            mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
         except np.linalg.LinAlgError as e:
-            raise PkmPinError(f"mass matrix is not positive definite (a coordinate carries no mass): {e}") from e
+            raise PkmPinError(f"K + sigma M is not positive definite (negative stiffness or a coordinate "
+                              f"without mass): {e}") from e
+        mu, V = mu[::-1], V[:, ::-1]
+        w = 1.0 / mu - sigma
+        V = V / np.sqrt(np.einsum("ik,ik->k", V, M @ V))
         return w, V, "dense"
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
-    scale = float(np.max(np.abs(K.diagonal()) / np.maximum(np.abs(M.diagonal()), 1e-300)))
-    sigma = -1e-6 * scale
-    w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=sigma, which="LM")
+    w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM")
     order = np.argsort(w)
     w, V = w[order], V[:, order]
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
