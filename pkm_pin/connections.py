@@ -15,8 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
-
 from .errors import SpecError
 
 #: joint states of the elastic model
@@ -154,3 +152,37 @@ def G_matrix(d):
     G[:, 1, 3], G[:, 1, 5] = -d[:, 2], d[:, 0]
     G[:, 2, 3], G[:, 2, 4] = d[:, 1], -d[:, 0]
     return G
+
+
+def loop_connections(builder, owner: dict, attach, dof0: int, slaved: set):
+    """Connections of the loop-closure joints (passive unless the spec names them).
+
+    The slave is the flexible side's joint node (as in the tree), else side b; the loop rows
+    are eliminated after the tree (:mod:`pkm_pin.elimination`).
+    """
+    tree, spec = builder.tree, builder.spec
+    kinds = [b.kind for b in builder.bodies]
+    out = []
+    for lj in builder.loops:
+        Ma = tree.link_in_joint(lj.link_a) * lj.placement_a
+        Mb = tree.link_in_joint(lj.link_b) * lj.placement_b
+        node_a = attach(lj.link_a, np.array(Ma.translation))
+        node_b = attach(lj.link_b, np.array(Mb.translation))
+        H = np.asarray(Ma.rotation) @ lj.motion_subspace()[:3], np.asarray(Ma.rotation) @ lj.motion_subspace()[3:]
+        H = np.vstack(H)
+        state = spec.joint(lj.name).state if lj.name in spec.joints else PASSIVE
+        stiff = None
+        if state == ELASTIC:
+            state, stiff = joint_state(spec, lj.name, H.shape[1], False)
+        ndof = 0 if state == LOCKED else H.shape[1]
+        ka, kb = kinds[builder.node_body[node_a]], kinds[builder.node_body[node_b]]
+        slave = "a" if (ka == "flexible" and kb != "flexible" and node_a not in slaved) else "b"
+        cond = -1
+        if ka == kb == "flexible" and state != LOCKED:
+            cond = node_a if slave == "b" else node_b
+        c = Connection(lj.name, "loop", 0, tree.joint_of(lj.link_a), np.array(Ma.translation), H,
+                       node_a, node_b, state, ndof, dof0, stiff, slave, cond)
+        slaved.add(c.slave_node)
+        out.append(c)
+        dof0 += ndof
+    return out, dof0

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .connections import Connection, tree_connections
+from .connections import Connection, loop_connections, tree_connections
 from .errors import GeometryError, SpecError
 from .robot import Robot, link_inertias
 from .spec import ElasticSpec, LinkSpec
@@ -111,8 +111,8 @@ def _ref_axis(direction, link_rot):
 
 
 class _Builder:
-    def __init__(self, robot: Robot, spec: ElasticSpec):
-        self.robot, self.spec = robot, spec
+    def __init__(self, robot: Robot, spec: ElasticSpec, loops=()):
+        self.robot, self.spec, self.loops = robot, spec, tuple(loops)
         self.tree = LinkTree(robot.model)
         self.inertias = link_inertias(robot.model)
         self.node_joint, self.node_local, self.node_body = [], [], []
@@ -147,6 +147,7 @@ class _Builder:
             if tree.joint_of(tree.frame_link(ls.tip)) != tree.joint_of(link):
                 raise SpecError(f"tip frame {ls.tip!r} of link {link!r} does not move with that link")
             ends.append(tree.frame_position(ls.tip))
+        ends.extend(p for l, p in self.loop_points() if l == link)
         good = [e for e in ends if np.linalg.norm(e - origin) > MIN_LENGTH]
         if explicit and not ends:
             raise SpecError(f"flexible link {link!r} is terminal: give it a tip frame (tip = \"tool0\" in [links.{link}])")
@@ -155,7 +156,17 @@ class _Builder:
                                 f"coincides with the link origin; make the link rigid or choose another tip")
         return good
 
+    def loop_points(self):
+        """(link, joint point in the link's joint frame) of both sides of every loop joint."""
+        out = []
+        for lj in self.loops:
+            for link, M in ((lj.link_a, lj.placement_a), (lj.link_b, lj.placement_b)):
+                out.append((link, np.array((self.tree.link_in_joint(link) * M).translation)))
+        return out
+
     def is_body(self, link) -> bool:
+        if any(l == link for l, _ in self.loop_points()) and self.tree.joint_of(link) != 0:
+            return True
         if self.tree.joint_of(link) == 0:
             return False
         if "flexible" in self.spec.overrides(link) and self.spec.overrides(link)["flexible"]:
@@ -233,6 +244,8 @@ class _Builder:
             return int(nodes[int(np.argmin(dist))])
 
         conns, n_raw = tree_connections(self, owner, attach, 6 * len(node_joint))
+        loops, n_raw = loop_connections(self, owner, attach, n_raw, {c.slave_node for c in conns})
+        conns = conns + loops
         frames = {}
         for f in self.robot.model.frames:
             link = self.tree.frame_link(f.name)
@@ -262,16 +275,22 @@ class _Builder:
             connections=tuple(conns), frames=frames, point_masses=tuple(pms), n_raw=n_raw)
 
 
-def build_layout(robot: Robot, spec: ElasticSpec) -> Layout:
+def build_layout(robot: Robot, spec: ElasticSpec, loops=()) -> Layout:
     """Build the topology of the elastic model of ``robot`` described by ``spec``.
 
     Args:
         robot: a loaded :class:`~pkm_pin.robot.Robot`.
         spec: the elastic specification (names are checked against the robot).
+        loops: loop-closure joints (:class:`~pkm_pin.loops.LoopJoint`) closing the tree.
 
     Returns:
         The :class:`Layout`, reusable at every configuration.
     """
     tree = LinkTree(robot.model)
-    spec.check_names(links=tree.links, joints=tree.joint_names, frames=[f.name for f in robot.model.frames])
-    return _Builder(robot, spec).build()
+    loops = tuple(loops)
+    for lj in loops:
+        for l in (lj.link_a, lj.link_b):
+            tree.joint_of(l)  # unknown link names raise, listing the links
+    spec.check_names(links=tree.links, joints=tree.joint_names + [lj.name for lj in loops],
+                     frames=[f.name for f in robot.model.frames])
+    return _Builder(robot, spec, loops).build()

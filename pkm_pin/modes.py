@@ -21,8 +21,9 @@ from .model import ElasticModel
 
 #: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
 DENSE_LIMIT = 800
-#: eigenvalues below ZERO_RTOL * max(diag K / diag M) are zero modes (rad^2/s^2 scale)
-ZERO_RTOL = 1e-9
+#: a mode is a zero (mechanism / rigid-body) mode when ``w^2 < ZERO_RTOL |K|_max |phi|^2``,
+#: i.e. its strain energy is at the round-off level of K (``1e3`` machine epsilons)
+ZERO_RTOL = 1e3 * np.finfo(float).eps
 SOLVERS = ("auto", "dense", "sparse")
 #: shift of the shift-invert solves, relative to max(diag K / diag M)
 SHIFT_RTOL = 1e-9
@@ -79,7 +80,7 @@ def _solve(K, M, k, solver):
     if solver == "auto":
         solver = "dense" if n <= DENSE_LIMIT else "sparse"
     scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
-    sigma = SHIFT_RTOL * scale
+    sigma = SHIFT_RTOL * scale if scale > 0 else 1.0  # K = 0: a pure mechanism
     if solver == "dense" or k >= n - 1:
         # dense shift-invert: the largest mu of M phi = mu (K + sigma M) phi are the lowest
         # lambda = 1/mu - sigma, computed to relative (not absolute) accuracy
@@ -122,8 +123,9 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     k = min(int(count), n)
     K, M = model.K, model.M
     w, V, used = _solve(K, M, k, solver)
+    # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps)
+    zero = w < ZERO_RTOL * np.abs(K).max() * np.einsum("ik,ik->k", V, V)
     scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
-    zero = w < ZERO_RTOL * scale
     w = np.where(zero, 0.0, w)
     x = model.expand(V)
     nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
