@@ -179,6 +179,9 @@ class _Builder:
         tree = self.tree
         ground = self.add_node(0, np.zeros(3), 0)
         ground_links = [l for l in tree.links if tree.joint_of(l) == 0]
+        for l in ground_links:
+            if self.spec.overrides(l).get("flexible"):
+                raise SpecError(f"link {l!r} is fixed to the world: it is the clamped ground, not a flexible link")
         owner = {l: 0 for l in ground_links}
         self.bodies.append(Body("ground", "ground", 0, (ground,), tuple(ground_links)))
         for link in tree.links:
@@ -247,10 +250,10 @@ class _Builder:
         loops, n_raw = loop_connections(self, owner, attach, n_raw, {c.slave_node for c in conns})
         conns = conns + loops
         frames = {}
-        for f in self.robot.model.frames:
-            link = self.tree.frame_link(f.name)
-            p = self.tree.frame_position(f.name)
-            frames[f.name] = (attach(link, p), p)
+        for name in {f.name for f in self.robot.model.frames}:
+            link = self.tree.frame_link(name)
+            p = self.tree.frame_position(name)
+            frames[name] = (attach(link, p), p)
         pms = []
         for pm in self.spec.masses:
             link = self.tree.frame_link(pm.frame)

@@ -136,7 +136,9 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     V, nodal = V * sgn, nodal * sgn[:, None, None]
     KV, MV = K @ V, (M @ V) * w
     res = np.linalg.norm(KV - MV, axis=0) / np.maximum(np.linalg.norm(KV, axis=0) + np.linalg.norm(MV, axis=0), 1e-300)
-    res = np.where(zero, np.linalg.norm(KV, axis=0) / np.sqrt(scale) / max(np.abs(K).max(), 1e-300), res)
+    # zero modes: |K phi| relative to |K| |phi| (their w^2 M phi term is zero)
+    kn = max(np.abs(K).max(), 1e-300) * np.linalg.norm(V, axis=0)
+    res = np.where(zero, np.linalg.norm(KV, axis=0) / kn, res)
     f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
     for a in (f, w, V, nodal, res):
         a.setflags(write=False)

@@ -156,9 +156,7 @@ class Robot:
         Raises:
             UnknownNameError: No frame has that name (the message lists the frame names).
         """
-        if not self.model.existFrame(name):
-            raise UnknownNameError("frame", name, {f.name for f in self.model.frames})
-        return int(self.model.getFrameId(name))
+        return frame_index(self.model, name)
 
     def joint_id(self, name: str) -> int:
         """Index (>= 1) of the joint called ``name``; ``"universe"`` is not a joint here.
@@ -179,6 +177,19 @@ class Robot:
         """Names of the joints with at least one degree of freedom, in joint order."""
         m = self.model
         return [m.names[j] for j in range(1, m.njoints) if m.joints[j].nv > 0]
+
+
+def frame_index(model: pin.Model, name: str) -> int:
+    """Index of the frame ``name``; a BODY frame wins when several frames share the name.
+
+    Raises:
+        UnknownNameError: No frame has that name (the message lists the frame names).
+    """
+    hits = [i for i, f in enumerate(model.frames) if f.name == name]
+    if not hits:
+        raise UnknownNameError("frame", name, {f.name for f in model.frames})
+    body = [i for i in hits if model.frames[i].type == pin.FrameType.BODY]
+    return (body or hits)[0]
 
 
 def _read_only(q: np.ndarray) -> np.ndarray:

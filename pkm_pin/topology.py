@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import UnknownNameError
+from .robot import frame_index
 
 _BODY, _JOINT, _FIXED = pin.FrameType.BODY, pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT
 
@@ -27,7 +28,7 @@ class LinkTree:
     def __init__(self, model: pin.Model):
         self.model = model
         fr = model.frames
-        self._fid = {f.name: i for i, f in enumerate(fr)}
+        self._fid = {f.name: frame_index(model, f.name) for f in fr}
         self.links = [f.name for f in fr if f.type == _BODY]
         self._link_fid = {f.name: i for i, f in enumerate(fr) if f.type == _BODY}
         self._children = {l: [] for l in self.links}

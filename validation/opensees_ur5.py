@@ -188,13 +188,15 @@ def pkm_pin_layout(elements: int = 4, D: float = 0.06, t: float = 0.004):
     return pp.build_layout(robot, spec)
 
 
-def _median_time(fn, runs: int) -> float:
-    ts = []
+def _interleaved_times(fns: dict, runs: int) -> dict[str, list[float]]:
+    """Wall times of each callable, run in turn ``runs`` times (load spikes hit all alike)."""
+    times = {k: [] for k in fns}
     for _ in range(runs):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    return times
 
 
 def main(runs: int = 25, n_modes: int = 10, write: bool = True) -> str:
@@ -234,20 +236,25 @@ def main(runs: int = 25, n_modes: int = 10, write: bool = True) -> str:
     lines += [f"Largest relative difference: {worst:.1e} with the default solver, "
               f"{worst_lp:.1e} with fullGenLapack (criterion 1e-4).", ""]
 
-    # timings: per pose, median of `runs`, both sides rebuilt from scratch for the pose
-    lines += ["## Timing per pose (median of %d runs)" % runs, "",
-              "| code | what is timed | median (ms) |", "|---|---|---:|"]
+    # timings: per pose, both sides rebuilt from scratch for the pose, runs interleaved
+    lines += [f"## Timing per pose ({runs} interleaved runs each)", "",
+              "| q | code | what is timed | median (ms) | min (ms) |", "|---|---|---|---:|---:|"]
+    what = {
+        "pkm_pin": "build_model + compute_modes",
+        "OpenSees": "FK + wipe + build + eigen (default ARPACK)",
+        "OpenSees fullGenLapack": "FK + wipe + build + eigen -fullGenLapack",
+    }
     for q in Q_VALIDATION:
-        t_pp = _median_time(lambda: pkm_pin_frequencies(q, n_modes, layout=layout), runs)
-        t_os = _median_time(lambda: opensees_frequencies(q, n_modes), runs)
-        t_os_lp = _median_time(
-            lambda: opensees_frequencies(q, n_modes, solver="-fullGenLapack"), runs)
+        times = _interleaved_times({
+            "pkm_pin": lambda: pkm_pin_frequencies(q, n_modes, layout=layout),
+            "OpenSees": lambda: opensees_frequencies(q, n_modes),
+            "OpenSees fullGenLapack":
+                lambda: opensees_frequencies(q, n_modes, solver="-fullGenLapack"),
+        }, runs)
         qs = np.array2string(q, precision=2, separator=",")
-        lines += [
-            f"| pkm_pin {qs} | build_model + compute_modes | {1e3 * t_pp:.2f} |",
-            f"| OpenSees {qs} | FK + wipe + build + eigen default (ARPACK) | {1e3 * t_os:.2f} |",
-            f"| OpenSees {qs} | FK + wipe + build + eigen fullGenLapack | {1e3 * t_os_lp:.2f} |",
-        ]
+        for k, ts in times.items():
+            lines.append(f"| {qs} | {k} | {what[k]} | {1e3 * statistics.median(ts):.2f} "
+                         f"| {1e3 * min(ts):.2f} |")
     lines += ["", f"pinocchio {pinocchio.__version__}; layout (`build_layout`) built once, "
               "outside the timing; the URDF is parsed once for OpenSees as well.", ""]
     text = "\n".join(lines)

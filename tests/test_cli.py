@@ -1,0 +1,274 @@
+"""Tests of the ``pkm-pin`` command line (pkm_pin.cli), run in-process through ``main(argv)``."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pkm_pin as pp
+from pkm_pin.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+Q = "0 -1.2 1.5 0 0.7 0"
+WRENCH = "0 0 -100 0 0 0"
+SPEC = """
+[materials.steel]
+E = 2.1e11
+nu = 0.3
+rho = 7850.0
+[defaults]
+flexible = true
+material = "steel"
+section = { shape = "tube", outer_diameter = 0.06, thickness = 0.004 }
+elements = 4
+mass = "material"
+[links.wrist_3_link]
+tip = "tool0"
+[joints]
+default = "locked"
+[joints.elbow_joint]
+state = "elastic"
+stiffness = 2e5
+"""
+TIP_MASS = """
+[[masses]]
+frame = "tool0"
+mass = 0.5
+inertia = [1e-3, 1e-3, 1e-3]
+"""
+
+
+def run(capsys, *argv):
+    """Run the CLI in-process; return (status, stdout, stderr)."""
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def run_json(capsys, *argv):
+    code, out, err = run(capsys, *argv, "--json")
+    assert code == 0, err
+    return json.loads(out)
+
+
+@pytest.fixture(scope="module")
+def spec_files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("specs")
+    plain, heavy = folder / "arm.toml", folder / "arm_tip_mass.toml"
+    plain.write_text(SPEC)
+    heavy.write_text(SPEC + TIP_MASS)
+    return plain, heavy
+
+
+@pytest.fixture(scope="module")
+def api_model(spec_files):
+    robot = pp.load_robot("ur5", geometry=False)
+    layout = pp.build_layout(robot, pp.load_spec(spec_files[0]))
+    return pp.build_model(layout, [float(v) for v in Q.split()])
+
+
+# ------------------------------------------------------------------------------------ help
+def test_help_subprocess():
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    r = subprocess.run([sys.executable, "-m", "pkm_pin", "--help"], capture_output=True, text=True,
+                       env=env, cwd=ROOT, timeout=60)
+    assert r.returncode == 0, r.stderr
+    for word in ("modes", "static", "compliance", "robots", "Hz", "N m", "rad"):
+        assert word in r.stdout
+
+
+@pytest.mark.parametrize("command, words", [
+    ("modes", ["--count", "--spec", "--q", "--mass", "--condensation", "--json", "Hz"]),
+    ("static", ["--frame", "--wrench", "N m", "rad", "world"]),
+    ("compliance", ["--frame", "m/N", "rad/(N m)"]),
+    ("robots", ["--json"]),
+])
+def test_subcommand_help(capsys, command, words):
+    code, out, _ = run(capsys, command, "--help")
+    assert code == 0
+    for word in words:
+        assert word in out
+
+
+def test_usage_errors_exit_2(capsys):
+    assert run(capsys)[0] == 2
+    assert run(capsys, "modes")[0] == 2
+    assert run(capsys, "fly", "ur5")[0] == 2
+    code, _, err = run(capsys, "modes", "ur5", "--count", "0")
+    assert code == 2 and "--count" in err
+    code, _, err = run(capsys, "modes", "ur5", "--mass", "heavy")
+    assert code == 2 and "consistent" in err
+
+
+# ---------------------------------------------------------------------------------- robots
+def test_robots(capsys):
+    code, out, _ = run(capsys, "robots")
+    assert code == 0 and out.split() == pp.available_robots() and "ur5" in out.split()
+    assert run_json(capsys, "robots") == pp.available_robots()
+
+
+# ----------------------------------------------------------------------------------- modes
+def test_modes_default_spec_text(capsys):
+    code, out, err = run(capsys, "modes", "ur5", "--count", "3")
+    assert code == 0
+    assert "embedded default" in err and "note" in err
+    rows = [line.split() for line in out.splitlines()]
+    rows = [r for r in rows if len(r) == 2 and r[0].isdigit()]
+    assert [r[0] for r in rows] == ["1", "2", "3"] and all(float(r[1]) > 0 for r in rows)
+    assert "Hz" in out and "ur5" in out
+
+
+def test_modes_default_spec_json_equals_api(capsys):
+    d = run_json(capsys, "modes", "ur5", "--count", "4")
+    robot = pp.load_robot("ur5", geometry=True)
+    model = pp.build_model(pp.build_layout(robot, pp.default_spec(robot)))
+    api = pp.compute_modes(model, 4)
+    assert d["spec"] == "embedded defaults" and d["robot"] == "ur5" and d["n_zero"] == api.n_zero
+    assert d["q"] == list(robot.q0) and d["n_dofs"] == model.n_dofs
+    np.testing.assert_allclose(d["frequencies_hz"], api.frequencies_hz, rtol=1e-9)
+
+
+def test_modes_spec_json_equals_api(capsys, spec_files, api_model):
+    d = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q, "--count", 10)
+    for key in ("robot", "q", "n_dofs", "frequencies_hz", "n_zero", "mass", "condensation", "spec"):
+        assert key in d
+    assert d["q"] == [0, -1.2, 1.5, 0, 0.7, 0] and d["spec"] == str(spec_files[0])
+    assert (d["mass"], d["condensation"]) == ("consistent", "cammarata")
+    assert d["n_dofs"] == api_model.n_dofs and len(d["frequencies_hz"]) == 10
+    np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(api_model, 10).frequencies_hz,
+                               rtol=1e-9)
+
+
+def test_modes_spec_is_honoured(capsys, spec_files, tmp_path):
+    plain = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--count", 2)
+    code, _, err = run(capsys, "modes", "ur5", "--spec", spec_files[0], "--count", 2, "--json")
+    assert code == 0 and "embedded" not in err  # no note with a spec
+    heavy = run_json(capsys, "modes", "ur5", "--spec", spec_files[1], "--count", 2)
+    assert heavy["frequencies_hz"][0] < plain["frequencies_hz"][0]  # tip mass lowers f1
+    stiff = tmp_path / "stiff.toml"
+    stiff.write_text(SPEC.replace("stiffness = 2e5", "stiffness = 2e7"))
+    stiffer = run_json(capsys, "modes", "ur5", "--spec", stiff, "--count", 2)
+    assert stiffer["frequencies_hz"][0] > plain["frequencies_hz"][0]  # elastic elbow is used
+
+
+def test_modes_mass_and_condensation(capsys, spec_files, api_model):
+    d = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q, "--count", 3,
+                 "--mass", "lumped", "--condensation", "none")
+    assert (d["mass"], d["condensation"]) == ("lumped", "none")
+    model = pp.build_model(api_model.layout, api_model.q, mass="lumped", condensation="none")
+    assert d["n_dofs"] == model.n_dofs
+    np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(model, 3).frequencies_hz,
+                               rtol=1e-9)
+
+
+def test_q_separators(capsys, spec_files):
+    ref = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q, "--count", 2)
+    commas = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q.replace(" ", ","),
+                      "--count", 2)
+    assert commas["frequencies_hz"] == ref["frequencies_hz"]
+    neg = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", "-1,0,0,0,0,0",
+                   "--count", 1)
+    assert neg["q"] == [-1, 0, 0, 0, 0, 0]
+
+
+# --------------------------------------------------------------------- static, compliance
+def test_static_json_equals_api(capsys, spec_files, api_model):
+    d = run_json(capsys, "static", "ur5", "--spec", spec_files[0], "--q", Q, "--frame", "tool0",
+                 "--wrench", WRENCH)
+    for key in ("robot", "q", "frame", "wrench", "displacement", "n_dofs"):
+        assert key in d
+    assert d["frame"] == "tool0" and d["wrench"] == [0, 0, -100, 0, 0, 0]
+    api = pp.static_deflection(api_model, [("tool0", [0, 0, -100, 0, 0, 0])])
+    np.testing.assert_allclose(d["displacement"], api.displacement("tool0"), rtol=1e-9, atol=1e-15)
+    assert d["displacement"][2] < 0  # pushed down, moves down
+
+
+def test_static_text(capsys, spec_files):
+    code, out, _ = run(capsys, "static", "ur5", "--spec", spec_files[0], "--frame", "tool0",
+                       "--wrench", WRENCH)
+    assert code == 0
+    for label, unit in (("ux", " m"), ("uz", " m"), ("rx", " rad"), ("rz", " rad")):
+        line = next(x for x in out.splitlines() if x.split()[:1] == [label])
+        assert line.endswith(unit) and float(line.split()[1]) == float(line.split()[1])
+
+
+def test_compliance(capsys, spec_files, api_model):
+    d = run_json(capsys, "compliance", "ur5", "--spec", spec_files[0], "--q", Q, "--frame", "tool0")
+    C = np.array(d["compliance"])
+    assert C.shape == (6, 6) and d["frame"] == "tool0" and "units" in d
+    np.testing.assert_allclose(C, C.T, atol=1e-15)
+    assert np.all(np.linalg.eigvalsh(C) > 0)
+    u = pp.static_deflection(api_model, [("tool0", [0, 0, -100, 0, 0, 0])]).displacement("tool0")
+    np.testing.assert_allclose(C @ [0, 0, -100, 0, 0, 0], u, rtol=1e-7, atol=1e-14)
+    code, out, _ = run(capsys, "compliance", "ur5", "--spec", spec_files[0], "--frame", "tool0")
+    assert code == 0 and "m/N" in out and len([x for x in out.splitlines() if "e-" in x]) >= 6
+
+
+# ---------------------------------------------------------------------------------- errors
+def _error(capsys, *argv):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and "Traceback" not in err
+    return err
+
+
+def test_unknown_robot(capsys):
+    err = _error(capsys, "modes", "no_such_robot", "--json")
+    assert err.startswith("pkm-pin: error:") and "no_such_robot" in err
+    assert "ur5" in err and "panda" in err
+
+
+@pytest.mark.parametrize("command", ["static", "compliance"])
+def test_unknown_frame(capsys, spec_files, command):
+    extra = ["--wrench", WRENCH] if command == "static" else []
+    err = _error(capsys, command, "ur5", "--spec", spec_files[0], "--frame", "tool9", *extra)
+    assert "pkm-pin: error:" in err and "tool9" in err and "tool0" in err and "wrist_3_link" in err
+
+
+@pytest.mark.parametrize("q", ["0 0", "0 0 0 0 0 0 0"])
+def test_wrong_q_length(capsys, spec_files, q):
+    err = _error(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", q, "--json")
+    assert "pkm-pin: error:" in err and "6" in err
+
+
+@pytest.mark.parametrize("q", ["a b c", "", "0 0 0 nan 0 0"])
+def test_bad_q_numbers(capsys, q):
+    err = _error(capsys, "modes", "ur5", "--q", q)
+    assert "--q" in err
+
+
+@pytest.mark.parametrize("wrench", ["0 0 -100 0 0", "0 0 -100 0 0 0 0", "x 0 0 0 0 0", "0 0 inf 0 0 0"])
+def test_bad_wrench(capsys, spec_files, wrench):
+    err = _error(capsys, "static", "ur5", "--spec", spec_files[0], "--frame", "tool0",
+                 "--wrench", wrench, "--json")
+    assert "--wrench" in err
+
+
+def test_missing_frame_or_wrench(capsys):
+    assert "--frame" in _error(capsys, "static", "ur5", "--wrench", WRENCH)
+    assert "--wrench" in _error(capsys, "static", "ur5", "--frame", "tool0")
+    assert "--frame" in _error(capsys, "compliance", "ur5")
+
+
+def test_bad_spec(capsys, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[defaults]\nthickness = 3\n")
+    err = _error(capsys, "modes", "ur5", "--spec", bad)
+    assert err.startswith("pkm-pin: error:") and "thickness" in err
+    bad.write_text("[links.no_such_link]\nflexible = false\n")
+    assert "no_such_link" in _error(capsys, "modes", "ur5", "--spec", bad)
+    assert "cannot read" in _error(capsys, "modes", "ur5", "--spec", tmp_path / "missing.toml")
+
+
+def test_mechanism(capsys, tmp_path):
+    mech = tmp_path / "passive.toml"
+    mech.write_text('[joints]\ndefault = "passive"\n')
+    d = run_json(capsys, "modes", "ur5", "--spec", mech, "--count", 8)
+    assert d["n_zero"] == 6 and d["frequencies_hz"][:6] == [0.0] * 6
+    err = _error(capsys, "static", "ur5", "--spec", mech, "--frame", "tool0", "--wrench", WRENCH)
+    assert "mechanism" in err
