@@ -43,7 +43,7 @@ COMPLIANCE_UNITS = ("[ux uy uz rx ry rz] = C [Fx Fy Fz Cx Cy Cz], world axes, at
 DEFAULT_NOTE = ("no --spec given: using the embedded default spec (aluminium tubes sized from the "
                 "collision geometry, URDF link masses, all joints locked)")
 _VECTOR_OPTIONS = ("--q", "--wrench")
-_NUMBERS = re.compile(r"-[0-9.eE+\-,\s]*")
+_NUMBERS = re.compile(r"-\.?[0-9][0-9.eE+\-,\s]*")
 
 UNITS_EPILOG = """\
 units: SI throughout. Lengths m, masses kg, frequencies Hz; forces N, couples N m;
@@ -51,7 +51,7 @@ translations m, rotations rad. Displacements and wrenches are [x y z] components
 world axes of the robot's root, taken at the origin of the named frame. Joint coordinates
 q are pinocchio's (rad for revolute, m for prismatic joints; a free-flyer root puts its
 position (m) and unit quaternion (x y z w) first). Numbers may be separated by spaces or
-commas; a list that starts with a minus sign can be given as --q=-1,0,... or --q "-1 0 ..."."""
+commas: --q "0 -1.2 1.5 0 0.7 0", --q 0,-1.2,1.5,0,0.7,0 and --q=-1,0,0,0,0,0 all work."""
 
 
 def _numbers(text: str) -> list[float]:

@@ -186,3 +186,10 @@ def loop_connections(builder, owner: dict, attach, dof0: int, slaved: set):
         out.append(c)
         dof0 += ndof
     return out, dof0
+
+
+def G_one(d) -> np.ndarray:
+    """``G(d)`` of a single offset (3,), without batching overhead (hot path)."""
+    x, y, z = d
+    return np.array([[1.0, 0, 0, 0, z, -y], [0, 1.0, 0, -z, 0, x], [0, 0, 1.0, y, -x, 0],
+                     [0, 0, 0, 1.0, 0, 0], [0, 0, 0, 0, 1.0, 0], [0, 0, 0, 0, 0, 1.0]])

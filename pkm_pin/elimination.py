@@ -17,8 +17,11 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from .connections import G_matrix
+from .connections import G_one
 from .structure import Structure
+
+_EYE = np.eye(6)
+_EYE.setflags(write=False)
 
 #: relative tolerance of the rank decision on loop-closure rows
 RANK_RTOL = 1e-10
@@ -70,14 +73,15 @@ def _tree_expressions(st: Structure, z_of_raw):
         if lay.clamped[k]:
             e = {}
         elif k not in by_slave:
-            e = {int(z_of_raw[6 * k]): np.eye(6)}
+            e = {int(z_of_raw[6 * k]): _EYE}
         else:
             i, c = by_slave[k]
             m = c.master_node
             P = st.conn_P[i]
-            Ginv = G_matrix(st.nodes[k] - P)[0]  # G(P - x_s)^-1 = G(x_s - P)
-            A = G_matrix(st.nodes[k] - st.nodes[m])[0]  # G(x_s - x_m)
-            e = {col: A @ blk for col, blk in of(m).items()}
+            Ginv = G_one(st.nodes[k] - P)  # G(P - x_s)^-1 = G(x_s - P)
+            A = G_one(st.nodes[k] - st.nodes[m])  # G(x_s - x_m)
+            em = of(m)
+            e = {col: (A if blk is _EYE else A @ blk) for col, blk in em.items()}
             if c.ndof:
                 sign = 1.0 if c.slave == "b" else -1.0
                 e[int(z_of_raw[c.dof0])] = sign * (Ginv @ st.conn_H[i])
@@ -109,7 +113,7 @@ def _coo(expr, st, z_of_raw, n_z):
 
 
 def _point_rows(st, expr, node, P, n_z, out, sign):
-    G = G_matrix(P - st.nodes[node])[0]
+    G = G_one(P - st.nodes[node])
     for col, blk in expr[node].items():
         out[:, col:col + blk.shape[1]] += sign * (G @ blk)
 

@@ -15,16 +15,21 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from threadpoolctl import ThreadpoolController
 
 from .errors import PkmPinError, SpecError
 from .model import ElasticModel
 
 #: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
-DENSE_LIMIT = 800
+DENSE_LIMIT = 700
 #: a mode is a zero (mechanism / rigid-body) mode when ``w^2 < ZERO_RTOL |K|_max |phi|^2``,
 #: i.e. its strain energy is at the round-off level of K (``1e3`` machine epsilons)
 ZERO_RTOL = 1e3 * np.finfo(float).eps
 SOLVERS = ("auto", "dense", "sparse")
+#: BLAS threads for the dense solve: one thread is fastest for these sizes (and immune to
+#: oversubscription when sweeps run one process per core)
+DENSE_THREADS = 1
+_POOL = ThreadpoolController()
 #: shift of the shift-invert solves, relative to max(diag K / diag M)
 SHIFT_RTOL = 1e-9
 
@@ -85,7 +90,8 @@ def _solve(K, M, k, solver):
         # dense shift-invert: the largest mu of M phi = mu (K + sigma M) phi are the lowest
         # lambda = 1/mu - sigma, computed to relative (not absolute) accuracy
         try:
-            mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
+            with _POOL.limit(limits=DENSE_THREADS, user_api="blas"):
+                mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
         except np.linalg.LinAlgError as e:
             raise PkmPinError(f"K + sigma M is not positive definite (negative stiffness or a coordinate "
                               f"without mass): {e}") from e

@@ -1,0 +1,167 @@
+"""Per-pose time of the pipeline, with a breakdown, against the bare eigensolve and OpenSeesPy.
+
+Run: ``python benchmarks/bench_pipeline.py [--repeat N] [--json]``. Timings are medians over N
+poses (random q within the joint limits), measured in this run; ratios are against
+references measured in the same run: the bare eigensolve of the pipeline's own final (K, M),
+and OpenSeesPy building and solving the same UR5 frame (when openseespy is installed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import pkm_pin as pp  # noqa: E402
+from pkm_pin.assembly import element_matrices, raw_matrices  # noqa: E402
+from pkm_pin.condensation import condense  # noqa: E402
+from pkm_pin.elimination import eliminate  # noqa: E402
+from pkm_pin.model import condensed_coordinates  # noqa: E402
+from pkm_pin.modes import _solve, compute_modes  # noqa: E402
+from pkm_pin.sections import Tube  # noqa: E402
+from pkm_pin.spec import ElasticSpec, LinkSpec  # noqa: E402
+from pkm_pin.structure import place  # noqa: E402
+
+STEPS = ("fk", "geometry", "elements", "assembly", "elimination", "condensation", "eigensolve")
+
+
+def _t(fn, *a, **k):
+    t = time.perf_counter()
+    out = fn(*a, **k)
+    return out, time.perf_counter() - t
+
+
+def breakdown(layout, q, count=10, condensation="none", solver="auto"):
+    """Seconds per step for one pose, plus the bare eigensolve of the final matrices."""
+    model = layout.robot.model
+    data = model.createData()
+    times = {}
+    _, times["fk"] = _t(pin.forwardKinematics, model, data, q)
+    st, t_place = _t(place, layout, q, data)
+    times["geometry"] = max(t_place - times["fk"], 0.0)
+    _, times["elements"] = _t(element_matrices, st)
+    (Kr, Mr, _), t_raw = _t(raw_matrices, st)
+    times["assembly"] = max(t_raw - times["elements"], 0.0)
+    t0 = time.perf_counter()
+    el = eliminate(st)
+    Kz = (el.T.T @ Kr @ el.T).toarray()
+    Mz = (el.T.T @ Mr @ el.T).toarray()
+    times["elimination"] = time.perf_counter() - t0
+    cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
+    (K, M, _), times["condensation"] = _t(condense, Kz, Mz, cond)
+    _, times["eigensolve"] = _t(_solve, K, M, count, solver)
+    # the whole public pipeline, and the bare eigensolve of its own final matrices
+    t0 = time.perf_counter()
+    m = pp.build_model(layout, q, condensation=condensation)
+    compute_modes(m, count, solver=solver)
+    times["total"] = time.perf_counter() - t0
+    _, times["bare"] = _t(_solve, m.K, m.M, count, solver)
+    return times, m.n_dofs
+
+
+def random_q(robot, rng):
+    m = robot.model
+    lo = np.where(np.isfinite(m.lowerPositionLimit), m.lowerPositionLimit, -np.pi)
+    hi = np.where(np.isfinite(m.upperPositionLimit), m.upperPositionLimit, np.pi)
+    lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    q = pin.randomConfiguration(m, lo, hi) if m.nq == m.nv else pin.neutral(m)
+    return q
+
+
+def run(name, layout, repeat, rng, **kw):
+    rows = []
+    n = 0
+    for _ in range(repeat):
+        t, n = breakdown(layout, random_q(layout.robot, rng), **kw)
+        rows.append(t)
+    med = {k: float(np.median([r[k] for r in rows])) for k in rows[0]}
+    return {"robot": name, "n_dofs": n, "median_s": med, "ratio_total_to_bare": med["total"] / med["bare"]}
+
+
+def ur5_layout(elements=4):
+    robot = pp.load_robot("ur5", geometry=False)
+    spec = ElasticSpec(defaults=LinkSpec(material=pp.MATERIALS["steel"], section=Tube(0.06, 0.004),
+                                         elements=elements, mass="material"), links={"wrist_3_link": {"tip": "tool0"}})
+    return pp.build_layout(robot, spec)
+
+
+def talos_layout(elements=8):
+    robot = pp.load_robot("talos", geometry=True)
+    spec = pp.default_spec(robot).replace_defaults(elements=elements)
+    return pp.build_layout(robot, spec)
+
+
+def opensees_time(repeat, rng):
+    try:
+        from validation.opensees_ur5 import opensees_frequencies
+    except Exception as e:  # openseespy missing or its BLAS not installed
+        return None, str(e)
+    robot = pp.load_robot("ur5", geometry=False)
+    ts = []
+    for _ in range(repeat):
+        q = random_q(robot, rng)
+        t0 = time.perf_counter()
+        opensees_frequencies(q, 10)
+        ts.append(time.perf_counter() - t0)
+    return float(np.median(ts)), None
+
+
+def crossover(rng, sizes=(2, 4, 8, 16, 32)):
+    """Dense vs sparse eigensolve time on UR5 frames of growing size."""
+    out = []
+    for e in sizes:
+        lay = ur5_layout(e)
+        m = pp.build_model(lay, random_q(lay.robot, rng), condensation="none")
+        td = np.median([_t(_solve, m.K, m.M, 10, "dense")[1] for _ in range(3)])
+        ts = np.median([_t(_solve, m.K, m.M, 10, "sparse")[1] for _ in range(3)])
+        out.append({"elements": e, "n_dofs": m.n_dofs, "dense_s": float(td), "sparse_s": float(ts)})
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=20, help="poses per robot (median)")
+    ap.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    ap.add_argument("--no-talos", action="store_true", help="skip the large robot")
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(0)
+    np.random.seed(0)
+    res = {"ur5": run("ur5 steel tube, 4 el/link, locked", ur5_layout(), args.repeat, rng)}
+    if not args.no_talos:
+        res["talos"] = run("talos defaults, 8 el/link, locked", talos_layout(), max(3, args.repeat // 4), rng)
+    ops, why = opensees_time(args.repeat, rng)
+    res["opensees_ur5_s"] = ops
+    if ops:
+        res["speedup_vs_opensees"] = ops / res["ur5"]["median_s"]["total"]
+    res["crossover"] = crossover(rng)
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return
+    for key in ("ur5", "talos"):
+        if key not in res:
+            continue
+        r = res[key]
+        med = r["median_s"]
+        print(f"\n{r['robot']}: {r['n_dofs']} DOF, per pose (median)")
+        for s in STEPS + ("total", "bare"):
+            print(f"  {s:13s} {med[s] * 1e3:9.3f} ms")
+        print(f"  total / bare eigensolve = {r['ratio_total_to_bare']:.2f}")
+    if ops:
+        print(f"\nOpenSeesPy UR5 build + solve: {ops * 1e3:.2f} ms per pose; pkm_pin is "
+              f"{res['speedup_vs_opensees']:.1f}x faster")
+    else:
+        print(f"\nOpenSeesPy not available: {why}")
+    print("\ndense vs sparse eigensolve (10 modes):")
+    for c in res["crossover"]:
+        print(f"  {c['n_dofs']:6d} DOF  dense {c['dense_s'] * 1e3:8.2f} ms  sparse {c['sparse_s'] * 1e3:8.2f} ms")
+
+
+if __name__ == "__main__":
+    main()
