@@ -148,3 +148,24 @@ def test_every_arm_builds_with_embedded_defaults():
         modes = pp.compute_modes(m, 6)
         assert modes.n_zero == 0 and modes.frequencies_hz[0] > 0.1, name
         modes.check(1e-7)
+
+
+def test_fixed_attachments_keep_their_inertia_under_a_flexible_parent():
+    """panda_hand hangs from panda_link7 by fixed joints (via the massless panda_link8):
+    it stays a rigid body with its own URDF inertia while link7 is a beam."""
+    panda = pp.load_robot("panda", geometry=False)
+    spec = ElasticSpec(defaults=LinkSpec(material=pp.MATERIALS["aluminium"], section=Tube(0.08, 0.006),
+                                         mass="urdf", flexible=False),
+                       links={"panda_link7": {"flexible": True, "tip": "panda_link8"}})
+    lay = pp.build_layout(panda, spec)
+    hand = lay.body("panda_hand")
+    assert hand.kind == "rigid" and lay.body("panda_link7").kind == "flexible"
+    assert "panda_link8" in lay.body("panda_link7").links  # massless: a frame, not a body
+    m = pp.build_model(lay, panda.q0, condensation="none")
+    _, Mr, _ = raw_matrices(m.structure)
+    X = rigid_motions(m.structure)
+    Mrig = X.T @ Mr @ X
+    np.testing.assert_allclose(np.diag(Mrig)[:3], pin.computeTotalMass(panda.model), rtol=1e-12)
+    from pkm_pin.robot import link_inertias
+    i = list(lay.rigid_nodes).index(hand.nodes[0])
+    assert lay.rigid_mass[i] == pytest.approx(link_inertias(panda.model)["panda_hand"].mass, rel=1e-12)
