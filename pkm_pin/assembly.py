@@ -27,13 +27,19 @@ def _element_dofs(elements):
     return np.concatenate([base[:, :1] + off, base[:, 1:] + off], axis=1)
 
 
+#: raw systems up to this size are assembled dense (faster than sparse below it)
+DENSE_ASSEMBLY = 3000
+
+
 def _scatter(blocks, dofs, n):
-    """Sum (k, m, m) blocks on (k, m) DOF index rows into an n x n CSR matrix."""
-    if len(blocks) == 0:
-        return sp.csr_matrix((n, n))
+    """Sum (k, m, m) blocks on (k, m) DOF index rows into an n x n matrix (dense up to
+    :data:`DENSE_ASSEMBLY`, CSR above)."""
     rows = np.repeat(dofs, dofs.shape[1], axis=1).ravel()
     cols = np.tile(dofs, (1, dofs.shape[1])).ravel()
-    return sp.csr_matrix((np.asarray(blocks).ravel(), (rows, cols)), shape=(n, n))
+    vals = np.asarray(blocks, float).ravel()
+    if n <= DENSE_ASSEMBLY:
+        return np.bincount(rows * n + cols, weights=vals, minlength=n * n).reshape(n, n)
+    return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
 
 
 def element_matrices(st: Structure, mass: str = "consistent"):
@@ -97,7 +103,8 @@ def raw_matrices(st: Structure, mass: str = "consistent"):
         mass: beam mass model, ``"consistent"`` or ``"lumped"``.
 
     Returns:
-        (K_raw, M_raw, (Ke, Me)) with the world element matrices for reuse.
+        (K_raw, M_raw, (Ke, Me)) with the world element matrices for reuse; dense arrays up to
+        :data:`DENSE_ASSEMBLY` raw DOFs, CSR above.
     """
     lay = st.layout
     n = lay.n_raw
@@ -117,5 +124,5 @@ def raw_matrices(st: Structure, mass: str = "consistent"):
             kd.extend(c.theta)
             kv.extend(c.stiffness)
     if kd:
-        K = K + sp.csr_matrix((kv, (kd, kd)), shape=(n, n))
-    return K.tocsr(), M.tocsr(), (Ke, Me)
+        K = K + _scatter(np.asarray(kv)[:, None, None], np.asarray(kd)[:, None], n)
+    return K, M, (Ke, Me)

@@ -12,6 +12,7 @@ nodes are zero. ``z`` holds the remaining nodal arrays and joint coordinates.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg as sla
@@ -29,25 +30,76 @@ RANK_RTOL = 1e-10
 
 @dataclass(frozen=True)
 class Elimination:
-    """Result of the constraint elimination at one pose.
+    """Result of the constraint elimination at one pose: ``x_raw = T z``.
+
+    ``T`` is kept split: raw DOFs that stayed independent map one-to-one on the tree
+    coordinates ``z0`` (``x[master_raw] = z0``), slave nodes are dense rows
+    (``x[slave_raw] = Ts z0``), clamped nodes are zero, and loop closures add
+    ``z0 = TL z``. Products with ``T`` use this split (a few dense rows instead of a sparse
+    matrix product), which is what makes a pose cheap.
 
     Attributes:
-        T: (n_raw, n_z) CSR map from independent coordinates to raw DOFs.
-        z_of_raw: (n_raw,) column of each raw DOF that stayed independent, -1 otherwise.
+        n_raw: number of raw DOFs.
+        z_of_raw: (n_raw,) column of ``z`` of each raw DOF that stayed independent, else -1.
+        master_raw: (n_z0,) raw DOF of each tree coordinate.
+        slave_raw: (n_s,) raw DOFs of the slave nodes; Ts: (n_s, n_z0) their rows.
+        TL: (n_z0, n_z) loop-closure map, or None without loops.
         n_redundant: number of redundant loop-closure rows dropped (over-constrained loops).
     """
 
-    T: sp.csr_matrix
+    n_raw: int
     z_of_raw: np.ndarray
+    master_raw: np.ndarray
+    slave_raw: np.ndarray
+    Ts: np.ndarray
+    TL: np.ndarray | None
     n_redundant: int
 
     @property
     def n(self) -> int:
-        return self.T.shape[1]
+        return self.master_raw.size if self.TL is None else self.TL.shape[1]
+
+    def apply(self, z):
+        """Raw DOFs ``x = T z`` of (n,) or (n, k) coordinates."""
+        z = np.asarray(z, float)
+        z0 = z if self.TL is None else self.TL @ z
+        x = np.zeros((self.n_raw,) + z.shape[1:])
+        x[self.master_raw] = z0
+        x[self.slave_raw] = self.Ts @ z0
+        return x
+
+    def restrict(self, f):
+        """Generalized load ``T^T f`` of (n_raw,) or (n_raw, k) raw loads."""
+        f = np.asarray(f, float)
+        f0 = f[self.master_raw] + self.Ts.T @ f[self.slave_raw]
+        return f0 if self.TL is None else self.TL.T @ f0
+
+    def project(self, A) -> np.ndarray:
+        """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse)."""
+        mr, sr, Ts = self.master_raw, self.slave_raw, self.Ts
+        if sp.issparse(A):
+            A = A.tocsr()
+            Amm = A[mr][:, mr].toarray()
+            Ams = A[mr][:, sr].toarray()
+            Ass = A[sr][:, sr].toarray()
+        else:
+            Amm, Ams, Ass = A[np.ix_(mr, mr)], A[np.ix_(mr, sr)], A[np.ix_(sr, sr)]
+        X = Ams @ Ts
+        K = Amm + X + X.T + Ts.T @ (Ass @ Ts)
+        if self.TL is not None:
+            K = self.TL.T @ K @ self.TL
+        return 0.5 * (K + K.T)
+
+    @cached_property
+    def T(self) -> sp.csr_matrix:
+        """The map ``T`` as a sparse matrix (n_raw, n)."""
+        return sp.csr_matrix(self.apply(np.eye(self.n)))
 
 
 def _master_columns(st: Structure):
     lay = st.layout
+    if "z_of_raw" in lay.cache:
+        return lay.cache["z_of_raw"]
     slave_nodes = {c.slave_node for c in lay.connections if c.kind != "loop"}
     z_of_raw = -np.ones(lay.n_raw, dtype=int)
     col = 0
@@ -58,6 +110,8 @@ def _master_columns(st: Structure):
     for c in lay.connections:
         z_of_raw[c.theta] = np.arange(col, col + c.ndof)
         col += c.ndof
+    z_of_raw.setflags(write=False)
+    lay.cache["z_of_raw"] = (z_of_raw, col)
     return z_of_raw, col
 
 
@@ -93,23 +147,23 @@ def _tree_expressions(st: Structure, z_of_raw):
     return expr
 
 
-def _coo(expr, st, z_of_raw, n_z):
-    rows, cols, vals = [], [], []
-    for k, e in expr.items():
-        for col, blk in e.items():
-            w = blk.shape[1]
-            rows.append(np.repeat(6 * k + np.arange(6), w))
-            cols.append(np.tile(col + np.arange(w), 6))
-            vals.append(blk.ravel())
-    for c in st.layout.connections:
-        if c.ndof:
-            rows.append(c.theta)
-            cols.append(z_of_raw[c.theta])
-            vals.append(np.ones(c.ndof))
-    if not rows:
-        return sp.csr_matrix((st.layout.n_raw, n_z))
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(st.layout.n_raw, n_z))
+def _split(st, expr, z_of_raw, n_z):
+    """(master_raw, slave_raw, Ts) of the tree elimination."""
+    lay = st.layout
+    if "split" not in lay.cache:
+        master_raw = np.empty(n_z, dtype=int)
+        ok = z_of_raw >= 0
+        master_raw[z_of_raw[ok]] = np.flatnonzero(ok)
+        slaves = [k for k in range(lay.n_nodes) if not lay.clamped[k] and z_of_raw[6 * k] < 0]
+        slave_raw = (6 * np.array(slaves, dtype=int)[:, None] + np.arange(6)).ravel()
+        lay.cache["split"] = (master_raw, slaves, slave_raw)
+    master_raw, slaves, slave_raw = lay.cache["split"]
+    Ts = np.zeros((slave_raw.size, n_z))
+    for i, k in enumerate(slaves):
+        rows = Ts[6 * i:6 * i + 6]
+        for col, blk in expr[k].items():
+            rows[:, col:col + blk.shape[1]] += blk
+    return master_raw, slave_raw, Ts
 
 
 def _point_rows(st, expr, node, P, n_z, out, sign):
@@ -156,11 +210,12 @@ def eliminate(st: Structure) -> Elimination:
     Returns:
         The :class:`Elimination` (``x_raw = T z``).
     """
+    lay = st.layout
     z_of_raw, n_z = _master_columns(st)
     expr = _tree_expressions(st, z_of_raw)
-    T = _coo(expr, st, z_of_raw, n_z)
-    if not any(c.kind == "loop" for c in st.layout.connections):
-        return Elimination(T, z_of_raw, 0)
+    master_raw, slave_raw, Ts = _split(st, expr, z_of_raw, n_z)
+    if not any(c.kind == "loop" for c in lay.connections):
+        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0)
     C, preferred = _loop_rows(st, expr, z_of_raw, n_z)
     slaves, rank = _choose_loop_slaves(C, preferred)
     keep = np.setdiff1d(np.arange(n_z), slaves)
@@ -169,8 +224,7 @@ def eliminate(st: Structure) -> Elimination:
     TL = np.zeros((n_z, keep.size))
     TL[keep, np.arange(keep.size)] = 1.0
     TL[slaves] = X
-    TL[np.abs(TL) < 1e-14 * max(1.0, np.abs(X).max(initial=0.0))] = 0.0
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
-    return Elimination((T @ sp.csr_matrix(TL)).tocsr(), z2, C.shape[0] - rank)
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, C.shape[0] - rank)

@@ -9,7 +9,7 @@ nodes, and how every frame of the model is attached to a node. Nothing here depe
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -90,6 +90,8 @@ class Layout:
     frames: dict
     point_masses: tuple
     n_raw: int
+    #: per-layout numerical plans filled on first use (index arrays, constant local matrices)
+    cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def n_nodes(self) -> int:

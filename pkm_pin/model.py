@@ -60,7 +60,7 @@ class ElasticModel:
 
     def expand(self, y):
         """Raw DOFs ``x = T T_s y`` of (n,) or (n, k) independent coordinates."""
-        return self.elimination.T @ (self.condensation.Ts @ y)
+        return self.elimination.apply(self.condensation.Ts @ y)
 
     def node_displacements(self, x_raw):
         """(n_nodes, 6) ``[ux uy uz rx ry rz]`` of every node (m, rad) from raw DOFs."""
@@ -126,10 +126,7 @@ def assemble(st: Structure, mass: str = "consistent", condensation: str = "camma
         raise SpecError(f"mass must be one of {MASS_MODELS}, got {mass!r}")
     Kr, Mr, _ = raw_matrices(st, mass)
     el = eliminate(st)
-    T = el.T
-    Kz = (T.T @ Kr @ T).toarray()
-    Mz = (T.T @ Mr @ T).toarray()
-    Kz, Mz = 0.5 * (Kz + Kz.T), 0.5 * (Mz + Mz.T)
+    Kz, Mz = el.project(Kr), el.project(Mr)
     cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
     model_labels = None
     K, M, c = condense(Kz, Mz, cond, model_labels)

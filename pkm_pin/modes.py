@@ -98,14 +98,14 @@ def _solve(K, M, k, solver):
         mu, V = mu[::-1], V[:, ::-1]
         w = 1.0 / mu - sigma
         V = V / np.sqrt(np.einsum("ik,ik->k", V, M @ V))
-        return w, V, "dense"
+        return w, V, "dense", sigma
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
     w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM")
     order = np.argsort(w)
     w, V = w[order], V[:, order]
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
     V = V / np.sqrt(np.einsum("ik,ik->k", V, M @ V))
-    return w, V, "sparse"
+    return w, V, "sparse", sigma
 
 
 def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto") -> Modes:
@@ -128,9 +128,9 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
         raise SpecError(f"count must be >= 1, got {count}")
     k = min(int(count), n)
     K, M = model.K, model.M
-    w, V, used = _solve(K, M, k, solver)
+    w, V, used, sigma = _solve(K, M, k, solver)
     # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps)
-    zero = w < ZERO_RTOL * np.abs(K).max() * np.einsum("ik,ik->k", V, V)
+    zero = w < ZERO_RTOL * (np.abs(K).max() * np.einsum("ik,ik->k", V, V) + sigma)
     scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
     w = np.where(zero, 0.0, w)
     x = model.expand(V)

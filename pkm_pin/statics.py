@@ -69,7 +69,7 @@ def load_vector(model: ElasticModel, loads) -> np.ndarray:
     f = np.zeros(model.layout.n_raw)
     for frame, w in loads:
         f += model.frame_map(frame).T @ _wrench(w)
-    return model.elimination.T.T @ f
+    return model.elimination.restrict(f)
 
 
 def static_deflection(model: ElasticModel, loads) -> Deflection:
@@ -85,7 +85,7 @@ def static_deflection(model: ElasticModel, loads) -> Deflection:
     """
     loads = tuple((f, _wrench(w)) for f, w in (loads.items() if isinstance(loads, dict) else loads))
     z = _solve(model, load_vector(model, loads))
-    x = np.asarray(model.elimination.T @ z).ravel()
+    x = model.elimination.apply(z)
     x.setflags(write=False)
     return Deflection(loads, x, x[: 6 * model.layout.n_nodes].reshape(-1, 6), model)
 
@@ -96,7 +96,7 @@ def compliance(model: ElasticModel, frame: str) -> np.ndarray:
     Units: m/N, m/(N m) = rad/N, rad/(N m).
     """
     B = model.frame_map(frame)
-    F = model.elimination.T.T @ B.T.toarray()
+    F = model.elimination.restrict(B.T.toarray())
     Z = _solve(model, F)
-    C = np.asarray(B @ (model.elimination.T @ Z))
+    C = np.asarray(B @ model.elimination.apply(Z))
     return 0.5 * (C + C.T)

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Seed case a) (Fig. 3): rigid body R -- passive revolute joint -- flexible beam F.
+<!-- Seed case a) (Fig. 3): rigid body R - passive revolute joint - flexible beam F.
      Load with free_flyer=True: R is the floating root (its CoM node carries the 6 free-flyer
      coordinates). R's CoM is off its link origin and its inertia is full and rotated.
      The joint "jp" sits at d = (0.25, 0.13, -0.07) m from R's CoM, its axis is along no world

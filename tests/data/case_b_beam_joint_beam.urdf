@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Seed case b) (Fig. 4): flexible beam 1 -- passive revolute joint -- flexible beam 2.
+<!-- Seed case b) (Fig. 4): flexible beam 1 - passive revolute joint - flexible beam 2.
      Load with free_flyer=True: the floating rigid root R0 carries beam 1 through the locked
      revolute "j0", so u_1^1 (beam 1 root) is free and the whole 12x12 K_b can be compared.
      beam1: 0.5 m from j0 to jp along its link x; beam2: 0.45 m from jp to the frame "tip".

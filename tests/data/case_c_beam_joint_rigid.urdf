@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Seed case c) (Fig. 5): flexible beam -- passive revolute joint -- rigid body R2.
+<!-- Seed case c) (Fig. 5): flexible beam - passive revolute joint - rigid body R2.
      Load with free_flyer=True: the floating rigid root R0 carries the beam through the locked
      revolute "j0", so the beam's root node u_1^1 is free (a rigid offset of R0's CoM node)
      instead of clamped, and the whole 12x12 K_c of eq. 31 can be compared.
