@@ -31,15 +31,29 @@ def _element_dofs(elements):
 DENSE_ASSEMBLY = 3000
 
 
-def _scatter(blocks, dofs, n):
-    """Sum (k, m, m) blocks on (k, m) DOF index rows into an n x n matrix (dense up to
-    :data:`DENSE_ASSEMBLY`, CSR above)."""
-    rows = np.repeat(dofs, dofs.shape[1], axis=1).ravel()
-    cols = np.tile(dofs, (1, dofs.shape[1])).ravel()
-    vals = np.asarray(blocks, float).ravel()
-    if n <= DENSE_ASSEMBLY:
-        return np.bincount(rows * n + cols, weights=vals, minlength=n * n).reshape(n, n)
-    return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+def _pairs(dofs):
+    """Row and column indices of the entries of (k, m, m) blocks on (k, m) DOF rows."""
+    dofs = np.asarray(dofs, dtype=int)
+    if dofs.size == 0:
+        return np.zeros(0, int), np.zeros(0, int)
+    dofs = dofs.reshape(len(dofs), -1)
+    m = dofs.shape[1]
+    return np.repeat(dofs, m, axis=1).ravel(), np.tile(dofs, (1, m)).ravel()
+
+
+def _scatter_plan(lay, pm, order):
+    """Index arrays (rows, cols) of every K and M entry, in the order of their values."""
+    ren = (lambda d: d) if order is None else (lambda d: order[d])
+    edofs = _element_dofs(lay.elements)
+    kd = [d for c in lay.connections if c.stiffness is not None for d in c.theta]
+    rK, cK = (np.concatenate(a) for a in zip(_pairs(ren(edofs)), _pairs(ren(np.array(kd, dtype=int)[:, None]))))
+    parts = [_pairs(ren(edofs))]
+    if len(lay.rigid_nodes):
+        parts.append(_pairs(ren(6 * lay.rigid_nodes[:, None] + np.arange(6))))
+    if pm:
+        parts.append(_pairs(ren(np.array([6 * k + np.arange(6) for k, _ in pm]))))
+    rM, cM = (np.concatenate(a) for a in zip(*parts))
+    return (rK, cK), (rM, cM)
 
 
 def element_matrices(st: Structure, mass: str = "consistent"):
@@ -54,17 +68,27 @@ def element_matrices(st: Structure, mass: str = "consistent"):
     """
     if mass not in MASS_MODELS:
         raise SpecError(f"mass model must be one of {MASS_MODELS}, got {mass!r}")
-    p = st.layout.el_props
+    lay = st.layout
     if len(st.el_L) == 0:
         return np.zeros((0, 12, 12)), np.zeros((0, 12, 12))
-    Kl = stiffness_local(p["E"], p["G"], p["A"], p["Iy"], p["Iz"], p["J"], st.el_L)
+    key = ("local", mass)
+    if key not in lay.cache:  # lengths are constant: nodes are fixed in their link frames
+        lay.cache[key] = _local_matrices(lay.el_props, st.el_L, mass)
+    Kl, Ml = lay.cache[key]
+    return to_world(Kl, st.el_R), to_world(Ml, st.el_R)
+
+
+def _local_matrices(p, L, mass):
+    Kl = stiffness_local(p["E"], p["G"], p["A"], p["Iy"], p["Iz"], p["J"], L)
     fn = consistent_mass_local if mass == "consistent" else lumped_mass_local
     rot = p["rotary"]
-    Ml = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], st.el_L, rotary_inertia=False)
+    Ml = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=False)
     if np.any(rot):
-        Mr = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], st.el_L, rotary_inertia=True)
+        Mr = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=True)
         Ml = np.where(rot[:, None, None], Mr, Ml)
-    return to_world(Kl, st.el_R), to_world(Ml, st.el_R)
+    for a in (Kl, Ml):
+        a.setflags(write=False)
+    return Kl, Ml
 
 
 def rigid_dyads(st: Structure):
@@ -95,12 +119,14 @@ def point_mass_dyads(st: Structure):
     return out
 
 
-def raw_matrices(st: Structure, mass: str = "consistent"):
-    """Assemble ``K_raw`` and ``M_raw`` (CSR, ``n_raw x n_raw``).
+def raw_matrices(st: Structure, mass: str = "consistent", order=None):
+    """Assemble ``K_raw`` and ``M_raw`` (``n_raw x n_raw``).
 
     Args:
         st: the placed structure.
         mass: beam mass model, ``"consistent"`` or ``"lumped"``.
+        order: optional (n_raw,) renumbering of the raw DOFs (``new = order[old]``), used by
+            the elimination to get its blocks as contiguous slices.
 
     Returns:
         (K_raw, M_raw, (Ke, Me)) with the world element matrices for reuse; dense arrays up to
@@ -109,20 +135,24 @@ def raw_matrices(st: Structure, mass: str = "consistent"):
     lay = st.layout
     n = lay.n_raw
     Ke, Me = element_matrices(st, mass)
-    edofs = _element_dofs(lay.elements)
-    K = _scatter(Ke, edofs, n)
-    M = _scatter(Me, edofs, n)
-    rn = lay.rigid_nodes
-    if len(rn):
-        M = M + _scatter(rigid_dyads(st), 6 * rn[:, None] + np.arange(6), n)
     pm = point_mass_dyads(st)
+    kv = [k for c in lay.connections if c.stiffness is not None for k in c.stiffness]
+    blocks_M = [Me]
+    if len(lay.rigid_nodes):
+        blocks_M.append(rigid_dyads(st))
     if pm:
-        M = M + _scatter([b for _, b in pm], np.array([6 * k + np.arange(6) for k, _ in pm]), n)
-    kd, kv = [], []
-    for c in lay.connections:
-        if c.stiffness is not None:
-            kd.extend(c.theta)
-            kv.extend(c.stiffness)
-    if kd:
-        K = K + _scatter(np.asarray(kv)[:, None, None], np.asarray(kd)[:, None], n)
+        blocks_M.append(np.array([b for _, b in pm]))
+    dense = n <= DENSE_ASSEMBLY
+    key = ("scatter", None if order is None else id(order))
+    if key not in lay.cache:
+        lay.cache[key] = _scatter_plan(lay, pm, order)
+    (rK, cK), (rM, cM) = lay.cache[key]
+    vK = np.concatenate([Ke.ravel(), np.asarray(kv, float)])
+    vM = np.concatenate([b.ravel() for b in blocks_M])
+    if dense:
+        K = np.bincount(rK * n + cK, weights=vK, minlength=n * n).astype(float, copy=False).reshape(n, n)
+        M = np.bincount(rM * n + cM, weights=vM, minlength=n * n).astype(float, copy=False).reshape(n, n)
+    else:
+        K = sp.csr_matrix((vK, (rK, cK)), shape=(n, n))
+        M = sp.csr_matrix((vM, (rM, cM)), shape=(n, n))
     return K, M, (Ke, Me)

@@ -74,6 +74,29 @@ class Elimination:
         f0 = f[self.master_raw] + self.Ts.T @ f[self.slave_raw]
         return f0 if self.TL is None else self.TL.T @ f0
 
+    @property
+    def order(self) -> np.ndarray:
+        """(n_raw,) renumbering of the raw DOFs that puts the tree coordinates first (in
+        ``z0`` order), then the slave rows; :meth:`project_ordered` takes matrices assembled
+        in it (see :func:`~pkm_pin.assembly.raw_matrices`)."""
+        o = np.full(self.n_raw, self.n_raw - 1)
+        rest = np.setdiff1d(np.arange(self.n_raw), np.concatenate([self.master_raw, self.slave_raw]))
+        o[np.concatenate([self.master_raw, self.slave_raw, rest])] = np.arange(self.n_raw)
+        return o
+
+    def project_ordered(self, A) -> np.ndarray:
+        """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
+        nm, ns, Ts = self.master_raw.size, self.slave_raw.size, self.Ts
+        Ams, Ass = A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns]
+        K = A[:nm, :nm].copy()
+        X = Ams @ Ts
+        K += X
+        K += X.T
+        K += Ts.T @ (Ass @ Ts)  # symmetric to round-off: A is, and the products keep it
+        if self.TL is not None:
+            K = self.TL.T @ K @ self.TL
+        return K
+
     def project(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse)."""
         mr, sr, Ts = self.master_raw, self.slave_raw, self.Ts
@@ -83,7 +106,9 @@ class Elimination:
             Ams = A[mr][:, sr].toarray()
             Ass = A[sr][:, sr].toarray()
         else:
-            Amm, Ams, Ass = A[np.ix_(mr, mr)], A[np.ix_(mr, sr)], A[np.ix_(sr, sr)]
+            Am = A.take(mr, axis=0)
+            As = A.take(sr, axis=0)
+            Amm, Ams, Ass = Am.take(mr, axis=1), Am.take(sr, axis=1), As.take(sr, axis=1)
         X = Ams @ Ts
         K = Amm + X + X.T + Ts.T @ (Ass @ Ts)
         if self.TL is not None:
@@ -157,6 +182,7 @@ def _split(st, expr, z_of_raw, n_z):
         slaves = [k for k in range(lay.n_nodes) if not lay.clamped[k] and z_of_raw[6 * k] < 0]
         slave_raw = (6 * np.array(slaves, dtype=int)[:, None] + np.arange(6)).ravel()
         lay.cache["split"] = (master_raw, slaves, slave_raw)
+        lay.cache["order"] = None
     master_raw, slaves, slave_raw = lay.cache["split"]
     Ts = np.zeros((slave_raw.size, n_z))
     for i, k in enumerate(slaves):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .assembly import MASS_MODELS, raw_matrices
+from .assembly import DENSE_ASSEMBLY, MASS_MODELS, raw_matrices
 from .condensation import CONDENSATIONS, Condensation, condense
 from .connections import G_matrix
 from .elimination import Elimination, eliminate
@@ -124,12 +124,18 @@ def assemble(st: Structure, mass: str = "consistent", condensation: str = "camma
         raise SpecError(f"condensation must be one of {CONDENSATIONS}, got {condensation!r}")
     if mass not in MASS_MODELS:
         raise SpecError(f"mass must be one of {MASS_MODELS}, got {mass!r}")
-    Kr, Mr, _ = raw_matrices(st, mass)
     el = eliminate(st)
-    Kz, Mz = el.project(Kr), el.project(Mr)
+    lay = st.layout
+    if lay.n_raw <= DENSE_ASSEMBLY:
+        if lay.cache.get("order") is None:
+            lay.cache["order"] = el.order
+        Kr, Mr, _ = raw_matrices(st, mass, lay.cache["order"])
+        Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
+    else:
+        Kr, Mr, _ = raw_matrices(st, mass)
+        Kz, Mz = el.project(Kr), el.project(Mr)
     cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
-    model_labels = None
-    K, M, c = condense(Kz, Mz, cond, model_labels)
+    K, M, c = condense(Kz, Mz, cond)
     return ElasticModel(st, el, c, K, M, mass, condensation)
 
 
