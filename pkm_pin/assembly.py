@@ -28,7 +28,7 @@ def _element_dofs(elements):
 
 
 #: raw systems up to this size are assembled dense (faster than sparse below it)
-DENSE_ASSEMBLY = 3000
+DENSE_ASSEMBLY = 1000
 
 
 def _pairs(dofs):

@@ -20,39 +20,62 @@ CONDENSATIONS = ("cammarata", "none")
 
 @dataclass(frozen=True)
 class Condensation:
-    """Static condensation of the dense system ``K z = f`` onto the kept coordinates.
+    """Static condensation of the system ``K z = f`` onto the kept coordinates ``m``.
+
+    ``z[keep] = m``, ``z[cond] = X m`` with ``X = -K_ss^-1 K_sm``.
 
     Attributes:
-        keep: indices of ``z`` kept (``m``); cond: indices condensed (``s``).
-        Ts: (n_z, n_keep) map ``z = Ts m``.
+        n: number of coordinates of ``z``.
+        keep: indices of ``z`` kept; cond: indices condensed.
+        X: (n_s, n_keep) condensation map.
         lu: LU factors of ``K_ss`` (for load recovery), or None when nothing is condensed.
-        Ksm: (n_s, n_keep) coupling block.
+        Ksm: (n_s, n_keep) coupling block, or None.
     """
 
+    n: int
     keep: np.ndarray
     cond: np.ndarray
-    Ts: np.ndarray
+    X: np.ndarray | None
     lu: tuple | None
     Ksm: np.ndarray | None
 
+    def apply(self, m):
+        """``z = T_s m`` of (n_keep,) or (n_keep, k) kept coordinates."""
+        if self.lu is None:
+            return np.asarray(m)
+        m = np.asarray(m, float)
+        z = np.zeros((self.n,) + m.shape[1:])
+        z[self.keep] = m
+        z[self.cond] = self.X @ m
+        return z
+
+    @property
+    def Ts(self) -> np.ndarray:
+        """The map ``T_s`` as a dense (n, n_keep) matrix."""
+        return self.apply(np.eye(self.keep.size))
+
     def reduce_load(self, f):
-        """Condensed load ``f_m - K_ms K_ss^-1 f_s`` of (n_z, ...) loads."""
+        """Condensed load ``f_m - K_ms K_ss^-1 f_s`` of (n, ...) loads."""
         f = np.asarray(f, float)
         if self.lu is None:
-            return f[self.keep]
+            return f
         return f[self.keep] - self.Ksm.T @ sla.lu_solve(self.lu, f[self.cond])
 
     def recover(self, um, f):
         """Full ``z`` from the kept solution and the load: ``s = K_ss^-1 (f_s - K_sm m)``."""
-        z = self.Ts @ um if self.lu is None else np.zeros((self.Ts.shape[0],) + np.shape(um)[1:])
-        if self.lu is not None:
-            z[self.keep] = um
-            z[self.cond] = sla.lu_solve(self.lu, np.asarray(f, float)[self.cond] - self.Ksm @ um)
+        if self.lu is None:
+            return np.asarray(um)
+        z = np.zeros((self.n,) + np.shape(um)[1:])
+        z[self.keep] = um
+        z[self.cond] = sla.lu_solve(self.lu, np.asarray(f, float)[self.cond] - self.Ksm @ um)
         return z
 
 
 def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     """Condense the coordinates ``cond`` of the dense pair (K, M).
+
+    ``K_c = K_mm + K_ms X``, ``M_c = M_mm + M_ms X + X^T M_sm + X^T M_ss X`` with
+    ``X = -K_ss^-1 K_sm`` (block form: O(n^2 n_s) instead of two n^3 products).
 
     Args:
         K, M: (n, n) symmetric stiffness and mass in the independent coordinates.
@@ -66,10 +89,10 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
         MechanismError: ``K_ss`` is singular (a condensed coordinate has no stiffness).
     """
     n = K.shape[0]
-    cond = np.asarray(sorted(set(int(c) for c in cond)), dtype=int)
-    keep = np.setdiff1d(np.arange(n), cond)
+    cond = np.unique(np.asarray(cond, dtype=int))
     if cond.size == 0:
-        return K, M, Condensation(keep, cond, np.eye(n), None, None)
+        return K, M, Condensation(n, np.arange(n), cond, None, None, None)
+    keep = np.setdiff1d(np.arange(n), cond)
     Kss = K[np.ix_(cond, cond)]
     Ksm = K[np.ix_(cond, keep)]
     w, V = np.linalg.eigh(Kss)
@@ -80,11 +103,10 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
                              f"direction (largest in {label}); use condensation='none'", V[:, :1])
     lu = sla.lu_factor(Kss)
     X = -sla.lu_solve(lu, Ksm)
-    Ts = np.zeros((n, keep.size))
-    Ts[keep, np.arange(keep.size)] = 1.0
-    Ts[cond] = X
     Kc = K[np.ix_(keep, keep)] + Ksm.T @ X
     Kc = 0.5 * (Kc + Kc.T)
-    Mc = Ts.T @ M @ Ts
+    Mms = M[np.ix_(keep, cond)]
+    Y = Mms @ X
+    Mc = M[np.ix_(keep, keep)] + Y + Y.T + X.T @ (M[np.ix_(cond, cond)] @ X)
     Mc = 0.5 * (Mc + Mc.T)
-    return Kc, Mc, Condensation(keep, cond, Ts, lu, Ksm)
+    return Kc, Mc, Condensation(n, keep, cond, X, lu, Ksm)

@@ -21,6 +21,9 @@ import scipy.sparse as sp
 from .connections import G_one
 from .structure import Structure
 
+#: above this many tree coordinates the slave rows are multiplied as a sparse matrix
+SPARSE_TS = 300
+
 _EYE = np.eye(6)
 _EYE.setflags(write=False)
 
@@ -84,36 +87,46 @@ class Elimination:
         o[np.concatenate([self.master_raw, self.slave_raw, rest])] = np.arange(self.n_raw)
         return o
 
-    def project_ordered(self, A) -> np.ndarray:
-        """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
-        nm, ns, Ts = self.master_raw.size, self.slave_raw.size, self.Ts
-        Ams, Ass = A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns]
-        K = A[:nm, :nm].copy()
-        X = Ams @ Ts
+    @cached_property
+    def _Ts_csr(self):
+        return sp.csr_matrix(self.Ts)
+
+    def _combine(self, Amm, Ams, Ass) -> np.ndarray:
+        """``Amm + Ams Ts + Ts^T Ams^T + Ts^T Ass Ts`` (then the loop map), dense result.
+
+        Slave rows are sparse (one master node and a few joint coordinates each): above
+        :data:`SPARSE_TS` coordinates they are used as a sparse matrix.
+        """
+        if self.Ts.shape[1] > SPARSE_TS:
+            Ts = self._Ts_csr
+            X = (Ts.T @ Ams.T).T
+            S = Ts.T @ (Ts.T @ Ass).T
+        else:
+            Ts = self.Ts
+            X = Ams @ Ts
+            S = Ts.T @ (Ass @ Ts)
+        K = np.array(Amm, dtype=float)
         K += X
         K += X.T
-        K += Ts.T @ (Ass @ Ts)  # symmetric to round-off: A is, and the products keep it
+        K += S  # symmetric to round-off: A is, and the products keep it
         if self.TL is not None:
             K = self.TL.T @ K @ self.TL
         return K
 
+    def project_ordered(self, A) -> np.ndarray:
+        """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
+        nm, ns = self.master_raw.size, self.slave_raw.size
+        return self._combine(A[:nm, :nm], A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns])
+
     def project(self, A) -> np.ndarray:
-        """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse)."""
-        mr, sr, Ts = self.master_raw, self.slave_raw, self.Ts
+        """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse CSR)."""
+        mr, sr = self.master_raw, self.slave_raw
         if sp.issparse(A):
             A = A.tocsr()
-            Amm = A[mr][:, mr].toarray()
-            Ams = A[mr][:, sr].toarray()
-            Ass = A[sr][:, sr].toarray()
-        else:
-            Am = A.take(mr, axis=0)
-            As = A.take(sr, axis=0)
-            Amm, Ams, Ass = Am.take(mr, axis=1), Am.take(sr, axis=1), As.take(sr, axis=1)
-        X = Ams @ Ts
-        K = Amm + X + X.T + Ts.T @ (Ass @ Ts)
-        if self.TL is not None:
-            K = self.TL.T @ K @ self.TL
-        return 0.5 * (K + K.T)
+            Am, As = A[mr], A[sr]
+            return self._combine(Am[:, mr].toarray(), Am[:, sr].toarray(), As[:, sr].toarray())
+        Am, As = A.take(mr, axis=0), A.take(sr, axis=0)
+        return self._combine(Am.take(mr, axis=1), Am.take(sr, axis=1), As.take(sr, axis=1))
 
     @cached_property
     def T(self) -> sp.csr_matrix:

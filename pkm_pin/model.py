@@ -20,6 +20,7 @@ from .elimination import Elimination, eliminate
 from .errors import SpecError
 from .layout import Layout
 from .structure import Structure, place
+from .threads import limited_blas
 
 _AXES = ("ux", "uy", "uz", "rx", "ry", "rz")
 
@@ -60,7 +61,7 @@ class ElasticModel:
 
     def expand(self, y):
         """Raw DOFs ``x = T T_s y`` of (n,) or (n, k) independent coordinates."""
-        return self.elimination.apply(self.condensation.Ts @ y)
+        return self.elimination.apply(self.condensation.apply(y))
 
     def node_displacements(self, x_raw):
         """(n_nodes, 6) ``[ux uy uz rx ry rz]`` of every node (m, rad) from raw DOFs."""
@@ -139,6 +140,7 @@ def assemble(st: Structure, mass: str = "consistent", condensation: str = "camma
     return ElasticModel(st, el, c, K, M, mass, condensation)
 
 
+@limited_blas
 def build_model(layout: Layout, q=None, *, mass: str = "consistent", condensation: str = "cammarata",
                 data=None) -> ElasticModel:
     """Build the elastic model of a layout at configuration ``q``.

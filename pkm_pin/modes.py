@@ -15,21 +15,18 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from threadpoolctl import ThreadpoolController
 
 from .errors import PkmPinError, SpecError
 from .model import ElasticModel
+from .threads import limited_blas
 
 #: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
-DENSE_LIMIT = 700
+DENSE_LIMIT = 250
 #: a mode is a zero (mechanism / rigid-body) mode when ``w^2 < ZERO_RTOL |K|_max |phi|^2``,
 #: i.e. its strain energy is at the round-off level of K (``1e3`` machine epsilons)
 ZERO_RTOL = 1e3 * np.finfo(float).eps
 SOLVERS = ("auto", "dense", "sparse")
-#: BLAS threads for the dense solve: one thread is fastest for these sizes (and immune to
-#: oversubscription when sweeps run one process per core)
-DENSE_THREADS = 1
-_POOL = ThreadpoolController()
+
 #: shift of the shift-invert solves, relative to max(diag K / diag M)
 SHIFT_RTOL = 1e-9
 
@@ -90,8 +87,7 @@ def _solve(K, M, k, solver):
         # dense shift-invert: the largest mu of M phi = mu (K + sigma M) phi are the lowest
         # lambda = 1/mu - sigma, computed to relative (not absolute) accuracy
         try:
-            with _POOL.limit(limits=DENSE_THREADS, user_api="blas"):
-                mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
+            mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
         except np.linalg.LinAlgError as e:
             raise PkmPinError(f"K + sigma M is not positive definite (negative stiffness or a coordinate "
                               f"without mass): {e}") from e
@@ -108,6 +104,7 @@ def _solve(K, M, k, solver):
     return w, V, "sparse", sigma
 
 
+@limited_blas
 def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto") -> Modes:
     """Lowest ``count`` natural modes of an elastic model.
 
@@ -130,8 +127,9 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     K, M = model.K, model.M
     w, V, used, sigma = _solve(K, M, k, solver)
     # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps)
-    zero = w < ZERO_RTOL * (np.abs(K).max() * np.einsum("ik,ik->k", V, V) + sigma)
-    scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
+    kmax = max(float(K.max()), -float(K.min()), 1e-300)
+    vv = np.einsum("ik,ik->k", V, V)
+    zero = w < ZERO_RTOL * (kmax * vv + sigma)
     w = np.where(zero, 0.0, w)
     x = model.expand(V)
     nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
@@ -143,7 +141,7 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     KV, MV = K @ V, (M @ V) * w
     res = np.linalg.norm(KV - MV, axis=0) / np.maximum(np.linalg.norm(KV, axis=0) + np.linalg.norm(MV, axis=0), 1e-300)
     # zero modes: |K phi| relative to |K| |phi| (their w^2 M phi term is zero)
-    kn = max(np.abs(K).max(), 1e-300) * np.linalg.norm(V, axis=0)
+    kn = kmax * np.sqrt(vv)
     res = np.where(zero, np.linalg.norm(KV, axis=0) / kn, res)
     f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
     for a in (f, w, V, nodal, res):

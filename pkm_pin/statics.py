@@ -16,6 +16,7 @@ import scipy.linalg as sla
 
 from .errors import MechanismError, SpecError
 from .model import ElasticModel
+from .threads import limited_blas
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,7 @@ def load_vector(model: ElasticModel, loads) -> np.ndarray:
     return model.elimination.restrict(f)
 
 
+@limited_blas
 def static_deflection(model: ElasticModel, loads) -> Deflection:
     """Deflection under wrenches at frames.
 
@@ -90,6 +92,7 @@ def static_deflection(model: ElasticModel, loads) -> Deflection:
     return Deflection(loads, x, x[: 6 * model.layout.n_nodes].reshape(-1, 6), model)
 
 
+@limited_blas
 def compliance(model: ElasticModel, frame: str) -> np.ndarray:
     """6x6 Cartesian compliance at a frame's origin: ``[u; r] = C [F; C]`` (world axes).
 
