@@ -19,10 +19,18 @@ from .spec_toml import load_spec
 from .statics import Deflection, compliance as _compliance, static_deflection
 
 
+def shipped_spec_path(robot: Robot) -> Path | None:
+    """The TOML beside a robot's URDF with the same stem (elastic data of shipped robots)."""
+    p = Path(robot.urdf_path).with_suffix(".toml")
+    return p if p.is_file() else None
+
+
 def resolve_spec(robot: Robot, spec=None) -> ElasticSpec:
-    """A spec object from None (embedded defaults), a TOML path, or an ElasticSpec."""
+    """A spec object from None (the robot's own TOML beside its URDF if it has one, else the
+    embedded defaults), a TOML path, or an ElasticSpec."""
     if spec is None:
-        return default_spec(robot)
+        own = shipped_spec_path(robot)
+        return load_spec(own) if own else default_spec(robot)
     if isinstance(spec, ElasticSpec):
         return spec
     return load_spec(Path(spec))

@@ -70,10 +70,18 @@ class Connection:
         return self.node_a if self.slave == "b" else self.node_b
 
 
-def joint_state(spec, name: str, nv: int, free_root: bool):
-    """Resolved (state, stiffness array) of a movable joint from the spec."""
-    if free_root and name not in spec.joints:
-        return PASSIVE, None
+def joint_state(spec, name: str, nv: int, free_root: bool, actuated=()):
+    """Resolved (state, stiffness array) of a joint from the spec.
+
+    Joints the spec does not name: a free-flyer root is passive (a free body); on a robot that
+    declares its actuated joints (a PKM), actuated joints are locked and every other joint is
+    passive (seed §2, §7.1); otherwise the spec's default state applies.
+    """
+    if name not in spec.joints:
+        if free_root:
+            return PASSIVE, None
+        if actuated:
+            return (LOCKED if name in actuated else PASSIVE), None
     js = spec.joint(name)
     if js.state != ELASTIC:
         return js.state, None
@@ -123,7 +131,7 @@ def tree_connections(builder, owner: dict, attach, dof0: int):
             point_joint, point_local = k, np.zeros(3)
             nv = model.joints[k].nv
             free_root = model.joints[k].shortname() == "JointModelFreeFlyer"
-            state, stiff = joint_state(spec, name, nv, free_root)
+            state, stiff = joint_state(spec, name, nv, free_root, getattr(builder.robot, "actuated", ()))
         else:
             name, kind, jid = af.name, "fixed", 0
             p_parent = np.array(af.placement.translation)
@@ -170,10 +178,7 @@ def loop_connections(builder, owner: dict, attach, dof0: int, slaved: set):
         node_b = attach(lj.link_b, np.array(Mb.translation))
         H = np.asarray(Ma.rotation) @ lj.motion_subspace()[:3], np.asarray(Ma.rotation) @ lj.motion_subspace()[3:]
         H = np.vstack(H)
-        state = spec.joint(lj.name).state if lj.name in spec.joints else PASSIVE
-        stiff = None
-        if state == ELASTIC:
-            state, stiff = joint_state(spec, lj.name, H.shape[1], False)
+        state, stiff = joint_state(spec, lj.name, H.shape[1], False) if lj.name in spec.joints else (PASSIVE, None)
         ndof = 0 if state == LOCKED else H.shape[1]
         ka, kb = kinds[builder.node_body[node_a]], kinds[builder.node_body[node_b]]
         slave = "a" if (ka == "flexible" and kb != "flexible" and node_a not in slaved) else "b"

@@ -280,19 +280,20 @@ class _Builder:
             connections=tuple(conns), frames=frames, point_masses=tuple(pms), n_raw=n_raw)
 
 
-def build_layout(robot: Robot, spec: ElasticSpec, loops=()) -> Layout:
+def build_layout(robot: Robot, spec: ElasticSpec, loops=None) -> Layout:
     """Build the topology of the elastic model of ``robot`` described by ``spec``.
 
     Args:
         robot: a loaded :class:`~pkm_pin.robot.Robot`.
         spec: the elastic specification (names are checked against the robot).
-        loops: loop-closure joints (:class:`~pkm_pin.loops.LoopJoint`) closing the tree.
+        loops: loop-closure joints (:class:`~pkm_pin.loops.LoopJoint`) closing the tree;
+            default the robot's own (declared in its URDF, see ``urdf/README.md``).
 
     Returns:
         The :class:`Layout`, reusable at every configuration.
     """
     tree = LinkTree(robot.model)
-    loops = tuple(loops)
+    loops = tuple(getattr(robot, "loops", ()) if loops is None else loops)
     for lj in loops:
         for l in (lj.link_a, lj.link_b):
             tree.joint_of(l)  # unknown link names raise, listing the links

@@ -227,6 +227,13 @@ class ElasticSpec:
         if not isinstance(self.source, str):
             raise SpecError(f"source must be a string, got {self.source!r}")
 
+    def __reduce__(self):
+        """Pickle support (sweeps send specs to worker processes); read-only mappings are
+        rebuilt from plain dicts."""
+        links = {k: dict(v) for k, v in self.links.items()}
+        return (ElasticSpec, (self.defaults, links, self.joint_default, dict(self.joints), self.masses,
+                              self.source))
+
     def __hash__(self) -> int:
         links = tuple(sorted((k, tuple(sorted(v.items()))) for k, v in self.links.items()))
         return hash((self.defaults, links, self.joint_default,

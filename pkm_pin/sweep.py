@@ -1,0 +1,129 @@
+"""Running a frequency map: serially, on local processes, or on a Dask cluster.
+
+Rows of the grid (see :mod:`pkm_pin.workspace`) are independent tasks. Workers rebuild the
+robot and layout once (cached per process) from the robot's URDF path and the spec, so only
+small arguments travel. Results are bitwise those of the serial sweep.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+import numpy as np
+
+from .errors import SpecError
+from .layout import build_layout
+from .robot import load_robot
+from .workspace import MapOptions, assemble_map, estimate_bounds, make_grid, rows_of, solve_row
+
+EXECUTORS = ("serial", "processes", "dask")
+_CACHE: dict = {}
+
+
+def _layout_for(source, spec):
+    key = (source, spec)
+    if key not in _CACHE:
+        path, free_flyer = source
+        robot = load_robot(path, geometry=False, free_flyer=free_flyer)
+        _CACHE.clear()
+        _CACHE[key] = build_layout(robot, spec)
+    return _CACHE[key]
+
+
+def _row_task(source, spec, targets, q_home, step, options):
+    """One row, in whatever process runs it."""
+    from .threads import limited_blas
+
+    return limited_blas(solve_row)(_layout_for(source, spec), targets, q_home, step, options)
+
+
+def _progress(total, enabled, desc):
+    if not enabled:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # progress bars are optional
+        return None
+    return tqdm(total=total, desc=desc, unit="row", file=sys.stderr)
+
+
+def frequency_map(layout, *, step: float = 0.05, bounds: dict | None = None, fixed: dict | None = None,
+                  options: MapOptions | None = None, executor: str = "serial", workers: int | None = None,
+                  scheduler: str | None = None, progress: bool = True):
+    """First natural frequency over the constant-orientation workspace.
+
+    Args:
+        layout: the elastic layout of a robot with a declared task (a PKM from ``urdf/``).
+        step: cube side of the grid (m); the seed uses 0.05.
+        bounds: position coordinate -> (low, high) (m); default a box reaching as far as the
+            IKP converges from the home pose along each axis.
+        fixed: values of the non-swept task coordinates (default the home pose's).
+        options: numerical choices (:class:`~pkm_pin.workspace.MapOptions`).
+        executor: ``serial``, ``processes`` (local process pool) or ``dask``.
+        workers: number of processes / local Dask workers (default: CPU count).
+        scheduler: Dask scheduler address (``tcp://host:8786``), or ``"local"`` (default) for
+            a local cluster started for the sweep.
+        progress: show a progress bar on stderr.
+
+    Returns:
+        The :class:`~pkm_pin.workspace.FrequencyMap`.
+    """
+    if executor not in EXECUTORS:
+        raise SpecError(f"executor must be one of {EXECUTORS}, got {executor!r}")
+    options = options or MapOptions()
+    robot = layout.robot
+    bounds = bounds or estimate_bounds(robot, step)
+    axes, fixed, targets = make_grid(robot, step, bounds, fixed)
+    shape = tuple(len(a) for a in axes.values())
+    rows = rows_of(targets, shape)
+    q_home = np.array(robot.q0)
+    source = (str(robot.urdf_path), bool(robot.free_flyer))
+    args = [(source, layout.spec, targets[r], q_home, step, options) for r in rows]
+    bar = _progress(len(rows), progress, f"f1 map {robot.name}")
+    results = [None] * len(rows)
+    if executor == "serial":
+        _CACHE[(source, layout.spec)] = layout
+        for i, a in enumerate(args):
+            results[i] = _row_task(*a)
+            bar and bar.update()
+    elif executor == "processes":
+        import multiprocessing as mp
+
+        with ProcessPoolExecutor(workers or os.cpu_count(), mp_context=mp.get_context("spawn")) as ex:
+            futs = {ex.submit(_row_task, *a): i for i, a in enumerate(args)}
+            for f in as_completed(futs):
+                results[futs[f]] = f.result()
+                bar and bar.update()
+    else:
+        results = _dask_rows(args, workers, scheduler, bar)
+    if bar:
+        bar.close()
+    return assemble_map(robot, axes, fixed, targets, rows, results, step, options)
+
+
+def _dask_rows(args, workers, scheduler, bar):
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed as das_completed
+    except ImportError as e:  # pragma: no cover - optional dependency
+        raise SpecError("executor='dask' needs dask[distributed] (pip install 'pkm_pin[sweep]')") from e
+    cluster = None
+    if scheduler in (None, "local"):
+        cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        futs = [client.submit(_row_task, *a, pure=False) for a in args]
+        index = {f.key: i for i, f in enumerate(futs)}
+        results = [None] * len(args)
+        for f in das_completed(futs):
+            results[index[f.key]] = f.result()
+            bar and bar.update()
+        return results
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
