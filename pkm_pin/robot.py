@@ -7,7 +7,7 @@ Lengths are in m, masses in kg, rotational inertias in kg m^2, angles in rad.
 from __future__ import annotations
 
 import importlib.metadata
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -15,6 +15,8 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import PkmPinError, SpecError, UnknownNameError
+from pkm_pin.loops import LoopJoint
+from pkm_pin.urdf_ext import Task, add_loop_frames, closed_poses, parse_pkm
 
 __all__ = ["ERD_ROBOTS", "Robot", "RobotEntry", "RobotFileError", "available_robots",
            "link_inertias", "load_robot", "package_dirs", "robots_dir", "shipped_dir"]
@@ -138,6 +140,12 @@ class Robot:
             entry, else ``pin.neutral(model)``.
         reference_configurations: All SRDF postures by name, each (nq,) and read-only.
         free_flyer: True if joint 1 is a free-flyer root joint.
+        loops: Loop-closure joints declared in the URDF (``urdf/README.md``); the model has
+            two OP_FRAMEs ``<loop>__a`` / ``<loop>__b`` per loop joint (its joint frames).
+        actuated: Actuated URDF joint names (the others are passive).
+        task: Frame and coordinates the inverse kinematics prescribes, or None.
+        poses: Declared poses by name, closed by the kinematics (loops closed to 1e-12),
+            each (nq,) and read-only; ``q0`` is ``poses["home"]`` when there is one.
     """
 
     name: str
@@ -149,6 +157,10 @@ class Robot:
     q0: np.ndarray
     reference_configurations: dict[str, np.ndarray]
     free_flyer: bool
+    loops: tuple[LoopJoint, ...] = ()
+    actuated: tuple[str, ...] = ()
+    task: Task | None = None
+    poses: dict[str, np.ndarray] = field(default_factory=dict)
 
     def frame_id(self, name: str) -> int:
         """Index of the frame called ``name`` in ``model.frames``.
@@ -226,7 +238,8 @@ def load_robot(
     free_flyer: bool | None = None,
     package_dirs: tuple[str, ...] | None = None,
 ) -> Robot:
-    """Load a robot with pinocchio.
+    """Load a robot with pinocchio, with its ``urn:pkm_pin`` declarations (loops, actuated
+    joints, task, poses; see ``urdf/README.md``).
 
     Args:
         robot: A name from :func:`available_robots`, a path to a ``.urdf`` file, or a Robot
@@ -243,7 +256,9 @@ def load_robot(
     Raises:
         UnknownNameError: ``robot`` is neither a known name nor a path.
         RobotFileError: The URDF path, its SRDF or (``geometry=True``) a mesh does not exist.
-        SpecError: Pinocchio cannot parse the URDF.
+        SpecError: Pinocchio cannot parse the URDF, a ``pkm:`` declaration is wrong or a
+            declared pose cannot be closed.
+        UnknownNameError: A ``pkm:`` declaration names an unknown link, joint or frame.
     """
     if isinstance(robot, Robot):
         return robot
@@ -256,6 +271,8 @@ def load_robot(
     except (ValueError, RuntimeError, IndexError) as exc:
         hint = "" if ff else " (a single-link URDF needs free_flyer=True)"
         raise SpecError(f"pinocchio cannot parse URDF {path}: {exc}{hint}") from exc
+    pkm = parse_pkm(path, model)
+    model = add_loop_frames(model, pkm.loops) if pkm.loops else model
     visual = collision = None
     if geometry:
         kinds = (pin.GeometryType.VISUAL, pin.GeometryType.COLLISION)
@@ -280,7 +297,12 @@ def load_robot(
             if entry.ref_posture not in refs:
                 raise UnknownNameError("reference configuration", entry.ref_posture, refs)
             q0 = refs[entry.ref_posture]
-    return Robot(name, path, model, collision, visual, dirs, _read_only(q0), refs, ff)
+    rob = Robot(name, path, model, collision, visual, dirs, _read_only(q0), refs, ff,
+                pkm.loops, pkm.actuated, pkm.task)
+    if not pkm.poses:
+        return rob
+    poses = closed_poses(rob, pkm.poses)
+    return replace(rob, poses=poses, q0=poses.get("home", rob.q0))
 
 
 def _from_parameters(params: np.ndarray, tol: float) -> pin.Inertia:

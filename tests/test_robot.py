@@ -266,3 +266,54 @@ def test_link_inertias_match_urdf_exactly(test_urdf: Path, free_flyer: bool):
         assert inertia.mass == pytest.approx(mass, abs=1e-12), link
         np.testing.assert_allclose(inertia.lever, com, rtol=0, atol=1e-12, err_msg=link)
         np.testing.assert_allclose(inertia.inertia, rot, rtol=0, atol=1e-12, err_msg=link)
+
+
+# ---------------------------------------------------------------- pkm: declarations
+
+LOOPS_DIR = Path(__file__).resolve().parent / "data" / "loops"
+
+
+def test_pkm_declarations_are_loaded():
+    rob = load_robot(LOOPS_DIR / "five_bar.urdf")
+    assert [lj.name for lj in rob.loops] == ["c_joint"]
+    assert rob.actuated == ("left_base", "right_base")
+    assert rob.task.frame == "tcp" and rob.task.dofs == ("x", "y")
+    assert list(rob.poses) == ["home", "left"]
+    assert rob.q0 is rob.poses["home"] and not rob.q0.flags.writeable
+    for q in rob.poses.values():
+        assert q.shape == (rob.model.nq,) and not q.flags.writeable
+    for side, link in (("a", "left_distal"), ("b", "right_distal")):
+        f = rob.model.frames[rob.frame_id(f"c_joint__{side}")]
+        assert f.type == pin.FrameType.OP_FRAME and rob.model.frames[f.parentFrame].name == link
+    assert "c_joint__a" not in rob.link_names()
+    assert rob.visual_model is not None  # geometry built on the model with the loop frames
+    # the loop frames carry no inertia: per-link inertias are unchanged
+    bare = pin.buildModelFromUrdf(str(LOOPS_DIR / "five_bar.urdf"))
+    assert set(link_inertias(rob.model)) == set(link_inertias(bare))
+
+
+def test_robots_without_declarations_get_empty_values(test_urdf: Path):
+    for rob in (load_robot("ur5", geometry=False), load_robot(test_urdf, geometry=False)):
+        assert rob.loops == () and rob.actuated == () and rob.task is None and rob.poses == {}
+    ur5 = load_robot("ur5", geometry=False)
+    old = Robot(*(getattr(ur5, f) for f in ("name", "urdf_path", "model", "collision_model",
+                                             "visual_model", "package_dirs", "q0",
+                                             "reference_configurations", "free_flyer")))
+    assert old.loops == () and old.poses == {}
+
+
+def test_pose_that_cannot_be_closed_raises(tmp_path: Path):
+    text = (LOOPS_DIR / "five_bar.urdf").read_text().replace('task="0 0.35"', 'task="0 0.7"')
+    path = tmp_path / "far.urdf"
+    path.write_text(text)
+    with pytest.raises(SpecError, match="pose 'home' .* cannot be closed.*out of reach"):
+        load_robot(path, geometry=False)
+
+
+def test_bad_declaration_raises_on_load(tmp_path: Path):
+    text = (LOOPS_DIR / "five_bar.urdf").read_text()
+    text = text.replace('<pkm:link_b link="right_distal"', '<pkm:link_b link="rd"')
+    path = tmp_path / "bad.urdf"
+    path.write_text(text)
+    with pytest.raises(UnknownNameError, match="right_distal"):
+        load_robot(path, geometry=False)

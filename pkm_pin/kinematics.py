@@ -1,0 +1,349 @@
+"""Loop closure, inverse and direct kinematics of closed-loop robots, on pinocchio.
+
+Residuals are built from pinocchio frame placements; their Jacobians (n_rows, nv) from the
+``LOCAL_WORLD_ALIGNED`` frame Jacobians ``[v; w]`` of the loop frames ``<loop>__a/b`` (see
+:func:`pkm_pin.urdf_ext.add_loop_frames`) and of the task frame, so that for any joint type
+``r(q (+) dq) = r(q) + J dq + O(dq^2)`` with ``(+)`` = ``pin.integrate``. Lengths in m,
+angles in rad; position rows in m, rotation rows in rad (or sines of angles, dimensionless).
+
+Closure rows per loop-joint type: :data:`pkm_pin.loops.CLOSURE_ROWS` and the table in
+:mod:`pkm_pin.loops` (revolute 5, prismatic 5, spherical 3, universal 4, fixed 6).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import KinematicsError, SpecError, UnknownNameError
+from .robot import frame_index
+from .urdf_ext import Task, loop_frame_names
+
+__all__ = ["IKResult", "actuated_indices", "actuated_values",
+           "closure_jacobian", "closure_residual", "continuation", "mobility",
+           "platform_twist_basis", "solve_dk", "solve_ik", "task_jacobian", "task_residual"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True, eq=False)
+class IKResult:
+    """A converged kinematic solution.
+
+    Attributes:
+        q: Configuration (nq,), read-only.
+        closure_residual: max |closure residual| at q (m or rad).
+        task_residual: max |task residual| at q (m or rad); 0 for the direct problem.
+        iterations: Number of trial steps taken (each one residual + Jacobian evaluation).
+    """
+
+    q: np.ndarray
+    closure_residual: float
+    task_residual: float
+    iterations: int
+
+
+def _loop_frame_ids(robot) -> list[tuple[int, int]]:
+    ids = []
+    for lj in robot.loops:
+        for name in loop_frame_names(lj):
+            if not robot.model.existFrame(name):
+                raise SpecError(f"the model has no frame {name!r} of loop joint {lj.name!r}: "
+                                "load the robot with load_robot or add "
+                                "pkm_pin.urdf_ext.add_loop_frames")
+        ids.append(tuple(int(robot.model.getFrameId(n)) for n in loop_frame_names(lj)))
+    return ids
+
+
+def _update(model, data, q) -> None:
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+
+
+def _at(robot, q) -> pin.Data:
+    data = robot.model.createData()
+    _update(robot.model, data, np.asarray(q, float))
+    return data
+
+
+def _closure(robot, data, ids) -> tuple[np.ndarray, np.ndarray]:
+    model = robot.model
+    r, J = [np.zeros(0)], [np.zeros((0, model.nv))]
+    for lj, (fa, fb) in zip(robot.loops, ids):
+        Ja = pin.getFrameJacobian(model, data, fa, _LWA)
+        Jb = pin.getFrameJacobian(model, data, fb, _LWA)
+        ri, Ji = lj.closure_rows(data.oMf[fa], data.oMf[fb], Ja, Jb)
+        r.append(ri)
+        J.append(Ji)
+    return np.concatenate(r), np.vstack(J)
+
+
+def closure_residual(robot, q) -> np.ndarray:
+    """Stacked loop-closure residual at q; rows per joint type in the module table.
+
+    Args:
+        robot: A :class:`~pkm_pin.robot.Robot` (its ``loops`` and loop frames).
+        q: Configuration (nq,).
+
+    Returns:
+        (sum of rows,) in m (position rows) and rad or sine (rotation rows); zero when closed.
+    """
+    return _closure(robot, _at(robot, q), _loop_frame_ids(robot))[0]
+
+
+def closure_jacobian(robot, q) -> np.ndarray:
+    """(n_rows, nv) derivative of :func:`closure_residual` along ``pin.integrate``."""
+    return _closure(robot, _at(robot, q), _loop_frame_ids(robot))[1]
+
+
+def _task_of(robot, task: Task | None) -> Task:
+    task = task if task is not None else robot.task
+    if task is None:
+        raise SpecError(f"robot {robot.name!r} has no task: declare <pkm:task> or pass task=")
+    return task
+
+
+def _task(robot, data, fid, task: Task, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return task.rows(data.oMf[fid], pin.getFrameJacobian(robot.model, data, fid, _LWA), t)
+
+
+def task_residual(robot, q, target, *, task: Task | None = None) -> np.ndarray:
+    """Task residual ``x(q) - x*`` over the task dofs (angles wrapped to (-pi, pi]).
+
+    Args:
+        robot: A Robot with a task (or pass ``task``).
+        q: Configuration (nq,).
+        target: Task values in the order of ``task.dofs`` (m, rad), a {dof: value} dict, or a
+            pin.SE3 (its xyz and roll/pitch/yaw, ``R = Rz(rz) Ry(ry) Rx(rx)``).
+        task: Overrides ``robot.task``.
+
+    Returns:
+        (len(dofs),) in m and rad.
+    """
+    task = _task_of(robot, task)
+    fid = frame_index(robot.model, task.frame)
+    return _task(robot, _at(robot, q), fid, task, task.values(target))[0]
+
+
+def task_jacobian(robot, q, *, task: Task | None = None) -> np.ndarray:
+    """(len(dofs), nv) derivative of :func:`task_residual`: linear rows of the LWA frame
+    Jacobian, and ``d rpy / dt = E(rpy)^-1 w`` (``pin.rpy.computeRpyJacobianInverse``)."""
+    task = _task_of(robot, task)
+    fid = frame_index(robot.model, task.frame)
+    return _task(robot, _at(robot, q), fid, task, np.zeros(len(task.dofs)))[1]
+
+
+def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
+    """Levenberg-Marquardt on the stacked residual with pin.integrate steps.
+
+    Step: dq = -V diag(s / (s^2 + lam)) U^T r over the free columns (minimum norm; singular
+    values below 1e-12 s_max dropped), lam = mu s_max^2, mu / 10 after a step that lowers
+    |r|^2 and x 10 after one that does not; |dq| <= 0.5 per coordinate. Fails when
+    mu > 1e8, when 10 iterations lowered |r|^2 by less than 1e-4 of it (a local minimum
+    of |r| > 0: out of reach), or at max_iter.
+    """
+    model = robot.model
+    q = pin.normalize(model, np.asarray(q0, float).copy())
+    rc, Jc, rt, Jt = fun(q)
+    mu, it, svd, polished, costs = 1e-4, 0, None, False, []
+    while True:
+        ec, et = float(np.max(np.abs(rc), initial=0.0)), float(np.max(np.abs(rt), initial=0.0))
+        r = np.concatenate([rc, rt])
+        cost = float(r @ r)
+        costs.append(cost)
+        stalled = len(costs) > 10 and costs[-11] - cost < 1e-4 * costs[-11]
+        if ec <= tol and et <= tol:
+            if polished or cost == 0.0 or it >= max_iter:
+                q.setflags(write=False)
+                return IKResult(q, ec, et, it)
+            polished = True  # one more step, kept if it lowers |r|: ends near round-off
+        elif it >= max_iter or mu > 1e8 or stalled:
+            raise KinematicsError(
+                f"{what}: no convergence after {it} iterations (out of reach or singular): "
+                f"closure residual {ec:.3e}, task residual {et:.3e} (max abs, m or rad)")
+        it += 1
+        if svd is None:
+            svd = np.linalg.svd(np.vstack([Jc, Jt])[:, cols], full_matrices=False)
+        U, s, Vt = svd
+        lam = mu * (s[0] ** 2 if s.size else 1.0)
+        gain = np.where(s > 1e-12 * (s[0] if s.size else 1.0), s / (s**2 + lam), 0.0)
+        dq = np.zeros(model.nv)
+        dq[cols] = -Vt.T @ (gain * (U.T @ r))
+        big = np.max(np.abs(dq), initial=0.0)
+        if big > 0.5:  # at most 0.5 rad (or m) per joint and step: stay in the working mode
+            dq *= 0.5 / big
+        qn = pin.integrate(model, q, dq)
+        new = fun(qn)
+        rn = np.concatenate([new[0], new[2]])
+        cost_new = float(rn @ rn)
+        if cost_new < cost:
+            q, (rc, Jc, rt, Jt), svd = qn, new, None
+            mu = max(mu / 10.0, 1e-14)
+        else:
+            mu *= 10.0
+
+
+def _problem(robot, target, task):
+    """fun(q) -> (closure r, J, task r, J) for the IKP (target None: closure only)."""
+    model, ids = robot.model, _loop_frame_ids(robot)
+    data = model.createData()
+    if target is not None:
+        task = _task_of(robot, task)
+        t, fid = task.values(target), frame_index(model, task.frame)
+    empty = (np.zeros(0), np.zeros((0, model.nv)))
+
+    def fun(q):
+        _update(model, data, q)
+        rc, Jc = _closure(robot, data, ids)
+        return (rc, Jc, *(_task(robot, data, fid, task, t) if target is not None else empty))
+
+    return fun
+
+
+def solve_ik(robot, target, *, q0=None, task: Task | None = None, tol: float = 1e-12,
+             max_iter: int = 100) -> IKResult:
+    """Inverse kinematics: loops closed and the task frame at ``target``.
+
+    Args:
+        robot: A Robot (loops and task; a serial robot works too with ``task=``).
+        target: Task values (see :func:`task_residual`); None closes the loops only.
+        q0: Initial configuration (nq,), it selects the working mode; default ``robot.q0``.
+        task: Overrides ``robot.task``.
+        tol: Convergence bound on max |residual| for the closure and the task (m, rad).
+        max_iter: Maximum number of trial steps.
+
+    Returns:
+        The :class:`IKResult`.
+
+    Raises:
+        KinematicsError: No convergence (out of reach or singular); gives the residuals and
+            the iteration count.
+    """
+    q0 = robot.q0 if q0 is None else q0
+    fun = _problem(robot, target, task)
+    what = "solve_ik (loops only)"
+    if target is not None:
+        what = f"solve_ik(target={np.round(_task_of(robot, task).values(target), 9).tolist()})"
+    return _lm(robot, q0, fun, np.arange(robot.model.nv), tol, max_iter, what)
+
+
+def actuated_indices(robot) -> tuple[np.ndarray, np.ndarray]:
+    """(q indices, v indices) of the actuated joints, in ``robot.actuated`` order."""
+    m = robot.model
+    qi, vi = [], []
+    for name in robot.actuated:
+        j = m.joints[m.getJointId(name)]
+        qi.extend(range(j.idx_q, j.idx_q + j.nq))
+        vi.extend(range(j.idx_v, j.idx_v + j.nv))
+    return np.array(qi, dtype=int), np.array(vi, dtype=int)
+
+
+def actuated_values(robot, q) -> np.ndarray:
+    """The actuated joints' entries of q (pinocchio q layout, rad or m)."""
+    return np.asarray(q, float)[actuated_indices(robot)[0]].copy()
+
+
+def solve_dk(robot, actuated_values, *, q0=None, tol: float = 1e-12,
+             max_iter: int = 100) -> IKResult:
+    """Direct kinematics: actuated joints held at given values, loops closed.
+
+    Args:
+        robot: A Robot with ``actuated`` joints.
+        actuated_values: Their q entries in ``robot.actuated`` order (pinocchio q layout:
+            rad, m; (cos, sin) for continuous joints), or a {joint name: value(s)} dict.
+        q0: Initial guess of the passive joints (nq,), it selects the assembly mode;
+            default ``robot.q0``.
+        tol, max_iter: As in :func:`solve_ik`.
+
+    Returns:
+        The :class:`IKResult` (``task_residual`` 0).
+
+    Raises:
+        SpecError: Wrong number of values or unknown joint names.
+        KinematicsError: The loops cannot be closed from q0.
+    """
+    qi, vi = actuated_indices(robot)
+    if isinstance(actuated_values, dict):
+        bad = set(actuated_values) - set(robot.actuated)
+        if bad:
+            raise UnknownNameError("actuated joint", sorted(bad)[0], robot.actuated)
+        actuated_values = np.concatenate([np.atleast_1d(actuated_values[n])
+                                          for n in robot.actuated])
+    vals = np.asarray(actuated_values, float).reshape(-1)
+    if vals.size != qi.size:
+        raise SpecError(f"{vals.size} actuated values for {qi.size} q entries of {robot.actuated}")
+    q = np.array(robot.q0 if q0 is None else q0, float)
+    q[qi] = vals
+    free = np.setdiff1d(np.arange(robot.model.nv), vi)
+    return _lm(robot, q, _problem(robot, None, None), free, tol, max_iter, "solve_dk")
+
+
+def continuation(robot, targets: Iterable, q0=None, *, task: Task | None = None,
+                 **kw) -> Iterator[IKResult | KinematicsError]:
+    """Solve a sequence of targets, each from the previous good solution (workspace sweeps).
+
+    Args:
+        robot, task: As in :func:`solve_ik`.
+        targets: Iterable of targets.
+        q0: Start configuration (default ``robot.q0``).
+        **kw: ``tol``, ``max_iter`` of :func:`solve_ik`.
+
+    Yields:
+        An :class:`IKResult` per reached target, the :class:`KinematicsError` (not raised)
+        per unreachable one; the next target restarts from the last good solution.
+    """
+    q = robot.q0 if q0 is None else q0
+    for target in targets:
+        try:
+            res = solve_ik(robot, target, q0=q, task=task, **kw)
+        except KinematicsError as exc:
+            yield exc
+            continue
+        q = res.q
+        yield res
+
+
+def _null_space(J: np.ndarray, nv: int, tol: float) -> np.ndarray:
+    if J.shape[0] == 0:
+        return np.eye(nv)
+    _, s, Vt = np.linalg.svd(J)
+    rank = int(np.sum(s > tol * max(1.0, s[0]))) if s.size else 0
+    return Vt[rank:].T
+
+
+def mobility(robot, q, *, tol: float = 1e-9) -> int:
+    """Instantaneous degrees of freedom of the closed mechanism: nv - rank(closure Jacobian).
+
+    Args:
+        q: Configuration (nq,), normally closed.
+        tol: Singular values below ``tol * max(1, s_max)`` count as zero.
+    """
+    return int(_null_space(closure_jacobian(robot, q), robot.model.nv, tol).shape[1])
+
+
+def platform_twist_basis(robot, q, *, frame: str | None = None, tol: float = 1e-9) -> np.ndarray:
+    """Basis of the twists of a frame that the closed mechanism allows at q.
+
+    Twists ``[v; w]`` are LOCAL_WORLD_ALIGNED at the frame (m/s, rad/s per unit joint rate):
+    the range of ``J_frame N``, N a null-space basis of the closure Jacobian.
+
+    Args:
+        frame: Frame name; default the task frame.
+        tol: Relative rank tolerance.
+
+    Returns:
+        (6, k) orthonormal columns, k the rank (4 for a Schoenflies x y z rz platform, whose
+        rows rx, ry are then zero).
+    """
+    frame = frame if frame is not None else _task_of(robot, None).frame
+    model, data = robot.model, _at(robot, q)
+    N = _null_space(_closure(robot, data, _loop_frame_ids(robot))[1], model.nv, tol)
+    T = pin.getFrameJacobian(model, data, frame_index(model, frame), _LWA) @ N
+    if T.shape[1] == 0:
+        return np.zeros((6, 0))
+    U, s, _ = np.linalg.svd(T, full_matrices=False)
+    return U[:, : int(np.sum(s > tol * max(1.0, s[0])))]
+

@@ -1,0 +1,295 @@
+"""Tests of pkm_pin.kinematics: closure residuals, Jacobians, IK/DK, continuation, mobility."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pkm_pin import kinematics as kin
+from pkm_pin.errors import KinematicsError, PkmPinError, SpecError
+from pkm_pin.loops import LoopJoint
+from pkm_pin.robot import load_robot
+from pkm_pin.urdf_ext import Task, add_loop_frames
+
+LOOPS = Path(__file__).resolve().parent / "data" / "loops"
+L1, L2, PIVOTS = 0.2, 0.3, (np.array([-0.1, 0.0]), np.array([0.1, 0.0]))
+
+
+@pytest.fixture(scope="module")
+def five_bar():
+    return load_robot(LOOPS / "five_bar.urdf", geometry=False)
+
+
+@pytest.fixture(scope="module")
+def four_bar():
+    return load_robot(LOOPS / "four_bar.urdf", geometry=False)
+
+
+def five_bar_ik(target):
+    """Closed-form IK, elbows out: q = [left_base left_elbow right_base right_elbow] (rad)."""
+    q = []
+    for pivot, mode in zip(PIVOTS, (-1.0, 1.0)):
+        d = target - pivot
+        elbow = mode * np.arccos((d @ d - L1**2 - L2**2) / (2 * L1 * L2))
+        q += [np.arctan2(d[1], d[0]) - np.arctan2(L2 * np.sin(elbow), L1 + L2 * np.cos(elbow)),
+              elbow]
+    return np.array(q)
+
+
+# ---------------------------------------------------------------- a spatial test bench
+
+SPATIAL = """<?xml version="1.0"?>
+<robot name="bench" xmlns:pkm="urn:pkm_pin">
+  <link name="base"/><link name="a1"/><link name="a2"/><link name="a3"/>
+  <link name="b1"/><link name="b2"/><link name="b3"/><link name="tool"/>
+  <joint name="ja1" type="revolute"><parent link="base"/><child link="a1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="ja2" type="continuous"><parent link="a1"/><child link="a2"/>
+    <origin xyz="0.2 0 0" rpy="0.1 0.2 0.3"/><axis xyz="0 1 1"/></joint>
+  <joint name="ja3" type="prismatic"><parent link="a2"/><child link="a3"/>
+    <origin xyz="0.2 0 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="jb1" type="revolute"><parent link="base"/><child link="b1"/>
+    <origin xyz="0.5 0 0"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="jb2" type="revolute"><parent link="b1"/><child link="b2"/>
+    <origin xyz="0 0.2 0" rpy="0 0.3 0"/><axis xyz="1 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="jb3" type="revolute"><parent link="b2"/><child link="b3"/>
+    <origin xyz="0 0 0.2"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool_fix" type="fixed"><parent link="a3"/><child link="tool"/>
+    <origin xyz="0.05 0.02 0.03" rpy="0.4 -0.3 0.2"/></joint>
+  <pkm:loop_joint name="lj" type="{type}">
+    <pkm:link_a link="a3"><origin xyz="0.1 0.05 0" rpy="0.3 -0.2 0.5"/></pkm:link_a>
+    <pkm:link_b link="b3"><origin xyz="0 0.1 0.05" rpy="-0.4 0.1 0.2"/></pkm:link_b>{axes}
+  </pkm:loop_joint>
+  <pkm:task frame="tool" dofs="x y z rx ry rz"/>
+</robot>
+"""
+AXES = {"revolute": '<axis xyz="0.3 0.5 0.8"/>', "prismatic": '<axis xyz="-0.2 0.9 0.4"/>',
+        "spherical": "", "fixed": "", "universal": '<axis xyz="1 0 0"/><axis xyz="0 1 0.2"/>'}
+ROWS = {"revolute": 5, "prismatic": 5, "spherical": 3, "universal": 4, "fixed": 6}
+
+
+def bench(tmp_path, type, free_flyer=False):
+    path = tmp_path / f"bench_{type}.urdf"
+    path.write_text(SPATIAL.format(type=type, axes=AXES[type]))
+    return load_robot(path, geometry=False, free_flyer=free_flyer)
+
+
+def fd_jacobian(f, model, q, h=1e-6):
+    cols = []
+    for i in range(model.nv):
+        dq = np.zeros(model.nv)
+        dq[i] = h
+        cols.append((f(pin.integrate(model, q, dq)) - f(pin.integrate(model, q, -dq))) / (2 * h))
+    return np.array(cols).T
+
+
+def random_q(model, seed):
+    """A reproducible configuration (pin.randomConfiguration ignores numpy's seed)."""
+    dq = np.random.default_rng(seed).uniform(-1.0, 1.0, model.nv)
+    return pin.integrate(model, pin.neutral(model), dq)
+
+
+@pytest.mark.parametrize("free_flyer", [False, True])
+@pytest.mark.parametrize("type", sorted(ROWS))
+def test_closure_rows_and_jacobian_match_finite_differences(tmp_path, type, free_flyer):
+    rob = bench(tmp_path, type, free_flyer)
+    for seed in range(3):
+        q = random_q(rob.model, seed)
+        r = kin.closure_residual(rob, q)
+        J = kin.closure_jacobian(rob, q)
+        assert r.shape == (ROWS[type],) and J.shape == (ROWS[type], rob.model.nv)
+        Jfd = fd_jacobian(lambda x: kin.closure_residual(rob, x), rob.model, q)
+        np.testing.assert_allclose(J, Jfd, atol=1e-6, rtol=0)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("type", sorted(set(ROWS) - {"fixed"}))  # fixed: mobility 0, below
+def test_closed_means_a_valid_joint(tmp_path, type, seed):
+    """Close a bench loop from far away: the joint frames then differ by the joint's own
+    motion only (no flipped revolute axis), and mobility = nv - rows."""
+    rob = bench(tmp_path, type)
+    res = kin.solve_ik(rob, None, q0=random_q(rob.model, 10 + seed))
+    assert res.closure_residual <= 1e-12
+    data = rob.model.createData()
+    pin.framesForwardKinematics(rob.model, data, res.q)
+    oMa, oMb = data.oMf[rob.model.getFrameId("lj__a")], data.oMf[rob.model.getFrameId("lj__b")]
+    d, e = oMb.translation - oMa.translation, oMa.rotation @ np.array([-0.2, 0.9, 0.4])
+    if type == "prismatic":  # slides along its axis, no rotation
+        np.testing.assert_allclose(np.cross(d, e), 0.0, atol=1e-12)
+    else:
+        np.testing.assert_allclose(d, 0.0, atol=1e-12)
+    if type in ("prismatic", "fixed"):
+        np.testing.assert_allclose(oMa.rotation, oMb.rotation, atol=1e-12)
+    if type == "revolute":  # the axis is common
+        e = np.array([0.3, 0.5, 0.8])
+        np.testing.assert_allclose(oMa.rotation @ e, oMb.rotation @ e, atol=1e-12)
+    if type == "universal":  # the two axes stay at their angle
+        e1, e2 = np.array([1, 0, 0]), np.array([0, 1, 0.2]) / np.sqrt(1.04)
+        assert (oMa.rotation @ e1) @ (oMb.rotation @ e2) == pytest.approx(e1 @ e2, abs=1e-12)
+    assert kin.mobility(rob, res.q) == rob.model.nv - ROWS[type]  # generic: rows independent
+
+
+def test_fixed_loop_built_in_code(tmp_path):
+    """A weld between the two bench legs, placed so that it is closed at q_star (mobility 0):
+    closed again from a perturbed start, back to q_star."""
+    rob = bench(tmp_path, "spherical")
+    bare = pin.buildModelFromUrdf(str(rob.urdf_path))
+    q_star = random_q(bare, 3)
+    data = bare.createData()
+    pin.framesForwardKinematics(bare, data, q_star)
+    oM = {n: data.oMf[bare.getFrameId(n, pin.FrameType.BODY)] for n in ("a3", "b3")}
+    Ma = pin.SE3(pin.rpy.rpyToMatrix(0.2, 0.1, -0.3), np.array([0.05, 0.0, 0.02]))
+    weld = LoopJoint("weld", "a3", "b3", Ma, oM["b3"].actInv(oM["a3"] * Ma), "fixed")
+    welded = dataclasses.replace(rob, loops=(weld,), model=add_loop_frames(bare, [weld]))
+    assert np.abs(kin.closure_residual(welded, q_star)).max() < 1e-14
+    assert kin.mobility(welded, q_star) == 0
+    q0 = pin.integrate(bare, q_star, np.full(bare.nv, 0.1))
+    res = kin.solve_ik(welded, None, q0=q0)
+    assert res.closure_residual <= 1e-12
+    np.testing.assert_allclose(pin.difference(bare, q_star, res.q), 0.0, atol=1e-10)
+
+
+def test_task_jacobian_matches_finite_differences(tmp_path):
+    rob = bench(tmp_path, "revolute")
+    for seed in range(4):
+        q = random_q(rob.model, seed)
+        r0 = kin.task_residual(rob, q, np.zeros(6))
+        # difference quotient of the wrapped residual, re-centred away from the +-pi cut
+        f = lambda x: kin.task_residual(rob, x, np.r_[0, 0, 0, r0[3:]])  # noqa: E731
+        np.testing.assert_allclose(kin.task_jacobian(rob, q), fd_jacobian(f, rob.model, q),
+                                   atol=1e-6, rtol=0)
+
+
+def test_task_residual_wraps_angles(five_bar):
+    task = Task("tcp", ("rz",))
+    rz = kin.task_residual(five_bar, five_bar.q0, [0.0], task=task)[0]
+    for k in (-2, 1, 3):
+        r = kin.task_residual(five_bar, five_bar.q0, [-2 * np.pi * k], task=task)[0]
+        assert r == pytest.approx(rz, abs=1e-12) and -np.pi < r <= np.pi
+    se3 = pin.SE3(pin.rpy.rpyToMatrix(0, 0, 0.7), np.array([0.1, 0.2, 0.0]))
+    np.testing.assert_allclose(kin.task_residual(five_bar, five_bar.q0, se3),
+                               kin.task_residual(five_bar, five_bar.q0, {"y": 0.2, "x": 0.1}))
+    with pytest.raises(SpecError, match="dofs"):
+        kin.task_residual(five_bar, five_bar.q0, [1.0, 2.0, 3.0])
+
+
+# ---------------------------------------------------------------- five-bar and four-bar
+
+def test_five_bar_home_is_closed(five_bar):
+    np.testing.assert_allclose(five_bar.q0, five_bar_ik(np.array([0.0, 0.35])), atol=1e-10)
+    assert np.abs(kin.closure_residual(five_bar, five_bar.q0)).max() <= 1e-12
+    left = five_bar.poses["left"]  # q only: closed by DK at its actuated values
+    assert np.abs(kin.closure_residual(five_bar, left)).max() <= 1e-12
+    np.testing.assert_array_equal(kin.actuated_values(five_bar, left), [2.5, 1.2])
+
+
+TARGETS = [np.array(t) for t in ((0.0, 0.35), (0.05, 0.3), (-0.12, 0.28), (0.15, 0.4),
+                                 (0.0, 0.2), (-0.05, 0.45))]
+
+
+@pytest.mark.parametrize("target", TARGETS, ids=str)
+def test_five_bar_ik_matches_closed_form(five_bar, target):
+    res = kin.solve_ik(five_bar, target)
+    assert isinstance(res, kin.IKResult) and not res.q.flags.writeable
+    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12 and res.iterations < 30
+    np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-10, rtol=0)
+    assert np.abs(kin.closure_residual(five_bar, res.q)).max() <= 1e-10
+    assert np.abs(kin.task_residual(five_bar, res.q, target)).max() <= 1e-10
+    # direct kinematics at the IK's actuated values gives the same q and tcp back
+    dk = kin.solve_dk(five_bar, kin.actuated_values(five_bar, res.q))
+    assert dk.closure_residual <= 1e-12 and dk.task_residual == 0.0
+    np.testing.assert_allclose(dk.q, res.q, atol=1e-10, rtol=0)
+    np.testing.assert_allclose(kin.task_residual(five_bar, dk.q, target), 0.0, atol=1e-10)
+    dk2 = kin.solve_dk(five_bar, dict(zip(five_bar.actuated, kin.actuated_values(five_bar, res.q))))
+    np.testing.assert_allclose(dk2.q, dk.q, atol=1e-12)
+
+
+def test_out_of_reach_raises(five_bar):
+    with pytest.raises(KinematicsError) as info:
+        kin.solve_ik(five_bar, [0.0, 0.6])
+    msg = str(info.value)
+    assert "out of reach or singular" in msg and "residual" in msg and "iterations" in msg
+    assert isinstance(info.value, PkmPinError)
+
+
+def test_continuation_over_a_line(five_bar):
+    xs = np.linspace(-0.15, 0.15, 13)
+    targets = [np.array([x, 0.3]) for x in xs]
+    targets.insert(6, np.array([0.0, 0.7]))  # out of reach: yielded, not raised
+    out = list(kin.continuation(five_bar, targets, five_bar.q0))
+    assert len(out) == 14 and isinstance(out[6], KinematicsError)
+    good = [o for o in out if isinstance(o, kin.IKResult)]
+    for res, t in zip(good, [t for i, t in enumerate(targets) if i != 6]):
+        assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+        np.testing.assert_allclose(res.q, five_bar_ik(t), atol=1e-10)
+    assert max(r.iterations for r in good) <= 10
+
+
+def test_mobility_and_twists(five_bar, four_bar):
+    assert kin.mobility(five_bar, five_bar.q0) == 2
+    assert kin.mobility(four_bar, four_bar.q0) == 1
+    T = kin.platform_twist_basis(five_bar, five_bar.q0)
+    assert T.shape == (6, 2)
+    np.testing.assert_allclose(T[2:5], 0.0, atol=1e-12)  # planar: no z, rx, ry
+    assert np.linalg.matrix_rank(T[:2], tol=1e-9) == 2  # both tcp translations
+    assert kin.platform_twist_basis(four_bar, four_bar.q0).shape == (6, 1)
+
+
+def test_four_bar_home_and_ik(four_bar):
+    q = four_bar.q0
+    assert q[0] == 1.0 and np.abs(kin.closure_residual(four_bar, q)).max() <= 1e-12
+    np.testing.assert_allclose(q, [1.0, -0.59667597, -2.31024715], atol=1e-8)
+    rz = kin.task_residual(four_bar, q, [0.0])[0]
+    res = kin.solve_ik(four_bar, [rz + 0.05], q0=q)
+    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+    assert abs(res.q[0] - 1.0) < 0.5
+
+
+def test_serial_robot_ik_with_task_override():
+    ur5 = load_robot("ur5", geometry=False)
+    task = Task("tool0", ("x", "y", "z", "rx", "ry", "rz"))
+    q_goal = np.array([0.3, -1.2, 1.4, -0.5, 1.1, 0.4])
+    data = ur5.model.createData()
+    pin.framesForwardKinematics(ur5.model, data, q_goal)
+    target = data.oMf[ur5.model.getFrameId("tool0")]
+    res = kin.solve_ik(ur5, target, q0=q_goal + 0.2, task=task)
+    assert res.task_residual <= 1e-12 and res.closure_residual == 0.0
+    assert kin.mobility(ur5, res.q) == 6
+    assert kin.platform_twist_basis(ur5, res.q, frame="tool0").shape == (6, 6)
+
+
+def test_errors(five_bar):
+    with pytest.raises(SpecError, match="no task"):
+        kin.solve_ik(dataclasses.replace(five_bar, task=None), [0.0, 0.3])
+    with pytest.raises(SpecError, match="actuated values"):
+        kin.solve_dk(five_bar, [1.0])
+    bare = dataclasses.replace(five_bar, model=pin.buildModelFromUrdf(str(LOOPS / "five_bar.urdf")))
+    with pytest.raises(SpecError, match="add_loop_frames"):
+        kin.closure_residual(bare, five_bar.q0)
+
+
+def test_free_flyer_five_bar(tmp_path):
+    rob = load_robot(LOOPS / "five_bar.urdf", geometry=False, free_flyer=True)
+    assert rob.model.nq == 11 and np.abs(kin.closure_residual(rob, rob.q0)).max() <= 1e-12
+    assert kin.mobility(rob, rob.q0) == 8  # 6 of the floating base + 2
+    res = kin.solve_ik(rob, [0.05, 0.3])  # redundant: minimum-norm steps
+    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+
+
+def test_schoenflies_pair_has_x_y_z_rz_only():
+    """Two SCARA legs welded to one platform (fixed loop, redundant rows): 3T1R."""
+    rob = load_robot(LOOPS / "scara_pair.urdf", geometry=False)
+    assert np.abs(kin.closure_residual(rob, rob.q0)).max() <= 1e-12
+    assert kin.mobility(rob, rob.q0) == 4
+    T = kin.platform_twist_basis(rob, rob.q0)
+    assert T.shape == (6, 4)
+    np.testing.assert_allclose(T[3:5], 0.0, atol=1e-12)  # no rx, ry component
+    target = np.array([0.0, 0.25, 0.35, 0.3])
+    res = kin.solve_ik(rob, target)
+    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+    dk = kin.solve_dk(rob, kin.actuated_values(rob, res.q))
+    np.testing.assert_allclose(kin.task_residual(rob, dk.q, target), 0.0, atol=1e-10)
