@@ -39,6 +39,9 @@ class Connection:
         stiffness: (ndof,) joint stiffness (N m/rad or N/m) for elastic joints, else None.
         slave: ``"a"`` or ``"b"``, the node the constraint eliminates.
         condense_node: node condensed by ``condensation="cammarata"`` (-1 if none).
+        H_local_b: (6, m_b) columns of H that move with side b (the second axis of a universal
+            loop joint), in the frame of pinocchio joint ``joint_b``; None otherwise.
+        joint_b: pinocchio joint carrying side b's joint frame.
     """
 
     name: str
@@ -55,6 +58,8 @@ class Connection:
     stiffness: np.ndarray | None
     slave: str
     condense_node: int = -1
+    H_local_b: np.ndarray | None = None
+    joint_b: int = 0
 
     @property
     def theta(self) -> np.ndarray:
@@ -176,17 +181,22 @@ def loop_connections(builder, owner: dict, attach, dof0: int, slaved: set):
         Mb = tree.link_in_joint(lj.link_b) * lj.placement_b
         node_a = attach(lj.link_a, np.array(Ma.translation))
         node_b = attach(lj.link_b, np.array(Mb.translation))
-        H = np.asarray(Ma.rotation) @ lj.motion_subspace()[:3], np.asarray(Ma.rotation) @ lj.motion_subspace()[3:]
-        H = np.vstack(H)
-        state, stiff = joint_state(spec, lj.name, H.shape[1], False) if lj.name in spec.joints else (PASSIVE, None)
-        ndof = 0 if state == LOCKED else H.shape[1]
+        S = lj.motion_subspace()
+        Ra, Rb = np.asarray(Ma.rotation), np.asarray(Mb.rotation)
+        # columns in the joint frame of side a; a universal's second axis moves with side b
+        nb = 1 if lj.type == "universal" else 0
+        Sa, Sb = S[:, :S.shape[1] - nb], S[:, S.shape[1] - nb:]
+        H = np.vstack([Ra @ Sa[:3], Ra @ Sa[3:]])
+        Hb = np.vstack([Rb @ Sb[:3], Rb @ Sb[3:]]) if nb else None
+        state, stiff = joint_state(spec, lj.name, S.shape[1], False) if lj.name in spec.joints else (PASSIVE, None)
+        ndof = 0 if state == LOCKED else S.shape[1]
         ka, kb = kinds[builder.node_body[node_a]], kinds[builder.node_body[node_b]]
         slave = "a" if (ka == "flexible" and kb != "flexible" and node_a not in slaved) else "b"
         cond = -1
         if ka == kb == "flexible" and state != LOCKED:
             cond = node_a if slave == "b" else node_b
         c = Connection(lj.name, "loop", 0, tree.joint_of(lj.link_a), np.array(Ma.translation), H,
-                       node_a, node_b, state, ndof, dof0, stiff, slave, cond)
+                       node_a, node_b, state, ndof, dof0, stiff, slave, cond, Hb, tree.joint_of(lj.link_b))
         slaved.add(c.slave_node)
         out.append(c)
         dof0 += ndof

@@ -4,7 +4,8 @@ Residuals are built from pinocchio frame placements; their Jacobians (n_rows, nv
 ``LOCAL_WORLD_ALIGNED`` frame Jacobians ``[v; w]`` of the loop frames ``<loop>__a/b`` (see
 :func:`pkm_pin.urdf_ext.add_loop_frames`) and of the task frame, so that for any joint type
 ``r(q (+) dq) = r(q) + J dq + O(dq^2)`` with ``(+)`` = ``pin.integrate``. Lengths in m,
-angles in rad; position rows in m, rotation rows in rad (or sines of angles, dimensionless).
+angles in rad; position rows in m, rotation rows in rad (the universal row: a difference of
+cosines, dimensionless).
 
 Closure rows per loop-joint type: :data:`pkm_pin.loops.CLOSURE_ROWS` and the table in
 :mod:`pkm_pin.loops` (revolute 5, prismatic 5, spherical 3, universal 4, fixed 6).
@@ -89,7 +90,7 @@ def closure_residual(robot, q) -> np.ndarray:
         q: Configuration (nq,).
 
     Returns:
-        (sum of rows,) in m (position rows) and rad or sine (rotation rows); zero when closed.
+        (sum of rows,) in m (position rows) and rad (rotation rows); zero when closed.
     """
     return _closure(robot, _at(robot, q), _loop_frame_ids(robot))[0]
 

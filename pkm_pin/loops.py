@@ -10,7 +10,7 @@ Closure residual rows of one loop joint (:meth:`LoopJoint.closure_rows`; joint f
 vectors with (n1, n2, e) right-handed orthonormal, e the unit axis in the joint frame):
 
 =========== ==== =====================================================================
-type        rows residual (m for positions, rad or sine of an angle for rotations)
+type        rows residual (m for positions, rad for rotations, universal: cosines)
 =========== ==== =====================================================================
 revolute    5    p_B - p_A;  u_i . t,  u_i = R_A n_i,  t = phi (e_A x e_B) / |e_A x e_B|
 prismatic   5    u_i . (p_B - p_A);  rho = R_A log3(R_A^T R_B)

@@ -106,5 +106,9 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
             S = np.asarray(data.joints[c.joint_id].S).reshape(6, -1)
             H.append(np.vstack([Rj @ S[:3], Rj @ S[3:]]))
         else:
-            H.append(np.vstack([Rj @ c.H_local[:3], Rj @ c.H_local[3:]]))
+            Hc = np.vstack([Rj @ c.H_local[:3], Rj @ c.H_local[3:]])
+            if c.H_local_b is not None:
+                Rb = R[c.joint_b]
+                Hc = np.hstack([Hc, np.vstack([Rb @ c.H_local_b[:3], Rb @ c.H_local_b[3:]])])
+            H.append(Hc)
     return Structure(layout, q, R, t, nodes, elR, elL, np.array(P).reshape(-1, 3), tuple(H))

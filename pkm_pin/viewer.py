@@ -129,9 +129,14 @@ def _stop(proc, socket=None) -> None:
 
 def _visualizer():
     """A ``meshcat.Visualizer`` on a fresh 127.0.0.1 server (its process at ``.window.server_proc``)."""
-    import meshcat
+    import warnings
+
     import zmq
-    from meshcat.visualizer import ViewerWindow
+
+    with warnings.catch_warnings():  # meshcat 0.3.2 imports the deprecated zmq.eventloop.ioloop
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat
+        from meshcat.visualizer import ViewerWindow
 
     proc, zmq_url, web_url = start_server()
     try:
@@ -221,12 +226,14 @@ class Viewer:
         mesh_opacity: opacity of the meshes, so the beam skeleton shows through.
         period: animation period (s of animation time).
         frames: keyframes per period (a multiple of 4).
+        grid: show meshcat's floor grid (at the robot's z = 0) and the world axes.
+        background: ``(top_rgb, bottom_rgb)`` of the background gradient (0..1), or None.
         visualizer: an existing ``meshcat.Visualizer`` to draw into (then :meth:`close` leaves
             its server alone); default: start a server on 127.0.0.1.
     """
 
     def __init__(self, model, *, meshes: bool = True, mesh_opacity: float = 0.5, period: float = PERIOD,
-                 frames: int = FRAMES, visualizer=None):
+                 frames: int = FRAMES, grid: bool = True, background=None, visualizer=None):
         if frames < 4 or frames % 4:
             raise SpecError(f"frames must be a positive multiple of 4, got {frames}")
         if not period > 0:
@@ -241,6 +248,13 @@ class Viewer:
         self._finalizer = weakref.finalize(self, _stop, proc, self.vis.window.zmq_socket if self._own else None)
         self._send_static()
         self.set_camera()
+        if not grid:
+            for name in ("/Grid", "/Axes"):
+                self._call(self.vis[name].set_property, "visible", False)
+        if background is not None:
+            top, bottom = (np.asarray(c, float).clip(0, 1).tolist() for c in background)
+            self._call(self.vis["/Background"].set_property, "top_color", top)
+            self._call(self.vis["/Background"].set_property, "bottom_color", bottom)
 
     # ------------------------------------------------------------------------- server
     @property
@@ -308,10 +322,10 @@ class Viewer:
             main = Vt[0] if np.linalg.norm(P[:, :2]) > 1e-9 else np.array([1.0, 0.0])
             side = np.array([main[1], -main[0]])
             side = side if side @ np.array([1.0, -1.0]) >= 0 else -side  # from +x / -y
-            direction = np.array([side[0] + 0.35 * main[0], side[1] + 0.35 * main[1], 0.55])
+            direction = np.array([side[0] + 0.35 * main[0], side[1] + 0.35 * main[1], 0.4])
         d = np.asarray(direction, float)
         d = d / np.linalg.norm(d)
-        dist = 0.95 * sc.size if distance is None else float(distance)
+        dist = 0.7 * sc.size if distance is None else float(distance)
         off = d * dist
         # meshcat 0.3.2's orbit controls look at the world origin: move the scene's centre there
         # instead (the /meshcat root is shifted; the grid stays under the robot's z = 0)

@@ -112,32 +112,19 @@ def _rings(radius_of, z_of, n_around):
     return V, np.array(F, int)
 
 
-def _capped(V, F, z_bottom, z_top, n_around, r_bottom, r_top):
-    """Close a surface of revolution with flat caps (where the radius is not zero)."""
-    extra_v, extra_f = [], []
+def _capped(V, F, n_around, z_bottom, z_top):
+    """Close a surface of revolution: fans from its first and last rings to apexes on the axis."""
     n = len(V)
-    for z, first, r, flip in ((z_bottom, 0, r_bottom, True), (z_top, n - n_around, r_top, False)):
-        if r <= 0:
-            continue
-        c = n + len(extra_v)
-        extra_v.append((0.0, 0.0, z))
-        for j in range(n_around):
-            a, b = first + j, first + (j + 1) % n_around
-            extra_f.append((c, b, a) if flip else (c, a, b))
-    if extra_v:
-        V = np.vstack([V, extra_v])
-        F = np.vstack([F, extra_f])
-    return V, F
+    bottom, top = n, n + 1
+    fans = [(bottom, (j + 1) % n_around, j) for j in range(n_around)]
+    fans += [(top, n - n_around + j, n - n_around + (j + 1) % n_around) for j in range(n_around)]
+    return np.vstack([V, [(0.0, 0.0, z_bottom), (0.0, 0.0, z_top)]]), np.vstack([F.reshape(-1, 3), fans])
 
 
 def _sphere(radius, n=24):
     lat = np.linspace(-np.pi / 2, np.pi / 2, n // 2 + 1)[1:-1]
     V, F = _rings(radius * np.cos(lat), radius * np.sin(lat), n)
-    m = len(V)
-    V = np.vstack([V, [(0, 0, -radius), (0, 0, radius)]])
-    caps = [(m, (j + 1) % n, j) for j in range(n)]
-    caps += [(m + 1, m - n + j, m - n + (j + 1) % n) for j in range(n)]
-    return V, np.vstack([F, caps])
+    return _capped(V, F, n, -radius, radius)
 
 
 def _box(half):
@@ -170,19 +157,22 @@ def geometry_triangles(geom) -> tuple[np.ndarray, np.ndarray] | None:
     if isinstance(geom, coal.Ellipsoid):
         V, F = _sphere(1.0)
         return V * np.asarray(geom.radii, float), F
-    if isinstance(geom, (coal.Cylinder, coal.Cone)):
+    if isinstance(geom, coal.Cylinder):
         h, r = geom.halfLength, geom.radius
-        top = 0.0 if isinstance(geom, coal.Cone) else r
-        V, F = _rings([r, top if top > 0 else 1e-9 * r], [-h, h], n)
-        return _capped(V, F, -h, h, n, r, top)
+        V, F = _rings([r, r], [-h, h], n)
+        return _capped(V, F, n, -h, h)
+    if isinstance(geom, coal.Cone):  # apex at +halfLength
+        h, r = geom.halfLength, geom.radius
+        V, F = _rings([r], [-h], n)
+        return _capped(V, F, n, -h, h)
     if isinstance(geom, coal.Capsule):
         h, r = geom.halfLength, geom.radius
         lat = np.linspace(-np.pi / 2, np.pi / 2, 13)[1:-1]
-        z = np.where(lat < 0, -h, h) + r * np.sin(lat)
-        z = np.concatenate([z[lat < 0], [-h, h], z[lat > 0]])
-        rad = np.concatenate([r * np.cos(lat[lat < 0]), [r, r], r * np.cos(lat[lat > 0])])
+        lo, hi = lat[lat < 0], lat[lat > 0]
+        z = np.concatenate([-h + r * np.sin(lo), [-h, h], h + r * np.sin(hi)])
+        rad = np.concatenate([r * np.cos(lo), [r, r], r * np.cos(hi)])
         V, F = _rings(rad, z, n)
-        return _capped(V, F, z[0], z[-1], n, rad[0], rad[-1])
+        return _capped(V, F, n, -h - r, h + r)
     if isinstance(geom, coal.ConvexBase):
         P = np.asarray(geom.points(), float)
         if hasattr(geom, "polygons") and getattr(geom, "num_polygons", 0):
@@ -416,7 +406,7 @@ def build_scene(model, *, meshes: bool = True, mesh_opacity: float = 0.5) -> Sce
     for k in range(lay.n_nodes):
         body = bodies[nb[k]]
         if body.kind == "flexible":
-            r = 0.56 * body.spec.section.outer_size  # bulges out of the tube
+            r = 0.54 * body.spec.section.outer_size  # bulges out of the tube
             sc.moving.append(Part(f"skeleton/nodes/{k}", "sphere", "node", np.eye(3), nodes[k].copy(), (r,),
                                   node=k, color=COLORS["node"]))
         elif body.kind == "rigid":

@@ -293,3 +293,22 @@ def test_schoenflies_pair_has_x_y_z_rz_only():
     assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
     dk = kin.solve_dk(rob, kin.actuated_values(rob, res.q))
     np.testing.assert_allclose(kin.task_residual(rob, dk.q, target), 0.0, atol=1e-10)
+
+
+def test_revolute_closure_is_smooth_at_joint_angle_pi(tmp_path, four_bar):
+    """Frames chosen so that the loop joint sits at +-pi about its axis at home: the rows,
+    their Jacobian and the DK are as good as anywhere (log3 of R_A^T R_B would jump there)."""
+    th = float(np.sum(four_bar.q0))  # rocker direction in world
+    text = (LOOPS / "four_bar.urdf").read_text().replace(
+        '<origin xyz="0.7 0 0"/>', f'<origin xyz="0.7 0 0" rpy="0 0 {th - np.pi!r}"/>')
+    path = tmp_path / "four_bar_pi.urdf"
+    path.write_text(text)
+    rob = load_robot(path, geometry=False)
+    np.testing.assert_allclose(rob.q0, four_bar.q0, atol=1e-12)
+    for dq in (0.0, 1e-3, -1e-3):
+        q = rob.q0 + np.array([0.0, dq, -dq])
+        Jfd = fd_jacobian(lambda x: kin.closure_residual(rob, x), rob.model, q)
+        np.testing.assert_allclose(kin.closure_jacobian(rob, q), Jfd, atol=1e-6, rtol=0)
+    dk = kin.solve_dk(rob, [1.0], q0=rob.q0 + np.array([0.0, 0.05, -0.05]))
+    assert dk.closure_residual <= 1e-12 and dk.iterations <= 8
+    np.testing.assert_allclose(dk.q, four_bar.q0, atol=1e-10)

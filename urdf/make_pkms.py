@@ -422,18 +422,18 @@ class Kin:
 # Dimensions (m). Leg i sits at psi_i = (i-1) 90 deg; its leg frame has x radial outward
 # (r_i), y tangent to the base circle (e_i, the axis of the actuated and Pi joints), z up.
 S3 = dict(
-    base_side=0.80,      # square base plate, side (ground)
-    R_base=0.30,         # actuated pivots A_i at R_base r_i, z = 0
+    base_side=0.90,      # square base plate, side (ground)
+    R_base=0.40,         # actuated pivots A_i at R_base r_i, z = 0
     L_prox=0.35,         # proximal link (actuated arm), pivot A_i to elbow B_i
     prox=(0.040, 0.003, "steel"),      # tube D x t, material
     s_pi=0.08,           # Pi joint: hinge spacing on the input link I and the output link O
-    L_coupler=0.55,      # Pi joint: coupler length (hinge to hinge)
+    L_coupler=0.50,      # Pi joint: coupler length (hinge to hinge)
     coupler=(0.025, 0.002, "aluminium"),
     h_swivel=0.03,       # O: vertical swivel this far below O's lower Pi hinge
-    L_dist=0.45,         # distal link, swivel axis on O to platform axis (horizontal)
+    L_dist=0.35,         # distal link, swivel axis on O to platform axis (horizontal)
     dist=(0.040, 0.003, "aluminium"),
-    p_plat=(0.06, 0.15),  # platform axis of leg 1 in the platform frame (radial, tangential)
-    plat=(0.34, 0.16, 0.012, "aluminium"),  # platform plate along the x = y diagonal: length, width, thickness
+    p_plat=(0.06, 0.10),  # platform axis of leg 1 in the platform frame (radial, tangential)
+    plat=(0.28, 0.12, 0.012, "aluminium"),  # platform plate along the x = y diagonal: length, width, thickness
     z_home=-0.50,        # platform (tcp) height at home
     gamma0=PI / 3,       # coupler inclination below the horizontal at q = 0 (zero configuration)
 )
@@ -547,8 +547,8 @@ Dimensions (the chapter publishes none; a plausible pick-and-place machine):
   O: vertical swivel {h} m below the lower Pi hinge
   distal: {L3} m, {d['dist'][2]} tube {d['dist'][0] * 1e3:g} x {d['dist'][1] * 1e3:g} mm (flexible), horizontal
   platform: axis of leg i at Rz(psi_i) ({px}, +-{py}) m from the centre, + for legs 1 and 3,
-      - for legs 2 and 4 (mirror images): the platform axes are (0.06, 0.15), (0.15, 0.06),
-      (-0.06, -0.15), (-0.15, -0.06) m, symmetric about both diagonals of the base; rigid
+      - for legs 2 and 4 (mirror images): the platform axes are ({px}, {py}), ({py}, {px}),
+      (-{px}, -{py}), (-{py}, -{px}) m, symmetric about both diagonals of the base; rigid
       {pm} plate {pl} x {pw} x {tp} m along the x = y diagonal; tcp at its centre, mid plane
 Home: tcp at (0, 0, {zh}) m, rz = 0, all legs alike up to the mirror (arms
 {math.degrees(abs(alpha)):.3f} deg {"below" if alpha > 0 else "above"} the horizontal, couplers {math.degrees(gamma):.3f} deg below the
@@ -776,25 +776,49 @@ def build(robot: Robot) -> Robot:
     return robot
 
 
+def conditioning(kin: Kin, q) -> tuple[int, float, float]:
+    """(mobility with the actuators locked, smallest and largest singular values of the task
+    Jacobian d task / d actuated on the closed configuration). Away from singularities: 0,
+    smallest > 0 (no serial singularity), largest finite (no parallel singularity)."""
+    robot = kin.robot
+    locked, _ = kin.mobility(q, robot.actuated)
+    _, J = kin.closure(q)
+    U, s, Vt = np.linalg.svd(J)
+    N = Vt[int(np.sum(s > 1e-9 * s[0])):].T  # null space of the closure Jacobian
+    names = robot.movable()
+    A = N[[names.index(a) for a in robot.actuated]]
+    idx = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
+    T = kin.J(kin.task)[[idx[d] for d in kin.dofs]] @ N
+    if locked or np.linalg.matrix_rank(A) < len(robot.actuated):
+        return locked, 0.0, np.inf
+    s = np.linalg.svd(T @ np.linalg.inv(A), compute_uv=False)
+    return locked, float(s[-1]), float(s[0])
+
+
 def check(robot: Robot, samples) -> None:
-    """Print closure, mobility and actuated conditioning at the poses and workspace samples."""
+    """Print closure, mobility and conditioning at the poses, and along straight task paths
+    from home to each workspace sample (ten continuation steps, conditioning at each)."""
     kin = Kin(robot, robot.urdf())
     for name, q in robot.solved.items():
         r, _ = kin.closure(q)
         mob, _ = kin.mobility(q)
-        lock, s = kin.mobility(q, robot.actuated)
-        print(f"  {name:8s} |closure| = {np.linalg.norm(r):.1e}  mobility {mob}  with actuators "
-              f"locked {lock} (smallest singular value {s[-1] if len(s) else 0:.3e})")
+        lock, smin, smax = conditioning(kin, q)
+        print(f"  {name:8s} |closure| = {np.linalg.norm(r):.1e}  mobility {mob}  locked mobility {lock}  "
+              f"sv of d task/d actuated in [{smin:.3f}, {smax:.3f}]")
     home = np.array(robot.poses["home"][0])
+    lo, hi = np.inf, 0.0
     for t in samples:
+        qs = robot.solved["home"]
         try:
-            qs = robot.solved["home"]
             for k in range(1, 11):
                 qs = kin.solve(qs, home + (np.asarray(t) - home) * k / 10)
-            lock, s = kin.mobility(qs, robot.actuated)
-            print(f"  task {t}: reached, locked mobility {lock}")
+                lock, smin, smax = conditioning(kin, qs)
+                lo, hi = min(lo, smin if lock == 0 else 0.0), max(hi, smax)
         except RuntimeError:
             print(f"  task {t}: NOT reached")
+            lo = 0.0
+    print(f"  {len(samples)} straight paths home -> workspace corners: sv of d task/d actuated "
+          f"in [{lo:.3f}, {hi:.3f}]")
 
 
 def main(argv=None):

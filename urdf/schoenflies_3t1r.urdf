@@ -15,30 +15,30 @@
   revolute loop joint leg{i}_pi_out_bottom.
 
   Dimensions (the chapter publishes none; a plausible pick-and-place machine):
-    base: square 0.8 m; actuated axes at 0.3 m from the centre, z = 0
+    base: square 0.9 m; actuated axes at 0.4 m from the centre, z = 0
     proximal: 0.35 m, steel tube 40 x 3 mm (flexible)
-    Pi: hinge spacing 0.08 m on I and O (rigid aluminium blocks), couplers 0.55 m,
+    Pi: hinge spacing 0.08 m on I and O (rigid aluminium blocks), couplers 0.5 m,
         aluminium tube 25 x 2 mm (flexible)
     O: vertical swivel 0.03 m below the lower Pi hinge
-    distal: 0.45 m, aluminium tube 40 x 3 mm (flexible), horizontal
-    platform: axis of leg i at Rz(psi_i) (0.06, +-0.15) m from the centre, + for legs 1 and 3,
-        - for legs 2 and 4 (mirror images): the platform axes are (0.06, 0.15), (0.15, 0.06),
-        (-0.06, -0.15), (-0.15, -0.06) m, symmetric about both diagonals of the base; rigid
-        aluminium plate 0.34 x 0.16 x 0.012 m along the x = y diagonal; tcp at its centre, mid plane
+    distal: 0.35 m, aluminium tube 40 x 3 mm (flexible), horizontal
+    platform: axis of leg i at Rz(psi_i) (0.06, +-0.1) m from the centre, + for legs 1 and 3,
+        - for legs 2 and 4 (mirror images): the platform axes are (0.06, 0.1), (0.1, 0.06),
+        (-0.06, -0.1), (-0.1, -0.06) m, symmetric about both diagonals of the base; rigid
+        aluminium plate 0.28 x 0.12 x 0.012 m along the x = y diagonal; tcp at its centre, mid plane
   Home: tcp at (0, 0, -0.5) m, rz = 0, all legs alike up to the mirror (arms
-  16.382 deg above the horizontal, couplers 74.008 deg below the
-  horizontal, distal links 19.471 deg off the inward radial direction).
+  11.609 deg below the horizontal, couplers 45.984 deg below the
+  horizontal, distal links 16.602 deg off the inward radial direction).
   Zero configuration q = 0: arms horizontal, I and O upright, couplers 60 deg
   below the horizontal, distal links pointing at the base axis, platform turned by 180 deg
   relative to leg 1's distal link.
 -->
 <robot name="schoenflies_3t1r" xmlns:pkm="urn:pkm_pin">
-  <!-- ground: square aluminium base plate 0.8 x 0.8 x 0.03 m above the pivots (the clamped ground) -->
+  <!-- ground: square aluminium base plate 0.9 x 0.9 x 0.03 m above the pivots (the clamped ground) -->
   <link name="base">
-    <inertial><origin xyz="0.0 0.0 0.04" rpy="0 0 0"/><mass value="51.839999999999996"/>
-      <inertia ixx="2.7686880000000005" iyy="2.7686880000000005" izz="5.529600000000001" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.0 0.0 0.04" rpy="0.0 0.0 0.0"/><geometry><box size="0.8 0.8 0.03"/></geometry></visual>
-    <collision><origin xyz="0.0 0.0 0.04" rpy="0.0 0.0 0.0"/><geometry><box size="0.8 0.8 0.03"/></geometry></collision>
+    <inertial><origin xyz="0.0 0.0 0.04" rpy="0 0 0"/><mass value="65.61"/>
+      <inertia ixx="4.43359575" iyy="4.43359575" izz="8.85735" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.04" rpy="0.0 0.0 0.0"/><geometry><box size="0.9 0.9 0.03"/></geometry></visual>
+    <collision><origin xyz="0.0 0.0 0.04" rpy="0.0 0.0 0.0"/><geometry><box size="0.9 0.9 0.03"/></geometry></collision>
   </link>
   <!-- flexible: steel tube 40 x 3 mm, L = 0.35 m, m = 0.9581 kg -->
   <link name="leg1_proximal">
@@ -54,19 +54,19 @@
     <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg1_coupler_top">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg1_coupler_bottom">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
   <!-- rigid: Pi output link O: upper hinge at its origin, lower hinge at z = -0.08, swivel at z = -0.11; aluminium block 30 x 50 x 130 mm, m = 0.5265 kg -->
   <link name="leg1_pi_out">
@@ -75,12 +75,12 @@
     <visual><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.45 m, m = 0.4237 kg -->
+  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.35 m, m = 0.3295 kg -->
   <link name="leg1_distal">
-    <inertial><origin xyz="0.225 0.0 0.0" rpy="0 0 0"/><mass value="0.4236908932263875"/>
-      <inertia ixx="0.0001459615127164905" iyy="0.007222764579553534" izz="0.007222764579553534" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></visual>
-    <collision><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></collision>
+    <inertial><origin xyz="0.175 0.0 0.0" rpy="0 0 0"/><mass value="0.3295373613983013"/>
+      <inertia ixx="0.00011352562100171481" iyy="0.0034207900414418495" izz="0.0034207900414418495" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></visual>
+    <collision><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></collision>
   </link>
   <!-- flexible: steel tube 40 x 3 mm, L = 0.35 m, m = 0.9581 kg -->
   <link name="leg2_proximal">
@@ -96,19 +96,19 @@
     <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg2_coupler_top">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg2_coupler_bottom">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
   <!-- rigid: Pi output link O: upper hinge at its origin, lower hinge at z = -0.08, swivel at z = -0.11; aluminium block 30 x 50 x 130 mm, m = 0.5265 kg -->
   <link name="leg2_pi_out">
@@ -117,12 +117,12 @@
     <visual><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.45 m, m = 0.4237 kg -->
+  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.35 m, m = 0.3295 kg -->
   <link name="leg2_distal">
-    <inertial><origin xyz="0.225 0.0 0.0" rpy="0 0 0"/><mass value="0.4236908932263875"/>
-      <inertia ixx="0.0001459615127164905" iyy="0.007222764579553534" izz="0.007222764579553534" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></visual>
-    <collision><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></collision>
+    <inertial><origin xyz="0.175 0.0 0.0" rpy="0 0 0"/><mass value="0.3295373613983013"/>
+      <inertia ixx="0.00011352562100171481" iyy="0.0034207900414418495" izz="0.0034207900414418495" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></visual>
+    <collision><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></collision>
   </link>
   <!-- flexible: steel tube 40 x 3 mm, L = 0.35 m, m = 0.9581 kg -->
   <link name="leg3_proximal">
@@ -138,19 +138,19 @@
     <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg3_coupler_top">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg3_coupler_bottom">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
   <!-- rigid: Pi output link O: upper hinge at its origin, lower hinge at z = -0.08, swivel at z = -0.11; aluminium block 30 x 50 x 130 mm, m = 0.5265 kg -->
   <link name="leg3_pi_out">
@@ -159,12 +159,12 @@
     <visual><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.45 m, m = 0.4237 kg -->
+  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.35 m, m = 0.3295 kg -->
   <link name="leg3_distal">
-    <inertial><origin xyz="0.225 0.0 0.0" rpy="0 0 0"/><mass value="0.4236908932263875"/>
-      <inertia ixx="0.0001459615127164905" iyy="0.007222764579553534" izz="0.007222764579553534" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></visual>
-    <collision><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></collision>
+    <inertial><origin xyz="0.175 0.0 0.0" rpy="0 0 0"/><mass value="0.3295373613983013"/>
+      <inertia ixx="0.00011352562100171481" iyy="0.0034207900414418495" izz="0.0034207900414418495" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></visual>
+    <collision><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></collision>
   </link>
   <!-- flexible: steel tube 40 x 3 mm, L = 0.35 m, m = 0.9581 kg -->
   <link name="leg4_proximal">
@@ -180,19 +180,19 @@
     <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.1"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg4_coupler_top">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.55 m, m = 0.2146 kg -->
+  <!-- flexible: aluminium tube 25 x 2 mm, L = 0.5 m, m = 0.1951 kg -->
   <link name="leg4_coupler_bottom">
-    <inertial><origin xyz="0.275 0.0 0.0" rpy="0 0 0"/><mass value="0.2146021941667189"/>
-      <inertia ixx="2.85957423727153e-05" iyy="0.0054240615158057314" izz="0.0054240615158057314" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></visual>
-    <collision><origin xyz="0.275 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.55"/></geometry></collision>
+    <inertial><origin xyz="0.25 0.0 0.0" rpy="0 0 0"/><mass value="0.19509290378792626"/>
+      <inertia ixx="2.5996129429741176e-05" iyy="0.004077433560296668" izz="0.004077433560296668" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></visual>
+    <collision><origin xyz="0.25 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.0125" length="0.5"/></geometry></collision>
   </link>
   <!-- rigid: Pi output link O: upper hinge at its origin, lower hinge at z = -0.08, swivel at z = -0.11; aluminium block 30 x 50 x 130 mm, m = 0.5265 kg -->
   <link name="leg4_pi_out">
@@ -201,26 +201,26 @@
     <visual><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 -0.055" rpy="0.0 0.0 0.0"/><geometry><box size="0.03 0.05 0.13"/></geometry></collision>
   </link>
-  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.45 m, m = 0.4237 kg -->
+  <!-- flexible: aluminium tube 40 x 3 mm, L = 0.35 m, m = 0.3295 kg -->
   <link name="leg4_distal">
-    <inertial><origin xyz="0.225 0.0 0.0" rpy="0 0 0"/><mass value="0.4236908932263875"/>
-      <inertia ixx="0.0001459615127164905" iyy="0.007222764579553534" izz="0.007222764579553534" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></visual>
-    <collision><origin xyz="0.225 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.45"/></geometry></collision>
+    <inertial><origin xyz="0.175 0.0 0.0" rpy="0 0 0"/><mass value="0.3295373613983013"/>
+      <inertia ixx="0.00011352562100171481" iyy="0.0034207900414418495" izz="0.0034207900414418495" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></visual>
+    <collision><origin xyz="0.175 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.35"/></geometry></collision>
   </link>
-  <!-- rigid: moving platform: aluminium plate 340 x 160 x 12 mm along the x = y diagonal, m = 1.7626 kg; its frame is on leg 1's platform axis, (0.06, 0.15) m from the centre -->
+  <!-- rigid: moving platform: aluminium plate 280 x 120 x 12 mm along the x = y diagonal, m = 1.0886 kg; its frame is on leg 1's platform axis, (0.06, 0.1) m from the centre -->
   <link name="platform">
-    <inertial><origin xyz="-0.06 -0.15 0.0" rpy="0 0 0"/><mass value="1.7625600000000003"/>
-      <inertia ixx="0.010390878720000003" iyy="0.010390878720000005" izz="0.020739456000000007" ixy="-0.006609600000000003" ixz="0.0" iyz="0.0"/></inertial>
-    <visual><origin xyz="-0.06 -0.15 0.0" rpy="0.0 0.0 0.7853981633974483"/><geometry><box size="0.34 0.16 0.012"/></geometry></visual>
-    <collision><origin xyz="-0.06 -0.15 0.0" rpy="0.0 0.0 0.7853981633974483"/><geometry><box size="0.34 0.16 0.012"/></geometry></collision>
+    <inertial><origin xyz="-0.06 -0.1 0.0" rpy="0 0 0"/><mass value="1.0886400000000003"/>
+      <inertia ixx="0.004222471680000001" iyy="0.004222471680000002" izz="0.008418816000000003" ixy="-0.002903040000000001" ixz="0.0" iyz="0.0"/></inertial>
+    <visual><origin xyz="-0.06 -0.1 0.0" rpy="0.0 0.0 0.7853981633974483"/><geometry><box size="0.28 0.12 0.012"/></geometry></visual>
+    <collision><origin xyz="-0.06 -0.1 0.0" rpy="0.0 0.0 0.7853981633974483"/><geometry><box size="0.28 0.12 0.012"/></geometry></collision>
   </link>
   <!-- frame: massless task frame at the platform centre -->
   <link name="tcp">
   </link>
   <!-- leg1 at psi = 0 deg: actuated revolute, axis tangent e_1 (leg frame y); q > 0 lowers the arm -->
   <joint name="leg1_actuated" type="revolute"><parent link="base"/><child link="leg1_proximal"/>
-    <origin xyz="0.3 0.0 0.0" rpy="0.0 0.0 0.0"/>
+    <origin xyz="0.4 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="200.0" velocity="10.0"/>
   </joint>
   <!-- leg1: passive revolute // e_1 between the arm and the Pi input link I -->
@@ -240,7 +240,7 @@
   </joint>
   <!-- leg1: Pi hinge upper coupler-O (axis // e_1) -->
   <joint name="leg1_pi_out_top" type="revolute"><parent link="leg1_coupler_top"/><child link="leg1_pi_out"/>
-    <origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
+    <origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="1000.0" velocity="10.0"/>
   </joint>
   <!-- leg1: vertical revolute O-distal link -->
@@ -250,15 +250,15 @@
   </joint>
   <!-- leg1: vertical revolute distal link-platform (the tree reaches the platform through leg 1) -->
   <joint name="leg1_platform" type="revolute"><parent link="leg1_distal"/><child link="platform"/>
-    <origin xyz="0.45 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/>
+    <origin xyz="0.35 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/>
     <axis xyz="0.0 0.0 1.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="1000.0" velocity="10.0"/>
   </joint>
   <joint name="tcp_joint" type="fixed"><parent link="platform"/><child link="tcp"/>
-    <origin xyz="-0.06 -0.15 0.0" rpy="0.0 0.0 0.0"/>
+    <origin xyz="-0.06 -0.1 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <!-- leg2 at psi = 90 deg: actuated revolute, axis tangent e_2 (leg frame y); q > 0 lowers the arm -->
   <joint name="leg2_actuated" type="revolute"><parent link="base"/><child link="leg2_proximal"/>
-    <origin xyz="0.0 0.3 0.0" rpy="0.0 0.0 1.5707963267948966"/>
+    <origin xyz="0.0 0.4 0.0" rpy="0.0 0.0 1.5707963267948966"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="200.0" velocity="10.0"/>
   </joint>
   <!-- leg2: passive revolute // e_2 between the arm and the Pi input link I -->
@@ -278,7 +278,7 @@
   </joint>
   <!-- leg2: Pi hinge upper coupler-O (axis // e_2) -->
   <joint name="leg2_pi_out_top" type="revolute"><parent link="leg2_coupler_top"/><child link="leg2_pi_out"/>
-    <origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
+    <origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="1000.0" velocity="10.0"/>
   </joint>
   <!-- leg2: vertical revolute O-distal link -->
@@ -288,7 +288,7 @@
   </joint>
   <!-- leg3 at psi = 180 deg: actuated revolute, axis tangent e_3 (leg frame y); q > 0 lowers the arm -->
   <joint name="leg3_actuated" type="revolute"><parent link="base"/><child link="leg3_proximal"/>
-    <origin xyz="-0.3 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/>
+    <origin xyz="-0.4 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="200.0" velocity="10.0"/>
   </joint>
   <!-- leg3: passive revolute // e_3 between the arm and the Pi input link I -->
@@ -308,7 +308,7 @@
   </joint>
   <!-- leg3: Pi hinge upper coupler-O (axis // e_3) -->
   <joint name="leg3_pi_out_top" type="revolute"><parent link="leg3_coupler_top"/><child link="leg3_pi_out"/>
-    <origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
+    <origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="1000.0" velocity="10.0"/>
   </joint>
   <!-- leg3: vertical revolute O-distal link -->
@@ -318,7 +318,7 @@
   </joint>
   <!-- leg4 at psi = 270 deg: actuated revolute, axis tangent e_4 (leg frame y); q > 0 lowers the arm -->
   <joint name="leg4_actuated" type="revolute"><parent link="base"/><child link="leg4_proximal"/>
-    <origin xyz="0.0 -0.3 0.0" rpy="0.0 0.0 4.71238898038469"/>
+    <origin xyz="0.0 -0.4 0.0" rpy="0.0 0.0 4.71238898038469"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="200.0" velocity="10.0"/>
   </joint>
   <!-- leg4: passive revolute // e_4 between the arm and the Pi input link I -->
@@ -338,7 +338,7 @@
   </joint>
   <!-- leg4: Pi hinge upper coupler-O (axis // e_4) -->
   <joint name="leg4_pi_out_top" type="revolute"><parent link="leg4_coupler_top"/><child link="leg4_pi_out"/>
-    <origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
+    <origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/>
     <axis xyz="0.0 1.0 0.0"/><limit lower="-3.141592653589793" upper="3.141592653589793" effort="1000.0" velocity="10.0"/>
   </joint>
   <!-- leg4: vertical revolute O-distal link -->
@@ -349,50 +349,50 @@
   <!-- ===== pkm: extension (urdf/README.md): loop joints, actuation, task, poses ===== -->
   <!-- leg1: Pi hinge lower coupler-O, closing the parallelogram (axis // e_1) -->
   <pkm:loop_joint name="leg1_pi_out_bottom" type="revolute">
-    <pkm:link_a link="leg1_coupler_bottom"><origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
+    <pkm:link_a link="leg1_coupler_bottom"><origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
     <pkm:link_b link="leg1_pi_out"><origin xyz="0.0 0.0 -0.08" rpy="0.0 0.0 0.0"/></pkm:link_b>
     <axis xyz="0.0 1.0 0.0"/>
   </pkm:loop_joint>
   <!-- leg2: Pi hinge lower coupler-O, closing the parallelogram (axis // e_2) -->
   <pkm:loop_joint name="leg2_pi_out_bottom" type="revolute">
-    <pkm:link_a link="leg2_coupler_bottom"><origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
+    <pkm:link_a link="leg2_coupler_bottom"><origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
     <pkm:link_b link="leg2_pi_out"><origin xyz="0.0 0.0 -0.08" rpy="0.0 0.0 0.0"/></pkm:link_b>
     <axis xyz="0.0 1.0 0.0"/>
   </pkm:loop_joint>
   <!-- leg2: vertical revolute distal link-platform, closing leg 2 on the platform -->
   <pkm:loop_joint name="leg2_platform" type="revolute">
-    <pkm:link_a link="leg2_distal"><origin xyz="0.45 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_a>
-    <pkm:link_b link="platform"><origin xyz="0.09 -0.09 0.0" rpy="0.0 0.0 1.5707963267948966"/></pkm:link_b>
+    <pkm:link_a link="leg2_distal"><origin xyz="0.35 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_a>
+    <pkm:link_b link="platform"><origin xyz="0.04000000000000001 -0.04000000000000001 0.0" rpy="0.0 0.0 1.5707963267948966"/></pkm:link_b>
     <axis xyz="0.0 0.0 1.0"/>
   </pkm:loop_joint>
   <!-- leg3: Pi hinge lower coupler-O, closing the parallelogram (axis // e_3) -->
   <pkm:loop_joint name="leg3_pi_out_bottom" type="revolute">
-    <pkm:link_a link="leg3_coupler_bottom"><origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
+    <pkm:link_a link="leg3_coupler_bottom"><origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
     <pkm:link_b link="leg3_pi_out"><origin xyz="0.0 0.0 -0.08" rpy="0.0 0.0 0.0"/></pkm:link_b>
     <axis xyz="0.0 1.0 0.0"/>
   </pkm:loop_joint>
   <!-- leg3: vertical revolute distal link-platform, closing leg 3 on the platform -->
   <pkm:loop_joint name="leg3_platform" type="revolute">
-    <pkm:link_a link="leg3_distal"><origin xyz="0.45 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_a>
-    <pkm:link_b link="platform"><origin xyz="-0.12 -0.3 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_b>
+    <pkm:link_a link="leg3_distal"><origin xyz="0.35 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_a>
+    <pkm:link_b link="platform"><origin xyz="-0.12 -0.2 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_b>
     <axis xyz="0.0 0.0 1.0"/>
   </pkm:loop_joint>
   <!-- leg4: Pi hinge lower coupler-O, closing the parallelogram (axis // e_4) -->
   <pkm:loop_joint name="leg4_pi_out_bottom" type="revolute">
-    <pkm:link_a link="leg4_coupler_bottom"><origin xyz="0.55 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
+    <pkm:link_a link="leg4_coupler_bottom"><origin xyz="0.5 0.0 0.0" rpy="0.0 1.0471975511965976 3.141592653589793"/></pkm:link_a>
     <pkm:link_b link="leg4_pi_out"><origin xyz="0.0 0.0 -0.08" rpy="0.0 0.0 0.0"/></pkm:link_b>
     <axis xyz="0.0 1.0 0.0"/>
   </pkm:loop_joint>
   <!-- leg4: vertical revolute distal link-platform, closing leg 4 on the platform -->
   <pkm:loop_joint name="leg4_platform" type="revolute">
-    <pkm:link_a link="leg4_distal"><origin xyz="0.45 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_a>
-    <pkm:link_b link="platform"><origin xyz="-0.21 -0.21 0.0" rpy="0.0 0.0 4.71238898038469"/></pkm:link_b>
+    <pkm:link_a link="leg4_distal"><origin xyz="0.35 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/></pkm:link_a>
+    <pkm:link_b link="platform"><origin xyz="-0.16 -0.16 0.0" rpy="0.0 0.0 4.71238898038469"/></pkm:link_b>
     <axis xyz="0.0 0.0 1.0"/>
   </pkm:loop_joint>
   <pkm:actuated joints="leg1_actuated leg2_actuated leg3_actuated leg4_actuated"/>
   <pkm:task frame="tcp" dofs="x y z rz"/>
-  <!-- pose home: leg1_actuated = -0.285923, leg1_elbow = 0.285923, leg1_pi_in_bottom = 0.244486, leg1_pi_in_top = 0.244486, leg1_pi_out_top = 0.244486, leg1_swivel = -0.339837, leg1_platform = 0.339837, leg2_actuated = -0.285923, leg2_elbow = 0.285923, leg2_pi_in_bottom = 0.244486, leg2_pi_in_top = 0.244486, leg2_pi_out_top = 0.244486, leg2_swivel = 0.339837, leg3_actuated = -0.285923, leg3_elbow = 0.285923, leg3_pi_in_bottom = 0.244486, leg3_pi_in_top = 0.244486, leg3_pi_out_top = 0.244486, leg3_swivel = -0.339837, leg4_actuated = -0.285923, leg4_elbow = 0.285923, leg4_pi_in_bottom = 0.244486, leg4_pi_in_top = 0.244486, leg4_pi_out_top = 0.244486, leg4_swivel = 0.339837 -->
-  <pkm:pose name="home" q="-0.28592320691025963 0.28592320691025963 0.24448611182060986 0.24448611182060986 0.24448611182060986 -0.3398369094541219 0.3398369094541219 -0.28592320691025963 0.28592320691025963 0.24448611182060986 0.24448611182060986 0.24448611182060986 0.3398369094541219 -0.28592320691025963 0.28592320691025963 0.24448611182060986 0.24448611182060986 0.24448611182060986 -0.3398369094541219 -0.28592320691025963 0.28592320691025963 0.24448611182060986 0.24448611182060986 0.24448611182060986 0.3398369094541219" task="0.0 0.0 -0.5 0.0"/>
-  <!-- pose offset: leg1_actuated = -0.196419, leg1_elbow = 0.196419, leg1_pi_in_bottom = 0.241795, leg1_pi_in_top = 0.241795, leg1_pi_out_top = 0.241795, leg1_swivel = -0.318775, leg1_platform = 0.618775, leg2_actuated = -0.201381, leg2_elbow = 0.201381, leg2_pi_in_bottom = 0.253148, leg2_pi_in_top = 0.253148, leg2_pi_out_top = 0.253148, leg2_swivel = 0.400799, leg3_actuated = -0.047226, leg3_elbow = 0.047226, leg3_pi_in_bottom = 0.000761, leg3_pi_in_top = 0.000761, leg3_pi_out_top = 0.000761, leg3_swivel = -0.414020, leg4_actuated = -0.245198, leg4_elbow = 0.245198, leg4_pi_in_bottom = 0.388142, leg4_pi_in_top = 0.388142, leg4_pi_out_top = 0.388142, leg4_swivel = 0.168731 -->
-  <pkm:pose name="offset" q="-0.19641888616455505 0.19641888616455505 0.2417946841234424 0.2417946841234424 0.2417946841234424 -0.3187752471048082 0.6187752471048089 -0.20138053408244172 0.20138053408244394 0.2531476283563814 0.25314762835638094 0.2531476283563783 0.4007987475999659 -0.04722618268905965 0.04722618268905965 0.0007606769817849468 0.0007606769817849468 0.0007606769817849468 -0.41401968555033974 -0.24519774057234223 0.24519774057234622 0.3881418895844848 0.38814188958448437 0.38814188958448037 0.16873118759552996" task="0.05 -0.02 -0.53 0.3"/>
+  <!-- pose home: leg1_actuated = 0.202607, leg1_elbow = -0.202607, leg1_pi_in_bottom = -0.244628, leg1_pi_in_top = -0.244628, leg1_pi_out_top = -0.244628, leg1_swivel = -0.289752, leg1_platform = 0.289752, leg2_actuated = 0.202607, leg2_elbow = -0.202607, leg2_pi_in_bottom = -0.244628, leg2_pi_in_top = -0.244628, leg2_pi_out_top = -0.244628, leg2_swivel = 0.289752, leg3_actuated = 0.202607, leg3_elbow = -0.202607, leg3_pi_in_bottom = -0.244628, leg3_pi_in_top = -0.244628, leg3_pi_out_top = -0.244628, leg3_swivel = -0.289752, leg4_actuated = 0.202607, leg4_elbow = -0.202607, leg4_pi_in_bottom = -0.244628, leg4_pi_in_top = -0.244628, leg4_pi_out_top = -0.244628, leg4_swivel = 0.289752 -->
+  <pkm:pose name="home" q="0.20260659723136248 -0.20260659723136248 -0.24462835770564273 -0.24462835770564273 -0.24462835770564273 -0.2897517014360475 0.2897517014360475 0.20260659723136248 -0.20260659723136248 -0.24462835770564273 -0.24462835770564273 -0.24462835770564273 0.2897517014360475 0.20260659723136248 -0.20260659723136248 -0.24462835770564273 -0.24462835770564273 -0.24462835770564273 -0.2897517014360475 0.20260659723136248 -0.20260659723136248 -0.24462835770564273 -0.24462835770564273 -0.24462835770564273 0.2897517014360475" task="0.0 0.0 -0.5 0.0"/>
+  <!-- pose offset: leg1_actuated = 0.231990, leg1_elbow = -0.231990, leg1_pi_in_bottom = -0.185330, leg1_pi_in_top = -0.185330, leg1_pi_out_top = -0.185330, leg1_swivel = -0.269730, leg1_platform = 0.569730, leg2_actuated = 0.280241, leg2_elbow = -0.280241, leg2_pi_in_bottom = -0.234144, leg2_pi_in_top = -0.234144, leg2_pi_out_top = -0.234144, leg2_swivel = 0.373794, leg3_actuated = 0.500044, leg3_elbow = -0.500044, leg3_pi_in_bottom = -0.423088, leg3_pi_in_top = -0.423088, leg3_pi_out_top = -0.423088, leg3_swivel = -0.390615, leg4_actuated = 0.151577, leg4_elbow = -0.151577, leg4_pi_in_bottom = -0.095672, leg4_pi_in_top = -0.095672, leg4_pi_out_top = -0.095672, leg4_swivel = 0.079519 -->
+  <pkm:pose name="offset" q="0.23199019251297326 -0.23199019251297148 -0.1853301520871833 -0.1853301520871833 -0.18533015208718506 -0.2697298168716866 0.5697298168716873 0.28024069691898656 -0.2802406969189879 -0.2341441276378382 -0.2341441276378382 -0.23414412763783687 0.37379372909584774 0.5000444485495557 -0.5000444485495561 -0.4230881253466854 -0.42308812534668583 -0.4230881253466854 -0.3906145504860996 0.15157698403522968 -0.15157698403522968 -0.0956720013698189 -0.0956720013698189 -0.0956720013698189 0.07951931075356233" task="0.05 -0.02 -0.53 0.3"/>
 </robot>

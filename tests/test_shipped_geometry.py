@@ -1,0 +1,410 @@
+"""Geometry of the shipped closed-loop robots (urdf/*.urdf + urdf/*.toml).
+
+Independent of pkm_pin: pinocchio (FK, frame placements, Jacobians), an lxml read of the
+``pkm:`` extension (urdf/README.md) and tomllib. The loop closures are written here:
+revolute loop joint = 3 position rows + 2 axis-alignment rows, spherical = 3 position rows.
+
+What is shown numerically:
+- every named pose closes all loops to 1e-10 and puts the task frame on the pose's task values;
+- Schoenflies 3T1R: the null space of the stacked closure Jacobian has dimension 4 and maps to
+  platform twists of rank 4 with zero rx, ry (< 1e-9), at home, at the offset pose and at
+  random closed poses reached along the null space; each leg's twist system has rank 5 and
+  its constraint wrench is a pure couple about the leg's radial axis; locking the four
+  actuated joints leaves no mobility (no parallel singularity);
+- Delta: mobility 3, platform twists pure translations of rank 3, no mobility when locked;
+- five-bar: mobility 2, tip twists in the x-y plane of rank 2, no mobility when locked;
+- the TOML elastic specs follow the key contract, lock exactly the actuated joints, and give
+  every flexible link the tube whose mass and inertia are the URDF's (single source of truth);
+- the files are what ``urdf/make_pkms.py`` writes (deterministic generator, up to date).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from lxml import etree
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib  # type: ignore[no-redef]
+
+URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
+NS = "{urn:pkm_pin}"
+ROBOTS = ("schoenflies_3t1r", "five_bar", "delta")
+ROWS = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}  # LOCAL_WORLD_ALIGNED twist rows
+
+
+def floats(text):
+    return np.array([float(v) for v in text.split()])
+
+
+def se3(origin):
+    if origin is None:
+        return pin.SE3.Identity()
+    xyz = floats(origin.get("xyz", "0 0 0"))
+    rpy = floats(origin.get("rpy", "0 0 0"))
+    return pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz)
+
+
+class Mech:
+    """A shipped URDF: pinocchio model of its tree, its loop joints, actuation, task, poses."""
+
+    def __init__(self, stem):
+        self.stem = stem
+        self.path = URDF_DIR / f"{stem}.urdf"
+        parser = etree.XMLParser(resolve_entities=False, no_network=True)
+        self.root = etree.parse(str(self.path), parser).getroot()
+        self.model = pin.buildModelFromUrdf(str(self.path))
+        self.names = list(self.model.names)[1:]
+        self.loops = []
+        for lj in self.root.iter(f"{NS}loop_joint"):
+            sides = []
+            for tag in ("link_a", "link_b"):
+                el = lj.find(f"{NS}{tag}")
+                link = el.get("link")
+                fid = self.model.getFrameId(link, pin.BODY)
+                assert fid < self.model.nframes, f"{lj.get('name')}: unknown link {link}"
+                f = self.model.frames[fid]
+                sides.append(self.model.addFrame(pin.Frame(f"{lj.get('name')}_{tag}", f.parentJoint, fid,
+                                                           f.placement * se3(el.find("origin")), pin.OP_FRAME)))
+            ax = lj.find("axis")
+            axis = floats(ax.get("xyz")) if ax is not None else None
+            self.loops.append(dict(name=lj.get("name"), type=lj.get("type"), fa=sides[0], fb=sides[1],
+                                   link_a=lj.find(f"{NS}link_a").get("link"),
+                                   link_b=lj.find(f"{NS}link_b").get("link"), axis=axis))
+        self.data = self.model.createData()
+        self.actuated = self.root.find(f"{NS}actuated").get("joints").split()
+        task = self.root.find(f"{NS}task")
+        self.task_frame = self.model.getFrameId(task.get("frame"))
+        self.dofs = task.get("dofs").split()
+        self.poses = {p.get("name"): (floats(p.get("q")), floats(p.get("task")))
+                      for p in self.root.iter(f"{NS}pose")}
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def update(self, q):
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+
+    def jac(self, fid):
+        return pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
+
+    def closure(self, q, loops=None):
+        """Stacked loop residual r(q) and Jacobian dr/dq (after update at q)."""
+        self.update(q)
+        rs, Js = [], []
+        for lp in loops or self.loops:
+            Ma, Mb = self.data.oMf[lp["fa"]], self.data.oMf[lp["fb"]]
+            Ja, Jb = self.jac(lp["fa"]), self.jac(lp["fb"])
+            rs.append(Ma.translation - Mb.translation)  # the joint centres coincide
+            Js.append(Ja[:3] - Jb[:3])
+            if lp["type"] == "revolute":
+                # the axis seen from B stays normal to two directions normal to the axis seen from A
+                e = lp["axis"] / np.linalg.norm(lp["axis"])
+                n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
+                n1 /= np.linalg.norm(n1)
+                n2 = np.cross(e, n1)
+                eb = Mb.rotation @ e
+                for n in (n1, n2):
+                    na = Ma.rotation @ n
+                    rs.append([na @ eb])  # d(na . eb) = (w_a - w_b) . (na x eb)
+                    Js.append((np.cross(na, eb) @ (Ja[3:] - Jb[3:]))[None, :])
+            else:
+                assert lp["type"] == "spherical", lp["type"]
+        return np.concatenate(rs), np.vstack(Js)
+
+    def task_value(self, q):
+        self.update(q)
+        M = self.data.oMf[self.task_frame]
+        rpy = pin.rpy.matrixToRpy(M.rotation)  # R = Rz(rz) Ry(ry) Rx(rx)
+        full = np.concatenate([M.translation, rpy])
+        return np.array([full[ROWS[d]] for d in self.dofs])
+
+    def close(self, q, tol=1e-13, iters=30):
+        """Gauss-Newton with minimum-norm steps on the loop residual alone."""
+        q = np.array(q, float)
+        for _ in range(iters):
+            r, J = self.closure(q)
+            if np.linalg.norm(r) < tol:
+                return q
+            q = q - np.linalg.lstsq(J, r, rcond=1e-10)[0]
+        raise AssertionError(f"{self.stem}: closure did not converge, |r| = {np.linalg.norm(r):.2e}")
+
+    def null_space(self, q, columns=None):
+        """Orthonormal null space of the closure Jacobian (optionally of some columns only),
+        and the singular-value gap around its rank (largest 'zero', smallest nonzero)."""
+        _, J = self.closure(q)
+        if columns is not None:
+            J = J[:, columns]
+        _, s, Vt = np.linalg.svd(J)
+        rank = int(np.sum(s > 1e-9 * s[0]))
+        s_full = np.concatenate([s, np.zeros(J.shape[1] - len(s))])
+        zero = s_full[rank:].max() if rank < J.shape[1] else 0.0
+        return Vt[rank:].T, zero, s[rank - 1]
+
+    def random_closed_poses(self, n, seed, step=0.3):
+        """Closed poses reached from home along random null-space directions, then re-closed."""
+        rng = np.random.default_rng(seed)
+        q = self.poses["home"][0]
+        out = []
+        for _ in range(n):
+            N, _, _ = self.null_space(q)
+            q = self.close(q + N @ rng.normal(scale=step, size=N.shape[1]))
+            out.append(q)
+        return out
+
+    def idx(self, names):
+        return [self.names.index(n) for n in names]
+
+
+@pytest.fixture(scope="module", params=ROBOTS)
+def mech(request):
+    return Mech(request.param)
+
+
+@pytest.fixture(scope="module")
+def s3t1r():
+    return Mech("schoenflies_3t1r")
+
+
+@pytest.fixture(scope="module")
+def delta():
+    return Mech("delta")
+
+
+@pytest.fixture(scope="module")
+def five_bar():
+    return Mech("five_bar")
+
+
+def closed_poses(m, n_random=3, seed=7):
+    return [*(m.poses[p][0] for p in m.poses), *m.random_closed_poses(n_random, seed)]
+
+
+# ------------------------------------------------------------------------------ files and tree
+def test_urdf_tree_and_extension(mech):
+    m = mech
+    movable = [j.get("name") for j in m.root.findall("joint") if j.get("type") != "fixed"]
+    assert m.names == movable, "pinocchio joint order must be the file order (pose q order)"
+    assert m.model.nq == m.model.nv == len(movable)
+    for j in m.root.findall("joint"):
+        assert j.get("type") in ("revolute", "fixed"), j.get("name")
+        if j.get("type") == "revolute":
+            axis = floats(j.find("axis").get("xyz"))
+            assert sorted(np.abs(axis)) == [0.0, 0.0, 1.0] and axis.max() == 1.0, (j.get("name"), axis)
+    for name in m.names:
+        assert m.model.joints[m.model.getJointId(name)].shortname() in ("JointModelRX", "JointModelRY",
+                                                                         "JointModelRZ")
+    links = {l.get("name"): l for l in m.root.findall("link")}
+    for name, l in links.items():
+        for tag in ("visual", "collision"):
+            for geo in l.iterfind(f"{tag}/geometry"):
+                kinds = [g.tag for g in geo]
+                assert kinds and set(kinds) <= {"box", "cylinder", "sphere"}, (name, kinds)  # no mesh/capsule
+        if l.find("inertial") is not None:
+            assert l.find("visual") is not None and l.find("collision") is not None, name
+    joint_names = set(m.names) | {lp["name"] for lp in m.loops}
+    assert len(joint_names) == len(m.names) + len(m.loops), "loop joint names must be unique"
+    assert set(m.actuated) <= set(m.names)
+    for lp in m.loops:
+        assert lp["type"] in ("revolute", "spherical")
+        assert {lp["link_a"], lp["link_b"]} <= set(links)
+    assert set(m.poses) >= {"home", "offset"}
+    assert m.model.frames[m.task_frame].name == "tcp"
+
+
+def test_poses_close_the_loops_and_hit_the_task(mech):
+    m = mech
+    for name, (q, task) in m.poses.items():
+        assert q.shape == (m.model.nq,)
+        r, _ = m.closure(q)
+        assert np.linalg.norm(r, np.inf) < 1e-10, (name, np.abs(r).max())
+        np.testing.assert_allclose(m.task_value(q), task, atol=1e-10, err_msg=name)
+
+
+def test_generator_is_deterministic_and_files_are_current(tmp_path):
+    subprocess.run([sys.executable, str(URDF_DIR / "make_pkms.py"), "--out", str(tmp_path)], check=True,
+                   capture_output=True, timeout=60)
+    for stem in ROBOTS:
+        for ext in ("urdf", "toml"):
+            new = (tmp_path / f"{stem}.{ext}").read_bytes()
+            assert new == (URDF_DIR / f"{stem}.{ext}").read_bytes(), f"urdf/{stem}.{ext} is stale: run make_pkms.py"
+
+
+# ------------------------------------------------------------------------------ Schoenflies 3T1R
+def test_schoenflies_home_is_symmetric(s3t1r):
+    m = s3t1r
+    q = dict(zip(m.names, m.poses["home"][0]))
+    for i in (2, 3, 4):
+        for part in ("actuated", "elbow", "pi_in_top", "pi_in_bottom", "pi_out_top"):
+            assert q[f"leg{i}_{part}"] == pytest.approx(q[f"leg1_{part}"], abs=1e-12)
+        # legs 2 and 4 are mirror images of legs 1 and 3: the swivel turns the other way
+        assert q[f"leg{i}_swivel"] == pytest.approx((-1) ** (i + 1) * q["leg1_swivel"], abs=1e-12)
+    # the parallelogram keeps the output link parallel to the input link
+    for i in range(1, 5):
+        assert q[f"leg{i}_pi_in_top"] == pytest.approx(q[f"leg{i}_pi_in_bottom"], abs=1e-12)
+    np.testing.assert_allclose(m.poses["home"][1], [0, 0, -0.5, 0], atol=1e-15)
+
+
+def test_schoenflies_mobility_is_3t1r(s3t1r):
+    m = s3t1r
+    act = m.idx(m.actuated)
+    passive = [i for i in range(m.model.nv) if i not in act]
+    for q in closed_poses(m):
+        r, _ = m.closure(q)
+        assert np.linalg.norm(r, np.inf) < 1e-10
+        N, zero, smallest = m.null_space(q)
+        assert N.shape[1] == 4, N.shape
+        assert zero < 1e-12 and smallest > 1e-3, (zero, smallest)  # a clear rank gap
+        T = m.jac(m.task_frame) @ N  # platform twists [v; w] of the closed mechanism
+        assert np.abs(T[3:5]).max() < 1e-9, np.abs(T[3:5]).max()  # no rotation about x or y
+        s = np.linalg.svd(T[[0, 1, 2, 5]], compute_uv=False)
+        assert s[-1] > 1e-3 * s[0], s  # x, y, z, rz all reachable: rank 4
+        # the four actuated joints fix the platform: no mobility left when they are locked
+        Nl, _, smallest = m.null_space(q, passive)
+        assert Nl.shape[1] == 0 and smallest > 1e-4, smallest
+
+
+def test_schoenflies_legs_have_rank_5_and_a_radial_constraint_couple(s3t1r):
+    m = s3t1r
+    for q in closed_poses(m, n_random=2, seed=11):
+        m.update(q)
+        p_tcp = m.data.oMf[m.task_frame].translation
+        for i in range(1, 5):
+            cols = [k for k, n in enumerate(m.names) if n.startswith(f"leg{i}_")]
+            pi = [lp for lp in m.loops if lp["name"] == f"leg{i}_pi_out_bottom"]
+            _, Jpi = m.closure(q, pi)
+            _, s, Vt = np.linalg.svd(Jpi[:, cols])
+            Npi = Vt[int(np.sum(s > 1e-9 * s[0])):].T  # leg motions with its parallelogram closed
+            assert Npi.shape[1] == len(cols) - 2  # a planar four-bar: 2 independent rows of 5
+            m.update(q)
+            if i == 1:  # leg 1 reaches the platform in the tree
+                tw = m.jac(m.task_frame)[:, cols] @ Npi
+            else:  # legs 2-4: distal link twist + the platform loop revolute, both at the tcp
+                lp = [lp for lp in m.loops if lp["name"] == f"leg{i}_platform"][0]
+                Ma = m.data.oMf[lp["fa"]]
+                Ja = m.jac(lp["fa"])[:, cols] @ Npi
+                d = p_tcp - Ma.translation
+                v = Ja[:3] + np.cross(Ja[3:].T, d).T
+                e = Ma.rotation @ (lp["axis"] / np.linalg.norm(lp["axis"]))
+                tw = np.hstack([np.vstack([v, Ja[3:]]), np.concatenate([np.cross(e, d), e])[:, None]])
+            s = np.linalg.svd(tw, compute_uv=False)
+            rank = int(np.sum(s > 1e-9 * s[0]))
+            assert rank == 5, (i, s)
+            # the reciprocal wrench (f, c) at the tcp: f . v + c . w = 0 for every leg twist
+            U, _, _ = np.linalg.svd(np.vstack([tw[:3], tw[3:]]))
+            w = U[:, -1]
+            f, c = w[:3], w[3:]
+            e_i = m.data.oMi[m.model.getJointId(f"leg{i}_actuated")].rotation[:, 1]  # actuated axis
+            assert np.linalg.norm(f) < 1e-9, (i, f)  # a pure couple ...
+            assert abs(c @ [0, 0, 1]) < 1e-9 and abs(c @ e_i) < 1e-9, (i, c)  # ... about r_i = e_i x z
+
+
+# ------------------------------------------------------------------------------------- Delta
+def test_delta_mobility_is_3t(delta):
+    m = delta
+    act = m.idx(m.actuated)
+    passive = [i for i in range(m.model.nv) if i not in act]
+    q = dict(zip(m.names, m.poses["home"][0]))
+    for i in (2, 3):
+        assert q[f"leg{i}_actuated"] == pytest.approx(q["leg1_actuated"], abs=1e-12)
+    for qq in closed_poses(m):
+        N, zero, smallest = m.null_space(qq)
+        assert N.shape[1] == 3 and zero < 1e-12 and smallest > 1e-3, (N.shape, zero, smallest)
+        T = m.jac(m.task_frame) @ N
+        assert np.abs(T[3:]).max() < 1e-9, np.abs(T[3:]).max()  # the platform never rotates
+        s = np.linalg.svd(T[:3], compute_uv=False)
+        assert s[-1] > 1e-3 * s[0], s
+        Nl, _, smallest = m.null_space(qq, passive)
+        assert Nl.shape[1] == 0 and smallest > 1e-4, smallest
+        # the platform stays parallel to the base
+        m.update(qq)
+        np.testing.assert_allclose(m.data.oMf[m.task_frame].rotation, np.eye(3), atol=1e-10)
+
+
+# ---------------------------------------------------------------------------------- five-bar
+def test_five_bar_mobility_is_planar_2dof(five_bar):
+    m = five_bar
+    act = m.idx(m.actuated)
+    passive = [i for i in range(m.model.nv) if i not in act]
+    for q in closed_poses(m):
+        N, zero, smallest = m.null_space(q)
+        assert N.shape[1] == 2 and zero < 1e-12 and smallest > 1e-3
+        T = m.jac(m.task_frame) @ N
+        assert np.abs(T[[2, 3, 4]]).max() < 1e-12  # in the x-y plane
+        s = np.linalg.svd(T[:2], compute_uv=False)
+        assert s[-1] > 1e-3 * s[0], s
+        assert m.null_space(q, passive)[0].shape[1] == 0
+
+
+# ------------------------------------------------------------------------------ TOML elastic data
+LINK_KEYS = {"flexible", "material", "section", "elements", "mass", "tip", "rotary_inertia"}
+
+
+def beam_ends(m, link):
+    """Ends of a flexible link's straight beams in its frame: child joint origins and loop points."""
+    ends = [floats(j.find("origin").get("xyz")) for j in m.root.findall("joint")
+            if j.find("parent").get("link") == link
+            and (j.get("type") != "fixed" or m.root.find(f"link[@name='{j.find('child').get('link')}']/inertial")
+                 is not None)]
+    for lj in m.root.iter(f"{NS}loop_joint"):
+        for tag in ("link_a", "link_b"):
+            el = lj.find(f"{NS}{tag}")
+            if el.get("link") == link:
+                ends.append(floats(el.find("origin").get("xyz")))
+    return ends
+
+
+def test_toml_spec_matches_the_urdf(mech):
+    m = mech
+    spec = tomllib.loads((URDF_DIR / f"{m.stem}.toml").read_text(encoding="utf-8"))
+    assert set(spec) <= {"materials", "defaults", "links", "joints", "masses"}
+    for name, mat in spec["materials"].items():
+        assert set(mat) == {"E", "nu", "rho"}, name
+    d = spec["defaults"]
+    assert set(d) <= LINK_KEYS and d["flexible"] is True and d["mass"] == "material"
+    assert d["section"]["shape"] == "tube"
+    joints = spec["joints"]
+    assert joints["default"] == "passive"
+    tables = {k: v for k, v in joints.items() if isinstance(v, dict)}
+    assert {k for k, v in tables.items() if v.get("state") == "locked"} == set(m.actuated)
+    assert set(tables) == set(m.actuated)
+    urdf_links = {l.get("name"): l for l in m.root.findall("link")}
+    for name, ov in spec.get("links", {}).items():
+        assert name in urdf_links and set(ov) <= LINK_KEYS, name
+    root = [n for n in urdf_links if n not in {j.find("child").get("link") for j in m.root.findall("joint")}]
+    n_flex = 0
+    for name, l in urdf_links.items():
+        ov = spec.get("links", {}).get(name, {})
+        inertial = l.find("inertial")
+        flexible = ov.get("flexible", d["flexible"]) and inertial is not None and name not in root
+        if inertial is None:  # massless frames (tcp) are not bodies
+            assert name == "tcp" or not ov, name
+            continue
+        if not flexible:
+            assert ov.get("flexible") is False, f"{name}: rigid links say flexible = false"
+            continue
+        n_flex += 1
+        mat = spec["materials"][ov.get("material", d["material"])]
+        sec = ov.get("section", d["section"])
+        D, t = sec["outer_diameter"], sec["thickness"]
+        ends = beam_ends(m, name)
+        assert len(ends) == 1, (name, ends)  # one straight tube from the link origin along +x
+        L = ends[0][0]
+        np.testing.assert_allclose(ends[0], [L, 0, 0], atol=1e-15)
+        ro, ri = D / 2, D / 2 - t
+        mass = mat["rho"] * np.pi * (ro**2 - ri**2) * L
+        assert float(inertial.find("mass").get("value")) == pytest.approx(mass, rel=1e-12), name
+        np.testing.assert_allclose(floats(inertial.find("origin").get("xyz")), [L / 2, 0, 0], atol=1e-15)
+        I = {k: float(v) for k, v in inertial.find("inertia").attrib.items()}
+        ia, it = mass * (ro**2 + ri**2) / 2, mass * (3 * (ro**2 + ri**2) + L**2) / 12
+        np.testing.assert_allclose([I["ixx"], I["iyy"], I["izz"], I["ixy"], I["ixz"], I["iyz"]],
+                                   [ia, it, it, 0, 0, 0], rtol=1e-12, atol=1e-18, err_msg=name)
+        cyl = l.find("collision/geometry/cylinder")
+        assert float(cyl.get("radius")) == pytest.approx(ro) and float(cyl.get("length")) == pytest.approx(L)
+    assert n_flex >= {"schoenflies_3t1r": 16, "five_bar": 4, "delta": 9}[m.stem]
