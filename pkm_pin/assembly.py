@@ -73,7 +73,9 @@ def element_matrices(st: Structure, mass: str = "consistent"):
         return np.zeros((0, 12, 12)), np.zeros((0, 12, 12))
     key = ("local", mass)
     if key not in lay.cache:  # lengths are constant: nodes are fixed in their link frames
-        lay.cache[key] = _local_matrices(lay.el_props, st.el_L, mass)
+        el = lay.elements
+        L = np.linalg.norm(lay.node_local[el[:, 1]] - lay.node_local[el[:, 0]], axis=1)
+        lay.cache[key] = _local_matrices(lay.el_props, L, mass)
     Kl, Ml = lay.cache[key]
     return to_world(Kl, st.el_R), to_world(Ml, st.el_R)
 

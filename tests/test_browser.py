@@ -77,5 +77,5 @@ def test_page_renders_and_plays_from_disk(page):
     robot = changed(up, empty)
     assert robot > 0.05, f"robot covers only {robot:.1%} of the picture"
     motion = changed(up, down)
-    assert motion > 0.005, f"only {motion:.2%} of the pixels change between t = T/4 and 3T/4"
+    assert motion > 0.02, f"only {motion:.2%} of the pixels change between t = T/4 and 3T/4"
     assert changed(up, up) == 0.0

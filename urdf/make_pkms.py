@@ -12,7 +12,7 @@ source of truth: the URDF inertias are computed from the same tube/box dimension
 materials that the TOML gives to the elastic model (``mass = "material"``: beam mass
 ``rho A L``), so an outside FE model rebuilt from URDF + TOML sees the same robot.
 
-Only pinocchio, numpy and scipy are used. The output is deterministic (no random numbers,
+Only pinocchio and numpy are used. The output is deterministic (no random numbers,
 numbers written with ``repr`` so they read back bit for bit). The closed configurations of the
 named poses are solved here with a Gauss-Newton on pinocchio frame placements and Jacobians
 (loop residuals: 3 position rows + 2 axis-alignment rows per revolute, 3 rows per spherical;
@@ -28,7 +28,7 @@ Conventions used by all three robots
   walled tube is exact for the tube (``m = rho pi (D^2 - d^2)/4 L``, axial
   ``m (ro^2 + ri^2)/2``, transverse ``m (3 (ro^2 + ri^2) + L^2)/12`` about the centre).
 - Rigid links (short Pi links, platforms, universal-joint crosses, ball housings) are solid
-  boxes/cylinders of a named material; their URDF inertia is the solid's.
+  boxes, cylinders or spheres of a named material; their URDF inertia is the solid's.
 - Revolute axes are always +x, +y or +z of the joint frame (pinocchio RX/RY/RZ joints, nq = 1);
   joint limits are +-pi (pinocchio does not enforce them; they only keep nq = 1).
 - ``q`` of a ``<pkm:pose>`` is in pinocchio's order, which is the order of the movable
@@ -421,6 +421,19 @@ class Kin:
 # ====================================================================== 1. Schoenflies 3T1R
 # Dimensions (m). Leg i sits at psi_i = (i-1) 90 deg; its leg frame has x radial outward
 # (r_i), y tangent to the base circle (e_i, the axis of the actuated and Pi joints), z up.
+# Design notes (checked with --check and with pkm_pin's elastic model while choosing them):
+# - the distal link absorbs the platform motion tangent to its leg by swinging about the two
+#   vertical axes; it must be long compared with the platform offset p_plat[1] plus the
+#   workspace half width (0.35 m against 0.10 + 0.20 m), else a leg reaches a serial
+#   singularity (distal link tangent to the base circle) a few cm from home;
+# - the couplers are inclined ~45 deg at home: with steep couplers the legs push the platform
+#   almost vertically and the horizontal stiffness collapses (0.45 m couplers at 74 deg gave
+#   1.3 mm/N along x, these give 0.055 mm/N);
+# - legs 2 and 4 are mirror images of legs 1 and 3 (platform axes symmetric about both base
+#   diagonals). Four identical legs in 4-fold symmetry are singular at the symmetric home for
+#   this leg type: with its actuator locked every leg still allows a screw about the central
+#   vertical axis (pure rz when the distal links point at the centre), of the same pitch for all
+#   four legs by symmetry; the mirror pairs give opposite pitches, so the locked robot is rigid.
 S3 = dict(
     base_side=0.90,      # square base plate, side (ground)
     R_base=0.40,         # actuated pivots A_i at R_base r_i, z = 0
@@ -449,7 +462,7 @@ def schoenflies() -> Robot:
     joints, loops = [], []
     Rc = Rz(PI) @ Ry(d["gamma0"])  # coupler frame in the Pi input frame at q = 0
     a_, b_, c_ = 0.03, 0.05, 0.10  # I block: 30 (radial) x 50 (along the hinge axes) x 100 mm (along s)
-    o_h = s + h + 0.02               # O block height: top hinge + 10 mm to swivel - 10 mm
+    o_h = s + h + 0.02               # O block height: 10 mm above the upper hinge to 10 mm below the swivel
     guesses = {}
     # --- analytic home guess (symmetric, in the leg plane; refined by Gauss-Newton) --------
     # swivel point S_i on the leg plane, distal link horizontal from S_i to the platform axis P_i

@@ -1,0 +1,83 @@
+"""First-frequency maps over the workspace: grid, IKP at every cell, Omega_1, executors."""
+
+import numpy as np
+import pytest
+
+import pkm_pin as pp
+from pkm_pin.api import resolve_spec
+from pkm_pin.kinematics import closure_residual, task_residual
+from pkm_pin.sweep import frequency_map
+from pkm_pin.workspace import MapOptions, make_grid
+
+BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}
+
+
+@pytest.fixture(scope="module")
+def layout():
+    robot = pp.load_robot("five_bar", geometry=False)
+    return pp.build_layout(robot, resolve_spec(robot))
+
+
+@pytest.fixture(scope="module")
+def serial(layout):
+    return frequency_map(layout, step=0.05, bounds=BOUNDS, progress=False)
+
+
+def test_grid_cells_are_cube_centres(layout):
+    axes, fixed, targets = make_grid(layout.robot, 0.05, BOUNDS)
+    np.testing.assert_allclose(axes["x"], -0.175 + 0.05 * np.arange(8))
+    np.testing.assert_allclose(axes["y"], 0.125 + 0.05 * np.arange(7))
+    assert targets.shape == (56, 2) and fixed == {}
+
+
+def test_every_reachable_cell_is_closed_and_on_target(layout, serial):
+    assert 0 < serial.reachable.sum() < serial.reachable.size  # some cells are out of reach
+    assert np.all(serial.loop_residual[serial.reachable] <= 1e-10)
+    assert np.all(serial.task_residual[serial.reachable] <= 1e-10)
+    assert np.all(np.isnan(serial.f1[~serial.reachable]))
+    assert np.all(serial.f1[serial.reachable] > 0)
+
+
+def test_cell_frequencies_equal_a_direct_computation(layout, serial):
+    """Recompute one reachable cell from scratch: IKP, model, modes."""
+    i = int(np.flatnonzero(serial.reachable)[len(np.flatnonzero(serial.reachable)) // 2])
+    ik = pp.kinematics.solve_ik(layout.robot, serial.targets[i])
+    assert np.abs(closure_residual(layout.robot, ik.q)).max() < 1e-10
+    assert np.abs(task_residual(layout.robot, ik.q, serial.targets[i])).max() < 1e-10
+    f = pp.compute_modes(pp.build_model(layout, ik.q), 3).frequencies_hz
+    np.testing.assert_allclose(serial.frequencies[i], f, rtol=1e-8)
+
+
+def test_omega1_is_the_mean_over_reachable_cells(serial):
+    """seed eq. 51 with equal cubes W_i."""
+    f = serial.f1[serial.reachable]
+    assert serial.omega1 == pytest.approx(np.sum(f * 0.05**2) / (f.size * 0.05**2))
+
+
+def test_process_and_dask_sweeps_equal_the_serial_sweep(layout, serial):
+    procs = frequency_map(layout, step=0.05, bounds=BOUNDS, progress=False, executor="processes", workers=2)
+    assert np.array_equal(procs.frequencies, serial.frequencies, equal_nan=True)
+    assert np.array_equal(procs.reachable, serial.reachable)
+    pytest.importorskip("dask.distributed")
+    dask = frequency_map(layout, step=0.05, bounds=BOUNDS, progress=False, executor="dask", workers=2)
+    assert np.array_equal(dask.frequencies, serial.frequencies, equal_nan=True)
+
+
+def test_outputs(serial, tmp_path):
+    d = serial.to_dict()
+    assert d["n_reachable"] == int(serial.reachable.sum()) and d["omega1_hz"] == serial.omega1
+    serial.save_npz(tmp_path / "m.npz")
+    z = np.load(tmp_path / "m.npz")
+    assert np.array_equal(z["frequencies"], serial.frequencies, equal_nan=True)
+    pytest.importorskip("matplotlib")
+    from pkm_pin.plots import plot_frequency_map
+
+    plot_frequency_map(serial, tmp_path / "m.png")
+    assert (tmp_path / "m.png").stat().st_size > 10_000
+
+
+def test_bad_step(layout):
+    with pytest.raises(pp.SpecError):
+        frequency_map(layout, step=0.0, bounds=BOUNDS, progress=False)
+    with pytest.raises(pp.SpecError):
+        frequency_map(layout, step=0.05, bounds={"z": (0, 1)}, progress=False)
