@@ -21,13 +21,16 @@ import argparse
 import json
 import math
 import re
+import signal
 import sys
 import textwrap
+import threading
 import time
 
 import numpy as np
 
 from . import __version__
+from .api import shipped_spec_path
 from .defaults import default_spec
 from .errors import PkmPinError
 from .layout import build_layout
@@ -223,8 +226,13 @@ def _model(args: argparse.Namespace, geometry: bool = False) -> tuple[ElasticMod
     """
     if args.spec is None:
         robot = load_robot(args.robot, geometry=True)  # the defaults size tubes from geometry
-        spec = default_spec(robot)
-        print(f"{PROG}: note: {DEFAULT_NOTE}", file=sys.stderr)
+        own = shipped_spec_path(robot)  # a shipped robot's TOML beside its URDF, as the API does
+        if own is not None:
+            spec = load_spec(own)
+            print(f"{PROG}: note: no --spec given: using the robot's shipped spec {own}", file=sys.stderr)
+        else:
+            spec = default_spec(robot)
+            print(f"{PROG}: note: {DEFAULT_NOTE}", file=sys.stderr)
     else:
         spec = load_spec(args.spec)
         robot = load_robot(args.robot, geometry=geometry)
@@ -333,6 +341,8 @@ def cmd_animate(args: argparse.Namespace) -> int:
         until = "Ctrl-C" if args.duration is None else f"{args.duration:g} s have passed"
         print(f"{PROG}: serving on 127.0.0.1 until {until}", file=sys.stderr, flush=True)
         end = None if args.duration is None else time.monotonic() + args.duration
+        main_thread = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGTERM, _interrupt) if main_thread else None
         try:
             while end is None or time.monotonic() < end:
                 if not v.alive:
@@ -340,7 +350,15 @@ def cmd_animate(args: argparse.Namespace) -> int:
                 time.sleep(0.1 if end is None else max(0.0, min(0.1, end - time.monotonic())))
         except KeyboardInterrupt:
             print(f"{PROG}: stopped", file=sys.stderr)
+        finally:
+            if main_thread:
+                signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _interrupt(signum, frame):
+    """SIGTERM while serving: stop like Ctrl-C (the viewer's server is killed on the way out)."""
+    raise KeyboardInterrupt
 
 
 def cmd_robots(args: argparse.Namespace) -> int:

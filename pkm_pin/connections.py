@@ -42,6 +42,9 @@ class Connection:
         H_local_b: (6, m_b) columns of H that move with side b (the second axis of a universal
             loop joint), in the frame of pinocchio joint ``joint_b``; None otherwise.
         joint_b: pinocchio joint carrying side b's joint frame.
+        chain: pinocchio joints whose motion subspaces make H (kind ``"joint"``), from the
+            parent side down: one joint, or several through massless intermediate links.
+        chain_cols: per chain joint, the kept (non-locked) columns of its motion subspace.
     """
 
     name: str
@@ -60,6 +63,8 @@ class Connection:
     condense_node: int = -1
     H_local_b: np.ndarray | None = None
     joint_b: int = 0
+    chain: tuple = ()
+    chain_cols: tuple = ()
 
     @property
     def theta(self) -> np.ndarray:
@@ -129,25 +134,40 @@ def tree_connections(builder, owner: dict, attach, dof0: int):
         link = body.name
         parent = tree.parent_link(link)
         af = tree.attach_frame(link)
+        chain, chain_cols, stiff = (), (), None
         if tree.on_movable_joint(link):
             k = tree.joint_of(link)
-            name, kind, jid = model.names[k], "joint", k
-            p_parent = np.array(model.jointPlacements[k].translation)
+            ks = [k]
+            while parent is not None and builder.is_intermediate(parent):
+                ks.append(tree.joint_of(parent))
+                parent = tree.parent_link(parent)
+            ks.reverse()  # from the parent side down
+            name, kind, jid = "+".join(model.names[j] for j in ks), "joint", k
+            p_parent = np.array(model.jointPlacements[ks[0]].translation)
             point_joint, point_local = k, np.zeros(3)
-            nv = model.joints[k].nv
-            free_root = model.joints[k].shortname() == "JointModelFreeFlyer"
-            state, stiff = joint_state(spec, name, nv, free_root, getattr(builder.robot, "actuated", ()))
+            cols, kvals = [], []
+            for j in ks:
+                nv_j = model.joints[j].nv
+                free_root = model.joints[j].shortname() == "JointModelFreeFlyer"
+                st_j, k_j = joint_state(spec, model.names[j], nv_j, free_root, getattr(builder.robot, "actuated", ()))
+                cols.append(tuple([st_j != LOCKED] * nv_j))
+                if st_j != LOCKED:
+                    kvals.extend(k_j if k_j is not None else [0.0] * nv_j)
+            chain, chain_cols = tuple(ks), tuple(cols)
+            nv = int(sum(sum(c) for c in cols))
+            state = LOCKED if nv == 0 else (ELASTIC if any(v > 0 for v in kvals) else PASSIVE)
+            stiff = np.array(kvals) if state == ELASTIC else None
         else:
             name, kind, jid = af.name, "fixed", 0
             p_parent = np.array(af.placement.translation)
             point_joint, point_local = af.parentJoint, p_parent
-            state, stiff, nv = LOCKED, None, 0
+            state, nv = LOCKED, 0
         node_a = attach(parent, p_parent) if parent is not None else bodies[0].nodes[0]
         node_b = body.nodes[0]
         ndof = 0 if state == LOCKED else nv
         slave, cond = choose_slave(bodies[node_body[node_a]].kind, body.kind, slaved, node_a, node_b, state)
         c = Connection(name, kind, jid, point_joint, point_local, None, node_a, node_b, state, ndof, dof0,
-                       stiff, slave, cond)
+                       stiff, slave, cond, chain=chain, chain_cols=chain_cols)
         slaved.add(c.slave_node)
         conns.append(c)
         dof0 += ndof

@@ -144,7 +144,9 @@ class _Builder:
         """End points (in the link's joint frame) of the beams of a flexible link."""
         tree, ls = self.tree, self.spec.link(link)
         origin = tree.link_origin(link)
-        ends = [tree.origin_in_parent_joint(c) for c in tree.child_bodies(link, self.is_body)]
+        # beam ends: child bodies, and the first joint of a chain through massless intermediates
+        attached = lambda c: self.is_body(c) or self.is_intermediate(c)
+        ends = [tree.origin_in_parent_joint(c) for c in tree.child_bodies(link, attached)]
         if ls.tip is not None:
             if tree.joint_of(tree.frame_link(ls.tip)) != tree.joint_of(link):
                 raise SpecError(f"tip frame {ls.tip!r} of link {link!r} does not move with that link")
@@ -166,6 +168,20 @@ class _Builder:
                 out.append((link, np.array((self.tree.link_in_joint(link) * M).translation)))
         return out
 
+    def is_intermediate(self, link) -> bool:
+        """A massless rigid link between two movable joints (a universal cross or the inner
+        links of a spherical joint written as revolutes): not a body; the joints on both of its
+        sides merge into one composite connection (as pinocchio's composite joints)."""
+        tree = self.tree
+        if tree.joint_of(link) == 0 or not tree.on_movable_joint(link):
+            return False
+        if "flexible" in self.spec.overrides(link) or self.inertias[link].mass > MASSLESS:
+            return False
+        if any(l == link for l, _ in self.loop_points()):
+            return False
+        kids = tree.child_links(link)
+        return len(kids) == 1 and tree.on_movable_joint(kids[0])
+
     def is_body(self, link) -> bool:
         if any(l == link for l, _ in self.loop_points()) and self.tree.joint_of(link) != 0:
             return True
@@ -173,6 +189,8 @@ class _Builder:
             return False
         if "flexible" in self.spec.overrides(link) and self.spec.overrides(link)["flexible"]:
             return True
+        if self.is_intermediate(link):
+            return False
         if self.tree.on_movable_joint(link):
             return True
         return self.inertias[link].mass > MASSLESS
@@ -240,12 +258,21 @@ class _Builder:
         nodes_local = np.array(self.node_local).reshape(-1, 3)
         node_joint = np.array(self.node_joint, dtype=int)
         bodies = tuple(self.bodies)
+        # nearest nodes are chosen at the reference posture, in world coordinates (a frame may
+        # sit on a massless intermediate link carried by another joint than its owner's nodes)
+        model = self.robot.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, np.asarray(self.robot.q0, float))
+        R0 = np.array([M.rotation for M in data.oMi])
+        t0 = np.array([M.translation for M in data.oMi])
+        nodes_world = np.einsum("nij,nj->ni", R0[node_joint], nodes_local) + t0[node_joint]
 
         def attach(link, p_local):
             """Node of the owner body nearest to a point given in the link's joint frame."""
             b = bodies[owner[link]]
             nodes = np.array(b.nodes)
-            dist = np.linalg.norm(nodes_local[nodes] - p_local, axis=1)
+            j = self.tree.joint_of(link)
+            dist = np.linalg.norm(nodes_world[nodes] - (R0[j] @ p_local + t0[j]), axis=1)
             return int(nodes[int(np.argmin(dist))])
 
         conns, n_raw = tree_connections(self, owner, attach, 6 * len(node_joint))

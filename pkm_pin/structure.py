@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from .beam import element_frames
+from .connections import G_one
 from .errors import GeometryError, SpecError
 from .layout import MIN_LENGTH, Layout
 
@@ -103,8 +104,14 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
         if c.ndof == 0:
             H.append(np.zeros((6, 0)))
         elif c.kind == "joint":
-            S = np.asarray(data.joints[c.joint_id].S).reshape(6, -1)
-            H.append(np.vstack([Rj @ S[:3], Rj @ S[3:]]))
+            cols = []
+            for k, keep in zip(c.chain, c.chain_cols):
+                S = np.asarray(data.joints[k].S).reshape(6, -1)[:, np.asarray(keep)]
+                Hk = np.vstack([R[k] @ S[:3], R[k] @ S[3:]])
+                if k != c.point_joint:  # twist of joint k carried to the connection point
+                    Hk = G_one(P[-1] - t[k]) @ Hk
+                cols.append(Hk)
+            H.append(np.hstack(cols))
         else:
             Hc = np.vstack([Rj @ c.H_local[:3], Rj @ c.H_local[3:]])
             if c.H_local_b is not None:

@@ -56,7 +56,6 @@ from .viewer_scene import (FRAMES, PERIOD, Part, auto_factor, build_scene, facto
 
 #: seconds to wait for the meshcat server to answer one command
 TIMEOUT = 60.0
-HOST = "127.0.0.1"
 
 _SERVER = r"""
 import os, sys, threading, time
@@ -246,15 +245,19 @@ class Viewer:
         self.vis = _visualizer() if visualizer is None else visualizer
         proc = getattr(self.vis.window, "server_proc", None) if self._own else None
         self._finalizer = weakref.finalize(self, _stop, proc, self.vis.window.zmq_socket if self._own else None)
-        self._send_static()
-        self.set_camera()
-        if not grid:
-            for name in ("/Grid", "/Axes"):
-                self._call(self.vis[name].set_property, "visible", False)
-        if background is not None:
-            top, bottom = (np.asarray(c, float).clip(0, 1).tolist() for c in background)
-            self._call(self.vis["/Background"].set_property, "top_color", top)
-            self._call(self.vis["/Background"].set_property, "bottom_color", bottom)
+        try:
+            self._send_static()
+            self.set_camera()
+            if not grid:
+                for name in ("/Grid", "/Axes"):
+                    self._call(self.vis[name].set_property, "visible", False)
+            if background is not None:
+                top, bottom = (np.asarray(c, float).clip(0, 1).tolist() for c in background)
+                self._call(self.vis["/Background"].set_property, "top_color", top)
+                self._call(self.vis["/Background"].set_property, "bottom_color", bottom)
+        except BaseException:
+            self.close()
+            raise
 
     # ------------------------------------------------------------------------- server
     @property
@@ -285,23 +288,26 @@ class Viewer:
     def _call(self, fn, *args):
         import zmq
 
+        if self._own and not self._finalizer.alive:
+            raise ViewerError("this viewer is closed (its meshcat server was stopped)")
         try:
             return fn(*args)
         except zmq.Again as exc:
             raise ViewerError(f"the meshcat server did not answer within {TIMEOUT:g} s") from exc
+        except zmq.ZMQError as exc:
+            raise ViewerError(f"meshcat server connection failed: {exc}") from exc
 
     # -------------------------------------------------------------------------- drawing
-    def _draw(self, node, part: Part, placement=None) -> None:
+    def _draw(self, node, part: Part) -> None:
         import meshcat.geometry as mg
 
         kw = dict(color=part.color, opacity=part.opacity)
-        if part.opacity < 1:
-            kw["transparent"] = True
-            kw["depthWrite"] = False
+        if part.opacity < 1:  # see-through meshes and reference: behind coincident opaque tubes
+            kw.update(transparent=True, depthWrite=False, polygonOffset=True,
+                      polygonOffsetFactor=2.0, polygonOffsetUnits=40.0)
         sub = node[part.name]
         self._call(sub.set_object, _geometry(part), mg.MeshLambertMaterial(**kw))
-        R, t = (part.rest_R, part.rest_t) if placement is None else placement
-        self._call(sub.set_transform, _matrix(R, t))
+        self._call(sub.set_transform, _matrix(part.rest_R, part.rest_t))
 
     def _send_static(self) -> None:
         sc = self.scene

@@ -7,9 +7,11 @@ Everything is placed in world coordinates at the configuration of the analysis
 ``exp([r]x)`` being the rotation by ``|r|`` about ``r`` (small rotations are its first order).
 
 * rigid bodies (and their visual meshes) follow their centre-of-mass node;
-* a flexible link's visual meshes are cut per node: each triangle follows the node nearest to
+* a flexible link's visual meshes are cut per node: triangles longer than the link's element
+  length are bisected first (:func:`refine`), then each triangle follows the node nearest to
   it along the link's beam chain (projection on the chain's elements), so the mesh bends with
-  the beam;
+  the beam (as rigid pieces, one per node);
+* the ground's meshes (links fixed to the world) do not move;
 * a beam element (a tube of its real section, meshcat's cylinder axis is local +Y) joins its
   two displaced nodes: centre at their midpoint, axis along their chord, length scaled
   (``scale = [1, L/L0, 1]``), turned about the axis by the mean of the two nodal rotations.
@@ -34,7 +36,7 @@ AUTO_FRACTION = 0.08
 #: the automatic factor also keeps the largest nodal rotation below this (rad)
 MAX_ROTATION = 0.35
 #: keyframes per period (a multiple of 4: t = T/4 is a keyframe)
-FRAMES = 48
+FRAMES = 32
 #: animation period (s of animation time, not the physical period)
 PERIOD = 2.0
 
@@ -55,7 +57,7 @@ class Part:
         node: the node it follows (``motion == "node"``), else -1.
         element: the beam element it draws (``motion == "beam"``), else -1.
         rest_R, rest_t: placement at rest (world): ``p_world = rest_R p_local + rest_t``.
-        vertices, faces, vertex_colors: mesh data in the part's local frame (meshes only).
+        vertices, faces: mesh data in the part's local frame (meshes only).
         color, opacity: material (0xRRGGBB, 0..1).
     """
 
@@ -69,7 +71,6 @@ class Part:
     element: int = -1
     vertices: np.ndarray | None = None
     faces: np.ndarray | None = None
-    vertex_colors: np.ndarray | None = None
     color: int = 0xcccccc
     opacity: float = 1.0
 
@@ -304,6 +305,34 @@ def _body_index(layout, geom_obj, model) -> int | None:
     return cands[0] if cands else None
 
 
+def refine(V, F, max_edge: float, max_rounds: int = 12, max_faces: int = 2_000_000):
+    """Bisect the longest edge of every triangle longer than ``max_edge`` (m), repeatedly.
+
+    A flexible link's mesh is cut per node; a long sliver (e.g. the side of a URDF cylinder,
+    one triangle from end to end) would otherwise follow a single node. Midpoints are shared
+    between the triangles that split the same edge.
+    """
+    V, F = np.asarray(V, float), np.asarray(F, int)
+    for _ in range(max_rounds):
+        if len(F) > max_faces:
+            break
+        a, b, c = F[:, 0], F[:, 1], F[:, 2]
+        lengths = np.stack([np.linalg.norm(V[b] - V[a], axis=1), np.linalg.norm(V[c] - V[b], axis=1),
+                            np.linalg.norm(V[a] - V[c], axis=1)], axis=1)
+        k = np.argmax(lengths, axis=1)
+        long = lengths[np.arange(len(F)), k] > max_edge
+        if not long.any():
+            break
+        T, kk = F[long], k[long]
+        rows = np.arange(len(T))
+        p, q, r = T[rows, kk], T[rows, (kk + 1) % 3], T[rows, (kk + 2) % 3]
+        edges, inv = np.unique(np.sort(np.column_stack([p, q]), axis=1), axis=0, return_inverse=True)
+        mid = len(V) + inv.ravel()
+        V = np.vstack([V, 0.5 * (V[edges[:, 0]] + V[edges[:, 1]])])
+        F = np.vstack([F[~long], np.column_stack([p, mid, r]), np.column_stack([mid, q, r])])
+    return V, F
+
+
 def _assign_to_chain(points, layout, structure, body_index) -> np.ndarray:
     """Node of a flexible body nearest to each point along its beam chain (projection)."""
     el = layout.elements[layout.node_body[layout.elements[:, 0]] == body_index]
@@ -376,6 +405,9 @@ def build_scene(model, *, meshes: bool = True, mesh_opacity: float = 0.5) -> Sce
             if body.kind == "rigid":
                 owner = np.full(len(F), body.nodes[0])
             else:
+                mine = lay.node_body[el[:, 0]] == bi
+                L_el = np.linalg.norm(nodes[el[mine, 1]] - nodes[el[mine, 0]], axis=1)
+                Vw, F = refine(Vw, F, float(np.median(L_el)))
                 owner = _assign_to_chain(Vw[F].mean(axis=1), lay, st, bi)
             for k in np.unique(owner):
                 Fk = F[owner == k]

@@ -30,10 +30,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from scipy.spatial import cKDTree
 
 import pkm_pin as pp
 from pkm_pin.cli import main
-from pkm_pin.viewer import Viewer, mode_folder, start_server
+from pkm_pin.viewer import Viewer, ViewerError, mode_folder, start_server
 from pkm_pin.viewer_html import page_animation, page_commands
 from pkm_pin.viewer_scene import (AUTO_FRACTION, MAX_ROTATION, build_scene, geometry_triangles,
                                   shape_extent)
@@ -164,15 +165,19 @@ def test_meshes_follow_their_node(viewer, ur5):
             assert g.name not in by_geom
             continue
         got = by_geom[g.name]
-        assert sum(len(p.faces) for p in got) == len(F)  # every triangle drawn once
         assert {p.node for p in got} <= set(body.nodes)
         if body.kind == "flexible":
             assert len(got) > 1  # cut per node: the mesh bends with the beam
-        for p in got:
-            placed = p.vertices + p.rest_t
-            # each piece vertex is one of the placed mesh vertices (float32 storage is not used here)
-            d = np.min(np.linalg.norm(placed[:50, None] - world[None], axis=2), axis=1)
-            assert d.max() < 1e-9
+        # the pieces (long triangles bisected) cover the placed mesh exactly: same area, and
+        # every vertex of the placed mesh (pinocchio oMg, its triangles) is a vertex of a piece
+        placed = [(p.vertices + p.rest_t, p.faces) for p in got]
+        assert sum(area(P, T) for P, T in placed) == pytest.approx(area(world, F), rel=1e-9)
+        d, _ = cKDTree(np.vstack([P for P, _ in placed])).query(world[np.unique(F)])
+        assert d.max() < 1e-9
+
+
+def area(V, F):
+    return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
 
 
 def test_beams_join_their_nodes(viewer, ur5):
@@ -292,6 +297,8 @@ def test_server_binds_localhost_and_dies_on_close(ur5):
         v.close()
     assert proc.poll() is not None and not alive(proc.pid)
     v.close()  # idempotent
+    with pytest.raises(ViewerError, match="closed"):
+        v.add_modes(modes, [1])
 
 
 def test_server_dies_with_its_parent():
@@ -389,7 +396,8 @@ def test_cli_animate_errors(capsys, argv, words):
     assert code == 2 and words in err
 
 
-def test_cli_animate_ctrl_c_stops_the_server():
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
+def test_cli_animate_ctrl_c_stops_the_server(stop):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     p = subprocess.Popen([sys.executable, "-m", "pkm_pin", "animate", "ur5", "--mode", "2", "--json"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
@@ -405,7 +413,7 @@ def test_cli_animate_ctrl_c_stops_the_server():
         with urllib.request.urlopen(info["url"], timeout=10) as r:
             assert r.status == 200
         assert p.poll() is None  # still serving
-        p.send_signal(signal.SIGINT)
+        p.send_signal(stop)
         assert p.wait(timeout=20) == 0
         assert not alive(pid)
     finally:

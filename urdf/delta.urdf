@@ -55,17 +55,13 @@
     <visual><origin xyz="0.4 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.01" length="0.8"/></geometry></visual>
     <collision><origin xyz="0.4 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.01" length="0.8"/></geometry></collision>
   </link>
-  <!-- rigid: ball-joint housing, first of the three revolutes of the tree's spherical joint -->
+  <!-- frame: massless intermediate of the tree's spherical joint (first of three revolutes) -->
   <link name="leg1_rod1_ball1">
-    <inertial><origin xyz="0.0 0.0 0.0" rpy="0 0 0"/><mass value="0.05682010136988643"/>
-      <inertia ixx="3.272837838905459e-06" iyy="3.272837838905459e-06" izz="3.272837838905459e-06" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
     <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><sphere radius="0.012"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><sphere radius="0.012"/></geometry></collision>
   </link>
-  <!-- rigid: ball, second of the three revolutes -->
+  <!-- frame: massless intermediate of the tree's spherical joint (second of three revolutes) -->
   <link name="leg1_rod1_ball2">
-    <inertial><origin xyz="0.0 0.0 0.0" rpy="0 0 0"/><mass value="0.05682010136988643"/>
-      <inertia ixx="3.272837838905459e-06" iyy="3.272837838905459e-06" izz="3.272837838905459e-06" ixy="0.0" ixz="0.0" iyz="0.0"/></inertial>
     <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><sphere radius="0.012"/></geometry></visual>
     <collision><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><sphere radius="0.012"/></geometry></collision>
   </link>

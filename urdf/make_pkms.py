@@ -206,6 +206,13 @@ def sphere(name, radius, material, doc="") -> Link:
                 doc or f"{material} sphere r = {radius * 1e3:g} mm, m = {m:.4f} kg")
 
 
+def massless(link: Link, doc: str) -> Link:
+    """The same link shape without mass or inertia (a kinematic intermediate)."""
+    import dataclasses
+
+    return dataclasses.replace(link, mass=0.0, inertia=(0.0,) * 6, role="frame", doc=doc)
+
+
 @dataclass
 class Robot:
     name: str
@@ -702,9 +709,12 @@ def delta() -> Robot:
                 first = Pp
                 # spherical joint in the tree: three revolutes x, y, z through one point, two balls
                 R0 = (Rz(psi) @ Rc).T   # s-frame world aligned at q = 0 with the arm at 0 (nominal)
-                links += [sphere(f"{r}_ball1", cr, cm, doc="ball-joint housing, first of the "
-                                                          "three revolutes of the tree's spherical joint"),
-                          sphere(f"{r}_ball2", cr, cm, doc="ball, second of the three revolutes")]
+                # massless: the other rods' spherical joints are loop joints without intermediate
+                # bodies, so masses here would break the three-fold symmetry of the machine
+                links += [massless(sphere(f"{r}_ball1", cr, cm), "massless intermediate of the tree's "
+                                   "spherical joint (first of three revolutes)"),
+                          massless(sphere(f"{r}_ball2", cr, cm), "massless intermediate of the tree's "
+                                   "spherical joint (second of three revolutes)")]
                 joints += [Joint(f"{r}_s1", "revolute", r, f"{r}_ball1", (Lr, 0, 0), rpy_of(R0), (1, 0, 0),
                                  doc=f"{r}: spherical joint to the platform as three revolutes (x)"),
                            Joint(f"{r}_s2", "revolute", f"{r}_ball1", f"{r}_ball2", (0, 0, 0), (0, 0, 0), (0, 1, 0),
