@@ -327,8 +327,11 @@ def cmd_animate(args: argparse.Namespace) -> int:
             what = (f"mode {d['mode']:>3d} {d['frequency_hz']:12.4f} Hz" if d["kind"] == "mode"
                     else f"static deflection at {args.static} under F = [{' '.join(f'{x:g}' for x in w[:3])}] N,"
                          f" C = [{' '.join(f'{x:g}' for x in w[3:])}] N m")
+            scale = (f"a = {d['factor']:.4g} on the mass-normalised shape" if d["kind"] == "mode" else
+                     f"magnified x {d['factor']:.4g}; true largest translation "
+                     f"{d['peak_translation_m'] / d['factor'] if d['factor'] else 0.0:.4g} m")
             lines.append(f"  {what}  folder '{d['folder']}'  largest translation shown "
-                         f"{d['peak_translation_m']:.4g} m (x {d['factor']:.4g})")
+                         f"{d['peak_translation_m']:.4g} m ({scale})")
         if args.html:
             path = v.save_html(args.html)
             info.update(html=str(path))
