@@ -28,13 +28,13 @@ def _bounds(text: str) -> list[float]:
     return vals
 
 
-def register(sub, common, add, numbers, emit):
+def register(sub, add, numbers, emit):
     """Add the ``ik`` and ``map`` sub-commands to the ``pkm-pin`` parser.
 
     Args:
-        sub: the sub-parsers object; common: the parent parser of the model options;
-        add: ``add(name, func, help)`` helper of :mod:`pkm_pin.cli`; numbers: the number-list
-        argparse type; emit: ``emit(args, data, text)`` output helper.
+        sub: the sub-parsers object; add: ``add(name, func, help)`` helper of
+        :mod:`pkm_pin.cli` (model options); numbers: the number-list argparse type;
+        emit: ``emit(args, data, text)`` output helper.
     """
     global _emit
     _emit = emit

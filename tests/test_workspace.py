@@ -7,7 +7,7 @@ import pkm_pin as pp
 from pkm_pin.api import resolve_spec
 from pkm_pin.kinematics import closure_residual, task_residual
 from pkm_pin.sweep import frequency_map
-from pkm_pin.workspace import MapOptions, make_grid
+from pkm_pin.workspace import make_grid
 
 BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}
 

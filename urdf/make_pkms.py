@@ -4,6 +4,7 @@
     python urdf/make_pkms.py            # writes urdf/<stem>.urdf and urdf/<stem>.toml
     python urdf/make_pkms.py --out DIR  # the same files into DIR (used by the tests)
     python urdf/make_pkms.py --check    # also sample the workspace and print conditioning
+    python urdf/make_pkms.py --variants --out DIR  # also the non-shipped variants (into DIR)
 
 Every robot is an ordinary URDF whose joints form a spanning tree of the mechanism, plus the
 ``pkm:`` extension of ``urdf/README.md`` (loop joints, actuated joints, task frame, named poses)
@@ -437,10 +438,19 @@ class Kin:
 #   almost vertically and the horizontal stiffness collapses (0.45 m couplers at 74 deg gave
 #   1.3 mm/N along x, these give 0.055 mm/N);
 # - legs 2 and 4 are mirror images of legs 1 and 3 (platform axes symmetric about both base
-#   diagonals). Four identical legs in 4-fold symmetry are singular at the symmetric home for
-#   this leg type: with its actuator locked every leg still allows a screw about the central
-#   vertical axis (pure rz when the distal links point at the centre), of the same pitch for all
-#   four legs by symmetry; the mirror pairs give opposite pitches, so the locked robot is rigid.
+#   diagonals, symmetry group C2v). Four identical legs in 4-fold symmetry (C4, a "pinwheel":
+#   arrangement="pinwheel", the non-shipped variant schoenflies_3t1r_pinwheel) are singular at
+#   every pose on the central axis (x = y = 0, any z and rz, so at home), whatever the platform
+#   offset: with its actuator locked a leg transmits one wrench within the 3T1R space (a force
+#   on a line meeting the swivel and platform axes; its constraint couple about the radial axis
+#   has no fz and no mz). A rotation about z keeps fz and the moment mz about the central axis,
+#   so the four legs' wrenches have the same (fz, mz) and span one direction of that plane: the
+#   screw about the central axis with vz fz + wz mz = 0 (pitch -mz/fz; pure rz when the distal
+#   links point at the centre) is free. In group terms the four actuators carry the regular
+#   representation A + B + E of C4, the 3T1R twists E (x, y) + 2 A (z, rz): one A is missing.
+#   The mirror flips mz of legs 2 and 4 and keeps fz, so the (fz, mz) plane is spanned (C2v:
+#   actuators A1 + A2 + B1 + B2 = twists vz + wz + (vx + vy) + (vx - vy)) and the locked robot
+#   is rigid; the price is that C2v has only 1-D representations (no degenerate frequencies).
 S3 = dict(
     base_side=0.90,      # square base plate, side (ground)
     R_base=0.40,         # actuated pivots A_i at R_base r_i, z = 0
@@ -454,12 +464,20 @@ S3 = dict(
     dist=(0.040, 0.003, "aluminium"),
     p_plat=(0.06, 0.10),  # platform axis of leg 1 in the platform frame (radial, tangential)
     plat=(0.28, 0.12, 0.012, "aluminium"),  # platform plate along the x = y diagonal: length, width, thickness
+    plat_c4=(0.22, 0.22, 0.012, "aluminium"),  # pinwheel variant: square plate (4-fold inertia)
     z_home=-0.50,        # platform (tcp) height at home
     gamma0=PI / 3,       # coupler inclination below the horizontal at q = 0 (zero configuration)
 )
 
 
-def schoenflies() -> Robot:
+def schoenflies(arrangement: str = "mirror") -> Robot:
+    """The shipped 3T1R machine (``arrangement="mirror"``: legs 2 and 4 mirror images of legs 1
+    and 3, C2v) or its non-shipped C4 variant (``"pinwheel"``: four identical legs turned by
+    90 deg, square platform plate), which is singular on the whole central axis (see the notes
+    above ``S3``); its elastic model has one zero mode there and degenerate pairs."""
+    if arrangement not in ("mirror", "pinwheel"):
+        raise ValueError(f"arrangement must be 'mirror' or 'pinwheel', got {arrangement!r}")
+    c4 = arrangement == "pinwheel"
     d = S3
     s, h, L1, L2, L3 = d["s_pi"], d["h_swivel"], d["L_prox"], d["L_coupler"], d["L_dist"]
     px, py = d["p_plat"]
@@ -485,7 +503,7 @@ def schoenflies() -> Robot:
     gamma = math.atan2(-cvec[1], -cvec[0])      # coupler inclination below the horizontal (inward)
     for i in range(1, 5):
         psi = (i - 1) * PI / 2
-        sg = 1.0 if i % 2 else -1.0                 # legs 2 and 4 are mirror images of legs 1 and 3
+        sg = 1.0 if i % 2 or c4 else -1.0           # mirror: legs 2 and 4 mirror images of legs 1 and 3
         theta = math.atan2(-sg * py, sx - px)       # distal direction (-cos th, -sin th) = (P - S)/L3
         n = f"leg{i}"
         links += [
@@ -537,10 +555,11 @@ def schoenflies() -> Robot:
                         f"{n}_swivel": theta})
         if i == 1:
             guesses["leg1_platform"] = -theta
-    pl, pw, tp, pm = d["plat"]
-    links.append(box("platform", (pl, pw, tp), (-px, -py, 0), pm, yaw=PI / 4,
+    pl, pw, tp, pm = d["plat_c4" if c4 else "plat"]
+    links.append(box("platform", (pl, pw, tp), (-px, -py, 0), pm, yaw=0.0 if c4 else PI / 4,
                      doc=f"moving platform: {pm} plate {pl * 1e3:g} x {pw * 1e3:g} x {tp * 1e3:g} mm "
-                         f"along the x = y diagonal, m = {rho(pm) * pl * pw * tp:.4f} kg; its frame is on "
+                         f"{'square, sides along x and y' if c4 else 'along the x = y diagonal'}, "
+                         f"m = {rho(pm) * pl * pw * tp:.4f} kg; its frame is on "
                          f"leg 1's platform axis, ({px!r}, {py!r}) m from the centre"))
     links.append(Link("tcp", doc="massless task frame at the platform centre"))
     joints.append(Joint("tcp_joint", "fixed", "platform", "tcp", (-px, -py, 0), (0, 0, 0)))
