@@ -53,7 +53,8 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     n = len(pick)
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    fig, axs = plt.subplots(rows, cols, figsize=(3.6 * cols + 1.2, 3.3 * rows), squeeze=False)
+    fig, axs = plt.subplots(rows, cols, figsize=(3.6 * cols + 1.2, 3.4 * rows), squeeze=False,
+                            layout="constrained")
     vmin, vmax = np.nanmin(fmap.f1), np.nanmax(fmap.f1)
     xa, ya = fmap.axes[a], fmap.axes[b] if b in fmap.axes else np.zeros(1)
     h = fmap.step / 2

@@ -564,6 +564,22 @@ def schoenflies(arrangement: str = "mirror") -> Robot:
     links.append(Link("tcp", doc="massless task frame at the platform centre"))
     joints.append(Joint("tcp_joint", "fixed", "platform", "tcp", (-px, -py, 0), (0, 0, 0)))
     zh = d["z_home"]
+    if c4:
+        plat_doc = f"""platform: axis of leg i at Rz(psi_i) ({px}, {py}) m from the centre (all four legs alike,
+      a pinwheel: the distal links are offset tangentially in the same sense); rigid {pm}
+      square plate {pl} x {pw} x {tp} m, sides along x and y; tcp at its centre, mid plane"""
+        sym_doc = f"""
+NOT SHIPPED (make_pkms.py --variants): the 4-fold (C4) variant of schoenflies_3t1r. It is
+singular at every pose on the central axis (x = y = 0, any z and rz, so at home), for any
+platform offset: locked, the four legs' wrenches have the same fz and mz, and the screw
+about the central axis with vz fz + wz mz = 0 is free (its elastic model has one zero mode
+there). Away from the axis it is regular; at home its spectrum has C4's degenerate pairs."""
+    else:
+        plat_doc = f"""platform: axis of leg i at Rz(psi_i) ({px}, +-{py}) m from the centre, + for legs 1 and 3,
+      - for legs 2 and 4 (mirror images): the platform axes are ({px}, {py}), ({py}, {px}),
+      (-{px}, -{py}), (-{py}, -{px}) m, symmetric about both diagonals of the base; rigid
+      {pm} plate {pl} x {pw} x {tp} m along the x = y diagonal; tcp at its centre, mid plane"""
+        sym_doc = ""
     doc = f"""
 Schoenflies-motion (3T1R) PKM of the chapter's case study (seed section 7): four legs at
 psi = 0, 90, 180, 270 deg on a square base; per leg
@@ -585,21 +601,18 @@ Dimensions (the chapter publishes none; a plausible pick-and-place machine):
       {d['coupler'][2]} tube {d['coupler'][0] * 1e3:g} x {d['coupler'][1] * 1e3:g} mm (flexible)
   O: vertical swivel {h} m below the lower Pi hinge
   distal: {L3} m, {d['dist'][2]} tube {d['dist'][0] * 1e3:g} x {d['dist'][1] * 1e3:g} mm (flexible), horizontal
-  platform: axis of leg i at Rz(psi_i) ({px}, +-{py}) m from the centre, + for legs 1 and 3,
-      - for legs 2 and 4 (mirror images): the platform axes are ({px}, {py}), ({py}, {px}),
-      (-{px}, -{py}), (-{py}, -{px}) m, symmetric about both diagonals of the base; rigid
-      {pm} plate {pl} x {pw} x {tp} m along the x = y diagonal; tcp at its centre, mid plane
-Home: tcp at (0, 0, {zh}) m, rz = 0, all legs alike up to the mirror (arms
+  {plat_doc}
+Home: tcp at (0, 0, {zh}) m, rz = 0, all legs alike{"" if c4 else " up to the mirror"} (arms
 {math.degrees(abs(alpha)):.3f} deg {"below" if alpha > 0 else "above"} the horizontal, couplers {math.degrees(gamma):.3f} deg below the
 horizontal, distal links {math.degrees(abs(theta)):.3f} deg off the inward radial direction).
 Zero configuration q = 0: arms horizontal, I and O upright, couplers {math.degrees(d['gamma0']):g} deg
 below the horizontal, distal links pointing at the base axis, platform turned by 180 deg
-relative to leg 1's distal link.
+relative to leg 1's distal link.{sym_doc}
 """
     tdoc = """Flexible: proximal (steel), Pi couplers (aluminium, [defaults]), distal (aluminium) links.
 Rigid: base (ground), Pi input/output links, platform. All joints passive except the four
 actuated base revolutes (locked). Loop joints (leg*_pi_out_bottom, leg*_platform) are passive."""
-    return Robot("schoenflies_3t1r", doc, links, joints, loops, [f"leg{i}_actuated" for i in range(1, 5)],
+    return Robot("schoenflies_3t1r_pinwheel" if c4 else "schoenflies_3t1r", doc, links, joints, loops, [f"leg{i}_actuated" for i in range(1, 5)],
                  "tcp", "x y z rz",
                  {"home": ((0.0, 0.0, zh, 0.0), guesses),
                   "offset": ((0.05, -0.02, zh - 0.03, 0.3), None)},
@@ -818,6 +831,12 @@ def build(robot: Robot) -> Robot:
     return robot
 
 
+def locked_sv(kin: Kin, q) -> float:
+    """Smallest singular value of the closure Jacobian without the actuated columns (the
+    constraint system of the locked robot; rows: m/rad for positions, 1/rad for axes)."""
+    return float(kin.mobility(q, kin.robot.actuated)[1][-1])
+
+
 def conditioning(kin: Kin, q) -> tuple[int, float, float]:
     """(mobility with the actuators locked, smallest and largest singular values of the task
     Jacobian d task / d actuated on the closed configuration). Away from singularities: 0,
@@ -846,9 +865,9 @@ def check(robot: Robot, samples) -> None:
         mob, _ = kin.mobility(q)
         lock, smin, smax = conditioning(kin, q)
         print(f"  {name:8s} |closure| = {np.linalg.norm(r):.1e}  mobility {mob}  locked mobility {lock}  "
-              f"sv of d task/d actuated in [{smin:.3f}, {smax:.3f}]")
+              f"sv of d task/d actuated in [{smin:.3f}, {smax:.3f}]  smallest locked sv {locked_sv(kin, q):.4g}")
     home = np.array(robot.poses["home"][0])
-    lo, hi = np.inf, 0.0
+    lo, hi, low = np.inf, 0.0, np.inf
     for t in samples:
         qs = robot.solved["home"]
         try:
@@ -856,17 +875,20 @@ def check(robot: Robot, samples) -> None:
                 qs = kin.solve(qs, home + (np.asarray(t) - home) * k / 10)
                 lock, smin, smax = conditioning(kin, qs)
                 lo, hi = min(lo, smin if lock == 0 else 0.0), max(hi, smax)
+                low = min(low, locked_sv(kin, qs))
         except RuntimeError:
             print(f"  task {t}: NOT reached")
-            lo = 0.0
+            lo = low = 0.0
     print(f"  {len(samples)} straight paths home -> workspace corners: sv of d task/d actuated "
-          f"in [{lo:.3f}, {hi:.3f}]")
+          f"in [{lo:.3f}, {hi:.3f}], smallest locked sv {low:.4g}")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", type=Path, default=HERE, help="output folder (default: urdf/)")
     ap.add_argument("--check", action="store_true", help="print closure and workspace checks")
+    ap.add_argument("--variants", action="store_true",
+                    help="also write the non-shipped variants (schoenflies_3t1r_pinwheel); use with --out")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     samples = {
@@ -875,7 +897,11 @@ def main(argv=None):
         "five_bar": [(x, y) for x in (-0.15, 0.15) for y in (0.2, 0.4)],
         "delta": [(x, y, z) for x in (-0.25, 0.25) for y in (-0.25, 0.25) for z in (-0.6, -0.8)],
     }
-    for make in (schoenflies, five_bar, delta):
+    samples["schoenflies_3t1r_pinwheel"] = samples["schoenflies_3t1r"]
+    makers = [schoenflies, five_bar, delta]
+    if args.variants:
+        makers.append(lambda: schoenflies("pinwheel"))
+    for make in makers:
         robot = build(make())
         (args.out / f"{robot.name}.urdf").write_text(robot.urdf(), encoding="utf-8")
         (args.out / f"{robot.name}.toml").write_text(robot.toml(), encoding="utf-8")
