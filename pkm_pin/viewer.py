@@ -21,199 +21,30 @@ Scene (meshcat paths under ``/meshcat``): ``ground`` (base meshes and the clamp,
 ``undeformed`` (the skeleton at rest, faint), ``modes/mode <k> (<f> Hz)`` per mode and
 ``static/deflection at <frames>`` per deflection, each with ``skeleton/{beams,nodes,com,arms}``
 and ``visuals/<geometry>/<node>``. Only the first view is visible at first; the checkboxes of
-meshcat's "Open Controls" panel toggle them. The animation is keyframed
-(:mod:`meshcat.animation`, looping) so the browser plays it without Python streaming frames:
-a mode moves as ``x(t) = a sin(2 pi t / T) phi``, a deflection as ``x(t) = a (1 - cos) / 2 d``
-(0 -> a d -> 0), with ``T`` = ``period`` seconds of animation time; see
-:mod:`pkm_pin.viewer_scene` for how each object follows the nodes.
+meshcat's "Open Controls" panel toggle them.
 
-Amplitude: ``a`` is chosen so the largest nodal translation is 8 % of the robot's size (the
-diagonal of the bounding box of its nodes and meshes), lowered if needed to keep the largest
-nodal rotation below 0.35 rad; ``amplitude=`` sets that largest translation in metres instead,
-``factor=`` sets ``a`` itself.
-
-The meshcat 0.3.2 server is started here (not with ``meshcat.Visualizer()``, whose web server
-listens on every interface) bound to 127.0.0.1 only; it dies with :meth:`Viewer.close`, at
-interpreter exit, or within a second of its parent process disappearing.
+How it works: the scene is built by :mod:`pkm_pin.viewer_scene`, its parts follow the nodes as
+:mod:`pkm_pin.viewer_motion` says, the browser plays a keyframed loop
+(:mod:`pkm_pin.viewer_animation`: a mode moves as ``x(t) = a sin(2 pi t / T) phi``, a deflection
+as ``x(t) = a (1 - cos) / 2 d``, ``T`` = ``period``), ``a`` is chosen by
+:mod:`pkm_pin.viewer_amplitude` (8 % of the robot's size by default; ``amplitude=`` in metres,
+``factor=`` itself), and the server runs on 127.0.0.1 only (:mod:`pkm_pin.viewer_server`).
 """
 
 from __future__ import annotations
 
-import atexit
-import contextlib
-import io
 import subprocess
-import sys
 import weakref
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .errors import PkmPinError, SpecError
-from .viewer_scene import (FRAMES, PERIOD, Part, auto_factor, build_scene, factor_for_amplitude,
-                           part_motion, shape_extent, time_function)
-
-#: seconds to wait for the meshcat server to answer one command
-TIMEOUT = 60.0
-
-_SERVER = r"""
-import os, sys, threading, time
-import tornado.web
-_listen = tornado.web.Application.listen
-def _local(self, port, address=None, **kw):
-    return _listen(self, port, address="127.0.0.1", **kw)
-tornado.web.Application.listen = _local
-parent = int(sys.argv[1])
-def _watch():
-    while True:
-        time.sleep(0.5)
-        if os.getppid() != parent:
-            os._exit(0)
-threading.Thread(target=_watch, daemon=True).start()
-from meshcat.servers.zmqserver import ZMQWebSocketBridge
-bridge = ZMQWebSocketBridge(host="127.0.0.1")
-print("zmq_url=" + bridge.zmq_url)
-print("web_url=" + bridge.web_url, flush=True)
-null = os.open(os.devnull, os.O_WRONLY)
-os.dup2(null, 1)
-bridge.run()
-"""
-
-
-class ViewerError(PkmPinError):
-    """The meshcat server could not be started or stopped answering."""
-
-
-def start_server(timeout: float = 30.0):
-    """Start a meshcat 0.3.2 server bound to 127.0.0.1 (web and zmq).
-
-    Returns:
-        ``(process, zmq_url, web_url)``. The process exits when its parent does.
-    """
-    import os
-
-    proc = subprocess.Popen([sys.executable, "-u", "-c", _SERVER, str(os.getpid())],
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
-                            start_new_session=True)
-    urls = {}
-    try:
-        for _ in range(2000):
-            line = proc.stdout.readline().decode("utf-8", "replace").strip()
-            if not line and proc.poll() is not None:
-                break
-            if "=" in line:
-                key, value = line.split("=", 1)
-                urls[key] = value
-            if "web_url" in urls:
-                break
-    finally:
-        proc.stdout.close()
-    if "web_url" not in urls or "zmq_url" not in urls:
-        _stop(proc)
-        raise ViewerError(f"the meshcat server did not start (exit status {proc.poll()})")
-    atexit.register(_stop, proc)
-    return proc, urls["zmq_url"], urls["web_url"]
-
-
-def _stop(proc, socket=None) -> None:
-    if socket is not None:
-        with contextlib.suppress(Exception):
-            socket.close(linger=0)
-    if proc is not None and proc.poll() is None:
-        proc.kill()
-        with contextlib.suppress(Exception):
-            proc.wait(timeout=10)
-
-
-def _visualizer():
-    """A ``meshcat.Visualizer`` on a fresh 127.0.0.1 server (its process at ``.window.server_proc``)."""
-    import warnings
-
-    import zmq
-
-    with warnings.catch_warnings():  # meshcat 0.3.2 imports the deprecated zmq.eventloop.ioloop
-        warnings.simplefilter("ignore", DeprecationWarning)
-        import meshcat
-        from meshcat.visualizer import ViewerWindow
-
-    proc, zmq_url, web_url = start_server()
-    try:
-        with contextlib.redirect_stdout(io.StringIO()):  # ViewerWindow prints the URL
-            window = ViewerWindow(zmq_url=zmq_url, start_server=False, server_args=[])
-    except Exception:
-        _stop(proc)
-        raise
-    window.server_proc = proc
-    window.web_url = web_url
-    for opt, val in ((zmq.RCVTIMEO, int(TIMEOUT * 1000)), (zmq.SNDTIMEO, int(TIMEOUT * 1000)), (zmq.LINGER, 0)):
-        window.zmq_socket.setsockopt(opt, val)
-    return meshcat.Visualizer(window=window)
-
-
-@dataclass
-class View:
-    """One animated view: a mode or a static deflection.
-
-    Attributes:
-        folder: meshcat folder, e.g. ``"modes/mode 1 (56.23 Hz)"``.
-        kind: ``"mode"`` or ``"static"``.
-        shape: (n_nodes, 6) nodal shape ``[u r]`` (a mode's ``phi`` or a deflection ``d``).
-        factor: ``a``: the view moves as ``x = a f(t) shape``.
-        number: mode number (1 = lowest), or None.
-        frequency_hz: the mode's frequency (Hz), or None.
-        loads: the deflection's ``(frame, wrench)`` loads, or None.
-    """
-
-    folder: str
-    kind: str
-    shape: np.ndarray
-    factor: float
-    number: int | None = None
-    frequency_hz: float | None = None
-    loads: tuple | None = None
-
-    @property
-    def peak_translation(self) -> float:
-        """Largest nodal translation shown, ``a max_k |u_k|`` (m)."""
-        return self.factor * shape_extent(self.shape)[0]
-
-    @property
-    def peak_rotation(self) -> float:
-        """Largest nodal rotation shown, ``a max_k |r_k|`` (rad)."""
-        return self.factor * shape_extent(self.shape)[1]
-
-    def as_dict(self) -> dict:
-        d = {"folder": self.folder, "kind": self.kind, "factor": float(self.factor),
-             "peak_translation_m": float(self.peak_translation), "peak_rotation_rad": float(self.peak_rotation)}
-        if self.number is not None:
-            d.update(mode=self.number, frequency_hz=float(self.frequency_hz))
-        if self.loads is not None:
-            d["loads"] = [{"frame": f, "wrench": [float(v) for v in w]} for f, w in self.loads]
-        return d
-
-
-def mode_folder(number: int, frequency_hz: float) -> str:
-    """``"modes/mode 3 (123.46 Hz)"``."""
-    return f"modes/mode {number} ({frequency_hz:.2f} Hz)"
-
-
-def _geometry(part: Part):
-    import meshcat.geometry as mg
-
-    if part.shape == "mesh":
-        return mg.TriangularMeshGeometry(part.vertices, part.faces)
-    if part.shape == "cylinder":
-        return mg.Cylinder(part.size[0], part.size[1])
-    if part.shape == "sphere":
-        return mg.Sphere(part.size[0])
-    return mg.Box(list(part.size))
-
-
-def _matrix(R, t) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, t
-    return T
+from .errors import SpecError
+from .viewer_amplitude import choose_factor
+from .viewer_animation import FRAMES, PERIOD, View, keyframes, mode_folder
+from .viewer_draw import aim_camera, draw_part, set_backdrop
+from .viewer_scene import build_scene
+from .viewer_server import ViewerError, call, new_visualizer, stop_server
 
 
 class Viewer:
@@ -242,19 +73,16 @@ class Viewer:
         self.scene = build_scene(model, meshes=meshes, mesh_opacity=mesh_opacity)
         self.views: dict[str, View] = {}
         self._own = visualizer is None
-        self.vis = _visualizer() if visualizer is None else visualizer
+        self.vis = new_visualizer() if visualizer is None else visualizer
         proc = getattr(self.vis.window, "server_proc", None) if self._own else None
-        self._finalizer = weakref.finalize(self, _stop, proc, self.vis.window.zmq_socket if self._own else None)
+        self._finalizer = weakref.finalize(self, stop_server, proc, self.vis.window.zmq_socket if self._own else None)
         try:
-            self._send_static()
+            for p in self.scene.static:
+                draw_part(self._call, self.vis["ground"], p)
+            for p in self.scene.reference:
+                draw_part(self._call, self.vis["undeformed"], p)
             self.set_camera()
-            if not grid:
-                for name in ("/Grid", "/Axes"):
-                    self._call(self.vis[name].set_property, "visible", False)
-            if background is not None:
-                top, bottom = (np.asarray(c, float).clip(0, 1).tolist() for c in background)
-                self._call(self.vis["/Background"].set_property, "top_color", top)
-                self._call(self.vis["/Background"].set_property, "bottom_color", bottom)
+            set_backdrop(self._call, self.vis, grid, background)
         except BaseException:
             self.close()
             raise
@@ -272,6 +100,7 @@ class Viewer:
 
     @property
     def alive(self) -> bool:
+        """Whether the meshcat server still runs (always True for someone else's visualizer)."""
         p = self.server_process
         return p is None or p.poll() is None
 
@@ -286,62 +115,18 @@ class Viewer:
         self.close()
 
     def _call(self, fn, *args):
-        import zmq
-
         if self._own and not self._finalizer.alive:
             raise ViewerError("this viewer is closed (its meshcat server was stopped)")
-        try:
-            return fn(*args)
-        except zmq.Again as exc:
-            raise ViewerError(f"the meshcat server did not answer within {TIMEOUT:g} s") from exc
-        except zmq.ZMQError as exc:
-            raise ViewerError(f"meshcat server connection failed: {exc}") from exc
+        return call(fn, *args)
 
-    # -------------------------------------------------------------------------- drawing
-    def _draw(self, node, part: Part) -> None:
-        import meshcat.geometry as mg
-
-        kw = dict(color=part.color, opacity=part.opacity)
-        if part.opacity < 1:  # see-through meshes and reference: behind coincident opaque tubes
-            kw.update(transparent=True, depthWrite=False, polygonOffset=True,
-                      polygonOffsetFactor=2.0, polygonOffsetUnits=40.0)
-        sub = node[part.name]
-        self._call(sub.set_object, _geometry(part), mg.MeshLambertMaterial(**kw))
-        self._call(sub.set_transform, _matrix(part.rest_R, part.rest_t))
-
-    def _send_static(self) -> None:
-        sc = self.scene
-        for p in sc.static:
-            self._draw(self.vis["ground"], p)
-        for p in sc.reference:
-            self._draw(self.vis["undeformed"], p)
-
+    # ------------------------------------------------------------------------- views
     def set_camera(self, direction=None, distance: float | None = None) -> None:
         """Aim the default camera at the robot from ``direction`` (world axes), ``distance`` m away.
 
-        The default looks broadside at the robot's longest extent, from slightly above.
+        The default looks broadside at the robot's longest extent, from slightly above, from
+        0.7 times the robot's size.
         """
-        sc = self.scene
-        if direction is None:
-            P = sc.points - sc.center
-            _, _, Vt = np.linalg.svd(P[:, :2] if len(P) > 1 else np.eye(2), full_matrices=False)
-            main = Vt[0] if np.linalg.norm(P[:, :2]) > 1e-9 else np.array([1.0, 0.0])
-            side = np.array([main[1], -main[0]])
-            side = side if side @ np.array([1.0, -1.0]) >= 0 else -side  # from +x / -y
-            direction = np.array([side[0] + 0.35 * main[0], side[1] + 0.35 * main[1], 0.4])
-        d = np.asarray(direction, float)
-        d = d / np.linalg.norm(d)
-        dist = 0.7 * sc.size if distance is None else float(distance)
-        off = d * dist
-        # meshcat 0.3.2's orbit controls look at the world origin: move the scene's centre there
-        # instead (the /meshcat root is shifted; the grid stays under the robot's z = 0)
-        c = sc.center
-        self._call(self.vis.set_transform, _matrix(np.eye(3), -c))
-        self._call(self.vis["/Grid"].set_transform, _matrix(np.eye(3), [0.0, 0.0, -c[2]]))
-        self._call(self.vis["/Axes"].set_transform, _matrix(np.eye(3), -c))
-        # the camera lives in meshcat's y-up "rotated" frame: world (x, y, z) -> (x, z, -y)
-        self._call(self.vis["/Cameras/default/rotated/<object>"].set_property, "position",
-                   [float(off[0]), float(off[2]), float(-off[1])])
+        aim_camera(self._call, self.vis, self.scene, direction, distance)
 
     def _add_view(self, view: View) -> str:
         """Draw a view's parts in its folder (visible if it is the first view); no animation sent."""
@@ -349,7 +134,7 @@ class Viewer:
             raise SpecError(f"view {view.folder!r} is already shown")
         node = self.vis[view.folder]
         for p in self.scene.moving:
-            self._draw(node, p)
+            draw_part(self._call, node, p)
         first = not self.views
         self.views[view.folder] = view
         self._call(node.set_property, "visible", first)
@@ -361,13 +146,7 @@ class Viewer:
             raise SpecError("the result belongs to another model or pose (build the Viewer with its model)")
 
     def _factor(self, shape, amplitude, factor) -> float:
-        if factor is not None:
-            return float(factor)
-        if amplitude is not None:
-            if not amplitude > 0:
-                raise SpecError(f"amplitude must be > 0 m, got {amplitude}")
-            return factor_for_amplitude(shape, amplitude)
-        return auto_factor(shape, self.scene.size)
+        return choose_factor(shape, self.scene.size, amplitude, factor)
 
     def add_modes(self, modes, which=None, *, amplitude: float | None = None, factor: float | None = None) -> list[str]:
         """Add modes of a :class:`~pkm_pin.modes.Modes` result, one folder each.
@@ -450,28 +229,9 @@ class Viewer:
     def animation(self):
         """The keyframed ``meshcat.animation.Animation`` of every view (what the browser plays).
 
-        Clip of each moving part ``<folder>/<part>``: keyframe ``f`` (time ``f T / frames``)
-        holds the part's placement under ``x = factor * time_function(kind)[f] * shape``
-        (tracks ``position``, ``quaternion`` [x y z w], and ``scale`` for beams).
+        See :func:`pkm_pin.viewer_animation.keyframes` (one clip per moving part of each view).
         """
-        from meshcat.animation import AnimationClip, AnimationTrack, Animation
-
-        fps = self.frames / self.period
-        anim = Animation(default_framerate=fps)
-        frames = list(range(self.frames + 1))
-        st = self.model.structure
-        for v in self.views.values():
-            s = v.factor * time_function(v.kind, self.frames)
-            base = self.vis[v.folder]
-            for p in self.scene.moving:
-                pos, quat, scale = part_motion(p, st, v.shape, s)
-                clip = AnimationClip(fps=fps)
-                clip.tracks["position"] = AnimationTrack("position", "vector3", list(frames), pos.tolist())
-                clip.tracks["quaternion"] = AnimationTrack("quaternion", "quaternion", list(frames), quat.tolist())
-                if scale is not None:
-                    clip.tracks["scale"] = AnimationTrack("scale", "vector3", list(frames), scale.tolist())
-                anim.clips[base[p.name].path] = clip
-        return anim
+        return keyframes(self.views.values(), self.scene, self.vis, self.frames, self.period)
 
     def _send_animation(self) -> None:
         if self.views:
@@ -494,32 +254,38 @@ class Viewer:
         return [v.as_dict() for v in self.views.values()]
 
 
+def _viewer_showing(result, kw: dict, add_keys, add) -> Viewer:
+    """A :class:`Viewer` of ``result.model`` after ``add(viewer, **options)`` (closed if that fails).
+
+    ``kw`` holds the :class:`Viewer` options and, under ``add_keys``, the options of ``add``.
+    """
+    options = {k: kw.pop(k) for k in add_keys if k in kw}
+    v = Viewer(result.model, **kw)
+    try:
+        add(v, **options)
+    except BaseException:
+        v.close()
+        raise
+    return v
+
+
 def show_modes(modes, which=None, **kw) -> Viewer:
     """A :class:`Viewer` of ``modes.model`` showing the modes ``which`` (default all).
 
     Keyword arguments go to :class:`Viewer` (meshes, mesh_opacity, period, frames) and to
     :meth:`Viewer.add_modes` (amplitude, factor).
     """
-    add = {k: kw.pop(k) for k in ("amplitude", "factor") if k in kw}
-    v = Viewer(modes.model, **kw)
-    try:
-        v.add_modes(modes, which, **add)
-    except BaseException:
-        v.close()
-        raise
-    return v
+    return _viewer_showing(modes, kw, ("amplitude", "factor"), lambda v, **o: v.add_modes(modes, which, **o))
 
 
 def show_deflection(deflection, **kw) -> Viewer:
-    """A :class:`Viewer` of ``deflection.model`` showing the magnified static deflection."""
-    add = {k: kw.pop(k) for k in ("amplitude", "factor", "name") if k in kw}
-    v = Viewer(deflection.model, **kw)
-    try:
-        v.add_deflection(deflection, **add)
-    except BaseException:
-        v.close()
-        raise
-    return v
+    """A :class:`Viewer` of ``deflection.model`` showing the magnified static deflection.
+
+    Keyword arguments go to :class:`Viewer` and to :meth:`Viewer.add_deflection` (amplitude,
+    factor, name).
+    """
+    return _viewer_showing(deflection, kw, ("amplitude", "factor", "name"),
+                           lambda v, **o: v.add_deflection(deflection, **o))
 
 
 def export_html(path, modes=None, which=None, deflection=None, **kw) -> Path:

@@ -10,7 +10,14 @@ What is shown numerically:
   platform twists of rank 4 with zero rx, ry (< 1e-9), at home, at the offset pose and at
   random closed poses reached along the null space; each leg's twist system has rank 5 and
   its constraint wrench is a pure couple about the leg's radial axis; locking the four
-  actuated joints leaves no mobility (no parallel singularity);
+  actuated joints leaves no mobility (no parallel singularity; the smallest singular value of
+  the locked closure Jacobian is printed, ``pytest -s``);
+- with its actuator locked each leg transmits one more wrench, whose (fz, mz) at the tcp
+  decide the rotation about z: legs 2 and 4 of the shipped (mirrored, C2v) machine flip mz and
+  keep fz, so the four span the (fz, mz) plane. The non-shipped C4 variant
+  ``schoenflies_3t1r_pinwheel`` (``make_pkms.py --variants``: four identical legs) gives all
+  four legs the same (fz, mz): at every pose on the central axis (home, "axis") its locked
+  robot keeps the screw about that axis of pitch -mz/fz, and is rigid off the axis ("offset");
 - Delta: mobility 3, platform twists pure translations of rank 3, no mobility when locked;
 - five-bar: mobility 2, tip twists in the x-y plane of rank 2, no mobility when locked;
 - the TOML elastic specs follow the key contract, lock exactly the actuated joints, and give
@@ -37,6 +44,7 @@ except ModuleNotFoundError:  # Python < 3.11
 URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 NS = "{urn:pkm_pin}"
 ROBOTS = ("schoenflies_3t1r", "five_bar", "delta")
+VARIANTS = ("schoenflies_3t1r_pinwheel",)  # written by make_pkms.py --variants only (not shipped)
 ROWS = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}  # LOCAL_WORLD_ALIGNED twist rows
 
 
@@ -55,9 +63,10 @@ def se3(origin):
 class Mech:
     """A shipped URDF: pinocchio model of its tree, its loop joints, actuation, task, poses."""
 
-    def __init__(self, stem):
+    def __init__(self, stem, folder=URDF_DIR):
         self.stem = stem
-        self.path = URDF_DIR / f"{stem}.urdf"
+        self.folder = Path(folder)
+        self.path = self.folder / f"{stem}.urdf"
         parser = etree.XMLParser(resolve_entities=False, no_network=True)
         self.root = etree.parse(str(self.path), parser).getroot()
         self.model = pin.buildModelFromUrdf(str(self.path))
@@ -162,14 +171,33 @@ class Mech:
         return [self.names.index(n) for n in names]
 
 
-@pytest.fixture(scope="module", params=ROBOTS)
-def mech(request):
-    return Mech(request.param)
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    """Folder with what ``make_pkms.py --variants`` writes (the shipped files + the variants)."""
+    out = tmp_path_factory.mktemp("generated")
+    subprocess.run([sys.executable, str(URDF_DIR / "make_pkms.py"), "--variants", "--out", str(out)], check=True,
+                   capture_output=True, timeout=60)
+    return out
+
+
+@pytest.fixture(scope="module", params=ROBOTS + VARIANTS)
+def mech(request, generated):
+    return Mech(request.param, generated if request.param in VARIANTS else URDF_DIR)
 
 
 @pytest.fixture(scope="module")
 def s3t1r():
     return Mech("schoenflies_3t1r")
+
+
+@pytest.fixture(scope="module")
+def pinwheel(generated):
+    return Mech("schoenflies_3t1r_pinwheel", generated)
+
+
+@pytest.fixture(scope="module", params=("schoenflies_3t1r", "schoenflies_3t1r_pinwheel"))
+def any3t1r(request, generated):
+    return Mech(request.param, generated if request.param in VARIANTS else URDF_DIR)
 
 
 @pytest.fixture(scope="module")
@@ -227,72 +255,107 @@ def test_poses_close_the_loops_and_hit_the_task(mech):
         np.testing.assert_allclose(m.task_value(q), task, atol=1e-10, err_msg=name)
 
 
-def test_generator_is_deterministic_and_files_are_current(tmp_path):
+def test_generator_is_deterministic_and_files_are_current(tmp_path, generated):
     subprocess.run([sys.executable, str(URDF_DIR / "make_pkms.py"), "--out", str(tmp_path)], check=True,
                    capture_output=True, timeout=60)
     for stem in ROBOTS:
         for ext in ("urdf", "toml"):
             new = (tmp_path / f"{stem}.{ext}").read_bytes()
             assert new == (URDF_DIR / f"{stem}.{ext}").read_bytes(), f"urdf/{stem}.{ext} is stale: run make_pkms.py"
+            assert (generated / f"{stem}.{ext}").read_bytes() == new, f"--variants changes {stem}.{ext}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{s}.{e}" for s in ROBOTS for e in ("urdf", "toml"))
+    for stem in VARIANTS:  # not shipped: urdf/ holds only the robots that load by name
+        assert not (URDF_DIR / f"{stem}.urdf").exists() and (generated / f"{stem}.urdf").is_file()
 
 
 # ------------------------------------------------------------------------------ Schoenflies 3T1R
-def test_schoenflies_home_is_symmetric(s3t1r):
-    m = s3t1r
+def test_schoenflies_home_is_symmetric(any3t1r):
+    m = any3t1r
+    mirror = m.stem == "schoenflies_3t1r"
     q = dict(zip(m.names, m.poses["home"][0]))
     for i in (2, 3, 4):
         for part in ("actuated", "elbow", "pi_in_top", "pi_in_bottom", "pi_out_top"):
             assert q[f"leg{i}_{part}"] == pytest.approx(q[f"leg1_{part}"], abs=1e-12)
-        # legs 2 and 4 are mirror images of legs 1 and 3: the swivel turns the other way
-        assert q[f"leg{i}_swivel"] == pytest.approx((-1) ** (i + 1) * q["leg1_swivel"], abs=1e-12)
+        # shipped: legs 2 and 4 are mirror images of legs 1 and 3 (the swivel turns the other
+        # way); pinwheel: four identical legs
+        sign = (-1) ** (i + 1) if mirror else 1
+        assert q[f"leg{i}_swivel"] == pytest.approx(sign * q["leg1_swivel"], abs=1e-12)
     # the parallelogram keeps the output link parallel to the input link
     for i in range(1, 5):
         assert q[f"leg{i}_pi_in_top"] == pytest.approx(q[f"leg{i}_pi_in_bottom"], abs=1e-12)
     np.testing.assert_allclose(m.poses["home"][1], [0, 0, -0.5, 0], atol=1e-15)
 
 
-def test_schoenflies_mobility_is_3t1r(s3t1r):
-    m = s3t1r
+def assert_3t1r(m, q):
+    """Actuators free: mobility 4, platform twists of rank 4 in x y z rz, none in rx ry."""
+    r, _ = m.closure(q)
+    assert np.linalg.norm(r, np.inf) < 1e-10
+    N, zero, smallest = m.null_space(q)
+    assert N.shape[1] == 4, N.shape
+    assert zero < 1e-12 and smallest > 1e-3, (zero, smallest)  # a clear rank gap
+    T = m.jac(m.task_frame) @ N  # platform twists [v; w] of the closed mechanism
+    assert np.abs(T[3:5]).max() < 1e-9, np.abs(T[3:5]).max()  # no rotation about x or y
+    s = np.linalg.svd(T[[0, 1, 2, 5]], compute_uv=False)
+    assert s[-1] > 1e-3 * s[0], s  # x, y, z, rz all reachable: rank 4
+
+
+def locked(m, q):
+    """Null space of the closure Jacobian with the actuated columns removed (as joint rates of
+    the whole model) and its smallest singular value (m/rad and 1/rad rows)."""
     act = m.idx(m.actuated)
     passive = [i for i in range(m.model.nv) if i not in act]
-    for q in closed_poses(m):
-        r, _ = m.closure(q)
-        assert np.linalg.norm(r, np.inf) < 1e-10
-        N, zero, smallest = m.null_space(q)
-        assert N.shape[1] == 4, N.shape
-        assert zero < 1e-12 and smallest > 1e-3, (zero, smallest)  # a clear rank gap
-        T = m.jac(m.task_frame) @ N  # platform twists [v; w] of the closed mechanism
-        assert np.abs(T[3:5]).max() < 1e-9, np.abs(T[3:5]).max()  # no rotation about x or y
-        s = np.linalg.svd(T[[0, 1, 2, 5]], compute_uv=False)
-        assert s[-1] > 1e-3 * s[0], s  # x, y, z, rz all reachable: rank 4
-        # the four actuated joints fix the platform: no mobility left when they are locked
-        Nl, _, smallest = m.null_space(q, passive)
-        assert Nl.shape[1] == 0 and smallest > 1e-4, smallest
+    Nl, _, _ = m.null_space(q, passive)
+    _, J = m.closure(q)
+    N = np.zeros((m.model.nv, Nl.shape[1]))
+    N[passive] = Nl
+    return N, np.linalg.svd(J[:, passive], compute_uv=False)[-1]
 
 
-def test_schoenflies_legs_have_rank_5_and_a_radial_constraint_couple(s3t1r):
+def test_schoenflies_mobility_is_3t1r(s3t1r):
     m = s3t1r
+    report = []
+    for k, q in enumerate(closed_poses(m)):
+        assert_3t1r(m, q)
+        # the four actuated joints fix the platform: no mobility left when they are locked
+        Nl, smallest = locked(m, q)
+        report.append(f"{[*m.poses, 'random'][min(k, len(m.poses))]} {smallest:.4g}")
+        assert Nl.shape[1] == 0 and smallest > 1e-4, smallest
+        if k < len(m.poses):  # home and offset: well away from singularities (0.030, 0.026)
+            assert smallest > 0.02, (k, smallest)
+    print("\nschoenflies_3t1r, smallest singular value of the locked closure Jacobian:", ", ".join(report))
+
+
+def leg_twists(m, q, i):
+    """Twists [v; w] at the tcp that leg i allows its platform (its parallelogram closed), as the
+    columns of tw, and the actuated joint rate of each column (row act)."""
+    m.update(q)
+    p_tcp = m.data.oMf[m.task_frame].translation
+    cols = [k for k, n in enumerate(m.names) if n.startswith(f"leg{i}_")]
+    pi = [lp for lp in m.loops if lp["name"] == f"leg{i}_pi_out_bottom"]
+    _, Jpi = m.closure(q, pi)
+    _, s, Vt = np.linalg.svd(Jpi[:, cols])
+    Npi = Vt[int(np.sum(s > 1e-9 * s[0])):].T  # leg motions with its parallelogram closed
+    assert Npi.shape[1] == len(cols) - 2  # a planar four-bar: 2 independent rows of 5
+    m.update(q)
+    act = Npi[[cols.index(m.names.index(f"leg{i}_actuated"))]]
+    if i == 1 and "leg1_platform" in m.names:  # leg 1 reaches the platform in the tree
+        return m.jac(m.task_frame)[:, cols] @ Npi, act
+    # legs closing on the platform: distal link twist + the platform loop revolute, at the tcp
+    lp = [lp for lp in m.loops if lp["name"] == f"leg{i}_platform"][0]
+    Ma = m.data.oMf[lp["fa"]]
+    Ja = m.jac(lp["fa"])[:, cols] @ Npi
+    d = p_tcp - Ma.translation
+    v = Ja[:3] + np.cross(Ja[3:].T, d).T
+    e = Ma.rotation @ (lp["axis"] / np.linalg.norm(lp["axis"]))
+    tw = np.hstack([np.vstack([v, Ja[3:]]), np.concatenate([np.cross(e, d), e])[:, None]])
+    return tw, np.hstack([act, [[0.0]]])
+
+
+def test_schoenflies_legs_have_rank_5_and_a_radial_constraint_couple(any3t1r):
+    m = any3t1r
     for q in closed_poses(m, n_random=2, seed=11):
-        m.update(q)
-        p_tcp = m.data.oMf[m.task_frame].translation
         for i in range(1, 5):
-            cols = [k for k, n in enumerate(m.names) if n.startswith(f"leg{i}_")]
-            pi = [lp for lp in m.loops if lp["name"] == f"leg{i}_pi_out_bottom"]
-            _, Jpi = m.closure(q, pi)
-            _, s, Vt = np.linalg.svd(Jpi[:, cols])
-            Npi = Vt[int(np.sum(s > 1e-9 * s[0])):].T  # leg motions with its parallelogram closed
-            assert Npi.shape[1] == len(cols) - 2  # a planar four-bar: 2 independent rows of 5
-            m.update(q)
-            if i == 1:  # leg 1 reaches the platform in the tree
-                tw = m.jac(m.task_frame)[:, cols] @ Npi
-            else:  # legs 2-4: distal link twist + the platform loop revolute, both at the tcp
-                lp = [lp for lp in m.loops if lp["name"] == f"leg{i}_platform"][0]
-                Ma = m.data.oMf[lp["fa"]]
-                Ja = m.jac(lp["fa"])[:, cols] @ Npi
-                d = p_tcp - Ma.translation
-                v = Ja[:3] + np.cross(Ja[3:].T, d).T
-                e = Ma.rotation @ (lp["axis"] / np.linalg.norm(lp["axis"]))
-                tw = np.hstack([np.vstack([v, Ja[3:]]), np.concatenate([np.cross(e, d), e])[:, None]])
+            tw, _ = leg_twists(m, q, i)
             s = np.linalg.svd(tw, compute_uv=False)
             rank = int(np.sum(s > 1e-9 * s[0]))
             assert rank == 5, (i, s)
@@ -303,6 +366,64 @@ def test_schoenflies_legs_have_rank_5_and_a_radial_constraint_couple(s3t1r):
             e_i = m.data.oMi[m.model.getJointId(f"leg{i}_actuated")].rotation[:, 1]  # actuated axis
             assert np.linalg.norm(f) < 1e-9, (i, f)  # a pure couple ...
             assert abs(c @ [0, 0, 1]) < 1e-9 and abs(c @ e_i) < 1e-9, (i, c)  # ... about r_i = e_i x z
+
+
+def fz_mz(m, q):
+    """Per leg, with its actuator locked: the (fz, mz) direction (unit, fz >= 0) of its wrenches
+    at the tcp. A locked leg allows 4 twists and so transmits 2 wrenches: the constraint couple
+    about its radial axis (fz = mz = 0) and the actuation wrench, so the direction is one line."""
+    out = []
+    for i in range(1, 5):
+        tw, act = leg_twists(m, q, i)
+        _, s, Vt = np.linalg.svd(act)
+        L = tw @ Vt[1:].T  # leg twists with the actuated joint at rest
+        U, s, _ = np.linalg.svd(L)
+        assert int(np.sum(s > 1e-9 * s[0])) == 4, (i, s)
+        W = U[:, 4:]  # 6 x 2: wrenches [f; c] with f . v + c . w = 0 for every locked twist
+        assert np.allclose(W.T @ L, 0, atol=1e-12)
+        u, sw, _ = np.linalg.svd(W[[2, 5]])
+        assert sw[1] < 1e-9 * sw[0], (i, sw)  # (fz, mz) of the two wrenches: one line
+        out.append(u[:, 0] * np.sign(u[0, 0]))
+    return np.array(out)
+
+
+def test_schoenflies_actuation_wrenches_span_fz_mz_only_when_mirrored(any3t1r):
+    m = any3t1r
+    d = fz_mz(m, m.poses["home"][0])
+    cross = [d[0, 0] * d[i, 1] - d[0, 1] * d[i, 0] for i in range(4)]
+    if m.stem == "schoenflies_3t1r":
+        # legs 3 = leg 1 rotated by 180 deg; legs 2 and 4 its mirror images: mz flips, fz stays
+        np.testing.assert_allclose(d[2], d[0], atol=1e-12)
+        np.testing.assert_allclose(d[[1, 3]], [[d[0, 0], -d[0, 1]]] * 2, atol=1e-12)
+        assert abs(cross[1]) > 0.1, cross  # the four span the (fz, mz) plane: vz and rz are held
+    else:
+        # four identical legs turned about z: all four wrenches have the same (fz, mz)
+        np.testing.assert_allclose(d, [d[0]] * 4, atol=1e-12)
+        assert np.abs(cross).max() < 1e-12, cross
+
+
+def test_pinwheel_is_singular_on_the_central_axis(pinwheel):
+    m = pinwheel
+    for name in ("home", "axis"):
+        q, task = m.poses[name]
+        assert abs(task[0]) < 1e-15 and abs(task[1]) < 1e-15  # on the central axis
+        assert_3t1r(m, q)
+        Nl, smallest = locked(m, q)
+        assert Nl.shape[1] == 1 and smallest < 1e-12, (name, Nl.shape, smallest)
+        m.update(q)
+        T = m.jac(m.task_frame) @ Nl[:, 0]
+        T = T / T[5]
+        # the free motion: a screw about the central axis (no x, y, rx, ry), pitch -mz/fz
+        assert np.abs(T[[0, 1, 3, 4]]).max() < 1e-9, T
+        fz, mz = fz_mz(m, q)[0]
+        assert T[2] == pytest.approx(-mz / fz, rel=1e-9, abs=1e-12), (T[2], -mz / fz)
+        print(f"\npinwheel at {name}: locked smallest sv {smallest:.1e}, free screw pitch {T[2]:.5f} m/rad")
+    q = m.poses["offset"][0]  # off the axis: regular (but close to the singular axis: small sv)
+    assert_3t1r(m, q)
+    Nl, smallest = locked(m, q)
+    assert Nl.shape[1] == 0 and smallest > 1e-4, smallest
+    for q in m.random_closed_poses(3, seed=7):
+        assert_3t1r(m, q)
 
 
 # ------------------------------------------------------------------------------------- Delta
@@ -362,7 +483,7 @@ def beam_ends(m, link):
 
 def test_toml_spec_matches_the_urdf(mech):
     m = mech
-    spec = tomllib.loads((URDF_DIR / f"{m.stem}.toml").read_text(encoding="utf-8"))
+    spec = tomllib.loads((m.folder / f"{m.stem}.toml").read_text(encoding="utf-8"))
     assert set(spec) <= {"materials", "defaults", "links", "joints", "masses"}
     for name, mat in spec["materials"].items():
         assert set(mat) == {"E", "nu", "rho"}, name
@@ -407,4 +528,5 @@ def test_toml_spec_matches_the_urdf(mech):
                                    [ia, it, it, 0, 0, 0], rtol=1e-12, atol=1e-18, err_msg=name)
         cyl = l.find("collision/geometry/cylinder")
         assert float(cyl.get("radius")) == pytest.approx(ro) and float(cyl.get("length")) == pytest.approx(L)
-    assert n_flex >= {"schoenflies_3t1r": 16, "five_bar": 4, "delta": 9}[m.stem]
+    assert n_flex >= {"schoenflies_3t1r": 16, "five_bar": 4, "delta": 9,
+                      "schoenflies_3t1r_pinwheel": 16}[m.stem]

@@ -34,10 +34,12 @@ from scipy.spatial import cKDTree
 
 import pkm_pin as pp
 from pkm_pin.cli import main
-from pkm_pin.viewer import Viewer, ViewerError, mode_folder, start_server
+from pkm_pin.viewer import Viewer, ViewerError, mode_folder
+from pkm_pin.viewer_amplitude import AUTO_FRACTION, MAX_ROTATION, shape_extent
 from pkm_pin.viewer_html import page_animation, page_commands
-from pkm_pin.viewer_scene import (AUTO_FRACTION, MAX_ROTATION, build_scene, geometry_triangles,
-                                  shape_extent)
+from pkm_pin.viewer_scene import build_scene
+from pkm_pin.viewer_server import start_server
+from pkm_pin.viewer_triangles import geometry_triangles
 
 psutil = pytest.importorskip("psutil")
 ROOT = Path(__file__).resolve().parent.parent
@@ -302,7 +304,7 @@ def test_server_binds_localhost_and_dies_on_close(ur5):
 
 
 def test_server_dies_with_its_parent():
-    code = ("import time; from pkm_pin.viewer import start_server\n"
+    code = ("import time; from pkm_pin.viewer_server import start_server\n"
             "p, _, _ = start_server(); print(p.pid, flush=True); time.sleep(60)")
     child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, cwd=ROOT,
                              env={**os.environ, "PYTHONPATH": str(ROOT)})

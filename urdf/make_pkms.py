@@ -569,11 +569,12 @@ def schoenflies(arrangement: str = "mirror") -> Robot:
       a pinwheel: the distal links are offset tangentially in the same sense); rigid {pm}
       square plate {pl} x {pw} x {tp} m, sides along x and y; tcp at its centre, mid plane"""
         sym_doc = f"""
-NOT SHIPPED (make_pkms.py --variants): the 4-fold (C4) variant of schoenflies_3t1r. It is
+NOT SHIPPED (make_pkms.py option "variants"): the 4-fold (C4) variant of schoenflies_3t1r. It is
 singular at every pose on the central axis (x = y = 0, any z and rz, so at home), for any
 platform offset: locked, the four legs' wrenches have the same fz and mz, and the screw
 about the central axis with vz fz + wz mz = 0 is free (its elastic model has one zero mode
-there). Away from the axis it is regular; at home its spectrum has C4's degenerate pairs."""
+there). Away from the axis it is regular; at home its spectrum has C4's degenerate pairs.
+Poses: home, offset, and "axis" (tcp at (0, 0, {zh + 0.05:g}) m, rz = 0.2), again on the axis."""
     else:
         plat_doc = f"""platform: axis of leg i at Rz(psi_i) ({px}, +-{py}) m from the centre, + for legs 1 and 3,
       - for legs 2 and 4 (mirror images): the platform axes are ({px}, {py}), ({py}, {px}),
@@ -615,7 +616,9 @@ actuated base revolutes (locked). Loop joints (leg*_pi_out_bottom, leg*_platform
     return Robot("schoenflies_3t1r_pinwheel" if c4 else "schoenflies_3t1r", doc, links, joints, loops, [f"leg{i}_actuated" for i in range(1, 5)],
                  "tcp", "x y z rz",
                  {"home": ((0.0, 0.0, zh, 0.0), guesses),
-                  "offset": ((0.05, -0.02, zh - 0.03, 0.3), None)},
+                  "offset": ((0.05, -0.02, zh - 0.03, 0.3), None),
+                  # pinwheel: a second pose on the (singular) central axis
+                  **({"axis": ((0.0, 0.0, zh + 0.05, 0.2), None)} if c4 else {})},
                  dict(material=d["coupler"][2], D=d["coupler"][0], t=d["coupler"][1], elements=4), tdoc)
 
 
