@@ -53,7 +53,9 @@ def _scatter_plan(lay, pm, order):
     if pm:
         parts.append(_pairs(ren(np.array([6 * k + np.arange(6) for k, _ in pm]))))
     rM, cM = (np.concatenate(a) for a in zip(*parts))
-    return (rK, cK), (rM, cM)
+    # renumbered DOFs < 0 are dropped (clamped nodes): keep masks on the values
+    kK, kM = (rK >= 0) & (cK >= 0), (rM >= 0) & (cM >= 0)
+    return (rK[kK], cK[kK], kK), (rM[kM], cM[kM], kM)
 
 
 def element_matrices(st: Structure, mass: str = "consistent"):
@@ -127,15 +129,17 @@ def raw_matrices(st: Structure, mass: str = "consistent", order=None):
     Args:
         st: the placed structure.
         mass: beam mass model, ``"consistent"`` or ``"lumped"``.
-        order: optional (n_raw,) renumbering of the raw DOFs (``new = order[old]``), used by
-            the elimination to get its blocks as contiguous slices.
+        order: optional (n_raw,) renumbering of the raw DOFs (``new = order[old]``; -1 drops
+            a DOF, several DOFs may share a number: their entries add), used by the
+            elimination to get its blocks as contiguous slices; the matrices then have
+            ``order.max() + 1`` rows.
 
     Returns:
         (K_raw, M_raw, (Ke, Me)) with the world element matrices for reuse; dense arrays up to
         :data:`DENSE_ASSEMBLY` raw DOFs, CSR above.
     """
     lay = st.layout
-    n = lay.n_raw
+    n = lay.n_raw if order is None else int(order.max()) + 1
     Ke, Me = element_matrices(st, mass)
     pm = point_mass_dyads(st)
     kv = [k for c in lay.connections if c.stiffness is not None for k in c.stiffness]
@@ -148,9 +152,9 @@ def raw_matrices(st: Structure, mass: str = "consistent", order=None):
     key = ("scatter", None if order is None else id(order))
     if key not in lay.cache:
         lay.cache[key] = _scatter_plan(lay, pm, order)
-    (rK, cK), (rM, cM) = lay.cache[key]
-    vK = np.concatenate([Ke.ravel(), np.asarray(kv, float)])
-    vM = np.concatenate([b.ravel() for b in blocks_M])
+    (rK, cK, kK), (rM, cM, kM) = lay.cache[key]
+    vK = np.concatenate([Ke.ravel(), np.asarray(kv, float)])[kK]
+    vM = np.concatenate([b.ravel() for b in blocks_M])[kM]
     if dense:
         K = np.bincount(rK * n + cK, weights=vK, minlength=n * n).astype(float, copy=False).reshape(n, n)
         M = np.bincount(rM * n + cM, weights=vM, minlength=n * n).astype(float, copy=False).reshape(n, n)

@@ -48,6 +48,8 @@ class Elimination:
         slave_raw: (n_s,) raw DOFs of the slave nodes; Ts: (n_s, n_z0) their rows.
         TL: (n_z0, n_z) loop-closure map, or None without loops.
         n_redundant: number of redundant loop-closure rows dropped (over-constrained loops).
+        folded: (n_s,) True for slave rows that copy one master DOF (a locked joint between
+            coincident nodes: ``u_s = u_m``); :attr:`order` merges them into their master.
     """
 
     n_raw: int
@@ -57,6 +59,7 @@ class Elimination:
     Ts: np.ndarray
     TL: np.ndarray | None
     n_redundant: int
+    folded: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -77,35 +80,54 @@ class Elimination:
         f0 = f[self.master_raw] + self.Ts.T @ f[self.slave_raw]
         return f0 if self.TL is None else self.TL.T @ f0
 
+    @cached_property
+    def _fold(self):
+        f = np.zeros(self.slave_raw.size, bool) if self.folded is None else self.folded
+        zero = ~f & ~self.Ts.any(axis=1)  # rows of slaves held by the ground: dropped
+        keep = ~f & ~zero
+        return f, self.slave_raw[keep], self.Ts[keep], self.slave_raw[zero]
+
     @property
     def order(self) -> np.ndarray:
         """(n_raw,) renumbering of the raw DOFs that puts the tree coordinates first (in
-        ``z0`` order), then the slave rows; :meth:`project_ordered` takes matrices assembled
-        in it (see :func:`~pkm_pin.assembly.raw_matrices`)."""
-        o = np.full(self.n_raw, self.n_raw - 1)
+        ``z0`` order), then the slave rows; folded slave rows share their master's number,
+        clamped DOFs are -1 (dropped).
+        :meth:`project_ordered` takes matrices assembled in it
+        (see :func:`~pkm_pin.assembly.raw_matrices`)."""
+        fold, kept, _, zero = self._fold
+        nm = self.master_raw.size
+        o = np.full(self.n_raw, -1)
+        o[self.master_raw] = np.arange(nm)
+        o[kept] = nm + np.arange(kept.size)
+        if fold.any():  # each folded row is a unit row on one master coordinate
+            src = self.master_raw[np.argmax(np.abs(self.Ts[fold]), axis=1)]
+            o[self.slave_raw[fold]] = o[src]
         rest = np.setdiff1d(np.arange(self.n_raw), np.concatenate([self.master_raw, self.slave_raw]))
-        o[np.concatenate([self.master_raw, self.slave_raw, rest])] = np.arange(self.n_raw)
+        o[rest] = -1  # clamped: dropped
+        o[zero] = -1
         return o
 
     @cached_property
     def _Ts_csr(self):
         return sp.csr_matrix(self.Ts)
 
-    def _combine(self, Amm, Ams, Ass) -> np.ndarray:
+    def _combine(self, Amm, Ams, Ass, Ts=None) -> np.ndarray:
         """``Amm + Ams Ts + Ts^T Ams^T + Ts^T Ass Ts`` (then the loop map), dense result.
 
         Slave rows are sparse (one master node and a few joint coordinates each): above
         :data:`SPARSE_TS` coordinates they are used as a sparse matrix.
         """
-        if self.Ts.shape[1] > SPARSE_TS:
-            Ts = self._Ts_csr
+        Ts = self.Ts if Ts is None else Ts
+        if not Ts.shape[0]:  # every slave folded: the assembled matrix is the answer
+            return Amm if self.TL is None else self.TL.T @ Amm @ self.TL
+        K = np.array(Amm, dtype=float)
+        if Ts.shape[1] > SPARSE_TS:
+            Ts = sp.csr_matrix(Ts) if Ts is not self.Ts else self._Ts_csr
             X = (Ts.T @ Ams.T).T
             S = Ts.T @ (Ts.T @ Ass).T
         else:
-            Ts = self.Ts
             X = Ams @ Ts
             S = Ts.T @ (Ass @ Ts)
-        K = np.array(Amm, dtype=float)
         K += X
         K += X.T
         K += S  # symmetric to round-off: A is, and the products keep it
@@ -115,8 +137,9 @@ class Elimination:
 
     def project_ordered(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
-        nm, ns = self.master_raw.size, self.slave_raw.size
-        return self._combine(A[:nm, :nm], A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns])
+        _, kept, Ts, _ = self._fold
+        nm, ns = self.master_raw.size, kept.size
+        return self._combine(A[:nm, :nm], A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns], Ts)
 
     def project(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse CSR)."""
@@ -194,15 +217,22 @@ def _split(st, expr, z_of_raw, n_z):
         master_raw[z_of_raw[ok]] = np.flatnonzero(ok)
         slaves = [k for k in range(lay.n_nodes) if not lay.clamped[k] and z_of_raw[6 * k] < 0]
         slave_raw = (6 * np.array(slaves, dtype=int)[:, None] + np.arange(6)).ravel()
-        lay.cache["split"] = (master_raw, slaves, slave_raw)
+        by_slave = {c.slave_node: c for c in lay.connections if c.kind != "loop"}
+        fold = np.zeros(len(slaves), bool)
+        for i, k in enumerate(slaves):  # u_s = u_m exactly: locked, coincident, master independent
+            c = by_slave[k]
+            m = c.master_node
+            fold[i] = (c.ndof == 0 and not lay.clamped[m] and z_of_raw[6 * m] >= 0
+                       and np.linalg.norm(st.nodes[k] - st.nodes[m]) <= 1e-12 * (1 + np.abs(st.nodes[m]).max()))
+        lay.cache["split"] = (master_raw, slaves, slave_raw, np.repeat(fold, 6))
         lay.cache["order"] = None
-    master_raw, slaves, slave_raw = lay.cache["split"]
+    master_raw, slaves, slave_raw, folded = lay.cache["split"]
     Ts = np.zeros((slave_raw.size, n_z))
     for i, k in enumerate(slaves):
         rows = Ts[6 * i:6 * i + 6]
         for col, blk in expr[k].items():
             rows[:, col:col + blk.shape[1]] += blk
-    return master_raw, slave_raw, Ts
+    return master_raw, slave_raw, Ts, folded
 
 
 def _point_rows(st, expr, node, P, n_z, out, sign):
@@ -252,9 +282,9 @@ def eliminate(st: Structure) -> Elimination:
     lay = st.layout
     z_of_raw, n_z = _master_columns(st)
     expr = _tree_expressions(st, z_of_raw)
-    master_raw, slave_raw, Ts = _split(st, expr, z_of_raw, n_z)
+    master_raw, slave_raw, Ts, folded = _split(st, expr, z_of_raw, n_z)
     if not any(c.kind == "loop" for c in lay.connections):
-        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0)
+        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0, folded)
     C, preferred = _loop_rows(st, expr, z_of_raw, n_z)
     slaves, rank = _choose_loop_slaves(C, preferred)
     keep = np.setdiff1d(np.arange(n_z), slaves)
@@ -266,4 +296,4 @@ def eliminate(st: Structure) -> Elimination:
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
-    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, C.shape[0] - rank)
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, C.shape[0] - rank, folded)

@@ -151,9 +151,14 @@ def build_model(layout: Layout, q=None, *, mass: str = "consistent", condensatio
         mass: ``"consistent"`` (distributed beam mass) or ``"lumped"``.
         condensation: ``"cammarata"`` (condense joint coordinates and joint nodes, as the
             seed's cases a-c) or ``"none"`` (plain finite elements).
-        data: optional pinocchio Data reused across calls.
+        data: optional pinocchio Data (default: one kept with the layout; pass your own when
+            calling from several threads at once).
 
     Returns:
         The :class:`ElasticModel`.
     """
+    if data is None:  # one pinocchio Data per layout, reused pose after pose
+        data = layout.cache.get("data")
+        if data is None:
+            data = layout.cache["data"] = layout.robot.model.createData()
     return assemble(place(layout, q, data), mass, condensation)

@@ -60,6 +60,19 @@ class Structure:
         return self.joint_R[f.parentJoint] @ f.placement.rotation
 
 
+def _local_frames(layout: Layout):
+    """(R_local, L) of the elements in their joint frames (once per layout)."""
+    if "el_frames" not in layout.cache:
+        el = layout.elements
+        p1, p2 = layout.node_local[el[:, 0]], layout.node_local[el[:, 1]]
+        L = np.linalg.norm(p2 - p1, axis=1)
+        if np.any(L <= MIN_LENGTH):
+            bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
+            raise GeometryError(f"zero-length beam element in link {bad!r}")
+        layout.cache["el_frames"] = element_frames(p1, p2, layout.el_props["ref"])
+    return layout.cache["el_frames"]
+
+
 def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     """Place the layout at configuration ``q``.
 
@@ -88,13 +101,9 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     nodes = np.einsum("nij,nj->ni", R[layout.node_joint], layout.node_local) + t[layout.node_joint]
     el = layout.elements
     if len(el):
-        ref = np.einsum("nij,nj->ni", R[layout.node_joint[el[:, 0]]], layout.el_props["ref"])
-        p1, p2 = nodes[el[:, 0]], nodes[el[:, 1]]
-        L = np.linalg.norm(p2 - p1, axis=1)
-        if np.any(L <= MIN_LENGTH):
-            bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
-            raise GeometryError(f"zero-length beam element in link {bad!r}")
-        elR, elL = element_frames(p1, p2, ref)
+        # element axes are fixed in the frame of their link's joint: rotate them once per pose
+        Rl, elL = _local_frames(layout)
+        elR = R[layout.node_joint[el[:, 0]]] @ Rl
     else:
         elR, elL = np.zeros((0, 3, 3)), np.zeros(0)
     P, H = [], []

@@ -4,17 +4,27 @@ The matrices of one pose are small (tens to a few thousand coordinates): multi-t
 costs more in thread wake-ups than it gains, and OpenBLAS threads that spin after a call
 steal the core the next step runs on. The pipeline therefore runs its BLAS calls on
 :data:`BLAS_THREADS` thread(s); sweeps get their parallelism from processes instead.
+The limit is set on entry of the outermost decorated call and restored on its exit.
 """
 
 from __future__ import annotations
 
 import functools
+import threading
 
 from threadpoolctl import ThreadpoolController
 
 #: BLAS threads used inside the pipeline (``None``: leave the library's setting)
 BLAS_THREADS = 1
-_POOL = ThreadpoolController()
+_LOCAL = threading.local()
+_BLAS = None
+
+
+def _blas_libs():
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController().select(user_api="blas").lib_controllers
+    return _BLAS
 
 
 def limited_blas(fn):
@@ -22,9 +32,18 @@ def limited_blas(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        if BLAS_THREADS is None:
+        if BLAS_THREADS is None or getattr(_LOCAL, "depth", 0):
             return fn(*args, **kwargs)
-        with _POOL.limit(limits=BLAS_THREADS, user_api="blas"):
+        libs = _blas_libs()
+        saved = [lib.num_threads for lib in libs]
+        for lib in libs:
+            lib.set_num_threads(BLAS_THREADS)
+        _LOCAL.depth = 1
+        try:
             return fn(*args, **kwargs)
+        finally:
+            _LOCAL.depth = 0
+            for lib, n in zip(libs, saved):
+                lib.set_num_threads(n)
 
     return wrapper
