@@ -28,7 +28,7 @@ def _element_dofs(elements):
 
 
 #: raw systems up to this size are assembled dense (faster than sparse below it)
-DENSE_ASSEMBLY = 1000
+DENSE_ASSEMBLY = 2500
 
 
 def _pairs(dofs):

@@ -93,8 +93,13 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     if cond.size == 0:
         return K, M, Condensation(n, np.arange(n), cond, None, None, None)
     keep = np.setdiff1d(np.arange(n), cond)
-    Kss = K[np.ix_(cond, cond)]
-    Ksm = K[np.ix_(cond, keep)]
+    tail = cond[0] == keep.size and cond[-1] == n - 1  # joint coordinates come last in z
+    blk = ((lambda A: A[keep.size:, keep.size:]), (lambda A: A[keep.size:, :keep.size]),
+           (lambda A: A[:keep.size, :keep.size])) if tail else \
+          ((lambda A: A[np.ix_(cond, cond)]), (lambda A: A[np.ix_(cond, keep)]), (lambda A: A[np.ix_(keep, keep)]))
+    ss, sm, mm = blk
+    Kss = ss(K)
+    Ksm = sm(K)
     w, V = np.linalg.eigh(Kss)
     if w[0] <= 1e-12 * max(abs(w[-1]), 1e-300):
         bad = cond[np.argmax(np.abs(V[:, 0]))]
@@ -103,10 +108,10 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
                              f"direction (largest in {label}); use condensation='none'", V[:, :1])
     lu = sla.lu_factor(Kss)
     X = -sla.lu_solve(lu, Ksm)
-    Kc = K[np.ix_(keep, keep)] + Ksm.T @ X
-    Kc = 0.5 * (Kc + Kc.T)
-    Mms = M[np.ix_(keep, cond)]
-    Y = Mms @ X
-    Mc = M[np.ix_(keep, keep)] + Y + Y.T + X.T @ (M[np.ix_(cond, cond)] @ X)
-    Mc = 0.5 * (Mc + Mc.T)
+    Kc = Ksm.T @ X
+    Kc += mm(K)
+    # M_c = M_mm + X^T W + W^T X with W = M_sm + M_ss X / 2: one rank-2s product
+    W = sm(M) + 0.5 * (ss(M) @ X)
+    Mc = np.hstack([X.T, W.T]) @ np.vstack([W, X])
+    Mc += mm(M)
     return Kc, Mc, Condensation(n, keep, cond, X, lu, Ksm)

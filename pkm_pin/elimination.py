@@ -107,10 +107,6 @@ class Elimination:
         o[zero] = -1
         return o
 
-    @cached_property
-    def _Ts_csr(self):
-        return sp.csr_matrix(self.Ts)
-
     def _combine(self, Amm, Ams, Ass, Ts=None) -> np.ndarray:
         """``Amm + Ams Ts + Ts^T Ams^T + Ts^T Ass Ts`` (then the loop map), dense result.
 
@@ -122,15 +118,19 @@ class Elimination:
             return Amm if self.TL is None else self.TL.T @ Amm @ self.TL
         K = np.array(Amm, dtype=float)
         if Ts.shape[1] > SPARSE_TS:
-            Ts = sp.csr_matrix(Ts) if Ts is not self.Ts else self._Ts_csr
-            X = (Ts.T @ Ams.T).T
-            S = Ts.T @ (Ts.T @ Ass).T
+            # large systems: slave rows touch few columns; work on those columns only
+            cols = np.flatnonzero(np.any(Ts != 0, axis=0))
+            Tc = sp.csr_matrix(Ts[:, cols])
+            X = (Tc.T @ Ams.T).T  # (n, c) = Ams Ts[:, cols]
+            S = Tc.T @ (Tc.T @ Ass).T  # (c, c)
+            K[:, cols] += X
+            K[cols, :] += X.T
+            K[np.ix_(cols, cols)] += S
         else:
             X = Ams @ Ts
-            S = Ts.T @ (Ass @ Ts)
-        K += X
-        K += X.T
-        K += S  # symmetric to round-off: A is, and the products keep it
+            K += X
+            K += X.T
+            K += Ts.T @ (Ass @ Ts)  # symmetric to round-off: A is, and the products keep it
         if self.TL is not None:
             K = self.TL.T @ K @ self.TL
         return K
