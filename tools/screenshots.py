@@ -5,7 +5,8 @@
     python tools/screenshots.py ur5 --mode 2 --size 1200x800 --out /tmp
 
 Each robot is built as ``pkm_pin.elastic_model(robot)`` (its shipped TOML beside the URDF if it
-has one, else the embedded defaults) at its reference posture. The mode is exported with
+has one, else the embedded defaults) at its reference posture (UR5: a bent posture, its
+reference one is a straight line). The mode is exported with
 :class:`pkm_pin.viewer.Viewer` (no grid, light background) to a temporary HTML page, which
 headless Chromium renders (``pkm_pin.viewer_html.HeadlessPage``, WebGL on SwiftShader) with the
 animation paused at a quarter period: the largest deflection, over the faint undeformed
@@ -27,13 +28,16 @@ from pkm_pin.viewer import Viewer  # noqa: E402
 from pkm_pin.viewer_html import HeadlessPage, find_chromium  # noqa: E402
 
 BACKGROUND = ((1.0, 1.0, 1.0), (0.82, 0.85, 0.9))
+#: postures shown for robots whose reference posture is a straight line (UR5: all zeros)
+POSTURES = {"ur5": [0.0, -1.2, 1.5, -0.3, 1.57, 0.0]}
 HIDE_CONTROLS = "document.querySelectorAll('.dg.main').forEach(e => e.style.display = 'none'); true"
 
 
 def screenshot(robot: str, mode: int = 1, out: Path = ROOT / "docs" / "img", size=(1200, 800),
-               amplitude: float | None = None) -> Path:
-    """Render mode ``mode`` of ``robot`` at its largest deflection to ``out/<robot>_mode<mode>.png``."""
-    model = pp.elastic_model(robot)
+               amplitude: float | None = None, q=None) -> Path:
+    """Render mode ``mode`` of ``robot`` at its largest deflection to ``out/<robot>_mode<mode>.png``
+    (at ``q``, default :data:`POSTURES` or the robot's reference posture)."""
+    model = pp.elastic_model(robot, q=POSTURES.get(robot) if q is None else q)
     modes = pp.compute_modes(model, mode)
     out.mkdir(parents=True, exist_ok=True)
     target = out / f"{Path(robot).stem}_mode{mode}.png"
