@@ -84,12 +84,18 @@ def main(argv=None):
     for cond, n, d in t1:
         lines.append(f"| {cond} | {n} | " + " | ".join(f"{1e3 * v:.6f}" for v in d) + " |")
     rel = np.abs(t1[0][2] - t1[1][2]).max() / np.abs(t1[1][2]).max()
+    d = t1[1][2]
     lines += ["", f"cammarata and none agree to {rel:.1e} (relative): static condensation is exact.",
               f"The chapter's Table 1 (its algorithm) reads ux = {CHAPTER_T1['ux']}, uy = "
-              f"{CHAPTER_T1['uy']}, uz = 0 (no unit printed; different robot). Both show a zero "
-              "vertical displacement under a horizontal force at home; here uy is zero too because "
-              "the shipped machine is symmetric about the x-z plane at home, whereas the chapter's "
-              "leg arrangement couples x and y.", ""]
+              f"{CHAPTER_T1['uy']}, uz = 0 (no unit printed; a different, unpublished robot). The "
+              f"pattern is the same: no vertical displacement under a horizontal force at home "
+              f"(|uz| = {abs(d[2]) * 1e3:.1e} mm here), and a y displacement under an x force "
+              f"(uy/ux = {d[1] / d[0]:.2f} here, {CHAPTER_T1['uy'] / CHAPTER_T1['ux']:.2f} in the "
+              "chapter), because neither machine is symmetric about the x-z plane: the shipped one "
+              "is symmetric about the base diagonals (legs 2 and 4 are mirror images of legs 1 and 3, "
+              "see urdf/README.md), and the force along x excites its two diagonal directions "
+              "unequally. The platform also tilts (rx, ry): the 3T1R constraint is carried by "
+              "bending of the legs.", ""]
     # --- Table 2
     t2 = table2(robot, spec)
     n0 = spec.defaults.elements
@@ -100,11 +106,18 @@ def main(argv=None):
                                            ("cammarata", "lumped"), ("none", "lumped"))]
     for i in range(10):
         lines.append(f"| {i + 1} | " + " | ".join(f"{c[i]:.4f}" for c in cols) + f" | {CHAPTER_T2[i]:.3f} |")
-    ub = all(np.all(t2[(n, "cammarata", m)][1] >= t2[(n, "none", m)][1] * (1 - 1e-12))
-             for n in (2, 4, 8) for m in ("consistent", "lumped"))
-    lines += ["", f"Degenerate pairs at home (consistent, none): {pairs(cols[1])} "
-              "(the four-fold symmetry of the machine).",
-              f"cammarata frequencies are upper bounds of none at every refinement: {ub}.", "",
+    gap = min(float(np.min(t2[(n, "cammarata", m)][1] / t2[(n, "none", m)][1] - 1))
+              for n in (2, 4, 8) for m in ("consistent", "lumped"))
+    lines += ["", f"Degenerate pairs at home (consistent, none): {pairs(cols[1]) or 'none'}. The "
+              "shipped machine has the symmetry of its two base diagonals (C2v), whose "
+              "representations are all one-dimensional: no degenerate pair is implied, and the "
+              "chapter's Table 2 shows none either. A four-fold (pinwheel) arrangement of the same "
+              "legs would imply pairs, and `tests/test_pkm_models.py` shows them equal to 1e-11, "
+              "but it is singular on the central axis for any offset (urdf/README.md), so it does "
+              "not ship.",
+              f"cammarata frequencies are upper bounds of none (Rayleigh-Ritz on a subspace): the "
+              f"smallest relative excess over all modes, refinements and mass models is {gap:.1e} "
+              "(negative values at the 1e-11 level are the eigensolver's round-off).", "",
               "### Convergence with the number of elements per beam (consistent mass)", "",
               "| elements | DOF cammarata | DOF none | f1 cammarata | f1 none | f10 cammarata | f10 none |",
               "|---|---|---|---|---|---|---|"]
