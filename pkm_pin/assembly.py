@@ -78,8 +78,10 @@ def element_matrices(st: Structure, mass: str = "consistent"):
         el = lay.elements
         L = np.linalg.norm(lay.node_local[el[:, 1]] - lay.node_local[el[:, 0]], axis=1)
         lay.cache[key] = _local_matrices(lay.el_props, L, mass)
-    Kl, Ml = lay.cache[key]
-    return to_world(Kl, st.el_R), to_world(Ml, st.el_R)
+    KMl = lay.cache[key]
+    n = KMl.shape[0] // 2
+    KMw = to_world(KMl, np.concatenate([st.el_R, st.el_R]))  # K and M in one batched product
+    return KMw[:n], KMw[n:]
 
 
 def _local_matrices(p, L, mass):
@@ -90,9 +92,9 @@ def _local_matrices(p, L, mass):
     if np.any(rot):
         Mr = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=True)
         Ml = np.where(rot[:, None, None], Mr, Ml)
-    for a in (Kl, Ml):
-        a.setflags(write=False)
-    return Kl, Ml
+    KM = np.concatenate([Kl, Ml])
+    KM.setflags(write=False)
+    return KM
 
 
 def rigid_dyads(st: Structure):

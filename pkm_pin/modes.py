@@ -93,15 +93,17 @@ def _solve(K, M, k, solver):
                               f"without mass): {e}") from e
         mu, V = mu[::-1], V[:, ::-1]
         w = 1.0 / mu - sigma
-        V = V / np.sqrt(np.einsum("ik,ik->k", V, M @ V))
-        return w, V, "dense", sigma
+        MV = M @ V
+        s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
+        return w, V * s, "dense", sigma, MV * s
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
     w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM")
     order = np.argsort(w)
     w, V = w[order], V[:, order]
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
-    V = V / np.sqrt(np.einsum("ik,ik->k", V, M @ V))
-    return w, V, "sparse", sigma
+    MV = M @ V
+    s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
+    return w, V * s, "sparse", sigma, MV * s
 
 
 @limited_blas
@@ -125,9 +127,10 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
         raise SpecError(f"count must be >= 1, got {count}")
     k = min(int(count), n)
     K, M = model.K, model.M
-    w, V, used, sigma = _solve(K, M, k, solver)
-    # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps)
-    kmax = max(float(K.max()), -float(K.min()), 1e-300)
+    w, V, used, sigma, MV = _solve(K, M, k, solver)
+    # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps); for a
+    # positive semi-definite K, max |K_ij| is its largest diagonal entry
+    kmax = max(float(np.diag(K).max()), 1e-300)
     vv = np.einsum("ik,ik->k", V, V)
     zero = w < ZERO_RTOL * (kmax * vv + sigma)
     w = np.where(zero, 0.0, w)
@@ -138,7 +141,7 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     sgn = np.sign(flat[np.arange(k), np.argmax(np.abs(flat), axis=1)])
     sgn[sgn == 0] = 1.0
     V, nodal = V * sgn, nodal * sgn[:, None, None]
-    KV, MV = K @ V, (M @ V) * w
+    KV, MV = K @ V, MV * (sgn * w)
     res = np.linalg.norm(KV - MV, axis=0) / np.maximum(np.linalg.norm(KV, axis=0) + np.linalg.norm(MV, axis=0), 1e-300)
     # zero modes: |K phi| relative to |K| |phi| (their w^2 M phi term is zero)
     kn = kmax * np.sqrt(vv)
