@@ -10,6 +10,7 @@ nodal component positive). Zero-frequency (mechanism or free-body) modes are rep
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg as sla
@@ -41,8 +42,8 @@ class Modes:
         shapes: (n, k) M-orthonormal shapes in the model's independent coordinates.
         nodal: (k, n_nodes, 6) shapes on every node ``[ux uy uz rx ry rz]`` (world axes).
         n_zero: number of zero-frequency (mechanism / rigid-body) modes among the k.
-        residuals: (k,) relative residuals ``|K phi - w^2 M phi| / |K phi|+|w^2 M phi|``.
         solver: ``dense`` or ``sparse``.
+        model: the model they were computed on.
     """
 
     frequencies_hz: np.ndarray
@@ -50,9 +51,22 @@ class Modes:
     shapes: np.ndarray
     nodal: np.ndarray
     n_zero: int
-    residuals: np.ndarray
     solver: str
     model: ElasticModel
+
+    @cached_property
+    def residuals(self) -> np.ndarray:
+        """(k,) relative residuals ``|K phi - w^2 M phi| / (|K phi| + |w^2 M phi|)``; for zero
+        modes ``|K phi| / (|K|_max |phi|)`` (computed on first access)."""
+        K, M, V, w = self.model.K, self.model.M, self.shapes, self.eigenvalues
+        KV, MV = K @ V, (M @ V) * w
+        nk, nm = np.linalg.norm(KV, axis=0), np.linalg.norm(MV, axis=0)
+        res = np.linalg.norm(KV - MV, axis=0) / np.maximum(nk + nm, 1e-300)
+        kmax = max(float(np.diag(K).max()), 1e-300)
+        zero = np.arange(w.size) < self.n_zero
+        res = np.where(zero, nk / (kmax * np.linalg.norm(V, axis=0)), res)
+        res.setflags(write=False)
+        return res
 
     @property
     def count(self) -> int:
@@ -95,7 +109,7 @@ def _solve(K, M, k, solver):
         w = 1.0 / mu - sigma
         MV = M @ V
         s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
-        return w, V * s, "dense", sigma, MV * s
+        return w, V * s, "dense", sigma
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
     w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM")
     order = np.argsort(w)
@@ -103,7 +117,7 @@ def _solve(K, M, k, solver):
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
     MV = M @ V
     s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
-    return w, V * s, "sparse", sigma, MV * s
+    return w, V * s, "sparse", sigma
 
 
 @limited_blas
@@ -127,7 +141,7 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
         raise SpecError(f"count must be >= 1, got {count}")
     k = min(int(count), n)
     K, M = model.K, model.M
-    w, V, used, sigma, MV = _solve(K, M, k, solver)
+    w, V, used, sigma = _solve(K, M, k, solver)
     # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps); for a
     # positive semi-definite K, max |K_ij| is its largest diagonal entry
     kmax = max(float(np.diag(K).max()), 1e-300)
@@ -141,12 +155,7 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     sgn = np.sign(flat[np.arange(k), np.argmax(np.abs(flat), axis=1)])
     sgn[sgn == 0] = 1.0
     V, nodal = V * sgn, nodal * sgn[:, None, None]
-    KV, MV = K @ V, MV * (sgn * w)
-    res = np.linalg.norm(KV - MV, axis=0) / np.maximum(np.linalg.norm(KV, axis=0) + np.linalg.norm(MV, axis=0), 1e-300)
-    # zero modes: |K phi| relative to |K| |phi| (their w^2 M phi term is zero)
-    kn = kmax * np.sqrt(vv)
-    res = np.where(zero, np.linalg.norm(KV, axis=0) / kn, res)
     f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
-    for a in (f, w, V, nodal, res):
+    for a in (f, w, V, nodal):
         a.setflags(write=False)
-    return Modes(f, w, V, nodal, int(zero.sum()), res, used, model)
+    return Modes(f, w, V, nodal, int(zero.sum()), used, model)
