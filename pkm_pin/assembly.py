@@ -75,9 +75,7 @@ def element_matrices(st: Structure, mass: str = "consistent"):
         return np.zeros((0, 12, 12)), np.zeros((0, 12, 12))
     key = ("local", mass)
     if key not in lay.cache:  # lengths are constant: nodes are fixed in their link frames
-        el = lay.elements
-        L = np.linalg.norm(lay.node_local[el[:, 1]] - lay.node_local[el[:, 0]], axis=1)
-        lay.cache[key] = _local_matrices(lay.el_props, L, mass)
+        lay.cache[key] = _local_matrices(lay.el_props, st.el_L, mass)  # layout-fixed lengths
     KMl = lay.cache[key]
     n = KMl.shape[0] // 2
     KMw = to_world(KMl, np.concatenate([st.el_R, st.el_R]))  # K and M in one batched product
@@ -113,8 +111,7 @@ def point_mass_dyads(st: Structure):
     """Point masses moved to their nodes: list of (node, 6x6 ``G(d)^T M_P G(d)``)."""
     out = []
     lay = st.layout
-    for node, p, m, I in lay.point_masses:
-        j = lay.node_joint[node]
+    for node, j, p, m, I in lay.point_masses:  # p, I in the frame of the point's own joint j
         R = st.joint_R[j]
         d = R @ p + st.joint_t[j] - st.nodes[node]
         Mp = np.zeros((6, 6))
@@ -151,7 +148,7 @@ def raw_matrices(st: Structure, mass: str = "consistent", order=None):
     if pm:
         blocks_M.append(np.array([b for _, b in pm]))
     dense = n <= DENSE_ASSEMBLY
-    key = ("scatter", None if order is None else id(order))
+    key = ("scatter", None if order is None else order.tobytes())
     if key not in lay.cache:
         lay.cache[key] = _scatter_plan(lay, pm, order)
     (rK, cK, kK), (rM, cM, kM) = lay.cache[key]

@@ -48,8 +48,8 @@ class Elimination:
         slave_raw: (n_s,) raw DOFs of the slave nodes; Ts: (n_s, n_z0) their rows.
         TL: (n_z0, n_z) loop-closure map, or None without loops.
         n_redundant: number of redundant loop-closure rows dropped (over-constrained loops).
-        folded: (n_s,) True for slave rows that copy one master DOF (a locked joint between
-            coincident nodes: ``u_s = u_m``); :attr:`order` merges them into their master.
+        plan: the per-layout :class:`SplitPlan` (which slave rows fold into their master,
+            which are held by the ground, and the renumbering :attr:`SplitPlan.order`).
     """
 
     n_raw: int
@@ -59,7 +59,7 @@ class Elimination:
     Ts: np.ndarray
     TL: np.ndarray | None
     n_redundant: int
-    folded: np.ndarray | None = None
+    plan: "SplitPlan | None" = None
 
     @property
     def n(self) -> int:
@@ -80,32 +80,11 @@ class Elimination:
         f0 = f[self.master_raw] + self.Ts.T @ f[self.slave_raw]
         return f0 if self.TL is None else self.TL.T @ f0
 
-    @cached_property
-    def _fold(self):
-        f = np.zeros(self.slave_raw.size, bool) if self.folded is None else self.folded
-        zero = ~f & ~self.Ts.any(axis=1)  # rows of slaves held by the ground: dropped
-        keep = ~f & ~zero
-        return f, self.slave_raw[keep], self.Ts[keep], self.slave_raw[zero]
-
     @property
     def order(self) -> np.ndarray:
-        """(n_raw,) renumbering of the raw DOFs that puts the tree coordinates first (in
-        ``z0`` order), then the slave rows; folded slave rows share their master's number,
-        clamped DOFs are -1 (dropped).
-        :meth:`project_ordered` takes matrices assembled in it
-        (see :func:`~pkm_pin.assembly.raw_matrices`)."""
-        fold, kept, _, zero = self._fold
-        nm = self.master_raw.size
-        o = np.full(self.n_raw, -1)
-        o[self.master_raw] = np.arange(nm)
-        o[kept] = nm + np.arange(kept.size)
-        if fold.any():  # each folded row is a unit row on one master coordinate
-            src = self.master_raw[np.argmax(np.abs(self.Ts[fold]), axis=1)]
-            o[self.slave_raw[fold]] = o[src]
-        rest = np.setdiff1d(np.arange(self.n_raw), np.concatenate([self.master_raw, self.slave_raw]))
-        o[rest] = -1  # clamped: dropped
-        o[zero] = -1
-        return o
+        """(n_raw,) renumbering of the raw DOFs for :meth:`project_ordered` (see
+        :class:`SplitPlan`)."""
+        return self.plan.order
 
     def _combine(self, Amm, Ams, Ass, Ts=None) -> np.ndarray:
         """``Amm + Ams Ts + Ts^T Ams^T + Ts^T Ass Ts`` (then the loop map), dense result.
@@ -137,9 +116,9 @@ class Elimination:
 
     def project_ordered(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
-        _, kept, Ts, _ = self._fold
-        nm, ns = self.master_raw.size, kept.size
-        return self._combine(A[:nm, :nm], A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns], Ts)
+        keep = self.plan.keep_rows
+        nm, ns = self.master_raw.size, keep.size
+        return self._combine(A[:nm, :nm], A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns], self.Ts[keep])
 
     def project(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse CSR)."""
@@ -208,31 +187,86 @@ def _tree_expressions(st: Structure, z_of_raw):
     return expr
 
 
+#: pinocchio joints whose motion keeps the joint point fixed (no translational subspace)
+_ROTATIONAL = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
+               "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "JointModelRevoluteUnboundedUnaligned",
+               "JointModelSpherical", "JointModelSphericalZYX")
+
+
+@dataclass(frozen=True)
+class SplitPlan:
+    """Per-layout structure of the tree elimination (decided once, valid at every pose).
+
+    Attributes:
+        master_raw: (n_z0,) raw DOF of each tree coordinate.
+        slaves: slave node indices; slave_raw: their raw DOFs (6 per node).
+        fold: (n_s,) slave rows that copy one master DOF at every pose: a locked joint that
+            cannot translate, with both nodes at the joint point (``u_s = u_m``).
+        zero: (n_s,) slave rows that are identically zero (held by the ground, no coordinate).
+        keep_rows: indices of the other slave rows (the ones multiplied by ``Ts``).
+        order: (n_raw,) renumbering for :meth:`Elimination.project_ordered`: tree coordinates
+            first, then the kept slave rows; folded rows share their master's number; clamped
+            and zero rows are -1 (dropped).
+    """
+
+    master_raw: np.ndarray
+    slaves: tuple
+    slave_raw: np.ndarray
+    fold: np.ndarray
+    zero: np.ndarray
+    keep_rows: np.ndarray
+    order: np.ndarray
+
+
+def _cannot_translate(model, c) -> bool:
+    return c.kind == "fixed" or (c.kind == "joint" and all(
+        model.joints[k].shortname() in _ROTATIONAL for k in c.chain))
+
+
+def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
+    lay = st.layout
+    model = lay.robot.model
+    master_raw = np.empty(n_z, dtype=int)
+    ok = z_of_raw >= 0
+    master_raw[z_of_raw[ok]] = np.flatnonzero(ok)
+    slaves = tuple(k for k in range(lay.n_nodes) if not lay.clamped[k] and z_of_raw[6 * k] < 0)
+    slave_raw = (6 * np.array(slaves, dtype=int)[:, None] + np.arange(6)).ravel()
+    by_slave = {c.slave_node: (i, c) for i, c in enumerate(lay.connections) if c.kind != "loop"}
+    fold, zero, src = np.zeros(len(slaves), bool), np.zeros(len(slaves), bool), {}
+    for i, k in enumerate(slaves):
+        ci, c = by_slave[k]
+        m, P = c.master_node, st.conn_P[ci]
+        tol = 1e-12 * (1.0 + np.abs(P).max())
+        zero[i] = not expr[k]  # no column at all: clamped master, no joint coordinate
+        fold[i] = (c.ndof == 0 and not lay.clamped[m] and z_of_raw[6 * m] >= 0 and _cannot_translate(model, c)
+                   and np.linalg.norm(st.nodes[k] - P) <= tol and np.linalg.norm(st.nodes[m] - P) <= tol)
+        if fold[i]:
+            src[k] = m
+    fold6, zero6 = np.repeat(fold, 6), np.repeat(zero, 6)
+    keep_rows = np.flatnonzero(~fold6 & ~zero6)
+    nm = master_raw.size
+    order = np.full(lay.n_raw, -1)
+    order[master_raw] = np.arange(nm)
+    order[slave_raw[keep_rows]] = nm + np.arange(keep_rows.size)
+    for k, m in src.items():
+        order[6 * k:6 * k + 6] = order[6 * m:6 * m + 6]
+    for a in (fold6, zero6, keep_rows, order, master_raw, slave_raw):
+        a.setflags(write=False)
+    return SplitPlan(master_raw, slaves, slave_raw, fold6, zero6, keep_rows, order)
+
+
 def _split(st, expr, z_of_raw, n_z):
-    """(master_raw, slave_raw, Ts) of the tree elimination."""
+    """(plan, Ts) of the tree elimination: the per-layout plan and this pose's slave rows."""
     lay = st.layout
     if "split" not in lay.cache:
-        master_raw = np.empty(n_z, dtype=int)
-        ok = z_of_raw >= 0
-        master_raw[z_of_raw[ok]] = np.flatnonzero(ok)
-        slaves = [k for k in range(lay.n_nodes) if not lay.clamped[k] and z_of_raw[6 * k] < 0]
-        slave_raw = (6 * np.array(slaves, dtype=int)[:, None] + np.arange(6)).ravel()
-        by_slave = {c.slave_node: c for c in lay.connections if c.kind != "loop"}
-        fold = np.zeros(len(slaves), bool)
-        for i, k in enumerate(slaves):  # u_s = u_m exactly: locked, coincident, master independent
-            c = by_slave[k]
-            m = c.master_node
-            fold[i] = (c.ndof == 0 and not lay.clamped[m] and z_of_raw[6 * m] >= 0
-                       and np.linalg.norm(st.nodes[k] - st.nodes[m]) <= 1e-12 * (1 + np.abs(st.nodes[m]).max()))
-        lay.cache["split"] = (master_raw, slaves, slave_raw, np.repeat(fold, 6))
-        lay.cache["order"] = None
-    master_raw, slaves, slave_raw, folded = lay.cache["split"]
-    Ts = np.zeros((slave_raw.size, n_z))
-    for i, k in enumerate(slaves):
+        lay.cache["split"] = _plan(st, expr, z_of_raw, n_z)
+    plan = lay.cache["split"]
+    Ts = np.zeros((plan.slave_raw.size, n_z))
+    for i, k in enumerate(plan.slaves):
         rows = Ts[6 * i:6 * i + 6]
         for col, blk in expr[k].items():
             rows[:, col:col + blk.shape[1]] += blk
-    return master_raw, slave_raw, Ts, folded
+    return plan, Ts
 
 
 def _point_rows(st, expr, node, P, n_z, out, sign):
@@ -282,9 +316,10 @@ def eliminate(st: Structure) -> Elimination:
     lay = st.layout
     z_of_raw, n_z = _master_columns(st)
     expr = _tree_expressions(st, z_of_raw)
-    master_raw, slave_raw, Ts, folded = _split(st, expr, z_of_raw, n_z)
+    plan, Ts = _split(st, expr, z_of_raw, n_z)
+    master_raw, slave_raw = plan.master_raw, plan.slave_raw
     if not any(c.kind == "loop" for c in lay.connections):
-        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0, folded)
+        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0, plan)
     C, preferred = _loop_rows(st, expr, z_of_raw, n_z)
     slaves, rank = _choose_loop_slaves(C, preferred)
     keep = np.setdiff1d(np.arange(n_z), slaves)
@@ -296,4 +331,4 @@ def eliminate(st: Structure) -> Elimination:
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
-    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, C.shape[0] - rank, folded)
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, C.shape[0] - rank, plan)

@@ -70,7 +70,8 @@ class Layout:
         rigid_inertia: (n_rigid, 3, 3) rotational inertia about the CoM in the joint frame.
         connections: the joints of the elastic model (tree first, then loop closures).
         frames: pinocchio frame name -> (node, position in the node's joint frame).
-        point_masses: list of (node, local position, mass, 3x3 inertia in joint frame).
+        point_masses: list of (node, joint, position, mass, 3x3 inertia): position and inertia
+            in the frame of pinocchio joint ``joint`` (the frame's own joint).
         n_raw: number of raw DOFs (6 per node + joint coordinates).
     """
 
@@ -152,6 +153,11 @@ class _Builder:
                 raise SpecError(f"tip frame {ls.tip!r} of link {link!r} does not move with that link")
             ends.append(tree.frame_position(ls.tip))
         ends.extend(p for l, p in self.loop_points() if l == link)
+        unique = []  # a tip and a child reached through a massless link may coincide
+        for e in ends:
+            if all(np.linalg.norm(e - u) > MIN_LENGTH for u in unique):
+                unique.append(e)
+        ends = unique
         good = [e for e in ends if np.linalg.norm(e - origin) > MIN_LENGTH]
         if explicit and not ends:
             raise SpecError(f"flexible link {link!r} is terminal: give it a tip frame (tip = \"tool0\" in [links.{link}])")
@@ -232,7 +238,7 @@ class _Builder:
             return Body(link, "rigid", j, (n,), (link,))
         ls = self.spec.link(link)
         explicit = "flexible" in self.spec.overrides(link)
-        ends = self.branch_ends(link, explicit=True if explicit else False)
+        ends = self.branch_ends(link, explicit=explicit)
         origin = tree.link_origin(link)
         root = self.add_node(j, origin, index)
         nodes = [root]
@@ -288,7 +294,8 @@ class _Builder:
             link = self.tree.frame_link(pm.frame)
             p = self.tree.frame_position(pm.frame)
             R = self.tree.frame_rotation(pm.frame)
-            pms.append((attach(link, p), p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
+            j = self.tree.joint_of(link)
+            pms.append((attach(link, p), j, p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
         rows = np.array(self.el_rows, float).reshape(-1, 12)
         names = ("E", "G", "rho", "A", "Iy", "Iz", "J", "Ip")
         props = {k: rows[:, i].copy() for i, k in enumerate(names)}

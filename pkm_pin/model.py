@@ -119,6 +119,16 @@ def condensed_coordinates(st: Structure, elim: Elimination) -> np.ndarray:
     return out[out >= 0]
 
 
+class _ZLabels:
+    """Names of the z coordinates, computed only when an error message needs one."""
+
+    def __init__(self, st, el):
+        self.st, self.el = st, el
+
+    def __getitem__(self, i):
+        return ElasticModel(self.st, self.el, None, np.zeros((0, 0)), None, "", "").labels()[i]
+
+
 def assemble(st: Structure, mass: str = "consistent", condensation: str = "cammarata") -> ElasticModel:
     """Matrices of the placed structure (see :func:`build_model`)."""
     if condensation not in CONDENSATIONS:
@@ -126,17 +136,14 @@ def assemble(st: Structure, mass: str = "consistent", condensation: str = "camma
     if mass not in MASS_MODELS:
         raise SpecError(f"mass must be one of {MASS_MODELS}, got {mass!r}")
     el = eliminate(st)
-    lay = st.layout
-    if lay.n_raw <= DENSE_ASSEMBLY:
-        if lay.cache.get("order") is None:
-            lay.cache["order"] = el.order
-        Kr, Mr, _ = raw_matrices(st, mass, lay.cache["order"])
+    if st.layout.n_raw <= DENSE_ASSEMBLY:  # assembled straight into the elimination's numbering
+        Kr, Mr, _ = raw_matrices(st, mass, el.order)
         Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
     else:
         Kr, Mr, _ = raw_matrices(st, mass)
         Kz, Mz = el.project(Kr), el.project(Mr)
     cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
-    K, M, c = condense(Kz, Mz, cond)
+    K, M, c = condense(Kz, Mz, cond, _ZLabels(st, el))
     return ElasticModel(st, el, c, K, M, mass, condensation)
 
 

@@ -56,13 +56,19 @@ def _solve(model: ElasticModel, fz):
     c = model.condensation
     fc = c.reduce_load(fz)
     K = model.K
-    w, V = np.linalg.eigh(K)
-    tol = 1e-12 * max(abs(w[-1]), 1e-300)
-    if w[0] <= tol:
-        raise MechanismError(f"the structure is a mechanism at this pose ({int(np.sum(w <= tol))} zero-stiffness "
-                             f"mode(s)): lock or stiffen a joint", model.expand(V[:, w <= tol]))
-    ym = sla.cho_solve(sla.cho_factor(K), fc)
-    return c.recover(ym, fz)
+    try:  # Cholesky first; a (near-)zero pivot means a mechanism: find its shapes then
+        cf = sla.cho_factor(K)
+        ok = np.min(np.abs(np.diag(cf[0]))) ** 2 > 1e-12 * max(float(np.diag(K).max()), 1e-300)
+    except np.linalg.LinAlgError:
+        ok = False
+    if not ok:
+        w, V = np.linalg.eigh(K)
+        tol = 1e-12 * max(abs(w[-1]), 1e-300)
+        if w[0] <= tol:
+            raise MechanismError(f"the structure is a mechanism at this pose ({int(np.sum(w <= tol))} "
+                                 f"zero-stiffness mode(s)): lock or stiffen a joint", model.expand(V[:, w <= tol]))
+        cf = sla.cho_factor(K)
+    return c.recover(sla.cho_solve(cf, fc), fz)
 
 
 def load_vector(model: ElasticModel, loads) -> np.ndarray:

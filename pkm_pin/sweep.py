@@ -80,14 +80,25 @@ def frequency_map(layout, *, step: float = 0.05, bounds: dict | None = None, fix
     rows = rows_of(targets, shape)
     q_home = np.array(robot.q0)
     source = (str(robot.urdf_path), bool(robot.free_flyer))
+    if executor != "serial":  # workers rebuild the layout from the URDF and the spec
+        own = {lj.name for lj in getattr(robot, "loops", ())}
+        used = {c.name for c in layout.connections if c.kind == "loop"}
+        if own != used:
+            raise SpecError("process and Dask sweeps rebuild the robot from its URDF: declare the loop "
+                            "joints in the URDF (pkm:loop_joint) instead of passing loops= to build_layout, "
+                            "or use executor='serial'")
     args = [(source, layout.spec, targets[r], q_home, step, options) for r in rows]
     bar = _progress(len(rows), progress, f"f1 map {robot.name}")
     results = [None] * len(rows)
     if executor == "serial":
+        _CACHE.clear()
         _CACHE[(source, layout.spec)] = layout
-        for i, a in enumerate(args):
-            results[i] = _row_task(*a)
-            bar and bar.update()
+        try:
+            for i, a in enumerate(args):
+                results[i] = _row_task(*a)
+                bar and bar.update()
+        finally:
+            _CACHE.clear()
     elif executor == "processes":
         import multiprocessing as mp
 
