@@ -13,6 +13,7 @@ Closure rows per loop-joint type: :data:`pkm_pin.loops.CLOSURE_ROWS` and the tab
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
@@ -20,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import KinematicsError, SpecError, UnknownNameError
+from .loops import ClosurePlan
 from .robot import frame_index
 from .urdf_ext import Task, loop_frame_names
 
@@ -59,27 +61,82 @@ def _loop_frame_ids(robot) -> list[tuple[int, int]]:
     return ids
 
 
+class _Loops:
+    """Per-robot closure data (robots are immutable): the loop frame ids and the
+    :class:`~pkm_pin.loops.ClosurePlan`. Holds the model and loops it was built from, so that
+    their ids stay valid while cached."""
+
+    __slots__ = ("model", "loops", "frames", "n", "plan", "named")
+
+    def __init__(self, robot):
+        self.model, self.loops = robot.model, robot.loops
+        ids = _loop_frame_ids(robot)
+        self.n = len(ids)
+        self.frames = [fa for fa, _ in ids] + [fb for _, fb in ids]  # all A frames, then B
+        self.plan = ClosurePlan(robot.loops)
+        self.named: dict[str, int] = {}  # frame_index cache
+
+
+def _frame_id(robot, name: str) -> int:
+    """:func:`~pkm_pin.robot.frame_index`, cached per robot."""
+    named = _loops_of(robot).named
+    fid = named.get(name)
+    if fid is None:
+        fid = named[name] = frame_index(robot.model, name)
+    return fid
+
+
+_CACHE: dict[int, _Loops] = {}
+_CACHE_SIZE = 64
+_CACHE_LOCK = threading.Lock()
+_LOCAL = threading.local()  # per-thread pin.Data per model (Data is scratch, not shareable)
+
+
+def _loops_of(robot) -> _Loops:
+    entry = _CACHE.get(id(robot.model))
+    if entry is None or entry.model is not robot.model or entry.loops is not robot.loops:
+        entry = _Loops(robot)
+        with _CACHE_LOCK:
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)), None)
+            _CACHE[id(robot.model)] = entry
+    return entry
+
+
+def _data_of(model) -> pin.Data:
+    """A scratch pin.Data of model for this thread (overwritten by each evaluation)."""
+    cache = getattr(_LOCAL, "data", None)
+    if cache is None:
+        cache = _LOCAL.data = {}
+    hit = cache.get(id(model))
+    if hit is None or hit[0] is not model:
+        if len(cache) >= _CACHE_SIZE:
+            cache.pop(next(iter(cache)), None)
+        hit = cache[id(model)] = (model, model.createData())
+    return hit[1]
+
+
 def _update(model, data, q) -> None:
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
 
 
 def _at(robot, q) -> pin.Data:
-    data = robot.model.createData()
+    data = _data_of(robot.model)
     _update(robot.model, data, np.asarray(q, float))
     return data
 
 
-def _closure(robot, data, ids) -> tuple[np.ndarray, np.ndarray]:
+def _closure(robot, data, loops: _Loops | None = None) -> tuple[np.ndarray, np.ndarray]:
     model = robot.model
-    r, J = [np.zeros(0)], [np.zeros((0, model.nv))]
-    for lj, (fa, fb) in zip(robot.loops, ids):
-        Ja = pin.getFrameJacobian(model, data, fa, _LWA)
-        Jb = pin.getFrameJacobian(model, data, fb, _LWA)
-        ri, Ji = lj.closure_rows(data.oMf[fa], data.oMf[fb], Ja, Jb)
-        r.append(ri)
-        J.append(Ji)
-    return np.concatenate(r), np.vstack(J)
+    loops = _loops_of(robot) if loops is None else loops
+    if loops.n == 0:
+        return np.zeros(0), np.zeros((0, model.nv))
+    oMf = data.oMf
+    H = np.array([oMf[f].homogeneous for f in loops.frames])  # (2n, 4, 4): A frames, B frames
+    J = np.array([pin.getFrameJacobian(model, data, f, _LWA) for f in loops.frames])
+    n = loops.n
+    return loops.plan.rows(H[:n, :3, :3], H[:n, :3, 3], H[n:, :3, :3], H[n:, :3, 3], J[:n], J[n:])
 
 
 def closure_residual(robot, q) -> np.ndarray:
@@ -92,12 +149,14 @@ def closure_residual(robot, q) -> np.ndarray:
     Returns:
         (sum of rows,) in m (position rows) and rad (rotation rows); zero when closed.
     """
-    return _closure(robot, _at(robot, q), _loop_frame_ids(robot))[0]
+    loops = _loops_of(robot)
+    return _closure(robot, _at(robot, q), loops)[0]
 
 
 def closure_jacobian(robot, q) -> np.ndarray:
     """(n_rows, nv) derivative of :func:`closure_residual` along ``pin.integrate``."""
-    return _closure(robot, _at(robot, q), _loop_frame_ids(robot))[1]
+    loops = _loops_of(robot)
+    return _closure(robot, _at(robot, q), loops)[1]
 
 
 def _task_of(robot, task: Task | None) -> Task:
@@ -137,6 +196,10 @@ def task_jacobian(robot, q, *, task: Task | None = None) -> np.ndarray:
     return _task(robot, _at(robot, q), fid, task, np.zeros(len(task.dofs)))[1]
 
 
+def _maxabs(x: np.ndarray) -> float:
+    return float(np.abs(x).max()) if x.size else 0.0
+
+
 def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
     """Levenberg-Marquardt on the stacked residual with pin.integrate steps.
 
@@ -144,14 +207,14 @@ def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
     values below 1e-12 s_max dropped), lam = mu s_max^2, mu / 10 after a step that lowers
     |r|^2 and x 10 after one that does not; |dq| <= 0.5 per coordinate. Fails when
     mu > 1e8, when 10 iterations lowered |r|^2 by less than 1e-4 of it (a local minimum
-    of |r| > 0: out of reach), or at max_iter.
+    of |r| > 0: out of reach), or at max_iter. ``cols`` None: all columns.
     """
     model = robot.model
     q = pin.normalize(model, np.asarray(q0, float).copy())
     rc, Jc, rt, Jt = fun(q)
     mu, it, svd, polished, costs = 1e-4, 0, None, False, []
     while True:
-        ec, et = float(np.max(np.abs(rc), initial=0.0)), float(np.max(np.abs(rt), initial=0.0))
+        ec, et = _maxabs(rc), _maxabs(rt)
         r = np.concatenate([rc, rt])
         cost = float(r @ r)
         costs.append(cost)
@@ -167,13 +230,18 @@ def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
                 f"closure residual {ec:.3e}, task residual {et:.3e} (max abs, m or rad)")
         it += 1
         if svd is None:
-            svd = np.linalg.svd(np.vstack([Jc, Jt])[:, cols], full_matrices=False)
+            JJ = np.vstack([Jc, Jt])
+            svd = np.linalg.svd(JJ if cols is None else JJ[:, cols], full_matrices=False)
         U, s, Vt = svd
         lam = mu * (s[0] ** 2 if s.size else 1.0)
         gain = np.where(s > 1e-12 * (s[0] if s.size else 1.0), s / (s**2 + lam), 0.0)
-        dq = np.zeros(model.nv)
-        dq[cols] = -Vt.T @ (gain * (U.T @ r))
-        big = np.max(np.abs(dq), initial=0.0)
+        step = -Vt.T @ (gain * (U.T @ r))
+        if cols is None:
+            dq = step
+        else:
+            dq = np.zeros(model.nv)
+            dq[cols] = step
+        big = _maxabs(dq)
         if big > 0.5:  # at most 0.5 rad (or m) per joint and step: stay in the working mode
             dq *= 0.5 / big
         qn = pin.integrate(model, q, dq)
@@ -189,16 +257,16 @@ def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
 
 def _problem(robot, target, task):
     """fun(q) -> (closure r, J, task r, J) for the IKP (target None: closure only)."""
-    model, ids = robot.model, _loop_frame_ids(robot)
-    data = model.createData()
+    model, loops = robot.model, _loops_of(robot)
+    data = _data_of(model)
     if target is not None:
         task = _task_of(robot, task)
-        t, fid = task.values(target), frame_index(model, task.frame)
+        t, fid = task.values(target), _frame_id(robot, task.frame)
     empty = (np.zeros(0), np.zeros((0, model.nv)))
 
     def fun(q):
         _update(model, data, q)
-        rc, Jc = _closure(robot, data, ids)
+        rc, Jc = _closure(robot, data, loops)
         return (rc, Jc, *(_task(robot, data, fid, task, t) if target is not None else empty))
 
     return fun
@@ -228,7 +296,7 @@ def solve_ik(robot, target, *, q0=None, task: Task | None = None, tol: float = 1
     what = "solve_ik (loops only)"
     if target is not None:
         what = f"solve_ik(target={np.round(_task_of(robot, task).values(target), 9).tolist()})"
-    return _lm(robot, q0, fun, np.arange(robot.model.nv), tol, max_iter, what)
+    return _lm(robot, q0, fun, None, tol, max_iter, what)
 
 
 def actuated_indices(robot) -> tuple[np.ndarray, np.ndarray]:
@@ -341,7 +409,7 @@ def platform_twist_basis(robot, q, *, frame: str | None = None, tol: float = 1e-
     """
     frame = frame if frame is not None else _task_of(robot, None).frame
     model, data = robot.model, _at(robot, q)
-    N = _null_space(_closure(robot, data, _loop_frame_ids(robot))[1], model.nv, tol)
+    N = _null_space(_closure(robot, data)[1], model.nv, tol)
     T = pin.getFrameJacobian(model, data, frame_index(model, frame), _LWA) @ N
     if T.shape[1] == 0:
         return np.zeros((6, 0))

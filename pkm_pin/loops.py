@@ -107,30 +107,9 @@ class LoopJoint:
         Returns:
             (r, J): (n_rows,) residual and (n_rows, nv) Jacobian, ``dr = J dq``.
         """
-        pa, pb, Ra, Rb = Ma.translation, Mb.translation, Ma.rotation, Mb.rotation
-        va, wa, vb, wb = Ja[:3], Ja[3:], Jb[:3], Jb[3:]
-        d, Jd = pb - pa, vb - va
-        if self.type in ("spherical", "fixed"):
-            r, J = [d], [Jd]
-            if self.type == "fixed":
-                rho, Jrho = _rotation_rows(Ra, Rb, wa, wb)
-                r, J = [d, rho], [Jd, Jrho]
-        elif self.type == "universal":
-            e1, e2 = _unit_axes(self)
-            E1, E2 = Ra @ e1, Rb @ e2
-            r, J = [d, [E1 @ E2 - e1 @ e2]], [Jd, (np.cross(E2, E1) @ (wb - wa))[None]]
-        else:
-            e = _unit_axes(self)[0]
-            u = [Ra @ n for n in _perp(e)]
-            if self.type == "revolute":
-                r, J = [d, None], [Jd, None]
-                r[1], J[1] = _swing_rows(Ra @ e, Rb @ e, u, wb - wa)
-            else:  # prismatic: d(u_i . d) = u_i . (v_B - v_A) + (u_i x d) . w_A
-                rho, Jrho = _rotation_rows(Ra, Rb, wa, wb)
-                r = [[ui @ d for ui in u], rho]
-                J = [np.array([ui @ Jd + np.cross(ui, d) @ wa for ui in u]), Jrho]
-        return (np.concatenate([np.ravel(x) for x in r]),
-                np.vstack([np.atleast_2d(x) for x in J]))
+        return ClosurePlan((self,)).rows(
+            Ma.rotation[None], Ma.translation[None], Mb.rotation[None], Mb.translation[None],
+            np.asarray(Ja, float)[None], np.asarray(Jb, float)[None])
 
 
 def _unit_axes(lj: LoopJoint) -> np.ndarray:
@@ -148,23 +127,159 @@ def _perp(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return n1, np.cross(e, n1)
 
 
-def _swing_rows(a, b, u, dw):
-    """r_i = u_i . t, t = g(c) (a x b), g = phi / sin(phi), c = a . b = cos(phi); with
-    w_i = u_i x a: r_i = g w_i . b and dr_i = [g'(c) (w_i . b) (b x a) + g (b x w_i)] . dw,
-    dw = w_B - w_A (rad/s per joint rate)."""
-    x, c = np.cross(a, b), float(a @ b)
-    s = float(np.linalg.norm(x))
-    w = [np.cross(ui, a) for ui in u]
-    if s > 1e-4:
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (..., 3) arrays (as np.cross, without its overhead)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot product of (..., 3) arrays."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+class ClosurePlan:
+    """Closure rows of a sequence of loop joints, vectorised over the joints of each type.
+
+    Built once per sequence (the unit axes and their perpendiculars precomputed); the rows
+    are those of :meth:`LoopJoint.closure_rows` stacked in sequence order.
+
+    Args:
+        loops: The loop joints.
+
+    Raises:
+        GeometryError: A zero axis.
+        SpecError: A universal joint without two axes.
+    """
+
+    def __init__(self, loops):
+        self.loops = tuple(loops)
+        sizes = [lj.n_rows for lj in self.loops]
+        self.n_rows = int(sum(sizes))
+        offset = np.concatenate([[0], np.cumsum(sizes, dtype=int)])[:-1]
+        #: (type, joint indices (slice if all), (k, rows) output rows or None if all, constants)
+        self.groups = []
+        types = {lj.type for lj in self.loops}
+        for typ in LOOP_TYPES:
+            idx = np.array([i for i, lj in enumerate(self.loops) if lj.type == typ], dtype=int)
+            if idx.size == 0:
+                continue
+            rows = offset[idx][:, None] + np.arange(CLOSURE_ROWS[typ])
+            const = None
+            if typ in ("revolute", "prismatic"):
+                e = [_unit_axes(self.loops[i])[0] for i in idx]
+                # columns e, n1, n2 of each joint (frame A): one batched product R_A B
+                const = np.array([np.column_stack([ei, *_perp(ei)]) for ei in e])
+            elif typ == "universal":
+                e12 = []
+                for i in idx:
+                    axes = _unit_axes(self.loops[i])
+                    if axes.shape != (2, 3):
+                        raise SpecError(f"universal loop joint {self.loops[i].name!r} needs two "
+                                        f"axes, got {self.loops[i].axis}")
+                    e12.append(axes)
+                e12 = np.array(e12)
+                const = (e12[:, 0, :, None], e12[:, 1, :, None], np.array([a @ b for a, b in e12]))
+            if len(types) == 1:  # one type: plain slices, the output seen as (k, rows)
+                idx, rows = slice(None), None
+            self.groups.append((typ, idx, rows, const))
+
+    def rows(self, Ra, pa, Rb, pb, Ja, Jb) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked closure residual and Jacobian.
+
+        Args:
+            Ra, Rb: (n, 3, 3) world rotations of the joint frames A and B, in loop order.
+            pa, pb: (n, 3) their world origins (m).
+            Ja, Jb: (n, 6, nv) their LOCAL_WORLD_ALIGNED frame Jacobians ``[v; w]``.
+
+        Returns:
+            (r, J): (n_rows,) residual and (n_rows, nv) Jacobian, ``dr = J dq``.
+        """
+        nv = Ja.shape[-1]
+        r = np.empty(self.n_rows)
+        J = np.empty((self.n_rows, nv))
+        if not self.loops:
+            return r, J
+        d, dJ = pb - pa, Jb - Ja  # dJ = [v_B - v_A; w_B - w_A]
+        for typ, idx, rows, const in self.groups:
+            if rows is None:  # the only type: write through (k, rows) views
+                k = len(self.loops)
+                r_, J_ = r.reshape(k, -1), J.reshape(k, -1, nv)
+            else:
+                r_, J_ = np.empty(rows.shape), np.empty(rows.shape + (nv,))
+            if typ in ("spherical", "fixed", "universal", "revolute"):
+                r_[:, 0:3] = d[idx]
+                J_[:, 0:3] = dJ[idx, :3]
+            if typ == "revolute":
+                B = Ra[idx] @ const
+                b = (Rb[idx] @ const[:, :, :1])[:, :, 0]
+                _swing_rows(B, b, dJ[idx, 3:], r_[:, 3:], J_[:, 3:])
+            elif typ == "universal":
+                e1, e2, c12 = const
+                E1, E2 = (Ra[idx] @ e1)[:, :, 0], (Rb[idx] @ e2)[:, :, 0]
+                r_[:, 3] = _dot(E1, E2) - c12
+                J_[:, 3] = (_cross(E2, E1)[:, None, :] @ dJ[idx, 3:])[:, 0]
+            elif typ == "prismatic":  # d(u_i . d) = u_i . (v_B - v_A) + (u_i x d) . w_A
+                U = np.swapaxes(Ra[idx] @ const[:, :, 1:], 1, 2)  # (k, 2, 3): u_1, u_2
+                di = d[idx][:, None, :]
+                r_[:, :2] = np.sum(U * di, axis=-1)
+                J_[:, :2] = U @ dJ[idx, :3] + _cross(U, di) @ Ja[idx, 3:]
+            if typ in ("prismatic", "fixed"):
+                ii = np.arange(len(self.loops))[idx]
+                for k, i in enumerate(ii):
+                    r_[k, -3:], J_[k, -3:] = _rotation_rows(Ra[i], Rb[i], Ja[i, 3:], Jb[i, 3:])
+            if rows is not None:
+                r[rows], J[rows] = r_, J_
+        return r, J
+
+
+_SWAP = np.array([2, 1])  # w_1 = u_1 x a = -u_2, w_2 = u_2 x a = u_1 ((n1, n2, e) right-handed)
+_SIGN = np.array([-1.0, 1.0])
+#: skew(b) = b[..., _SKEW_IDX] * _SKEW_SIGN, flattened row-major
+_SKEW_IDX = np.array([0, 2, 1, 2, 0, 0, 1, 0, 0])
+_SKEW_SIGN = np.array([0.0, -1.0, 1.0, 1.0, 0.0, -1.0, -1.0, 1.0, 0.0])
+
+
+def _swing_rows(B, b, dw, r, J) -> None:
+    """Swing rows of k revolute joints into r (k, 2) and J (k, 2, nv).
+
+    B (k, 3, 3): columns a = R_A e, u_1, u_2 (u_i = R_A n_i); b = R_B e (k, 3);
+    dw = w_B - w_A (k, 3, nv) (rad/s per joint rate).
+
+    r_i = u_i . t, t = g(c) (a x b), g = phi / sin(phi), c = a . b = cos(phi); with
+    w_i = u_i x a: r_i = g w_i . b and dr_i = [g'(c) (w_i . b) (b x a) + g (b x w_i)] . dw."""
+    k = len(b)
+    C = np.swapaxes((b[:, _SKEW_IDX] * _SKEW_SIGN).reshape(k, 3, 3) @ B, 1, 2)
+    # C (k, 3, 3) rows b x a, b x u_1, b x u_2; D (k, 3): b . a, b . u_1, b . u_2
+    D = (b[:, None, :] @ B)[:, 0]
+    c, ba = D[:, 0], C[:, 0]
+    s = np.sqrt(_dot(ba, ba))  # |a x b|
+    wb = D[:, _SWAP] * _SIGN  # (k, 2): w_i . b
+    bW = C[:, _SWAP] * _SIGN[:, None]  # (k, 2, 3): b x w_i
+    big = s > 1e-4
+    flip = None
+    if big.all():
         g = np.arctan2(s, c) / s
         dg = (c * g - 1.0) / s**2
-    elif c > 0:  # series at phi = 0: g = 1 + s^2/6 + ..., g' = -1/3 - 2 s^2/15 + ...
-        g, dg = (np.arctan2(s, c) / s if s > 0 else 1.0), -1.0 / 3.0 - 2.0 * s**2 / 15.0
-    else:  # axis flipped (phi ~ pi): t is undefined, push back along the tilt rows
-        return np.array([np.pi, 0.0]), np.array([np.cross(b, wi) @ dw for wi in w])
-    r = np.array([g * (wi @ b) for wi in w])
-    J = np.array([(dg * (wi @ b) * np.cross(b, a) + g * np.cross(b, wi)) @ dw for wi in w])
-    return r, J
+    else:
+        # series at phi = 0: g = 1 + s^2/6 + ..., g' = -1/3 - 2 s^2/15 + ...
+        pos = s > 0
+        if pos.all():
+            g = np.arctan2(s, c) / s
+        else:
+            g = np.where(pos, np.arctan2(s, c) / np.where(pos, s, 1.0), 1.0)
+        dg = -1.0 / 3.0 - 2.0 * s**2 / 15.0
+        if big.any():
+            dg = np.where(big, (c * g - 1.0) / np.where(big, s, 1.0) ** 2, dg)
+        if not (big | (c > 0)).all():
+            flip = ~big & ~(c > 0)  # axis flipped (phi ~ pi): t undefined, push back along the tilt
+    np.multiply(g[:, None], wb, out=r)
+    coef = (dg[:, None] * wb)[:, :, None] * ba[:, None, :] + g[:, None, None] * bW
+    if flip is not None:
+        r[flip] = (np.pi, 0.0)
+        coef[flip] = bW[flip]
+    np.matmul(coef, dw, out=J)
 
 
 def _rotation_rows(Ra, Rb, wa, wb):
