@@ -22,10 +22,25 @@ from .workspace import MapOptions, task_of
 
 
 def _bounds(text: str) -> list[float]:
-    vals = [float(v) for v in text.replace(",", " ").split()]
-    if len(vals) % 2 or not vals:
-        raise argparse.ArgumentTypeError(f"bounds are pairs 'low high' per swept coordinate, got {text!r}")
+    try:
+        vals = [float(v) for v in text.replace(",", " ").split()]
+    except ValueError:
+        vals = []
+    if len(vals) % 2 or not vals or not np.all(np.isfinite(vals)):
+        raise argparse.ArgumentTypeError(f"bounds are finite pairs 'low high' per swept coordinate, got {text!r}")
     return vals
+
+
+def _positive(kind):
+    def parse(text: str):
+        try:
+            v = kind(text)
+        except ValueError:
+            v = None
+        if v is None or not np.isfinite(v) or v <= 0:
+            raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+        return v
+    return parse
 
 
 def register(sub, add, numbers, emit):
@@ -49,16 +64,16 @@ def register(sub, add, numbers, emit):
     p.set_defaults(func=cmd_ik)
     p = add("map", cmd_map, "first natural frequency over the constant-orientation workspace "
                             "(seed eq. 51: Omega_1), by layers")
-    p.add_argument("--step", type=float, default=0.05, help="grid cube side (m, default %(default)s)")
+    p.add_argument("--step", type=_positive(float), default=0.05, help="grid cube side (m, default %(default)s)")
     p.add_argument("--bounds", type=_bounds, metavar='"X0 X1 Y0 Y1 Z0 Z1"',
                    help="box of the swept position coordinates (m), in task order; default: "
                         "as far as the IKP converges from home along each axis")
-    p.add_argument("--count", type=int, default=3, help="modes per pose (default %(default)s)")
+    p.add_argument("--count", type=_positive(int), default=3, help="modes per pose (default %(default)s)")
     p.add_argument("--out", metavar="PNG", help="write the map plot (layers) there")
     p.add_argument("--npz", metavar="NPZ", help="write every array of the map there")
     p.add_argument("--executor", choices=EXECUTORS, default="serial",
                    help="serial, local processes, or a Dask cluster (default %(default)s)")
-    p.add_argument("--workers", type=int, help="processes or local Dask workers (default: CPU count)")
+    p.add_argument("--workers", type=_positive(int), help="processes or local Dask workers (default: CPU count)")
     p.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) or 'local'")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 

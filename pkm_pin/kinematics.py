@@ -210,7 +210,11 @@ def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
     of |r| > 0: out of reach), or at max_iter. ``cols`` None: all columns.
     """
     model = robot.model
-    q = pin.normalize(model, np.asarray(q0, float).copy())
+    q = np.array(q0, dtype=float).ravel()
+    if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
+        raise SpecError(f"{what}: the initial configuration must be {model.nq} finite numbers, "
+                        f"got {q.size}")
+    q = pin.normalize(model, q)
     rc, Jc, rt, Jt = fun(q)
     mu, it, svd, polished, costs = 1e-4, 0, None, False, []
     while True:
@@ -261,7 +265,13 @@ def _problem(robot, target, task):
     data = _data_of(model)
     if target is not None:
         task = _task_of(robot, task)
-        t, fid = task.values(target), _frame_id(robot, task.frame)
+        try:
+            t = np.asarray(task.values(target), dtype=float)
+        except (TypeError, ValueError) as e:
+            raise SpecError(f"bad target {target!r} for the task dofs {task.dofs}: {e}") from None
+        if not np.all(np.isfinite(t)):
+            raise SpecError(f"the target must be finite numbers for {task.dofs}, got {t.tolist()}")
+        fid = _frame_id(robot, task.frame)
     empty = (np.zeros(0), np.zeros((0, model.nv)))
 
     def fun(q):

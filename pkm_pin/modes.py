@@ -111,7 +111,10 @@ def _solve(K, M, k, solver):
         s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
         return w, V * s, "dense", sigma
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
-    w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM")
+    # a fixed (generic) start vector: the same matrices always give the same modes, so sweeps
+    # are reproducible bit for bit whichever process computes a pose
+    v0 = np.random.default_rng(0).standard_normal(n)
+    w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM", v0=v0)
     order = np.argsort(w)
     w, V = w[order], V[:, order]
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)

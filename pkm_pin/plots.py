@@ -41,7 +41,10 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     f1 = fmap.f1.reshape(shape)
     sing = fmap.singular.reshape(shape)
     if len(names) == 1:
-        f1, sing, names = f1[:, None, None], sing[:, None, None], names + ["-", "-"]
+        raise SpecError("a map over one coordinate is a curve: plot fmap.axes and fmap.f1 directly "
+                        "(layers need two or three swept coordinates)")
+    if not fmap.reachable.any():
+        raise SpecError("no cell of the map is reachable: nothing to plot")
     if len(names) == 2:  # planar: one layer
         f1, sing, layers, (a, b) = f1[None], sing[None], [None], names
         lname = None

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
@@ -16,27 +17,44 @@ import numpy as np
 from .errors import SpecError
 from .layout import build_layout
 from .robot import load_robot
-from .workspace import MapOptions, assemble_map, estimate_bounds, make_grid, rows_of, solve_row
+from .threads import limited_blas
+from .workspace import MapOptions, assemble_map, check_step, estimate_bounds, make_grid, rows_of, solve_row
 
 EXECUTORS = ("serial", "processes", "dask")
-_CACHE: dict = {}
+_CACHE: dict = {}  # worker processes: (source, spec) -> layout, built once per process
+_LOCK = threading.Lock()
 
 
 def _layout_for(source, spec):
     key = (source, spec)
-    if key not in _CACHE:
-        path, free_flyer = source
-        robot = load_robot(path, geometry=False, free_flyer=free_flyer)
-        _CACHE.clear()
-        _CACHE[key] = build_layout(robot, spec)
-    return _CACHE[key]
+    with _LOCK:
+        if key not in _CACHE:
+            path, free_flyer = source
+            robot = load_robot(path, geometry=False, free_flyer=free_flyer)
+            _CACHE.clear()
+            _CACHE[key] = build_layout(robot, spec)
+        return _CACHE[key]
 
 
 def _row_task(source, spec, targets, q_home, step, options):
-    """One row, in whatever process runs it."""
-    from .threads import limited_blas
-
+    """One row, in a worker process (the layout is rebuilt there once)."""
     return limited_blas(solve_row)(_layout_for(source, spec), targets, q_home, step, options)
+
+
+def _check_rebuildable(layout, source) -> None:
+    """Workers rebuild the robot from its URDF: refuse what a rebuild would not reproduce."""
+    robot = layout.robot
+    path, free_flyer = source
+    fresh = load_robot(path, geometry=False, free_flyer=free_flyer)
+    own = {lj.name for lj in fresh.loops}
+    used = {c.name for c in layout.connections if c.kind == "loop"}
+    same = (own == used and fresh.task == robot.task and tuple(fresh.actuated) == tuple(robot.actuated)
+            and np.array_equal(fresh.q0, robot.q0) and fresh.model.nq == robot.model.nq)
+    if not same:
+        raise SpecError("process and Dask sweeps rebuild the robot from its URDF, but this robot or "
+                        "layout differs from its URDF (loop joints passed to build_layout, or a changed "
+                        "task, actuated joints or home pose): declare them in the URDF, or use "
+                        "executor='serial'")
 
 
 def _progress(total, enabled, desc):
@@ -72,33 +90,27 @@ def frequency_map(layout, *, step: float = 0.05, bounds: dict | None = None, fix
     """
     if executor not in EXECUTORS:
         raise SpecError(f"executor must be one of {EXECUTORS}, got {executor!r}")
+    check_step(step)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SpecError(f"workers must be an integer >= 1, got {workers!r}")
     options = options or MapOptions()
     robot = layout.robot
-    bounds = bounds or estimate_bounds(robot, step)
+    bounds = bounds or estimate_bounds(robot, step, tol=options.ik_tol)
     axes, fixed, targets = make_grid(robot, step, bounds, fixed)
     shape = tuple(len(a) for a in axes.values())
     rows = rows_of(targets, shape)
     q_home = np.array(robot.q0)
     source = (str(robot.urdf_path), bool(robot.free_flyer))
-    if executor != "serial":  # workers rebuild the layout from the URDF and the spec
-        own = {lj.name for lj in getattr(robot, "loops", ())}
-        used = {c.name for c in layout.connections if c.kind == "loop"}
-        if own != used:
-            raise SpecError("process and Dask sweeps rebuild the robot from its URDF: declare the loop "
-                            "joints in the URDF (pkm:loop_joint) instead of passing loops= to build_layout, "
-                            "or use executor='serial'")
+    if executor != "serial":
+        _check_rebuildable(layout, source)
     args = [(source, layout.spec, targets[r], q_home, step, options) for r in rows]
     bar = _progress(len(rows), progress, f"f1 map {robot.name}")
     results = [None] * len(rows)
-    if executor == "serial":
-        _CACHE.clear()
-        _CACHE[(source, layout.spec)] = layout
-        try:
-            for i, a in enumerate(args):
-                results[i] = _row_task(*a)
-                bar and bar.update()
-        finally:
-            _CACHE.clear()
+    if executor == "serial":  # this layout itself, no cache
+        run = limited_blas(solve_row)
+        for i, a in enumerate(args):
+            results[i] = run(layout, *a[2:])
+            bar and bar.update()
     elif executor == "processes":
         import multiprocessing as mp
 

@@ -16,7 +16,8 @@ from threadpoolctl import ThreadpoolController
 
 #: BLAS threads used inside the pipeline (``None``: leave the library's setting)
 BLAS_THREADS = 1
-_LOCAL = threading.local()
+_LOCK = threading.Lock()
+_STATE = {"depth": 0, "saved": None}  # process-wide: BLAS thread counts are process-wide
 _BLAS = None
 
 
@@ -32,18 +33,22 @@ def limited_blas(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        if BLAS_THREADS is None or getattr(_LOCAL, "depth", 0):
+        if BLAS_THREADS is None:
             return fn(*args, **kwargs)
-        libs = _blas_libs()
-        saved = [lib.num_threads for lib in libs]
-        for lib in libs:
-            lib.set_num_threads(BLAS_THREADS)
-        _LOCAL.depth = 1
+        with _LOCK:  # the first caller in (any thread) limits, the last one out restores
+            if _STATE["depth"] == 0:
+                libs = _blas_libs()
+                _STATE["saved"] = [lib.num_threads for lib in libs]
+                for lib in libs:
+                    lib.set_num_threads(BLAS_THREADS)
+            _STATE["depth"] += 1
         try:
             return fn(*args, **kwargs)
         finally:
-            _LOCAL.depth = 0
-            for lib, n in zip(libs, saved):
-                lib.set_num_threads(n)
+            with _LOCK:
+                _STATE["depth"] -= 1
+                if _STATE["depth"] == 0:
+                    for lib, n in zip(_blas_libs(), _STATE["saved"]):
+                        lib.set_num_threads(n)
 
     return wrapper

@@ -175,7 +175,8 @@ def _loop(el, links: list[str]) -> LoopJoint:
         sides.append((s.get("link"), _origin(s)))
     if sides[0][0] == sides[1][0]:
         raise SpecError(f"loop joint {name!r} couples link {sides[0][0]!r} to itself")
-    axes = [_floats(a, "xyz", 3) for a in [*el.findall("axis"), *el.findall(_tag("axis"))]]
+    # in document order, whichever spelling (<axis> or <pkm:axis>): the universal's order matters
+    axes = [_floats(a, "xyz", 3) for a in el if a.tag in ("axis", _tag("axis"))]
     axis: tuple = (1.0, 0.0, 0.0)  # the URDF default
     if kind == "universal":
         if len(axes) != 2:

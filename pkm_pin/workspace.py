@@ -7,7 +7,7 @@ lowest modes; unreachable cells are left out and marked, near-singular ones flag
 (``f1 -> 0``, with the platform's motion in mode 1). The global index is seed eq. 51,
 ``Omega_1 = sum(W_i f1_i) / sum(W_i)`` over the reachable cells (equal cubes: the mean).
 
-A sweep is cut into *rows* (cells sharing every coordinate but the first). Each row is solved
+A sweep is cut into *rows* (cells sharing every coordinate but the last swept one). Each row is solved
 on its own, by continuation along the row from a canonical seed (a straight path from the home
 pose), so a row's result does not depend on which process or Dask worker computed it: the
 serial, multi-process and Dask sweeps give bitwise the same map (:mod:`pkm_pin.sweep`).
@@ -50,6 +50,21 @@ class MapOptions:
     condensation: str = "cammarata"
     singular_ratio: float = SINGULAR_RATIO
     ik_tol: float = 1e-12
+
+    def __post_init__(self):
+        from .assembly import MASS_MODELS
+        from .condensation import CONDENSATIONS
+
+        if isinstance(self.count, bool) or not isinstance(self.count, (int, np.integer)) or self.count < 1:
+            raise SpecError(f"count must be an integer >= 1, got {self.count!r}")
+        if self.mass not in MASS_MODELS:
+            raise SpecError(f"mass must be one of {MASS_MODELS}, got {self.mass!r}")
+        if self.condensation not in CONDENSATIONS:
+            raise SpecError(f"condensation must be one of {CONDENSATIONS}, got {self.condensation!r}")
+        if not (np.isfinite(self.singular_ratio) and 0 <= self.singular_ratio < 1):
+            raise SpecError(f"singular_ratio must be in [0, 1), got {self.singular_ratio!r}")
+        if not (np.isfinite(self.ik_tol) and self.ik_tol > 0):
+            raise SpecError(f"ik_tol must be > 0, got {self.ik_tol!r}")
 
 
 @dataclass(frozen=True)
@@ -107,7 +122,7 @@ class FrequencyMap:
             "fixed": {k: float(v) for k, v in self.fixed.items()}, "step": self.step,
             "shape": list(self.shape), "n_cells": int(self.reachable.size),
             "n_reachable": int(self.reachable.sum()), "n_singular": int(self.singular.sum()),
-            "omega1_hz": self.omega1, "f1_hz": clean(self.f1),
+            "omega1_hz": self.omega1 if np.isfinite(self.omega1) else None, "f1_hz": clean(self.f1),
             "f1_min_hz": float(np.nanmin(self.f1)) if self.reachable.any() else None,
             "f1_max_hz": float(np.nanmax(self.f1)) if self.reachable.any() else None,
             "targets": np.asarray(self.targets).tolist(), "reachable": self.reachable.tolist(),
@@ -151,6 +166,12 @@ def home_target(robot, q=None) -> np.ndarray:
     return task_values(robot, robot.q0 if q is None else q)
 
 
+def check_step(step) -> None:
+    """A grid step must be a finite length > 0 (m)."""
+    if not (isinstance(step, (int, float, np.floating)) and np.isfinite(step) and step > 0):
+        raise SpecError(f"step must be a finite length > 0 (m), got {step!r}")
+
+
 def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
     """Cell centres of a grid of cubes of side ``step`` inside ``bounds``.
 
@@ -163,24 +184,29 @@ def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
     Returns:
         (axes dict, fixed dict, targets (N, n_dofs)).
     """
-    if not step > 0:
-        raise SpecError(f"step must be > 0 (m), got {step}")
+    check_step(step)
     task = task_of(robot)
     home = home_target(robot)
+    bad = set(bounds) - set(d for d in task.dofs if d in POSITION_DOFS)
+    if bad:
+        raise SpecError(f"bounds given for {sorted(bad)}: only the task's position coordinates "
+                        f"{[d for d in task.dofs if d in POSITION_DOFS]} are swept")
     fixed = dict(fixed or {})
+    wrong = set(fixed) - set(task.dofs) | (set(fixed) & set(bounds))
+    if wrong:
+        raise SpecError(f"fixed values given for {sorted(wrong)}: only task coordinates that are "
+                        f"not swept can be fixed ({[d for d in task.dofs if d not in bounds]})")
     axes = {}
     for i, d in enumerate(task.dofs):
         if d in bounds:
-            lo, hi = bounds[d]
+            lo, hi = (float(v) for v in bounds[d])
+            if not (np.isfinite(lo) and np.isfinite(hi) and hi - lo >= step * (1 - 1e-9)):
+                raise SpecError(f"bounds of {d} must be finite with high - low >= step ({step} m), "
+                                f"got ({lo}, {hi})")
             n = max(int(np.floor((hi - lo) / step + 1e-9)), 1)
             axes[d] = lo + step * (np.arange(n) + 0.5)
         else:
             fixed.setdefault(d, float(home[i]))
-    if not axes:
-        raise SpecError(f"no position coordinate to sweep among {task.dofs}")
-    bad = set(bounds) - set(task.dofs)
-    if bad:
-        raise SpecError(f"bounds given for {sorted(bad)}, not task coordinates {task.dofs}")
     mesh = np.meshgrid(*axes.values(), indexing="ij")
     targets = np.zeros((mesh[0].size, len(task.dofs)))
     for i, d in enumerate(task.dofs):
@@ -188,7 +214,7 @@ def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
     return axes, fixed, targets
 
 
-def estimate_bounds(robot, step: float, max_cells: int = 40, q_home=None) -> dict:
+def estimate_bounds(robot, step: float, max_cells: int = 40, q_home=None, tol: float = 1e-12) -> dict:
     """Box around the home pose reaching as far as the IKP converges along each position axis.
 
     Marches from home along +/- each swept axis in steps of ``step`` (continuation) until the
@@ -208,7 +234,7 @@ def estimate_bounds(robot, step: float, max_cells: int = 40, q_home=None) -> dic
                 t = home.copy()
                 t[i] += sgn * k * step
                 try:
-                    q = solve_ik(robot, t, q0=q).q
+                    q = solve_ik(robot, t, q0=q, tol=tol).q
                     reach = k * step
                 except KinematicsError:
                     break
@@ -253,7 +279,9 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
         try:
             model = build_model(layout, ik.q, mass=options.mass, condensation=options.condensation)
             modes = compute_modes(model, k)
-        except PkmPinError:
+        except SpecError:
+            raise  # bad input is an error, not an unreachable cell
+        except PkmPinError:  # reached, but no modes (e.g. a coordinate without mass): left out
             q_prev = None
             continue
         q_prev = ik.q

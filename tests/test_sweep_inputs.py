@@ -1,0 +1,103 @@
+"""Determinism and input checks of modes, IK and workspace sweeps (review regressions)."""
+
+import json
+import threading
+
+import numpy as np
+import pytest
+
+import pkm_pin as pp
+from pkm_pin.api import resolve_spec
+from pkm_pin.cli import main
+from pkm_pin.threads import _blas_libs, limited_blas
+from pkm_pin.workspace import MapOptions, make_grid
+
+
+@pytest.fixture(scope="module")
+def five_bar():
+    robot = pp.load_robot("five_bar", geometry=False)
+    return pp.build_layout(robot, resolve_spec(robot))
+
+
+def test_sparse_solver_is_deterministic():
+    robot = pp.load_robot("schoenflies_3t1r", geometry=False)
+    m = pp.build_model(pp.build_layout(robot, resolve_spec(robot)))
+    a, b = (pp.compute_modes(m, 6) for _ in range(2))
+    assert a.solver == "sparse" and np.array_equal(a.frequencies_hz, b.frequencies_hz)
+
+
+def test_unreachable_map_gives_valid_json(capsys):
+    code = main(["map", "five_bar", "--bounds", "3 3.2 3 3.2", "--json", "--no-progress"])
+    out = capsys.readouterr().out
+
+    def no_nan(c):
+        raise ValueError(c)
+
+    d = json.loads(out, parse_constant=no_nan)
+    assert code == 0 and d["n_reachable"] == 0 and d["omega1_hz"] is None
+
+
+@pytest.mark.parametrize("argv", [["--count", "0"], ["--step", "inf"], ["--workers", "-1"],
+                                  ["--bounds", "nan 0 0 1"]])
+def test_map_cli_rejects_bad_numbers(capsys, argv):
+    assert main(["map", "five_bar", "--no-progress", *argv]) == 2
+
+
+def test_map_options_are_checked():
+    for kw in ({"mass": "bogus"}, {"condensation": "nope"}, {"count": 0}, {"ik_tol": 0.0}):
+        with pytest.raises(pp.SpecError):
+            MapOptions(**kw)
+
+
+def test_grid_inputs_are_checked(five_bar):
+    robot = five_bar.robot
+    with pytest.raises(pp.SpecError):
+        make_grid(robot, 0.05, {"x": (0.1, -0.1)})  # reversed
+    with pytest.raises(pp.SpecError):
+        make_grid(robot, 0.05, {"x": (0.0, 0.01)})  # narrower than a cell
+    with pytest.raises(pp.SpecError):
+        make_grid(robot, 0.05, {"x": (-0.1, 0.1)}, fixed={"x": 0.0})  # swept and fixed
+    with pytest.raises(pp.SpecError):
+        make_grid(robot, 0.05, {"x": (-0.1, 0.1)}, fixed={"rz": 0.0})  # not a task dof
+    s3 = pp.load_robot("schoenflies_3t1r", geometry=False)
+    with pytest.raises(pp.SpecError):
+        make_grid(s3, 0.05, {"rz": (-0.2, 0.2)})  # an angle is not swept as a position
+
+
+def test_ik_inputs_are_checked(five_bar):
+    robot = five_bar.robot
+    with pytest.raises(pp.SpecError):
+        pp.solve_ik(robot, [0.05, 0.25], q0=[0.0, 0.0])
+    with pytest.raises(pp.SpecError):
+        pp.solve_ik(robot, [np.nan, 0.25])
+    with pytest.raises(pp.SpecError):
+        pp.solve_ik(robot, [0.05, 0.25], q0=np.full(robot.model.nq, np.nan))
+
+
+def test_blas_limit_restored_after_overlapping_threads():
+    before = [lib.num_threads for lib in _blas_libs()]
+    gate = threading.Barrier(2)
+
+    @limited_blas
+    def work(wait):
+        gate.wait()
+        threading.Event().wait(wait)
+
+    ts = [threading.Thread(target=work, args=(w,)) for w in (0.05, 0.2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert [lib.num_threads for lib in _blas_libs()] == before
+
+
+def test_process_sweep_refuses_a_robot_its_urdf_does_not_describe(five_bar):
+    import dataclasses
+
+    from pkm_pin.urdf_ext import Task
+
+    robot = dataclasses.replace(five_bar.robot, task=Task("left_distal", ("x", "y")))
+    lay = pp.build_layout(robot, five_bar.spec)
+    with pytest.raises(pp.SpecError):
+        pp.frequency_map(lay, step=0.05, bounds={"x": (-0.1, 0.1), "y": (0.2, 0.3)}, executor="processes",
+                         workers=1, progress=False)
