@@ -82,19 +82,23 @@ class ElasticModel:
 
     def labels(self) -> list[str]:
         """Names of the independent coordinates ``z`` (before condensation)."""
-        lay = self.layout
-        out = [""] * self.elimination.n
-        for k in range(lay.n_nodes):
-            for a in range(6):
-                col = self.elimination.z_of_raw[6 * k + a]
-                if col >= 0:
-                    out[col] = f"node {k} ({lay.bodies[lay.node_body[k]].name}) {_AXES[a]}"
-        for c in lay.connections:
-            for i, d in enumerate(c.theta):
-                col = self.elimination.z_of_raw[d]
-                if col >= 0:
-                    out[col] = f"joint {c.name} theta[{i}]"
-        return out
+        return z_labels(self.layout, self.elimination)
+
+
+def z_labels(layout: Layout, elim: Elimination) -> list[str]:
+    """Names of the independent coordinates ``z``: ``node k (body) ux`` or ``joint J theta[i]``."""
+    out = [""] * elim.n
+    for k in range(layout.n_nodes):
+        for a in range(6):
+            col = elim.z_of_raw[6 * k + a]
+            if col >= 0:
+                out[col] = f"node {k} ({layout.bodies[layout.node_body[k]].name}) {_AXES[a]}"
+    for c in layout.connections:
+        for i, d in enumerate(c.theta):
+            col = elim.z_of_raw[d]
+            if col >= 0:
+                out[col] = f"joint {c.name} theta[{i}]"
+    return out
 
 
 def condensed_coordinates(st: Structure, elim: Elimination) -> np.ndarray:
@@ -120,13 +124,13 @@ def condensed_coordinates(st: Structure, elim: Elimination) -> np.ndarray:
 
 
 class _ZLabels:
-    """Names of the z coordinates, computed only when an error message needs one."""
+    """Names of the z coordinates, built only when an error message needs one."""
 
     def __init__(self, st, el):
         self.st, self.el = st, el
 
     def __getitem__(self, i):
-        return ElasticModel(self.st, self.el, None, np.zeros((0, 0)), None, "", "").labels()[i]
+        return z_labels(self.st.layout, self.el)[i]
 
 
 def assemble(st: Structure, mass: str = "consistent", condensation: str = "cammarata") -> ElasticModel:

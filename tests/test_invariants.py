@@ -111,6 +111,9 @@ def test_passive_joint_without_elasticity_is_reported_as_mechanism(ur5):
     modes = pp.compute_modes(m, 1)
     assert modes.n_zero == 1 and modes.frequencies_hz[0] == 0.0
     assert np.all(np.isfinite(modes.nodal))
+    # the zero mode comes with its (non-zero) shape on the nodes
+    shape = modes.mechanism_shapes()
+    assert shape.shape[0] == 1 and np.abs(shape[0]).max() > 0
     with pytest.raises(pp.MechanismError) as e:
         pp.static_deflection(m, [("tool0", [0, 0, -10, 0, 0, 0])])
     assert e.value.shapes is not None
