@@ -20,15 +20,15 @@ import pinocchio as pin
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pkm_pin as pp  # noqa: E402
-from pkm_pin.assembly import DENSE_ASSEMBLY, element_matrices, raw_matrices  # noqa: E402
-from pkm_pin.condensation import condense  # noqa: E402
-from pkm_pin.elimination import eliminate  # noqa: E402
-from pkm_pin.model import condensed_coordinates  # noqa: E402
-from pkm_pin.modes import _solve, compute_modes  # noqa: E402
-from pkm_pin.sections import Tube  # noqa: E402
-from pkm_pin.spec import ElasticSpec, LinkSpec  # noqa: E402
-from pkm_pin.structure import place  # noqa: E402
-from pkm_pin.threads import limited_blas  # noqa: E402
+from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, element_matrices, raw_matrices  # noqa: E402
+from pkm_pin.elastic.condensation import condense  # noqa: E402
+from pkm_pin.elastic.elimination import eliminate  # noqa: E402
+from pkm_pin.elastic.model import condensed_coordinates  # noqa: E402
+from pkm_pin.analysis.modal import _solve, compute_modes  # noqa: E402
+from pkm_pin.spec.sections import Tube  # noqa: E402
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
+from pkm_pin.elastic.structure import place  # noqa: E402
+from pkm_pin._blas import limited_blas  # noqa: E402
 
 STEPS = ("fk", "geometry", "elements", "assembly", "elimination", "condensation", "eigensolve")
 

@@ -8,22 +8,80 @@ Two levels of API:
   :func:`build_model` (per pose) -> :func:`compute_modes`, :func:`static_deflection`,
   :func:`cartesian_compliance`; for PKMs :func:`solve_ik` / :func:`solve_dk` and
   :func:`frequency_map`; the meshcat viewer is :class:`pkm_pin.viewer.Viewer`.
+
+The subpackages follow the data flow (``docs/architecture.md``): :mod:`~pkm_pin.robot` ->
+:mod:`~pkm_pin.kinematics` / :mod:`~pkm_pin.spec` -> :mod:`~pkm_pin.elastic` ->
+:mod:`~pkm_pin.analysis` -> :mod:`~pkm_pin.viewer`, :mod:`~pkm_pin.cli`.
+
+>>> import pkm_pin as pp
+>>> m = pp.modes("ur5", count=3)
+>>> m.frequencies_hz.shape, m.frequencies_hz.dtype.name
+((3,), 'float64')
 """
 
-from .api import compliance, deflection, elastic_model, modes
-from .defaults import default_spec
-from .errors import GeometryError, KinematicsError, MechanismError, PkmPinError, SpecError, UnknownNameError
-from .layout import Layout, build_layout
-from .materials import PRESETS as MATERIALS, Material
-from .model import ElasticModel, build_model
-from .modes import Modes, compute_modes
-from .robot import Robot, available_robots, load_robot
-from .sections import Circle, Rectangle, RectTube, Tube
-from .spec import ElasticSpec, JointSpec, LinkSpec, PointMass
-from .spec_toml import load_spec
-from .statics import Deflection, compliance as cartesian_compliance, static_deflection
-from .kinematics import solve_dk, solve_ik
-from .sweep import frequency_map
-from .workspace import FrequencyMap, MapOptions
+from __future__ import annotations
 
-__version__ = "0.1.0"
+from pkm_pin._version import __version__
+from pkm_pin.analysis.modal import Modes, compute_modes
+from pkm_pin.analysis.statics import Deflection, static_deflection
+from pkm_pin.analysis.statics import compliance as cartesian_compliance
+from pkm_pin.analysis.sweep import frequency_map
+from pkm_pin.analysis.workspace import FrequencyMap, MapOptions
+from pkm_pin.elastic.layout import Layout, build_layout
+from pkm_pin.elastic.model import ElasticModel, build_model
+from pkm_pin.errors import (GeometryError, KinematicsError, MechanismError, MissingDependency,
+                            OptionError, PkmPinError, RobotFileError, SpecError, UnknownNameError,
+                            UrdfError, ViewerError)
+from pkm_pin.kinematics.solver import solve_dk, solve_ik
+from pkm_pin.robot.loading import Robot, load_robot
+from pkm_pin.robot.registry import available_robots
+from pkm_pin.spec.defaults import default_spec
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
+from pkm_pin.spec.materials import PRESETS as MATERIALS
+from pkm_pin.spec.materials import Material
+from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.spec.sections import Circle, Rectangle, RectTube, Tube
+from pkm_pin.spec.toml_io import load_spec
+
+
+__all__ = [
+    "MATERIALS", "Circle", "Deflection", "ElasticModel", "ElasticSpec", "FrequencyMap",
+    "GeometryError", "JointSpec", "KinematicsError", "Layout", "LinkSpec", "MapOptions",
+    "Material", "MechanismError", "MissingDependency", "Modes", "OptionError", "PkmPinError",
+    "PointMass", "RectTube", "Rectangle", "Robot", "RobotFileError", "SpecError", "Tube",
+    "UnknownNameError", "UrdfError", "ViewerError", "available_robots", "build_layout",
+    "build_model", "cartesian_compliance", "compliance", "compute_modes", "default_spec",
+    "deflection", "elastic_model", "frequency_map", "load_robot", "load_spec", "modes",
+    "resolve_spec", "solve_dk", "solve_ik", "static_deflection",
+]
+
+
+def elastic_model(robot, spec=None, q=None, *, mass="consistent", condensation="cammarata") -> ElasticModel:
+    """Load (if needed), describe and build the elastic model of a robot at ``q``.
+
+    Args:
+        robot: a name (``"ur5"``), a URDF path, or a :class:`~pkm_pin.robot.Robot`.
+        spec: None (embedded defaults), a TOML path, or an :class:`~pkm_pin.spec.ElasticSpec`.
+        q: configuration (``nq``), default the robot's reference posture.
+        mass: ``"consistent"`` or ``"lumped"``.
+        condensation: ``"cammarata"`` or ``"none"``.
+    """
+    if not isinstance(robot, Layout):
+        robot = load_robot(robot, geometry=spec is None)
+        robot = build_layout(robot, resolve_spec(robot, spec))
+    return build_model(robot, q, mass=mass, condensation=condensation)
+
+
+def modes(robot, spec=None, q=None, count: int = 10, **kw) -> Modes:
+    """Lowest ``count`` natural modes (frequencies in Hz) of a robot at ``q``."""
+    return compute_modes(elastic_model(robot, spec, q, **kw), count)
+
+
+def deflection(robot, frame: str, wrench, spec=None, q=None, **kw) -> Deflection:
+    """Static deflection under a wrench ``[Fx Fy Fz Cx Cy Cz]`` (N, N m, world) at ``frame``."""
+    return static_deflection(elastic_model(robot, spec, q, **kw), [(frame, wrench)])
+
+
+def compliance(robot, frame: str, spec=None, q=None, **kw):
+    """6x6 Cartesian compliance ``[u; r] = C [F; C]`` at ``frame`` (world axes, SI)."""
+    return cartesian_compliance(elastic_model(robot, spec, q, **kw), frame)

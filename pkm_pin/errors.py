@@ -1,8 +1,27 @@
-"""Errors raised by pkm_pin.
+"""Every error raised by pkm_pin, in one hierarchy.
 
 Every error derives from :class:`PkmPinError`, so ``except PkmPinError`` catches all bad input
 and failed computations of the package. Each subclass also derives from the matching built-in
-(``KeyError``, ``ValueError``, ``RuntimeError``) so that generic handlers keep working.
+(``KeyError``, ``ValueError``, ``RuntimeError``, ``FileNotFoundError``, ``ImportError``) so
+that generic handlers keep working.
+
+=========================== =====================================================================
+type                        raised for
+=========================== =====================================================================
+:class:`UnknownNameError`   a link, joint, frame, robot, material or section name that does not
+                            exist (the message lists the valid names)
+:class:`SpecError`          a non-physical or inconsistent elastic specification
+:class:`UrdfError`          a robot description pinocchio cannot parse, or a wrong ``pkm:``
+                            declaration in it
+:class:`RobotFileError`     a URDF, SRDF or mesh file that does not exist
+:class:`OptionError`        a numerical option or argument out of range (mass model, solver,
+                            mode count, grid step, ``q`` of the wrong size, a wrench, ...)
+:class:`GeometryError`      geometry the model cannot use (zero-length beam, zero axis)
+:class:`KinematicsError`    an IKP / loop closure that did not converge (gives the residual)
+:class:`MechanismError`     a structure that is a mechanism where a stiff one was required
+:class:`ViewerError`        the meshcat viewer could not start or was used wrongly
+:class:`MissingDependency`  an optional dependency is not installed (names the extra)
+=========================== =====================================================================
 """
 
 from __future__ import annotations
@@ -38,6 +57,20 @@ class SpecError(PkmPinError, ValueError):
     """A non-physical or inconsistent elastic specification (negative E, zero thickness, ...)."""
 
 
+class UrdfError(PkmPinError, ValueError):
+    """A robot description that cannot be used: pinocchio cannot parse it, or one of its
+    ``urn:pkm_pin`` declarations (loop joints, actuation, task, poses) is wrong."""
+
+
+class RobotFileError(PkmPinError, FileNotFoundError):
+    """A robot description file (URDF, SRDF or mesh) that does not exist."""
+
+
+class OptionError(PkmPinError, ValueError):
+    """A numerical option or argument out of range: an unknown mass model, condensation or
+    solver, a mode count < 1, a grid step <= 0, a configuration of the wrong size, ..."""
+
+
 class GeometryError(PkmPinError, ValueError):
     """Geometry the model cannot use: a zero-length beam, a degenerate joint axis, ..."""
 
@@ -56,3 +89,41 @@ class MechanismError(PkmPinError, RuntimeError):
     def __init__(self, message: str, shapes=None):
         super().__init__(message)
         self.shapes = shapes
+
+
+class ViewerError(PkmPinError, RuntimeError):
+    """The meshcat viewer could not start, stopped, or was asked for what it does not have."""
+
+
+class MissingDependency(PkmPinError, ImportError):
+    """An optional dependency is not installed.
+
+    Args:
+        package: The module that could not be imported (``"matplotlib"``).
+        extra: The pkm_pin extra that installs it (``"plot"``).
+        purpose: What needs it (``"plots"``).
+    """
+
+    def __init__(self, package: str, extra: str, purpose: str):
+        self.package, self.extra = package, extra
+        super().__init__(f"{purpose} need(s) {package}, an optional dependency: "
+                         f"pip install \"pkm_pin[{extra}]\"")
+
+
+def require(module: str, extra: str, purpose: str):
+    """Import an optional dependency, or raise :class:`MissingDependency` naming the extra.
+
+    Args:
+        module: Dotted module name (``"matplotlib.pyplot"``).
+        extra: The pkm_pin extra that installs it.
+        purpose: What needs it, for the message.
+
+    Returns:
+        The imported module.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingDependency(module.split(".")[0], extra, purpose) from exc

@@ -3,7 +3,7 @@
 import numpy as np
 import pinocchio as pin
 
-from pkm_pin.loops import LoopJoint
+from pkm_pin.robot.loops import LoopJoint
 
 LINK = """
   <link name="{n}"><inertial><origin xyz="{cx} {cy} 0"/><mass value="{m}"/>

@@ -1,7 +1,7 @@
 """End to end in a real browser: the exported page, opened from disk, renders and plays.
 
 How. ``pkm-pin animate ur5 --modes 1-2 --html`` writes the page. Debian's headless Chromium
-(``/usr/bin/chromium``) opens it as ``file://`` with ``pkm_pin.viewer_html.CHROMIUM_FLAGS``
+(``/usr/bin/chromium``) opens it as ``file://`` with ``tools/headless_chromium.py (CHROMIUM_FLAGS)``
 (``--headless --no-sandbox --disable-gpu --disable-background-networking
 --disable-component-update --disable-sync --no-first-run --disable-quic
 --use-angle=swiftshader --enable-unsafe-swiftshader``, a fresh ``--user-data-dir``, and a
@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from pkm_pin.cli import main
-from pkm_pin.viewer_html import HeadlessPage, find_chromium, page_animation
+from headless_chromium import HeadlessPage, find_chromium, page_animation
 
 CHROMIUM = "/usr/bin/chromium"
 pytestmark = pytest.mark.skipif(

@@ -34,9 +34,9 @@ import pytest
 from scipy.optimize import brentq
 
 import pkm_pin as pp
-from pkm_pin.materials import Material
-from pkm_pin.sections import Circle, Rectangle
-from pkm_pin.spec import ElasticSpec, LinkSpec
+from pkm_pin.spec.materials import Material
+from pkm_pin.spec.sections import Circle, Rectangle
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
 DATA = Path(__file__).parent / "data"
 STEEL = Material.from_nu(2.1e11, 0.3, 7850.0)
@@ -269,7 +269,7 @@ def test_tip_loads_exact(elements):
 
 @pytest.mark.parametrize("elements", [1, 8])
 def test_compliance_straight_circle(elements):
-    C = pp.statics.compliance(model(elements), "tip_frame")
+    C = pp.cartesian_compliance(model(elements), "tip_frame")
     ref = cantilever_compliance_local(ROD, L_STRAIGHT)  # local axes = world axes here
     np.testing.assert_allclose(C, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
 
@@ -305,7 +305,7 @@ def test_rotated_rectangle(elements):
     u = pp.static_deflection(m, [("tip_frame", np.r_[0, 0, 0, P * ex])]).displacement("tip_frame")
     np.testing.assert_allclose(u[3:], ex * P * L / (STEEL.G * RECT.J), rtol=0,
                                atol=1e-9 * P * L / (STEEL.G * RECT.J))
-    C = pp.statics.compliance(m, "tip_frame")
+    C = pp.cartesian_compliance(m, "tip_frame")
     # compliance() symmetrises its result: check Maxwell-Betti on raw deflections instead
     D = np.column_stack([pp.static_deflection(m, [("tip_frame", np.eye(6)[k])]).displacement("tip_frame")
                          for k in range(6)])

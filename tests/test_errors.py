@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.sections import Tube
-from pkm_pin.spec import ElasticSpec, JointSpec, LinkSpec, PointMass
+from pkm_pin.spec.sections import Tube
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 
 
 @pytest.fixture(scope="module")
@@ -64,22 +64,22 @@ def test_terminal_flexible_link_needs_a_tip(ur5):
 
 def test_wrong_q_length(ur5):
     lay = pp.build_layout(ur5, spec())
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.build_model(lay, np.zeros(5))
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.build_model(lay, [0, 0, np.nan, 0, 0, 0])
 
 
 def test_bad_options(ur5):
     lay = pp.build_layout(ur5, spec())
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.build_model(lay, mass="distributed")
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.build_model(lay, condensation="guyan")
     m = pp.build_model(lay)
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.compute_modes(m, 0)
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.static_deflection(m, [("tool0", [0, 0, 1])])
 
 

@@ -7,10 +7,10 @@ import pinocchio as pin
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.connections import G_matrix
-from pkm_pin.assembly import raw_matrices
-from pkm_pin.sections import Tube
-from pkm_pin.spec import ElasticSpec, JointSpec, LinkSpec
+from pkm_pin.geometry import G_batch
+from pkm_pin.elastic.assembly import raw_matrices
+from pkm_pin.spec.sections import Tube
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
 
 Q = np.array([0.3, -1.2, 1.5, -0.4, 0.7, 0.2])
 
@@ -30,7 +30,7 @@ def rigid_motions(st):
     """(n_raw, 6) raw DOFs of the rigid motions [t; r] about the world origin."""
     lay = st.layout
     X = np.zeros((lay.n_raw, 6))
-    G = G_matrix(st.nodes)
+    G = G_batch(st.nodes)
     for k in range(lay.n_nodes):
         X[6 * k:6 * k + 6] = G[k]
     return X
@@ -169,6 +169,6 @@ def test_fixed_attachments_keep_their_inertia_under_a_flexible_parent():
     X = rigid_motions(m.structure)
     Mrig = X.T @ Mr @ X
     np.testing.assert_allclose(np.diag(Mrig)[:3], pin.computeTotalMass(panda.model), rtol=1e-12)
-    from pkm_pin.robot import link_inertias
+    from pkm_pin.robot.inertia import link_inertias
     i = list(lay.rigid_nodes).index(hand.nodes[0])
     assert lay.rigid_mass[i] == pytest.approx(link_inertias(panda.model)["panda_hand"].mass, rel=1e-12)

@@ -10,10 +10,11 @@ import pinocchio as pin
 import pytest
 
 from pkm_pin import kinematics as kin
-from pkm_pin.errors import KinematicsError, PkmPinError, SpecError
-from pkm_pin.loops import LoopJoint
-from pkm_pin.robot import load_robot
-from pkm_pin.urdf_ext import Task, add_loop_frames
+from pkm_pin.errors import KinematicsError, OptionError, PkmPinError, SpecError, UrdfError
+from pkm_pin.robot.loops import LoopJoint
+from pkm_pin.robot.loading import load_robot
+from pkm_pin.kinematics.task import Task
+from pkm_pin.robot.loops import add_loop_frames
 
 LOOPS = Path(__file__).resolve().parent / "data" / "loops"
 L1, L2, PIVOTS = 0.2, 0.3, (np.array([-0.1, 0.0]), np.array([0.1, 0.0]))
@@ -173,7 +174,7 @@ def test_task_residual_wraps_angles(five_bar):
     se3 = pin.SE3(pin.rpy.rpyToMatrix(0, 0, 0.7), np.array([0.1, 0.2, 0.0]))
     np.testing.assert_allclose(kin.task_residual(five_bar, five_bar.q0, se3),
                                kin.task_residual(five_bar, five_bar.q0, {"y": 0.2, "x": 0.1}))
-    with pytest.raises(SpecError, match="dofs"):
+    with pytest.raises(OptionError, match="dofs"):
         kin.task_residual(five_bar, five_bar.q0, [1.0, 2.0, 3.0])
 
 
@@ -263,12 +264,12 @@ def test_serial_robot_ik_with_task_override():
 
 
 def test_errors(five_bar):
-    with pytest.raises(SpecError, match="no task"):
+    with pytest.raises(OptionError, match="no task"):
         kin.solve_ik(dataclasses.replace(five_bar, task=None), [0.0, 0.3])
-    with pytest.raises(SpecError, match="actuated values"):
+    with pytest.raises(OptionError, match="actuated values"):
         kin.solve_dk(five_bar, [1.0])
     bare = dataclasses.replace(five_bar, model=pin.buildModelFromUrdf(str(LOOPS / "five_bar.urdf")))
-    with pytest.raises(SpecError, match="add_loop_frames"):
+    with pytest.raises(UrdfError, match="add_loop_frames"):
         kin.closure_residual(bare, five_bar.q0)
 
 

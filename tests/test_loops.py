@@ -5,8 +5,8 @@ import pytest
 
 import pkm_pin as pp
 from fourbar import fourbar_urdf, fourbar_urdf_cut_at_coupler
-from pkm_pin.sections import Tube
-from pkm_pin.spec import ElasticSpec, JointSpec, LinkSpec
+from pkm_pin.spec.sections import Tube
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
 
 PASSIVE = {n: JointSpec("passive") for n in ("j2", "j3", "j4")}
 

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from pkm_pin.errors import SpecError, UnknownNameError
-from pkm_pin.materials import PRESETS, Material, get_material, material_from_dict
+from pkm_pin.spec.materials import PRESETS, Material, get_material, material_from_dict
 
 
 def test_nu_from_G_and_back():

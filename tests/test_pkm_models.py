@@ -31,8 +31,9 @@ import pinocchio as pin
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.api import resolve_spec
-from pkm_pin.kinematics import actuated_indices, closure_jacobian
+from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.kinematics.solver import actuated_indices
+from pkm_pin.kinematics.residuals import closure_jacobian
 
 URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 CONDENSATIONS = ("none", "cammarata")
@@ -186,7 +187,7 @@ def test_both_condensations_give_the_same_static_deflection(name):
 @pytest.mark.parametrize("condensation", CONDENSATIONS)
 def test_platform_compliance_is_symmetric_positive_definite(name, condensation):
     m = model(name, condensation)
-    C = pp.statics.compliance(m, "tcp")
+    C = pp.cartesian_compliance(m, "tcp")
     assert C.shape == (6, 6) and np.array_equal(C, C.T)
     w = np.linalg.eigvalsh(C)
     assert w[0] > 1e-9 * w[-1], w
@@ -194,7 +195,7 @@ def test_platform_compliance_is_symmetric_positive_definite(name, condensation):
     D = np.column_stack([pp.static_deflection(m, [("tcp", e)]).displacement("tcp") for e in np.eye(6)])
     assert np.abs(D - D.T).max() <= 1e-9 * np.abs(D).max()
     np.testing.assert_allclose(C, D, rtol=0, atol=1e-9 * np.abs(D).max())
-    C0 = pp.statics.compliance(model(name, "none"), "tcp")
+    C0 = pp.cartesian_compliance(model(name, "none"), "tcp")
     np.testing.assert_allclose(C, C0, rtol=0, atol=1e-9 * np.abs(C0).max())
 
 

@@ -9,18 +9,17 @@ import pinocchio as pin
 import pytest
 
 import pkm_pin as pp
-import pkm_pin.kinematics
-import pkm_pin.workspace
-from pkm_pin.api import resolve_spec
-from pkm_pin.assembly import raw_matrices
-from pkm_pin.connections import G_matrix
-from pkm_pin.sections import Tube
-from pkm_pin.spec import ElasticSpec, JointSpec, LinkSpec, PointMass
+from pkm_pin.analysis.workspace import home_target
+from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.elastic.assembly import raw_matrices
+from pkm_pin.geometry import G_batch
+from pkm_pin.spec.sections import Tube
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 
 
 def freq_and_compliance(layout, q, frame):
     m = pp.build_model(layout, q, condensation="none")
-    return pp.compute_modes(m, 8).frequencies_hz, pp.statics.compliance(m, frame)
+    return pp.compute_modes(m, 8).frequencies_hz, pp.cartesian_compliance(m, frame)
 
 
 def check_two_poses(robot, spec, qa, qb, frame):
@@ -72,10 +71,10 @@ def test_locked_prismatic_between_flexible_links(tmp_path, first):
 def test_shipped_pkms_at_two_poses():
     for name in ("delta", "schoenflies_3t1r"):
         robot = pp.load_robot(name, geometry=False)
-        home = pp.workspace.home_target(robot)
+        home = home_target(robot)
         t = home.copy()
         t[0] += 0.04
-        qb = pp.kinematics.solve_ik(robot, t).q
+        qb = pp.solve_ik(robot, t).q
         check_two_poses(robot, resolve_spec(robot), robot.q0, qb, "tcp")
 
 
@@ -91,7 +90,7 @@ def test_point_mass_on_a_massless_intermediate_link():
     for st in (st0, st1):
         _, M, _ = raw_matrices(st)
         X = np.zeros((st.layout.n_raw, 6))
-        G = G_matrix(st.nodes)
+        G = G_batch(st.nodes)
         for k in range(st.layout.n_nodes):
             X[6 * k:6 * k + 6] = G[k]
         dM.append(X.T @ M @ X)

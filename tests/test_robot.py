@@ -9,18 +9,12 @@ import pinocchio as pin
 import pytest
 from lxml import etree
 
-from pkm_pin import robot as robot_mod
-from pkm_pin.errors import PkmPinError, SpecError, UnknownNameError
-from pkm_pin.robot import (
-    ERD_ROBOTS,
-    Robot,
-    RobotFileError,
-    available_robots,
-    link_inertias,
-    load_robot,
-    package_dirs,
-    robots_dir,
-)
+from pkm_pin.robot import registry as robot_mod
+from pkm_pin.errors import PkmPinError, SpecError, UnknownNameError, UrdfError
+from pkm_pin.robot.registry import ERD_ROBOTS, available_robots, package_dirs, robots_dir
+from pkm_pin.robot.loading import Robot, load_robot
+from pkm_pin.errors import RobotFileError
+from pkm_pin.robot.inertia import link_inertias
 
 # base_link (root) -- plate (fixed) ; base_link -j1 (revolute z)- link1 -fixed- tool -fixed- tip
 TEST_URDF = """<?xml version="1.0"?>
@@ -163,9 +157,9 @@ def test_unresolved_mesh_raises(tmp_path: Path):
         load_robot(path)
 
 
-def test_invalid_urdf_raises_spec_error():
+def test_invalid_urdf_raises_urdf_error():
     # example-robot-data ships ur3.urdf as an empty xacro stub: pinocchio cannot parse it
-    with pytest.raises(SpecError, match="cannot parse"):
+    with pytest.raises(UrdfError, match="cannot parse"):
         load_robot(robots_dir() / "ur_description/urdf/ur3.urdf", geometry=False)
 
 
@@ -306,7 +300,7 @@ def test_pose_that_cannot_be_closed_raises(tmp_path: Path):
     text = (LOOPS_DIR / "five_bar.urdf").read_text().replace('task="0 0.35"', 'task="0 0.7"')
     path = tmp_path / "far.urdf"
     path.write_text(text)
-    with pytest.raises(SpecError, match="pose 'home' .* cannot be closed.*out of reach"):
+    with pytest.raises(UrdfError, match="pose 'home' .* cannot be closed.*out of reach"):
         load_robot(path, geometry=False)
 
 

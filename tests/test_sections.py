@@ -5,7 +5,7 @@ import math
 import pytest
 
 from pkm_pin.errors import SpecError, UnknownNameError
-from pkm_pin.sections import SHAPES, Circle, RectTube, Rectangle, Tube, section_from_dict
+from pkm_pin.spec.sections import SHAPES, Circle, RectTube, Rectangle, Tube, section_from_dict
 
 
 def test_circle():

@@ -44,10 +44,10 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.beam import consistent_mass_local, stiffness_local
-from pkm_pin.materials import Material
-from pkm_pin.sections import Circle, Rectangle
-from pkm_pin.spec import ElasticSpec, LinkSpec
+from pkm_pin.elastic.beam import consistent_mass_local, stiffness_local
+from pkm_pin.spec.materials import Material
+from pkm_pin.spec.sections import Circle, Rectangle
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
 DATA = Path(__file__).parent / "data"
 STEEL = Material.from_nu(2.1e11, 0.3, 7850.0)

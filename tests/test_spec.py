@@ -5,10 +5,10 @@ import re
 import pytest
 
 from pkm_pin.errors import SpecError, UnknownNameError
-from pkm_pin.materials import PRESETS, Material
-from pkm_pin.sections import Circle, Rectangle, Tube
-from pkm_pin.spec import ElasticSpec, JointSpec, LinkSpec, PointMass
-from pkm_pin.spec_toml import dump_spec, load_spec, spec_from_toml_string, spec_to_toml_string
+from pkm_pin.spec.materials import PRESETS, Material
+from pkm_pin.spec.sections import Circle, Rectangle, Tube
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
+from pkm_pin.spec.toml_io import dump_spec, load_spec, spec_from_toml_string, spec_to_toml_string
 
 EXAMPLE = """
 [materials.steel]

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.api import resolve_spec
+from pkm_pin.spec.resolve import resolve_spec
 from pkm_pin.cli import main
-from pkm_pin.threads import _blas_libs, limited_blas
-from pkm_pin.workspace import MapOptions, make_grid
+from pkm_pin._blas import _blas_libs, limited_blas
+from pkm_pin.analysis.workspace import MapOptions, make_grid
 
 
 @pytest.fixture(scope="module")
@@ -45,32 +45,32 @@ def test_map_cli_rejects_bad_numbers(capsys, argv):
 
 def test_map_options_are_checked():
     for kw in ({"mass": "bogus"}, {"condensation": "nope"}, {"count": 0}, {"ik_tol": 0.0}):
-        with pytest.raises(pp.SpecError):
+        with pytest.raises(pp.OptionError):
             MapOptions(**kw)
 
 
 def test_grid_inputs_are_checked(five_bar):
     robot = five_bar.robot
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         make_grid(robot, 0.05, {"x": (0.1, -0.1)})  # reversed
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         make_grid(robot, 0.05, {"x": (0.0, 0.01)})  # narrower than a cell
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         make_grid(robot, 0.05, {"x": (-0.1, 0.1)}, fixed={"x": 0.0})  # swept and fixed
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         make_grid(robot, 0.05, {"x": (-0.1, 0.1)}, fixed={"rz": 0.0})  # not a task dof
     s3 = pp.load_robot("schoenflies_3t1r", geometry=False)
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         make_grid(s3, 0.05, {"rz": (-0.2, 0.2)})  # an angle is not swept as a position
 
 
 def test_ik_inputs_are_checked(five_bar):
     robot = five_bar.robot
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.solve_ik(robot, [0.05, 0.25], q0=[0.0, 0.0])
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.solve_ik(robot, [np.nan, 0.25])
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.solve_ik(robot, [0.05, 0.25], q0=np.full(robot.model.nq, np.nan))
 
 
@@ -94,10 +94,10 @@ def test_blas_limit_restored_after_overlapping_threads():
 def test_process_sweep_refuses_a_robot_its_urdf_does_not_describe(five_bar):
     import dataclasses
 
-    from pkm_pin.urdf_ext import Task
+    from pkm_pin.kinematics.task import Task
 
     robot = dataclasses.replace(five_bar.robot, task=Task("left_distal", ("x", "y")))
     lay = pp.build_layout(robot, five_bar.spec)
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         pp.frequency_map(lay, step=0.05, bounds={"x": (-0.1, 0.1), "y": (0.2, 0.3)}, executor="processes",
                          workers=1, progress=False)

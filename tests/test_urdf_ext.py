@@ -8,10 +8,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pkm_pin.errors import PkmPinError, SpecError, UnknownNameError
-from pkm_pin.loops import LoopJoint
-from pkm_pin.urdf_ext import (PkmDeclarations, Task, add_loop_frames, loop_frame_names,
-                              parse_pkm)
+from pkm_pin.errors import PkmPinError, SpecError, UnknownNameError, UrdfError
+from pkm_pin.robot.loops import LoopJoint
+from pkm_pin.robot.urdf_ext import PkmDeclarations, parse_pkm
+from pkm_pin.kinematics.task import Task
+from pkm_pin.robot.loops import add_loop_frames, loop_frame_names
 
 LOOPS = Path(__file__).resolve().parent / "data" / "loops"
 FIVE_BAR = LOOPS / "five_bar.urdf"
@@ -106,9 +107,9 @@ def test_every_loop_type_parses(tmp_path, type, axes, expected):
     ('<pkm:pose name="p"/>', "and/or"),
     ('<pkm:pose name="p" q="1 2 3 4"/><pkm:pose name="p" q="1 2 3 4"/>', "twice"),
 ])
-def test_bad_declarations_raise_spec_error(tmp_path, extra, match):
+def test_bad_declarations_raise_urdf_error(tmp_path, extra, match):
     p = _with(tmp_path, extra)
-    with pytest.raises(SpecError, match=match):
+    with pytest.raises(UrdfError, match=match):
         parse_pkm(p, _model(p))
 
 
@@ -168,7 +169,7 @@ def test_add_loop_frames_copies_the_model():
         expected = data.oMf[out.getFrameId(link, pin.FrameType.BODY)] * M
         np.testing.assert_allclose(data.oMf[out.getFrameId(name)].homogeneous, expected.homogeneous,
                                    atol=1e-15)
-    with pytest.raises(SpecError, match="already exists"):
+    with pytest.raises(UrdfError, match="already exists"):
         add_loop_frames(out, loops)
     with pytest.raises(UnknownNameError):
         add_loop_frames(model, [LoopJoint("x", "left_distal", "nowhere")])

@@ -34,12 +34,13 @@ from scipy.spatial import cKDTree
 
 import pkm_pin as pp
 from pkm_pin.cli import main
-from pkm_pin.viewer import Viewer, ViewerError, mode_folder
-from pkm_pin.viewer_amplitude import AUTO_FRACTION, MAX_ROTATION, shape_extent
-from pkm_pin.viewer_html import page_animation, page_commands
-from pkm_pin.viewer_scene import build_scene
-from pkm_pin.viewer_server import start_server
-from pkm_pin.viewer_triangles import geometry_triangles
+from pkm_pin.viewer import Viewer, mode_folder
+from pkm_pin.errors import ViewerError
+from pkm_pin.viewer.amplitude import AUTO_FRACTION, MAX_ROTATION, shape_extent
+from headless_chromium import page_animation, page_commands
+from pkm_pin.viewer.scene import build_scene
+from pkm_pin.viewer.server import start_server
+from pkm_pin.viewer.triangles import geometry_triangles
 
 psutil = pytest.importorskip("psutil")
 ROOT = Path(__file__).resolve().parent.parent
@@ -258,9 +259,9 @@ def test_set_amplitude_and_show(ur5):
             if c["type"] == "set_property" and c["property"] == "visible" and c["path"].startswith("/meshcat/modes"):
                 last[c["path"]] = c["value"]
         assert last == {f"/meshcat/{f}": f == view.folder for f in v.views}
-        with pytest.raises(pp.SpecError):
+        with pytest.raises(pp.OptionError):
             v.add_modes(modes, [9])
-        with pytest.raises(pp.SpecError):
+        with pytest.raises(pp.OptionError):
             v.show(4)
 
 
@@ -304,7 +305,7 @@ def test_server_binds_localhost_and_dies_on_close(ur5):
 
 
 def test_server_dies_with_its_parent():
-    code = ("import time; from pkm_pin.viewer_server import start_server\n"
+    code = ("import time; from pkm_pin.viewer.server import start_server\n"
             "p, _, _ = start_server(); print(p.pid, flush=True); time.sleep(60)")
     child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, cwd=ROOT,
                              env={**os.environ, "PYTHONPATH": str(ROOT)})

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.api import resolve_spec
-from pkm_pin.kinematics import closure_residual, task_residual
-from pkm_pin.sweep import frequency_map
-from pkm_pin.workspace import make_grid
+from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.kinematics.residuals import closure_residual, task_residual
+from pkm_pin.analysis.sweep import frequency_map
+from pkm_pin.analysis.workspace import make_grid
 
 BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}
 
@@ -41,7 +41,7 @@ def test_every_reachable_cell_is_closed_and_on_target(layout, serial):
 def test_cell_frequencies_equal_a_direct_computation(layout, serial):
     """Recompute one reachable cell from scratch: IKP, model, modes."""
     i = int(np.flatnonzero(serial.reachable)[len(np.flatnonzero(serial.reachable)) // 2])
-    ik = pp.kinematics.solve_ik(layout.robot, serial.targets[i])
+    ik = pp.solve_ik(layout.robot, serial.targets[i])
     assert np.abs(closure_residual(layout.robot, ik.q)).max() < 1e-10
     assert np.abs(task_residual(layout.robot, ik.q, serial.targets[i])).max() < 1e-10
     f = pp.compute_modes(pp.build_model(layout, ik.q), 3).frequencies_hz
@@ -70,14 +70,14 @@ def test_outputs(serial, tmp_path):
     z = np.load(tmp_path / "m.npz")
     assert np.array_equal(z["frequencies"], serial.frequencies, equal_nan=True)
     pytest.importorskip("matplotlib")
-    from pkm_pin.plots import plot_frequency_map
+    from pkm_pin.analysis.plots import plot_frequency_map
 
     plot_frequency_map(serial, tmp_path / "m.png")
     assert (tmp_path / "m.png").stat().st_size > 10_000
 
 
 def test_bad_step(layout):
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         frequency_map(layout, step=0.0, bounds=BOUNDS, progress=False)
-    with pytest.raises(pp.SpecError):
+    with pytest.raises(pp.OptionError):
         frequency_map(layout, step=0.05, bounds={"z": (0, 1)}, progress=False)

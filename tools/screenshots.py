@@ -8,7 +8,7 @@ Each robot is built as ``pkm_pin.elastic_model(robot)`` (its shipped TOML beside
 has one, else the embedded defaults) at its reference posture (UR5: a bent posture, its
 reference one is a straight line). The mode is exported with
 :class:`pkm_pin.viewer.Viewer` (no grid, light background) to a temporary HTML page, which
-headless Chromium renders (``pkm_pin.viewer_html.HeadlessPage``, WebGL on SwiftShader) with the
+headless Chromium renders (``tools/headless_chromium.py``, WebGL on SwiftShader) with the
 animation paused at a quarter period: the largest deflection, over the faint undeformed
 skeleton. Needs Debian's ``chromium`` (``apt-get install chromium``) or ``PKM_PIN_CHROMIUM``.
 """
@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 import pkm_pin as pp  # noqa: E402
 from pkm_pin.viewer import Viewer  # noqa: E402
-from pkm_pin.viewer_html import HeadlessPage, find_chromium  # noqa: E402
+from headless_chromium import HeadlessPage, find_chromium  # noqa: E402
 
 BACKGROUND = ((1.0, 1.0, 1.0), (0.82, 0.85, 0.9))
 #: postures shown for robots whose reference posture is a straight line (UR5: all zeros)

@@ -176,8 +176,8 @@ def pkm_pin_frequencies(q, n_modes: int = 10, elements: int = 4, D: float = 0.06
 
 def pkm_pin_layout(elements: int = 4, D: float = 0.06, t: float = 0.004):
     import pkm_pin as pp
-    from pkm_pin.sections import Tube
-    from pkm_pin.spec import ElasticSpec, LinkSpec
+    from pkm_pin.spec.sections import Tube
+    from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
     robot = pp.load_robot("ur5", geometry=False)
     spec = ElasticSpec(

@@ -1,0 +1,162 @@
+"""Natural frequencies and mode shapes: ``(K - w^2 M) phi = 0`` (seed eq. 50, homogeneous part).
+
+The eigensolver is chosen by size: dense LAPACK (``eigh`` with ``subset_by_index``, only the
+wanted eigenpairs) below :data:`DENSE_LIMIT` coordinates, sparse shift-invert Lanczos
+(``eigsh`` around a small negative shift, so mechanisms with ``K`` singular still factorise)
+above. Shapes are M-orthonormal (``phi^T M phi = I``) with a deterministic sign (the largest
+nodal component positive). Zero-frequency (mechanism or free-body) modes are reported as such.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from pkm_pin.errors import OptionError, PkmPinError
+from pkm_pin.options import check_choice, check_count
+from pkm_pin.elastic.model import ElasticModel
+from pkm_pin._blas import limited_blas
+
+#: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
+DENSE_LIMIT = 250
+#: a mode is a zero (mechanism / rigid-body) mode when ``w^2 < ZERO_RTOL |K|_max |phi|^2``,
+#: i.e. its strain energy is at the round-off level of K (``1e3`` machine epsilons)
+ZERO_RTOL = 1e3 * np.finfo(float).eps
+SOLVERS = ("auto", "dense", "sparse")
+
+#: shift of the shift-invert solves, relative to max(diag K / diag M)
+SHIFT_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Lowest natural modes of an elastic model.
+
+    Attributes:
+        frequencies_hz: (k,) natural frequencies (Hz), ascending; zero modes are 0.
+        eigenvalues: (k,) ``w^2`` (rad^2/s^2).
+        shapes: (n, k) M-orthonormal shapes in the model's independent coordinates.
+        nodal: (k, n_nodes, 6) shapes on every node ``[ux uy uz rx ry rz]`` (world axes).
+        n_zero: number of zero-frequency (mechanism / rigid-body) modes among the k.
+        solver: ``dense`` or ``sparse``.
+        model: the model they were computed on.
+    """
+
+    frequencies_hz: np.ndarray
+    eigenvalues: np.ndarray
+    shapes: np.ndarray
+    nodal: np.ndarray
+    n_zero: int
+    solver: str
+    model: ElasticModel
+
+    @cached_property
+    def residuals(self) -> np.ndarray:
+        """(k,) relative residuals ``|K phi - w^2 M phi| / (|K phi| + |w^2 M phi|)``; for zero
+        modes ``|K phi| / (|K|_max |phi|)`` (computed on first access)."""
+        K, M, V, w = self.model.K, self.model.M, self.shapes, self.eigenvalues
+        KV, MV = K @ V, (M @ V) * w
+        nk, nm = np.linalg.norm(KV, axis=0), np.linalg.norm(MV, axis=0)
+        res = np.linalg.norm(KV - MV, axis=0) / np.maximum(nk + nm, 1e-300)
+        kmax = max(float(np.diag(K).max()), 1e-300)
+        zero = np.arange(w.size) < self.n_zero
+        res = np.where(zero, nk / (kmax * np.linalg.norm(V, axis=0)), res)
+        res.setflags(write=False)
+        return res
+
+    @property
+    def count(self) -> int:
+        return self.frequencies_hz.size
+
+    def frame_shape(self, frame: str) -> np.ndarray:
+        """(k, 6) displacement ``[u; r]`` of a frame's origin in each mode."""
+        m = self.model
+        return (m.frame_map(frame) @ m.expand(self.shapes)).T
+
+    def mechanism_shapes(self) -> np.ndarray:
+        """(n_zero, n_nodes, 6) nodal shapes of the zero modes."""
+        return self.nodal[: self.n_zero]
+
+    def check(self, atol: float = 1e-8) -> float:
+        """Largest of the eigen residuals and the M-orthonormality error; raises if > atol."""
+        S = self.shapes
+        orth = np.abs(S.T @ self.model.M @ S - np.eye(S.shape[1])).max(initial=0.0)
+        worst = max(float(self.residuals.max(initial=0.0)), float(orth))
+        if worst > atol:
+            raise PkmPinError(f"mode check failed: residual {worst:.2e} > {atol:.1e}")
+        return worst
+
+
+def _solve(K, M, k, solver):
+    n = K.shape[0]
+    if solver == "auto":
+        solver = "dense" if n <= DENSE_LIMIT else "sparse"
+    scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
+    sigma = SHIFT_RTOL * scale if scale > 0 else 1.0  # K = 0: a pure mechanism
+    if solver == "dense" or k >= n - 1:
+        # dense shift-invert: the largest mu of M phi = mu (K + sigma M) phi are the lowest
+        # lambda = 1/mu - sigma, computed to relative (not absolute) accuracy
+        try:
+            mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
+        except np.linalg.LinAlgError as e:
+            raise PkmPinError(f"K + sigma M is not positive definite (negative stiffness or a coordinate "
+                              f"without mass): {e}") from e
+        mu, V = mu[::-1], V[:, ::-1]
+        w = 1.0 / mu - sigma
+        MV = M @ V
+        s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
+        return w, V * s, "dense", sigma
+    Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
+    # a fixed (generic) start vector: the same matrices always give the same modes, so sweeps
+    # are reproducible bit for bit whichever process computes a pose
+    v0 = np.random.default_rng(0).standard_normal(n)
+    w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM", v0=v0)
+    order = np.argsort(w)
+    w, V = w[order], V[:, order]
+    # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
+    MV = M @ V
+    s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
+    return w, V * s, "sparse", sigma
+
+
+@limited_blas
+def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto") -> Modes:
+    """Lowest ``count`` natural modes of an elastic model.
+
+    Args:
+        model: the model from :func:`~pkm_pin.model.build_model`.
+        count: number of modes (clipped to the number of coordinates).
+        solver: ``"auto"`` (by size), ``"dense"`` or ``"sparse"``.
+
+    Returns:
+        The :class:`Modes`.
+    """
+    check_choice("solver", solver, SOLVERS)
+    n = model.n_dofs
+    if n == 0:
+        raise PkmPinError("the model has no degrees of freedom (everything is clamped or rigid and locked)")
+    k = min(check_count("count", count), n)
+    K, M = model.K, model.M
+    w, V, used, sigma = _solve(K, M, k, solver)
+    # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps); for a
+    # positive semi-definite K, max |K_ij| is its largest diagonal entry
+    kmax = max(float(np.diag(K).max()), 1e-300)
+    vv = np.einsum("ik,ik->k", V, V)
+    zero = w < ZERO_RTOL * (kmax * vv + sigma)
+    w = np.where(zero, 0.0, w)
+    x = model.expand(V)
+    nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
+    # deterministic sign: largest nodal component positive
+    flat = nodal.reshape(k, -1)
+    sgn = np.sign(flat[np.arange(k), np.argmax(np.abs(flat), axis=1)])
+    sgn[sgn == 0] = 1.0
+    V, nodal = V * sgn, nodal * sgn[:, None, None]
+    f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
+    for a in (f, w, V, nodal):
+        a.setflags(write=False)
+    return Modes(f, w, V, nodal, int(zero.sum()), used, model)

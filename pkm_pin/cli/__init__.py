@@ -1,0 +1,71 @@
+"""Command-line interface ``pkm-pin``: one module per command group.
+
+Examples::
+
+    pkm-pin robots
+    pkm-pin modes ur5
+    pkm-pin modes ur5 --spec my_arm.toml --q "0 -1.2 1.5 0 0.7 0" --count 10 --json
+    pkm-pin static ur5 --spec my_arm.toml --frame tool0 --wrench "0 0 -100 0 0 0" --json
+    pkm-pin compliance ur5 --frame tool0
+    pkm-pin ik schoenflies_3t1r --pose "0.05 -0.02 -0.55 0.3"
+    pkm-pin map schoenflies_3t1r --step 0.05 --out f1_map.png --json
+    pkm-pin animate ur5 --modes 1-6 --html modes.html
+
+Results go to stdout (a table, or one JSON document with ``--json``); notes and errors go to
+stderr. Every :class:`~pkm_pin.errors.PkmPinError` and every usage error exits with status 2.
+Command groups: :mod:`~pkm_pin.cli.elastic` (modes, static, compliance, robots),
+:mod:`~pkm_pin.cli.pkm` (ik, map), :mod:`~pkm_pin.cli.animate` (animate); shared options and
+output: :mod:`~pkm_pin.cli.options`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from pkm_pin._version import __version__
+from pkm_pin.cli import animate, elastic, pkm
+from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, join_negative_vectors, model_options
+from pkm_pin.errors import PkmPinError
+
+__all__ = ["build_parser", "main"]
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``pkm-pin`` (one sub-command per action)."""
+    parser = argparse.ArgumentParser(
+        prog=PROG, formatter_class=argparse.RawDescriptionHelpFormatter, epilog=UNITS_EPILOG,
+        description="Elastic beam models of robots on Pinocchio: natural frequencies, static "
+                    "deflection and 6x6 Cartesian compliance.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    add = adder(sub, model_options())
+    elastic.register(sub, add)
+    pkm.register(sub, add)
+    animate.register(sub, add)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``pkm-pin`` with ``argv`` (default ``sys.argv[1:]``).
+
+    Args:
+        argv: Command-line arguments, without the program name.
+
+    Returns:
+        The exit status: 0 on success, 2 for a usage error or any
+        :class:`~pkm_pin.errors.PkmPinError` (reported as ``pkm-pin: error: ...`` on stderr).
+    """
+    argv = join_negative_vectors(sys.argv[1:] if argv is None else list(argv))
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help / --version (0) or a usage error (2)
+        return 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 2
+    try:
+        return args.func(args)
+    except PkmPinError as exc:
+        notes = "; ".join(getattr(exc, "__notes__", ()))
+        print(f"{PROG}: error: {exc}" + (f" ({notes})" if notes else ""), file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. piped into head
+        sys.stderr.close()
+        return 0

@@ -1,0 +1,160 @@
+"""Raw stiffness and mass matrices over every nodal array and joint coordinate (seed §4-6).
+
+``K_raw`` sums the beam elements (seed eq. 4-6, rotated to world) and the joint springs
+``1/2 theta^T K_theta theta`` (seed eq. 34); ``M_raw`` sums the beam masses (consistent,
+seed eq. 39, or lumped, eq. 35-36), the rigid-body dyads at the centres of mass
+``diag(m 1, R I_G R^T)`` (eq. 35) and point masses moved to their node by ``G^T M G``.
+Both are scipy CSR matrices of size ``n_raw``; constraints are eliminated afterwards.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from pkm_pin.elastic.beam import consistent_mass_local, lumped_mass_local, stiffness_local, to_world
+from pkm_pin.geometry import G
+from pkm_pin.options import check_choice
+from pkm_pin.elastic.structure import Structure
+
+MASS_MODELS = ("consistent", "lumped")
+
+
+def _element_dofs(elements):
+    """(n_el, 12) raw DOF indices of the two nodes of each element."""
+    base = 6 * np.asarray(elements)
+    off = np.arange(6)
+    return np.concatenate([base[:, :1] + off, base[:, 1:] + off], axis=1)
+
+
+#: raw systems up to this size are assembled dense (faster than sparse below it)
+DENSE_ASSEMBLY = 2500
+
+
+def _pairs(dofs):
+    """Row and column indices of the entries of (k, m, m) blocks on (k, m) DOF rows."""
+    dofs = np.asarray(dofs, dtype=int)
+    if dofs.size == 0:
+        return np.zeros(0, int), np.zeros(0, int)
+    dofs = dofs.reshape(len(dofs), -1)
+    m = dofs.shape[1]
+    return np.repeat(dofs, m, axis=1).ravel(), np.tile(dofs, (1, m)).ravel()
+
+
+def _scatter_plan(lay, pm, order):
+    """Index arrays (rows, cols) of every K and M entry, in the order of their values."""
+    ren = (lambda d: d) if order is None else (lambda d: order[d])
+    edofs = _element_dofs(lay.elements)
+    kd = [d for c in lay.connections if c.stiffness is not None for d in c.theta]
+    rK, cK = (np.concatenate(a) for a in zip(_pairs(ren(edofs)), _pairs(ren(np.array(kd, dtype=int)[:, None]))))
+    parts = [_pairs(ren(edofs))]
+    if len(lay.rigid_nodes):
+        parts.append(_pairs(ren(6 * lay.rigid_nodes[:, None] + np.arange(6))))
+    if pm:
+        parts.append(_pairs(ren(np.array([6 * k + np.arange(6) for k, _ in pm]))))
+    rM, cM = (np.concatenate(a) for a in zip(*parts))
+    # renumbered DOFs < 0 are dropped (clamped nodes): keep masks on the values
+    kK, kM = (rK >= 0) & (cK >= 0), (rM >= 0) & (cM >= 0)
+    return (rK[kK], cK[kK], kK), (rM[kM], cM[kM], kM)
+
+
+def element_matrices(st: Structure, mass: str = "consistent"):
+    """World-axis element stiffness and mass matrices at the structure's pose.
+
+    Args:
+        st: the placed structure.
+        mass: ``"consistent"`` (distributed, seed §5.2) or ``"lumped"`` (seed §5.1).
+
+    Returns:
+        (Ke, Me), each (n_el, 12, 12).
+    """
+    check_choice("mass model", mass, MASS_MODELS)
+    lay = st.layout
+    if len(st.el_L) == 0:
+        return np.zeros((0, 12, 12)), np.zeros((0, 12, 12))
+    # lengths are constant: nodes are fixed in their link frames
+    KMl = lay.plans.once_keyed("local_matrices", mass,
+                               lambda: _local_matrices(lay.el_props, st.el_L, mass))
+    n = KMl.shape[0] // 2
+    KMw = to_world(KMl, np.concatenate([st.el_R, st.el_R]))  # K and M in one batched product
+    return KMw[:n], KMw[n:]
+
+
+def _local_matrices(p, L, mass):
+    Kl = stiffness_local(p["E"], p["G"], p["A"], p["Iy"], p["Iz"], p["J"], L)
+    fn = consistent_mass_local if mass == "consistent" else lumped_mass_local
+    rot = p["rotary"]
+    Ml = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=False)
+    if np.any(rot):
+        Mr = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=True)
+        Ml = np.where(rot[:, None, None], Mr, Ml)
+    KM = np.concatenate([Kl, Ml])
+    KM.setflags(write=False)
+    return KM
+
+
+def rigid_dyads(st: Structure):
+    """(n_rigid, 6, 6) mass dyads ``diag(m 1, R I_G R^T)`` of the rigid bodies in world axes."""
+    lay = st.layout
+    n = len(lay.rigid_nodes)
+    D = np.zeros((n, 6, 6))
+    if n:
+        R = st.joint_R[lay.node_joint[lay.rigid_nodes]]
+        D[:, [0, 1, 2], [0, 1, 2]] = lay.rigid_mass[:, None]
+        D[:, 3:, 3:] = R @ lay.rigid_inertia @ R.transpose(0, 2, 1)
+    return D
+
+
+def point_mass_dyads(st: Structure):
+    """Point masses moved to their nodes: list of (node, 6x6 ``G(d)^T M_P G(d)``)."""
+    out = []
+    lay = st.layout
+    for node, j, p, m, I in lay.point_masses:  # p, I in the frame of the point's own joint j
+        R = st.joint_R[j]
+        d = R @ p + st.joint_t[j] - st.nodes[node]
+        Mp = np.zeros((6, 6))
+        Mp[:3, :3] = m * np.eye(3)
+        Mp[3:, 3:] = R @ I @ R.T
+        Gd = G(d)
+        out.append((node, Gd.T @ Mp @ Gd))
+    return out
+
+
+def raw_matrices(st: Structure, mass: str = "consistent", order=None):
+    """Assemble ``K_raw`` and ``M_raw`` (``n_raw x n_raw``).
+
+    Args:
+        st: the placed structure.
+        mass: beam mass model, ``"consistent"`` or ``"lumped"``.
+        order: optional (n_raw,) renumbering of the raw DOFs (``new = order[old]``; -1 drops
+            a DOF, several DOFs may share a number: their entries add), used by the
+            elimination to get its blocks as contiguous slices; the matrices then have
+            ``order.max() + 1`` rows.
+
+    Returns:
+        (K_raw, M_raw, (Ke, Me)) with the world element matrices for reuse; dense arrays up to
+        :data:`DENSE_ASSEMBLY` raw DOFs, CSR above.
+    """
+    lay = st.layout
+    n = lay.n_raw if order is None else int(order.max()) + 1
+    Ke, Me = element_matrices(st, mass)
+    pm = point_mass_dyads(st)
+    kv = [k for c in lay.connections if c.stiffness is not None for k in c.stiffness]
+    blocks_M = [Me]
+    if len(lay.rigid_nodes):
+        blocks_M.append(rigid_dyads(st))
+    if pm:
+        blocks_M.append(np.array([b for _, b in pm]))
+    dense = n <= DENSE_ASSEMBLY
+    key = None if order is None else order.tobytes()
+    (rK, cK, kK), (rM, cM, kM) = lay.plans.once_keyed("scatter", key,
+                                                      lambda: _scatter_plan(lay, pm, order))
+    vK = np.concatenate([Ke.ravel(), np.asarray(kv, float)])[kK]
+    vM = np.concatenate([b.ravel() for b in blocks_M])[kM]
+    if dense:
+        K = np.bincount(rK * n + cK, weights=vK, minlength=n * n).astype(float, copy=False).reshape(n, n)
+        M = np.bincount(rM * n + cM, weights=vM, minlength=n * n).astype(float, copy=False).reshape(n, n)
+    else:
+        K = sp.csr_matrix((vK, (rK, cK)), shape=(n, n))
+        M = sp.csr_matrix((vM, (rM, cM)), shape=(n, n))
+    return K, M, (Ke, Me)

@@ -1,0 +1,117 @@
+"""Static condensation of the seed's joint coordinates and joint nodes (seed §4.1-4.3).
+
+With ``z = [m; s]``, minimising the strain energy over ``s`` gives ``s = -K_ss^-1 K_sm m`` and
+``K_c = K_mm - K_ms K_ss^-1 K_sm``; the same map carries the mass (Guyan reduction,
+``M_c = T_s^T M T_s`` with ``T_s = [I; -K_ss^-1 K_sm]``). Cases a), b), c) of the seed are
+this condensation applied to one joint: exact in statics, an upper bound on frequencies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from pkm_pin.errors import MechanismError
+
+CONDENSATIONS = ("cammarata", "none")
+
+
+@dataclass(frozen=True)
+class Condensation:
+    """Static condensation of the system ``K z = f`` onto the kept coordinates ``m``.
+
+    ``z[keep] = m``, ``z[cond] = X m`` with ``X = -K_ss^-1 K_sm``.
+
+    Attributes:
+        n: number of coordinates of ``z``.
+        keep: indices of ``z`` kept; cond: indices condensed.
+        X: (n_s, n_keep) condensation map.
+        lu: LU factors of ``K_ss`` (for load recovery), or None when nothing is condensed.
+        Ksm: (n_s, n_keep) coupling block, or None.
+    """
+
+    n: int
+    keep: np.ndarray
+    cond: np.ndarray
+    X: np.ndarray | None
+    lu: tuple | None
+    Ksm: np.ndarray | None
+
+    def apply(self, m):
+        """``z = T_s m`` of (n_keep,) or (n_keep, k) kept coordinates."""
+        if self.lu is None:
+            return np.asarray(m)
+        m = np.asarray(m, float)
+        z = np.zeros((self.n,) + m.shape[1:])
+        z[self.keep] = m
+        z[self.cond] = self.X @ m
+        return z
+
+    @property
+    def Ts(self) -> np.ndarray:
+        """The map ``T_s`` as a dense (n, n_keep) matrix."""
+        return self.apply(np.eye(self.keep.size))
+
+    def reduce_load(self, f):
+        """Condensed load ``f_m - K_ms K_ss^-1 f_s`` of (n, ...) loads."""
+        f = np.asarray(f, float)
+        if self.lu is None:
+            return f
+        return f[self.keep] - self.Ksm.T @ sla.lu_solve(self.lu, f[self.cond])
+
+    def recover(self, um, f):
+        """Full ``z`` from the kept solution and the load: ``s = K_ss^-1 (f_s - K_sm m)``."""
+        if self.lu is None:
+            return np.asarray(um)
+        z = np.zeros((self.n,) + np.shape(um)[1:])
+        z[self.keep] = um
+        z[self.cond] = sla.lu_solve(self.lu, np.asarray(f, float)[self.cond] - self.Ksm @ um)
+        return z
+
+
+def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
+    """Condense the coordinates ``cond`` of the dense pair (K, M).
+
+    ``K_c = K_mm + K_ms X``, ``M_c = M_mm + M_ms X + X^T M_sm + X^T M_ss X`` with
+    ``X = -K_ss^-1 K_sm`` (block form: O(n^2 n_s) instead of two n^3 products).
+
+    Args:
+        K, M: (n, n) symmetric stiffness and mass in the independent coordinates.
+        cond: indices to condense (joint coordinates and joint nodes).
+        names: optional labels of the coordinates, for error messages.
+
+    Returns:
+        (K_c, M_c, Condensation).
+
+    Raises:
+        MechanismError: ``K_ss`` is singular (a condensed coordinate has no stiffness).
+    """
+    n = K.shape[0]
+    cond = np.unique(np.asarray(cond, dtype=int))
+    if cond.size == 0:
+        return K, M, Condensation(n, np.arange(n), cond, None, None, None)
+    keep = np.setdiff1d(np.arange(n), cond)
+    tail = cond[0] == keep.size and cond[-1] == n - 1  # joint coordinates come last in z
+    blk = ((lambda A: A[keep.size:, keep.size:]), (lambda A: A[keep.size:, :keep.size]),
+           (lambda A: A[:keep.size, :keep.size])) if tail else \
+          ((lambda A: A[np.ix_(cond, cond)]), (lambda A: A[np.ix_(cond, keep)]), (lambda A: A[np.ix_(keep, keep)]))
+    ss, sm, mm = blk
+    Kss = ss(K)
+    Ksm = sm(K)
+    w, V = np.linalg.eigh(Kss)
+    if w[0] <= 1e-12 * max(abs(w[-1]), 1e-300):
+        bad = cond[np.argmax(np.abs(V[:, 0]))]
+        label = names[bad] if names is not None else str(bad)
+        raise MechanismError(f"cannot condense: the condensed coordinates have a zero-stiffness "
+                             f"direction (largest in {label}); use condensation='none'", V[:, :1])
+    lu = sla.lu_factor(Kss)
+    X = -sla.lu_solve(lu, Ksm)
+    Kc = Ksm.T @ X
+    Kc += mm(K)
+    # M_c = M_mm + X^T W + W^T X with W = M_sm + M_ss X / 2: one rank-2s product
+    W = sm(M) + 0.5 * (ss(M) @ X)
+    Mc = np.hstack([X.T, W.T]) @ np.vstack([W, X])
+    Mc += mm(M)
+    return Kc, Mc, Condensation(n, keep, cond, X, lu, Ksm)

@@ -1,0 +1,333 @@
+"""Elimination of the joint constraints: ``x = T z`` (DESIGN §4.3).
+
+Every joint gives six rows ``u_B(P) - u_A(P) - H theta = 0`` with ``u_X(P) = G(P - x_X) u_X``.
+Along the spanning tree the slave node of each connection is written in its master side
+(exact and sparse: ``u_s = G(x_m - x_s) u_m +/- G(P - x_s)^{-1} H theta``, seed eq. 9, 13).
+Loop-closure rows, written in the tree masters, are eliminated by choosing further slaves:
+the flexible node of each loop joint when that is enough, otherwise a rank-revealing QR with
+column pivoting, which also drops the redundant rows of over-constrained loops. Clamped (world)
+nodes are zero. ``z`` holds the remaining nodal arrays and joint coordinates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from pkm_pin.geometry import G
+from pkm_pin.elastic.structure import Structure
+
+#: above this many tree coordinates the slave rows are multiplied as a sparse matrix
+SPARSE_TS = 300
+
+_EYE = np.eye(6)
+_EYE.setflags(write=False)
+
+#: relative tolerance of the rank decision on loop-closure rows
+RANK_RTOL = 1e-10
+
+
+@dataclass(frozen=True)
+class Elimination:
+    """Result of the constraint elimination at one pose: ``x_raw = T z``.
+
+    ``T`` is kept split: raw DOFs that stayed independent map one-to-one on the tree
+    coordinates ``z0`` (``x[master_raw] = z0``), slave nodes are dense rows
+    (``x[slave_raw] = Ts z0``), clamped nodes are zero, and loop closures add
+    ``z0 = TL z``. Products with ``T`` use this split (a few dense rows instead of a sparse
+    matrix product), which is what makes a pose cheap.
+
+    Attributes:
+        n_raw: number of raw DOFs.
+        z_of_raw: (n_raw,) column of ``z`` of each raw DOF that stayed independent, else -1.
+        master_raw: (n_z0,) raw DOF of each tree coordinate.
+        slave_raw: (n_s,) raw DOFs of the slave nodes; Ts: (n_s, n_z0) their rows.
+        TL: (n_z0, n_z) loop-closure map, or None without loops.
+        n_redundant: number of redundant loop-closure rows dropped (over-constrained loops).
+        plan: the per-layout :class:`SplitPlan` (which slave rows fold into their master,
+            which are held by the ground, and the renumbering :attr:`SplitPlan.order`).
+    """
+
+    n_raw: int
+    z_of_raw: np.ndarray
+    master_raw: np.ndarray
+    slave_raw: np.ndarray
+    Ts: np.ndarray
+    TL: np.ndarray | None
+    n_redundant: int
+    plan: "SplitPlan | None" = None
+
+    @property
+    def n(self) -> int:
+        return self.master_raw.size if self.TL is None else self.TL.shape[1]
+
+    def apply(self, z):
+        """Raw DOFs ``x = T z`` of (n,) or (n, k) coordinates."""
+        z = np.asarray(z, float)
+        z0 = z if self.TL is None else self.TL @ z
+        x = np.zeros((self.n_raw,) + z.shape[1:])
+        x[self.master_raw] = z0
+        x[self.slave_raw] = self.Ts @ z0
+        return x
+
+    def restrict(self, f):
+        """Generalized load ``T^T f`` of (n_raw,) or (n_raw, k) raw loads."""
+        f = np.asarray(f, float)
+        f0 = f[self.master_raw] + self.Ts.T @ f[self.slave_raw]
+        return f0 if self.TL is None else self.TL.T @ f0
+
+    @property
+    def order(self) -> np.ndarray:
+        """(n_raw,) renumbering of the raw DOFs for :meth:`project_ordered` (see
+        :class:`SplitPlan`)."""
+        return self.plan.order
+
+    def _combine(self, Amm, Ams, Ass, Ts=None) -> np.ndarray:
+        """``Amm + Ams Ts + Ts^T Ams^T + Ts^T Ass Ts`` (then the loop map), dense result.
+
+        Slave rows are sparse (one master node and a few joint coordinates each): above
+        :data:`SPARSE_TS` coordinates they are used as a sparse matrix.
+        """
+        Ts = self.Ts if Ts is None else Ts
+        if not Ts.shape[0]:  # every slave folded: the assembled matrix is the answer
+            return Amm if self.TL is None else self.TL.T @ Amm @ self.TL
+        K = np.array(Amm, dtype=float)
+        if Ts.shape[1] > SPARSE_TS:
+            # large systems: slave rows touch few columns; work on those columns only
+            cols = np.flatnonzero(np.any(Ts != 0, axis=0))
+            Tc = sp.csr_matrix(Ts[:, cols])
+            X = (Tc.T @ Ams.T).T  # (n, c) = Ams Ts[:, cols]
+            S = Tc.T @ (Tc.T @ Ass).T  # (c, c)
+            K[:, cols] += X
+            K[cols, :] += X.T
+            K[np.ix_(cols, cols)] += S
+        else:
+            X = Ams @ Ts
+            K += X
+            K += X.T
+            K += Ts.T @ (Ass @ Ts)  # symmetric to round-off: A is, and the products keep it
+        if self.TL is not None:
+            K = self.TL.T @ K @ self.TL
+        return K
+
+    def project_ordered(self, A) -> np.ndarray:
+        """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
+        keep = self.plan.keep_rows
+        nm, ns = self.master_raw.size, keep.size
+        return self._combine(A[:nm, :nm], A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns], self.Ts[keep])
+
+    def project(self, A) -> np.ndarray:
+        """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse CSR)."""
+        mr, sr = self.master_raw, self.slave_raw
+        if sp.issparse(A):
+            A = A.tocsr()
+            Am, As = A[mr], A[sr]
+            return self._combine(Am[:, mr].toarray(), Am[:, sr].toarray(), As[:, sr].toarray())
+        Am, As = A.take(mr, axis=0), A.take(sr, axis=0)
+        return self._combine(Am.take(mr, axis=1), Am.take(sr, axis=1), As.take(sr, axis=1))
+
+    @cached_property
+    def T(self) -> sp.csr_matrix:
+        """The map ``T`` as a sparse matrix (n_raw, n)."""
+        return sp.csr_matrix(self.apply(np.eye(self.n)))
+
+
+def _master_columns(st: Structure):
+    """(z_of_raw, n_z) of the tree elimination (per layout)."""
+    return st.layout.plans.once("columns", lambda: _columns(st.layout))
+
+
+def _columns(lay):
+    slave_nodes = {c.slave_node for c in lay.connections if c.kind != "loop"}
+    z_of_raw = -np.ones(lay.n_raw, dtype=int)
+    col = 0
+    for k in range(lay.n_nodes):
+        if not lay.clamped[k] and k not in slave_nodes:
+            z_of_raw[6 * k:6 * k + 6] = np.arange(col, col + 6)
+            col += 6
+    for c in lay.connections:
+        z_of_raw[c.theta] = np.arange(col, col + c.ndof)
+        col += c.ndof
+    z_of_raw.setflags(write=False)
+    return z_of_raw, col
+
+
+def _tree_expressions(st: Structure, z_of_raw):
+    """Each node's displacement as {first z column: (6, w) block}; clamped nodes are {}."""
+    lay = st.layout
+    by_slave = {c.slave_node: (i, c) for i, c in enumerate(lay.connections) if c.kind != "loop"}
+    expr = {}
+
+    def of(k):
+        if k in expr:
+            return expr[k]
+        if lay.clamped[k]:
+            e = {}
+        elif k not in by_slave:
+            e = {int(z_of_raw[6 * k]): _EYE}
+        else:
+            i, c = by_slave[k]
+            m = c.master_node
+            P = st.conn_P[i]
+            Ginv = G(st.nodes[k] - P)  # G(P - x_s)^-1 = G(x_s - P)
+            A = G(st.nodes[k] - st.nodes[m])  # G(x_s - x_m)
+            em = of(m)
+            e = {col: (A if blk is _EYE else A @ blk) for col, blk in em.items()}
+            if c.ndof:
+                sign = 1.0 if c.slave == "b" else -1.0
+                e[int(z_of_raw[c.dof0])] = sign * (Ginv @ st.conn_H[i])
+        expr[k] = e
+        return e
+
+    for k in range(lay.n_nodes):
+        of(k)
+    return expr
+
+
+#: pinocchio joints whose motion keeps the joint point fixed (no translational subspace)
+_ROTATIONAL = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
+               "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "JointModelRevoluteUnboundedUnaligned",
+               "JointModelSpherical", "JointModelSphericalZYX")
+
+
+@dataclass(frozen=True)
+class SplitPlan:
+    """Per-layout structure of the tree elimination (decided once, valid at every pose).
+
+    Attributes:
+        master_raw: (n_z0,) raw DOF of each tree coordinate.
+        slaves: slave node indices; slave_raw: their raw DOFs (6 per node).
+        fold: (n_s,) slave rows that copy one master DOF at every pose: a locked joint that
+            cannot translate, with both nodes at the joint point (``u_s = u_m``).
+        zero: (n_s,) slave rows that are identically zero (held by the ground, no coordinate).
+        keep_rows: indices of the other slave rows (the ones multiplied by ``Ts``).
+        order: (n_raw,) renumbering for :meth:`Elimination.project_ordered`: tree coordinates
+            first, then the kept slave rows; folded rows share their master's number; clamped
+            and zero rows are -1 (dropped).
+    """
+
+    master_raw: np.ndarray
+    slaves: tuple
+    slave_raw: np.ndarray
+    fold: np.ndarray
+    zero: np.ndarray
+    keep_rows: np.ndarray
+    order: np.ndarray
+
+
+def _cannot_translate(model, c) -> bool:
+    return c.kind == "fixed" or (c.kind == "joint" and all(
+        model.joints[k].shortname() in _ROTATIONAL for k in c.chain))
+
+
+def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
+    lay = st.layout
+    model = lay.robot.model
+    master_raw = np.empty(n_z, dtype=int)
+    ok = z_of_raw >= 0
+    master_raw[z_of_raw[ok]] = np.flatnonzero(ok)
+    slaves = tuple(k for k in range(lay.n_nodes) if not lay.clamped[k] and z_of_raw[6 * k] < 0)
+    slave_raw = (6 * np.array(slaves, dtype=int)[:, None] + np.arange(6)).ravel()
+    by_slave = {c.slave_node: (i, c) for i, c in enumerate(lay.connections) if c.kind != "loop"}
+    fold, zero, src = np.zeros(len(slaves), bool), np.zeros(len(slaves), bool), {}
+    for i, k in enumerate(slaves):
+        ci, c = by_slave[k]
+        m, P = c.master_node, st.conn_P[ci]
+        tol = 1e-12 * (1.0 + np.abs(P).max())
+        zero[i] = not expr[k]  # no column at all: clamped master, no joint coordinate
+        fold[i] = (c.ndof == 0 and not lay.clamped[m] and z_of_raw[6 * m] >= 0 and _cannot_translate(model, c)
+                   and np.linalg.norm(st.nodes[k] - P) <= tol and np.linalg.norm(st.nodes[m] - P) <= tol)
+        if fold[i]:
+            src[k] = m
+    fold6, zero6 = np.repeat(fold, 6), np.repeat(zero, 6)
+    keep_rows = np.flatnonzero(~fold6 & ~zero6)
+    nm = master_raw.size
+    order = np.full(lay.n_raw, -1)
+    order[master_raw] = np.arange(nm)
+    order[slave_raw[keep_rows]] = nm + np.arange(keep_rows.size)
+    for k, m in src.items():
+        order[6 * k:6 * k + 6] = order[6 * m:6 * m + 6]
+    for a in (fold6, zero6, keep_rows, order, master_raw, slave_raw):
+        a.setflags(write=False)
+    return SplitPlan(master_raw, slaves, slave_raw, fold6, zero6, keep_rows, order)
+
+
+def _split(st, expr, z_of_raw, n_z):
+    """(plan, Ts) of the tree elimination: the per-layout plan and this pose's slave rows."""
+    lay = st.layout
+    plan = lay.plans.once("split", lambda: _plan(st, expr, z_of_raw, n_z))
+    Ts = np.zeros((plan.slave_raw.size, n_z))
+    for i, k in enumerate(plan.slaves):
+        rows = Ts[6 * i:6 * i + 6]
+        for col, blk in expr[k].items():
+            rows[:, col:col + blk.shape[1]] += blk
+    return plan, Ts
+
+
+def _point_rows(st, expr, node, P, n_z, out, sign):
+    Gp = G(P - st.nodes[node])
+    for col, blk in expr[node].items():
+        out[:, col:col + blk.shape[1]] += sign * (Gp @ blk)
+
+
+def _loop_rows(st, expr, z_of_raw, n_z):
+    loops = [(i, c) for i, c in enumerate(st.layout.connections) if c.kind == "loop"]
+    C = np.zeros((6 * len(loops), n_z))
+    preferred = []
+    for r, (i, c) in enumerate(loops):
+        blk = C[6 * r:6 * r + 6]
+        _point_rows(st, expr, c.node_b, st.conn_P[i], n_z, blk, 1.0)
+        _point_rows(st, expr, c.node_a, st.conn_P[i], n_z, blk, -1.0)
+        if c.ndof:
+            blk[:, z_of_raw[c.dof0]:z_of_raw[c.dof0] + c.ndof] -= st.conn_H[i]
+        node = c.slave_node
+        if z_of_raw[6 * node] >= 0:
+            preferred.extend(range(z_of_raw[6 * node], z_of_raw[6 * node] + 6))
+    return C, np.array(sorted(set(preferred)), dtype=int)
+
+
+def _choose_loop_slaves(C, preferred):
+    """Independent slave columns of the loop rows and the rank (drops redundant rows)."""
+    s = np.linalg.svd(C, compute_uv=False)
+    tol = RANK_RTOL * max(s[0] if s.size else 0.0, 1.0) * max(C.shape)
+    rank = int(np.sum(s > tol))
+    if len(preferred) == rank and rank > 0:
+        sp_ = np.linalg.svd(C[:, preferred], compute_uv=False)
+        if np.sum(sp_ > tol) == rank:
+            return preferred, rank
+    _, _, piv = sla.qr(C, mode="economic", pivoting=True)
+    return np.sort(piv[:rank]), rank
+
+
+def eliminate(st: Structure) -> Elimination:
+    """Eliminate every joint constraint of the placed structure.
+
+    Args:
+        st: the structure at one pose.
+
+    Returns:
+        The :class:`Elimination` (``x_raw = T z``).
+    """
+    lay = st.layout
+    z_of_raw, n_z = _master_columns(st)
+    expr = _tree_expressions(st, z_of_raw)
+    plan, Ts = _split(st, expr, z_of_raw, n_z)
+    master_raw, slave_raw = plan.master_raw, plan.slave_raw
+    if not any(c.kind == "loop" for c in lay.connections):
+        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0, plan)
+    C, preferred = _loop_rows(st, expr, z_of_raw, n_z)
+    slaves, rank = _choose_loop_slaves(C, preferred)
+    keep = np.setdiff1d(np.arange(n_z), slaves)
+    # z_s = -C_s^+ C_keep z_keep (consistent: redundant rows are combinations of the others)
+    X = -np.linalg.lstsq(C[:, slaves], C[:, keep], rcond=None)[0]
+    TL = np.zeros((n_z, keep.size))
+    TL[keep, np.arange(keep.size)] = 1.0
+    TL[slaves] = X
+    new = -np.ones(n_z, dtype=int)
+    new[keep] = np.arange(keep.size)
+    z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, C.shape[0] - rank, plan)

@@ -1,0 +1,170 @@
+"""The elastic model at a pose: ``M q'' + K q = f`` in independent coordinates (seed eq. 50).
+
+:func:`build_model` runs the per-pose pipeline on a :class:`~pkm_pin.layout.Layout`:
+placement (pinocchio FK), element matrices, assembly, constraint elimination ``x = T z`` and
+optional condensation ``z = T_s y``. The result keeps every map needed to bring a solution back
+to every node (condensed ones included) and to any frame of the robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, MASS_MODELS, raw_matrices
+from pkm_pin.elastic.condensation import CONDENSATIONS, Condensation, condense
+from pkm_pin.geometry import G
+from pkm_pin.elastic.elimination import Elimination, eliminate
+from pkm_pin.options import check_choice
+from pkm_pin.elastic.layout import Layout
+from pkm_pin.elastic.structure import Structure, place
+from pkm_pin._blas import limited_blas
+
+_AXES = ("ux", "uy", "uz", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True)
+class ElasticModel:
+    """Stiffness and mass of the robot at one pose, in the independent coordinates ``y``.
+
+    Attributes:
+        structure: the placed structure (geometry at q).
+        elimination: the constraint elimination ``x_raw = T z``.
+        condensation: the condensation ``z = T_s y``.
+        K: (n, n) symmetric positive semi-definite stiffness (SI units).
+        M: (n, n) symmetric positive definite mass.
+        mass: beam mass model used (``consistent`` or ``lumped``).
+        method: condensation used (``cammarata`` or ``none``).
+    """
+
+    structure: Structure
+    elimination: Elimination
+    condensation: Condensation
+    K: np.ndarray
+    M: np.ndarray
+    mass: str
+    method: str
+
+    @property
+    def layout(self) -> Layout:
+        return self.structure.layout
+
+    @property
+    def n_dofs(self) -> int:
+        return self.K.shape[0]
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.structure.q
+
+    def expand(self, y):
+        """Raw DOFs ``x = T T_s y`` of (n,) or (n, k) independent coordinates."""
+        return self.elimination.apply(self.condensation.apply(y))
+
+    def node_displacements(self, x_raw):
+        """(n_nodes, 6) ``[ux uy uz rx ry rz]`` of every node (m, rad) from raw DOFs."""
+        return np.asarray(x_raw)[: 6 * self.layout.n_nodes].reshape(-1, 6)
+
+    def frame_map(self, frame: str) -> sp.csr_matrix:
+        """(6, n_raw) map from raw DOFs to the displacement ``[u; r]`` of a frame's origin.
+
+        Args:
+            frame: any pinocchio frame name of the robot.
+        """
+        lay, st = self.layout, self.structure
+        lay.robot.frame_id(frame)  # clear error for unknown names
+        node, _ = lay.frames[frame]
+        Gf = G(st.frame_point(frame) - st.nodes[node])
+        cols = 6 * node + np.arange(6)
+        return sp.csr_matrix((Gf.ravel(), (np.repeat(np.arange(6), 6), np.tile(cols, 6))), shape=(6, lay.n_raw))
+
+    def labels(self) -> list[str]:
+        """Names of the independent coordinates ``z`` (before condensation)."""
+        return z_labels(self.layout, self.elimination)
+
+
+def z_labels(layout: Layout, elim: Elimination) -> list[str]:
+    """Names of the independent coordinates ``z``: ``node k (body) ux`` or ``joint J theta[i]``."""
+    out = [""] * elim.n
+    for k in range(layout.n_nodes):
+        for a in range(6):
+            col = elim.z_of_raw[6 * k + a]
+            if col >= 0:
+                out[col] = f"node {k} ({layout.bodies[layout.node_body[k]].name}) {_AXES[a]}"
+    for c in layout.connections:
+        for i, d in enumerate(c.theta):
+            col = elim.z_of_raw[d]
+            if col >= 0:
+                out[col] = f"joint {c.name} theta[{i}]"
+    return out
+
+
+def condensed_coordinates(st: Structure, elim: Elimination) -> np.ndarray:
+    """Columns of ``z`` that the seed's cases a), b), c) condense (cammarata).
+
+    Joint coordinates of non-locked joints with a flexible side, and the joint node of
+    beam-beam joints.
+    """
+    lay = st.layout
+    kinds = [b.kind for b in lay.bodies]
+    out = []
+    for c in lay.connections:
+        if c.ndof == 0:
+            continue
+        ka, kb = kinds[lay.node_body[c.node_a]], kinds[lay.node_body[c.node_b]]
+        if "flexible" not in (ka, kb):
+            continue
+        out.extend(elim.z_of_raw[c.theta])
+        if c.condense_node >= 0:
+            out.extend(elim.z_of_raw[6 * c.condense_node + np.arange(6)])
+    out = np.asarray(out, dtype=int)
+    return out[out >= 0]
+
+
+class _ZLabels:
+    """Names of the z coordinates, built only when an error message needs one."""
+
+    def __init__(self, st, el):
+        self.st, self.el = st, el
+
+    def __getitem__(self, i):
+        return z_labels(self.st.layout, self.el)[i]
+
+
+def assemble(st: Structure, mass: str = "consistent", condensation: str = "cammarata") -> ElasticModel:
+    """Matrices of the placed structure (see :func:`build_model`)."""
+    check_choice("condensation", condensation, CONDENSATIONS)
+    check_choice("mass", mass, MASS_MODELS)
+    el = eliminate(st)
+    if st.layout.n_raw <= DENSE_ASSEMBLY:  # assembled straight into the elimination's numbering
+        Kr, Mr, _ = raw_matrices(st, mass, el.order)
+        Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
+    else:
+        Kr, Mr, _ = raw_matrices(st, mass)
+        Kz, Mz = el.project(Kr), el.project(Mr)
+    cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
+    K, M, c = condense(Kz, Mz, cond, _ZLabels(st, el))
+    return ElasticModel(st, el, c, K, M, mass, condensation)
+
+
+@limited_blas
+def build_model(layout: Layout, q=None, *, mass: str = "consistent", condensation: str = "cammarata",
+                data=None) -> ElasticModel:
+    """Build the elastic model of a layout at configuration ``q``.
+
+    Args:
+        layout: topology from :func:`~pkm_pin.layout.build_layout`.
+        q: configuration (pinocchio ``nq`` vector); default the robot's reference posture.
+        mass: ``"consistent"`` (distributed beam mass) or ``"lumped"``.
+        condensation: ``"cammarata"`` (condense joint coordinates and joint nodes, as the
+            seed's cases a-c) or ``"none"`` (plain finite elements).
+        data: optional pinocchio Data (default: this thread's, kept with the layout).
+
+    Returns:
+        The :class:`ElasticModel`.
+    """
+    if data is None:  # one pinocchio Data per layout and thread, reused pose after pose
+        data = layout.plans.data(layout.robot.model)
+    return assemble(place(layout, q, data), mass, condensation)

@@ -1,0 +1,91 @@
+"""Per-layout numerical plans: what every pose of one layout shares, decided once.
+
+A :class:`~pkm_pin.elastic.layout.Layout` is topology; a pose (``Structure(q)``) only changes
+numbers. What the per-pose pipeline can decide from the topology alone is kept here, each
+under its own name:
+
+================== ============================================ ===============================
+field              what                                         built by
+================== ============================================ ===============================
+``element_frames`` element axes and lengths in their joint       :mod:`~pkm_pin.elastic.structure`
+                   frames (nodes are fixed in their link frames)
+``local_matrices`` local element K and M per mass model          :mod:`~pkm_pin.elastic.assembly`
+``scatter``        row/column indices of every K, M entry per    :mod:`~pkm_pin.elastic.assembly`
+                   DOF numbering
+``columns``        column of ``z`` of each raw DOF of the tree   :mod:`~pkm_pin.elastic.elimination`
+``split``          which slave rows fold, vanish or stay         :mod:`~pkm_pin.elastic.elimination`
+================== ============================================ ===============================
+
+Each field is built by its owner on first use, under a lock, so that several threads
+building models of one layout share one plan. A ``pin.Data`` is scratch, not a plan: each
+thread gets its own (:meth:`LayoutPlans.data`).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any
+
+__all__ = ["LayoutPlans"]
+
+
+class LayoutPlans:
+    """The plans of one layout (see the module table); built once each, thread-safe.
+
+    Attributes:
+        element_frames: ``(R_local, L)``: (n_el, 3, 3) element axes in their joint frames and
+            (n_el,) lengths (m), or None until built.
+        local_matrices: mass model -> (2 n_el, 12, 12) local K then M, read-only.
+        scatter: DOF numbering key -> index arrays of the K and M entries.
+        columns: ``(z_of_raw, n_z)`` of the tree elimination, or None until built.
+        split: the :class:`~pkm_pin.elastic.elimination.SplitPlan`, or None until built.
+    """
+
+    __slots__ = ("element_frames", "local_matrices", "scatter", "columns", "split", "_lock",
+                 "_local")
+
+    def __init__(self) -> None:
+        self.element_frames = None
+        self.local_matrices: dict[str, Any] = {}
+        self.scatter: dict[Any, Any] = {}
+        self.columns = None
+        self.split = None
+        self._lock = threading.Lock()
+        self._local = threading.local()
+
+    def once(self, name: str, build: Callable[[], Any]) -> Any:
+        """The plan ``name`` (a field of this object), built by ``build()`` the first time."""
+        value = getattr(self, name)
+        if value is None:
+            with self._lock:
+                value = getattr(self, name)
+                if value is None:
+                    value = build()
+                    setattr(self, name, value)
+        return value
+
+    def once_keyed(self, name: str, key, build: Callable[[], Any]) -> Any:
+        """Entry ``key`` of the dict plan ``name``, built by ``build()`` the first time."""
+        table = getattr(self, name)
+        value = table.get(key)
+        if value is None:
+            with self._lock:
+                value = table.get(key)
+                if value is None:
+                    value = table[key] = build()
+        return value
+
+    def data(self, model):
+        """This thread's scratch ``pin.Data`` of ``model`` (reused pose after pose)."""
+        data = getattr(self._local, "data", None)
+        if data is None or getattr(self._local, "model", None) is not model:
+            data = self._local.data = model.createData()
+            self._local.model = model
+        return data
+
+    def __repr__(self) -> str:
+        built = [n for n in ("element_frames", "columns", "split") if getattr(self, n) is not None]
+        built += [f"local_matrices[{k}]" for k in self.local_matrices]
+        built += [f"scatter x{len(self.scatter)}"] if self.scatter else []
+        return f"LayoutPlans({', '.join(built) or 'nothing built yet'})"

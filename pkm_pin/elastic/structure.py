@@ -1,0 +1,130 @@
+"""Geometry of the elastic model at a configuration q (DESIGN §1: Structure(q), per pose).
+
+Pinocchio's forward kinematics places every joint frame; nodes, element axes, joint points
+and joint matrices ``H`` (seed eq. 1-3: ``H = [R S_v; R S_w]``, S the motion subspace) follow
+from the constant local data of the :class:`~pkm_pin.elastic.layout.Layout`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pkm_pin.elastic.beam import element_frames
+from pkm_pin.geometry import G, joint_placements, rotate_twists
+from pkm_pin.errors import GeometryError, OptionError
+from pkm_pin.elastic.layout import MIN_LENGTH, Layout
+
+
+@dataclass(frozen=True)
+class Structure:
+    """The elastic model placed at a configuration.
+
+    Attributes:
+        layout: the topology.
+        q: configuration (pinocchio ``nq`` vector).
+        joint_R, joint_t: (njoints, 3, 3) and (njoints, 3) world placements of the joints.
+        nodes: (n_nodes, 3) node positions in the world (m).
+        el_R: (n_el, 3, 3) element local axes as columns; el_L: (n_el,) lengths (m).
+        conn_P: (n_conn, 3) joint points (m); conn_H: list of (6, ndof) joint matrices.
+    """
+
+    layout: Layout
+    q: np.ndarray
+    joint_R: np.ndarray
+    joint_t: np.ndarray
+    nodes: np.ndarray
+    el_R: np.ndarray
+    el_L: np.ndarray
+    conn_P: np.ndarray
+    conn_H: tuple
+
+    def to_world(self, joint_ids, local):
+        """World positions of points given in joint frames: ``R_j p + t_j`` (m)."""
+        j = np.asarray(joint_ids)
+        return np.einsum("nij,nj->ni", self.joint_R[j], np.asarray(local)) + self.joint_t[j]
+
+    def frame_point(self, name: str) -> np.ndarray:
+        """World position of a frame's origin (m)."""
+        lay = self.layout
+        fid = lay.robot.frame_id(name)
+        j = lay.robot.model.frames[fid].parentJoint
+        return self.to_world([j], lay.frames[name][1][None])[0]
+
+    def frame_rotation(self, name: str) -> np.ndarray:
+        """World orientation of a frame (3x3)."""
+        model = self.layout.robot.model
+        f = model.frames[self.layout.robot.frame_id(name)]
+        return self.joint_R[f.parentJoint] @ f.placement.rotation
+
+
+def _local_frames(layout: Layout):
+    """(R_local, L) of the elements in their joint frames (once per layout)."""
+    return layout.plans.once("element_frames", lambda: _build_local_frames(layout))
+
+
+def _build_local_frames(layout: Layout):
+    el = layout.elements
+    p1, p2 = layout.node_local[el[:, 0]], layout.node_local[el[:, 1]]
+    L = np.linalg.norm(p2 - p1, axis=1)
+    if np.any(L <= MIN_LENGTH):
+        bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
+        raise GeometryError(f"zero-length beam element in link {bad!r}")
+    return element_frames(p1, p2, layout.el_props["ref"])
+
+
+def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
+    """Place the layout at configuration ``q``.
+
+    Args:
+        layout: the topology from :func:`~pkm_pin.elastic.layout.build_layout`.
+        q: configuration (``nq``); defaults to the robot's reference posture ``robot.q0``.
+        data: optional pinocchio Data to reuse (sweeps).
+
+    Returns:
+        The :class:`Structure` at ``q``.
+
+    Raises:
+        OptionError: ``q`` has the wrong size or is not finite.
+        GeometryError: an element has zero length at ``q``.
+    """
+    robot = layout.robot
+    model = robot.model
+    q = np.array(robot.q0 if q is None else q, dtype=float).ravel()
+    if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
+        raise OptionError(f"q must be {model.nq} finite numbers for {robot.name} "
+                        f"(joints: {', '.join(robot.movable_joint_names())}), got {q.size}")
+    data = model.createData() if data is None else data
+    pin.forwardKinematics(model, data, q)
+    R, t = joint_placements(data)
+    nodes = np.einsum("nij,nj->ni", R[layout.node_joint], layout.node_local) + t[layout.node_joint]
+    el = layout.elements
+    if len(el):
+        # element axes are fixed in the frame of their link's joint: rotate them once per pose
+        Rl, elL = _local_frames(layout)
+        elR = R[layout.node_joint[el[:, 0]]] @ Rl
+    else:
+        elR, elL = np.zeros((0, 3, 3)), np.zeros(0)
+    P, H = [], []
+    for c in layout.connections:
+        Rj = R[c.point_joint]
+        P.append(Rj @ c.point_local + t[c.point_joint])
+        if c.ndof == 0:
+            H.append(np.zeros((6, 0)))
+        elif c.kind == "joint":
+            cols = []
+            for k, keep in zip(c.chain, c.chain_cols):
+                S = np.asarray(data.joints[k].S).reshape(6, -1)[:, np.asarray(keep)]
+                Hk = rotate_twists(R[k], S)
+                if k != c.point_joint:  # twist of joint k carried to the connection point
+                    Hk = G(P[-1] - t[k]) @ Hk
+                cols.append(Hk)
+            H.append(np.hstack(cols))
+        else:
+            Hc = rotate_twists(Rj, c.H_local)
+            if c.H_local_b is not None:
+                Hc = np.hstack([Hc, rotate_twists(R[c.joint_b], c.H_local_b)])
+            H.append(Hc)
+    return Structure(layout, q, R, t, nodes, elR, elL, np.array(P).reshape(-1, 3), tuple(H))

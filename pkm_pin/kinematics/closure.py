@@ -1,0 +1,212 @@
+"""Loop-closure residual rows and their Jacobians, vectorised over loop joints (DESIGN §5).
+
+Rows of one loop joint (joint frames A on ``link_a`` and B on ``link_b`` with world rotations
+R_A, R_B and origins p_A, p_B; n1, n2 unit vectors with (n1, n2, e) right-handed orthonormal,
+e the unit axis in the joint frame):
+
+=========== ==== =====================================================================
+type        rows residual (m for positions, rad for rotations, universal: cosines)
+=========== ==== =====================================================================
+revolute    5    p_B - p_A;  u_i . t,  u_i = R_A n_i,  t = phi (e_A x e_B) / |e_A x e_B|
+prismatic   5    u_i . (p_B - p_A);  rho = R_A log3(R_A^T R_B)
+spherical   3    p_B - p_A
+universal   4    p_B - p_A;  (R_A e1) . (R_B e2) - e1 . e2   (e1 on A, e2 on B)
+fixed       6    p_B - p_A;  rho
+=========== ==== =====================================================================
+
+For a revolute, e_A = R_A e and e_B = R_B e are the axis as carried by each side, and t is the
+rotation vector (rad, world) of the smallest rotation taking e_A to e_B: phi = atan2(|e_A x
+e_B|, e_A . e_B) in [0, pi], i.e. ``log3`` of the relative rotation with the joint's own
+rotation about e removed, projected on the two directions the joint locks. Unlike the
+projection of ``log3(R_A^T R_B)`` it is smooth at every joint angle (+-pi included), and unlike
+the bare cross product ``e_A x e_B`` it vanishes only for e_B = +e_A (not for a flipped axis).
+
+The loop joints are read duck-typed (``name``, ``type``, ``axis``): any object with those
+attributes, such as :class:`pkm_pin.robot.loops.LoopJoint`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from pkm_pin.errors import GeometryError, UrdfError
+from pkm_pin.geometry import perpendicular, skew
+
+__all__ = ["CLOSURE_ROWS", "LOOP_TYPES", "ClosurePlan", "unit_axes"]
+
+LOOP_TYPES = ("revolute", "prismatic", "spherical", "universal", "fixed")
+#: Closure residual rows per loop-joint type (6 minus the joint's degrees of freedom).
+CLOSURE_ROWS = {"revolute": 5, "prismatic": 5, "spherical": 3, "universal": 4, "fixed": 6}
+
+
+def unit_axes(lj) -> np.ndarray:
+    """(1, 3) or (2, 3) unit axes of a loop joint, in its joint frame(s).
+
+    Raises:
+        GeometryError: A zero axis.
+    """
+    axes = np.atleast_2d(np.asarray(lj.axis, float))
+    n = np.linalg.norm(axes, axis=1)
+    if np.any(n < 1e-12):
+        raise GeometryError(f"loop joint {lj.name!r} has a zero axis")
+    return axes / n[:, None]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (..., 3) arrays (as np.cross, without its overhead)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot product of (..., 3) arrays."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+class ClosurePlan:
+    """Closure rows of a sequence of loop joints, vectorised over the joints of each type.
+
+    Built once per sequence (the unit axes and their perpendiculars precomputed); the rows
+    are those of :meth:`LoopJoint.closure_rows` stacked in sequence order.
+
+    Args:
+        loops: The loop joints.
+
+    Raises:
+        GeometryError: A zero axis.
+        UrdfError: A universal joint without two axes.
+    """
+
+    def __init__(self, loops):
+        self.loops = tuple(loops)
+        sizes = [lj.n_rows for lj in self.loops]
+        self.n_rows = int(sum(sizes))
+        offset = np.concatenate([[0], np.cumsum(sizes, dtype=int)])[:-1]
+        #: (type, joint indices (slice if all), (k, rows) output rows or None if all, constants)
+        self.groups = []
+        types = {lj.type for lj in self.loops}
+        for typ in LOOP_TYPES:
+            idx = np.array([i for i, lj in enumerate(self.loops) if lj.type == typ], dtype=int)
+            if idx.size == 0:
+                continue
+            rows = offset[idx][:, None] + np.arange(CLOSURE_ROWS[typ])
+            const = None
+            if typ in ("revolute", "prismatic"):
+                e = [unit_axes(self.loops[i])[0] for i in idx]
+                # columns e, n1, n2 of each joint (frame A): one batched product R_A B
+                const = np.array([np.column_stack([ei, *perpendicular(ei)]) for ei in e])
+            elif typ == "universal":
+                e12 = []
+                for i in idx:
+                    axes = unit_axes(self.loops[i])
+                    if axes.shape != (2, 3):
+                        raise UrdfError(f"universal loop joint {self.loops[i].name!r} needs two "
+                                        f"axes, got {self.loops[i].axis}")
+                    e12.append(axes)
+                e12 = np.array(e12)
+                const = (e12[:, 0, :, None], e12[:, 1, :, None], np.array([a @ b for a, b in e12]))
+            if len(types) == 1:  # one type: plain slices, the output seen as (k, rows)
+                idx, rows = slice(None), None
+            self.groups.append((typ, idx, rows, const))
+
+    def rows(self, Ra, pa, Rb, pb, Ja, Jb) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked closure residual and Jacobian.
+
+        Args:
+            Ra, Rb: (n, 3, 3) world rotations of the joint frames A and B, in loop order.
+            pa, pb: (n, 3) their world origins (m).
+            Ja, Jb: (n, 6, nv) their LOCAL_WORLD_ALIGNED frame Jacobians ``[v; w]``.
+
+        Returns:
+            (r, J): (n_rows,) residual and (n_rows, nv) Jacobian, ``dr = J dq``.
+        """
+        nv = Ja.shape[-1]
+        r = np.empty(self.n_rows)
+        J = np.empty((self.n_rows, nv))
+        if not self.loops:
+            return r, J
+        d, dJ = pb - pa, Jb - Ja  # dJ = [v_B - v_A; w_B - w_A]
+        for typ, idx, rows, const in self.groups:
+            if rows is None:  # the only type: write through (k, rows) views
+                k = len(self.loops)
+                r_, J_ = r.reshape(k, -1), J.reshape(k, -1, nv)
+            else:
+                r_, J_ = np.empty(rows.shape), np.empty(rows.shape + (nv,))
+            if typ in ("spherical", "fixed", "universal", "revolute"):
+                r_[:, 0:3] = d[idx]
+                J_[:, 0:3] = dJ[idx, :3]
+            if typ == "revolute":
+                B = Ra[idx] @ const
+                b = (Rb[idx] @ const[:, :, :1])[:, :, 0]
+                _swing_rows(B, b, dJ[idx, 3:], r_[:, 3:], J_[:, 3:])
+            elif typ == "universal":
+                e1, e2, c12 = const
+                E1, E2 = (Ra[idx] @ e1)[:, :, 0], (Rb[idx] @ e2)[:, :, 0]
+                r_[:, 3] = _dot(E1, E2) - c12
+                J_[:, 3] = (_cross(E2, E1)[:, None, :] @ dJ[idx, 3:])[:, 0]
+            elif typ == "prismatic":  # d(u_i . d) = u_i . (v_B - v_A) + (u_i x d) . w_A
+                U = np.swapaxes(Ra[idx] @ const[:, :, 1:], 1, 2)  # (k, 2, 3): u_1, u_2
+                di = d[idx][:, None, :]
+                r_[:, :2] = np.sum(U * di, axis=-1)
+                J_[:, :2] = U @ dJ[idx, :3] + _cross(U, di) @ Ja[idx, 3:]
+            if typ in ("prismatic", "fixed"):
+                ii = np.arange(len(self.loops))[idx]
+                for k, i in enumerate(ii):
+                    r_[k, -3:], J_[k, -3:] = _rotation_rows(Ra[i], Rb[i], Ja[i, 3:], Jb[i, 3:])
+            if rows is not None:
+                r[rows], J[rows] = r_, J_
+        return r, J
+
+
+_SWAP = np.array([2, 1])  # w_1 = u_1 x a = -u_2, w_2 = u_2 x a = u_1 ((n1, n2, e) right-handed)
+_SIGN = np.array([-1.0, 1.0])
+
+
+def _swing_rows(B, b, dw, r, J) -> None:
+    """Swing rows of k revolute joints into r (k, 2) and J (k, 2, nv).
+
+    B (k, 3, 3): columns a = R_A e, u_1, u_2 (u_i = R_A n_i); b = R_B e (k, 3);
+    dw = w_B - w_A (k, 3, nv) (rad/s per joint rate).
+
+    r_i = u_i . t, t = g(c) (a x b), g = phi / sin(phi), c = a . b = cos(phi); with
+    w_i = u_i x a: r_i = g w_i . b and dr_i = [g'(c) (w_i . b) (b x a) + g (b x w_i)] . dw."""
+    k = len(b)
+    C = np.swapaxes(skew(b) @ B, 1, 2)
+    # C (k, 3, 3) rows b x a, b x u_1, b x u_2; D (k, 3): b . a, b . u_1, b . u_2
+    D = (b[:, None, :] @ B)[:, 0]
+    c, ba = D[:, 0], C[:, 0]
+    s = np.sqrt(_dot(ba, ba))  # |a x b|
+    wb = D[:, _SWAP] * _SIGN  # (k, 2): w_i . b
+    bW = C[:, _SWAP] * _SIGN[:, None]  # (k, 2, 3): b x w_i
+    big = s > 1e-4
+    flip = None
+    if big.all():
+        g = np.arctan2(s, c) / s
+        dg = (c * g - 1.0) / s**2
+    else:
+        # series at phi = 0: g = 1 + s^2/6 + ..., g' = -1/3 - 2 s^2/15 + ...
+        pos = s > 0
+        if pos.all():
+            g = np.arctan2(s, c) / s
+        else:
+            g = np.where(pos, np.arctan2(s, c) / np.where(pos, s, 1.0), 1.0)
+        dg = -1.0 / 3.0 - 2.0 * s**2 / 15.0
+        if big.any():
+            dg = np.where(big, (c * g - 1.0) / np.where(big, s, 1.0) ** 2, dg)
+        if not (big | (c > 0)).all():
+            flip = ~big & ~(c > 0)  # axis flipped (phi ~ pi): t undefined, push back along the tilt
+    np.multiply(g[:, None], wb, out=r)
+    coef = (dg[:, None] * wb)[:, :, None] * ba[:, None, :] + g[:, None, None] * bW
+    if flip is not None:
+        r[flip] = (np.pi, 0.0)
+        coef[flip] = bW[flip]
+    np.matmul(coef, dw, out=J)
+
+
+def _rotation_rows(Ra, Rb, wa, wb):
+    """rho = R_A log3(R_A^T R_B) and d rho = -[rho]x w_A + R_A Jlog3 R_B^T (w_B - w_A)."""
+    Rrel = Ra.T @ Rb
+    rho = Ra @ pin.log3(Rrel)
+    return rho, -skew(rho) @ wa + Ra @ pin.Jlog3(Rrel) @ Rb.T @ (wb - wa)

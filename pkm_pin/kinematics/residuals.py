@@ -1,0 +1,174 @@
+"""Loop-closure and task residuals with their Jacobians, evaluated on pinocchio.
+
+Residuals are built from pinocchio frame placements; their Jacobians (n_rows, nv) from the
+``LOCAL_WORLD_ALIGNED`` frame Jacobians ``[v; w]`` of the loop frames ``<loop>__a/b`` (see
+:func:`pkm_pin.robot.loops.add_loop_frames`) and of the task frame, so that for any joint type
+``r(q (+) dq) = r(q) + J dq + O(dq^2)`` with ``(+)`` = ``pin.integrate``. Lengths in m,
+angles in rad; position rows in m, rotation rows in rad (the universal row: a difference of
+cosines, dimensionless). Rows per loop-joint type: :mod:`pkm_pin.kinematics.closure`.
+
+Per robot (robots are immutable) the loop frame ids and the closure plan are cached; each
+thread evaluates on its own scratch ``pin.Data``.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pinocchio as pin
+
+from pkm_pin.errors import UrdfError
+from pkm_pin.geometry import frame_index
+from pkm_pin.kinematics.closure import ClosurePlan
+from pkm_pin.kinematics.task import Task, task_of
+
+__all__ = ["LWA", "closure_jacobian", "closure_residual", "closure_rows", "evaluate",
+           "frame_id", "scratch_data", "task_jacobian", "task_residual", "task_rows"]
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _loop_frame_ids(robot) -> list[tuple[int, int]]:
+    ids = []
+    for lj in robot.loops:
+        for name in lj.frame_names:
+            if not robot.model.existFrame(name):
+                raise UrdfError(f"the model has no frame {name!r} of loop joint {lj.name!r}: "
+                                "load the robot with load_robot or add "
+                                "pkm_pin.robot.loops.add_loop_frames")
+        ids.append(tuple(int(robot.model.getFrameId(n)) for n in lj.frame_names))
+    return ids
+
+
+class _Loops:
+    """Per-robot closure data (robots are immutable): the loop frame ids and the
+    :class:`~pkm_pin.kinematics.closure.ClosurePlan`. Holds the model and loops it was built from, so that
+    their ids stay valid while cached."""
+
+    __slots__ = ("model", "loops", "frames", "n", "plan", "named")
+
+    def __init__(self, robot):
+        self.model, self.loops = robot.model, robot.loops
+        ids = _loop_frame_ids(robot)
+        self.n = len(ids)
+        self.frames = [fa for fa, _ in ids] + [fb for _, fb in ids]  # all A frames, then B
+        self.plan = ClosurePlan(robot.loops)
+        self.named: dict[str, int] = {}  # frame_index cache
+
+
+def frame_id(robot, name: str) -> int:
+    """:func:`~pkm_pin.geometry.frame_index`, cached per robot."""
+    named = _loops_of(robot).named
+    fid = named.get(name)
+    if fid is None:
+        fid = named[name] = frame_index(robot.model, name)
+    return fid
+
+
+_CACHE: dict[int, _Loops] = {}
+_CACHE_SIZE = 64
+_CACHE_LOCK = threading.Lock()
+_LOCAL = threading.local()  # per-thread pin.Data per model (Data is scratch, not shareable)
+
+
+def _loops_of(robot) -> _Loops:
+    entry = _CACHE.get(id(robot.model))
+    if entry is None or entry.model is not robot.model or entry.loops is not robot.loops:
+        entry = _Loops(robot)
+        with _CACHE_LOCK:
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)), None)
+            _CACHE[id(robot.model)] = entry
+    return entry
+
+
+def scratch_data(model) -> pin.Data:
+    """A scratch pin.Data of model for this thread (overwritten by each evaluation)."""
+    cache = getattr(_LOCAL, "data", None)
+    if cache is None:
+        cache = _LOCAL.data = {}
+    hit = cache.get(id(model))
+    if hit is None or hit[0] is not model:
+        if len(cache) >= _CACHE_SIZE:
+            cache.pop(next(iter(cache)), None)
+        hit = cache[id(model)] = (model, model.createData())
+    return hit[1]
+
+
+def update(model, data, q) -> None:
+    """Joint placements and Jacobians, then frame placements, of ``data`` at ``q``."""
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+
+
+def evaluate(robot, q) -> pin.Data:
+    """This thread's scratch Data of the robot, updated at ``q`` (see :func:`update`)."""
+    data = scratch_data(robot.model)
+    update(robot.model, data, np.asarray(q, float))
+    return data
+
+
+def closure_rows(robot, data) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked closure residual and Jacobian of every loop joint in evaluated ``data``."""
+    model = robot.model
+    loops = _loops_of(robot)
+    if loops.n == 0:
+        return np.zeros(0), np.zeros((0, model.nv))
+    oMf = data.oMf
+    H = np.array([oMf[f].homogeneous for f in loops.frames])  # (2n, 4, 4): A frames, B frames
+    J = np.array([pin.getFrameJacobian(model, data, f, LWA) for f in loops.frames])
+    n = loops.n
+    return loops.plan.rows(H[:n, :3, :3], H[:n, :3, 3], H[n:, :3, :3], H[n:, :3, 3], J[:n], J[n:])
+
+
+def closure_residual(robot, q) -> np.ndarray:
+    """Stacked loop-closure residual at q; rows per joint type in the module table.
+
+    Args:
+        robot: A :class:`~pkm_pin.robot.Robot` (its ``loops`` and loop frames).
+        q: Configuration (nq,).
+
+    Returns:
+        (sum of rows,) in m (position rows) and rad (rotation rows); zero when closed.
+    """
+    return closure_rows(robot, evaluate(robot, q))[0]
+
+
+def closure_jacobian(robot, q) -> np.ndarray:
+    """(n_rows, nv) derivative of :func:`closure_residual` along ``pin.integrate``."""
+    return closure_rows(robot, evaluate(robot, q))[1]
+
+
+def task_rows(robot, data, fid, task: Task, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Task residual and Jacobian (:meth:`~pkm_pin.kinematics.task.Task.rows`) of frame
+    ``fid`` in evaluated ``data``, for target values ``t`` (m, rad)."""
+    return task.rows(data.oMf[fid], pin.getFrameJacobian(robot.model, data, fid, LWA), t)
+
+
+def task_residual(robot, q, target, *, task: Task | None = None) -> np.ndarray:
+    """Task residual ``x(q) - x*`` over the task dofs (angles wrapped to (-pi, pi]).
+
+    Args:
+        robot: A Robot with a task (or pass ``task``).
+        q: Configuration (nq,).
+        target: Task values in the order of ``task.dofs`` (m, rad), a {dof: value} dict, or a
+            pin.SE3 (its xyz and roll/pitch/yaw, ``R = Rz(rz) Ry(ry) Rx(rx)``).
+        task: Overrides ``robot.task``.
+
+    Returns:
+        (len(dofs),) in m and rad.
+    """
+    task = task_of(robot, task)
+    fid = frame_index(robot.model, task.frame)
+    return task_rows(robot, evaluate(robot, q), fid, task, task.values(target))[0]
+
+
+def task_jacobian(robot, q, *, task: Task | None = None) -> np.ndarray:
+    """(len(dofs), nv) derivative of :func:`task_residual`: linear rows of the LWA frame
+    Jacobian, and ``d rpy / dt = E(rpy)^-1 w`` (``pin.rpy.computeRpyJacobianInverse``)."""
+    task = task_of(robot, task)
+    fid = frame_index(robot.model, task.frame)
+    return task_rows(robot, evaluate(robot, q), fid, task, np.zeros(len(task.dofs)))[1]
+
+

@@ -1,0 +1,109 @@
+"""The task of a robot: which coordinates of which frame the inverse problem prescribes.
+
+Task coordinates (:data:`TASK_DOFS`): the frame origin in world (m), then roll, pitch, yaw
+(rad) with ``R = Rz(rz) Ry(ry) Rx(rx)``. A PKM declares its task in its URDF
+(``<pkm:task frame="platform" dofs="x y z rz"/>``); any robot can be given one in Python.
+The residual rows are ``x(q) - x*`` (angles wrapped to (-pi, pi]); their Jacobian rows are
+the linear rows of the LOCAL_WORLD_ALIGNED frame Jacobian and ``E(rpy)^-1 w`` for the angles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pkm_pin.errors import OptionError
+from pkm_pin.geometry import frame_index
+
+__all__ = ["TASK_DOFS", "Task", "task_of", "task_values"]
+
+#: Task coordinates: frame origin in world (m), then roll, pitch, yaw (rad), R = Rz Ry Rx.
+TASK_DOFS = ("x", "y", "z", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True)
+class Task:
+    """The task of a PKM: which coordinates of which frame the inverse problem prescribes.
+
+    Attributes:
+        frame: Name of a frame of the model (a link, a joint or an operational frame).
+        dofs: Subset of :data:`TASK_DOFS`, in the order of the target vector.
+    """
+
+    frame: str
+    dofs: tuple[str, ...]
+
+    def __post_init__(self):
+        bad = [d for d in self.dofs if d not in TASK_DOFS]
+        if bad or not self.dofs or len(set(self.dofs)) != len(self.dofs):
+            raise OptionError(f"task dofs must be distinct names among {' '.join(TASK_DOFS)}, "
+                            f"got {' '.join(self.dofs) or '(none)'!r}")
+
+    def values(self, target) -> np.ndarray:
+        """Target values in dofs order from an array (m, rad), a {dof: value} dict or a
+        pin.SE3 (its translation and roll, pitch, yaw)."""
+        if isinstance(target, pin.SE3):
+            full = np.concatenate([target.translation, pin.rpy.matrixToRpy(target.rotation)])
+            return np.array([full[TASK_DOFS.index(d)] for d in self.dofs])
+        if isinstance(target, dict):
+            if set(target) != set(self.dofs):
+                raise OptionError(f"target keys {sorted(target)} must be the task dofs {self.dofs}")
+            return np.array([float(target[d]) for d in self.dofs])
+        t = np.asarray(target, float).reshape(-1)
+        if t.size != len(self.dofs):
+            raise OptionError(f"target has {t.size} values, the task has dofs {' '.join(self.dofs)}")
+        return t
+
+    def rows(self, M: pin.SE3, J6: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Task residual ``x(M) - t`` (angles wrapped to (-pi, pi]) and its Jacobian.
+
+        Args:
+            M: World placement of the task frame (m).
+            J6: Its (6, nv) LOCAL_WORLD_ALIGNED frame Jacobian ``[v; w]``.
+            t: Target values in dofs order (m, rad).
+
+        Returns:
+            (r, J): position rows ``p - p*`` with rows of v; angle rows ``rpy - rpy*`` with
+            rows of ``E(rpy)^-1 w``, ``w = E(rpy) d(rpy)/dt`` (``pin.rpy`` WORLD Jacobian).
+        """
+        rpy = pin.rpy.matrixToRpy(M.rotation)
+        k = [TASK_DOFS.index(d) for d in self.dofs]
+        r = np.concatenate([M.translation, rpy])[k] - t
+        ang = np.array([i >= 3 for i in k], dtype=bool)
+        r[ang] = np.pi - np.mod(np.pi - r[ang], 2 * np.pi)
+        E_inv = pin.rpy.computeRpyJacobianInverse(rpy, pin.ReferenceFrame.WORLD)
+        return r, np.vstack([J6[:3], E_inv @ J6[3:]])[k]
+
+
+def task_of(robot, task: Task | None = None) -> Task:
+    """``task`` if given, else the robot's declared task.
+
+    Raises:
+        OptionError: Neither is there (a robot needs ``<pkm:task>`` in its URDF, or
+            ``task=`` in Python).
+    """
+    task = task if task is not None else getattr(robot, "task", None)
+    if task is None:
+        raise OptionError(f"robot {robot.name!r} declares no task frame and none was given: "
+                          "declare <pkm:task frame=... dofs=...> in its URDF or pass task=")
+    return task
+
+
+def task_values(robot, q, task: Task | None = None) -> np.ndarray:
+    """Task coordinates of the task frame at ``q``: ``x y z`` (m, world) and ``rx ry rz``
+    (rad, roll-pitch-yaw ``R = Rz Ry Rx``), in the order of the task dofs.
+
+    Args:
+        robot: A robot (its model, and its task unless ``task`` is given).
+        q: Configuration (nq,).
+        task: Overrides the robot's task.
+    """
+    task = task_of(robot, task)
+    model = robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, np.asarray(q, float))
+    M = data.oMf[frame_index(model, task.frame)]
+    full = np.concatenate([M.translation, pin.rpy.matrixToRpy(M.rotation)])
+    return np.array([full[TASK_DOFS.index(d)] for d in task.dofs])

@@ -1,0 +1,63 @@
+"""Checks of numerical options and arguments, written once (each raises :class:`OptionError`).
+
+Every public function that takes a named choice (mass model, condensation, solver, executor)
+or a count, a tolerance or a length checks it here, so that the same mistake gets the same
+message everywhere.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Collection
+
+from pkm_pin.errors import OptionError
+
+__all__ = ["check_choice", "check_count", "check_positive", "check_ratio"]
+
+
+def check_choice(what: str, value, choices: Collection[str]) -> str:
+    """``value`` if it is one of ``choices``.
+
+    Raises:
+        OptionError: Naming ``what``, the value and the valid choices.
+    """
+    if not isinstance(value, str) or value not in choices:
+        raise OptionError(f"{what} must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
+def check_count(what: str, value, minimum: int = 1) -> int:
+    """``value`` as an int if it is an integer >= ``minimum`` (bools are refused).
+
+    Raises:
+        OptionError: Otherwise.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+        raise OptionError(f"{what} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_positive(what: str, value, unit: str = "") -> float:
+    """``value`` as a float if it is a finite real number > 0.
+
+    Raises:
+        OptionError: Otherwise (the message gives the unit).
+    """
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if not (ok and math.isfinite(value) and value > 0):
+        suffix = f" ({unit})" if unit else ""
+        raise OptionError(f"{what} must be a finite number > 0{suffix}, got {value!r}")
+    return float(value)
+
+
+def check_ratio(what: str, value) -> float:
+    """``value`` as a float if it is a finite number in [0, 1).
+
+    Raises:
+        OptionError: Otherwise.
+    """
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if not (ok and math.isfinite(value) and 0 <= value < 1):
+        raise OptionError(f"{what} must be in [0, 1), got {value!r}")
+    return float(value)

@@ -1,0 +1,172 @@
+"""Robot loading: example-robot-data arms, the repository's own URDFs, or any URDF path.
+
+Everything is parsed by pinocchio (``pin.buildModelFromUrdf`` / ``pin.buildGeomFromUrdf``);
+the ``urn:pkm_pin`` declarations (loops, actuation, task, poses) by
+:mod:`pkm_pin.robot.urdf_ext`, and the declared poses are closed by
+:func:`pkm_pin.kinematics.poses.closed_poses`. Lengths are in m, masses in kg, rotational
+inertias in kg m^2, angles in rad.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from pkm_pin.errors import RobotFileError, UnknownNameError, UrdfError
+from pkm_pin.geometry import frame_index
+from pkm_pin.kinematics.poses import closed_poses
+from pkm_pin.kinematics.task import Task
+from pkm_pin.robot.registry import robots_dir, resolve
+from pkm_pin.robot.loops import LoopJoint, add_loop_frames
+from pkm_pin.robot.urdf_ext import parse_pkm
+
+__all__ = ["Robot", "load_robot"]
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A loaded robot (compare by identity: it holds arrays and pinocchio objects).
+
+    Attributes:
+        name: Table name, or the URDF file stem when loaded from a path.
+        urdf_path: Absolute path of the URDF file.
+        model: Kinematic and inertial pinocchio model (SI units).
+        collision_model: Collision geometry, or None when loaded with ``geometry=False``.
+        visual_model: Visual geometry, or None when loaded with ``geometry=False``.
+        package_dirs: Folders used to resolve ``package://`` mesh URIs.
+        q0: Reference configuration (nq,), read-only: the SRDF posture named by the table
+            entry, else ``pin.neutral(model)``.
+        reference_configurations: All SRDF postures by name, each (nq,) and read-only.
+        free_flyer: True if joint 1 is a free-flyer root joint.
+        loops: Loop-closure joints declared in the URDF (``urdf/README.md``); the model has
+            two OP_FRAMEs ``<loop>__a`` / ``<loop>__b`` per loop joint (its joint frames).
+        actuated: Actuated URDF joint names (the others are passive).
+        task: Frame and coordinates the inverse kinematics prescribes, or None.
+        poses: Declared poses by name, closed by the kinematics (loops closed to 1e-12),
+            each (nq,) and read-only; ``q0`` is ``poses["home"]`` when there is one.
+    """
+
+    name: str
+    urdf_path: Path
+    model: pin.Model
+    collision_model: pin.GeometryModel | None
+    visual_model: pin.GeometryModel | None
+    package_dirs: tuple[str, ...]
+    q0: np.ndarray
+    reference_configurations: dict[str, np.ndarray]
+    free_flyer: bool
+    loops: tuple[LoopJoint, ...] = ()
+    actuated: tuple[str, ...] = ()
+    task: Task | None = None
+    poses: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def frame_id(self, name: str) -> int:
+        """Index of the frame called ``name`` in ``model.frames``.
+
+        Raises:
+            UnknownNameError: No frame has that name (the message lists the frame names).
+        """
+        return frame_index(self.model, name)
+
+    def joint_id(self, name: str) -> int:
+        """Index (>= 1) of the joint called ``name``; ``"universe"`` is not a joint here.
+
+        Raises:
+            UnknownNameError: No joint has that name (the message lists the joint names).
+        """
+        valid = list(self.model.names)[1:]
+        if name not in valid:
+            raise UnknownNameError("joint", name, valid)
+        return int(self.model.getJointId(name))
+
+    def link_names(self) -> list[str]:
+        """Names of the URDF links (pinocchio ``BODY`` frames), in frame order."""
+        return [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+
+    def movable_joint_names(self) -> list[str]:
+        """Names of the joints with at least one degree of freedom, in joint order."""
+        m = self.model
+        return [m.names[j] for j in range(1, m.njoints) if m.joints[j].nv > 0]
+
+
+def _read_only(q: np.ndarray) -> np.ndarray:
+    q = np.array(q, dtype=float)
+    q.setflags(write=False)
+    return q
+
+
+def load_robot(
+    robot: str | Path | Robot,
+    *,
+    geometry: bool = True,
+    free_flyer: bool | None = None,
+    package_dirs: tuple[str, ...] | None = None,
+) -> Robot:
+    """Load a robot with pinocchio, with its ``urn:pkm_pin`` declarations (loops, actuated
+    joints, task, poses; see ``urdf/README.md``).
+
+    Args:
+        robot: A name from :func:`available_robots`, a path to a ``.urdf`` file, or a Robot
+            (returned unchanged).
+        geometry: Build the visual and collision GeometryModels (meshes are opened); False
+            skips them (fast, kinematics and inertia only).
+        free_flyer: Put a ``JointModelFreeFlyer`` root joint (nq += 7, nv += 6); None takes
+            the table entry's default (False for paths and shipped URDFs).
+        package_dirs: Folders that resolve ``package://`` URIs; None picks them from the source.
+
+    Returns:
+        The loaded :class:`Robot`.
+
+    Raises:
+        UnknownNameError: ``robot`` is neither a known name nor a path.
+        RobotFileError: The URDF path, its SRDF or (``geometry=True``) a mesh does not exist.
+        UrdfError: Pinocchio cannot parse the URDF, a ``pkm:`` declaration is wrong or a
+            declared pose cannot be closed.
+        UnknownNameError: A ``pkm:`` declaration names an unknown link, joint or frame.
+    """
+    if isinstance(robot, Robot):
+        return robot
+    name, path, entry, dirs = resolve(robot)
+    dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else dirs
+    ff = (entry.free_flyer if entry else False) if free_flyer is None else bool(free_flyer)
+    try:
+        args = (pin.JointModelFreeFlyer(),) if ff else ()
+        model = pin.buildModelFromUrdf(str(path), *args)
+    except (ValueError, RuntimeError, IndexError) as exc:
+        hint = "" if ff else " (a single-link URDF needs free_flyer=True)"
+        raise UrdfError(f"pinocchio cannot parse URDF {path}: {exc}{hint}") from exc
+    pkm = parse_pkm(path, model)
+    model = add_loop_frames(model, pkm.loops) if pkm.loops else model
+    visual = collision = None
+    if geometry:
+        kinds = (pin.GeometryType.VISUAL, pin.GeometryType.COLLISION)
+        try:
+            visual, collision = (
+                pin.buildGeomFromUrdf(model, str(path), k, package_dirs=list(dirs)) for k in kinds
+            )
+        except ValueError as exc:  # pinocchio: "Mesh package://... could not be found."
+            raise RobotFileError(f"{exc} (URDF {path}, package_dirs {list(dirs)})") from exc
+    refs: dict[str, np.ndarray] = {}
+    q0 = pin.neutral(model)
+    if entry is not None and entry.srdf is not None:
+        srdf = robots_dir() / entry.srdf
+        if not srdf.is_file():
+            raise RobotFileError(f"SRDF file not found: {srdf}")
+        pin.loadReferenceConfigurations(model, str(srdf), False)
+        refs = {
+            e.key(): _read_only(pin.normalize(model, e.data()))
+            for e in model.referenceConfigurations
+        }
+        if entry.ref_posture is not None:
+            if entry.ref_posture not in refs:
+                raise UnknownNameError("reference configuration", entry.ref_posture, refs)
+            q0 = refs[entry.ref_posture]
+    rob = Robot(name, path, model, collision, visual, dirs, _read_only(q0), refs, ff,
+                pkm.loops, pkm.actuated, pkm.task)
+    if not pkm.poses:
+        return rob
+    poses = closed_poses(rob, pkm.poses)
+    return replace(rob, poses=poses, q0=poses.get("home", rob.q0))

@@ -1,0 +1,94 @@
+"""Embedded default elasticity for a robot that comes without a spec.
+
+Every link on a movable joint that has a URDF mass and a non-degenerate beam path becomes a
+flexible aluminium tube with the URDF mass (``mass = "urdf"``), 4 elements per segment;
+terminal links run to their farthest massless child frame (``tool0``, ``ee_link``); the outer
+diameter is 80% of the smaller cross extent of the link's collision geometry when the robot was
+loaded with geometry (else ``L/8`` within [20, 200] mm), wall thickness 10% of the diameter;
+all joints locked. Fixed-joint attachments (flanges, grippers) stay rigid with their inertia.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pkm_pin.geometry import perpendicular
+from pkm_pin.spec.materials import PRESETS
+from pkm_pin.robot.loading import Robot
+from pkm_pin.robot.inertia import link_inertias
+from pkm_pin.spec.sections import Tube
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
+from pkm_pin.robot.tree import LinkTree
+
+#: defaults as documented above
+DEFAULT_MATERIAL = "aluminium"
+DEFAULT_ELEMENTS = 4
+DIAMETER_RANGE = (0.02, 0.2)
+MIN_TIP = 0.01
+
+
+def _collision_extent(robot: Robot, tree: LinkTree, link: str, axis: np.ndarray):
+    """Smaller extent (m) of the link's collision geometry across ``axis`` (joint frame)."""
+    if robot.collision_model is None:
+        return None
+    fid = robot.frame_id(link)
+    pts = []
+    for g in robot.collision_model.geometryObjects:
+        if g.parentFrame != fid:
+            continue
+        geo = g.geometry
+        geo.computeLocalAABB()
+        lo, hi = np.array(geo.aabb_local.min_), np.array(geo.aabb_local.max_)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        pts.append(corners @ np.array(g.placement.rotation).T + np.array(g.placement.translation))
+    if not pts:
+        return None
+    P = np.vstack(pts)
+    b, c = perpendicular(axis / np.linalg.norm(axis))
+    ext = [np.ptp(P @ b), np.ptp(P @ c)]
+    return float(min(ext))
+
+
+def default_spec(robot: Robot) -> ElasticSpec:
+    """The embedded default :class:`~pkm_pin.spec.ElasticSpec` for ``robot`` (see module doc)."""
+    tree = LinkTree(robot.model)
+    inertias = link_inertias(robot.model)
+    links = {}
+    for link in tree.links:
+        if tree.joint_of(link) == 0 or not tree.on_movable_joint(link):
+            continue
+        if inertias[link].mass <= 1e-9:
+            links[link] = {"flexible": False}
+            continue
+        origin = tree.link_origin(link)
+        over = {}
+        kids = [c for c in tree.child_links(link) if tree.on_movable_joint(c) or inertias[c].mass > 1e-9]
+        ends = [tree.origin_in_parent_joint(c) for c in kids]
+        if not kids:
+            tips = [(np.linalg.norm(tree.link_origin(c) - origin), c) for c in _massless_descendants(tree, link, inertias)]
+            tips = [t for t in tips if t[0] > MIN_TIP]
+            if tips:
+                d, tip = max(tips)
+                over["tip"] = tip
+                ends = [tree.link_origin(tip)]
+        lengths = [np.linalg.norm(e - origin) for e in ends]
+        if not ends or min(lengths) <= 1e-6:
+            links[link] = {"flexible": False}
+            continue
+        ext = _collision_extent(robot, tree, link, ends[int(np.argmax(lengths))] - origin)
+        D = 0.8 * ext if ext else max(lengths) / 8
+        D = float(np.clip(D, *DIAMETER_RANGE))
+        over["section"] = Tube(D, D / 10)
+        links[link] = over
+    defaults = LinkSpec(flexible=True, material=PRESETS[DEFAULT_MATERIAL], section=Tube(0.05, 0.005),
+                        elements=DEFAULT_ELEMENTS, mass="urdf")
+    return ElasticSpec(defaults=defaults, links=links, source="embedded defaults")
+
+
+def _massless_descendants(tree: LinkTree, link: str, inertias):
+    out = []
+    for c in tree.child_links(link):
+        if not tree.on_movable_joint(c) and inertias[c].mass <= 1e-9:
+            out.append(c)
+            out.extend(_massless_descendants(tree, c, inertias))
+    return out

@@ -1,0 +1,119 @@
+"""The beam skeleton of the structure as viewer parts: beams, nodes, centres of mass, arms.
+
+* a beam element is a tube of its real section (a box for rectangular sections) whose local +Y
+  runs along the element; it moves with its two nodes (``motion == "beam"``);
+* a flexible link's node is a sphere bulging out of its tube, a rigid body's centre-of-mass
+  node a box, a clamped (ground) node a dark box that does not move;
+* an arm is a thin cylinder from a node to the joint point of one of its connections when they
+  are apart (a rigid offset); it moves with the node, or stays put on the ground.
+
+The undeformed skeleton (beams and arms) is drawn once more, faint, as the reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pkm_pin.viewer.part import Part
+
+COLORS = {"beam": 0x2f6fd0, "node": 0xf5c518, "com": 0xe8590c, "ground": 0x3a3a3a,
+          "arm": 0x7a7a7a, "reference": 0xb8b8b8}
+#: opacity of the undeformed reference skeleton
+REFERENCE_OPACITY = 0.35
+
+
+def rest_frame_of_axis(axis, ref=None) -> np.ndarray:
+    """A rotation whose local +Y is ``axis`` (meshcat's cylinder axis); local Z near ``ref``."""
+    y = np.asarray(axis, float) / np.linalg.norm(axis)
+    z = np.array([0.0, 0.0, 1.0]) if ref is None else np.asarray(ref, float)
+    z = z - (z @ y) * y
+    if np.linalg.norm(z) < 1e-9:
+        z = np.array([1.0, 0.0, 0.0]) - y[0] * y
+    z /= np.linalg.norm(z)
+    return np.column_stack([np.cross(y, z), y, z])
+
+
+def _section_part_size(section, length):
+    """(shape, size) of a beam drawn with its real section (box for rectangles)."""
+    if hasattr(section, "width") and hasattr(section, "height"):
+        return "box", (float(section.width), float(length), float(section.height))
+    return "cylinder", (float(length), 0.5 * float(section.outer_size))
+
+
+def _reference(name: str, shape: str, rest_R, rest_t, size) -> Part:
+    """The faint undeformed copy of a skeleton part."""
+    return Part(name, shape, "static", rest_R, rest_t, size, color=COLORS["reference"], opacity=REFERENCE_OPACITY)
+
+
+def _beams(structure, sk) -> None:
+    lay, nodes = structure.layout, structure.nodes
+    for e, (a, b) in enumerate(lay.elements):
+        L0 = float(np.linalg.norm(nodes[b] - nodes[a]))
+        shape, size = _section_part_size(lay.bodies[lay.node_body[a]].spec.section, L0)
+        R0 = structure.el_R[e]
+        rest_R = np.column_stack([-R0[:, 1], R0[:, 0], R0[:, 2]])  # local +Y along the beam
+        c = 0.5 * (nodes[a] + nodes[b])
+        sk["moving"].append(Part(f"skeleton/beams/{e}", shape, "beam", rest_R, c, size, element=e,
+                                 color=COLORS["beam"]))
+        sk["reference"].append(_reference(f"beams/{e}", shape, rest_R, c, size))
+
+
+def _nodes(structure, sk, d_ref: float) -> None:
+    lay, nodes = structure.layout, structure.nodes
+    for k in range(lay.n_nodes):
+        body = lay.bodies[lay.node_body[k]]
+        at = (np.eye(3), nodes[k].copy())
+        if body.kind == "flexible":
+            r = 0.54 * body.spec.section.outer_size  # bulges out of the tube
+            sk["moving"].append(Part(f"skeleton/nodes/{k}", "sphere", "node", *at, (r,), node=k, color=COLORS["node"]))
+        elif body.kind == "rigid":
+            h = 1.2 * d_ref
+            sk["moving"].append(Part(f"skeleton/com/{k}", "box", "node", *at, (h, h, h), node=k, color=COLORS["com"]))
+        else:
+            h = 1.0 * d_ref
+            sk["static"].append(Part(f"skeleton/clamp/{k}", "box", "static", *at, (h, h, h), color=COLORS["ground"]))
+
+
+def _arms(structure, sk, d_ref: float) -> None:
+    """A node to the joint points of its connections when they are apart (rigid offsets)."""
+    lay, nodes = structure.layout, structure.nodes
+    seen = set()
+    for c, P in zip(lay.connections, structure.conn_P):
+        for n in (c.node_a, c.node_b):
+            d = P - nodes[n]
+            L = float(np.linalg.norm(d))
+            key = (n, tuple(np.round(P, 9)))
+            if L <= max(1e-6, 1e-3 * d_ref) or key in seen:
+                continue
+            seen.add(key)
+            R = rest_frame_of_axis(d)
+            mid = nodes[n] + 0.5 * d
+            size = (L, 0.3 * d_ref)
+            name = f"skeleton/arms/{len(seen) - 1}"
+            if lay.bodies[lay.node_body[n]].kind == "ground":
+                sk["static"].append(Part(name, "cylinder", "static", R, mid, size, color=COLORS["ground"]))
+            else:
+                sk["moving"].append(Part(name, "cylinder", "node", R, mid, size, node=n, color=COLORS["arm"]))
+            sk["reference"].append(_reference(f"arms/{len(seen) - 1}", "cylinder", R, mid, size))
+
+
+def skeleton_parts(structure, size: float) -> dict[str, list[Part]]:
+    """Parts of the skeleton of a placed structure.
+
+    Args:
+        structure: the placed structure of the model.
+        size: the robot's size (m): nodes and arms are sized from the median beam diameter, or
+            from 2 % of ``size`` without beams.
+
+    Returns:
+        ``{"moving": [...], "static": [...], "reference": [...]}`` (beams, then nodes, then arms).
+    """
+    lay = structure.layout
+    el = lay.elements
+    outer = [lay.bodies[lay.node_body[a]].spec.section.outer_size for a, _ in el] if len(el) else []
+    d_ref = float(np.median(outer)) if outer else 0.02 * size
+    sk = {"moving": [], "static": [], "reference": []}
+    _beams(structure, sk)
+    _nodes(structure, sk, d_ref)
+    _arms(structure, sk, d_ref)
+    return sk
