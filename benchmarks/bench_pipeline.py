@@ -24,7 +24,7 @@ from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, element_matrices, raw_matri
 from pkm_pin.elastic.condensation import condense  # noqa: E402
 from pkm_pin.elastic.elimination import eliminate  # noqa: E402
 from pkm_pin.elastic.model import condensed_coordinates  # noqa: E402
-from pkm_pin.analysis.modal import _solve, compute_modes  # noqa: E402
+from pkm_pin.analysis.modal import compute_modes, lowest_eigenpairs  # noqa: E402
 from pkm_pin.spec.sections import Tube  # noqa: E402
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
 from pkm_pin.elastic.structure import place  # noqa: E402
@@ -51,10 +51,7 @@ def breakdown(layout, q, count=10, condensation="none", solver="auto"):
     _, times["elements"] = _t(element_matrices, st)
     el, t_elim = _t(eliminate, st)
     if layout.n_raw <= DENSE_ASSEMBLY:
-        order = layout.cache.get("order")
-        if order is None:
-            order = layout.cache["order"] = el.order
-        (Kr, Mr, _), t_raw = _t(raw_matrices, st, "consistent", order)
+        (Kr, Mr, _), t_raw = _t(raw_matrices, st, "consistent", el.order)
         t0 = time.perf_counter()
         Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
     else:
@@ -65,13 +62,13 @@ def breakdown(layout, q, count=10, condensation="none", solver="auto"):
     times["elimination"] = t_elim + time.perf_counter() - t0
     cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
     (K, M, _), times["condensation"] = _t(condense, Kz, Mz, cond)
-    _, times["eigensolve"] = _t(_solve, K, M, count, solver)
+    _, times["eigensolve"] = _t(lowest_eigenpairs, K, M, count, solver)
     # the whole public pipeline, and the bare eigensolve of its own final matrices
     t0 = time.perf_counter()
     m = pp.build_model(layout, q, condensation=condensation)
     compute_modes(m, count, solver=solver)
     times["total"] = time.perf_counter() - t0
-    _, times["bare"] = _t(_solve, m.K, m.M, count, solver)
+    _, times["bare"] = _t(lowest_eigenpairs, m.K, m.M, count, solver)
     # the LAPACK call alone (shift-invert generalized subset solve), for reference
     if m.n_dofs <= 700:
         import scipy.linalg as sla
@@ -141,8 +138,8 @@ def crossover(rng, sizes=(2, 4, 8, 16, 32)):
     for e in sizes:
         lay = ur5_layout(e)
         m = pp.build_model(lay, random_q(lay.robot, rng), condensation="none")
-        td = np.median([_t(_solve, m.K, m.M, 10, "dense")[1] for _ in range(3)])
-        ts = np.median([_t(_solve, m.K, m.M, 10, "sparse")[1] for _ in range(3)])
+        td = np.median([_t(lowest_eigenpairs, m.K, m.M, 10, "dense")[1] for _ in range(3)])
+        ts = np.median([_t(lowest_eigenpairs, m.K, m.M, 10, "sparse")[1] for _ in range(3)])
         out.append({"elements": e, "n_dofs": m.n_dofs, "dense_s": float(td), "sparse_s": float(ts)})
     return out
 

@@ -18,15 +18,15 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from pkm_pin.errors import OptionError, PkmPinError
+from pkm_pin.linalg import ZERO_MODE_RTOL, m_normalise, zero_modes
 from pkm_pin.options import check_choice, check_count
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin._blas import limited_blas
 
 #: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
 DENSE_LIMIT = 250
-#: a mode is a zero (mechanism / rigid-body) mode when ``w^2 < ZERO_RTOL |K|_max |phi|^2``,
-#: i.e. its strain energy is at the round-off level of K (``1e3`` machine epsilons)
-ZERO_RTOL = 1e3 * np.finfo(float).eps
+#: zero (mechanism / rigid-body) modes: :func:`pkm_pin.linalg.zero_modes`
+ZERO_RTOL = ZERO_MODE_RTOL
 SOLVERS = ("auto", "dense", "sparse")
 
 #: shift of the shift-invert solves, relative to max(diag K / diag M)
@@ -92,7 +92,17 @@ class Modes:
         return worst
 
 
-def _solve(K, M, k, solver):
+def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
+    """The ``k`` lowest eigenpairs of ``K phi = w^2 M phi`` by shift-invert (module doc).
+
+    Args:
+        K, M: (n, n) symmetric stiffness (PSD) and mass (PD), dense.
+        k: number of eigenpairs, 1 <= k <= n.
+        solver: ``"auto"``, ``"dense"`` or ``"sparse"``.
+
+    Returns:
+        (w2 (k,) ascending in rad^2/s^2, M-normalised V (n, k), solver used, shift sigma).
+    """
     n = K.shape[0]
     if solver == "auto":
         solver = "dense" if n <= DENSE_LIMIT else "sparse"
@@ -107,21 +117,15 @@ def _solve(K, M, k, solver):
             raise PkmPinError(f"K + sigma M is not positive definite (negative stiffness or a coordinate "
                               f"without mass): {e}") from e
         mu, V = mu[::-1], V[:, ::-1]
-        w = 1.0 / mu - sigma
-        MV = M @ V
-        s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
-        return w, V * s, "dense", sigma
+        return 1.0 / mu - sigma, m_normalise(V, M), "dense", sigma
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
     # a fixed (generic) start vector: the same matrices always give the same modes, so sweeps
     # are reproducible bit for bit whichever process computes a pose
     v0 = np.random.default_rng(0).standard_normal(n)
     w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM", v0=v0)
     order = np.argsort(w)
-    w, V = w[order], V[:, order]
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
-    MV = M @ V
-    s = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
-    return w, V * s, "sparse", sigma
+    return w[order], m_normalise(V[:, order], M), "sparse", sigma
 
 
 @limited_blas
@@ -142,12 +146,8 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
         raise PkmPinError("the model has no degrees of freedom (everything is clamped or rigid and locked)")
     k = min(check_count("count", count), n)
     K, M = model.K, model.M
-    w, V, used, sigma = _solve(K, M, k, solver)
-    # zero modes: eigenvalue at the round-off level of phi^T K phi (|K| |phi|^2 eps); for a
-    # positive semi-definite K, max |K_ij| is its largest diagonal entry
-    kmax = max(float(np.diag(K).max()), 1e-300)
-    vv = np.einsum("ik,ik->k", V, V)
-    zero = w < ZERO_RTOL * (kmax * vv + sigma)
+    w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)
+    zero = zero_modes(w, V, K, sigma)
     w = np.where(zero, 0.0, w)
     x = model.expand(V)
     nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)

@@ -16,6 +16,7 @@ import scipy.linalg as sla
 
 from pkm_pin.errors import MechanismError, OptionError
 from pkm_pin.elastic.model import ElasticModel
+from pkm_pin.linalg import stiffness_null_space, zero_stiffness
 from pkm_pin._blas import limited_blas
 
 
@@ -58,15 +59,16 @@ def _solve(model: ElasticModel, fz):
     K = model.K
     try:  # Cholesky first; a (near-)zero pivot means a mechanism: find its shapes then
         cf = sla.cho_factor(K)
-        ok = np.min(np.abs(np.diag(cf[0]))) ** 2 > 1e-12 * max(float(np.diag(K).max()), 1e-300)
+        pivots = np.abs(np.diag(cf[0])) ** 2
+        ok = not zero_stiffness(np.r_[pivots.min(), np.diag(K).max()]).any()
     except np.linalg.LinAlgError:
         ok = False
     if not ok:
-        w, V = np.linalg.eigh(K)
-        tol = 1e-12 * max(abs(w[-1]), 1e-300)
-        if w[0] <= tol:
-            raise MechanismError(f"the structure is a mechanism at this pose ({int(np.sum(w <= tol))} "
-                                 f"zero-stiffness mode(s)): lock or stiffen a joint", model.expand(V[:, w <= tol]))
+        _, null = stiffness_null_space(K)
+        if null.shape[1]:
+            raise MechanismError(f"the structure is a mechanism at this pose ({null.shape[1]} "
+                                 f"zero-stiffness mode(s)): lock or stiffen a joint",
+                                 model.expand(null))
         cf = sla.cho_factor(K)
     return c.recover(sla.cho_solve(cf, fc), fz)
 

@@ -14,6 +14,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from pkm_pin.errors import MechanismError
+from pkm_pin.linalg import zero_stiffness
 
 CONDENSATIONS = ("cammarata", "none")
 
@@ -101,7 +102,7 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     Kss = ss(K)
     Ksm = sm(K)
     w, V = np.linalg.eigh(Kss)
-    if w[0] <= 1e-12 * max(abs(w[-1]), 1e-300):
+    if zero_stiffness(w)[0]:
         bad = cond[np.argmax(np.abs(V[:, 0]))]
         label = names[bad] if names is not None else str(bad)
         raise MechanismError(f"cannot condense: the condensed coordinates have a zero-stiffness "

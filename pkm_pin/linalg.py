@@ -1,0 +1,45 @@
+"""Linear-algebra decisions shared by the elastic layer and the analyses, written once.
+
+* :func:`zero_stiffness` / :func:`stiffness_null_space`: which directions of a symmetric
+  positive semi-definite stiffness carry no strain energy (a mechanism, a free body): the
+  eigenvalues ``lambda <= ZERO_STIFFNESS_RTOL * lambda_max`` of ``K`` itself;
+* :func:`zero_modes`: which eigenpairs of ``K phi = w^2 M phi`` are zero modes: ``w^2`` at
+  the round-off level of ``phi^T K phi``, ``w^2 < ZERO_MODE_RTOL (|K|_max |phi|^2 + sigma)``
+  (``sigma`` the eigensolver's shift);
+* :func:`m_normalise`: mass-normalised shapes, ``phi^T M phi = 1``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["ZERO_MODE_RTOL", "ZERO_STIFFNESS_RTOL", "m_normalise", "stiffness_null_space",
+           "zero_modes", "zero_stiffness"]
+
+#: an eigenvalue of K below this fraction of its largest one is a zero-stiffness direction
+ZERO_STIFFNESS_RTOL = 1e-12
+#: a mode is a zero mode when its strain energy is at the round-off level of K (1e3 epsilons)
+ZERO_MODE_RTOL = 1e3 * np.finfo(float).eps
+
+
+def zero_stiffness(w: np.ndarray) -> np.ndarray:
+    """Mask of the zero-stiffness eigenvalues among the ascending eigenvalues ``w`` of ``K``."""
+    return w <= ZERO_STIFFNESS_RTOL * max(abs(float(w[-1])), 1e-300)
+
+
+def stiffness_null_space(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (ascending) and the (n, k) zero-stiffness directions of a dense symmetric K."""
+    w, V = np.linalg.eigh(K)
+    return w, V[:, zero_stiffness(w)]
+
+
+def zero_modes(w2: np.ndarray, V: np.ndarray, K, sigma: float) -> np.ndarray:
+    """Mask of the zero modes among eigenpairs ``(w2, V)`` of ``(K, M)`` found with shift
+    ``sigma``. For a positive semi-definite ``K`` its largest entry is on the diagonal."""
+    kmax = max(float(np.max(K.diagonal())), 1e-300)
+    return w2 < ZERO_MODE_RTOL * (kmax * np.einsum("ik,ik->k", V, V) + sigma)
+
+
+def m_normalise(V: np.ndarray, M) -> np.ndarray:
+    """Columns of ``V`` scaled so that ``v^T M v = 1`` (M dense or sparse)."""
+    return V * (1.0 / np.sqrt(np.einsum("ik,ik->k", V, M @ V)))
