@@ -133,7 +133,7 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     """Lowest ``count`` natural modes of an elastic model.
 
     Args:
-        model: the model from :func:`~pkm_pin.model.build_model`.
+        model: the model from :func:`~pkm_pin.elastic.model.build_model`.
         count: number of modes (clipped to the number of coordinates).
         solver: ``"auto"`` (by size), ``"dense"`` or ``"sparse"``.
 

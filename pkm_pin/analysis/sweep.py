@@ -1,6 +1,6 @@
 """Running a frequency map: serially, on local processes, or on a Dask cluster.
 
-Rows of the grid (see :mod:`pkm_pin.workspace`) are independent tasks. Workers rebuild the
+Rows of the grid (see :mod:`pkm_pin.analysis.workspace`) are independent tasks. Workers rebuild the
 robot and layout once (cached per process) from the robot's URDF path and the spec, so only
 small arguments travel. Results are bitwise those of the serial sweep.
 """
@@ -79,7 +79,7 @@ def frequency_map(layout, *, step: float = 0.05, bounds: dict | None = None, fix
         bounds: position coordinate -> (low, high) (m); default a box reaching as far as the
             IKP converges from the home pose along each axis.
         fixed: values of the non-swept task coordinates (default the home pose's).
-        options: numerical choices (:class:`~pkm_pin.workspace.MapOptions`).
+        options: numerical choices (:class:`~pkm_pin.analysis.workspace.MapOptions`).
         executor: ``serial``, ``processes`` (local process pool) or ``dask``.
         workers: number of processes / local Dask workers (default: CPU count).
         scheduler: Dask scheduler address (``tcp://host:8786``), or ``"local"`` (default) for
@@ -87,7 +87,7 @@ def frequency_map(layout, *, step: float = 0.05, bounds: dict | None = None, fix
         progress: show a progress bar on stderr.
 
     Returns:
-        The :class:`~pkm_pin.workspace.FrequencyMap`.
+        The :class:`~pkm_pin.analysis.workspace.FrequencyMap`.
     """
     check_choice("executor", executor, EXECUTORS)
     check_step(step)

@@ -1,4 +1,4 @@
-"""Elimination of the joint constraints: ``x = T z`` (DESIGN §4.3).
+"""Elimination of the joint constraints: ``x = T z`` (docs/architecture.md §4.3).
 
 Every joint gives six rows ``u_B(P) - u_A(P) - H theta = 0`` with ``u_X(P) = G(P - x_X) u_X``.
 Along the spanning tree the slave node of each connection is written in its master side

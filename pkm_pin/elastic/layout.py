@@ -1,10 +1,10 @@
-"""Topology of the elastic model, built once per (robot, spec) (DESIGN §1, §4.1).
+"""Topology of the elastic model, built once per (robot, spec) (docs/architecture.md §1, §4.1).
 
 The :class:`Layout` says which URDF links are bodies (flexible chains of beams, rigid bodies
 with one centre-of-mass node, or the clamped ground), where their nodes sit in the frame of the
 pinocchio joint that carries them, which elements join which nodes, which joints couple which
 nodes, and how every frame of the model is attached to a node. Nothing here depends on ``q``:
-:mod:`pkm_pin.structure` places it in space at a configuration.
+:mod:`pkm_pin.elastic.structure` places it in space at a configuration.
 """
 
 from __future__ import annotations
@@ -320,7 +320,7 @@ def build_layout(robot: Robot, spec: ElasticSpec, loops=None) -> Layout:
     Args:
         robot: a loaded :class:`~pkm_pin.robot.Robot`.
         spec: the elastic specification (names are checked against the robot).
-        loops: loop-closure joints (:class:`~pkm_pin.loops.LoopJoint`) closing the tree;
+        loops: loop-closure joints (:class:`~pkm_pin.robot.loops.LoopJoint`) closing the tree;
             default the robot's own (declared in its URDF, see ``urdf/README.md``).
 
     Returns:

@@ -1,6 +1,6 @@
 """The elastic model at a pose: ``M q'' + K q = f`` in independent coordinates (seed eq. 50).
 
-:func:`build_model` runs the per-pose pipeline on a :class:`~pkm_pin.layout.Layout`:
+:func:`build_model` runs the per-pose pipeline on a :class:`~pkm_pin.elastic.layout.Layout`:
 placement (pinocchio FK), element matrices, assembly, constraint elimination ``x = T z`` and
 optional condensation ``z = T_s y``. The result keeps every map needed to bring a solution back
 to every node (condensed ones included) and to any frame of the robot.
@@ -155,7 +155,7 @@ def build_model(layout: Layout, q=None, *, mass: str = "consistent", condensatio
     """Build the elastic model of a layout at configuration ``q``.
 
     Args:
-        layout: topology from :func:`~pkm_pin.layout.build_layout`.
+        layout: topology from :func:`~pkm_pin.elastic.layout.build_layout`.
         q: configuration (pinocchio ``nq`` vector); default the robot's reference posture.
         mass: ``"consistent"`` (distributed beam mass) or ``"lumped"``.
         condensation: ``"cammarata"`` (condense joint coordinates and joint nodes, as the

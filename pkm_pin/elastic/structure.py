@@ -1,4 +1,4 @@
-"""Geometry of the elastic model at a configuration q (DESIGN §1: Structure(q), per pose).
+"""Geometry of the elastic model at a configuration q (docs/architecture.md §1: Structure(q), per pose).
 
 Pinocchio's forward kinematics places every joint frame; nodes, element axes, joint points
 and joint matrices ``H`` (seed eq. 1-3: ``H = [R S_v; R S_w]``, S the motion subspace) follow

@@ -1,4 +1,4 @@
-"""Loop-closure residual rows and their Jacobians, vectorised over loop joints (DESIGN §5).
+"""Loop-closure residual rows and their Jacobians, vectorised over loop joints (docs/architecture.md §5).
 
 Rows of one loop joint (joint frames A on ``link_a`` and B on ``link_b`` with world rotations
 R_A, R_B and origins p_A, p_B; n1, n2 unit vectors with (n1, n2, e) right-handed orthonormal,

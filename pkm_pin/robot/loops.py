@@ -1,4 +1,4 @@
-"""Loop-closure joints: the joints that a URDF's spanning tree cannot hold (DESIGN §5).
+"""Loop-closure joints: the joints that a URDF's spanning tree cannot hold (docs/architecture.md §5).
 
 A :class:`LoopJoint` couples a frame on ``link_a`` to a frame on ``link_b``. In the elastic
 model it is a joint like any other (seed §2: the MSA method does not care about topology):

@@ -3,7 +3,7 @@
 An :class:`ElasticSpec` says which links are flexible beams (material, section, number of
 elements, mass mode, tip frame), how each joint behaves (locked, passive or elastic with a
 stiffness) and which point masses are attached to frames. It knows no robot: names are checked
-against a robot with :meth:`ElasticSpec.check_names`. The TOML form is in :mod:`pkm_pin.spec_toml`.
+against a robot with :meth:`ElasticSpec.check_names`. The TOML form is in :mod:`pkm_pin.spec.toml_io`.
 """
 
 from __future__ import annotations

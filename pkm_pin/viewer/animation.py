@@ -89,7 +89,7 @@ def keyframes(views, scene, vis, frames: int = FRAMES, period: float = PERIOD):
 
     Args:
         views: the :class:`View` objects.
-        scene: the :class:`~pkm_pin.viewer_scene.Scene` (its moving parts are animated).
+        scene: the :class:`~pkm_pin.viewer.scene.Scene` (its moving parts are animated).
         vis: the ``meshcat.Visualizer`` (a view's parts are at ``vis[folder][part.name]``).
         frames, period: keyframes per period and the period (s of animation time).
 

@@ -1,7 +1,7 @@
 """Meshcat commands that draw the scene: parts, camera, grid and background.
 
 Each function sends its commands through ``call(fn, *args)`` (the viewer's guarded call, which
-turns a server that stops answering into a :class:`~pkm_pin.viewer_server.ViewerError`).
+turns a server that stops answering into a :class:`~pkm_pin.errors.ViewerError`).
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def aim_camera(call, vis, scene, direction=None, distance: float | None = None) 
     Args:
         call: the guarded call.
         vis: the ``meshcat.Visualizer``.
-        scene: the :class:`~pkm_pin.viewer_scene.Scene`.
+        scene: the :class:`~pkm_pin.viewer.scene.Scene`.
         direction: world direction from the centre to the camera; default
             :func:`default_direction`.
         distance: default 0.7 times the robot's size.

@@ -23,12 +23,12 @@ Scene (meshcat paths under ``/meshcat``): ``ground`` (base meshes and the clamp,
 and ``visuals/<geometry>/<node>``. Only the first view is visible at first; the checkboxes of
 meshcat's "Open Controls" panel toggle them.
 
-How it works: the scene is built by :mod:`pkm_pin.viewer_scene`, its parts follow the nodes as
-:mod:`pkm_pin.viewer_motion` says, the browser plays a keyframed loop
-(:mod:`pkm_pin.viewer_animation`: a mode moves as ``x(t) = a sin(2 pi t / T) phi``, a deflection
+How it works: the scene is built by :mod:`pkm_pin.viewer.scene`, its parts follow the nodes as
+:mod:`pkm_pin.viewer.motion` says, the browser plays a keyframed loop
+(:mod:`pkm_pin.viewer.animation`: a mode moves as ``x(t) = a sin(2 pi t / T) phi``, a deflection
 as ``x(t) = a (1 - cos) / 2 d``, ``T`` = ``period``), ``a`` is chosen by
-:mod:`pkm_pin.viewer_amplitude` (8 % of the robot's size by default; ``amplitude=`` in metres,
-``factor=`` itself), and the server runs on 127.0.0.1 only (:mod:`pkm_pin.viewer_server`).
+:mod:`pkm_pin.viewer.amplitude` (8 % of the robot's size by default; ``amplitude=`` in metres,
+``factor=`` itself), and the server runs on 127.0.0.1 only (:mod:`pkm_pin.viewer.server`).
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ class Viewer:
     """A meshcat scene of an elastic model: modes and deflections, animated in the browser.
 
     Args:
-        model: the :class:`~pkm_pin.model.ElasticModel` (its configuration is drawn).
+        model: the :class:`~pkm_pin.elastic.model.ElasticModel` (its configuration is drawn).
         meshes: draw the robot's visual meshes (needs ``load_robot(..., geometry=True)``).
         mesh_opacity: opacity of the meshes, so the beam skeleton shows through.
         period: animation period (s of animation time).
@@ -150,10 +150,10 @@ class Viewer:
         return choose_factor(shape, self.scene.size, amplitude, factor)
 
     def add_modes(self, modes, which=None, *, amplitude: float | None = None, factor: float | None = None) -> list[str]:
-        """Add modes of a :class:`~pkm_pin.modes.Modes` result, one folder each.
+        """Add modes of a :class:`~pkm_pin.analysis.modal.Modes` result, one folder each.
 
         Args:
-            modes: the result of :func:`~pkm_pin.modes.compute_modes` on this viewer's model.
+            modes: the result of :func:`~pkm_pin.analysis.modal.compute_modes` on this viewer's model.
             which: mode numbers (1 = lowest); default all of them.
             amplitude: largest nodal translation shown (m); default automatic.
             factor: the factor ``a`` itself (overrides ``amplitude``).
@@ -177,7 +177,7 @@ class Viewer:
 
     def add_deflection(self, deflection, *, amplitude: float | None = None, factor: float | None = None,
                        name: str | None = None) -> str:
-        """Add a static deflection (:func:`~pkm_pin.statics.static_deflection`), magnified.
+        """Add a static deflection (:func:`~pkm_pin.analysis.statics.static_deflection`), magnified.
 
         It animates from the undeformed shape to ``factor * d`` and back; ``amplitude`` (m) sets
         the largest nodal translation shown, default automatic (see the module docstring).
@@ -230,7 +230,7 @@ class Viewer:
     def animation(self):
         """The keyframed ``meshcat.animation.Animation`` of every view (what the browser plays).
 
-        See :func:`pkm_pin.viewer_animation.keyframes` (one clip per moving part of each view).
+        See :func:`pkm_pin.viewer.animation.keyframes` (one clip per moving part of each view).
         """
         return keyframes(self.views.values(), self.scene, self.vis, self.frames, self.period)
 
@@ -294,8 +294,8 @@ def export_html(path, modes=None, which=None, deflection=None, **kw) -> Path:
 
     Args:
         path: output ``.html`` file.
-        modes, which: a :class:`~pkm_pin.modes.Modes` and the mode numbers to show.
-        deflection: a :class:`~pkm_pin.statics.Deflection`.
+        modes, which: a :class:`~pkm_pin.analysis.modal.Modes` and the mode numbers to show.
+        deflection: a :class:`~pkm_pin.analysis.statics.Deflection`.
         **kw: :class:`Viewer` options and ``amplitude``.
     """
     if modes is None and deflection is None:

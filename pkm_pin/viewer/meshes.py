@@ -1,10 +1,10 @@
 """The robot's visual meshes as viewer parts, placed at the configuration of the analysis.
 
 Every geometry object of ``robot.visual_model`` is triangulated
-(:func:`~pkm_pin.viewer_triangles.geometry_triangles`), placed in world coordinates by its
+(:func:`~pkm_pin.viewer.triangles.geometry_triangles`), placed in world coordinates by its
 parent joint and assigned to a body of the layout (by its link name, else by its joint). The
 ground's meshes (links fixed to the world) stay put; a moving body's mesh is cut into one rigid
-piece per node it follows (:func:`~pkm_pin.viewer_cut.cut_per_node`).
+piece per node it follows (:func:`~pkm_pin.viewer.cut.cut_per_node`).
 """
 
 from __future__ import annotations

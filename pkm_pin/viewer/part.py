@@ -2,7 +2,7 @@
 
 A :class:`Part` is a primitive (mesh, cylinder, sphere, box) placed in world coordinates at the
 configuration of the analysis; its ``motion`` says what it follows when the structure moves
-(see :func:`pkm_pin.viewer_motion.part_motion`).
+(see :func:`pkm_pin.viewer.motion.part_motion`).
 """
 
 from __future__ import annotations

@@ -1,13 +1,13 @@
 """What the mode viewer draws (pure numpy: no meshcat server involved).
 
 Everything is placed in world coordinates at the configuration of the analysis
-(``model.structure``) as :class:`~pkm_pin.viewer_part.Part` objects that follow a displacement
-field of the nodes (:mod:`pkm_pin.viewer_motion`):
+(``model.structure``) as :class:`~pkm_pin.viewer.part.Part` objects that follow a displacement
+field of the nodes (:mod:`pkm_pin.viewer.motion`):
 
-* the beam skeleton (:mod:`pkm_pin.viewer_skeleton`): beams joining their displaced nodes,
+* the beam skeleton (:mod:`pkm_pin.viewer.skeleton`): beams joining their displaced nodes,
   nodes, centres of mass, arms; and its undeformed copy, faint;
-* the robot's visual meshes (:mod:`pkm_pin.viewer_meshes`): rigid bodies' meshes follow their
-  centre-of-mass node, a flexible link's meshes are cut per node (:mod:`pkm_pin.viewer_cut`)
+* the robot's visual meshes (:mod:`pkm_pin.viewer.meshes`): rigid bodies' meshes follow their
+  centre-of-mass node, a flexible link's meshes are cut per node (:mod:`pkm_pin.viewer.cut`)
   so they bend with the beam;
 * the ground's meshes and clamped nodes (links fixed to the world), which do not move.
 """
@@ -53,7 +53,7 @@ def build_scene(model, *, meshes: bool = True, mesh_opacity: float = 0.5) -> Sce
     """Parts of the robot at the configuration of ``model`` (see the module docstring).
 
     Args:
-        model: an :class:`~pkm_pin.model.ElasticModel`.
+        model: an :class:`~pkm_pin.elastic.model.ElasticModel`.
         meshes: draw the robot's visual meshes (``robot.visual_model``) when it has them.
         mesh_opacity: opacity of the meshes (the skeleton shows through).
 

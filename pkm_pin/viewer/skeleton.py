@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pkm_pin.geometry import orthonormal_frame
 from pkm_pin.viewer.part import Part
 
 COLORS = {"beam": 0x2f6fd0, "node": 0xf5c518, "com": 0xe8590c, "ground": 0x3a3a3a,
@@ -23,14 +24,14 @@ REFERENCE_OPACITY = 0.35
 
 
 def rest_frame_of_axis(axis, ref=None) -> np.ndarray:
-    """A rotation whose local +Y is ``axis`` (meshcat's cylinder axis); local Z near ``ref``."""
-    y = np.asarray(axis, float) / np.linalg.norm(axis)
-    z = np.array([0.0, 0.0, 1.0]) if ref is None else np.asarray(ref, float)
-    z = z - (z @ y) * y
-    if np.linalg.norm(z) < 1e-9:
-        z = np.array([1.0, 0.0, 0.0]) - y[0] * y
-    z /= np.linalg.norm(z)
-    return np.column_stack([np.cross(y, z), y, z])
+    """A rotation whose local +Y is ``axis`` (meshcat's cylinder axis); local Z near ``ref``
+    (world z by default, world x when ``axis`` is along it)."""
+    a = np.asarray(axis, float)[None]
+    ref = np.array([0.0, 0.0, 1.0]) if ref is None else np.asarray(ref, float)
+    if np.linalg.norm(np.cross(a[0], ref)) < 1e-9 * np.linalg.norm(a) * np.linalg.norm(ref):
+        ref = np.array([1.0, 0.0, 0.0])
+    y, z, x = orthonormal_frame(a, ref[None])
+    return np.column_stack([x[0], y[0], z[0]])
 
 
 def _section_part_size(section, length):
