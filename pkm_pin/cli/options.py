@@ -11,6 +11,8 @@ import re
 import sys
 import textwrap
 
+from pkm_pin.elastic.assembly import MASS_MODELS
+from pkm_pin.elastic.condensation import CONDENSATIONS
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.elastic.model import ElasticModel, build_model
 from pkm_pin.robot.loading import load_robot
@@ -117,9 +119,9 @@ def model_options() -> argparse.ArgumentParser:
     common.add_argument("--q", type=numbers, metavar='"Q1 Q2 ..."',
                         help="configuration, the robot's nq joint coordinates (rad or m) "
                              "separated by spaces or commas. Default: reference posture")
-    common.add_argument("--mass", choices=("consistent", "lumped"), default="consistent",
+    common.add_argument("--mass", choices=MASS_MODELS, default="consistent",
                         help="beam mass matrix (default: %(default)s)")
-    common.add_argument("--condensation", choices=("cammarata", "none"), default="cammarata",
+    common.add_argument("--condensation", choices=CONDENSATIONS, default="cammarata",
                         help="condense joint coordinates and joint nodes (cammarata) or keep "
                              "plain finite elements (none) (default: %(default)s)")
     common.add_argument("--json", action="store_true",

@@ -33,12 +33,7 @@ import pinocchio as pin
 from pkm_pin.errors import GeometryError, UrdfError
 from pkm_pin.geometry import perpendicular, skew
 
-__all__ = ["CLOSURE_ROWS", "LOOP_TYPES", "ClosurePlan", "unit_axes"]
-
-LOOP_TYPES = ("revolute", "prismatic", "spherical", "universal", "fixed")
-#: Closure residual rows per loop-joint type (6 minus the joint's degrees of freedom).
-CLOSURE_ROWS = {"revolute": 5, "prismatic": 5, "spherical": 3, "universal": 4, "fixed": 6}
-
+__all__ = ["CLOSURE_ROWS", "CLOSURE_TYPES", "LOOP_TYPES", "ClosurePlan", "ClosureType", "unit_axes"]
 
 def unit_axes(lj) -> np.ndarray:
     """(1, 3) or (2, 3) unit axes of a loop joint, in its joint frame(s).
@@ -65,11 +60,130 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
 
 
+class ClosureType:
+    """The closure rows of one loop-joint type (a per-type contract, as pink's tasks).
+
+    Subclasses set ``name`` and ``n_rows`` (6 minus the joint's degrees of freedom) and give
+    the constants of a group of joints (computed once per :class:`ClosurePlan`) and their rows.
+    """
+
+    name: str = ""
+    n_rows: int = 0
+
+    def constants(self, loops) -> object:
+        """Per-group constants of these loop joints (unit axes and perpendiculars), or None."""
+        return None
+
+    def rows(self, const, Ra, Rb, d, Ja, Jb, dJ, r, J) -> None:
+        """Write the rows of k joints of this type.
+
+        Args:
+            const: :meth:`constants` of the group.
+            Ra, Rb: (k, 3, 3) world rotations of the joint frames A and B.
+            d: (k, 3) ``p_B - p_A`` (m).
+            Ja, Jb: (k, 6, nv) LOCAL_WORLD_ALIGNED Jacobians of the frames; ``dJ = Jb - Ja``.
+            r, J: (k, n_rows) and (k, n_rows, nv) outputs.
+        """
+        raise NotImplementedError
+
+
+class _Point(ClosureType):
+    """Rows 0-2 of every type but the prismatic: the coincidence ``p_B - p_A`` of the points."""
+
+    def rows(self, const, Ra, Rb, d, Ja, Jb, dJ, r, J) -> None:
+        r[:, 0:3] = d
+        J[:, 0:3] = dJ[:, :3]
+
+
+class Spherical(_Point):
+    """``p_B - p_A`` (3 rows)."""
+
+    name, n_rows = "spherical", 3
+
+
+class Revolute(_Point):
+    """``p_B - p_A`` and the two swing rows ``u_i . t`` (5 rows, module table)."""
+
+    name, n_rows = "revolute", 5
+
+    def constants(self, loops):
+        # columns e, n1, n2 of each joint (frame A): one batched product R_A B
+        return np.array([np.column_stack([e, *perpendicular(e)])
+                         for e in (unit_axes(lj)[0] for lj in loops)])
+
+    def rows(self, const, Ra, Rb, d, Ja, Jb, dJ, r, J) -> None:
+        super().rows(const, Ra, Rb, d, Ja, Jb, dJ, r, J)
+        B = Ra @ const
+        b = (Rb @ const[:, :, :1])[:, :, 0]
+        _swing_rows(B, b, dJ[:, 3:], r[:, 3:], J[:, 3:])
+
+
+class Universal(_Point):
+    """``p_B - p_A`` and ``(R_A e1) . (R_B e2) - e1 . e2`` (4 rows)."""
+
+    name, n_rows = "universal", 4
+
+    def constants(self, loops):
+        e12 = []
+        for lj in loops:
+            axes = unit_axes(lj)
+            if axes.shape != (2, 3):
+                raise UrdfError(f"universal loop joint {lj.name!r} needs two axes, got {lj.axis}")
+            e12.append(axes)
+        e12 = np.array(e12)
+        return e12[:, 0, :, None], e12[:, 1, :, None], np.array([a @ b for a, b in e12])
+
+    def rows(self, const, Ra, Rb, d, Ja, Jb, dJ, r, J) -> None:
+        super().rows(const, Ra, Rb, d, Ja, Jb, dJ, r, J)
+        e1, e2, c12 = const
+        E1, E2 = (Ra @ e1)[:, :, 0], (Rb @ e2)[:, :, 0]
+        r[:, 3] = _dot(E1, E2) - c12
+        J[:, 3] = (_cross(E2, E1)[:, None, :] @ dJ[:, 3:])[:, 0]
+
+
+def _relative_rotation_rows(Ra, Rb, Ja, Jb, r, J) -> None:
+    for k in range(len(Ra)):
+        r[k, -3:], J[k, -3:] = _rotation_rows(Ra[k], Rb[k], Ja[k, 3:], Jb[k, 3:])
+
+
+class Prismatic(ClosureType):
+    """``u_i . (p_B - p_A)`` across the axis and the relative rotation ``rho`` (5 rows)."""
+
+    name, n_rows = "prismatic", 5
+    constants = Revolute.constants
+
+    def rows(self, const, Ra, Rb, d, Ja, Jb, dJ, r, J) -> None:
+        # d(u_i . d) = u_i . (v_B - v_A) + (u_i x d) . w_A
+        U = np.swapaxes(Ra @ const[:, :, 1:], 1, 2)  # (k, 2, 3): u_1, u_2
+        di = d[:, None, :]
+        r[:, :2] = np.sum(U * di, axis=-1)
+        J[:, :2] = U @ dJ[:, :3] + _cross(U, di) @ Ja[:, 3:]
+        _relative_rotation_rows(Ra, Rb, Ja, Jb, r, J)
+
+
+class Fixed(_Point):
+    """``p_B - p_A`` and the relative rotation ``rho`` (6 rows)."""
+
+    name, n_rows = "fixed", 6
+
+    def rows(self, const, Ra, Rb, d, Ja, Jb, dJ, r, J) -> None:
+        super().rows(const, Ra, Rb, d, Ja, Jb, dJ, r, J)
+        _relative_rotation_rows(Ra, Rb, Ja, Jb, r, J)
+
+
+#: Loop-joint types, in the order their rows are computed.
+CLOSURE_TYPES: dict[str, ClosureType] = {
+    t.name: t for t in (Revolute(), Prismatic(), Spherical(), Universal(), Fixed())}
+LOOP_TYPES = tuple(CLOSURE_TYPES)
+#: Closure residual rows per loop-joint type (6 minus the joint's degrees of freedom).
+CLOSURE_ROWS = {name: t.n_rows for name, t in CLOSURE_TYPES.items()}
+
+
 class ClosurePlan:
     """Closure rows of a sequence of loop joints, vectorised over the joints of each type.
 
     Built once per sequence (the unit axes and their perpendiculars precomputed); the rows
-    are those of :meth:`LoopJoint.closure_rows` stacked in sequence order.
+    are those of :meth:`~pkm_pin.robot.loops.LoopJoint.closure_rows` stacked in sequence order.
 
     Args:
         loops: The loop joints.
@@ -81,35 +195,21 @@ class ClosurePlan:
 
     def __init__(self, loops):
         self.loops = tuple(loops)
-        sizes = [lj.n_rows for lj in self.loops]
+        sizes = [CLOSURE_ROWS[lj.type] for lj in self.loops]
         self.n_rows = int(sum(sizes))
         offset = np.concatenate([[0], np.cumsum(sizes, dtype=int)])[:-1]
         #: (type, joint indices (slice if all), (k, rows) output rows or None if all, constants)
         self.groups = []
-        types = {lj.type for lj in self.loops}
-        for typ in LOOP_TYPES:
-            idx = np.array([i for i, lj in enumerate(self.loops) if lj.type == typ], dtype=int)
+        single = len({lj.type for lj in self.loops}) == 1
+        for name, typ in CLOSURE_TYPES.items():
+            idx = np.array([i for i, lj in enumerate(self.loops) if lj.type == name], dtype=int)
             if idx.size == 0:
                 continue
-            rows = offset[idx][:, None] + np.arange(CLOSURE_ROWS[typ])
-            const = None
-            if typ in ("revolute", "prismatic"):
-                e = [unit_axes(self.loops[i])[0] for i in idx]
-                # columns e, n1, n2 of each joint (frame A): one batched product R_A B
-                const = np.array([np.column_stack([ei, *perpendicular(ei)]) for ei in e])
-            elif typ == "universal":
-                e12 = []
-                for i in idx:
-                    axes = unit_axes(self.loops[i])
-                    if axes.shape != (2, 3):
-                        raise UrdfError(f"universal loop joint {self.loops[i].name!r} needs two "
-                                        f"axes, got {self.loops[i].axis}")
-                    e12.append(axes)
-                e12 = np.array(e12)
-                const = (e12[:, 0, :, None], e12[:, 1, :, None], np.array([a @ b for a, b in e12]))
-            if len(types) == 1:  # one type: plain slices, the output seen as (k, rows)
-                idx, rows = slice(None), None
-            self.groups.append((typ, idx, rows, const))
+            const = typ.constants([self.loops[i] for i in idx])
+            if single:  # one type: plain slices, the output seen as (k, rows)
+                self.groups.append((typ, slice(None), None, const))
+            else:
+                self.groups.append((typ, idx, offset[idx][:, None] + np.arange(typ.n_rows), const))
 
     def rows(self, Ra, pa, Rb, pb, Ja, Jb) -> tuple[np.ndarray, np.ndarray]:
         """Stacked closure residual and Jacobian.
@@ -134,27 +234,7 @@ class ClosurePlan:
                 r_, J_ = r.reshape(k, -1), J.reshape(k, -1, nv)
             else:
                 r_, J_ = np.empty(rows.shape), np.empty(rows.shape + (nv,))
-            if typ in ("spherical", "fixed", "universal", "revolute"):
-                r_[:, 0:3] = d[idx]
-                J_[:, 0:3] = dJ[idx, :3]
-            if typ == "revolute":
-                B = Ra[idx] @ const
-                b = (Rb[idx] @ const[:, :, :1])[:, :, 0]
-                _swing_rows(B, b, dJ[idx, 3:], r_[:, 3:], J_[:, 3:])
-            elif typ == "universal":
-                e1, e2, c12 = const
-                E1, E2 = (Ra[idx] @ e1)[:, :, 0], (Rb[idx] @ e2)[:, :, 0]
-                r_[:, 3] = _dot(E1, E2) - c12
-                J_[:, 3] = (_cross(E2, E1)[:, None, :] @ dJ[idx, 3:])[:, 0]
-            elif typ == "prismatic":  # d(u_i . d) = u_i . (v_B - v_A) + (u_i x d) . w_A
-                U = np.swapaxes(Ra[idx] @ const[:, :, 1:], 1, 2)  # (k, 2, 3): u_1, u_2
-                di = d[idx][:, None, :]
-                r_[:, :2] = np.sum(U * di, axis=-1)
-                J_[:, :2] = U @ dJ[idx, :3] + _cross(U, di) @ Ja[idx, 3:]
-            if typ in ("prismatic", "fixed"):
-                ii = np.arange(len(self.loops))[idx]
-                for k, i in enumerate(ii):
-                    r_[k, -3:], J_[k, -3:] = _rotation_rows(Ra[i], Rb[i], Ja[i, 3:], Jb[i, 3:])
+            typ.rows(const, Ra[idx], Rb[idx], d[idx], Ja[idx], Jb[idx], dJ[idx], r_, J_)
             if rows is not None:
                 r[rows], J[rows] = r_, J_
         return r, J
@@ -172,7 +252,6 @@ def _swing_rows(B, b, dw, r, J) -> None:
 
     r_i = u_i . t, t = g(c) (a x b), g = phi / sin(phi), c = a . b = cos(phi); with
     w_i = u_i x a: r_i = g w_i . b and dr_i = [g'(c) (w_i . b) (b x a) + g (b x w_i)] . dw."""
-    k = len(b)
     C = np.swapaxes(skew(b) @ B, 1, 2)
     # C (k, 3, 3) rows b x a, b x u_1, b x u_2; D (k, 3): b . a, b . u_1, b . u_2
     D = (b[:, None, :] @ B)[:, 0]
