@@ -7,7 +7,8 @@
 * :func:`rotate_twists`: columns ``[v; w]`` expressed in a frame turned to world axes,
   ``[R v; R w]`` (seed eq. 1-3: ``H = [R S_v; R S_w]``);
 * :func:`perpendicular` and :func:`orthonormal_frame`: unit vectors across an axis;
-* :func:`joint_placements`: pinocchio's joint placements ``oMi`` as arrays;
+* :func:`joint_placements`, :func:`to_world`: pinocchio's joint placements ``oMi`` as arrays,
+  and points given in joint frames placed in the world;
 * :func:`frame_index`: a frame's index by name, with the package's error for unknown names.
 
 Lengths in m, rotations as 3x3 matrices whose columns are the frame's axes in world.
@@ -21,7 +22,7 @@ import pinocchio as pin
 from pkm_pin.errors import UnknownNameError
 
 __all__ = ["G", "G_batch", "frame_index", "joint_placements", "orthonormal_frame",
-           "perpendicular", "rotate_twists", "skew"]
+           "perpendicular", "rotate_twists", "skew", "to_world"]
 
 
 def G(d) -> np.ndarray:
@@ -103,6 +104,13 @@ def joint_placements(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
     R = np.array([M.rotation for M in data.oMi])
     t = np.array([M.translation for M in data.oMi])
     return R, t
+
+
+def to_world(R, t, joints, local) -> np.ndarray:
+    """World positions ``R_j p + t_j`` (m) of points ``local`` (n, 3) given in the frames of
+    ``joints`` (n,), from :func:`joint_placements` ``(R, t)``."""
+    j = np.asarray(joints)
+    return np.einsum("nij,nj->ni", R[j], np.asarray(local, float)) + t[j]
 
 
 def frame_index(model: pin.Model, name: str) -> int:

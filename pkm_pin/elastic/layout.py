@@ -17,7 +17,7 @@ import pinocchio as pin
 from pkm_pin.elastic.connections import Connection, loop_connections, tree_connections
 from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import GeometryError, SpecError, UnknownNameError
-from pkm_pin.geometry import joint_placements
+from pkm_pin.geometry import joint_placements, to_world
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.inertia import link_inertias
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
@@ -271,7 +271,7 @@ class _Builder:
         data = model.createData()
         pin.forwardKinematics(model, data, np.asarray(self.robot.q0, float))
         R0, t0 = joint_placements(data)
-        nodes_world = np.einsum("nij,nj->ni", R0[node_joint], nodes_local) + t0[node_joint]
+        nodes_world = to_world(R0, t0, node_joint, nodes_local)
 
         def attach(link, p_local):
             """Node of the owner body nearest to a point given in the link's joint frame."""

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.beam import element_frames
-from pkm_pin.geometry import G, joint_placements, rotate_twists
+from pkm_pin.geometry import G, joint_placements, rotate_twists, to_world
 from pkm_pin.errors import GeometryError, OptionError
 from pkm_pin.elastic.layout import MIN_LENGTH, Layout
 
@@ -43,8 +43,7 @@ class Structure:
 
     def to_world(self, joint_ids, local):
         """World positions of points given in joint frames: ``R_j p + t_j`` (m)."""
-        j = np.asarray(joint_ids)
-        return np.einsum("nij,nj->ni", self.joint_R[j], np.asarray(local)) + self.joint_t[j]
+        return to_world(self.joint_R, self.joint_t, joint_ids, local)
 
     def frame_point(self, name: str) -> np.ndarray:
         """World position of a frame's origin (m)."""
@@ -99,7 +98,7 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     data = model.createData() if data is None else data
     pin.forwardKinematics(model, data, q)
     R, t = joint_placements(data)
-    nodes = np.einsum("nij,nj->ni", R[layout.node_joint], layout.node_local) + t[layout.node_joint]
+    nodes = to_world(R, t, layout.node_joint, layout.node_local)
     el = layout.elements
     if len(el):
         # element axes are fixed in the frame of their link's joint: rotate them once per pose
