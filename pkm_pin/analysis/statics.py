@@ -15,6 +15,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from pkm_pin.errors import MechanismError, OptionError
+from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.linalg import stiffness_null_space, zero_stiffness
 from pkm_pin._blas import limited_blas
@@ -29,12 +30,14 @@ class Deflection:
         x: (n_raw,) raw displacements (every node, every joint coordinate).
         nodal: (n_nodes, 6) node displacements ``[ux uy uz rx ry rz]`` (m, rad), world axes.
         model: the model it was computed on.
+        forces: (n_raw,) the nodal loads applied (wrenches and gravity).
     """
 
     loads: tuple
     x: np.ndarray
     nodal: np.ndarray
     model: ElasticModel
+    forces: np.ndarray | None = None
 
     def displacement(self, frame: str) -> np.ndarray:
         """Displacement ``[ux uy uz rx ry rz]`` (m, rad) of a frame's origin, world axes."""
@@ -42,6 +45,8 @@ class Deflection:
 
     def energy(self) -> float:
         """Strain energy ``1/2 f^T x`` (J)."""
+        if self.forces is not None:
+            return 0.5 * float(self.forces @ self.x)
         return 0.5 * float(sum(np.dot(w, self.displacement(f)) for f, w in self.loads))
 
 
@@ -73,31 +78,53 @@ def _solve(model: ElasticModel, fz):
     return c.recover(sla.cho_solve(cf, fc), fz)
 
 
-def load_vector(model: ElasticModel, loads) -> np.ndarray:
-    """(n_z,) generalized load of wrenches ``[(frame, wrench), ...]``."""
+def raw_loads(model: ElasticModel, loads, gravity=False) -> np.ndarray:
+    """(n_raw,) nodal loads of wrenches ``[(frame, wrench), ...]`` and optionally gravity.
+
+    Args:
+        model: The elastic model.
+        loads: ``[(frame, [Fx Fy Fz Cx Cy Cz]), ...]`` (N, N m, world, at the frame origin).
+        gravity: False, True (the robot model's gravity, consistent beam loads, see
+            :mod:`pkm_pin.elastic.loads`) or a (3,) gravity vector (m/s^2, world).
+    """
     f = np.zeros(model.layout.n_raw)
     for frame, w in loads:
         f += model.frame_map(frame).T @ _wrench(w)
-    return model.elimination.restrict(f)
+    if gravity is not False and gravity is not None:
+        f += gravity_loads(model, None if gravity is True else np.asarray(gravity, float))
+    return f
+
+
+def load_vector(model: ElasticModel, loads, gravity=False) -> np.ndarray:
+    """(n_z,) generalized load ``T^T f`` of wrenches at frames (and gravity, see
+    :func:`raw_loads`)."""
+    return model.elimination.restrict(raw_loads(model, loads, gravity))
 
 
 @limited_blas
-def static_deflection(model: ElasticModel, loads) -> Deflection:
-    """Deflection under wrenches at frames.
+def static_deflection(model: ElasticModel, loads=(), *, gravity=False) -> Deflection:
+    """Deflection under wrenches at frames and, optionally, the self-weight.
+
+    ``K y = T_s^T T^T f``: exact in statics with either condensation.
 
     Args:
         model: the elastic model.
         loads: ``[(frame, [Fx Fy Fz Cx Cy Cz]), ...]`` (N, N m, world axes, at the frame origin),
-            or a dict frame -> wrench.
+            or a dict frame -> wrench; may be empty with ``gravity``.
+        gravity: False, True (the robot's gravity, -9.81 m/s^2 along z unless its model says
+            otherwise: the sag under self-weight with consistent beam loads, rigid bodies and
+            point masses at their centres) or a (3,) gravity vector (m/s^2).
 
     Returns:
         The :class:`Deflection`.
     """
     loads = tuple((f, _wrench(w)) for f, w in (loads.items() if isinstance(loads, dict) else loads))
-    z = _solve(model, load_vector(model, loads))
+    f = raw_loads(model, loads, gravity)
+    z = _solve(model, model.elimination.restrict(f))
     x = model.elimination.apply(z)
     x.setflags(write=False)
-    return Deflection(loads, x, x[: 6 * model.layout.n_nodes].reshape(-1, 6), model)
+    f.setflags(write=False)
+    return Deflection(loads, x, x[: 6 * model.layout.n_nodes].reshape(-1, 6), model, f)
 
 
 @limited_blas

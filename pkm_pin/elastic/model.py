@@ -63,6 +63,16 @@ class ElasticModel:
         """Raw DOFs ``x = T T_s y`` of (n,) or (n, k) independent coordinates."""
         return self.elimination.apply(self.condensation.apply(y))
 
+    @property
+    def coordinate_dofs(self) -> np.ndarray:
+        """(n,) raw DOF of each independent coordinate ``y`` (each is one raw DOF: a nodal
+        component of a master node, or a joint coordinate)."""
+        el = self.elimination
+        raw_of_z = np.empty(el.n, dtype=int)
+        ok = el.z_of_raw >= 0
+        raw_of_z[el.z_of_raw[ok]] = np.flatnonzero(ok)
+        return raw_of_z[self.condensation.keep]
+
     def node_displacements(self, x_raw):
         """(n_nodes, 6) ``[ux uy uz rx ry rz]`` of every node (m, rad) from raw DOFs."""
         return np.asarray(x_raw)[: 6 * self.layout.n_nodes].reshape(-1, 6)
@@ -79,6 +89,13 @@ class ElasticModel:
         Gf = G(st.frame_point(frame) - st.nodes[node])
         cols = 6 * node + np.arange(6)
         return sp.csr_matrix((Gf.ravel(), (np.repeat(np.arange(6), 6), np.tile(cols, 6))), shape=(6, lay.n_raw))
+
+    def frame_displacement(self, frame: str, x_raw) -> np.ndarray:
+        """Displacement ``[u; r]`` (6,) of a frame's origin from raw DOFs (n_raw,): the
+        frame's node carried by ``G(P - x_node)`` (same as ``frame_map(frame) @ x_raw``)."""
+        node, _ = self.layout.frames[frame]
+        st = self.structure
+        return G(st.frame_point(frame) - st.nodes[node]) @ np.asarray(x_raw)[6 * node:6 * node + 6]
 
     def labels(self) -> list[str]:
         """Names of the independent coordinates ``z`` (before condensation)."""

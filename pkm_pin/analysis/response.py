@@ -1,0 +1,164 @@
+"""The result of an elastic response along a motion: time series and their summary.
+
+Deviation ``[ux uy uz rx ry rz]`` of a frame from its rigid motion (m, rad, world axes); rigid
+and elastic frame paths (m); actuator torques rigid vs elastic (N m or N). Summary:
+
+* ``peak_deviation_m``, ``rms_deviation_m``: largest and RMS translation ``|u|`` during the motion;
+* ``peak_rotation_rad``: largest ``|r|`` during the motion;
+* ``static_deviation``: the equilibrium at the final pose (the gravity sag) that the vibration
+  after the stop decays to;
+* ``residual_amplitude_m``: largest ``|u - u_static|`` after the stop (the residual vibration);
+* ``settling_time_s``: time after the stop from which ``|u - u_static|`` stays within the band
+  (``band`` x ``peak_deviation_m``); None when the record ends outside it;
+* ``dominant_mode``: the mode (1-based, of the final pose) that carries most of the frame's
+  residual vibration, with its frequency.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pkm_pin.analysis.modal import lowest_eigenpairs
+from pkm_pin.elastic.loads import motion_loads
+
+__all__ = ["Response", "summarize"]
+
+AXES = ("ux", "uy", "uz", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True, eq=False)
+class Response:
+    """Elastic response of a robot along a rigid motion (see the module doc for the summary).
+
+    Attributes:
+        t: (n,) times (s); t_stop: end of the motion (s).
+        frame: the frame whose deviation is reported.
+        deviation: (n, 6) ``[u; r]`` of the frame from its rigid motion (m, rad, world).
+        rigid_position: (n, 3) rigid path of the frame origin (m); elastic_position: rigid +
+            the deviation's translation.
+        joints: actuated joint names; rigid_torque, elastic_torque: (n, n_a) (N m, N).
+        options: the :class:`~pkm_pin.analysis.dynamics.DynamicsOptions` used.
+        timing: seconds spent per stage (model rebuild, loads, integration, outputs); not part
+            of :meth:`to_dict` (results are reproducible, timings are not).
+    """
+
+    t: np.ndarray
+    t_stop: float
+    frame: str
+    deviation: np.ndarray
+    rigid_position: np.ndarray
+    joints: tuple
+    rigid_torque: np.ndarray
+    elastic_torque: np.ndarray
+    peak_deviation_m: float
+    rms_deviation_m: float
+    peak_rotation_rad: float
+    static_deviation: np.ndarray
+    residual_amplitude_m: float | None
+    settling_time_s: float | None
+    dominant_mode: int | None
+    dominant_frequency_hz: float | None
+    options: object = None
+    timing: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def elastic_position(self) -> np.ndarray:
+        """(n, 3) elastic path of the frame origin: rigid path + deviation (m)."""
+        return self.rigid_position + self.deviation[:, :3]
+
+    @property
+    def moving(self) -> np.ndarray:
+        """(n,) True during the motion."""
+        return self.t <= self.t_stop + 1e-12
+
+    def to_dict(self, series: bool = True) -> dict:
+        """JSON-ready dict (lists; NaN-free); ``series=False`` leaves the time series out."""
+        out = {
+            "frame": self.frame, "t_stop_s": self.t_stop, "joints": list(self.joints),
+            "peak_deviation_m": self.peak_deviation_m, "rms_deviation_m": self.rms_deviation_m,
+            "peak_rotation_rad": self.peak_rotation_rad,
+            "static_deviation": self.static_deviation.tolist(),
+            "residual_amplitude_m": self.residual_amplitude_m,
+            "settling_time_s": self.settling_time_s, "dominant_mode": self.dominant_mode,
+            "dominant_frequency_hz": self.dominant_frequency_hz,
+            "peak_torque_difference": np.abs(self.elastic_torque - self.rigid_torque)
+            .max(axis=0, initial=0.0).tolist(),
+        }
+        if series:
+            out.update(t=self.t.tolist(), deviation=self.deviation.tolist(),
+                       rigid_position=self.rigid_position.tolist(),
+                       elastic_position=self.elastic_position.tolist(),
+                       rigid_torque=self.rigid_torque.tolist(),
+                       elastic_torque=self.elastic_torque.tolist())
+        return out
+
+    def save_csv(self, path) -> Path:
+        """Write the time series (one row per sample) to a CSV file."""
+        path = Path(path)
+        head = (["t"] + [f"deviation_{a}" for a in AXES]
+                + [f"rigid_{c}" for c in "xyz"] + [f"elastic_{c}" for c in "xyz"]
+                + [f"rigid_torque_{j}" for j in self.joints]
+                + [f"elastic_torque_{j}" for j in self.joints])
+        rows = np.column_stack([self.t, self.deviation, self.rigid_position,
+                                self.elastic_position, self.rigid_torque, self.elastic_torque])
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(head)
+            w.writerows([[f"{v:.10g}" for v in r] for r in rows])
+        return path
+
+
+def _static_final(model, gravity) -> tuple[np.ndarray, np.ndarray]:
+    """Equilibrium (y coordinates) at the final pose at rest, and the frame deviation there."""
+    nv = model.layout.robot.model.nv
+    f_raw = motion_loads(model, model.q, np.zeros(nv), np.zeros(nv), gravity=gravity)
+    f = model.condensation.reduce_load(model.elimination.restrict(f_raw))
+    return np.linalg.solve(model.K, f)
+
+
+def _dominant(model, frame, du, dud, count: int = 10):
+    """(1-based mode, Hz) of the final model's mode carrying most of the frame's vibration."""
+    k = min(count, model.n_dofs)
+    w2, V, _, _ = lowest_eigenpairs(model.K, model.M, k)
+    w = np.sqrt(np.maximum(w2, 1e-300))
+    MV = model.M @ V
+    eta, etad = MV.T @ du, MV.T @ dud
+    amp = np.hypot(eta, etad / w)
+    reach = np.linalg.norm((model.frame_map(frame) @ model.expand(V))[:3], axis=0)
+    i = int(np.argmax(amp * reach))
+    return i + 1, float(w[i] / (2 * np.pi))
+
+
+def summarize(trajectory, frame, dev, rigid_pos, rigid, tau_el, names, options, timing, *,
+              final_model, final_state) -> Response:
+    """The :class:`Response` of the sampled series (see the module doc for the summary)."""
+    t = trajectory.t
+    moving = trajectory.moving
+    u = np.linalg.norm(dev[:, :3], axis=1)
+    peak = float(u[moving].max())
+    rms = float(np.sqrt(np.mean(u[moving] ** 2)))
+    rot = float(np.linalg.norm(dev[:, 3:], axis=1)[moving].max())
+    y_static = _static_final(final_model, None if options.gravity else np.zeros(3))
+    static_dev = final_model.frame_map(frame) @ final_model.expand(y_static)
+    after = ~moving
+    residual = settling = None
+    mode = freq = None
+    if after.any():
+        e = np.linalg.norm(dev[after, :3] - static_dev[:3], axis=1)
+        residual = float(e.max())
+        outside = np.flatnonzero(e > options.band * peak)
+        if outside.size == 0:
+            settling = 0.0
+        elif outside[-1] < e.size - 1:
+            settling = float(t[after][outside[-1] + 1] - trajectory.t_stop)
+        u_end, ud_end = final_state
+        mode, freq = _dominant(final_model, frame, u_end - y_static, ud_end)
+    for a in (dev, rigid_pos, tau_el, static_dev):
+        a.setflags(write=False)
+    return Response(t, float(trajectory.t_stop), frame, dev, rigid_pos, tuple(names),
+                    rigid.torque, tau_el, peak, rms, rot, static_dev, residual, settling, mode,
+                    freq, options, dict(timing))
