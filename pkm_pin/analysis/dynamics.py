@@ -202,6 +202,7 @@ def elastic_response(layout, trajectory, *, frame: str, options: DynamicsOptions
     t = trajectory.t
     n, dt = t.size, trajectory.dt
     dev, tau_el = np.empty((n, 6)), np.empty((n, len(names)))
+    nodal = np.empty((n, layout.n_nodes, 6))
     rigid_pos = np.empty((n, 3))
     timing = {"model": 0.0, "loads": 0.0, "integration": 0.0, "outputs": 0.0}
     state, first_w2, w2 = None, None, None
@@ -239,6 +240,7 @@ def elastic_response(layout, trajectory, *, frame: str, options: DynamicsOptions
         t3 = time.perf_counter()
         x, xdd = model.expand(np.column_stack([u, udd])).T
         dev[k] = model.frame_displacement(frame, x)
+        nodal[k] = model.node_displacements(x)
         rigid_pos[k] = model.structure.frame_point(frame)
         dx = _actuator_motion(model, data, _mechanism_rates(robot, q, vi))
         extra = dx.T @ (_raw_mass(model) @ xdd)
@@ -252,7 +254,7 @@ def elastic_response(layout, trajectory, *, frame: str, options: DynamicsOptions
             progress(k + 1, n)
     _warn_resolution(first_w2, dt)
     return summarize(trajectory, frame, dev, rigid_pos, rigid, tau_el, names, options, timing,
-                     final_model=state.model, final_state=(state.u, state.ud))
+                     final_model=state.model, final_state=(state.u, state.ud), nodal=nodal)
 
 
 def _raw_mass(model):

@@ -41,6 +41,10 @@ class Response:
         rigid_position: (n, 3) rigid path of the frame origin (m); elastic_position: rigid +
             the deviation's translation.
         joints: actuated joint names; rigid_torque, elastic_torque: (n, n_a) (N m, N).
+        q: (n, nq) the rigid configurations.
+        nodal: (n, n_nodes, 6) elastic displacement ``[u; r]`` of every node of the layout
+            (world axes, m and rad), for the viewer.
+        layout: the elastic layout the response was computed on.
         options: the :class:`~pkm_pin.analysis.dynamics.DynamicsOptions` used.
         timing: seconds spent per stage (model rebuild, loads, integration, outputs); not part
             of :meth:`to_dict` (results are reproducible, timings are not).
@@ -62,6 +66,9 @@ class Response:
     settling_time_s: float | None
     dominant_mode: int | None
     dominant_frequency_hz: float | None
+    q: np.ndarray | None = None
+    nodal: np.ndarray | None = None
+    layout: object = None
     options: object = None
     timing: dict = field(default_factory=dict, compare=False)
 
@@ -134,7 +141,7 @@ def _dominant(model, frame, du, dud, count: int = 10):
 
 
 def summarize(trajectory, frame, dev, rigid_pos, rigid, tau_el, names, options, timing, *,
-              final_model, final_state) -> Response:
+              final_model, final_state, nodal=None) -> Response:
     """The :class:`Response` of the sampled series (see the module doc for the summary)."""
     t = trajectory.t
     moving = trajectory.moving
@@ -161,4 +168,4 @@ def summarize(trajectory, frame, dev, rigid_pos, rigid, tau_el, names, options, 
         a.setflags(write=False)
     return Response(t, float(trajectory.t_stop), frame, dev, rigid_pos, tuple(names),
                     rigid.torque, tau_el, peak, rms, rot, static_dev, residual, settling, mode,
-                    freq, options, dict(timing))
+                    freq, trajectory.q, nodal, final_model.layout, options, dict(timing))
