@@ -51,7 +51,12 @@ from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
 DATA = Path(__file__).parent / "data"
 STEEL = Material.from_nu(2.1e11, 0.3, 7850.0)
-RTOL = 1e-10  # round-off: max |difference| / max |entry|
+# round-off: max |difference| / max |entry|, per case (measured at the neutral / generic
+# configuration: case a 4.3e-16 (theta of eq. 11: 5.7e-16), case c 2.4e-16, case b 1.9e-13:
+# case b condenses a 7x7 (u_1^2, theta) block of condition number ~3e4, here and in the pipeline)
+RTOL_A = 2e-15
+RTOL_C = 1e-15
+RTOL_B = 5e-13
 
 I3, O3 = np.eye(3), np.zeros((3, 3))
 
@@ -364,13 +369,13 @@ def test_case_a_stiffness(generic):
     np.testing.assert_allclose(model.structure.conn_H[[c.name for c in lay.connections].index("jp")],
                                ref["H"], atol=1e-14)
     Tm = seed_map(model, nR, nb[-1])
-    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL
+    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL_A
     # the condensed joint angle follows eq. 11: theta = Y^1 u_1^1 + Y^2 u_2^2
     T = model.elimination.T.toarray()
     theta = T[[c for c in lay.connections if c.name == "jp"][0].dof0] @ model.condensation.Ts
     Y1, Y2 = ref["Y"]
     np.testing.assert_allclose(theta, (np.hstack([Y1, Y2]) @ Tm).ravel(), rtol=0,
-                               atol=1e-10 * np.abs(theta).max())
+                               atol=RTOL_A * np.abs(theta).max())
 
 
 @pytest.mark.parametrize("generic", GENERIC, ids=IDS)
@@ -379,7 +384,7 @@ def test_case_a_mass_guyan(generic):
     ref = seed_case_a(generic)
     lay = model.layout
     Tm = seed_map(model, lay.body("R").nodes[0], lay.body("beam").nodes[-1])
-    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL
+    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL_A
 
 
 def test_case_a_condensation_none_is_the_same_energy():
@@ -396,7 +401,7 @@ def test_case_a_condensation_none_is_the_same_energy():
     Kc = K[np.ix_(keep, keep)] - np.outer(K[keep, z_theta], K[z_theta, keep]) / K[z_theta, z_theta]
     rows = np.r_[6 * nR + np.arange(6), 6 * nt + np.arange(6)]
     Tm = T[rows][:, keep]
-    assert rel_err(Kc, Tm.T @ seed_case_a(True)["K"] @ Tm) < RTOL
+    assert rel_err(Kc, Tm.T @ seed_case_a(True)["K"] @ Tm) < RTOL_A
 
 
 # --------------------------------------------------------------------------- case c
@@ -435,8 +440,8 @@ def test_case_c_stiffness_and_mass(generic):
     A, P, x2 = ref["nodes"]
     check_nodes(model, {nb[0]: A, nb[-1]: P, n2: x2})
     Tm = seed_map(model, nb[0], n2)
-    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL
-    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL
+    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL_C
+    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL_C
 
 
 def test_section_axes_follow_link_axes():
@@ -446,6 +451,7 @@ def test_section_axes_follow_link_axes():
         pose, _, _ = forward(CASES[case][0], root, angles)
         b = model.layout.body(link)
         el = [k for k, (n1, _) in enumerate(model.layout.elements) if n1 in b.nodes]
+        assert len(el) == 1  # elements=1: one beam element per flexible link
         for k in el:
             np.testing.assert_allclose(model.structure.el_R[k], beam_axes(pose, link), atol=1e-12)
 
@@ -526,8 +532,8 @@ def test_case_b_stiffness_and_mass(generic):
     A, P, tip = ref["nodes"]
     check_nodes(model, {n1[0]: A, n1[-1]: P, n2[0]: P, n2[-1]: tip})
     Tm = seed_map(model, n1[0], n2[-1])
-    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL
-    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL
+    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL_B
+    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL_B
 
 
 @pytest.mark.parametrize("generic", GENERIC, ids=IDS)
@@ -542,7 +548,7 @@ def test_case_b_seed_route_rederived(generic):
     x0, m0, I0 = com(CASES["b"][0], pose, "R0")
     G0 = G_of(x0 - points["j0"])
     Mb[:6, :6] -= G0.T @ dyad(m0, I0) @ G0
-    assert rel_err(K, ref["K"]) < RTOL
-    assert rel_err(M, Mb) < RTOL
+    assert rel_err(K, ref["K"]) < RTOL_B
+    assert rel_err(M, Mb) < RTOL_B
     Kp, _ = seed_case_b_chain(ref, printed=True)
     assert rel_err(Kp, ref["K"]) > 1e-3

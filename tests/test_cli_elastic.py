@@ -1,4 +1,5 @@
-"""Tests of the ``pkm-pin`` command line (pkm_pin.cli), run in-process through ``main(argv)``."""
+"""``pkm-pin modes``, ``static``, ``compliance``, ``robots`` and ``--help`` (pkm_pin.cli.elastic),
+run in-process through ``main(argv)``."""
 
 from __future__ import annotations
 
@@ -120,7 +121,12 @@ def test_modes_default_spec_text(capsys):
     assert "embedded default" in err and "note" in err
     rows = [line.split() for line in out.splitlines()]
     rows = [r for r in rows if len(r) == 2 and r[0].isdigit()]
-    assert [r[0] for r in rows] == ["1", "2", "3"] and all(float(r[1]) > 0 for r in rows)
+    assert [r[0] for r in rows] == ["1", "2", "3"]
+    # the printed values (4 decimals) are the API's frequencies
+    robot = pp.load_robot("ur5", geometry=True)
+    api = pp.compute_modes(pp.build_model(pp.build_layout(robot, pp.default_spec(robot))), 3)
+    np.testing.assert_allclose([float(r[1]) for r in rows], api.frequencies_hz, rtol=0,
+                               atol=5.01e-5)
     assert "Hz" in out and "ur5" in out
 
 
@@ -131,7 +137,8 @@ def test_modes_default_spec_json_equals_api(capsys):
     api = pp.compute_modes(model, 4)
     assert d["spec"] == "embedded defaults" and d["robot"] == "ur5" and d["n_zero"] == api.n_zero
     assert d["q"] == list(robot.q0) and d["n_dofs"] == model.n_dofs
-    np.testing.assert_allclose(d["frequencies_hz"], api.frequencies_hz, rtol=1e-9)
+    # JSON floats round-trip: the same computation gives the same numbers (measured: bitwise)
+    np.testing.assert_allclose(d["frequencies_hz"], api.frequencies_hz, rtol=1e-14)
 
 
 def test_modes_spec_json_equals_api(capsys, spec_files, api_model):
@@ -142,7 +149,7 @@ def test_modes_spec_json_equals_api(capsys, spec_files, api_model):
     assert (d["mass"], d["condensation"]) == ("consistent", "cammarata")
     assert d["n_dofs"] == api_model.n_dofs and len(d["frequencies_hz"]) == 10
     np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(api_model, 10).frequencies_hz,
-                               rtol=1e-9)
+                               rtol=1e-14)
 
 
 def test_modes_spec_is_honoured(capsys, spec_files, tmp_path):
@@ -164,7 +171,7 @@ def test_modes_mass_and_condensation(capsys, spec_files, api_model):
     model = pp.build_model(api_model.layout, api_model.q, mass="lumped", condensation="none")
     assert d["n_dofs"] == model.n_dofs
     np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(model, 3).frequencies_hz,
-                               rtol=1e-9)
+                               rtol=1e-14)
 
 
 def test_q_separators(capsys, spec_files):
@@ -185,29 +192,49 @@ def test_static_json_equals_api(capsys, spec_files, api_model):
         assert key in d
     assert d["frame"] == "tool0" and d["wrench"] == [0, 0, -100, 0, 0, 0]
     api = pp.static_deflection(api_model, [("tool0", [0, 0, -100, 0, 0, 0])])
-    np.testing.assert_allclose(d["displacement"], api.displacement("tool0"), rtol=1e-9, atol=1e-15)
+    u = api.displacement("tool0")
+    np.testing.assert_allclose(d["displacement"], u, rtol=1e-14, atol=1e-14 * np.abs(u).max())
     assert d["displacement"][2] < 0  # pushed down, moves down
+    # strain energy = work of the load / 2 (Clapeyron)
+    assert d["energy_j"] == pytest.approx(0.5 * np.dot([0, 0, -100, 0, 0, 0], u), rel=1e-12)
 
 
-def test_static_text(capsys, spec_files):
+def test_static_text(capsys, spec_files, api_model):
     code, out, _ = run(capsys, "static", "ur5", "--spec", spec_files[0], "--frame", "tool0",
                        "--wrench", WRENCH)
     assert code == 0
-    for label, unit in (("ux", " m"), ("uz", " m"), ("rx", " rad"), ("rz", " rad")):
+    # no --q: the robot's q0; the printed values (7 significant digits) are the API's
+    model = pp.build_model(api_model.layout, api_model.layout.robot.q0)
+    u = pp.static_deflection(model, [("tool0", [0, 0, -100, 0, 0, 0])]).displacement("tool0")
+    printed = []
+    for label, unit in zip(("ux", "uy", "uz", "rx", "ry", "rz"), (" m",) * 3 + (" rad",) * 3):
         line = next(x for x in out.splitlines() if x.split()[:1] == [label])
-        assert line.endswith(unit) and float(line.split()[1]) == float(line.split()[1])
+        assert line.endswith(unit), line
+        printed.append(float(line.split()[1]))
+    np.testing.assert_allclose(printed, u, rtol=5.01e-7, atol=1e-12 * np.abs(u).max())
+    energy = next(x for x in out.splitlines() if "strain energy" in x).split()[2]
+    assert float(energy) == pytest.approx(0.5 * 100 * -u[2], rel=5.01e-7)  # W = F . u / 2
 
 
 def test_compliance(capsys, spec_files, api_model):
     d = run_json(capsys, "compliance", "ur5", "--spec", spec_files[0], "--q", Q, "--frame", "tool0")
     C = np.array(d["compliance"])
     assert C.shape == (6, 6) and d["frame"] == "tool0" and "units" in d
-    np.testing.assert_allclose(C, C.T, atol=1e-15)
+    assert np.array_equal(C, C.T)  # symmetrised (Maxwell-Betti)
     assert np.all(np.linalg.eigvalsh(C) > 0)
     u = pp.static_deflection(api_model, [("tool0", [0, 0, -100, 0, 0, 0])]).displacement("tool0")
-    np.testing.assert_allclose(C @ [0, 0, -100, 0, 0, 0], u, rtol=1e-7, atol=1e-14)
+    # one column of C is the deflection under that unit load (measured 2.4e-16 relative)
+    np.testing.assert_allclose(C @ [0, 0, -100, 0, 0, 0], u, rtol=0, atol=1e-12 * np.abs(u).max())
     code, out, _ = run(capsys, "compliance", "ur5", "--spec", spec_files[0], "--frame", "tool0")
-    assert code == 0 and "m/N" in out and len([x for x in out.splitlines() if "e-" in x]) >= 6
+    assert code == 0 and "m/N" in out
+    # the printed table (5 significant digits, no --q: at q0) is the API's compliance
+    labels = ["ux", "uy", "uz", "rx", "ry", "rz"]
+    rows = [x.split() for x in out.splitlines() if x.split()[:1] and x.split()[0] in labels]
+    assert [r[0] for r in rows] == labels
+    model = pp.build_model(api_model.layout, api_model.layout.robot.q0)
+    C0 = pp.cartesian_compliance(model, "tool0")
+    np.testing.assert_allclose(np.array([r[1:] for r in rows], float), C0, rtol=5.01e-5,
+                               atol=1e-12 * np.abs(C0).max())
 
 
 # ---------------------------------------------------------------------------------- errors

@@ -1,10 +1,16 @@
-"""``pkm-pin ik`` and ``pkm-pin map`` (in-process)."""
+"""``pkm-pin ik`` and ``pkm-pin map`` (pkm_pin.cli.pkm) and the PKMs through ``modes``/``static``
+(in-process)."""
 
 import json
 
 import numpy as np
+import pytest
 
+import pkm_pin as pp
+from pkm_pin.analysis.sweep import frequency_map
 from pkm_pin.cli import main
+from pkm_pin.kinematics.residuals import closure_residual, task_residual
+from pkm_pin.spec.resolve import resolve_spec
 
 
 def run(capsys, *argv):
@@ -23,8 +29,15 @@ def test_ik_closes_the_loops_and_reaches_the_pose(capsys):
     code, out, _ = run(capsys, "ik", "schoenflies_3t1r", "--pose", "0.05 -0.02 -0.55 0.3", "--json")
     assert code == 0
     d = json.loads(out)
-    assert d["closure_residual"] <= 1e-10 and d["task_residual"] <= 1e-10
+    # the IKP ends at round-off (tol 1e-12 plus a polishing step; measured 2e-16)
+    assert d["closure_residual"] <= 1e-15 and d["task_residual"] <= 1e-15
     assert set(d["task"]["dofs"]) == {"x", "y", "z", "rz"} and len(d["q"]) > 4
+    # the printed q itself closes the loops and puts the platform on the pose
+    robot = pp.load_robot("schoenflies_3t1r", geometry=False)
+    q = np.array(d["q"])
+    assert np.abs(closure_residual(robot, q)).max() <= 1e-15
+    assert np.abs(task_residual(robot, q, [0.05, -0.02, -0.55, 0.3])).max() <= 1e-15
+    assert [d["joints"][n] for n in robot.model.names[1:]] == d["q"]
     code, out, _ = run(capsys, "ik", "schoenflies_3t1r", "--pose", "0.05 -0.02 -0.55 0.3")
     assert code == 0 and "loops closed" in out
 
@@ -43,10 +56,18 @@ def test_modes_and_static_of_the_pkm(capsys):
     d = json.loads(out)
     assert code == 0 and len(d["frequencies_hz"]) == 10 and d["n_zero"] == 0
     assert d["spec"].endswith("schoenflies_3t1r.toml")
+    # the API at home with the shipped spec gives the same numbers
+    robot = pp.load_robot("schoenflies_3t1r", geometry=False)
+    model = pp.build_model(pp.build_layout(robot, resolve_spec(robot)), robot.q0)
+    np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(model, 10).frequencies_hz,
+                               rtol=1e-12)
     code, out, _ = run(capsys, "static", "schoenflies_3t1r", "--frame", "platform", "--wrench",
                        "1000 0 0 0 0 0", "--json")
     u = json.loads(out)["displacement"]
     assert code == 0 and len(u) == 6 and u[0] > 0
+    ref = pp.static_deflection(model, [("platform", [1000.0, 0, 0, 0, 0, 0])])
+    ref = ref.displacement("platform")
+    np.testing.assert_allclose(u, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
 
 
 def test_map_writes_plot_and_json(capsys, tmp_path):
@@ -57,3 +78,10 @@ def test_map_writes_plot_and_json(capsys, tmp_path):
     d = json.loads(out)
     assert d["n_cells"] == 12 and d["n_reachable"] > 0 and d["omega1_hz"] > 0
     assert png.stat().st_size > 5000 and np.load(npz)["frequencies"].shape[0] == 12
+    # the same sweep through the API: the same map
+    robot = pp.load_robot("five_bar", geometry=False)
+    ref = frequency_map(pp.build_layout(robot, resolve_spec(robot)), step=0.05,
+                        bounds={"x": (-0.1, 0.1), "y": (0.2, 0.35)}, progress=False)
+    assert d["n_reachable"] == int(ref.reachable.sum())
+    assert d["omega1_hz"] == pytest.approx(ref.omega1, rel=1e-12)
+    np.testing.assert_allclose(np.load(npz)["frequencies"], ref.frequencies, rtol=1e-12)

@@ -189,7 +189,9 @@ def test_bending_frequencies_8_elements():
     assert f.size % 2 == 0
     np.testing.assert_allclose(f[1::2], f[0::2], rtol=1e-9)
     err = f[0::2][:3] / ref - 1.0
-    assert np.all(np.abs(err) < 1e-3), err
+    # README: within 2.1e-6, 8.0e-5, 6.1e-4 of the exact roots (measured 2.08e-6, 8.00e-5,
+    # 6.08e-4), from above (consistent mass, conforming elements)
+    assert np.all((err > 0) & (err < [2.1e-6, 8.0e-5, 6.1e-4])), err
 
 
 def test_bending_convergence_consistent_h4():
@@ -271,7 +273,13 @@ def test_tip_loads_exact(elements):
 def test_compliance_straight_circle(elements):
     C = pp.cartesian_compliance(model(elements), "tip_frame")
     ref = cantilever_compliance_local(ROD, L_STRAIGHT)  # local axes = world axes here
-    np.testing.assert_allclose(C, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
+    # README: the 6x6 tip compliance equals the closed form to 3e-12 (max |C - ref| / max |ref|;
+    # measured 2.8e-16 with 1 element, 2.2e-13 with 8)
+    np.testing.assert_allclose(C, ref, rtol=0, atol=3e-12 * np.abs(ref).max())
+    # entry by entry too (measured 4.5e-13 with 8 elements), and the zeros stay zero
+    nz = ref != 0
+    np.testing.assert_allclose(C[nz], ref[nz], rtol=2e-12)
+    assert np.abs(C[~nz]).max() <= 1e-14 * np.abs(ref).max()  # measured: exactly 0
 
 
 RECT = Rectangle(0.03, 0.012)  # width along section y, height along section z: Iz = 6.25 Iy
@@ -314,10 +322,13 @@ def test_rotated_rectangle(elements):
     w = np.linalg.eigvalsh(C)
     assert w.min() > 0, w
     ref = rotate6(cantilever_compliance_local(RECT, L), R)
-    np.testing.assert_allclose(C, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
-    # entry-wise too (the small entries are not hidden by the large ones)
+    # README: the tip compliance equals the closed form to 3e-12 (measured 4.7e-13 with 1
+    # element, 2.0e-12 with 8)
+    np.testing.assert_allclose(C, ref, rtol=0, atol=3e-12 * np.abs(ref).max())
+    # entry-wise too (the small entries are not hidden by the large ones; measured 5.4e-11)
     big = np.abs(ref) > 1e-6 * np.abs(ref).max()
-    np.testing.assert_allclose(C[big], ref[big], rtol=1e-8)
+    assert big.all()  # the rotation fills the matrix: every entry is checked
+    np.testing.assert_allclose(C[big], ref[big], rtol=2e-10)
 
 
 def test_rotated_rectangle_bending_frequencies():

@@ -81,10 +81,13 @@ def test_rigid_robot_mass_and_com_equal_pinocchio():
     data = robot.model.createData()
     total = pin.computeTotalMass(robot.model)
     com = pin.centerOfMass(robot.model, data, q)
-    np.testing.assert_allclose(np.diag(Mrig)[:3], total, rtol=1e-12)
+    # translation block m I (off-diagonal zeros included)
+    np.testing.assert_allclose(Mrig[:3, :3], total * np.eye(3), rtol=0, atol=1e-12 * total)
     # coupling block -m [c]x  (u = t + r x x = t - [x]x r)
     c = -np.array([Mrig[2, 4], Mrig[0, 5], Mrig[1, 3]]) / total
     np.testing.assert_allclose(c, com, atol=1e-12)
+    # the whole block, not three of its entries: skew, zero diagonal (measured 4e-16)
+    np.testing.assert_allclose(Mrig[:3, 3:], -total * pin.skew(com), rtol=0, atol=1e-12 * total)
     # rotational inertia about the CoM equals pinocchio's centroidal composite inertia
     pin.ccrba(robot.model, data, q, np.zeros(robot.model.nv))
     Dc = pin.skew(com)
@@ -102,7 +105,9 @@ def test_free_flying_robot_has_six_zero_modes():
     assert modes.frequencies_hz[6] > 1.0
     # the zero modes are rigid motions: no strain energy
     S = modes.shapes[:, :6]
-    assert np.abs(S.T @ m.K @ S).max() < 1e-6 * np.abs(m.K).max()
+    assert np.abs(S.T @ m.K @ S).max() < 1e-13 * np.abs(m.K).max()  # measured 4.4e-17
+    # mass-normalised and independent: the six span all rigid motions
+    np.testing.assert_allclose(S.T @ m.M @ S, np.eye(6), rtol=0, atol=1e-12)
 
 
 def test_passive_joint_without_elasticity_is_reported_as_mechanism(ur5):
@@ -133,7 +138,10 @@ def test_elastic_joint_adds_the_spring_in_series(ur5):
     f_stiff = pp.compute_modes(pp.build_model(pp.build_layout(ur5, stiff), Q, condensation="none"),
                                3).frequencies_hz
     assert f_soft[0] < 0.5 * f_locked[0]
-    np.testing.assert_allclose(f_stiff, f_locked, rtol=1e-5)
+    # a spring in series only adds flexibility: never above the locked joint, and with
+    # k = 1e12 N m/rad (~1e7 times the links' bending stiffness) within 5.1e-8 of it
+    assert np.all(f_stiff < f_locked), f_stiff / f_locked - 1
+    np.testing.assert_allclose(f_stiff, f_locked, rtol=2e-7)
 
 
 def test_refinement_converges(ur5):
@@ -141,7 +149,7 @@ def test_refinement_converges(ur5):
                           4).frequencies_hz for n in (2, 4, 8, 16)]
     err = [np.abs(fi / f[-1] - 1).max() for fi in f[:-1]]
     assert err[0] > err[1] > err[2]
-    assert err[2] < 1e-4
+    assert err[2] < 3e-6, err  # measured 6.7e-5, 5.4e-6, 7.3e-7 at 2, 4, 8 elements vs 16
 
 
 def test_every_arm_builds_with_embedded_defaults():

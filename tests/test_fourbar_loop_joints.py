@@ -56,7 +56,10 @@ def test_cammarata_statics_exact_and_frequencies_upper_bounds(tmp_path):
 
 def test_matrices_symmetric_psd_pd(tmp_path):
     m = model(tmp_path, condensation="none")
-    assert np.allclose(m.K, m.K.T, atol=1e-9 * np.abs(m.K).max())
+    # rtol=0: np.allclose's default rtol=1e-5 let any asymmetry below 1e-5 through
+    # (measured 2.7e-17 for K, 2.9e-17 for M)
+    assert np.allclose(m.K, m.K.T, rtol=0, atol=1e-12 * np.abs(m.K).max())
+    assert np.allclose(m.M, m.M.T, rtol=0, atol=1e-12 * np.abs(m.M).max())
     assert np.linalg.eigvalsh(m.K)[0] > -1e-9 * np.abs(m.K).max()
     assert np.linalg.eigvalsh(m.M)[0] > 0
 

@@ -15,8 +15,14 @@ from pkm_pin.robot.loops import LoopJoint
 from pkm_pin.robot.loading import load_robot
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loops import add_loop_frames
+from fourbar import fourbar_urdf
 
 LOOPS = Path(__file__).resolve().parent / "data" / "loops"
+# IK and DK stop below tol = 1e-12 and then take one polishing step: residuals end at round-off
+# (measured <= 4.5e-16 on every robot here). Asserting <= 1e-12 would only repeat the solver's
+# own stopping test.
+ROUNDOFF = 1e-15
+FD_ATOL = 3e-9  # central differences, h = 1e-6: truncation + round-off (measured <= 4.8e-10)
 L1, L2, PIVOTS = 0.2, 0.3, (np.array([-0.1, 0.0]), np.array([0.1, 0.0]))
 
 
@@ -104,7 +110,7 @@ def test_closure_rows_and_jacobian_match_finite_differences(tmp_path, type, free
         J = kin.closure_jacobian(rob, q)
         assert r.shape == (ROWS[type],) and J.shape == (ROWS[type], rob.model.nv)
         Jfd = fd_jacobian(lambda x: kin.closure_residual(rob, x), rob.model, q)
-        np.testing.assert_allclose(J, Jfd, atol=1e-6, rtol=0)
+        np.testing.assert_allclose(J, Jfd, atol=FD_ATOL, rtol=0)
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -114,23 +120,24 @@ def test_closed_means_a_valid_joint(tmp_path, type, seed):
     motion only (no flipped revolute axis), and mobility = nv - rows."""
     rob = bench(tmp_path, type)
     res = kin.solve_ik(rob, None, q0=random_q(rob.model, 10 + seed))
-    assert res.closure_residual <= 1e-12
+    assert res.closure_residual <= ROUNDOFF
     data = rob.model.createData()
     pin.framesForwardKinematics(rob.model, data, res.q)
     oMa, oMb = data.oMf[rob.model.getFrameId("lj__a")], data.oMf[rob.model.getFrameId("lj__b")]
     d, e = oMb.translation - oMa.translation, oMa.rotation @ np.array([-0.2, 0.9, 0.4])
+    # the joint frames from pinocchio's FK, not from the residual (measured <= 3.4e-16)
     if type == "prismatic":  # slides along its axis, no rotation
-        np.testing.assert_allclose(np.cross(d, e), 0.0, atol=1e-12)
+        np.testing.assert_allclose(np.cross(d, e), 0.0, atol=2e-15)
     else:
-        np.testing.assert_allclose(d, 0.0, atol=1e-12)
+        np.testing.assert_allclose(d, 0.0, atol=2e-15)
     if type in ("prismatic", "fixed"):
-        np.testing.assert_allclose(oMa.rotation, oMb.rotation, atol=1e-12)
+        np.testing.assert_allclose(oMa.rotation, oMb.rotation, atol=2e-15)
     if type == "revolute":  # the axis is common
         e = np.array([0.3, 0.5, 0.8])
-        np.testing.assert_allclose(oMa.rotation @ e, oMb.rotation @ e, atol=1e-12)
+        np.testing.assert_allclose(oMa.rotation @ e, oMb.rotation @ e, atol=2e-15)
     if type == "universal":  # the two axes stay at their angle
         e1, e2 = np.array([1, 0, 0]), np.array([0, 1, 0.2]) / np.sqrt(1.04)
-        assert (oMa.rotation @ e1) @ (oMb.rotation @ e2) == pytest.approx(e1 @ e2, abs=1e-12)
+        assert (oMa.rotation @ e1) @ (oMb.rotation @ e2) == pytest.approx(e1 @ e2, abs=2e-15)
     assert kin.mobility(rob, res.q) == rob.model.nv - ROWS[type]  # generic: rows independent
 
 
@@ -150,8 +157,9 @@ def test_fixed_loop_built_in_code(tmp_path):
     assert kin.mobility(welded, q_star) == 0
     q0 = pin.integrate(bare, q_star, np.full(bare.nv, 0.1))
     res = kin.solve_ik(welded, None, q0=q0)
-    assert res.closure_residual <= 1e-12
-    np.testing.assert_allclose(pin.difference(bare, q_star, res.q), 0.0, atol=1e-10)
+    assert res.closure_residual <= ROUNDOFF
+    # back to q_star (measured 9.4e-16)
+    np.testing.assert_allclose(pin.difference(bare, q_star, res.q), 0.0, atol=1e-14)
 
 
 def test_task_jacobian_matches_finite_differences(tmp_path):
@@ -162,7 +170,7 @@ def test_task_jacobian_matches_finite_differences(tmp_path):
         # difference quotient of the wrapped residual, re-centred away from the +-pi cut
         f = lambda x: kin.task_residual(rob, x, np.r_[0, 0, 0, r0[3:]])  # noqa: E731
         np.testing.assert_allclose(kin.task_jacobian(rob, q), fd_jacobian(f, rob.model, q),
-                                   atol=1e-6, rtol=0)
+                                   atol=FD_ATOL, rtol=0)
 
 
 def test_task_residual_wraps_angles(five_bar):
@@ -181,10 +189,11 @@ def test_task_residual_wraps_angles(five_bar):
 # ---------------------------------------------------------------- five-bar and four-bar
 
 def test_five_bar_home_is_closed(five_bar):
-    np.testing.assert_allclose(five_bar.q0, five_bar_ik(np.array([0.0, 0.35])), atol=1e-10)
-    assert np.abs(kin.closure_residual(five_bar, five_bar.q0)).max() <= 1e-12
+    # closed on load (urdf/README.md: to ~1e-16)
+    np.testing.assert_allclose(five_bar.q0, five_bar_ik(np.array([0.0, 0.35])), atol=1e-14)
+    assert np.abs(kin.closure_residual(five_bar, five_bar.q0)).max() <= ROUNDOFF
     left = five_bar.poses["left"]  # q only: closed by DK at its actuated values
-    assert np.abs(kin.closure_residual(five_bar, left)).max() <= 1e-12
+    assert np.abs(kin.closure_residual(five_bar, left)).max() <= ROUNDOFF
     np.testing.assert_array_equal(kin.actuated_values(five_bar, left), [2.5, 1.2])
 
 
@@ -196,15 +205,19 @@ TARGETS = [np.array(t) for t in ((0.0, 0.35), (0.05, 0.3), (-0.12, 0.28), (0.15,
 def test_five_bar_ik_matches_closed_form(five_bar, target):
     res = kin.solve_ik(five_bar, target)
     assert isinstance(res, kin.IKResult) and not res.q.flags.writeable
-    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12 and res.iterations < 30
-    np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-10, rtol=0)
-    assert np.abs(kin.closure_residual(five_bar, res.q)).max() <= 1e-10
-    assert np.abs(kin.task_residual(five_bar, res.q, target)).max() <= 1e-10
+    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
+    assert res.iterations < 30
+    np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-14, rtol=0)  # measured 5.6e-16
+    # the reported residuals are the residuals of the returned q
+    rc = np.abs(kin.closure_residual(five_bar, res.q)).max()
+    rt = np.abs(kin.task_residual(five_bar, res.q, target)).max()
+    assert rc == pytest.approx(res.closure_residual, abs=1e-16)
+    assert rt == pytest.approx(res.task_residual, abs=1e-16)
     # direct kinematics at the IK's actuated values gives the same q and tcp back
     dk = kin.solve_dk(five_bar, kin.actuated_values(five_bar, res.q))
-    assert dk.closure_residual <= 1e-12 and dk.task_residual == 0.0
-    np.testing.assert_allclose(dk.q, res.q, atol=1e-10, rtol=0)
-    np.testing.assert_allclose(kin.task_residual(five_bar, dk.q, target), 0.0, atol=1e-10)
+    assert dk.closure_residual <= ROUNDOFF and dk.task_residual == 0.0
+    np.testing.assert_allclose(dk.q, res.q, atol=1e-14, rtol=0)
+    np.testing.assert_allclose(kin.task_residual(five_bar, dk.q, target), 0.0, atol=ROUNDOFF)
     dk2 = kin.solve_dk(five_bar, dict(zip(five_bar.actuated, kin.actuated_values(five_bar, res.q))))
     np.testing.assert_allclose(dk2.q, dk.q, atol=1e-12)
 
@@ -225,8 +238,8 @@ def test_continuation_over_a_line(five_bar):
     assert len(out) == 14 and isinstance(out[6], KinematicsError)
     good = [o for o in out if isinstance(o, kin.IKResult)]
     for res, t in zip(good, [t for i, t in enumerate(targets) if i != 6]):
-        assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
-        np.testing.assert_allclose(res.q, five_bar_ik(t), atol=1e-10)
+        assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
+        np.testing.assert_allclose(res.q, five_bar_ik(t), rtol=0, atol=1e-14)
     assert max(r.iterations for r in good) <= 10
 
 
@@ -240,14 +253,21 @@ def test_mobility_and_twists(five_bar, four_bar):
     assert kin.platform_twist_basis(four_bar, four_bar.q0).shape == (6, 1)
 
 
-def test_four_bar_home_and_ik(four_bar):
+def test_four_bar_home_and_ik(four_bar, tmp_path):
     q = four_bar.q0
-    assert q[0] == 1.0 and np.abs(kin.closure_residual(four_bar, q)).max() <= 1e-12
-    np.testing.assert_allclose(q, [1.0, -0.59667597, -2.31024715], atol=1e-8)
+    assert q[0] == 1.0 and np.abs(kin.closure_residual(four_bar, q)).max() <= ROUNDOFF
+    # the closed-form assembly (circle intersection, upper branch) of the same four-bar
+    # (data/loops/four_bar.urdf: crank 0.3, coupler 0.8, rocker 0.6, pivots 0.7 apart)
+    np.testing.assert_allclose(q, fourbar_urdf(tmp_path / "fb.urdf")[1], rtol=0, atol=1e-14)
     rz = kin.task_residual(four_bar, q, [0.0])[0]
+    assert rz == pytest.approx(q[0] + q[1], abs=1e-15)  # task: the coupler's absolute angle
     res = kin.solve_ik(four_bar, [rz + 0.05], q0=q)
-    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
+    assert res.q[0] + res.q[1] == pytest.approx(rz + 0.05, abs=1e-15)
     assert abs(res.q[0] - 1.0) < 0.5
+    # still on the upper branch: the closed form at the IK's crank angle
+    np.testing.assert_allclose(res.q, fourbar_urdf(tmp_path / "fb.urdf", crank_angle=res.q[0])[1],
+                               rtol=0, atol=1e-14)
 
 
 def test_serial_robot_ik_with_task_override():
@@ -258,7 +278,8 @@ def test_serial_robot_ik_with_task_override():
     pin.framesForwardKinematics(ur5.model, data, q_goal)
     target = data.oMf[ur5.model.getFrameId("tool0")]
     res = kin.solve_ik(ur5, target, q0=q_goal + 0.2, task=task)
-    assert res.task_residual <= 1e-12 and res.closure_residual == 0.0
+    assert res.task_residual <= ROUNDOFF and res.closure_residual == 0.0
+    np.testing.assert_allclose(res.q, q_goal, rtol=0, atol=1e-14)  # the same elbow-up solution
     assert kin.mobility(ur5, res.q) == 6
     assert kin.platform_twist_basis(ur5, res.q, frame="tool0").shape == (6, 6)
 
@@ -275,25 +296,25 @@ def test_errors(five_bar):
 
 def test_free_flyer_five_bar(tmp_path):
     rob = load_robot(LOOPS / "five_bar.urdf", geometry=False, free_flyer=True)
-    assert rob.model.nq == 11 and np.abs(kin.closure_residual(rob, rob.q0)).max() <= 1e-12
+    assert rob.model.nq == 11 and np.abs(kin.closure_residual(rob, rob.q0)).max() <= ROUNDOFF
     assert kin.mobility(rob, rob.q0) == 8  # 6 of the floating base + 2
     res = kin.solve_ik(rob, [0.05, 0.3])  # redundant: minimum-norm steps
-    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
 
 
 def test_schoenflies_pair_has_x_y_z_rz_only():
     """Two SCARA legs welded to one platform (fixed loop, redundant rows): 3T1R."""
     rob = load_robot(LOOPS / "scara_pair.urdf", geometry=False)
-    assert np.abs(kin.closure_residual(rob, rob.q0)).max() <= 1e-12
+    assert np.abs(kin.closure_residual(rob, rob.q0)).max() <= ROUNDOFF
     assert kin.mobility(rob, rob.q0) == 4
     T = kin.platform_twist_basis(rob, rob.q0)
     assert T.shape == (6, 4)
     np.testing.assert_allclose(T[3:5], 0.0, atol=1e-12)  # no rx, ry component
     target = np.array([0.0, 0.25, 0.35, 0.3])
     res = kin.solve_ik(rob, target)
-    assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
     dk = kin.solve_dk(rob, kin.actuated_values(rob, res.q))
-    np.testing.assert_allclose(kin.task_residual(rob, dk.q, target), 0.0, atol=1e-10)
+    np.testing.assert_allclose(kin.task_residual(rob, dk.q, target), 0.0, atol=ROUNDOFF)
 
 
 def test_revolute_closure_is_smooth_at_joint_angle_pi(tmp_path, four_bar):
@@ -309,7 +330,7 @@ def test_revolute_closure_is_smooth_at_joint_angle_pi(tmp_path, four_bar):
     for dq in (0.0, 1e-3, -1e-3):
         q = rob.q0 + np.array([0.0, dq, -dq])
         Jfd = fd_jacobian(lambda x: kin.closure_residual(rob, x), rob.model, q)
-        np.testing.assert_allclose(kin.closure_jacobian(rob, q), Jfd, atol=1e-6, rtol=0)
+        np.testing.assert_allclose(kin.closure_jacobian(rob, q), Jfd, atol=FD_ATOL, rtol=0)
     dk = kin.solve_dk(rob, [1.0], q0=rob.q0 + np.array([0.0, 0.05, -0.05]))
-    assert dk.closure_residual <= 1e-12 and dk.iterations <= 8
-    np.testing.assert_allclose(dk.q, four_bar.q0, atol=1e-10)
+    assert dk.closure_residual <= ROUNDOFF and dk.iterations <= 8
+    np.testing.assert_allclose(dk.q, four_bar.q0, rtol=0, atol=1e-14)

@@ -22,13 +22,23 @@ def freq_and_compliance(layout, q, frame):
     return pp.compute_modes(m, 8).frequencies_hz, pp.cartesian_compliance(m, frame)
 
 
+PLANS = ("element_frames", "columns", "split")
+
+
 def check_two_poses(robot, spec, qa, qb, frame):
     lay = pp.build_layout(robot, spec)
     pp.build_model(lay, qa)  # plans decided here
+    decided = {name: getattr(lay.plans, name) for name in PLANS}
+    if len(lay.elements) == 0:  # all links rigid: no element frames to plan
+        assert decided.pop("element_frames") is None
+    assert all(p is not None for p in decided.values()), decided
     f, C = freq_and_compliance(lay, qb, frame)
+    # pose B really ran on the plans of pose A (not rebuilt)
+    assert all(getattr(lay.plans, name) is p for name, p in decided.items())
     f0, C0 = freq_and_compliance(pp.build_layout(robot, spec), qb, frame)
-    np.testing.assert_allclose(f, f0, rtol=1e-10)
-    np.testing.assert_allclose(C, C0, rtol=1e-9, atol=1e-12 * np.abs(C0).max())
+    # to round-off (measured: bitwise equal in every case here)
+    np.testing.assert_allclose(f, f0, rtol=1e-12)
+    np.testing.assert_allclose(C, C0, rtol=0, atol=1e-12 * np.abs(C0).max())
 
 
 @pytest.mark.parametrize("order", ["zero_first", "random_first"])

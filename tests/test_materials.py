@@ -1,4 +1,4 @@
-"""Tests of pkm_pin.materials."""
+"""Tests of pkm_pin.spec.materials."""
 
 import math
 

@@ -1,4 +1,5 @@
-"""Bad input gives a clear error deriving from PkmPinError, never a silent wrong number."""
+"""Bad input to the elastic model (robot, spec, layout, model, loads) gives a clear error deriving
+from PkmPinError, never a silent wrong number."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Tests of pkm_pin.sections: closed-form properties and validation."""
+"""Tests of pkm_pin.spec.sections: closed-form properties and validation."""
 
 import math
 
@@ -13,7 +13,7 @@ def test_circle():
     c = Circle(d)
     assert c.A == pytest.approx(math.pi * d**2 / 4, rel=1e-15)
     assert c.Iy == c.Iz == pytest.approx(math.pi * d**4 / 64, rel=1e-15)
-    assert c.J == 2 * c.Iy
+    assert c.J == pytest.approx(math.pi * d**4 / 32, rel=1e-15)  # polar moment: exact for a circle
     assert c.Ip == pytest.approx(math.pi * d**4 / 32, rel=1e-15)
     assert c.outer_size == d
 
@@ -26,8 +26,8 @@ def test_tube():
     assert s.A == pytest.approx(math.pi / 4 * (D**2 - di**2), rel=1e-14)
     assert s.A == pytest.approx(math.pi * (D - t) * t, rel=1e-14)  # exact identity
     assert s.Iy == s.Iz == pytest.approx(math.pi / 64 * (D**4 - di**4), rel=1e-14)
-    assert s.J == 2 * s.Iy  # exactly, as for any circular section
-    assert s.Ip == pytest.approx(s.J)
+    assert s.J == pytest.approx(math.pi / 32 * (D**4 - di**4), rel=1e-14)  # polar moment, exact
+    assert s.Ip == pytest.approx(math.pi / 32 * (D**4 - di**4), rel=1e-14)
     assert s.outer_size == D
     # thin-wall limit: I ~ pi r^3 t with the mean radius
     thin = Tube(1.0, 1e-4)
@@ -42,18 +42,33 @@ def test_rectangle():
     assert r.Iy == pytest.approx(w * h**3 / 12, rel=1e-15)
     assert r.Iz == pytest.approx(h * w**3 / 12, rel=1e-15)
     assert r.Iy > r.Iz  # tall section is stiffer about y (bending in the x-z plane)
-    a, b = h, w
-    J = a * b**3 * (1 / 3 - 0.21 * (b / a) * (1 - b**4 / (12 * a**4)))
-    assert r.J == pytest.approx(J, rel=1e-15)
+    # Saint-Venant torsion of a 3:1 rectangle: the exact series, to the accuracy of the
+    # approximate formula (measured 3.4e-4 here)
+    assert r.J == pytest.approx(saint_venant_J(w, h), rel=1e-3)
     assert Rectangle(h, w).J == pytest.approx(r.J, rel=1e-15)  # symmetric in w, h
     assert r.outer_size == h
 
 
+def saint_venant_J(w, h, terms=200):
+    """Exact torsion constant of a solid a x b rectangle (a >= b), Timoshenko & Goodier:
+    J = a b^3 / 3 (1 - 192 b / (pi^5 a) sum_{n odd} tanh(n pi a / 2b) / n^5)."""
+    a, b = max(w, h), min(w, h)
+    s = sum(math.tanh(n * math.pi * a / (2 * b)) / n**5 for n in range(1, 2 * terms, 2))
+    return a * b**3 / 3 * (1 - 192 / math.pi**5 * (b / a) * s)
+
+
 def test_rectangle_torsion_against_exact_series():
-    # Exact Saint-Venant: square k = 0.1406 a^4; a/b = 2: k = 0.229 a b^3 (Timoshenko & Goodier)
+    # tabulated: square k = 0.1406 a^4; a/b = 2: k = 0.229 a b^3 (Timoshenko & Goodier)
+    assert saint_venant_J(1.0, 1.0) == pytest.approx(0.1406, rel=5e-4)
+    assert saint_venant_J(2.0, 1.0) == pytest.approx(0.229 * 2.0, rel=2.5e-3)  # 3-digit table
     assert Rectangle(1.0, 1.0).J == pytest.approx(0.1406, rel=3e-3)
     assert Rectangle(2.0, 1.0).J == pytest.approx(0.229 * 2.0, rel=3e-3)
     assert Rectangle(100.0, 1.0).J == pytest.approx(100.0 / 3, rel=1e-2)  # thin strip
+    # the approximate formula against the series at every aspect ratio (measured: at most
+    # 1.82e-3, for the square; 2.5e-6 at 100:1)
+    for ratio in (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 10.0, 100.0):
+        assert Rectangle(ratio, 1.0).J == pytest.approx(saint_venant_J(ratio, 1.0), rel=2e-3), ratio
+    assert Rectangle(100.0, 1.0).J == pytest.approx(saint_venant_J(100.0, 1.0), rel=1e-5)
 
 
 def test_square_tube_bredt_by_hand():
@@ -75,7 +90,9 @@ def test_rect_tube_difference_of_rectangles():
     assert s.A == pytest.approx(outer.A - inner.A, rel=1e-13)
     assert s.Iy == pytest.approx(outer.Iy - inner.Iy, rel=1e-13)
     assert s.Iz == pytest.approx(outer.Iz - inner.Iz, rel=1e-13)
-    assert s.J == pytest.approx(4 * ((w - t) * (h - t)) ** 2 * t / (2 * (w + h - 2 * t)))
+    # Bredt: J = 4 Am^2 t / pm, Am and pm the area enclosed by and the length of the median line
+    Am, pm = (w - t) * (h - t), 2 * ((w - t) + (h - t))
+    assert s.J == pytest.approx(4 * Am**2 * t / pm, rel=1e-12)
 
 
 @pytest.mark.parametrize(

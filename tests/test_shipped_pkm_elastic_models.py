@@ -8,9 +8,9 @@ dependence on the spanning tree / loop cut breaks that at round-off level.
 
 - ``delta`` (C3) and the non-shipped 4-fold variant ``schoenflies_3t1r_pinwheel`` (C4, written
   by ``urdf/make_pkms.py --variants``): the x/y-type modes, identified by the tcp motion (no z,
-  no rz), come in consecutive pairs equal to 1e-9 relative, whose tcp motions span a plane
-  invariant under the symmetry rotation; both condensations.
-- The pinwheel is singular on its central axis (tests/test_shipped_geometry.py): locked, its
+  no rz), come in consecutive pairs equal to round-off (:data:`PAIR_RTOL`), whose tcp motions
+  span a plane invariant under the symmetry rotation; both condensations.
+- The pinwheel is singular on its central axis (tests/test_shipped_pkm_geometry.py): locked, its
   elastic model has exactly one zero mode at home, the kinematic screw about the axis.
 - The shipped ``schoenflies_3t1r`` (legs 2 and 4 mirrored, C2v): no zero mode, simple modes,
   each symmetric or antisymmetric about both diagonal planes.
@@ -38,7 +38,13 @@ from pkm_pin.kinematics.residuals import closure_jacobian
 URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 CONDENSATIONS = ("none", "cammarata")
 N_MODES = 12
-PAIR_RTOL = 1e-9  # consecutive frequencies of a degenerate pair
+# consecutive frequencies of a degenerate pair, relative. Measured (both condensations):
+# delta <= 9.0e-14; pinwheel 2.3e-11 on its lowest pair (1, 2), <= 6.6e-13 on the others.
+# validation/report/cammarata_case_study.md says the pinwheel's pairs are equal to 1e-11:
+# not reached by its lowest pair (2.3e-11).
+PAIR_RTOL = {3: 5e-13, 4: 1e-10}  # by n-fold axis: delta (C3), pinwheel (C4)
+PLANE_RTOL = 2e-9  # tcp plane of a pair invariant under the rotation (measured <= 3.6e-10)
+STATIC_RTOL = 3e-11  # cammarata vs none statics; the report: 1.2e-11 (measured 1.17e-11)
 
 
 @pytest.fixture(scope="module")
@@ -100,11 +106,11 @@ def xy_pairs(md, n_fold):
     pairs = list(zip(E[::2], E[1::2]))
     for a, b in pairs:
         assert b == a + 1, (a, b, f)
-        assert abs(f[b] - f[a]) <= PAIR_RTOL * f[a], (a, f[a], f[b], (f[b] - f[a]) / f[a])
+        assert abs(f[b] - f[a]) <= PAIR_RTOL[n_fold] * f[a], (a, f[a], f[b], (f[b] - f[a]) / f[a])
         Q, _ = np.linalg.qr(S[[a, b]].T)
         for k in (a, b):
             g = rot(2 * np.pi / n_fold) @ S[k]
-            assert np.linalg.norm(g - Q @ (Q.T @ g)) < 1e-7 * np.linalg.norm(S[k]), (k, f[k])
+            assert np.linalg.norm(g - Q @ (Q.T @ g)) < PLANE_RTOL * np.linalg.norm(S[k]), (k, f[k])
     return pairs
 
 
@@ -160,8 +166,9 @@ def test_pinwheel_has_the_pairs_of_c4_and_one_zero_mode(pinwheel_urdf, condensat
     pin.updateFramePlacements(r.model, data)
     tw = pin.getFrameJacobian(r.model, data, r.model.getFrameId("tcp"), pin.LOCAL_WORLD_ALIGNED) @ v
     z = S[0] / S[0, 5]
-    assert np.abs(z[[0, 1, 3, 4]]).max() < 1e-9, z
-    assert z[2] == pytest.approx(tw[2] / tw[5], rel=1e-9), (z[2], tw[2] / tw[5])
+    assert np.abs(z[[0, 1, 3, 4]]).max() < 3e-11, z  # measured 6.6e-12
+    # pitch of the screw (measured 3.6e-13 from the kinematics)
+    assert z[2] == pytest.approx(tw[2] / tw[5], rel=2e-12), (z[2], tw[2] / tw[5])
     print(f"\npinwheel ({condensation}) home, Hz:", np.array2string(f, precision=4, max_line_width=200),
           f"zero mode: screw of pitch {z[2]:.5f} m/rad")
 
@@ -179,7 +186,7 @@ def test_cammarata_frequencies_bound_none_from_above(name, pinwheel_urdf):
 def test_both_condensations_give_the_same_static_deflection(name):
     load = [("tcp", [1000.0, 0, 0, 0, 0, 0])]
     d0, d1 = (pp.static_deflection(model(name, c), load).displacement("tcp") for c in CONDENSATIONS)
-    assert np.linalg.norm(d1 - d0) <= 1e-9 * np.linalg.norm(d0), (d0, d1)
+    assert np.linalg.norm(d1 - d0) <= STATIC_RTOL * np.linalg.norm(d0), (d0, d1)
     assert d0[0] > 0  # it gives way along the force
 
 
@@ -193,10 +200,11 @@ def test_platform_compliance_is_symmetric_positive_definite(name, condensation):
     assert w[0] > 1e-9 * w[-1], w
     # Maxwell-Betti: the columns from six unit loads form a symmetric matrix before symmetrising
     D = np.column_stack([pp.static_deflection(m, [("tcp", e)]).displacement("tcp") for e in np.eye(6)])
-    assert np.abs(D - D.T).max() <= 1e-9 * np.abs(D).max()
-    np.testing.assert_allclose(C, D, rtol=0, atol=1e-9 * np.abs(D).max())
+    assert np.abs(D - D.T).max() <= 1e-12 * np.abs(D).max()  # measured 1.8e-15
+    np.testing.assert_allclose(C, D, rtol=0, atol=1e-12 * np.abs(D).max())
     C0 = pp.cartesian_compliance(model(name, "none"), "tcp")
-    np.testing.assert_allclose(C, C0, rtol=0, atol=1e-9 * np.abs(C0).max())
+    # condensation is exact in statics (measured 9.9e-12 schoenflies_3t1r, 1.1e-14 delta)
+    np.testing.assert_allclose(C, C0, rtol=0, atol=STATIC_RTOL * np.abs(C0).max())
 
 
 # ------------------------------------------------------------------------------------ convergence

@@ -5,7 +5,8 @@ Independent of pkm_pin: pinocchio (FK, frame placements, Jacobians), an lxml rea
 revolute loop joint = 3 position rows + 2 axis-alignment rows, spherical = 3 position rows.
 
 What is shown numerically:
-- every named pose closes all loops to 1e-10 and puts the task frame on the pose's task values;
+- every named pose closes all loops and puts the task frame on the pose's task values to
+  round-off (urdf/README.md: home and offset closed to ~1e-15);
 - Schoenflies 3T1R: the null space of the stacked closure Jacobian has dimension 4 and maps to
   platform twists of rank 4 with zero rx, ry (< 1e-9), at home, at the offset pose and at
   random closed poses reached along the null space; each leg's twist system has rank 5 and
@@ -247,12 +248,16 @@ def test_urdf_tree_and_extension(mech):
 
 
 def test_poses_close_the_loops_and_hit_the_task(mech):
+    """urdf/README.md: the poses home and offset are closed to ~1e-15 (measured <= 8.9e-16, task
+    <= 4.4e-16); the pinwheel's extra pose "axis" to 9.0e-15."""
     m = mech
+    assert {"home", "offset"} <= set(m.poses)
     for name, (q, task) in m.poses.items():
         assert q.shape == (m.model.nq,)
         r, _ = m.closure(q)
-        assert np.linalg.norm(r, np.inf) < 1e-10, (name, np.abs(r).max())
-        np.testing.assert_allclose(m.task_value(q), task, atol=1e-10, err_msg=name)
+        tol = 3e-15 if name in ("home", "offset") else 3e-14
+        assert np.linalg.norm(r, np.inf) < tol, (name, np.abs(r).max())
+        np.testing.assert_allclose(m.task_value(q), task, rtol=0, atol=2e-15, err_msg=name)
 
 
 def test_generator_is_deterministic_and_files_are_current(tmp_path, generated):

@@ -1,4 +1,4 @@
-"""Tests of pkm_pin.spec (Python objects) and pkm_pin.spec_toml (TOML form)."""
+"""Tests of pkm_pin.spec.elastic (Python objects) and pkm_pin.spec.toml_io (TOML form)."""
 
 import re
 

@@ -9,7 +9,8 @@ import pytest
 import pkm_pin as pp
 from pkm_pin.spec.resolve import resolve_spec
 from pkm_pin.cli import main
-from pkm_pin._blas import _blas_libs, limited_blas
+from pkm_pin import _blas as blas
+from pkm_pin._blas import BLAS_THREADS, _blas_libs, limited_blas
 from pkm_pin.analysis.workspace import MapOptions, make_grid
 
 
@@ -74,21 +75,59 @@ def test_ik_inputs_are_checked(five_bar):
         pp.solve_ik(robot, [0.05, 0.25], q0=np.full(robot.model.nq, np.nan))
 
 
-def test_blas_limit_restored_after_overlapping_threads():
-    before = [lib.num_threads for lib in _blas_libs()]
+class _FakeBlas:
+    """Stands for one BLAS library: its thread count and every change made to it."""
+
+    def __init__(self, n):
+        self.num_threads, self.log = n, []
+
+    def set_num_threads(self, n):
+        self.num_threads = n
+        self.log.append(n)
+
+
+def test_blas_limit_restored_after_overlapping_threads(monkeypatch):
+    """The first call in limits, the last one out restores: the short call, ending while the
+    long one runs, must not restore. Checked on stand-in libraries: the real OpenBLAS ignores
+    openblas_set_num_threads from a worker thread once the main thread has set it (0.3.30/31),
+    so the real thread counts cannot show an early restore from a worker thread."""
+    libs = [_FakeBlas(3), _FakeBlas(3)]
+    monkeypatch.setattr(blas, "_blas_libs", lambda: libs)
     gate = threading.Barrier(2)
+    seen = []
 
     @limited_blas
     def work(wait):
         gate.wait()
         threading.Event().wait(wait)
+        seen.append([lib.num_threads for lib in libs])
 
     ts = [threading.Thread(target=work, args=(w,)) for w in (0.05, 0.2)]
     for t in ts:
         t.start()
     for t in ts:
         t.join()
-    assert [lib.num_threads for lib in _blas_libs()] == before
+    assert seen == [[BLAS_THREADS] * 2] * 2  # both calls ran limited, the long one to its end
+    assert [lib.log for lib in libs] == [[BLAS_THREADS, 3]] * 2  # limited once, restored once
+
+
+def test_blas_limit_on_the_real_libraries():
+    libs = _blas_libs()
+    assert libs  # numpy's and scipy's OpenBLAS: otherwise nothing below is checked
+    saved = [lib.num_threads for lib in libs]
+    try:
+        for lib in libs:
+            lib.set_num_threads(3)  # differs from the limit: "restored" is not "never changed"
+
+        @limited_blas
+        def work():
+            return [lib.num_threads for lib in libs]
+
+        assert work() == [BLAS_THREADS] * len(libs)
+        assert [lib.num_threads for lib in libs] == [3] * len(libs)
+    finally:
+        for lib, n in zip(libs, saved):
+            lib.set_num_threads(n)
 
 
 def test_process_sweep_refuses_a_robot_its_urdf_does_not_describe(five_bar):

@@ -1,4 +1,4 @@
-"""Tests of pkm_pin.urdf_ext: the urn:pkm_pin URDF extension (syntax in urdf/README.md)."""
+"""Tests of pkm_pin.robot.urdf_ext: the urn:pkm_pin URDF extension (syntax in urdf/README.md)."""
 
 from __future__ import annotations
 
@@ -74,16 +74,21 @@ def test_origin_rpy_and_axis_normalised(tmp_path):
     assert d.loops[0].axis == (0.0, 0.0, 1.0)
 
 
-@pytest.mark.parametrize("type,axes,expected", [
-    ("prismatic", '<axis xyz="1 0 0"/>', (1.0, 0.0, 0.0)),
-    ("spherical", "", (1.0, 0.0, 0.0)),
-    ("fixed", "", (1.0, 0.0, 0.0)),
-    ("universal", '<axis xyz="0 0 3"/><pkm:axis xyz="0 1 0"/>', ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0))),
+_E = np.eye(6)
+
+
+@pytest.mark.parametrize("type,axes,expected,H", [
+    ("prismatic", '<axis xyz="1 0 0"/>', (1.0, 0.0, 0.0), _E[:, [0]]),         # [e; 0]
+    ("spherical", "", (1.0, 0.0, 0.0), _E[:, 3:]),                             # [0; I]
+    ("fixed", "", (1.0, 0.0, 0.0), np.zeros((6, 0))),                          # no motion
+    ("universal", '<axis xyz="0 0 3"/><pkm:axis xyz="0 1 0"/>', ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+     _E[:, [5, 4]]),                                                           # [0; e1 e2]
 ])
-def test_every_loop_type_parses(tmp_path, type, axes, expected):
+def test_every_loop_type_parses(tmp_path, type, axes, expected, H):
     d = parse_pkm(p := _with(tmp_path, _loop(type, axes=axes)), _model(p))
     assert d.loops[0].type == type and d.loops[0].axis == expected
-    d.loops[0].motion_subspace()  # accepted by the elastic model too
+    # accepted by the elastic model too: the joint matrix of the seed's eqs. 1-3
+    np.testing.assert_array_equal(d.loops[0].motion_subspace(), H)
 
 
 @pytest.mark.parametrize("extra,match", [

@@ -1,4 +1,5 @@
-"""Tests of the meshcat mode viewer (pkm_pin.viewer, viewer_scene, viewer_html) and ``pkm-pin animate``.
+"""Tests of the meshcat mode viewer (pkm_pin.viewer: scene, animation, amplitude, server) and
+``pkm-pin animate``.
 
 What is compared. ``Viewer.animation()`` is the keyframed ``meshcat.animation.Animation`` sent
 to the server (and embedded in the exported page, checked to be the same). For a mode with
@@ -198,7 +199,7 @@ def test_beams_join_their_nodes(viewer, ur5):
         assert np.abs(tr["position"][1][q] - 0.5 * (Pi + Pj)).max() < TOL
         assert np.abs(R[:, 1] - (Pj - Pi) / L).max() < 1e-10  # meshcat's cylinder axis: local +Y
         assert abs(tr["scale"][1][q][1] * L0 - L) < TOL
-        assert np.allclose(tr["scale"][1][0], [1, 1, 1], atol=TOL)
+        assert np.allclose(tr["scale"][1][0], [1, 1, 1], rtol=0, atol=TOL)
 
 
 def test_static_deflection_keyframes(viewer, ur5):
@@ -230,10 +231,18 @@ def test_auto_amplitude(viewer, ur5):
     lo, hi = viewer.scene.points.min(axis=0), viewer.scene.points.max(axis=0)
     assert 0.9 * np.linalg.norm(hi - lo) <= size <= 1.0 + np.linalg.norm(hi - lo)
     for v in viewer.views.values():
-        umax, rmax = shape_extent(v.shape)
+        # largest nodal translation and rotation of the shape, computed here
+        umax = max(np.linalg.norm(row[:3]) for row in v.shape)
+        rmax = max(np.linalg.norm(row[3:]) for row in v.shape)
+        assert shape_extent(v.shape) == pytest.approx((umax, rmax), rel=1e-15)
         assert v.factor == pytest.approx(min(AUTO_FRACTION * size / umax, MAX_ROTATION / rmax), rel=1e-12)
+        # the peaks shown: one of the two bounds is reached, neither is exceeded
+        assert v.peak_translation == pytest.approx(v.factor * umax, rel=1e-12)
+        assert v.peak_rotation == pytest.approx(v.factor * rmax, rel=1e-12)
         assert v.peak_translation <= AUTO_FRACTION * size * (1 + 1e-12)
         assert v.peak_rotation <= MAX_ROTATION * (1 + 1e-12)
+        assert max(v.peak_translation / (AUTO_FRACTION * size), v.peak_rotation / MAX_ROTATION) == \
+            pytest.approx(1.0, rel=1e-12)
         assert v.peak_translation > 0.01 * size  # visible
 
 
@@ -275,9 +284,9 @@ def test_html_contains_the_animation(viewer, page):
     assert got.keys() == sent.keys()
     for f in viewer.views:
         assert f"/meshcat/{f}/skeleton/beams/0" in got
-    one = next(iter(sent))
-    assert got[one] == sent[one]
-    assert got[one]["fps"] == pytest.approx(viewer.frames / viewer.period)
+    assert got == sent  # every clip, not one of them
+    for clip in got.values():
+        assert clip["fps"] == pytest.approx(viewer.frames / viewer.period)
     objects = {c["path"] for c in page_commands(page) if c["type"] == "set_object"}
     assert any(p.startswith("/meshcat/ground/visuals/") for p in objects)  # the base mesh
     assert any("/visuals/upper_arm_link" in p for p in objects)
@@ -323,6 +332,11 @@ def test_start_server_directly():
     proc, zmq_url, web_url = start_server()
     try:
         assert zmq_url.startswith("tcp://127.0.0.1:") and web_url.startswith("http://127.0.0.1:")
+        # the server process is the one listening on both ports it reports, on 127.0.0.1 only
+        ports = {int(u.split(":")[2].split("/")[0]) for u in (zmq_url, web_url)}
+        assert alive(proc.pid) and len(ports) == 2
+        addrs = listening(proc.pid)
+        assert ports <= {a.port for a in addrs} and {a.ip for a in addrs} == {"127.0.0.1"}
     finally:
         proc.kill()
         proc.wait()
@@ -340,7 +354,7 @@ def test_primitive_triangles(make, extent):
     import coal
 
     V, F = geometry_triangles(make(coal))
-    assert np.allclose(np.abs(V).max(axis=0), extent, rtol=1e-9)
+    assert np.allclose(np.abs(V).max(axis=0), extent, rtol=1e-9, atol=0)
     assert F.min() >= 0 and F.max() < len(V) and len(F) >= 12
     # closed surface: every edge in exactly two triangles
     edges = np.sort(np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)

@@ -13,7 +13,8 @@ DevTools port on 127.0.0.1). Over the DevTools protocol the test
    each, then hides the robot (``/meshcat`` invisible) for a background-only screenshot.
 
 Asserted: the robot covers a good fraction of the picture (pixels differing from the
-background-only one) and the two animation times give different pictures.
+background-only one), the two animation times give different pictures, and seeking back to
+T/4 gives the first picture again.
 """
 
 from __future__ import annotations
@@ -70,6 +71,8 @@ def test_page_renders_and_plays_from_disk(page):
         up = pixels(browser.screenshot())
         browser.seek(0.75 * period)   # mode 1 at -a phi
         down = pixels(browser.screenshot())
+        browser.seek(0.25 * period)   # back to +a phi: the picture depends on the time only
+        again = pixels(browser.screenshot())
         browser.eval("viewer.scene_tree.find(['meshcat']).object.visible = false; viewer.set_dirty(); true")
         empty = pixels(browser.screenshot())
 
@@ -78,4 +81,5 @@ def test_page_renders_and_plays_from_disk(page):
     assert robot > 0.05, f"robot covers only {robot:.1%} of the picture"
     motion = changed(up, down)
     assert motion > 0.02, f"only {motion:.2%} of the pixels change between t = T/4 and 3T/4"
-    assert changed(up, up) == 0.0
+    back = changed(up, again)
+    assert back < 1e-3 * motion, f"{back:.2%} of the pixels differ between two views of t = T/4"

@@ -32,8 +32,9 @@ def test_grid_cells_are_cube_centres(layout):
 
 def test_every_reachable_cell_is_closed_and_on_target(layout, serial):
     assert 0 < serial.reachable.sum() < serial.reachable.size  # some cells are out of reach
-    assert np.all(serial.loop_residual[serial.reachable] <= 1e-10)
-    assert np.all(serial.task_residual[serial.reachable] <= 1e-10)
+    # the IKP of each cell ends at round-off (its stopping test is 1e-12; measured <= 1.7e-16)
+    assert np.all(serial.loop_residual[serial.reachable] <= 1e-15)
+    assert np.all(serial.task_residual[serial.reachable] <= 1e-15)
     assert np.all(np.isnan(serial.f1[~serial.reachable]))
     assert np.all(serial.f1[serial.reachable] > 0)
 
@@ -42,16 +43,18 @@ def test_cell_frequencies_equal_a_direct_computation(layout, serial):
     """Recompute one reachable cell from scratch: IKP, model, modes."""
     i = int(np.flatnonzero(serial.reachable)[len(np.flatnonzero(serial.reachable)) // 2])
     ik = pp.solve_ik(layout.robot, serial.targets[i])
-    assert np.abs(closure_residual(layout.robot, ik.q)).max() < 1e-10
-    assert np.abs(task_residual(layout.robot, ik.q, serial.targets[i])).max() < 1e-10
+    assert np.abs(closure_residual(layout.robot, ik.q)).max() < 1e-15
+    assert np.abs(task_residual(layout.robot, ik.q, serial.targets[i])).max() < 1e-15
     f = pp.compute_modes(pp.build_model(layout, ik.q), 3).frequencies_hz
-    np.testing.assert_allclose(serial.frequencies[i], f, rtol=1e-8)
+    # the sweep's IKP starts from a neighbour, this one from home: the same q to round-off, so
+    # the same frequencies to round-off (measured 1.6e-14 here, <= 1.6e-13 over all cells)
+    np.testing.assert_allclose(serial.frequencies[i], f, rtol=1e-12)
 
 
 def test_omega1_is_the_mean_over_reachable_cells(serial):
     """seed eq. 51 with equal cubes W_i."""
     f = serial.f1[serial.reachable]
-    assert serial.omega1 == pytest.approx(np.sum(f * 0.05**2) / (f.size * 0.05**2))
+    assert serial.omega1 == pytest.approx(np.sum(f * 0.05**2) / (f.size * 0.05**2), rel=1e-14)
 
 
 def test_process_and_dask_sweeps_equal_the_serial_sweep(layout, serial):
