@@ -20,15 +20,15 @@ import pinocchio as pin
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pkm_pin as pp  # noqa: E402
+from pkm_pin._blas import limited_blas  # noqa: E402
+from pkm_pin.analysis.modal import compute_modes, lowest_eigenpairs  # noqa: E402
 from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, element_matrices, raw_matrices  # noqa: E402
 from pkm_pin.elastic.condensation import condense  # noqa: E402
 from pkm_pin.elastic.elimination import eliminate  # noqa: E402
 from pkm_pin.elastic.model import condensed_coordinates  # noqa: E402
-from pkm_pin.analysis.modal import compute_modes, lowest_eigenpairs  # noqa: E402
-from pkm_pin.spec.sections import Tube  # noqa: E402
-from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
 from pkm_pin.elastic.structure import place  # noqa: E402
-from pkm_pin._blas import limited_blas  # noqa: E402
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
+from pkm_pin.spec.sections import Tube  # noqa: E402
 
 STEPS = ("fk", "geometry", "elements", "assembly", "elimination", "condensation", "eigensolve")
 
@@ -72,9 +72,15 @@ def breakdown(layout, q, count=10, condensation="none", solver="auto"):
     # the LAPACK call alone (shift-invert generalized subset solve), for reference
     if m.n_dofs <= 700:
         import scipy.linalg as sla
+
         s = 1e-3
-        _, times["lapack"] = _t(sla.eigh, m.M, m.K + s * m.M, subset_by_index=[m.n_dofs - count, m.n_dofs - 1],
-                                check_finite=False)
+        _, times["lapack"] = _t(
+            sla.eigh,
+            m.M,
+            m.K + s * m.M,
+            subset_by_index=[m.n_dofs - count, m.n_dofs - 1],
+            check_finite=False,
+        )
     else:
         times["lapack"] = times["bare"]
     return times, m.n_dofs
@@ -100,13 +106,25 @@ def run(name, layout, repeat, rng, **kw):
     med = {k: float(np.min([r[k] for r in rows])) for k in rows[0]}
     med["total_median"] = float(np.median([r["total"] for r in rows]))
     med["bare_median"] = float(np.median([r["bare"] for r in rows]))
-    return {"robot": name, "n_dofs": n, "median_s": med, "ratio_total_to_bare": med["total"] / med["bare"]}
+    return {
+        "robot": name,
+        "n_dofs": n,
+        "median_s": med,
+        "ratio_total_to_bare": med["total"] / med["bare"],
+    }
 
 
 def ur5_layout(elements=4):
     robot = pp.load_robot("ur5", geometry=False)
-    spec = ElasticSpec(defaults=LinkSpec(material=pp.MATERIALS["steel"], section=Tube(0.06, 0.004),
-                                         elements=elements, mass="material"), links={"wrist_3_link": {"tip": "tool0"}})
+    spec = ElasticSpec(
+        defaults=LinkSpec(
+            material=pp.MATERIALS["steel"],
+            section=Tube(0.06, 0.004),
+            elements=elements,
+            mass="material",
+        ),
+        links={"wrist_3_link": {"tip": "tool0"}},
+    )
     return pp.build_layout(robot, spec)
 
 
@@ -145,7 +163,9 @@ def crossover(rng, sizes=(2, 4, 8, 16, 32)):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--repeat", type=int, default=20, help="poses per robot (median)")
     ap.add_argument("--json", action="store_true", help="print JSON instead of a table")
     ap.add_argument("--no-talos", action="store_true", help="skip the large robot")
@@ -154,7 +174,9 @@ def main(argv=None):
     np.random.seed(0)
     res = {"ur5": run("ur5 steel tube, 4 el/link, locked", ur5_layout(), args.repeat, rng)}
     if not args.no_talos:
-        res["talos"] = run("talos defaults, 8 el/link, locked", talos_layout(), max(3, args.repeat // 4), rng)
+        res["talos"] = run(
+            "talos defaults, 8 el/link, locked", talos_layout(), max(3, args.repeat // 4), rng
+        )
     ops, why = opensees_time(args.repeat, rng)
     res["opensees_ur5_s"] = ops
     if ops:
@@ -171,16 +193,23 @@ def main(argv=None):
         print(f"\n{r['robot']}: {r['n_dofs']} DOF, per pose (median)")
         for s in STEPS + ("total", "bare", "lapack"):
             print(f"  {s:13s} {med[s] * 1e3:9.3f} ms")
-        print(f"  total / bare eigensolve = {r['ratio_total_to_bare']:.2f} (best), "
-              f"{med['total_median'] / med['bare_median']:.2f} (median)")
+        print(
+            f"  total / bare eigensolve = {r['ratio_total_to_bare']:.2f} (best), "
+            f"{med['total_median'] / med['bare_median']:.2f} (median)"
+        )
     if ops:
-        print(f"\nOpenSeesPy UR5 build + solve (best): {ops * 1e3:.2f} ms per pose; pkm_pin is "
-              f"{res['speedup_vs_opensees']:.1f}x faster")
+        print(
+            f"\nOpenSeesPy UR5 build + solve (best): {ops * 1e3:.2f} ms per pose; pkm_pin is "
+            f"{res['speedup_vs_opensees']:.1f}x faster"
+        )
     else:
         print(f"\nOpenSeesPy not available: {why}")
     print("\ndense vs sparse eigensolve (10 modes):")
     for c in res["crossover"]:
-        print(f"  {c['n_dofs']:6d} DOF  dense {c['dense_s'] * 1e3:8.2f} ms  sparse {c['sparse_s'] * 1e3:8.2f} ms")
+        print(
+            f"  {c['n_dofs']:6d} DOF  dense {c['dense_s'] * 1e3:8.2f} ms  "
+            f"sparse {c['sparse_s'] * 1e3:8.2f} ms"
+        )
 
 
 if __name__ == "__main__":

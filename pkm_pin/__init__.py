@@ -29,9 +29,19 @@ from pkm_pin.analysis.sweep import frequency_map
 from pkm_pin.analysis.workspace import FrequencyMap, MapOptions
 from pkm_pin.elastic.layout import Layout, build_layout
 from pkm_pin.elastic.model import ElasticModel, build_model
-from pkm_pin.errors import (GeometryError, KinematicsError, MechanismError, MissingDependency,
-                            OptionError, PkmPinError, RobotFileError, SpecError, UnknownNameError,
-                            UrdfError, ViewerError)
+from pkm_pin.errors import (
+    GeometryError,
+    KinematicsError,
+    MechanismError,
+    MissingDependency,
+    OptionError,
+    PkmPinError,
+    RobotFileError,
+    SpecError,
+    UnknownNameError,
+    UrdfError,
+    ViewerError,
+)
 from pkm_pin.kinematics.solver import solve_dk, solve_ik
 from pkm_pin.robot.loading import Robot, load_robot
 from pkm_pin.robot.registry import available_robots
@@ -43,20 +53,59 @@ from pkm_pin.spec.resolve import resolve_spec
 from pkm_pin.spec.sections import Circle, Rectangle, RectTube, Tube
 from pkm_pin.spec.toml_io import load_spec
 
-
 __all__ = [
-    "MATERIALS", "Circle", "Deflection", "ElasticModel", "ElasticSpec", "FrequencyMap",
-    "GeometryError", "JointSpec", "KinematicsError", "Layout", "LinkSpec", "MapOptions",
-    "Material", "MechanismError", "MissingDependency", "Modes", "OptionError", "PkmPinError",
-    "PointMass", "RectTube", "Rectangle", "Robot", "RobotFileError", "SpecError", "Tube",
-    "UnknownNameError", "UrdfError", "ViewerError", "available_robots", "build_layout",
-    "build_model", "cartesian_compliance", "compliance", "compute_modes", "default_spec",
-    "deflection", "elastic_model", "frequency_map", "load_robot", "load_spec", "modes",
-    "resolve_spec", "solve_dk", "solve_ik", "static_deflection",
+    "__version__",
+    "MATERIALS",
+    "Circle",
+    "Deflection",
+    "ElasticModel",
+    "ElasticSpec",
+    "FrequencyMap",
+    "GeometryError",
+    "JointSpec",
+    "KinematicsError",
+    "Layout",
+    "LinkSpec",
+    "MapOptions",
+    "Material",
+    "MechanismError",
+    "MissingDependency",
+    "Modes",
+    "OptionError",
+    "PkmPinError",
+    "PointMass",
+    "RectTube",
+    "Rectangle",
+    "Robot",
+    "RobotFileError",
+    "SpecError",
+    "Tube",
+    "UnknownNameError",
+    "UrdfError",
+    "ViewerError",
+    "available_robots",
+    "build_layout",
+    "build_model",
+    "cartesian_compliance",
+    "compliance",
+    "compute_modes",
+    "default_spec",
+    "deflection",
+    "elastic_model",
+    "frequency_map",
+    "load_robot",
+    "load_spec",
+    "modes",
+    "resolve_spec",
+    "solve_dk",
+    "solve_ik",
+    "static_deflection",
 ]
 
 
-def elastic_model(robot, spec=None, q=None, *, mass="consistent", condensation="cammarata") -> ElasticModel:
+def elastic_model(
+    robot, spec=None, q=None, *, mass="consistent", condensation="cammarata"
+) -> ElasticModel:
     """Load (if needed), describe and build the elastic model of a robot at ``q``.
 
     Args:

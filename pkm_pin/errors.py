@@ -106,8 +106,9 @@ class MissingDependency(PkmPinError, ImportError):
 
     def __init__(self, package: str, extra: str, purpose: str):
         self.package, self.extra = package, extra
-        super().__init__(f"{purpose} need(s) {package}, an optional dependency: "
-                         f"pip install \"pkm_pin[{extra}]\"")
+        super().__init__(
+            f'{purpose} need(s) {package}, an optional dependency: pip install "pkm_pin[{extra}]"'
+        )
 
 
 def require(module: str, extra: str, purpose: str):

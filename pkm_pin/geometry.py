@@ -21,8 +21,17 @@ import pinocchio as pin
 
 from pkm_pin.errors import UnknownNameError
 
-__all__ = ["G", "G_batch", "frame_index", "joint_placements", "orthonormal_frame",
-           "perpendicular", "rotate_twists", "skew", "to_world"]
+__all__ = [
+    "G",
+    "G_batch",
+    "frame_index",
+    "joint_placements",
+    "orthonormal_frame",
+    "perpendicular",
+    "rotate_twists",
+    "skew",
+    "to_world",
+]
 
 
 def G(d) -> np.ndarray:
@@ -33,8 +42,16 @@ def G(d) -> np.ndarray:
     Its transpose moves a wrench from ``P`` to ``x``.
     """
     x, y, z = d
-    return np.array([[1.0, 0, 0, 0, z, -y], [0, 1.0, 0, -z, 0, x], [0, 0, 1.0, y, -x, 0],
-                     [0, 0, 0, 1.0, 0, 0], [0, 0, 0, 0, 1.0, 0], [0, 0, 0, 0, 0, 1.0]])
+    return np.array(
+        [
+            [1.0, 0, 0, 0, z, -y],
+            [0, 1.0, 0, -z, 0, x],
+            [0, 0, 1.0, y, -x, 0],
+            [0, 0, 0, 1.0, 0, 0],
+            [0, 0, 0, 0, 1.0, 0],
+            [0, 0, 0, 0, 0, 1.0],
+        ]
+    )
 
 
 def G_batch(d) -> np.ndarray:

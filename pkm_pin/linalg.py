@@ -13,8 +13,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ZERO_MODE_RTOL", "ZERO_STIFFNESS_RTOL", "m_normalise", "stiffness_null_space",
-           "zero_modes", "zero_stiffness"]
+__all__ = [
+    "ZERO_MODE_RTOL",
+    "ZERO_STIFFNESS_RTOL",
+    "m_normalise",
+    "stiffness_null_space",
+    "zero_modes",
+    "zero_stiffness",
+]
 
 #: an eigenvalue of K below this fraction of its largest one is a zero-stiffness direction
 ZERO_STIFFNESS_RTOL = 1e-12

@@ -10,7 +10,8 @@ LINK = """
     <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>"""
 JOINT = """
   <joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/>
-    <origin xyz="{x} {y} 0" rpy="0 0 {yaw}"/><axis xyz="0 0 1"/><limit lower="-6" upper="6" effort="1" velocity="1"/></joint>"""
+    <origin xyz="{x} {y} 0" rpy="0 0 {yaw}"/><axis xyz="0 0 1"/>
+      <limit lower="-6" upper="6" effort="1" velocity="1"/></joint>"""
 
 
 def fourbar_urdf(path, a=0.3, b=0.8, c=0.6, d=0.7, crank_angle=1.0):
@@ -30,19 +31,30 @@ def fourbar_urdf(path, a=0.3, b=0.8, c=0.6, d=0.7, crank_angle=1.0):
     th1 = crank_angle
     th2 = np.arctan2(*(B - A)[::-1]) - th1
     th3 = np.arctan2(*(D - B)[::-1]) - th1 - th2
-    body = "".join(LINK.format(n=n, cx=L / 2, cy=0, m=m) for n, L, m in
-                   (("crank", a, 1.0), ("coupler", b, 2.0), ("rocker", c, 1.5)))
-    joints = (JOINT.format(n="j1", p="ground", c="crank", x=0, y=0, yaw=0)
-              + JOINT.format(n="j2", p="crank", c="coupler", x=a, y=0, yaw=0)
-              + JOINT.format(n="j3", p="coupler", c="rocker", x=b, y=0, yaw=0))
+    body = "".join(
+        LINK.format(n=n, cx=L / 2, cy=0, m=m)
+        for n, L, m in (("crank", a, 1.0), ("coupler", b, 2.0), ("rocker", c, 1.5))
+    )
+    joints = (
+        JOINT.format(n="j1", p="ground", c="crank", x=0, y=0, yaw=0)
+        + JOINT.format(n="j2", p="crank", c="coupler", x=a, y=0, yaw=0)
+        + JOINT.format(n="j3", p="coupler", c="rocker", x=b, y=0, yaw=0)
+    )
     text = f"""<?xml version="1.0"?>
 <robot name="fourbar">
   <link name="ground"/>{body}{joints}
 </robot>
 """
     open(path, "w").write(text)
-    loop = LoopJoint("j4", "rocker", "ground", pin.SE3(np.eye(3), np.array([c, 0, 0])),
-                     pin.SE3(np.eye(3), np.array([d, 0, 0])), "revolute", (0, 0, 1))
+    loop = LoopJoint(
+        "j4",
+        "rocker",
+        "ground",
+        pin.SE3(np.eye(3), np.array([c, 0, 0])),
+        pin.SE3(np.eye(3), np.array([d, 0, 0])),
+        "revolute",
+        (0, 0, 1),
+    )
     return path, np.array([th1, th2, th3]), loop
 
 
@@ -55,17 +67,28 @@ def fourbar_urdf_cut_at_coupler(path, a=0.3, b=0.8, c=0.6, d=0.7, crank_angle=1.
     _, q0, _ = fourbar_urdf(path, a, b, c, d, crank_angle)
     th1, th2, th3 = q0
     rocker_abs = th1 + th2 + th3 + np.pi  # rocker direction from D towards B
-    body = "".join(LINK.format(n=n, cx=L / 2, cy=0, m=m) for n, L, m in
-                   (("crank", a, 1.0), ("coupler", b, 2.0), ("rocker", c, 1.5)))
-    joints = (JOINT.format(n="j1", p="ground", c="crank", x=0, y=0, yaw=0)
-              + JOINT.format(n="j2", p="crank", c="coupler", x=a, y=0, yaw=0)
-              + JOINT.format(n="j4", p="ground", c="rocker", x=d, y=0, yaw=0))
+    body = "".join(
+        LINK.format(n=n, cx=L / 2, cy=0, m=m)
+        for n, L, m in (("crank", a, 1.0), ("coupler", b, 2.0), ("rocker", c, 1.5))
+    )
+    joints = (
+        JOINT.format(n="j1", p="ground", c="crank", x=0, y=0, yaw=0)
+        + JOINT.format(n="j2", p="crank", c="coupler", x=a, y=0, yaw=0)
+        + JOINT.format(n="j4", p="ground", c="rocker", x=d, y=0, yaw=0)
+    )
     open(path, "w").write(f"""<?xml version="1.0"?>
 <robot name="fourbar_b">
   <link name="ground"/>{body}{joints}
 </robot>
 """)
-    loop = LoopJoint("j3", "coupler", "rocker", pin.SE3(np.eye(3), np.array([b, 0, 0])),
-                     pin.SE3(np.eye(3), np.array([c, 0, 0])), "revolute", (0, 0, 1))
+    loop = LoopJoint(
+        "j3",
+        "coupler",
+        "rocker",
+        pin.SE3(np.eye(3), np.array([b, 0, 0])),
+        pin.SE3(np.eye(3), np.array([c, 0, 0])),
+        "revolute",
+        (0, 0, 1),
+    )
     # the rocker link of the first tree points from B to D; here it points from D to B
     return path, np.array([th1, th2, rocker_abs]), loop

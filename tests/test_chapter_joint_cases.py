@@ -45,9 +45,9 @@ import pytest
 
 import pkm_pin as pp
 from pkm_pin.elastic.beam import consistent_mass_local, stiffness_local
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 from pkm_pin.spec.materials import Material
 from pkm_pin.spec.sections import Circle, Rectangle
-from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
 DATA = Path(__file__).parent / "data"
 STEEL = Material.from_nu(2.1e11, 0.3, 7850.0)
@@ -74,9 +74,11 @@ def G_of(d):
 def rpy_matrix(r, p, y):
     """URDF rpy: R = Rz(y) Ry(p) Rx(r)."""
     cr, sr, cp, sp_, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return (np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-            @ np.array([[cp, 0, sp_], [0, 1, 0], [-sp_, 0, cp]])
-            @ np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]]))
+    return (
+        np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+        @ np.array([[cp, 0, sp_], [0, 1, 0], [-sp_, 0, cp]])
+        @ np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    )
 
 
 def axis_rotation(a, t):
@@ -88,15 +90,19 @@ def axis_rotation(a, t):
 def quat_matrix(x, y, z, w):
     n = np.sqrt(x * x + y * y + z * z + w * w)
     x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def rot12(R):
     T = np.zeros((12, 12))
     for k in range(4):
-        T[3 * k:3 * k + 3, 3 * k:3 * k + 3] = R
+        T[3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = R
     return T
 
 
@@ -112,27 +118,36 @@ def beam_K_local(E, G, A, Iy, Iz, J, L):
     rotational entries 2I (Przemieniecki eq. 5.115), not the seed's misprinted 4I.
     """
     a, t = A, G * J / E
-    K11 = np.array([
-        [a, 0, 0, 0, 0, 0],
-        [0, 12 * Iz / L**2, 0, 0, 0, 6 * Iz / L],
-        [0, 0, 12 * Iy / L**2, 0, -6 * Iy / L, 0],
-        [0, 0, 0, t, 0, 0],
-        [0, 0, -6 * Iy / L, 0, 4 * Iy, 0],
-        [0, 6 * Iz / L, 0, 0, 0, 4 * Iz]])
-    K12 = np.array([
-        [-a, 0, 0, 0, 0, 0],
-        [0, -12 * Iz / L**2, 0, 0, 0, 6 * Iz / L],
-        [0, 0, -12 * Iy / L**2, 0, -6 * Iy / L, 0],
-        [0, 0, 0, -t, 0, 0],
-        [0, 0, 6 * Iy / L, 0, 2 * Iy, 0],
-        [0, -6 * Iz / L, 0, 0, 0, 2 * Iz]])
-    K22 = np.array([
-        [a, 0, 0, 0, 0, 0],
-        [0, 12 * Iz / L**2, 0, 0, 0, -6 * Iz / L],
-        [0, 0, 12 * Iy / L**2, 0, 6 * Iy / L, 0],
-        [0, 0, 0, t, 0, 0],
-        [0, 0, 6 * Iy / L, 0, 4 * Iy, 0],
-        [0, -6 * Iz / L, 0, 0, 0, 4 * Iz]])
+    K11 = np.array(
+        [
+            [a, 0, 0, 0, 0, 0],
+            [0, 12 * Iz / L**2, 0, 0, 0, 6 * Iz / L],
+            [0, 0, 12 * Iy / L**2, 0, -6 * Iy / L, 0],
+            [0, 0, 0, t, 0, 0],
+            [0, 0, -6 * Iy / L, 0, 4 * Iy, 0],
+            [0, 6 * Iz / L, 0, 0, 0, 4 * Iz],
+        ]
+    )
+    K12 = np.array(
+        [
+            [-a, 0, 0, 0, 0, 0],
+            [0, -12 * Iz / L**2, 0, 0, 0, 6 * Iz / L],
+            [0, 0, -12 * Iy / L**2, 0, -6 * Iy / L, 0],
+            [0, 0, 0, -t, 0, 0],
+            [0, 0, 6 * Iy / L, 0, 2 * Iy, 0],
+            [0, -6 * Iz / L, 0, 0, 0, 2 * Iz],
+        ]
+    )
+    K22 = np.array(
+        [
+            [a, 0, 0, 0, 0, 0],
+            [0, 12 * Iz / L**2, 0, 0, 0, -6 * Iz / L],
+            [0, 0, 12 * Iy / L**2, 0, 6 * Iy / L, 0],
+            [0, 0, 0, t, 0, 0],
+            [0, 0, 6 * Iy / L, 0, 4 * Iy, 0],
+            [0, -6 * Iz / L, 0, 0, 0, 4 * Iz],
+        ]
+    )
     return E / L * np.block([[K11, K12], [K12.T, K22]])
 
 
@@ -143,27 +158,36 @@ def beam_M_local(rho, A, Ip, L):
     torsion rho Ip L/3 and /6.
     """
     m, c = rho * A * L, Ip / A
-    M11 = np.array([
-        [1 / 3, 0, 0, 0, 0, 0],
-        [0, 13 / 35, 0, 0, 0, 11 * L / 210],
-        [0, 0, 13 / 35, 0, -11 * L / 210, 0],
-        [0, 0, 0, c / 3, 0, 0],
-        [0, 0, -11 * L / 210, 0, L**2 / 105, 0],
-        [0, 11 * L / 210, 0, 0, 0, L**2 / 105]])
-    M12 = np.array([
-        [1 / 6, 0, 0, 0, 0, 0],
-        [0, 9 / 70, 0, 0, 0, -13 * L / 420],
-        [0, 0, 9 / 70, 0, 13 * L / 420, 0],
-        [0, 0, 0, c / 6, 0, 0],
-        [0, 0, -13 * L / 420, 0, -L**2 / 140, 0],
-        [0, 13 * L / 420, 0, 0, 0, -L**2 / 140]])
-    M22 = np.array([
-        [1 / 3, 0, 0, 0, 0, 0],
-        [0, 13 / 35, 0, 0, 0, -11 * L / 210],
-        [0, 0, 13 / 35, 0, 11 * L / 210, 0],
-        [0, 0, 0, c / 3, 0, 0],
-        [0, 0, 11 * L / 210, 0, L**2 / 105, 0],
-        [0, -11 * L / 210, 0, 0, 0, L**2 / 105]])
+    M11 = np.array(
+        [
+            [1 / 3, 0, 0, 0, 0, 0],
+            [0, 13 / 35, 0, 0, 0, 11 * L / 210],
+            [0, 0, 13 / 35, 0, -11 * L / 210, 0],
+            [0, 0, 0, c / 3, 0, 0],
+            [0, 0, -11 * L / 210, 0, L**2 / 105, 0],
+            [0, 11 * L / 210, 0, 0, 0, L**2 / 105],
+        ]
+    )
+    M12 = np.array(
+        [
+            [1 / 6, 0, 0, 0, 0, 0],
+            [0, 9 / 70, 0, 0, 0, -13 * L / 420],
+            [0, 0, 9 / 70, 0, 13 * L / 420, 0],
+            [0, 0, 0, c / 6, 0, 0],
+            [0, 0, -13 * L / 420, 0, -(L**2) / 140, 0],
+            [0, 13 * L / 420, 0, 0, 0, -(L**2) / 140],
+        ]
+    )
+    M22 = np.array(
+        [
+            [1 / 3, 0, 0, 0, 0, 0],
+            [0, 13 / 35, 0, 0, 0, -11 * L / 210],
+            [0, 0, 13 / 35, 0, 11 * L / 210, 0],
+            [0, 0, 0, c / 3, 0, 0],
+            [0, 0, 11 * L / 210, 0, L**2 / 105, 0],
+            [0, -11 * L / 210, 0, 0, 0, L**2 / 105],
+        ]
+    )
     return m * np.block([[M11, M12], [M12.T, M22]])
 
 
@@ -185,20 +209,29 @@ def dyad(m, I):
 
 
 # --------------------------------------------------------------------------- URDF + FK (own)
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def urdf(name):
     """Joints (parent, child, xyz, rpy, axis) and inertials (xyz, rpy, m, I) of a URDF."""
     root = ET.parse(DATA / f"{name}.urdf").getroot()
 
     def vec(el, attr, default="0 0 0"):
-        return np.array([float(v) for v in (el.get(attr) if el is not None and el.get(attr) else default).split()])
+        return np.array(
+            [
+                float(v)
+                for v in (el.get(attr) if el is not None and el.get(attr) else default).split()
+            ]
+        )
 
     joints = {}
     for j in root.iter("joint"):
         o, ax = j.find("origin"), j.find("axis")
-        joints[j.get("name")] = dict(parent=j.find("parent").get("link"), child=j.find("child").get("link"),
-                                     xyz=vec(o, "xyz"), rpy=vec(o, "rpy"),
-                                     axis=vec(ax, "xyz", "1 0 0") / np.linalg.norm(vec(ax, "xyz", "1 0 0")))
+        joints[j.get("name")] = dict(
+            parent=j.find("parent").get("link"),
+            child=j.find("child").get("link"),
+            xyz=vec(o, "xyz"),
+            rpy=vec(o, "rpy"),
+            axis=vec(ax, "xyz", "1 0 0") / np.linalg.norm(vec(ax, "xyz", "1 0 0")),
+        )
     inertials = {}
     for link in root.iter("link"):
         i = link.find("inertial")
@@ -206,16 +239,28 @@ def urdf(name):
             continue
         t = i.find("inertia")
         g = {k: float(t.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        Ic = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]])
-        inertials[link.get("name")] = dict(xyz=vec(i.find("origin"), "xyz"), rpy=vec(i.find("origin"), "rpy"),
-                                           m=float(i.find("mass").get("value")), I=Ic)
+        Ic = np.array(
+            [
+                [g["ixx"], g["ixy"], g["ixz"]],
+                [g["ixy"], g["iyy"], g["iyz"]],
+                [g["ixz"], g["iyz"], g["izz"]],
+            ]
+        )
+        inertials[link.get("name")] = dict(
+            xyz=vec(i.find("origin"), "xyz"),
+            rpy=vec(i.find("origin"), "rpy"),
+            m=float(i.find("mass").get("value")),
+            I=Ic,
+        )
     return joints, inertials
 
 
 def forward(name, root_pose, angles):
     """World placement (R, p) of every link: root pose, then each joint origin * Rot(axis, q)."""
     joints, _ = urdf(name)
-    root_link = ({j["parent"] for j in joints.values()} - {j["child"] for j in joints.values()}).pop()
+    root_link = (
+        {j["parent"] for j in joints.values()} - {j["child"] for j in joints.values()}
+    ).pop()
     pose = {root_link: root_pose}
     axes, points = {}, {}
     pending = dict(joints)
@@ -243,26 +288,47 @@ def com(name, pose, link):
 
 # --------------------------------------------------------------------------- pipeline side
 CASES = {
-    "a": ("case_a_rigid_joint_beam", Circle(0.03),
-          {"R": {"flexible": False}, "beam": {"tip": "tip"}}),
-    "b": ("case_b_beam_joint_beam", Rectangle(0.03, 0.018),
-          {"R0": {"flexible": False}, "beam2": {"tip": "tip"}}),
-    "c": ("case_c_beam_joint_rigid", Rectangle(0.025, 0.04),
-          {"R0": {"flexible": False}, "R2": {"flexible": False}}),
+    "a": (
+        "case_a_rigid_joint_beam",
+        Circle(0.03),
+        {"R": {"flexible": False}, "beam": {"tip": "tip"}},
+    ),
+    "b": (
+        "case_b_beam_joint_beam",
+        Rectangle(0.03, 0.018),
+        {"R0": {"flexible": False}, "beam2": {"tip": "tip"}},
+    ),
+    "c": (
+        "case_c_beam_joint_rigid",
+        Rectangle(0.025, 0.04),
+        {"R0": {"flexible": False}, "R2": {"flexible": False}},
+    ),
 }
 
 # generic configuration: floating root moved and rotated, joints off zero (locked ones too)
-Q_GENERIC = dict(xyz=np.array([0.3, -0.2, 0.5]), quat=np.array([0.2, -0.4, 0.1, 0.85]),
-                 angles={"jp": 0.6, "j0": -0.35})
+Q_GENERIC = dict(
+    xyz=np.array([0.3, -0.2, 0.5]),
+    quat=np.array([0.2, -0.4, 0.1, 0.85]),
+    angles={"jp": 0.6, "j0": -0.35},
+)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def layout(case):
     name, section, links = CASES[case]
     robot = pp.load_robot(DATA / f"{name}.urdf", free_flyer=True, geometry=False)
-    spec = ElasticSpec(defaults=LinkSpec(material=STEEL, section=section, elements=1, mass="material",
-                                         tip=None, rotary_inertia=False),
-                       links=links, joints={"jp": "passive"})
+    spec = ElasticSpec(
+        defaults=LinkSpec(
+            material=STEEL,
+            section=section,
+            elements=1,
+            mass="material",
+            tip=None,
+            rotary_inertia=False,
+        ),
+        links=links,
+        joints={"jp": "passive"},
+    )
     return pp.build_layout(robot, spec)
 
 
@@ -345,17 +411,17 @@ def seed_case_a(generic):
     L = np.linalg.norm(points["tip_joint"] - P)
     Kb, Mb = beam_world(section, Rb, L)
     K11, K12, K21, K22 = blocks(Kb)
-    H = np.r_[np.zeros(3), e][:, None]                                  # eq. 2
-    G = G_of(P - xR)                                                    # eq. 7, d from R's CoM
+    H = np.r_[np.zeros(3), e][:, None]  # eq. 2
+    G = G_of(P - xR)  # eq. 7, d from R's CoM
     S = np.linalg.inv(H.T @ K11 @ H)
-    Y1 = -S @ H.T @ K11 @ G                                             # eq. 12a
-    Y2 = -S @ H.T @ K12                                                 # eq. 12b
-    X1 = G + H @ Y1                                                     # eq. 14
+    Y1 = -S @ H.T @ K11 @ G  # eq. 12a
+    Y2 = -S @ H.T @ K12  # eq. 12b
+    X1 = G + H @ Y1  # eq. 14
     X2 = H @ Y2
     X = np.block([[X1, X2], [np.zeros((6, 6)), np.eye(6)]])
-    Ka = X.T @ Kb @ X                                                   # eq. 15
-    Ma = X.T @ Mb @ X                                                   # eq. 42a
-    Ma[:6, :6] += dyad(mR, IR)                                          # R's own dyad at u_1^1
+    Ka = X.T @ Kb @ X  # eq. 15
+    Ma = X.T @ Mb @ X  # eq. 42a
+    Ma[:6, :6] += dyad(mR, IR)  # R's own dyad at u_1^1
     return dict(K=Ka, M=Ma, xR=xR, P=P, tip=points["tip_joint"], Y=(Y1, Y2), H=H)
 
 
@@ -366,16 +432,18 @@ def test_case_a_stiffness(generic):
     lay = model.layout
     nR, nb = lay.body("R").nodes[0], lay.body("beam").nodes
     check_nodes(model, {nR: ref["xR"], nb[0]: ref["P"], nb[-1]: ref["tip"]})
-    np.testing.assert_allclose(model.structure.conn_H[[c.name for c in lay.connections].index("jp")],
-                               ref["H"], atol=1e-14)
+    np.testing.assert_allclose(
+        model.structure.conn_H[[c.name for c in lay.connections].index("jp")], ref["H"], atol=1e-14
+    )
     Tm = seed_map(model, nR, nb[-1])
     assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL_A
     # the condensed joint angle follows eq. 11: theta = Y^1 u_1^1 + Y^2 u_2^2
     T = model.elimination.T.toarray()
     theta = T[[c for c in lay.connections if c.name == "jp"][0].dof0] @ model.condensation.Ts
     Y1, Y2 = ref["Y"]
-    np.testing.assert_allclose(theta, (np.hstack([Y1, Y2]) @ Tm).ravel(), rtol=0,
-                               atol=RTOL_A * np.abs(theta).max())
+    np.testing.assert_allclose(
+        theta, (np.hstack([Y1, Y2]) @ Tm).ravel(), rtol=0, atol=RTOL_A * np.abs(theta).max()
+    )
 
 
 @pytest.mark.parametrize("generic", GENERIC, ids=IDS)
@@ -416,17 +484,17 @@ def seed_case_c(generic):
     Kb, Mb = beam_world(section, beam_axes(pose, "beam"), np.linalg.norm(P - A))
     K11, K12, K21, K22 = blocks(Kb)
     H = np.r_[np.zeros(3), e][:, None]
-    G = G_of(P - x2)                                                    # d from R2's CoM to the joint
+    G = G_of(P - x2)  # d from R2's CoM to the joint
     S = np.linalg.inv(H.T @ K22 @ H)
-    Y1 = -S @ H.T @ K21                                                 # eq. 29a
-    Y2 = -S @ H.T @ K22 @ G                                             # eq. 29b
-    X1 = H @ Y1                                                         # eq. 30a
-    X2 = G + H @ Y2                                                     # eq. 30b
+    Y1 = -S @ H.T @ K21  # eq. 29a
+    Y2 = -S @ H.T @ K22 @ G  # eq. 29b
+    X1 = H @ Y1  # eq. 30a
+    X2 = G + H @ Y2  # eq. 30b
     X = np.block([[np.eye(6), np.zeros((6, 6))], [X1, X2]])
-    Kc = X.T @ Kb @ X                                                   # eq. 31
-    Mc = X.T @ Mb @ X                                                   # eq. 42c
-    Mc[6:, 6:] += dyad(m2, I2)                                          # R2 at u_2^2
-    G0 = G_of(x0 - A)                                                   # u_R0 = G(x_R0 - x_1) u_1^1
+    Kc = X.T @ Kb @ X  # eq. 31
+    Mc = X.T @ Mb @ X  # eq. 42c
+    Mc[6:, 6:] += dyad(m2, I2)  # R2 at u_2^2
+    G0 = G_of(x0 - A)  # u_R0 = G(x_R0 - x_1) u_1^1
     Mc[:6, :6] += G0.T @ dyad(m0, I0) @ G0
     return dict(K=Kc, M=Mc, nodes=(A, P, x2))
 
@@ -472,7 +540,8 @@ def seed_case_b(generic):
     K1, M1 = beam_world(section, beam_axes(pose, "beam1"), np.linalg.norm(P - A))
     K2, M2 = beam_world(section, beam_axes(pose, "beam2"), np.linalg.norm(tip - P))
     H = np.r_[np.zeros(3), e][:, None]
-    # full coordinates w = (u_1^1, u_1^2, theta, u_2^2); u_1^1..: beam 1 = (w0, w1), beam 2 = (w1 + H w2, w3)
+    # full coordinates w = (u_1^1, u_1^2, theta, u_2^2);
+    # u_1^1..: beam 1 = (w0, w1), beam 2 = (w1 + H w2, w3)
     B1 = np.zeros((12, 19))
     B1[:6, :6] = B1[6:, 6:12] = np.eye(6)
     B2 = np.zeros((12, 19))
@@ -504,22 +573,24 @@ def seed_case_b_chain(ref, printed=False):
     K11b, K12b, K21b, K22b = blocks(ref["K2"])
     H = ref["H"]
     S = np.linalg.inv(H.T @ K22a @ H)
-    F1 = -S @ H.T @ K21a                                                # eq. 19a
-    F2 = -S @ H.T @ K22a                                                # eq. 19b
+    F1 = -S @ H.T @ K21a  # eq. 19a
+    F2 = -S @ H.T @ K22a  # eq. 19b
     if printed:
         Z = np.linalg.inv(K22a + K11b + F2.T @ H.T @ K22a + F2.T @ H.T @ K22a @ H @ F2)
         G1 = -Z @ (K21a + K22a @ H @ F1 + F2.T @ H.T @ K21a + F2.T @ H.T @ K22a @ H @ F1)  # 22a
-        G2 = -Z @ K12a                                                  # eq. 22b as printed
+        G2 = -Z @ K12a  # eq. 22b as printed
     else:
-        Z = np.linalg.inv(K22a + K11b + K22a @ H @ F2 + F2.T @ H.T @ K22a + F2.T @ H.T @ K22a @ H @ F2)
+        Z = np.linalg.inv(
+            K22a + K11b + K22a @ H @ F2 + F2.T @ H.T @ K22a + F2.T @ H.T @ K22a @ H @ F2
+        )
         G1 = -Z @ (K21a + K22a @ H @ F1 + F2.T @ H.T @ K21a + F2.T @ H.T @ K22a @ H @ F1)
         G2 = -Z @ K12b
-    Y1, Y2 = F1 + F2 @ G1, F2 @ G2                                      # eq. 24
-    X1, X2 = G1 + H @ Y1, G2 + H @ Y2                                   # eq. 26
+    Y1, Y2 = F1 + F2 @ G1, F2 @ G2  # eq. 24
+    X1, X2 = G1 + H @ Y1, G2 + H @ Y2  # eq. 26
     A1 = np.block([[np.eye(6), np.zeros((6, 6))], [X1, X2]])
     A2 = np.block([[G1, G2], [np.zeros((6, 6)), np.eye(6)]])
-    K = A1.T @ ref["K1"] @ A1 + A2.T @ ref["K2"] @ A2                   # eq. 28
-    M = A1.T @ ref["M1"] @ A1 + A2.T @ ref["M2"] @ A2                   # eq. 42b
+    K = A1.T @ ref["K1"] @ A1 + A2.T @ ref["K2"] @ A2  # eq. 28
+    M = A1.T @ ref["M1"] @ A1 + A2.T @ ref["M2"] @ A2  # eq. 42b
     return K, M
 
 

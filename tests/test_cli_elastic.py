@@ -77,19 +77,28 @@ def api_model(spec_files):
 # ------------------------------------------------------------------------------------ help
 def test_help_subprocess():
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    r = subprocess.run([sys.executable, "-m", "pkm_pin", "--help"], capture_output=True, text=True,
-                       env=env, cwd=ROOT, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "pkm_pin", "--help"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+        timeout=60,
+    )
     assert r.returncode == 0, r.stderr
     for word in ("modes", "static", "compliance", "robots", "Hz", "N m", "rad"):
         assert word in r.stdout
 
 
-@pytest.mark.parametrize("command, words", [
-    ("modes", ["--count", "--spec", "--q", "--mass", "--condensation", "--json", "Hz"]),
-    ("static", ["--frame", "--wrench", "N m", "rad", "world"]),
-    ("compliance", ["--frame", "m/N", "rad/(N m)"]),
-    ("robots", ["--json"]),
-])
+@pytest.mark.parametrize(
+    "command, words",
+    [
+        ("modes", ["--count", "--spec", "--q", "--mass", "--condensation", "--json", "Hz"]),
+        ("static", ["--frame", "--wrench", "N m", "rad", "world"]),
+        ("compliance", ["--frame", "m/N", "rad/(N m)"]),
+        ("robots", ["--json"]),
+    ],
+)
 def test_subcommand_help(capsys, command, words):
     code, out, _ = run(capsys, command, "--help")
     assert code == 0
@@ -125,8 +134,9 @@ def test_modes_default_spec_text(capsys):
     # the printed values (4 decimals) are the API's frequencies
     robot = pp.load_robot("ur5", geometry=True)
     api = pp.compute_modes(pp.build_model(pp.build_layout(robot, pp.default_spec(robot))), 3)
-    np.testing.assert_allclose([float(r[1]) for r in rows], api.frequencies_hz, rtol=0,
-                               atol=5.01e-5)
+    np.testing.assert_allclose(
+        [float(r[1]) for r in rows], api.frequencies_hz, rtol=0, atol=5.01e-5
+    )
     assert "Hz" in out and "ur5" in out
 
 
@@ -148,8 +158,9 @@ def test_modes_spec_json_equals_api(capsys, spec_files, api_model):
     assert d["q"] == [0, -1.2, 1.5, 0, 0.7, 0] and d["spec"] == str(spec_files[0])
     assert (d["mass"], d["condensation"]) == ("consistent", "cammarata")
     assert d["n_dofs"] == api_model.n_dofs and len(d["frequencies_hz"]) == 10
-    np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(api_model, 10).frequencies_hz,
-                               rtol=1e-14)
+    np.testing.assert_allclose(
+        d["frequencies_hz"], pp.compute_modes(api_model, 10).frequencies_hz, rtol=1e-14
+    )
 
 
 def test_modes_spec_is_honoured(capsys, spec_files, tmp_path):
@@ -165,29 +176,56 @@ def test_modes_spec_is_honoured(capsys, spec_files, tmp_path):
 
 
 def test_modes_mass_and_condensation(capsys, spec_files, api_model):
-    d = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q, "--count", 3,
-                 "--mass", "lumped", "--condensation", "none")
+    d = run_json(
+        capsys,
+        "modes",
+        "ur5",
+        "--spec",
+        spec_files[0],
+        "--q",
+        Q,
+        "--count",
+        3,
+        "--mass",
+        "lumped",
+        "--condensation",
+        "none",
+    )
     assert (d["mass"], d["condensation"]) == ("lumped", "none")
     model = pp.build_model(api_model.layout, api_model.q, mass="lumped", condensation="none")
     assert d["n_dofs"] == model.n_dofs
-    np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(model, 3).frequencies_hz,
-                               rtol=1e-14)
+    np.testing.assert_allclose(
+        d["frequencies_hz"], pp.compute_modes(model, 3).frequencies_hz, rtol=1e-14
+    )
 
 
 def test_q_separators(capsys, spec_files):
     ref = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q, "--count", 2)
-    commas = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q.replace(" ", ","),
-                      "--count", 2)
+    commas = run_json(
+        capsys, "modes", "ur5", "--spec", spec_files[0], "--q", Q.replace(" ", ","), "--count", 2
+    )
     assert commas["frequencies_hz"] == ref["frequencies_hz"]
-    neg = run_json(capsys, "modes", "ur5", "--spec", spec_files[0], "--q", "-1,0,0,0,0,0",
-                   "--count", 1)
+    neg = run_json(
+        capsys, "modes", "ur5", "--spec", spec_files[0], "--q", "-1,0,0,0,0,0", "--count", 1
+    )
     assert neg["q"] == [-1, 0, 0, 0, 0, 0]
 
 
 # --------------------------------------------------------------------- static, compliance
 def test_static_json_equals_api(capsys, spec_files, api_model):
-    d = run_json(capsys, "static", "ur5", "--spec", spec_files[0], "--q", Q, "--frame", "tool0",
-                 "--wrench", WRENCH)
+    d = run_json(
+        capsys,
+        "static",
+        "ur5",
+        "--spec",
+        spec_files[0],
+        "--q",
+        Q,
+        "--frame",
+        "tool0",
+        "--wrench",
+        WRENCH,
+    )
     for key in ("robot", "q", "frame", "wrench", "displacement", "n_dofs"):
         assert key in d
     assert d["frame"] == "tool0" and d["wrench"] == [0, 0, -100, 0, 0, 0]
@@ -200,8 +238,9 @@ def test_static_json_equals_api(capsys, spec_files, api_model):
 
 
 def test_static_text(capsys, spec_files, api_model):
-    code, out, _ = run(capsys, "static", "ur5", "--spec", spec_files[0], "--frame", "tool0",
-                       "--wrench", WRENCH)
+    code, out, _ = run(
+        capsys, "static", "ur5", "--spec", spec_files[0], "--frame", "tool0", "--wrench", WRENCH
+    )
     assert code == 0
     # no --q: the robot's q0; the printed values (7 significant digits) are the API's
     model = pp.build_model(api_model.layout, api_model.layout.robot.q0)
@@ -233,8 +272,9 @@ def test_compliance(capsys, spec_files, api_model):
     assert [r[0] for r in rows] == labels
     model = pp.build_model(api_model.layout, api_model.layout.robot.q0)
     C0 = pp.cartesian_compliance(model, "tool0")
-    np.testing.assert_allclose(np.array([r[1:] for r in rows], float), C0, rtol=5.01e-5,
-                               atol=1e-12 * np.abs(C0).max())
+    np.testing.assert_allclose(
+        np.array([r[1:] for r in rows], float), C0, rtol=5.01e-5, atol=1e-12 * np.abs(C0).max()
+    )
 
 
 # ---------------------------------------------------------------------------------- errors
@@ -269,10 +309,22 @@ def test_bad_q_numbers(capsys, q):
     assert "--q" in err
 
 
-@pytest.mark.parametrize("wrench", ["0 0 -100 0 0", "0 0 -100 0 0 0 0", "x 0 0 0 0 0", "0 0 inf 0 0 0"])
+@pytest.mark.parametrize(
+    "wrench", ["0 0 -100 0 0", "0 0 -100 0 0 0 0", "x 0 0 0 0 0", "0 0 inf 0 0 0"]
+)
 def test_bad_wrench(capsys, spec_files, wrench):
-    err = _error(capsys, "static", "ur5", "--spec", spec_files[0], "--frame", "tool0",
-                 "--wrench", wrench, "--json")
+    err = _error(
+        capsys,
+        "static",
+        "ur5",
+        "--spec",
+        spec_files[0],
+        "--frame",
+        "tool0",
+        "--wrench",
+        wrench,
+        "--json",
+    )
     assert "--wrench" in err
 
 

@@ -59,10 +59,19 @@ def test_modes_and_static_of_the_pkm(capsys):
     # the API at home with the shipped spec gives the same numbers
     robot = pp.load_robot("schoenflies_3t1r", geometry=False)
     model = pp.build_model(pp.build_layout(robot, resolve_spec(robot)), robot.q0)
-    np.testing.assert_allclose(d["frequencies_hz"], pp.compute_modes(model, 10).frequencies_hz,
-                               rtol=1e-12)
-    code, out, _ = run(capsys, "static", "schoenflies_3t1r", "--frame", "platform", "--wrench",
-                       "1000 0 0 0 0 0", "--json")
+    np.testing.assert_allclose(
+        d["frequencies_hz"], pp.compute_modes(model, 10).frequencies_hz, rtol=1e-12
+    )
+    code, out, _ = run(
+        capsys,
+        "static",
+        "schoenflies_3t1r",
+        "--frame",
+        "platform",
+        "--wrench",
+        "1000 0 0 0 0 0",
+        "--json",
+    )
     u = json.loads(out)["displacement"]
     assert code == 0 and len(u) == 6 and u[0] > 0
     ref = pp.static_deflection(model, [("platform", [1000.0, 0, 0, 0, 0, 0])])
@@ -72,16 +81,33 @@ def test_modes_and_static_of_the_pkm(capsys):
 
 def test_map_writes_plot_and_json(capsys, tmp_path):
     png, npz = tmp_path / "f1.png", tmp_path / "f1.npz"
-    code, out, _ = run(capsys, "map", "five_bar", "--step", "0.05", "--bounds", "-0.1 0.1 0.2 0.35",
-                       "--out", str(png), "--npz", str(npz), "--json", "--no-progress")
+    code, out, _ = run(
+        capsys,
+        "map",
+        "five_bar",
+        "--step",
+        "0.05",
+        "--bounds",
+        "-0.1 0.1 0.2 0.35",
+        "--out",
+        str(png),
+        "--npz",
+        str(npz),
+        "--json",
+        "--no-progress",
+    )
     assert code == 0
     d = json.loads(out)
     assert d["n_cells"] == 12 and d["n_reachable"] > 0 and d["omega1_hz"] > 0
     assert png.stat().st_size > 5000 and np.load(npz)["frequencies"].shape[0] == 12
     # the same sweep through the API: the same map
     robot = pp.load_robot("five_bar", geometry=False)
-    ref = frequency_map(pp.build_layout(robot, resolve_spec(robot)), step=0.05,
-                        bounds={"x": (-0.1, 0.1), "y": (0.2, 0.35)}, progress=False)
+    ref = frequency_map(
+        pp.build_layout(robot, resolve_spec(robot)),
+        step=0.05,
+        bounds={"x": (-0.1, 0.1), "y": (0.2, 0.35)},
+        progress=False,
+    )
     assert d["n_reachable"] == int(ref.reachable.sum())
     assert d["omega1_hz"] == pytest.approx(ref.omega1, rel=1e-12)
     np.testing.assert_allclose(np.load(npz)["frequencies"], ref.frequencies, rtol=1e-12)

@@ -34,9 +34,9 @@ import pytest
 from scipy.optimize import brentq
 
 import pkm_pin as pp
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 from pkm_pin.spec.materials import Material
 from pkm_pin.spec.sections import Circle, Rectangle
-from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
 DATA = Path(__file__).parent / "data"
 STEEL = Material.from_nu(2.1e11, 0.3, 7850.0)
@@ -51,8 +51,9 @@ ORIGIN_ROTATED = np.array([0.1, -0.2, 0.3])
 def _cantilever_roots(n: int = 3) -> np.ndarray:
     """beta_n L: roots of cos(x) cosh(x) + 1 = 0 (one in each ((k-1) pi, k pi))."""
     f = lambda x: np.cos(x) * np.cosh(x) + 1.0  # noqa: E731
-    return np.array([brentq(f, (k - 1) * np.pi, k * np.pi, xtol=1e-15, rtol=1e-15)
-                     for k in range(1, n + 1)])
+    return np.array(
+        [brentq(f, (k - 1) * np.pi, k * np.pi, xtol=1e-15, rtol=1e-15) for k in range(1, n + 1)]
+    )
 
 
 BETA_L = _cantilever_roots()
@@ -105,12 +106,12 @@ def cantilever_compliance_local(section, L):
     C = np.zeros((6, 6))
     C[0, 0] = L / (E * A)
     C[3, 3] = L / (G * J)
-    C[1, 1] = L**3 / (3 * E * Iz)          # Fy -> uy
-    C[5, 5] = L / (E * Iz)                 # Mz -> rz
+    C[1, 1] = L**3 / (3 * E * Iz)  # Fy -> uy
+    C[5, 5] = L / (E * Iz)  # Mz -> rz
     C[1, 5] = C[5, 1] = L**2 / (2 * E * Iz)  # Mz -> uy, Fy -> rz
-    C[2, 2] = L**3 / (3 * E * Iy)          # Fz -> uz
-    C[4, 4] = L / (E * Iy)                 # My -> ry
-    C[2, 4] = C[4, 2] = -L**2 / (2 * E * Iy)  # My -> uz, Fz -> ry
+    C[2, 2] = L**3 / (3 * E * Iy)  # Fz -> uz
+    C[4, 4] = L / (E * Iy)  # My -> ry
+    C[2, 4] = C[4, 2] = -(L**2) / (2 * E * Iy)  # My -> uz, Fz -> ry
     return C
 
 
@@ -121,21 +122,30 @@ def rotate6(C, R):
 
 
 # --------------------------------------------------------------------------- pipeline
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _robot(name):
     return pp.load_robot(DATA / f"{name}.urdf", geometry=False)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def model(elements, mass="consistent", section=ROD, name="cantilever"):
     spec = ElasticSpec(
-        defaults=LinkSpec(material=STEEL, section=section, elements=elements, mass="material",
-                          tip=None, rotary_inertia=False),
-        links={"beam": {"tip": "tip_frame"}})
-    return pp.build_model(pp.build_layout(_robot(name), spec), q=None, condensation="none", mass=mass)
+        defaults=LinkSpec(
+            material=STEEL,
+            section=section,
+            elements=elements,
+            mass="material",
+            tip=None,
+            rotary_inertia=False,
+        ),
+        links={"beam": {"tip": "tip_frame"}},
+    )
+    return pp.build_model(
+        pp.build_layout(_robot(name), spec), q=None, condensation="none", mass=mass
+    )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def spectrum(elements, mass="consistent"):
     """Frequencies (Hz) of the straight circular cantilever split by family.
 
@@ -151,19 +161,27 @@ def spectrum(elements, mass="consistent"):
     md.check(1e-8)
     # axis of each model coordinate: with condensation="none" on a clamped chain every
     # coordinate is one nodal DOF (one unit entry in its column of T Ts)
-    Tf = np.asarray((m.elimination.T @ m.condensation.Ts))[: 6 * m.layout.n_nodes]
+    Tf = np.asarray(m.elimination.T @ m.condensation.Ts)[: 6 * m.layout.n_nodes]
     assert np.all(np.sum(Tf != 0, axis=0) == 1)
     axis = np.argmax(np.abs(Tf), axis=0) % 6
     groups = {"axial": [0], "torsion": [3], "bending": [1, 2, 4, 5]}
     out = {k: [] for k in groups}
     for k in range(md.count):
         phi = md.shapes[:, k]
-        share = {g: (phi * np.isin(axis, idx)) @ m.M @ (phi * np.isin(axis, idx)) for g, idx in groups.items()}
+        share = {
+            g: (phi * np.isin(axis, idx)) @ m.M @ (phi * np.isin(axis, idx))
+            for g, idx in groups.items()
+        }
         hits = [g for g, s in share.items() if s > 1 - 1e-9]
         assert len(hits) == 1, f"mode {k} ({md.frequencies_hz[k]:.3f} Hz) mixes families: {share}"
         out[hits[0]].append(md.frequencies_hz[k])
     assert md.n_zero == 0
-    assert len(out["axial"]) >= 3 and len(out["torsion"]) >= 3 and len(out["bending"]) >= 6 or elements < 3
+    assert (
+        len(out["axial"]) >= 3
+        and len(out["torsion"]) >= 3
+        and len(out["bending"]) >= 6
+        or elements < 3
+    )
     return {k: np.array(v) for k, v in out.items()}
 
 
@@ -227,7 +245,11 @@ def test_bending_convergence_lumped_h2():
 def test_axial_torsion_exact_discrete(mass, family):
     """Linear elements: the discrete chain's frequencies are known exactly (all N of them)."""
     N = 8
-    c = np.sqrt(STEEL.E / STEEL.rho) if family == "axial" else np.sqrt(STEEL.G * ROD.J / (STEEL.rho * ROD.Ip))
+    c = (
+        np.sqrt(STEEL.E / STEEL.rho)
+        if family == "axial"
+        else np.sqrt(STEEL.G * ROD.J / (STEEL.rho * ROD.Ip))
+    )
     f = spectrum(N, mass)[family]
     assert f.size == N
     np.testing.assert_allclose(f, chain_hz(c, L_STRAIGHT, N, mass), rtol=1e-9)
@@ -235,7 +257,11 @@ def test_axial_torsion_exact_discrete(mass, family):
 
 @pytest.mark.parametrize("family", ["axial", "torsion"])
 def test_axial_torsion_convergence_h2(family):
-    c = np.sqrt(STEEL.E / STEEL.rho) if family == "axial" else np.sqrt(STEEL.G * ROD.J / (STEEL.rho * ROD.Ip))
+    c = (
+        np.sqrt(STEEL.E / STEEL.rho)
+        if family == "axial"
+        else np.sqrt(STEEL.G * ROD.J / (STEEL.rho * ROD.Ip))
+    )
     ref = rod_hz(c, L_STRAIGHT)
     ns = (4, 8, 16, 32)
     for mass, sign in (("consistent", 1.0), ("lumped", -1.0)):
@@ -293,30 +319,46 @@ def test_rotated_rectangle(elements):
     R = rpy_matrix(*RPY_ROTATED)  # beam link axes in world (columns)
     L = L_ROTATED
     # the geometry is what the URDF says
-    np.testing.assert_allclose(m.structure.nodes[m.layout.body("beam").nodes[-1]],
-                               ORIGIN_ROTATED + R[:, 0] * L, atol=1e-12)
+    np.testing.assert_allclose(
+        m.structure.nodes[m.layout.body("beam").nodes[-1]], ORIGIN_ROTATED + R[:, 0] * L, atol=1e-12
+    )
     # section axes follow the link axes: width along link y (Rectangle docstring)
-    np.testing.assert_allclose(m.structure.el_R, np.broadcast_to(R, m.structure.el_R.shape), atol=1e-12)
+    np.testing.assert_allclose(
+        m.structure.el_R, np.broadcast_to(R, m.structure.el_R.shape), atol=1e-12
+    )
     E, P = STEEL.E, 50.0
     ex, ey, ez = R.T
     for direction, I, other in ((ey, RECT.Iz, ez), (ez, RECT.Iy, ey)):
-        u = pp.static_deflection(m, [("tip_frame", np.r_[P * direction, 0, 0, 0])]).displacement("tip_frame")
+        u = pp.static_deflection(m, [("tip_frame", np.r_[P * direction, 0, 0, 0])]).displacement(
+            "tip_frame"
+        )
         d = P * L**3 / (3 * E * I)
         np.testing.assert_allclose(u[:3] @ direction, d, rtol=1e-9)
         assert abs(u[:3] @ other) < 1e-9 * d and abs(u[:3] @ ex) < 1e-9 * d
         # tip rotation P L^2 / 2EI about the axis ex x direction
-        np.testing.assert_allclose(u[3:], np.cross(ex, direction) * P * L**2 / (2 * E * I),
-                                   rtol=0, atol=1e-9 * P * L**2 / (2 * E * I))
+        np.testing.assert_allclose(
+            u[3:],
+            np.cross(ex, direction) * P * L**2 / (2 * E * I),
+            rtol=0,
+            atol=1e-9 * P * L**2 / (2 * E * I),
+        )
     assert RECT.Iz / RECT.Iy > 6  # the two directions really differ
     u = pp.static_deflection(m, [("tip_frame", np.r_[P * ex, 0, 0, 0])]).displacement("tip_frame")
-    np.testing.assert_allclose(u[:3], ex * P * L / (E * RECT.A), rtol=0, atol=1e-9 * P * L / (E * RECT.A))
+    np.testing.assert_allclose(
+        u[:3], ex * P * L / (E * RECT.A), rtol=0, atol=1e-9 * P * L / (E * RECT.A)
+    )
     u = pp.static_deflection(m, [("tip_frame", np.r_[0, 0, 0, P * ex])]).displacement("tip_frame")
-    np.testing.assert_allclose(u[3:], ex * P * L / (STEEL.G * RECT.J), rtol=0,
-                               atol=1e-9 * P * L / (STEEL.G * RECT.J))
+    np.testing.assert_allclose(
+        u[3:], ex * P * L / (STEEL.G * RECT.J), rtol=0, atol=1e-9 * P * L / (STEEL.G * RECT.J)
+    )
     C = pp.cartesian_compliance(m, "tip_frame")
     # compliance() symmetrises its result: check Maxwell-Betti on raw deflections instead
-    D = np.column_stack([pp.static_deflection(m, [("tip_frame", np.eye(6)[k])]).displacement("tip_frame")
-                         for k in range(6)])
+    D = np.column_stack(
+        [
+            pp.static_deflection(m, [("tip_frame", np.eye(6)[k])]).displacement("tip_frame")
+            for k in range(6)
+        ]
+    )
     np.testing.assert_allclose(D, D.T, rtol=0, atol=1e-12 * np.abs(D).max())
     np.testing.assert_allclose(C, D, rtol=0, atol=1e-12 * np.abs(D).max())
     w = np.linalg.eigvalsh(C)

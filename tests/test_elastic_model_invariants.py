@@ -7,10 +7,10 @@ import pinocchio as pin
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.geometry import G_batch
 from pkm_pin.elastic.assembly import raw_matrices
-from pkm_pin.spec.sections import Tube
+from pkm_pin.geometry import G_batch
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
+from pkm_pin.spec.sections import Tube
 
 Q = np.array([0.3, -1.2, 1.5, -0.4, 0.7, 0.2])
 
@@ -32,7 +32,7 @@ def rigid_motions(st):
     X = np.zeros((lay.n_raw, 6))
     G = G_batch(st.nodes)
     for k in range(lay.n_nodes):
-        X[6 * k:6 * k + 6] = G[k]
+        X[6 * k : 6 * k + 6] = G[k]
     return X
 
 
@@ -111,7 +111,9 @@ def test_free_flying_robot_has_six_zero_modes():
 
 
 def test_passive_joint_without_elasticity_is_reported_as_mechanism(ur5):
-    spec = ElasticSpec(defaults=LinkSpec(flexible=False), joints={"elbow_joint": JointSpec("passive")})
+    spec = ElasticSpec(
+        defaults=LinkSpec(flexible=False), joints={"elbow_joint": JointSpec("passive")}
+    )
     m = pp.build_model(pp.build_layout(ur5, spec), Q, condensation="none")
     modes = pp.compute_modes(m, 1)
     assert modes.n_zero == 1 and modes.frequencies_hz[0] == 0.0
@@ -135,8 +137,9 @@ def test_elastic_joint_adds_the_spring_in_series(ur5):
     soft = steel().replace_joint("elbow_joint", JointSpec("elastic", (1e3,)))
     stiff = steel().replace_joint("elbow_joint", JointSpec("elastic", (1e12,)))
     f_soft = pp.compute_modes(pp.build_model(pp.build_layout(ur5, soft), Q), 3).frequencies_hz
-    f_stiff = pp.compute_modes(pp.build_model(pp.build_layout(ur5, stiff), Q, condensation="none"),
-                               3).frequencies_hz
+    f_stiff = pp.compute_modes(
+        pp.build_model(pp.build_layout(ur5, stiff), Q, condensation="none"), 3
+    ).frequencies_hz
     assert f_soft[0] < 0.5 * f_locked[0]
     # a spring in series only adds flexibility: never above the locked joint, and with
     # k = 1e12 N m/rad (~1e7 times the links' bending stiffness) within 5.1e-8 of it
@@ -145,8 +148,12 @@ def test_elastic_joint_adds_the_spring_in_series(ur5):
 
 
 def test_refinement_converges(ur5):
-    f = [pp.compute_modes(pp.build_model(pp.build_layout(ur5, steel(elements=n)), Q, condensation="none"),
-                          4).frequencies_hz for n in (2, 4, 8, 16)]
+    f = [
+        pp.compute_modes(
+            pp.build_model(pp.build_layout(ur5, steel(elements=n)), Q, condensation="none"), 4
+        ).frequencies_hz
+        for n in (2, 4, 8, 16)
+    ]
     err = [np.abs(fi / f[-1] - 1).max() for fi in f[:-1]]
     assert err[0] > err[1] > err[2]
     assert err[2] < 3e-6, err  # measured 6.7e-5, 5.4e-6, 7.3e-7 at 2, 4, 8 elements vs 16
@@ -165,9 +172,15 @@ def test_fixed_attachments_keep_their_inertia_under_a_flexible_parent():
     """panda_hand hangs from panda_link7 by fixed joints (via the massless panda_link8):
     it stays a rigid body with its own URDF inertia while link7 is a beam."""
     panda = pp.load_robot("panda", geometry=False)
-    spec = ElasticSpec(defaults=LinkSpec(material=pp.MATERIALS["aluminium"], section=Tube(0.08, 0.006),
-                                         mass="urdf", flexible=False),
-                       links={"panda_link7": {"flexible": True, "tip": "panda_link8"}})
+    spec = ElasticSpec(
+        defaults=LinkSpec(
+            material=pp.MATERIALS["aluminium"],
+            section=Tube(0.08, 0.006),
+            mass="urdf",
+            flexible=False,
+        ),
+        links={"panda_link7": {"flexible": True, "tip": "panda_link8"}},
+    )
     lay = pp.build_layout(panda, spec)
     hand = lay.body("panda_hand")
     assert hand.kind == "rigid" and lay.body("panda_link7").kind == "flexible"
@@ -178,5 +191,8 @@ def test_fixed_attachments_keep_their_inertia_under_a_flexible_parent():
     Mrig = X.T @ Mr @ X
     np.testing.assert_allclose(np.diag(Mrig)[:3], pin.computeTotalMass(panda.model), rtol=1e-12)
     from pkm_pin.robot.inertia import link_inertias
+
     i = list(lay.rigid_nodes).index(hand.nodes[0])
-    assert lay.rigid_mass[i] == pytest.approx(link_inertias(panda.model)["panda_hand"].mass, rel=1e-12)
+    assert lay.rigid_mass[i] == pytest.approx(
+        link_inertias(panda.model)["panda_hand"].mass, rel=1e-12
+    )

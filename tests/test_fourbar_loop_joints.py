@@ -2,19 +2,26 @@
 
 import numpy as np
 import pytest
+from fourbar import fourbar_urdf, fourbar_urdf_cut_at_coupler
 
 import pkm_pin as pp
-from fourbar import fourbar_urdf, fourbar_urdf_cut_at_coupler
-from pkm_pin.spec.sections import Tube
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
+from pkm_pin.spec.sections import Tube
 
 PASSIVE = {n: JointSpec("passive") for n in ("j2", "j3", "j4")}
 
 
 def spec(flexible=True, **joints):
-    return ElasticSpec(defaults=LinkSpec(flexible=flexible, material=pp.MATERIALS["steel"],
-                                         section=Tube(0.03, 0.003), elements=4, mass="material"),
-                       joints={**PASSIVE, **joints})
+    return ElasticSpec(
+        defaults=LinkSpec(
+            flexible=flexible,
+            material=pp.MATERIALS["steel"],
+            section=Tube(0.03, 0.003),
+            elements=4,
+            mass="material",
+        ),
+        joints={**PASSIVE, **joints},
+    )
 
 
 def model(tmp_path, builder=fourbar_urdf, s=None, **kw):
@@ -34,9 +41,12 @@ def test_loop_is_closed_at_q(tmp_path):
 
 @pytest.mark.parametrize("mass", ["consistent", "lumped"])
 def test_two_spanning_trees_give_the_same_structure(tmp_path, mass):
-    f1 = pp.compute_modes(model(tmp_path, fourbar_urdf, condensation="none", mass=mass), 8).frequencies_hz
-    f2 = pp.compute_modes(model(tmp_path, fourbar_urdf_cut_at_coupler, condensation="none", mass=mass),
-                          8).frequencies_hz
+    f1 = pp.compute_modes(
+        model(tmp_path, fourbar_urdf, condensation="none", mass=mass), 8
+    ).frequencies_hz
+    f2 = pp.compute_modes(
+        model(tmp_path, fourbar_urdf_cut_at_coupler, condensation="none", mass=mass), 8
+    ).frequencies_hz
     np.testing.assert_allclose(f1, f2, rtol=1e-9)
 
 

@@ -8,14 +8,13 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from fourbar import fourbar_urdf
 
 from pkm_pin import kinematics as kin
-from pkm_pin.errors import KinematicsError, OptionError, PkmPinError, SpecError, UrdfError
-from pkm_pin.robot.loops import LoopJoint
-from pkm_pin.robot.loading import load_robot
+from pkm_pin.errors import KinematicsError, OptionError, PkmPinError, UrdfError
 from pkm_pin.kinematics.task import Task
-from pkm_pin.robot.loops import add_loop_frames
-from fourbar import fourbar_urdf
+from pkm_pin.robot.loading import load_robot
+from pkm_pin.robot.loops import LoopJoint, add_loop_frames
 
 LOOPS = Path(__file__).resolve().parent / "data" / "loops"
 # IK and DK stop below tol = 1e-12 and then take one polishing step: residuals end at round-off
@@ -42,8 +41,10 @@ def five_bar_ik(target):
     for pivot, mode in zip(PIVOTS, (-1.0, 1.0)):
         d = target - pivot
         elbow = mode * np.arccos((d @ d - L1**2 - L2**2) / (2 * L1 * L2))
-        q += [np.arctan2(d[1], d[0]) - np.arctan2(L2 * np.sin(elbow), L1 + L2 * np.cos(elbow)),
-              elbow]
+        q += [
+            np.arctan2(d[1], d[0]) - np.arctan2(L2 * np.sin(elbow), L1 + L2 * np.cos(elbow)),
+            elbow,
+        ]
     return np.array(q)
 
 
@@ -54,17 +55,22 @@ SPATIAL = """<?xml version="1.0"?>
   <link name="base"/><link name="a1"/><link name="a2"/><link name="a3"/>
   <link name="b1"/><link name="b2"/><link name="b3"/><link name="tool"/>
   <joint name="ja1" type="revolute"><parent link="base"/><child link="a1"/>
-    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+      <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="ja2" type="continuous"><parent link="a1"/><child link="a2"/>
     <origin xyz="0.2 0 0" rpy="0.1 0.2 0.3"/><axis xyz="0 1 1"/></joint>
   <joint name="ja3" type="prismatic"><parent link="a2"/><child link="a3"/>
-    <origin xyz="0.2 0 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <origin xyz="0.2 0 0"/><axis xyz="1 0 0"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
   <joint name="jb1" type="revolute"><parent link="base"/><child link="b1"/>
-    <origin xyz="0.5 0 0"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <origin xyz="0.5 0 0"/><axis xyz="1 0 0"/>
+      <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="jb2" type="revolute"><parent link="b1"/><child link="b2"/>
-    <origin xyz="0 0.2 0" rpy="0 0.3 0"/><axis xyz="1 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <origin xyz="0 0.2 0" rpy="0 0.3 0"/><axis xyz="1 1 0"/>
+      <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="jb3" type="revolute"><parent link="b2"/><child link="b3"/>
-    <origin xyz="0 0 0.2"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
+      <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="tool_fix" type="fixed"><parent link="a3"/><child link="tool"/>
     <origin xyz="0.05 0.02 0.03" rpy="0.4 -0.3 0.2"/></joint>
   <pkm:loop_joint name="lj" type="{type}">
@@ -74,8 +80,13 @@ SPATIAL = """<?xml version="1.0"?>
   <pkm:task frame="tool" dofs="x y z rx ry rz"/>
 </robot>
 """
-AXES = {"revolute": '<axis xyz="0.3 0.5 0.8"/>', "prismatic": '<axis xyz="-0.2 0.9 0.4"/>',
-        "spherical": "", "fixed": "", "universal": '<axis xyz="1 0 0"/><axis xyz="0 1 0.2"/>'}
+AXES = {
+    "revolute": '<axis xyz="0.3 0.5 0.8"/>',
+    "prismatic": '<axis xyz="-0.2 0.9 0.4"/>',
+    "spherical": "",
+    "fixed": "",
+    "universal": '<axis xyz="1 0 0"/><axis xyz="0 1 0.2"/>',
+}
 ROWS = {"revolute": 5, "prismatic": 5, "spherical": 3, "universal": 4, "fixed": 6}
 
 
@@ -168,9 +179,10 @@ def test_task_jacobian_matches_finite_differences(tmp_path):
         q = random_q(rob.model, seed)
         r0 = kin.task_residual(rob, q, np.zeros(6))
         # difference quotient of the wrapped residual, re-centred away from the +-pi cut
-        f = lambda x: kin.task_residual(rob, x, np.r_[0, 0, 0, r0[3:]])  # noqa: E731
-        np.testing.assert_allclose(kin.task_jacobian(rob, q), fd_jacobian(f, rob.model, q),
-                                   atol=FD_ATOL, rtol=0)
+        f = lambda x, r0=r0: kin.task_residual(rob, x, np.r_[0, 0, 0, r0[3:]])  # noqa: E731
+        np.testing.assert_allclose(
+            kin.task_jacobian(rob, q), fd_jacobian(f, rob.model, q), atol=FD_ATOL, rtol=0
+        )
 
 
 def test_task_residual_wraps_angles(five_bar):
@@ -180,13 +192,16 @@ def test_task_residual_wraps_angles(five_bar):
         r = kin.task_residual(five_bar, five_bar.q0, [-2 * np.pi * k], task=task)[0]
         assert r == pytest.approx(rz, abs=1e-12) and -np.pi < r <= np.pi
     se3 = pin.SE3(pin.rpy.rpyToMatrix(0, 0, 0.7), np.array([0.1, 0.2, 0.0]))
-    np.testing.assert_allclose(kin.task_residual(five_bar, five_bar.q0, se3),
-                               kin.task_residual(five_bar, five_bar.q0, {"y": 0.2, "x": 0.1}))
+    np.testing.assert_allclose(
+        kin.task_residual(five_bar, five_bar.q0, se3),
+        kin.task_residual(five_bar, five_bar.q0, {"y": 0.2, "x": 0.1}),
+    )
     with pytest.raises(OptionError, match="dofs"):
         kin.task_residual(five_bar, five_bar.q0, [1.0, 2.0, 3.0])
 
 
 # ---------------------------------------------------------------- five-bar and four-bar
+
 
 def test_five_bar_home_is_closed(five_bar):
     # closed on load (urdf/README.md: to ~1e-16)
@@ -197,8 +212,10 @@ def test_five_bar_home_is_closed(five_bar):
     np.testing.assert_array_equal(kin.actuated_values(five_bar, left), [2.5, 1.2])
 
 
-TARGETS = [np.array(t) for t in ((0.0, 0.35), (0.05, 0.3), (-0.12, 0.28), (0.15, 0.4),
-                                 (0.0, 0.2), (-0.05, 0.45))]
+TARGETS = [
+    np.array(t)
+    for t in ((0.0, 0.35), (0.05, 0.3), (-0.12, 0.28), (0.15, 0.4), (0.0, 0.2), (-0.05, 0.45))
+]
 
 
 @pytest.mark.parametrize("target", TARGETS, ids=str)
@@ -266,8 +283,9 @@ def test_four_bar_home_and_ik(four_bar, tmp_path):
     assert res.q[0] + res.q[1] == pytest.approx(rz + 0.05, abs=1e-15)
     assert abs(res.q[0] - 1.0) < 0.5
     # still on the upper branch: the closed form at the IK's crank angle
-    np.testing.assert_allclose(res.q, fourbar_urdf(tmp_path / "fb.urdf", crank_angle=res.q[0])[1],
-                               rtol=0, atol=1e-14)
+    np.testing.assert_allclose(
+        res.q, fourbar_urdf(tmp_path / "fb.urdf", crank_angle=res.q[0])[1], rtol=0, atol=1e-14
+    )
 
 
 def test_serial_robot_ik_with_task_override():
@@ -321,8 +339,11 @@ def test_revolute_closure_is_smooth_at_joint_angle_pi(tmp_path, four_bar):
     """Frames chosen so that the loop joint sits at +-pi about its axis at home: the rows,
     their Jacobian and the DK are as good as anywhere (log3 of R_A^T R_B would jump there)."""
     th = float(np.sum(four_bar.q0))  # rocker direction in world
-    text = (LOOPS / "four_bar.urdf").read_text().replace(
-        '<origin xyz="0.7 0 0"/>', f'<origin xyz="0.7 0 0" rpy="0 0 {th - np.pi!r}"/>')
+    text = (
+        (LOOPS / "four_bar.urdf")
+        .read_text()
+        .replace('<origin xyz="0.7 0 0"/>', f'<origin xyz="0.7 0 0" rpy="0 0 {th - np.pi!r}"/>')
+    )
     path = tmp_path / "four_bar_pi.urdf"
     path.write_text(text)
     rob = load_robot(path, geometry=False)

@@ -10,11 +10,11 @@ import pytest
 
 import pkm_pin as pp
 from pkm_pin.analysis.workspace import home_target
-from pkm_pin.spec.resolve import resolve_spec
 from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.geometry import G_batch
-from pkm_pin.spec.sections import Tube
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
+from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.spec.sections import Tube
 
 
 def freq_and_compliance(layout, q, frame):
@@ -45,7 +45,9 @@ def check_two_poses(robot, spec, qa, qb, frame):
 def test_rigid_links_elastic_joints(order):
     """Slave rows that vanish only at special poses (q = 0) are not dropped for good."""
     ur5 = pp.load_robot("ur5", geometry=False)
-    spec = ElasticSpec(defaults=LinkSpec(flexible=False), joint_default=JointSpec("elastic", (1e5,)))
+    spec = ElasticSpec(
+        defaults=LinkSpec(flexible=False), joint_default=JointSpec("elastic", (1e5,))
+    )
     q0, q1 = np.zeros(6), np.array([0.3, -1.2, 1.5, -0.4, 0.7, 0.2])
     qa, qb = (q0, q1) if order == "zero_first" else (q1, q0)
     check_two_poses(ur5, spec, qa, qb, "tool0")
@@ -54,14 +56,18 @@ def test_rigid_links_elastic_joints(order):
 PRISMATIC = """<?xml version="1.0"?>
 <robot name="telescope">
   <link name="base"/>
-  <link name="outer"><inertial><mass value="1"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="inner"><inertial><mass value="1"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="outer"><inertial><mass value="1"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="inner"><inertial><mass value="1"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
   <link name="tip"/>
   <joint name="j0" type="revolute"><parent link="base"/><child link="outer"/><axis xyz="0 1 0"/>
     <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="slide" type="prismatic"><parent link="outer"/><child link="inner"/><origin xyz="0.5 0 0"/>
+  <joint name="slide" type="prismatic"><parent link="outer"/><child link="inner"/>
+    <origin xyz="0.5 0 0"/>
     <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-  <joint name="tipj" type="fixed"><parent link="inner"/><child link="tip"/><origin xyz="0.5 0 0"/></joint>
+  <joint name="tipj" type="fixed"><parent link="inner"/><child link="tip"/><origin xyz="0.5 0 0"/>
+    </joint>
 </robot>
 """
 
@@ -72,8 +78,10 @@ def test_locked_prismatic_between_flexible_links(tmp_path, first):
     path = tmp_path / "telescope.urdf"
     path.write_text(PRISMATIC)
     robot = pp.load_robot(path, geometry=False)
-    spec = ElasticSpec(defaults=LinkSpec(material=pp.MATERIALS["steel"], section=Tube(0.03, 0.003),
-                                         elements=3), links={"inner": {"tip": "tip"}})
+    spec = ElasticSpec(
+        defaults=LinkSpec(material=pp.MATERIALS["steel"], section=Tube(0.03, 0.003), elements=3),
+        links={"inner": {"tip": "tip"}},
+    )
     qa, qb = np.array([0.3, first]), np.array([0.3, 0.2 - first])
     check_two_poses(robot, spec, qa, qb, "tip")
 
@@ -102,7 +110,7 @@ def test_point_mass_on_a_massless_intermediate_link():
         X = np.zeros((st.layout.n_raw, 6))
         G = G_batch(st.nodes)
         for k in range(st.layout.n_nodes):
-            X[6 * k:6 * k + 6] = G[k]
+            X[6 * k : 6 * k + 6] = G[k]
         dM.append(X.T @ M @ X)
     d = dM[1] - dM[0]
     np.testing.assert_allclose(np.diag(d)[:3], 0.5, rtol=1e-12)

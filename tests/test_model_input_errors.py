@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.spec.sections import Tube
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
+from pkm_pin.spec.sections import Tube
 
 
 @pytest.fixture(scope="module")

@@ -94,8 +94,11 @@ def test_cantilever_first_bending_closed_form():
     L = 0.8
     f = cantilever_frequencies(L, elements=8, n_modes=6, D=D, t=T, direction=(1.0, 2.0, -0.5))
     sec = tube_section(D, T)
-    f1 = 1.8751040687119611**2 / (2 * math.pi * L**2) * math.sqrt(
-        STEEL["E"] * sec["Iy"] / (STEEL["rho"] * sec["A"]))
+    f1 = (
+        1.8751040687119611**2
+        / (2 * math.pi * L**2)
+        * math.sqrt(STEEL["E"] * sec["Iy"] / (STEEL["rho"] * sec["A"]))
+    )
     # circular section: the two bending planes are a degenerate pair; 8 elements: the
     # discretisation error of the README's cantilever (2.1e-6 on f1; measured 2.08e-6), from
     # above (consistent mass)
@@ -115,8 +118,10 @@ def test_cantilever_torsion_mass_is_rho_J_L_over_3():
     K = np.zeros((n + 1, n + 1))
     M = np.zeros((n + 1, n + 1))
     for i in range(n):
-        K[i:i + 2, i:i + 2] += G * sec["J"] / le * np.array([[1.0, -1.0], [-1.0, 1.0]])
-        M[i:i + 2, i:i + 2] += STEEL["rho"] * sec["J"] * le / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
+        K[i : i + 2, i : i + 2] += G * sec["J"] / le * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        M[i : i + 2, i : i + 2] += (
+            STEEL["rho"] * sec["J"] * le / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
+        )
     f_t = math.sqrt(sla.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)[0]) / (2 * math.pi)
     assert np.min(np.abs(f - f_t)) / f_t < 1e-12  # measured 1.9e-14
     # and the continuum quarter-wave torsion frequency

@@ -9,12 +9,11 @@ import pinocchio as pin
 import pytest
 from lxml import etree
 
+from pkm_pin.errors import PkmPinError, RobotFileError, UnknownNameError, UrdfError
 from pkm_pin.robot import registry as robot_mod
-from pkm_pin.errors import PkmPinError, SpecError, UnknownNameError, UrdfError
-from pkm_pin.robot.registry import ERD_ROBOTS, available_robots, package_dirs, robots_dir
-from pkm_pin.robot.loading import Robot, load_robot
-from pkm_pin.errors import RobotFileError
 from pkm_pin.robot.inertia import link_inertias
+from pkm_pin.robot.loading import Robot, load_robot
+from pkm_pin.robot.registry import ERD_ROBOTS, available_robots, package_dirs, robots_dir
 
 # base_link (root) -- plate (fixed) ; base_link -j1 (revolute z)- link1 -fixed- tool -fixed- tip
 TEST_URDF = """<?xml version="1.0"?>
@@ -290,9 +289,22 @@ def test_robots_without_declarations_get_empty_values(test_urdf: Path):
     for rob in (load_robot("ur5", geometry=False), load_robot(test_urdf, geometry=False)):
         assert rob.loops == () and rob.actuated == () and rob.task is None and rob.poses == {}
     ur5 = load_robot("ur5", geometry=False)
-    old = Robot(*(getattr(ur5, f) for f in ("name", "urdf_path", "model", "collision_model",
-                                             "visual_model", "package_dirs", "q0",
-                                             "reference_configurations", "free_flyer")))
+    old = Robot(
+        *(
+            getattr(ur5, f)
+            for f in (
+                "name",
+                "urdf_path",
+                "model",
+                "collision_model",
+                "visual_model",
+                "package_dirs",
+                "q0",
+                "reference_configurations",
+                "free_flyer",
+            )
+        )
+    )
     assert old.loops == () and old.poses == {}
 
 

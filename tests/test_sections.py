@@ -5,7 +5,7 @@ import math
 import pytest
 
 from pkm_pin.errors import SpecError, UnknownNameError
-from pkm_pin.spec.sections import SHAPES, Circle, RectTube, Rectangle, Tube, section_from_dict
+from pkm_pin.spec.sections import SHAPES, Circle, Rectangle, RectTube, Tube, section_from_dict
 
 
 def test_circle():
@@ -118,8 +118,12 @@ def test_bad_values(make, word):
 
 def test_from_dict_all_shapes():
     assert section_from_dict({"shape": "circle", "diameter": 0.05}) == Circle(0.05)
-    assert section_from_dict({"shape": "tube", "outer_diameter": 0.06, "thickness": 0.004}) == Tube(0.06, 0.004)
-    assert section_from_dict({"shape": "rectangle", "width": 0.02, "height": 0.04}) == Rectangle(0.02, 0.04)
+    assert section_from_dict({"shape": "tube", "outer_diameter": 0.06, "thickness": 0.004}) == Tube(
+        0.06, 0.004
+    )
+    assert section_from_dict({"shape": "rectangle", "width": 0.02, "height": 0.04}) == Rectangle(
+        0.02, 0.04
+    )
     assert section_from_dict(
         {"shape": "rect_tube", "width": 0.04, "height": 0.06, "thickness": 0.003}
     ) == RectTube(0.04, 0.06, 0.003)
@@ -142,7 +146,9 @@ def test_from_dict_missing_and_extra_keys():
     with pytest.raises(SpecError, match="missing key.*thickness"):
         section_from_dict({"shape": "tube", "outer_diameter": 0.06})
     with pytest.raises(SpecError, match="unknown key.*diameter"):
-        section_from_dict({"shape": "tube", "outer_diameter": 0.06, "thickness": 0.004, "diameter": 1})
+        section_from_dict(
+            {"shape": "tube", "outer_diameter": 0.06, "thickness": 0.004, "diameter": 1}
+        )
     with pytest.raises(SpecError, match="shape"):
         section_from_dict({"diameter": 0.05})
     with pytest.raises(SpecError, match="table"):

@@ -31,9 +31,9 @@ import pinocchio as pin
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.spec.resolve import resolve_spec
-from pkm_pin.kinematics.solver import actuated_indices
 from pkm_pin.kinematics.residuals import closure_jacobian
+from pkm_pin.kinematics.solver import actuated_indices
+from pkm_pin.spec.resolve import resolve_spec
 
 URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 CONDENSATIONS = ("none", "cammarata")
@@ -50,29 +50,37 @@ STATIC_RTOL = 3e-11  # cammarata vs none statics; the report: 1.2e-11 (measured 
 @pytest.fixture(scope="module")
 def pinwheel_urdf(tmp_path_factory):
     out = tmp_path_factory.mktemp("variants")
-    subprocess.run([sys.executable, str(URDF_DIR / "make_pkms.py"), "--variants", "--out", str(out)], check=True,
-                   capture_output=True, timeout=60)
+    subprocess.run(
+        [sys.executable, str(URDF_DIR / "make_pkms.py"), "--variants", "--out", str(out)],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
     return str(out / "schoenflies_3t1r_pinwheel.urdf")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def robot(name):
     return pp.load_robot(name, geometry=False)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def layout(name, elements=None):
     r = robot(name)
     spec = resolve_spec(r)
-    return pp.build_layout(r, spec if elements is None else spec.replace_defaults(elements=elements))
+    return pp.build_layout(
+        r, spec if elements is None else spec.replace_defaults(elements=elements)
+    )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def model(name, condensation, pose="home", elements=None):
-    return pp.build_model(layout(name, elements), robot(name).poses[pose], condensation=condensation)
+    return pp.build_model(
+        layout(name, elements), robot(name).poses[pose], condensation=condensation
+    )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def modes(name, condensation, pose="home", elements=None):
     md = pp.compute_modes(model(name, condensation, pose, elements), N_MODES)
     md.check(1e-8)
@@ -98,8 +106,12 @@ def xy_pairs(md, n_fold):
     consecutive pairs of equal frequency spanning a tcp plane invariant under Rz(2 pi / n)."""
     f, S = md.frequencies_hz, md.frame_shape("tcp")
     big = np.linalg.norm(S, axis=1).max()
-    E = [k for k in range(md.count) if np.linalg.norm(S[k]) > 1e-6 * big
-         and np.linalg.norm(S[k, [2, 5]]) < 1e-6 * np.linalg.norm(S[k])]
+    E = [
+        k
+        for k in range(md.count)
+        if np.linalg.norm(S[k]) > 1e-6 * big
+        and np.linalg.norm(S[k, [2, 5]]) < 1e-6 * np.linalg.norm(S[k])
+    ]
     if E and E[-1] == md.count - 1 and len(E) % 2:  # the partner of the last one is mode count + 1
         E = E[:-1]
     assert len(E) % 2 == 0, (E, f)
@@ -127,7 +139,9 @@ def test_no_zero_modes_with_actuators_locked(name, pose, condensation):
 def test_delta_has_the_degenerate_pairs_of_c3(condensation):
     md = modes("delta", condensation)
     pairs = xy_pairs(md, 3)
-    assert len(pairs) >= 3 and pairs[0] == (0, 1), pairs  # the lowest two modes: the platform in x/y
+    assert len(pairs) >= 3 and pairs[0] == (0, 1), (
+        pairs
+    )  # the lowest two modes: the platform in x/y
 
 
 @pytest.mark.parametrize("condensation", CONDENSATIONS)
@@ -142,7 +156,10 @@ def test_mirrored_schoenflies_modes_are_simple_and_c2v_symmetric(condensation):
         for k in range(md.count):
             g = Mi @ S[k]
             assert min(np.abs(g - S[k]).max(), np.abs(g + S[k]).max()) < 1e-9 * big, (k, f[k], S[k])
-    print(f"\nschoenflies_3t1r ({condensation}) home, Hz:", np.array2string(f, precision=4, max_line_width=200))
+    print(
+        f"\nschoenflies_3t1r ({condensation}) home, Hz:",
+        np.array2string(f, precision=4, max_line_width=200),
+    )
 
 
 @pytest.mark.parametrize("condensation", CONDENSATIONS)
@@ -169,8 +186,11 @@ def test_pinwheel_has_the_pairs_of_c4_and_one_zero_mode(pinwheel_urdf, condensat
     assert np.abs(z[[0, 1, 3, 4]]).max() < 3e-11, z  # measured 6.6e-12
     # pitch of the screw (measured 3.6e-13 from the kinematics)
     assert z[2] == pytest.approx(tw[2] / tw[5], rel=2e-12), (z[2], tw[2] / tw[5])
-    print(f"\npinwheel ({condensation}) home, Hz:", np.array2string(f, precision=4, max_line_width=200),
-          f"zero mode: screw of pitch {z[2]:.5f} m/rad")
+    print(
+        f"\npinwheel ({condensation}) home, Hz:",
+        np.array2string(f, precision=4, max_line_width=200),
+        f"zero mode: screw of pitch {z[2]:.5f} m/rad",
+    )
 
 
 # ---------------------------------------------------------------------- condensation and statics
@@ -178,7 +198,7 @@ def test_pinwheel_has_the_pairs_of_c4_and_one_zero_mode(pinwheel_urdf, condensat
 def test_cammarata_frequencies_bound_none_from_above(name, pinwheel_urdf):
     name = pinwheel_urdf if name == "pinwheel" else name
     f0, f1 = modes(name, "none").frequencies_hz, modes(name, "cammarata").frequencies_hz
-    assert np.all(f1 >= f0), (f1 - f0)
+    assert np.all(f1 >= f0), f1 - f0
     assert np.all(f1 - f0 <= 1e-4 * np.maximum(f0, 1.0)), (f1 - f0) / f0  # and close to it
 
 
@@ -199,7 +219,9 @@ def test_platform_compliance_is_symmetric_positive_definite(name, condensation):
     w = np.linalg.eigvalsh(C)
     assert w[0] > 1e-9 * w[-1], w
     # Maxwell-Betti: the columns from six unit loads form a symmetric matrix before symmetrising
-    D = np.column_stack([pp.static_deflection(m, [("tcp", e)]).displacement("tcp") for e in np.eye(6)])
+    D = np.column_stack(
+        [pp.static_deflection(m, [("tcp", e)]).displacement("tcp") for e in np.eye(6)]
+    )
     assert np.abs(D - D.T).max() <= 1e-12 * np.abs(D).max()  # measured 1.8e-15
     np.testing.assert_allclose(C, D, rtol=0, atol=1e-12 * np.abs(D).max())
     C0 = pp.cartesian_compliance(model(name, "none"), "tcp")
@@ -212,8 +234,10 @@ def test_platform_compliance_is_symmetric_positive_definite(name, condensation):
 def test_convergence_with_elements_both_condensations_together(name):
     n = (2, 4, 8)
     F = {(e, c): modes(name, c, "home", e).frequencies_hz for e in n for c in CONDENSATIONS}
-    lines = [f"{name}: lowest {N_MODES} frequencies (Hz) with 2, 4, 8 elements per flexible link",
-             "mode " + " ".join(f"{f'{c[:4]} {e}':>13s}" for e in n for c in CONDENSATIONS)]
+    lines = [
+        f"{name}: lowest {N_MODES} frequencies (Hz) with 2, 4, 8 elements per flexible link",
+        "mode " + " ".join(f"{f'{c[:4]} {e}':>13s}" for e in n for c in CONDENSATIONS),
+    ]
     for k in range(N_MODES):
         lines.append(f"{k:4d} " + " ".join(f"{F[e, c][k]:13.6f}" for e in n for c in CONDENSATIONS))
     print("\n" + "\n".join(lines))

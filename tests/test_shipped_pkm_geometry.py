@@ -81,20 +81,39 @@ class Mech:
                 fid = self.model.getFrameId(link, pin.BODY)
                 assert fid < self.model.nframes, f"{lj.get('name')}: unknown link {link}"
                 f = self.model.frames[fid]
-                sides.append(self.model.addFrame(pin.Frame(f"{lj.get('name')}_{tag}", f.parentJoint, fid,
-                                                           f.placement * se3(el.find("origin")), pin.OP_FRAME)))
+                sides.append(
+                    self.model.addFrame(
+                        pin.Frame(
+                            f"{lj.get('name')}_{tag}",
+                            f.parentJoint,
+                            fid,
+                            f.placement * se3(el.find("origin")),
+                            pin.OP_FRAME,
+                        )
+                    )
+                )
             ax = lj.find("axis")
             axis = floats(ax.get("xyz")) if ax is not None else None
-            self.loops.append(dict(name=lj.get("name"), type=lj.get("type"), fa=sides[0], fb=sides[1],
-                                   link_a=lj.find(f"{NS}link_a").get("link"),
-                                   link_b=lj.find(f"{NS}link_b").get("link"), axis=axis))
+            self.loops.append(
+                dict(
+                    name=lj.get("name"),
+                    type=lj.get("type"),
+                    fa=sides[0],
+                    fb=sides[1],
+                    link_a=lj.find(f"{NS}link_a").get("link"),
+                    link_b=lj.find(f"{NS}link_b").get("link"),
+                    axis=axis,
+                )
+            )
         self.data = self.model.createData()
         self.actuated = self.root.find(f"{NS}actuated").get("joints").split()
         task = self.root.find(f"{NS}task")
         self.task_frame = self.model.getFrameId(task.get("frame"))
         self.dofs = task.get("dofs").split()
-        self.poses = {p.get("name"): (floats(p.get("q")), floats(p.get("task")))
-                      for p in self.root.iter(f"{NS}pose")}
+        self.poses = {
+            p.get("name"): (floats(p.get("q")), floats(p.get("task")))
+            for p in self.root.iter(f"{NS}pose")
+        }
 
     # -- kinematics ---------------------------------------------------------------------------
     def update(self, q):
@@ -143,7 +162,9 @@ class Mech:
             if np.linalg.norm(r) < tol:
                 return q
             q = q - np.linalg.lstsq(J, r, rcond=1e-10)[0]
-        raise AssertionError(f"{self.stem}: closure did not converge, |r| = {np.linalg.norm(r):.2e}")
+        raise AssertionError(
+            f"{self.stem}: closure did not converge, |r| = {np.linalg.norm(r):.2e}"
+        )
 
     def null_space(self, q, columns=None):
         """Orthonormal null space of the closure Jacobian (optionally of some columns only),
@@ -176,8 +197,12 @@ class Mech:
 def generated(tmp_path_factory):
     """Folder with what ``make_pkms.py --variants`` writes (the shipped files + the variants)."""
     out = tmp_path_factory.mktemp("generated")
-    subprocess.run([sys.executable, str(URDF_DIR / "make_pkms.py"), "--variants", "--out", str(out)], check=True,
-                   capture_output=True, timeout=60)
+    subprocess.run(
+        [sys.executable, str(URDF_DIR / "make_pkms.py"), "--variants", "--out", str(out)],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
     return out
 
 
@@ -225,16 +250,25 @@ def test_urdf_tree_and_extension(mech):
         assert j.get("type") in ("revolute", "fixed"), j.get("name")
         if j.get("type") == "revolute":
             axis = floats(j.find("axis").get("xyz"))
-            assert sorted(np.abs(axis)) == [0.0, 0.0, 1.0] and axis.max() == 1.0, (j.get("name"), axis)
+            assert sorted(np.abs(axis)) == [0.0, 0.0, 1.0] and axis.max() == 1.0, (
+                j.get("name"),
+                axis,
+            )
     for name in m.names:
-        assert m.model.joints[m.model.getJointId(name)].shortname() in ("JointModelRX", "JointModelRY",
-                                                                         "JointModelRZ")
+        assert m.model.joints[m.model.getJointId(name)].shortname() in (
+            "JointModelRX",
+            "JointModelRY",
+            "JointModelRZ",
+        )
     links = {l.get("name"): l for l in m.root.findall("link")}
     for name, l in links.items():
         for tag in ("visual", "collision"):
             for geo in l.iterfind(f"{tag}/geometry"):
                 kinds = [g.tag for g in geo]
-                assert kinds and set(kinds) <= {"box", "cylinder", "sphere"}, (name, kinds)  # no mesh/capsule
+                assert kinds and set(kinds) <= {"box", "cylinder", "sphere"}, (
+                    name,
+                    kinds,
+                )  # no mesh/capsule
         if l.find("inertial") is not None:
             assert l.find("visual") is not None and l.find("collision") is not None, name
     joint_names = set(m.names) | {lp["name"] for lp in m.loops}
@@ -261,14 +295,24 @@ def test_poses_close_the_loops_and_hit_the_task(mech):
 
 
 def test_generator_is_deterministic_and_files_are_current(tmp_path, generated):
-    subprocess.run([sys.executable, str(URDF_DIR / "make_pkms.py"), "--out", str(tmp_path)], check=True,
-                   capture_output=True, timeout=60)
+    subprocess.run(
+        [sys.executable, str(URDF_DIR / "make_pkms.py"), "--out", str(tmp_path)],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
     for stem in ROBOTS:
         for ext in ("urdf", "toml"):
             new = (tmp_path / f"{stem}.{ext}").read_bytes()
-            assert new == (URDF_DIR / f"{stem}.{ext}").read_bytes(), f"urdf/{stem}.{ext} is stale: run make_pkms.py"
-            assert (generated / f"{stem}.{ext}").read_bytes() == new, f"--variants changes {stem}.{ext}"
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{s}.{e}" for s in ROBOTS for e in ("urdf", "toml"))
+            assert new == (URDF_DIR / f"{stem}.{ext}").read_bytes(), (
+                f"urdf/{stem}.{ext} is stale: run make_pkms.py"
+            )
+            assert (generated / f"{stem}.{ext}").read_bytes() == new, (
+                f"--variants changes {stem}.{ext}"
+            )
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        f"{s}.{e}" for s in ROBOTS for e in ("urdf", "toml")
+    )
     for stem in VARIANTS:  # not shipped: urdf/ holds only the robots that load by name
         assert not (URDF_DIR / f"{stem}.urdf").exists() and (generated / f"{stem}.urdf").is_file()
 
@@ -327,7 +371,10 @@ def test_schoenflies_mobility_is_3t1r(s3t1r):
         assert Nl.shape[1] == 0 and smallest > 1e-4, smallest
         if k < len(m.poses):  # home and offset: well away from singularities (0.030, 0.026)
             assert smallest > 0.02, (k, smallest)
-    print("\nschoenflies_3t1r, smallest singular value of the locked closure Jacobian:", ", ".join(report))
+    print(
+        "\nschoenflies_3t1r, smallest singular value of the locked closure Jacobian:",
+        ", ".join(report),
+    )
 
 
 def leg_twists(m, q, i):
@@ -339,7 +386,7 @@ def leg_twists(m, q, i):
     pi = [lp for lp in m.loops if lp["name"] == f"leg{i}_pi_out_bottom"]
     _, Jpi = m.closure(q, pi)
     _, s, Vt = np.linalg.svd(Jpi[:, cols])
-    Npi = Vt[int(np.sum(s > 1e-9 * s[0])):].T  # leg motions with its parallelogram closed
+    Npi = Vt[int(np.sum(s > 1e-9 * s[0])) :].T  # leg motions with its parallelogram closed
     assert Npi.shape[1] == len(cols) - 2  # a planar four-bar: 2 independent rows of 5
     m.update(q)
     act = Npi[[cols.index(m.names.index(f"leg{i}_actuated"))]]
@@ -370,7 +417,10 @@ def test_schoenflies_legs_have_rank_5_and_a_radial_constraint_couple(any3t1r):
             f, c = w[:3], w[3:]
             e_i = m.data.oMi[m.model.getJointId(f"leg{i}_actuated")].rotation[:, 1]  # actuated axis
             assert np.linalg.norm(f) < 1e-9, (i, f)  # a pure couple ...
-            assert abs(c @ [0, 0, 1]) < 1e-9 and abs(c @ e_i) < 1e-9, (i, c)  # ... about r_i = e_i x z
+            assert abs(c @ [0, 0, 1]) < 1e-9 and abs(c @ e_i) < 1e-9, (
+                i,
+                c,
+            )  # ... about r_i = e_i x z
 
 
 def fz_mz(m, q):
@@ -422,7 +472,10 @@ def test_pinwheel_is_singular_on_the_central_axis(pinwheel):
         assert np.abs(T[[0, 1, 3, 4]]).max() < 1e-9, T
         fz, mz = fz_mz(m, q)[0]
         assert T[2] == pytest.approx(-mz / fz, rel=1e-9, abs=1e-12), (T[2], -mz / fz)
-        print(f"\npinwheel at {name}: locked smallest sv {smallest:.1e}, free screw pitch {T[2]:.5f} m/rad")
+        print(
+            f"\npinwheel at {name}: locked smallest sv {smallest:.1e}, "
+            f"free screw pitch {T[2]:.5f} m/rad"
+        )
     q = m.poses["offset"][0]  # off the axis: regular (but close to the singular axis: small sv)
     assert_3t1r(m, q)
     Nl, smallest = locked(m, q)
@@ -473,11 +526,16 @@ LINK_KEYS = {"flexible", "material", "section", "elements", "mass", "tip", "rota
 
 
 def beam_ends(m, link):
-    """Ends of a flexible link's straight beams in its frame: child joint origins and loop points."""
-    ends = [floats(j.find("origin").get("xyz")) for j in m.root.findall("joint")
-            if j.find("parent").get("link") == link
-            and (j.get("type") != "fixed" or m.root.find(f"link[@name='{j.find('child').get('link')}']/inertial")
-                 is not None)]
+    """Ends of a flexible link's straight beams in its frame: child joint origins, loop points."""
+    ends = [
+        floats(j.find("origin").get("xyz"))
+        for j in m.root.findall("joint")
+        if j.find("parent").get("link") == link
+        and (
+            j.get("type") != "fixed"
+            or m.root.find(f"link[@name='{j.find('child').get('link')}']/inertial") is not None
+        )
+    ]
     for lj in m.root.iter(f"{NS}loop_joint"):
         for tag in ("link_a", "link_b"):
             el = lj.find(f"{NS}{tag}")
@@ -503,7 +561,11 @@ def test_toml_spec_matches_the_urdf(mech):
     urdf_links = {l.get("name"): l for l in m.root.findall("link")}
     for name, ov in spec.get("links", {}).items():
         assert name in urdf_links and set(ov) <= LINK_KEYS, name
-    root = [n for n in urdf_links if n not in {j.find("child").get("link") for j in m.root.findall("joint")}]
+    root = [
+        n
+        for n in urdf_links
+        if n not in {j.find("child").get("link") for j in m.root.findall("joint")}
+    ]
     n_flex = 0
     for name, l in urdf_links.items():
         ov = spec.get("links", {}).get(name, {})
@@ -526,12 +588,25 @@ def test_toml_spec_matches_the_urdf(mech):
         ro, ri = D / 2, D / 2 - t
         mass = mat["rho"] * np.pi * (ro**2 - ri**2) * L
         assert float(inertial.find("mass").get("value")) == pytest.approx(mass, rel=1e-12), name
-        np.testing.assert_allclose(floats(inertial.find("origin").get("xyz")), [L / 2, 0, 0], atol=1e-15)
+        np.testing.assert_allclose(
+            floats(inertial.find("origin").get("xyz")), [L / 2, 0, 0], atol=1e-15
+        )
         I = {k: float(v) for k, v in inertial.find("inertia").attrib.items()}
         ia, it = mass * (ro**2 + ri**2) / 2, mass * (3 * (ro**2 + ri**2) + L**2) / 12
-        np.testing.assert_allclose([I["ixx"], I["iyy"], I["izz"], I["ixy"], I["ixz"], I["iyz"]],
-                                   [ia, it, it, 0, 0, 0], rtol=1e-12, atol=1e-18, err_msg=name)
+        np.testing.assert_allclose(
+            [I["ixx"], I["iyy"], I["izz"], I["ixy"], I["ixz"], I["iyz"]],
+            [ia, it, it, 0, 0, 0],
+            rtol=1e-12,
+            atol=1e-18,
+            err_msg=name,
+        )
         cyl = l.find("collision/geometry/cylinder")
-        assert float(cyl.get("radius")) == pytest.approx(ro) and float(cyl.get("length")) == pytest.approx(L)
-    assert n_flex >= {"schoenflies_3t1r": 16, "five_bar": 4, "delta": 9,
-                      "schoenflies_3t1r_pinwheel": 16}[m.stem]
+        assert float(cyl.get("radius")) == pytest.approx(ro) and float(
+            cyl.get("length")
+        ) == pytest.approx(L)
+    assert (
+        n_flex
+        >= {"schoenflies_3t1r": 16, "five_bar": 4, "delta": 9, "schoenflies_3t1r_pinwheel": 16}[
+            m.stem
+        ]
+    )

@@ -5,9 +5,9 @@ import re
 import pytest
 
 from pkm_pin.errors import SpecError, UnknownNameError
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.materials import PRESETS, Material
 from pkm_pin.spec.sections import Circle, Rectangle, Tube
-from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.toml_io import dump_spec, load_spec, spec_from_toml_string, spec_to_toml_string
 
 EXAMPLE = """
@@ -93,8 +93,13 @@ def test_joint_bad(args, word):
 def test_point_mass():
     pm = PointMass("tool0", 0.5, [1e-3, 2e-3, 0])
     assert pm.inertia == (1e-3, 2e-3, 0.0) and pm.mass == 0.5
-    for kwargs in (dict(mass=0.0), dict(mass=-1.0), dict(inertia=(1.0, 1.0)),
-                   dict(inertia=(1.0, -1.0, 1.0)), dict(frame="")):
+    for kwargs in (
+        dict(mass=0.0),
+        dict(mass=-1.0),
+        dict(inertia=(1.0, 1.0)),
+        dict(inertia=(1.0, -1.0, 1.0)),
+        dict(frame=""),
+    ):
         with pytest.raises(SpecError):
             PointMass(**({"frame": "tool0", "mass": 1.0} | kwargs))
 
@@ -153,8 +158,11 @@ def test_replace_helpers():
 
 
 def test_check_names_lists_valid_names():
-    spec = ElasticSpec(links={"l1": {"tip": "tool0"}}, joints={"j1": JointSpec("passive")},
-                       masses=(PointMass("flange", 1.0),))
+    spec = ElasticSpec(
+        links={"l1": {"tip": "tool0"}},
+        joints={"j1": JointSpec("passive")},
+        masses=(PointMass("flange", 1.0),),
+    )
     spec.check_names(links=["l1", "l2"], joints=["j1"], frames=["tool0", "flange"])
     with pytest.raises(UnknownNameError, match="valid link names: base, l2") as info:
         spec.check_names(links=["base", "l2"], joints=["j1"], frames=["tool0", "flange"])
@@ -195,10 +203,18 @@ def test_toml_example(tmp_path):
 def test_toml_round_trip_rich():
     mine = Material(E=5e10, G=2e10, rho=2000.0, name="mine")
     spec = ElasticSpec(
-        defaults=LinkSpec(material=mine, section=Rectangle(0.02, 0.04), elements=3,
-                          mass="urdf", rotary_inertia=True),
-        links={"a": {"material": Material(1e11, 4e10, 1.0)}, "b": {"material": PRESETS["cfrp"]},
-               "odd name": {}},
+        defaults=LinkSpec(
+            material=mine,
+            section=Rectangle(0.02, 0.04),
+            elements=3,
+            mass="urdf",
+            rotary_inertia=True,
+        ),
+        links={
+            "a": {"material": Material(1e11, 4e10, 1.0)},
+            "b": {"material": PRESETS["cfrp"]},
+            "odd name": {},
+        },
         joint_default=JointSpec("elastic", (1e5,)),
         joints={"j1": JointSpec("passive"), "j2": JointSpec("elastic", (1.0, 2.0, 3.0))},
     )
@@ -209,7 +225,8 @@ def test_toml_round_trip_rich():
 def test_toml_elastic_default_stiffness():
     spec = spec_from_toml_string(
         '[joints]\ndefault = "elastic"\nstiffness = 1e5\n'
-        '[joints.j1]\nstiffness = [1, 2]\n[joints.j2]\nstate = "elastic"\n[joints.j3]\nstate = "locked"\n'
+        '[joints.j1]\nstiffness = [1, 2]\n[joints.j2]\nstate = "elastic"\n'
+        '[joints.j3]\nstate = "locked"\n'
     )
     assert spec.joint_default == JointSpec("elastic", (1e5,))
     assert spec.joint("j1") == JointSpec("elastic", (1.0, 2.0))  # a stiffness implies elastic
@@ -223,7 +240,7 @@ def test_toml_elastic_default_stiffness():
 
 def test_toml_inline_material_and_link_sections():
     spec = spec_from_toml_string(
-        '[defaults]\nmaterial = { E = 2e11, G = 8e10, rho = 7800 }\n'
+        "[defaults]\nmaterial = { E = 2e11, G = 8e10, rho = 7800 }\n"
         '[links.l1]\nmaterial = "titanium"\nsection = { shape = "circle", diameter = 0.02 }\n'
     )
     assert spec.defaults.material == Material(2e11, 8e10, 7800.0)
@@ -232,8 +249,9 @@ def test_toml_inline_material_and_link_sections():
 
 
 def test_toml_material_table_overrides_preset():
-    spec = spec_from_toml_string('[materials.steel]\nE = 2e11\nG = 7.7e10\nrho = 7900\n'
-                                 '[defaults]\nmaterial = "steel"\n')
+    spec = spec_from_toml_string(
+        '[materials.steel]\nE = 2e11\nG = 7.7e10\nrho = 7900\n[defaults]\nmaterial = "steel"\n'
+    )
     assert spec.defaults.material.E == 2e11 and spec.defaults.material.name == "steel"
 
 
@@ -242,20 +260,39 @@ def test_toml_material_table_overrides_preset():
     [
         ("[defaults]\nelemnts = 3\n", SpecError, ["'elemnts'", r"\[defaults\]", "elements"]),
         ("[links.l1]\nsectoin = 1\n", SpecError, ["'sectoin'", r"\[links.l1\]", "section"]),
-        ("[joints.j1]\nstate = \"elastic\"\nstifness = 1\n", SpecError, ["'stifness'", r"\[joints.j1\]"]),
-        ("[joints]\ndefualt = \"locked\"\n", SpecError, ["'defualt'", r"\[joints\]", "default"]),
-        ("[[masses]]\nframe = \"t\"\nmass = 1\ninertial = [0, 0, 0]\n", SpecError, ["'inertial'", "masses"]),
-        ("[materials.x]\nE = 1e9\nnu = 0.3\nrho = 1\nname = \"x\"\n", SpecError, ["'name'", "materials.x"]),
+        (
+            '[joints.j1]\nstate = "elastic"\nstifness = 1\n',
+            SpecError,
+            ["'stifness'", r"\[joints.j1\]"],
+        ),
+        ('[joints]\ndefualt = "locked"\n', SpecError, ["'defualt'", r"\[joints\]", "default"]),
+        (
+            '[[masses]]\nframe = "t"\nmass = 1\ninertial = [0, 0, 0]\n',
+            SpecError,
+            ["'inertial'", "masses"],
+        ),
+        (
+            '[materials.x]\nE = 1e9\nnu = 0.3\nrho = 1\nname = "x"\n',
+            SpecError,
+            ["'name'", "materials.x"],
+        ),
         ("[default]\nelements = 3\n", SpecError, ["'default'", "top level", "defaults"]),
         ("[defaults]\nelements = 0\n", SpecError, [r"\[defaults\]", "elements"]),
         ("[defaults]\nmaterial = { E = -1, nu = 0.3, rho = 1 }\n", SpecError, ["E"]),
-        ("[joints.j1]\nstate = \"rigid\"\n", SpecError, ["rigid", "locked, passive, elastic"]),
-        ("[joints.j1]\nstate = \"locked\"\nstiffness = 1e3\n", SpecError, ["no stiffness"]),
+        ('[joints.j1]\nstate = "rigid"\n', SpecError, ["rigid", "locked, passive, elastic"]),
+        ('[joints.j1]\nstate = "locked"\nstiffness = 1e3\n', SpecError, ["no stiffness"]),
         ("[[masses]]\nmass = 1\n", SpecError, ["frame"]),
-        ("[defaults]\nmaterial = \"unobtainium\"\n", UnknownNameError, ["unobtainium", "steel"]),
-        ("[defaults]\nsection = { shape = \"hexagon\" }\n", UnknownNameError, ["section shape", "rect_tube"]),
-        ("[defaults]\nsection = { shape = \"tube\", outer_diameter = 0.05, thickness = 0.03 }\n",
-         SpecError, ["thickness"]),
+        ('[defaults]\nmaterial = "unobtainium"\n', UnknownNameError, ["unobtainium", "steel"]),
+        (
+            '[defaults]\nsection = { shape = "hexagon" }\n',
+            UnknownNameError,
+            ["section shape", "rect_tube"],
+        ),
+        (
+            '[defaults]\nsection = { shape = "tube", outer_diameter = 0.05, thickness = 0.03 }\n',
+            SpecError,
+            ["thickness"],
+        ),
     ],
 )
 def test_toml_errors(text, exc, words):
@@ -269,7 +306,9 @@ def test_toml_errors(text, exc, words):
 
 def test_toml_material_names_from_file_listed():
     with pytest.raises(UnknownNameError) as info:
-        spec_from_toml_string('[materials.mine]\nE = 1e9\nnu = 0.3\nrho = 1\n[defaults]\nmaterial = "min"\n')
+        spec_from_toml_string(
+            '[materials.mine]\nE = 1e9\nnu = 0.3\nrho = 1\n[defaults]\nmaterial = "min"\n'
+        )
     assert "mine" in info.value.valid and "steel" in info.value.valid
 
 

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.spec.resolve import resolve_spec
-from pkm_pin.cli import main
 from pkm_pin import _blas as blas
 from pkm_pin._blas import BLAS_THREADS, _blas_libs, limited_blas
 from pkm_pin.analysis.workspace import MapOptions, make_grid
+from pkm_pin.cli import main
+from pkm_pin.spec.resolve import resolve_spec
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +38,9 @@ def test_unreachable_map_gives_valid_json(capsys):
     assert code == 0 and d["n_reachable"] == 0 and d["omega1_hz"] is None
 
 
-@pytest.mark.parametrize("argv", [["--count", "0"], ["--step", "inf"], ["--workers", "-1"],
-                                  ["--bounds", "nan 0 0 1"]])
+@pytest.mark.parametrize(
+    "argv", [["--count", "0"], ["--step", "inf"], ["--workers", "-1"], ["--bounds", "nan 0 0 1"]]
+)
 def test_map_cli_rejects_bad_numbers(capsys, argv):
     assert main(["map", "five_bar", "--no-progress", *argv]) == 2
 
@@ -138,5 +139,11 @@ def test_process_sweep_refuses_a_robot_its_urdf_does_not_describe(five_bar):
     robot = dataclasses.replace(five_bar.robot, task=Task("left_distal", ("x", "y")))
     lay = pp.build_layout(robot, five_bar.spec)
     with pytest.raises(pp.OptionError):
-        pp.frequency_map(lay, step=0.05, bounds={"x": (-0.1, 0.1), "y": (0.2, 0.3)}, executor="processes",
-                         workers=1, progress=False)
+        pp.frequency_map(
+            lay,
+            step=0.05,
+            bounds={"x": (-0.1, 0.1), "y": (0.2, 0.3)},
+            executor="processes",
+            workers=1,
+            progress=False,
+        )

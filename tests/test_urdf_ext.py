@@ -8,11 +8,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pkm_pin.errors import PkmPinError, SpecError, UnknownNameError, UrdfError
-from pkm_pin.robot.loops import LoopJoint
-from pkm_pin.robot.urdf_ext import PkmDeclarations, parse_pkm
+from pkm_pin.errors import PkmPinError, UnknownNameError, UrdfError
 from pkm_pin.kinematics.task import Task
-from pkm_pin.robot.loops import add_loop_frames, loop_frame_names
+from pkm_pin.robot.loops import LoopJoint, add_loop_frames, loop_frame_names
+from pkm_pin.robot.urdf_ext import PkmDeclarations, parse_pkm
 
 LOOPS = Path(__file__).resolve().parent / "data" / "loops"
 FIVE_BAR = LOOPS / "five_bar.urdf"
@@ -49,8 +48,9 @@ def test_five_bar_declarations():
     assert isinstance(lj, LoopJoint) and lj.name == "c_joint" and lj.type == "revolute"
     assert (lj.link_a, lj.link_b) == ("left_distal", "right_distal")
     np.testing.assert_allclose(lj.placement_a.translation, [0.3, 0, 0])
-    np.testing.assert_allclose(lj.placement_b.homogeneous,
-                               pin.SE3(np.eye(3), np.array([0.3, 0, 0])).homogeneous)
+    np.testing.assert_allclose(
+        lj.placement_b.homogeneous, pin.SE3(np.eye(3), np.array([0.3, 0, 0])).homogeneous
+    )
     assert lj.axis == (0.0, 0.0, 1.0)
     assert d.actuated == ("left_base", "right_base")
     assert d.task == Task("tcp", ("x", "y"))
@@ -77,13 +77,20 @@ def test_origin_rpy_and_axis_normalised(tmp_path):
 _E = np.eye(6)
 
 
-@pytest.mark.parametrize("type,axes,expected,H", [
-    ("prismatic", '<axis xyz="1 0 0"/>', (1.0, 0.0, 0.0), _E[:, [0]]),         # [e; 0]
-    ("spherical", "", (1.0, 0.0, 0.0), _E[:, 3:]),                             # [0; I]
-    ("fixed", "", (1.0, 0.0, 0.0), np.zeros((6, 0))),                          # no motion
-    ("universal", '<axis xyz="0 0 3"/><pkm:axis xyz="0 1 0"/>', ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
-     _E[:, [5, 4]]),                                                           # [0; e1 e2]
-])
+@pytest.mark.parametrize(
+    "type,axes,expected,H",
+    [
+        ("prismatic", '<axis xyz="1 0 0"/>', (1.0, 0.0, 0.0), _E[:, [0]]),  # [e; 0]
+        ("spherical", "", (1.0, 0.0, 0.0), _E[:, 3:]),  # [0; I]
+        ("fixed", "", (1.0, 0.0, 0.0), np.zeros((6, 0))),  # no motion
+        (
+            "universal",
+            '<axis xyz="0 0 3"/><pkm:axis xyz="0 1 0"/>',
+            ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+            _E[:, [5, 4]],
+        ),  # [0; e1 e2]
+    ],
+)
 def test_every_loop_type_parses(tmp_path, type, axes, expected, H):
     d = parse_pkm(p := _with(tmp_path, _loop(type, axes=axes)), _model(p))
     assert d.loops[0].type == type and d.loops[0].axis == expected
@@ -91,39 +98,45 @@ def test_every_loop_type_parses(tmp_path, type, axes, expected, H):
     np.testing.assert_array_equal(d.loops[0].motion_subspace(), H)
 
 
-@pytest.mark.parametrize("extra,match", [
-    (_loop("hinge"), "type must be one of"),
-    (_loop("universal"), "needs two <axis>"),
-    (_loop("universal", axes='<axis xyz="1 0 0"/><axis xyz="2 0 0"/>'), "parallel"),
-    (_loop(axes='<axis xyz="0 0 0"/>'), "zero vector"),
-    (_loop(axes='<axis xyz="0 1"/>'), "expected 3 numbers"),
-    (_loop(axes='<axis xyz="0 a 1"/>'), "expected numbers"),
-    (_loop(a="right_distal"), "to itself"),
-    (_loop().replace('name="c_joint"', 'name="left_elbow"'), "unique among all joints"),
-    (_loop() + _loop(), "unique among all joints"),
-    ('<pkm:actuated joints="left_base left_base"/>', "actuated twice"),
-    ('<pkm:task frame="tcp" dofs="x q"/>', "task dofs"),
-    ('<pkm:task frame="tcp" dofs="x x"/>', "task dofs"),
-    ('<pkm:task frame="tcp" dofs=""/>', "task dofs"),
-    ('<pkm:task frame="tcp" dofs="x"/><pkm:task frame="tcp" dofs="y"/>', "at most one"),
-    ('<pkm:pose name="p" q="1 2 3"/>', "nq = 4"),
-    ('<pkm:pose name="p" task="0 0.3"/>', "no <pkm:task>"),
-    ('<pkm:task frame="tcp" dofs="x y"/><pkm:pose name="p" task="0.3"/>', "expected 2"),
-    ('<pkm:pose name="p"/>', "and/or"),
-    ('<pkm:pose name="p" q="1 2 3 4"/><pkm:pose name="p" q="1 2 3 4"/>', "twice"),
-])
+@pytest.mark.parametrize(
+    "extra,match",
+    [
+        (_loop("hinge"), "type must be one of"),
+        (_loop("universal"), "needs two <axis>"),
+        (_loop("universal", axes='<axis xyz="1 0 0"/><axis xyz="2 0 0"/>'), "parallel"),
+        (_loop(axes='<axis xyz="0 0 0"/>'), "zero vector"),
+        (_loop(axes='<axis xyz="0 1"/>'), "expected 3 numbers"),
+        (_loop(axes='<axis xyz="0 a 1"/>'), "expected numbers"),
+        (_loop(a="right_distal"), "to itself"),
+        (_loop().replace('name="c_joint"', 'name="left_elbow"'), "unique among all joints"),
+        (_loop() + _loop(), "unique among all joints"),
+        ('<pkm:actuated joints="left_base left_base"/>', "actuated twice"),
+        ('<pkm:task frame="tcp" dofs="x q"/>', "task dofs"),
+        ('<pkm:task frame="tcp" dofs="x x"/>', "task dofs"),
+        ('<pkm:task frame="tcp" dofs=""/>', "task dofs"),
+        ('<pkm:task frame="tcp" dofs="x"/><pkm:task frame="tcp" dofs="y"/>', "at most one"),
+        ('<pkm:pose name="p" q="1 2 3"/>', "nq = 4"),
+        ('<pkm:pose name="p" task="0 0.3"/>', "no <pkm:task>"),
+        ('<pkm:task frame="tcp" dofs="x y"/><pkm:pose name="p" task="0.3"/>', "expected 2"),
+        ('<pkm:pose name="p"/>', "and/or"),
+        ('<pkm:pose name="p" q="1 2 3 4"/><pkm:pose name="p" q="1 2 3 4"/>', "twice"),
+    ],
+)
 def test_bad_declarations_raise_urdf_error(tmp_path, extra, match):
     p = _with(tmp_path, extra)
     with pytest.raises(UrdfError, match=match):
         parse_pkm(p, _model(p))
 
 
-@pytest.mark.parametrize("extra,kind,valid", [
-    (_loop(a="left_distl"), "link", "left_distal"),
-    ('<pkm:actuated joints="tcp_fix"/>', "actuated joint", "right_elbow"),
-    ('<pkm:actuated joints="nope"/>', "actuated joint", "left_base"),
-    ('<pkm:task frame="tool" dofs="x"/>', "task frame", "tcp"),
-])
+@pytest.mark.parametrize(
+    "extra,kind,valid",
+    [
+        (_loop(a="left_distl"), "link", "left_distal"),
+        ('<pkm:actuated joints="tcp_fix"/>', "actuated joint", "right_elbow"),
+        ('<pkm:actuated joints="nope"/>', "actuated joint", "left_base"),
+        ('<pkm:task frame="tool" dofs="x"/>', "task frame", "tcp"),
+    ],
+)
 def test_unknown_names_list_valid_names(tmp_path, extra, kind, valid):
     p = _with(tmp_path, extra)
     with pytest.raises(UnknownNameError) as info:
@@ -149,7 +162,9 @@ def test_entities_are_not_resolved(tmp_path):
     secret = tmp_path / "secret.txt"
     secret.write_text("TOPSECRET")
     doctype = f'<!DOCTYPE robot [<!ENTITY s SYSTEM "{secret.as_uri()}">]>'
-    text = FIVE_BAR.read_text().replace('<?xml version="1.0"?>', f'<?xml version="1.0"?>\n{doctype}')
+    text = FIVE_BAR.read_text().replace(
+        '<?xml version="1.0"?>', f'<?xml version="1.0"?>\n{doctype}'
+    )
     text = text.replace('<pkm:task frame="tcp"', '<pkm:task frame="&s;"')
     p = tmp_path / "xxe.urdf"
     p.write_text(text)
@@ -167,13 +182,17 @@ def test_add_loop_frames_copies_the_model():
     data = out.createData()
     q = np.array([2.0, -1.0, 0.5, 1.0])
     pin.framesForwardKinematics(out, data, q)
-    for name, link, M in zip(loop_frame_names(loops[0]), ("left_distal", "right_distal"),
-                             (loops[0].placement_a, loops[0].placement_b)):
+    for name, link, M in zip(
+        loop_frame_names(loops[0]),
+        ("left_distal", "right_distal"),
+        (loops[0].placement_a, loops[0].placement_b),
+    ):
         f = out.frames[out.getFrameId(name)]
         assert f.type == pin.FrameType.OP_FRAME and out.frames[f.parentFrame].name == link
         expected = data.oMf[out.getFrameId(link, pin.FrameType.BODY)] * M
-        np.testing.assert_allclose(data.oMf[out.getFrameId(name)].homogeneous, expected.homogeneous,
-                                   atol=1e-15)
+        np.testing.assert_allclose(
+            data.oMf[out.getFrameId(name)].homogeneous, expected.homogeneous, atol=1e-15
+        )
     with pytest.raises(UrdfError, match="already exists"):
         add_loop_frames(out, loops)
     with pytest.raises(UnknownNameError):

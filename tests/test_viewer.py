@@ -31,14 +31,14 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from headless_chromium import page_animation, page_commands
 from scipy.spatial import cKDTree
 
 import pkm_pin as pp
 from pkm_pin.cli import main
-from pkm_pin.viewer import Viewer, mode_folder
 from pkm_pin.errors import ViewerError
+from pkm_pin.viewer import Viewer, mode_folder
 from pkm_pin.viewer.amplitude import AUTO_FRACTION, MAX_ROTATION, shape_extent
-from headless_chromium import page_animation, page_commands
 from pkm_pin.viewer.scene import build_scene
 from pkm_pin.viewer.server import start_server
 from pkm_pin.viewer.triangles import geometry_triangles
@@ -60,16 +60,22 @@ def rodrigues(r):
 
 def quat_matrix(q):
     x, y, z, w = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def clips(anim):
     """path string -> {track name: (frames, values)}."""
     out = {}
     for path, clip in anim.clips.items():
-        out[path.lower()] = {k: (np.array(t.frames), np.array(t.values)) for k, t in clip.tracks.items()}
+        out[path.lower()] = {
+            k: (np.array(t.frames), np.array(t.values)) for k, t in clip.tracks.items()
+        }
     return out
 
 
@@ -90,8 +96,11 @@ def listening(pid):
 def ur5():
     """UR5 with a rigid forearm (CoM node) and a rectangular upper arm, at a bent pose."""
     robot = pp.load_robot("ur5")
-    spec = (pp.default_spec(robot).replace_link("forearm_link", flexible=False)
-            .replace_link("upper_arm_link", section=pp.Rectangle(0.08, 0.05)))
+    spec = (
+        pp.default_spec(robot)
+        .replace_link("forearm_link", flexible=False)
+        .replace_link("upper_arm_link", section=pp.Rectangle(0.08, 0.05))
+    )
     model = pp.build_model(pp.build_layout(robot, spec), [0.3, -1.0, 1.2, -0.5, 1.2, 0.2])
     return model, pp.compute_modes(model, 4)
 
@@ -147,7 +156,7 @@ def test_node_keyframes_quarter_period(viewer, ur5):
 def test_meshes_follow_their_node(viewer, ur5):
     """Each visual piece has its node's keyframes; its vertices are pinocchio's placed mesh."""
     model, modes = ur5
-    st, lay, robot = model.structure, model.layout, model.layout.robot
+    lay, robot = model.layout, model.layout.robot
     c = clips(viewer.animation())
     folder = mode_folder(1, modes.frequencies_hz[0])
     data, vdata = robot.model.createData(), pin.GeometryData(robot.visual_model)
@@ -156,8 +165,14 @@ def test_meshes_follow_their_node(viewer, ur5):
     by_geom = {}
     for p in pieces:
         by_geom.setdefault(p.name.split("/")[1], []).append(p)
-        tr, node = c[f"/meshcat/{folder}/{p.name}"], c[f"/meshcat/{folder}/skeleton/"
-                                                     f"{'nodes' if lay.bodies[lay.node_body[p.node]].kind == 'flexible' else 'com'}/{p.node}"]
+        tr, node = (
+            c[f"/meshcat/{folder}/{p.name}"],
+            c[
+                f"/meshcat/{folder}/skeleton/"
+                + ("nodes" if lay.bodies[lay.node_body[p.node]].kind == "flexible" else "com")
+                + f"/{p.node}"
+            ],
+        )
         for key in ("position", "quaternion"):
             assert np.abs(tr[key][1] - node[key][1]).max() < TOL
     for gid, g in enumerate(robot.visual_model.geometryObjects):
@@ -181,7 +196,10 @@ def test_meshes_follow_their_node(viewer, ur5):
 
 
 def area(V, F):
-    return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+    return (
+        0.5
+        * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+    )
 
 
 def test_beams_join_their_nodes(viewer, ur5):
@@ -219,10 +237,15 @@ def test_static_deflection_keyframes(viewer, ur5):
 def test_folders_named_with_frequency(viewer, ur5, page):
     _, modes = ur5
     folders = list(viewer.views)
-    assert folders[:3] == [f"modes/mode {k} ({modes.frequencies_hz[k - 1]:.2f} Hz)" for k in (1, 2, 3)]
+    assert folders[:3] == [
+        f"modes/mode {k} ({modes.frequencies_hz[k - 1]:.2f} Hz)" for k in (1, 2, 3)
+    ]
     assert all(re.fullmatch(r"modes/mode \d+ \(\d+\.\d\d Hz\)", f) for f in folders[:3])
-    visible = {c["path"]: c["value"] for c in page_commands(page)
-               if c["type"] == "set_property" and c["property"] == "visible" and "/meshcat/" in c["path"]}
+    visible = {
+        c["path"]: c["value"]
+        for c in page_commands(page)
+        if c["type"] == "set_property" and c["property"] == "visible" and "/meshcat/" in c["path"]
+    }
     assert visible == {f"/meshcat/{f}": i == 0 for i, f in enumerate(folders)}  # only the first
 
 
@@ -235,14 +258,17 @@ def test_auto_amplitude(viewer, ur5):
         umax = max(np.linalg.norm(row[:3]) for row in v.shape)
         rmax = max(np.linalg.norm(row[3:]) for row in v.shape)
         assert shape_extent(v.shape) == pytest.approx((umax, rmax), rel=1e-15)
-        assert v.factor == pytest.approx(min(AUTO_FRACTION * size / umax, MAX_ROTATION / rmax), rel=1e-12)
+        assert v.factor == pytest.approx(
+            min(AUTO_FRACTION * size / umax, MAX_ROTATION / rmax), rel=1e-12
+        )
         # the peaks shown: one of the two bounds is reached, neither is exceeded
         assert v.peak_translation == pytest.approx(v.factor * umax, rel=1e-12)
         assert v.peak_rotation == pytest.approx(v.factor * rmax, rel=1e-12)
         assert v.peak_translation <= AUTO_FRACTION * size * (1 + 1e-12)
         assert v.peak_rotation <= MAX_ROTATION * (1 + 1e-12)
-        assert max(v.peak_translation / (AUTO_FRACTION * size), v.peak_rotation / MAX_ROTATION) == \
-            pytest.approx(1.0, rel=1e-12)
+        assert max(
+            v.peak_translation / (AUTO_FRACTION * size), v.peak_rotation / MAX_ROTATION
+        ) == pytest.approx(1.0, rel=1e-12)
         assert v.peak_translation > 0.01 * size  # visible
 
 
@@ -260,12 +286,18 @@ def test_set_amplitude_and_show(ur5):
         anim = page_animation(page)
         path = f"/meshcat/{view.folder}/skeleton/nodes/7"
         keys = next(a["clip"]["tracks"] for a in anim["animations"] if a["path"] == path)
-        pos = np.array(next(t for t in keys if t["name"] == ".position")["keys"][v.frames // 4]["value"])
+        pos = np.array(
+            next(t for t in keys if t["name"] == ".position")["keys"][v.frames // 4]["value"]
+        )
         want = model.structure.nodes[7] + view.factor * view.shape[7, :3]
         assert np.abs(pos - want).max() < TOL  # the server holds the new amplitude
         last = {}
         for c in page_commands(page):
-            if c["type"] == "set_property" and c["property"] == "visible" and c["path"].startswith("/meshcat/modes"):
+            if (
+                c["type"] == "set_property"
+                and c["property"] == "visible"
+                and c["path"].startswith("/meshcat/modes")
+            ):
                 last[c["path"]] = c["value"]
         assert last == {f"/meshcat/{f}": f == view.folder for f in v.views}
         with pytest.raises(pp.OptionError):
@@ -314,10 +346,16 @@ def test_server_binds_localhost_and_dies_on_close(ur5):
 
 
 def test_server_dies_with_its_parent():
-    code = ("import time; from pkm_pin.viewer.server import start_server\n"
-            "p, _, _ = start_server(); print(p.pid, flush=True); time.sleep(60)")
-    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, cwd=ROOT,
-                             env={**os.environ, "PYTHONPATH": str(ROOT)})
+    code = (
+        "import time; from pkm_pin.viewer.server import start_server\n"
+        "p, _, _ = start_server(); print(p.pid, flush=True); time.sleep(60)"
+    )
+    child = subprocess.Popen(
+        [sys.executable, "-c", code],
+        stdout=subprocess.PIPE,
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
     pid = int(child.stdout.readline())
     assert alive(pid)
     child.kill()
@@ -343,13 +381,16 @@ def test_start_server_directly():
 
 
 # -------------------------------------------------------------------------------- scene
-@pytest.mark.parametrize("make, extent", [
-    (lambda c: c.Box(0.2, 0.4, 0.6), [0.1, 0.2, 0.3]),
-    (lambda c: c.Sphere(0.3), [0.3, 0.3, 0.3]),
-    (lambda c: c.Cylinder(0.1, 0.5), [0.1, 0.1, 0.25]),
-    (lambda c: c.Capsule(0.1, 0.5), [0.1, 0.1, 0.35]),
-    (lambda c: c.Cone(0.1, 0.5), [0.1, 0.1, 0.25]),
-])
+@pytest.mark.parametrize(
+    "make, extent",
+    [
+        (lambda c: c.Box(0.2, 0.4, 0.6), [0.1, 0.2, 0.3]),
+        (lambda c: c.Sphere(0.3), [0.3, 0.3, 0.3]),
+        (lambda c: c.Cylinder(0.1, 0.5), [0.1, 0.1, 0.25]),
+        (lambda c: c.Capsule(0.1, 0.5), [0.1, 0.1, 0.35]),
+        (lambda c: c.Cone(0.1, 0.5), [0.1, 0.1, 0.25]),
+    ],
+)
 def test_primitive_triangles(make, extent):
     import coal
 
@@ -378,7 +419,9 @@ def run(capsys, *argv):
 
 
 def test_cli_animate_serves_for_duration(capsys):
-    code, out, err = run(capsys, "animate", "ur5", "--modes", "1-2", "--duration", "0.2", "--json", "--no-meshes")
+    code, out, err = run(
+        capsys, "animate", "ur5", "--modes", "1-2", "--duration", "0.2", "--json", "--no-meshes"
+    )
     assert code == 0, err
     info = json.loads(out)
     assert info["url"].startswith("http://127.0.0.1:")
@@ -389,25 +432,43 @@ def test_cli_animate_serves_for_duration(capsys):
 
 def test_cli_animate_html(capsys, tmp_path):
     path = tmp_path / "modes.html"
-    code, out, err = run(capsys, "animate", "ur5", "--modes", "1,3", "--static", "tool0",
-                         "--wrench", "0 0 -100 0 0 0", "--html", path, "--amplitude", "0.05")
+    code, out, err = run(
+        capsys,
+        "animate",
+        "ur5",
+        "--modes",
+        "1,3",
+        "--static",
+        "tool0",
+        "--wrench",
+        "0 0 -100 0 0 0",
+        "--html",
+        path,
+        "--amplitude",
+        "0.05",
+    )
     assert code == 0, err
     assert "modes/mode 3 (" in out and "static/deflection at tool0" in out and str(path) in out
     anim = page_animation(path.read_text(encoding="utf-8"))
-    folders = {a["path"].split("/skeleton/")[0] for a in anim["animations"] if "/skeleton/" in a["path"]}
+    folders = {
+        a["path"].split("/skeleton/")[0] for a in anim["animations"] if "/skeleton/" in a["path"]
+    }
     assert len(folders) == 3 and "/meshcat/static/deflection at tool0" in folders
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["--static", "tool0"], "--wrench"),
-    (["--wrench", "0 0 1 0 0 0"], "--static"),
-    (["--mode", "0"], "--mode"),
-    (["--modes", "3-1"], "--modes"),
-    (["--mode", "1", "--modes", "2"], "not allowed"),
-    (["--mode", "100000"], "degrees of freedom"),
-    (["--static", "nowhere", "--wrench", "0 0 1 0 0 0"], "nowhere"),
-    (["--amplitude", "-1"], "--amplitude"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--static", "tool0"], "--wrench"),
+        (["--wrench", "0 0 1 0 0 0"], "--static"),
+        (["--mode", "0"], "--mode"),
+        (["--modes", "3-1"], "--modes"),
+        (["--mode", "1", "--modes", "2"], "not allowed"),
+        (["--mode", "100000"], "degrees of freedom"),
+        (["--static", "nowhere", "--wrench", "0 0 1 0 0 0"], "nowhere"),
+        (["--amplitude", "-1"], "--amplitude"),
+    ],
+)
 def test_cli_animate_errors(capsys, argv, words):
     code, _, err = run(capsys, "animate", "ur5", "--no-meshes", "--duration", "0", *argv)
     assert code == 2 and words in err
@@ -416,8 +477,14 @@ def test_cli_animate_errors(capsys, argv, words):
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
 def test_cli_animate_ctrl_c_stops_the_server(stop):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    p = subprocess.Popen([sys.executable, "-m", "pkm_pin", "animate", "ur5", "--mode", "2", "--json"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+    p = subprocess.Popen(
+        [sys.executable, "-m", "pkm_pin", "animate", "ur5", "--mode", "2", "--json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
     try:
         lines = []
         for line in p.stdout:

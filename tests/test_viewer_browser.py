@@ -25,14 +25,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from headless_chromium import HeadlessPage, find_chromium, page_animation
 
 from pkm_pin.cli import main
-from headless_chromium import HeadlessPage, find_chromium, page_animation
 
 CHROMIUM = "/usr/bin/chromium"
 pytestmark = pytest.mark.skipif(
     not Path(CHROMIUM).is_file(),
-    reason=f"needs Debian's headless Chromium at {CHROMIUM} (apt-get install -y chromium)")
+    reason=f"needs Debian's headless Chromium at {CHROMIUM} (apt-get install -y chromium)",
+)
 Image = pytest.importorskip("PIL.Image")
 
 
@@ -54,7 +55,10 @@ def page(tmp_path_factory):
 
 def test_page_renders_and_plays_from_disk(page):
     anim = page_animation(page.read_text(encoding="utf-8"))
-    period = anim["animations"][0]["clip"]["tracks"][0]["keys"][-1]["time"] / anim["animations"][0]["clip"]["fps"]
+    period = (
+        anim["animations"][0]["clip"]["tracks"][0]["keys"][-1]["time"]
+        / anim["animations"][0]["clip"]["fps"]
+    )
     assert find_chromium() is not None
     with HeadlessPage(page, size=(640, 480), chromium=CHROMIUM, timeout=60) as browser:
         assert browser.eval("location.protocol") == "file:"
@@ -67,13 +71,15 @@ def test_page_renders_and_plays_from_disk(page):
         assert first["duration"] == pytest.approx(period)
         assert second["time"] != first["time"]  # the clock runs (it loops: the time may wrap)
 
-        browser.seek(0.25 * period)   # mode 1 at +a phi
+        browser.seek(0.25 * period)  # mode 1 at +a phi
         up = pixels(browser.screenshot())
-        browser.seek(0.75 * period)   # mode 1 at -a phi
+        browser.seek(0.75 * period)  # mode 1 at -a phi
         down = pixels(browser.screenshot())
-        browser.seek(0.25 * period)   # back to +a phi: the picture depends on the time only
+        browser.seek(0.25 * period)  # back to +a phi: the picture depends on the time only
         again = pixels(browser.screenshot())
-        browser.eval("viewer.scene_tree.find(['meshcat']).object.visible = false; viewer.set_dirty(); true")
+        browser.eval(
+            "viewer.scene_tree.find(['meshcat']).object.visible = false; viewer.set_dirty(); true"
+        )
         empty = pixels(browser.screenshot())
 
     assert up.shape == (480, 640, 3)

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.spec.resolve import resolve_spec
-from pkm_pin.kinematics.residuals import closure_residual, task_residual
 from pkm_pin.analysis.sweep import frequency_map
 from pkm_pin.analysis.workspace import make_grid
+from pkm_pin.kinematics.residuals import closure_residual, task_residual
+from pkm_pin.spec.resolve import resolve_spec
 
 BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}
 
@@ -58,11 +58,15 @@ def test_omega1_is_the_mean_over_reachable_cells(serial):
 
 
 def test_process_and_dask_sweeps_equal_the_serial_sweep(layout, serial):
-    procs = frequency_map(layout, step=0.05, bounds=BOUNDS, progress=False, executor="processes", workers=2)
+    procs = frequency_map(
+        layout, step=0.05, bounds=BOUNDS, progress=False, executor="processes", workers=2
+    )
     assert np.array_equal(procs.frequencies, serial.frequencies, equal_nan=True)
     assert np.array_equal(procs.reachable, serial.reachable)
     pytest.importorskip("dask.distributed")
-    dask = frequency_map(layout, step=0.05, bounds=BOUNDS, progress=False, executor="dask", workers=2)
+    dask = frequency_map(
+        layout, step=0.05, bounds=BOUNDS, progress=False, executor="dask", workers=2
+    )
     assert np.array_equal(dask.frequencies, serial.frequencies, equal_nan=True)
 
 

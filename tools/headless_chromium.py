@@ -31,12 +31,31 @@ import umsgpack
 _COMMAND = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)')
 
 #: Chromium flags of :class:`HeadlessPage` (``--user-data-dir`` and the port are added)
-CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                  "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
-                  "--disable-extensions", "--disable-default-apps", "--mute-audio", "--hide-scrollbars",
-                  "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-                  "--remote-debugging-address=127.0.0.1", "--remote-debugging-port=0")
-CANDIDATES = ("/usr/bin/chromium", "chromium", "chromium-browser", "google-chrome", "chrome-headless-shell")
+CHROMIUM_FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+    "--disable-extensions",
+    "--disable-default-apps",
+    "--mute-audio",
+    "--hide-scrollbars",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--remote-debugging-address=127.0.0.1",
+    "--remote-debugging-port=0",
+)
+CANDIDATES = (
+    "/usr/bin/chromium",
+    "chromium",
+    "chromium-browser",
+    "google-chrome",
+    "chrome-headless-shell",
+)
 
 
 def page_commands(html: str) -> list[dict]:
@@ -45,7 +64,8 @@ def page_commands(html: str) -> list[dict]:
 
 
 def page_animation(html: str) -> dict | None:
-    """The last ``set_animation`` command of a page: ``{"animations": [{"path", "clip"}], "options"}``."""
+    """The last ``set_animation`` command of a page:
+    ``{"animations": [{"path", "clip"}], "options"}``."""
     anims = [c for c in page_commands(html) if c.get("type") == "set_animation"]
     return anims[-1] if anims else None
 
@@ -79,16 +99,27 @@ class HeadlessPage:
     def __init__(self, path, size=(800, 600), chromium: str | None = None, timeout: float = 60.0):
         exe = chromium or find_chromium()
         if exe is None:
-            raise BrowserError("no Chromium found (apt-get install chromium, or set PKM_PIN_CHROMIUM)")
+            raise BrowserError(
+                "no Chromium found (apt-get install chromium, or set PKM_PIN_CHROMIUM)"
+            )
         self.timeout = float(timeout)
         self.size = (int(size[0]), int(size[1]))
         self.profile = tempfile.mkdtemp(prefix="pkm_pin_chromium_")
         self.log = open(Path(self.profile) / "chromium.log", "wb")
         url = Path(path).resolve().as_uri()
         self.proc = subprocess.Popen(
-            [exe, *CHROMIUM_FLAGS, f"--user-data-dir={self.profile}",
-             f"--window-size={self.size[0]},{self.size[1]}", "about:blank"],
-            stdin=subprocess.DEVNULL, stdout=self.log, stderr=self.log, start_new_session=True)
+            [
+                exe,
+                *CHROMIUM_FLAGS,
+                f"--user-data-dir={self.profile}",
+                f"--window-size={self.size[0]},{self.size[1]}",
+                "about:blank",
+            ],
+            stdin=subprocess.DEVNULL,
+            stdout=self.log,
+            stderr=self.log,
+            start_new_session=True,
+        )
         self.loop = asyncio.new_event_loop()
         self._id = 0
         try:
@@ -96,13 +127,20 @@ class HeadlessPage:
             deadline = time.monotonic() + self.timeout
             while not (port_file.is_file() and len(port_file.read_text().split()) >= 2):
                 if self.proc.poll() is not None or time.monotonic() > deadline:
-                    raise BrowserError(f"Chromium did not start (status {self.proc.poll()}); log {self.log.name}")
+                    raise BrowserError(
+                        f"Chromium did not start (status {self.proc.poll()}); log {self.log.name}"
+                    )
                 time.sleep(0.05)
             port = int(port_file.read_text().split()[0])
             page = self._page_target(port, deadline)
             self.ws = self._run(self._connect(page))
-            self.send("Emulation.setDeviceMetricsOverride",
-                      width=self.size[0], height=self.size[1], deviceScaleFactor=1, mobile=False)
+            self.send(
+                "Emulation.setDeviceMetricsOverride",
+                width=self.size[0],
+                height=self.size[1],
+                deviceScaleFactor=1,
+                mobile=False,
+            )
             self.send("Page.navigate", url=url)
             self.wait_for("typeof viewer !== 'undefined' && document.readyState === 'complete'")
         except BaseException:
@@ -142,7 +180,9 @@ class HeadlessPage:
     def send(self, method: str, **params) -> dict:
         """One DevTools command; returns its ``result`` (events in between are dropped)."""
         self._id += 1
-        data = self._run(self._call(self._id, json.dumps({"id": self._id, "method": method, "params": params})))
+        data = self._run(
+            self._call(self._id, json.dumps({"id": self._id, "method": method, "params": params}))
+        )
         if data is None:
             raise BrowserError(f"Chromium closed the connection during {method}")
         if "error" in data:
@@ -151,10 +191,14 @@ class HeadlessPage:
 
     def eval(self, expression: str):
         """Evaluate JavaScript in the page (promises awaited); returns its JSON value."""
-        r = self.send("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
+        r = self.send(
+            "Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True
+        )
         if "exceptionDetails" in r:
-            raise BrowserError(f"JavaScript error in {expression!r}: {r['exceptionDetails'].get('text')} "
-                               f"{r['exceptionDetails'].get('exception', {}).get('description', '')}")
+            raise BrowserError(
+                f"JavaScript error in {expression!r}: {r['exceptionDetails'].get('text')} "
+                f"{r['exceptionDetails'].get('exception', {}).get('description', '')}"
+            )
         return r.get("result", {}).get("value")
 
     def wait_for(self, condition: str, timeout: float | None = None) -> None:
@@ -172,23 +216,29 @@ class HeadlessPage:
             time.sleep(0.05)
 
     def wait_for_animation(self, timeout: float | None = None) -> int:
-        """Wait until the page's animation is loaded (every embedded command ran); its clip count."""
+        """Wait until the page's animation is loaded (every command ran); its clip count."""
         self.wait_for("viewer.animator.actions.length > 0", timeout)
         return int(self.eval("viewer.animator.actions.length"))
 
     def animation_state(self) -> dict:
         """``{"playing", "time", "duration"}`` of the page's animation (s)."""
-        return self.eval("({playing: viewer.animator.playing, duration: viewer.animator.duration,"
-                         " time: viewer.animator.actions.reduce((a, x) => Math.max(a, x.time), 0)})")
+        return self.eval(
+            "({playing: viewer.animator.playing, duration: viewer.animator.duration,"
+            " time: viewer.animator.actions.reduce((a, x) => Math.max(a, x.time), 0)})"
+        )
 
     def seek(self, t: float) -> None:
         """Pause the animation at time ``t`` (s) and wait until that frame is drawn."""
-        self.eval(f"viewer.animator.pause(); viewer.animator.seek({float(t)!r}); viewer.set_dirty();"
-                  " new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))")
+        self.eval(
+            f"viewer.animator.pause(); viewer.animator.seek({float(t)!r}); viewer.set_dirty();"
+            " new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))"
+        )
 
     def screenshot(self) -> bytes:
         """PNG of the viewport."""
-        self.eval("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))")
+        self.eval(
+            "new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))"
+        )
         return base64.b64decode(self.send("Page.captureScreenshot", format="png")["data"])
 
     def close(self) -> None:
@@ -214,7 +264,9 @@ class HeadlessPage:
         self.close()
 
 
-def screenshots(path, times, size=(800, 600), chromium: str | None = None, timeout: float = 60.0) -> list[bytes]:
+def screenshots(
+    path, times, size=(800, 600), chromium: str | None = None, timeout: float = 60.0
+) -> list[bytes]:
     """PNG screenshots of an exported page with its animation paused at each of ``times`` (s)."""
     with HeadlessPage(path, size=size, chromium=chromium, timeout=timeout) as page:
         page.wait_for_animation()

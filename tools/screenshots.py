@@ -23,9 +23,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from headless_chromium import HeadlessPage, find_chromium  # noqa: E402
+
 import pkm_pin as pp  # noqa: E402
 from pkm_pin.viewer import Viewer  # noqa: E402
-from headless_chromium import HeadlessPage, find_chromium  # noqa: E402
 
 BACKGROUND = ((1.0, 1.0, 1.0), (0.82, 0.85, 0.9))
 #: postures shown for robots whose reference posture is a straight line (UR5: all zeros)
@@ -33,8 +34,14 @@ POSTURES = {"ur5": [0.0, -1.2, 1.5, -0.3, 1.57, 0.0]}
 HIDE_CONTROLS = "document.querySelectorAll('.dg.main').forEach(e => e.style.display = 'none'); true"
 
 
-def screenshot(robot: str, mode: int = 1, out: Path = ROOT / "docs" / "img", size=(1200, 800),
-               amplitude: float | None = None, q=None) -> Path:
+def screenshot(
+    robot: str,
+    mode: int = 1,
+    out: Path = ROOT / "docs" / "img",
+    size=(1200, 800),
+    amplitude: float | None = None,
+    q=None,
+) -> Path:
     """Render mode ``mode`` of ``robot`` at its largest deflection to ``out/<robot>_mode<mode>.png``
     (at ``q``, default :data:`POSTURES` or the robot's reference posture)."""
     model = pp.elastic_model(robot, q=POSTURES.get(robot) if q is None else q)
@@ -65,7 +72,10 @@ def main(argv=None) -> int:
     ap.add_argument("--amplitude", type=float, help="largest nodal translation shown (m)")
     args = ap.parse_args(argv)
     if find_chromium() is None:
-        print("screenshots: no Chromium (apt-get install chromium, or set PKM_PIN_CHROMIUM)", file=sys.stderr)
+        print(
+            "screenshots: no Chromium (apt-get install chromium, or set PKM_PIN_CHROMIUM)",
+            file=sys.stderr,
+        )
         return 2
     w, h = (int(x) for x in args.size.lower().split("x"))
     for robot in args.robots:

@@ -6,5 +6,13 @@ from pkm_pin.analysis.statics import Deflection, compliance, static_deflection
 from pkm_pin.analysis.sweep import frequency_map
 from pkm_pin.analysis.workspace import FrequencyMap, MapOptions
 
-__all__ = ["Deflection", "FrequencyMap", "MapOptions", "Modes", "compliance", "compute_modes",
-           "frequency_map", "static_deflection"]
+__all__ = [
+    "Deflection",
+    "FrequencyMap",
+    "MapOptions",
+    "Modes",
+    "compliance",
+    "compute_modes",
+    "frequency_map",
+    "static_deflection",
+]

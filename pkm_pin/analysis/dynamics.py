@@ -45,9 +45,9 @@ from pkm_pin.elastic.loads import motion_loads
 from pkm_pin.elastic.model import build_model
 from pkm_pin.errors import MechanismError, OptionError
 from pkm_pin.geometry import G_batch
-from pkm_pin.linalg import m_normalise
 from pkm_pin.kinematics.residuals import LWA, closure_rows, evaluate
 from pkm_pin.kinematics.rigid_dynamics import actuated_joints, inverse_dynamics
+from pkm_pin.linalg import m_normalise
 from pkm_pin.options import check_choice, check_count, check_ratio
 
 __all__ = ["DynamicsOptions", "elastic_response"]
@@ -157,9 +157,14 @@ def _actuator_motion(model, data, N) -> np.ndarray:
     out[: 6 * lay.n_nodes] = (G_batch(st.nodes - st.joint_t[j]) @ JN[j]).reshape(-1, N.shape[1])
     for c in lay.connections:  # elastic joint springs of the tree move with their joints
         if c.stiffness is not None and c.kind == "joint":
-            vi = [i for jj, keep in zip(c.chain, c.chain_cols)
-                  for i, kk in zip(range(rm.joints[jj].idx_v, rm.joints[jj].idx_v
-                                         + rm.joints[jj].nv), keep) if kk]
+            vi = [
+                i
+                for jj, keep in zip(c.chain, c.chain_cols)
+                for i, kk in zip(
+                    range(rm.joints[jj].idx_v, rm.joints[jj].idx_v + rm.joints[jj].nv), keep
+                )
+                if kk
+            ]
             out[c.theta] = N[vi]
     return out
 
@@ -174,8 +179,9 @@ def _spring_torques(model, x, names) -> dict:
 
 
 @limited_blas
-def elastic_response(layout, trajectory, *, frame: str, options: DynamicsOptions | None = None,
-                     progress=None) -> Response:
+def elastic_response(
+    layout, trajectory, *, frame: str, options: DynamicsOptions | None = None, progress=None
+) -> Response:
     """Elastic response of a robot along a rigid motion, and its tool deviation.
 
     Args:
@@ -228,8 +234,9 @@ def elastic_response(layout, trajectory, *, frame: str, options: DynamicsOptions
             u = _static(K, f, t[k])
             ud = udd = np.zeros_like(u)
         else:
-            u0, ud0, udd0 = _carry(state.model, state.R,
-                                   np.column_stack([state.u, state.ud, state.udd]), model, R).T
+            u0, ud0, udd0 = _carry(
+                state.model, state.R, np.column_stack([state.u, state.ud, state.udd]), model, R
+            ).T
             c2, c1 = 4.0 / dt**2, 2.0 / dt
             Keff = K + c2 * M + c1 * C
             rhs = f + M @ (c2 * u0 + 2.0 * c1 * ud0 + udd0) + C @ (c1 * u0 + ud0)
@@ -253,8 +260,20 @@ def elastic_response(layout, trajectory, *, frame: str, options: DynamicsOptions
         if progress is not None:
             progress(k + 1, n)
     _warn_resolution(first_w2, dt)
-    return summarize(trajectory, frame, dev, rigid_pos, rigid, tau_el, names, options, timing,
-                     final_model=state.model, final_state=(state.u, state.ud), nodal=nodal)
+    return summarize(
+        trajectory,
+        frame,
+        dev,
+        rigid_pos,
+        rigid,
+        tau_el,
+        names,
+        options,
+        timing,
+        final_model=state.model,
+        final_state=(state.u, state.ud),
+        nodal=nodal,
+    )
 
 
 def _raw_mass(model):
@@ -266,8 +285,10 @@ def _static(K, f, t):
     try:
         cf = sla.cho_factor(K, check_finite=False)
     except np.linalg.LinAlgError:
-        raise MechanismError(f"the structure is a mechanism at t = {t:.6g} s: no static "
-                             "equilibrium to start from (lock or stiffen a joint)") from None
+        raise MechanismError(
+            f"the structure is a mechanism at t = {t:.6g} s: no static "
+            "equilibrium to start from (lock or stiffen a joint)"
+        ) from None
     return sla.cho_solve(cf, f, check_finite=False)
 
 
@@ -279,8 +300,10 @@ def _warn_resolution(w2, dt) -> None:
     ok = f * dt * STEPS_PER_PERIOD <= 1.0
     if not ok.all():
         last = int(np.sum(ok))
-        warnings.warn(f"dt = {dt:g} s resolves the first {last} mode(s) only (f <= "
-                      f"{1.0 / (STEPS_PER_PERIOD * dt):.4g} Hz, {STEPS_PER_PERIOD} steps per "
-                      f"period); mode {last + 1} is at {f[last]:.4g} Hz: use dt <= "
-                      f"{1.0 / (STEPS_PER_PERIOD * f[last]):.3g} s to resolve it",
-                      stacklevel=4)
+        warnings.warn(
+            f"dt = {dt:g} s resolves the first {last} mode(s) only (f <= "
+            f"{1.0 / (STEPS_PER_PERIOD * dt):.4g} Hz, {STEPS_PER_PERIOD} steps per "
+            f"period); mode {last + 1} is at {f[last]:.4g} Hz: use dt <= "
+            f"{1.0 / (STEPS_PER_PERIOD * f[last]):.3g} s to resolve it",
+            stacklevel=4,
+        )

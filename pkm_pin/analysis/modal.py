@@ -17,11 +17,11 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from pkm_pin.errors import OptionError, PkmPinError
+from pkm_pin._blas import limited_blas
+from pkm_pin.elastic.model import ElasticModel
+from pkm_pin.errors import PkmPinError
 from pkm_pin.linalg import ZERO_MODE_RTOL, m_normalise, zero_modes
 from pkm_pin.options import check_choice, check_count
-from pkm_pin.elastic.model import ElasticModel
-from pkm_pin._blas import limited_blas
 
 #: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
 DENSE_LIMIT = 250
@@ -114,8 +114,10 @@ def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
         try:
             mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
         except np.linalg.LinAlgError as e:
-            raise PkmPinError(f"K + sigma M is not positive definite (negative stiffness or a coordinate "
-                              f"without mass): {e}") from e
+            raise PkmPinError(
+                f"K + sigma M is not positive definite (negative stiffness or a coordinate "
+                f"without mass): {e}"
+            ) from e
         mu, V = mu[::-1], V[:, ::-1]
         return 1.0 / mu - sigma, m_normalise(V, M), "dense", sigma
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
@@ -143,7 +145,9 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     check_choice("solver", solver, SOLVERS)
     n = model.n_dofs
     if n == 0:
-        raise PkmPinError("the model has no degrees of freedom (everything is clamped or rigid and locked)")
+        raise PkmPinError(
+            "the model has no degrees of freedom (everything is clamped or rigid and locked)"
+        )
     k = min(check_count("count", count), n)
     K, M = model.K, model.M
     w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)

@@ -85,33 +85,53 @@ class Response:
     def to_dict(self, series: bool = True) -> dict:
         """JSON-ready dict (lists; NaN-free); ``series=False`` leaves the time series out."""
         out = {
-            "frame": self.frame, "t_stop_s": self.t_stop, "joints": list(self.joints),
-            "peak_deviation_m": self.peak_deviation_m, "rms_deviation_m": self.rms_deviation_m,
+            "frame": self.frame,
+            "t_stop_s": self.t_stop,
+            "joints": list(self.joints),
+            "peak_deviation_m": self.peak_deviation_m,
+            "rms_deviation_m": self.rms_deviation_m,
             "peak_rotation_rad": self.peak_rotation_rad,
             "static_deviation": self.static_deviation.tolist(),
             "residual_amplitude_m": self.residual_amplitude_m,
-            "settling_time_s": self.settling_time_s, "dominant_mode": self.dominant_mode,
+            "settling_time_s": self.settling_time_s,
+            "dominant_mode": self.dominant_mode,
             "dominant_frequency_hz": self.dominant_frequency_hz,
             "peak_torque_difference": np.abs(self.elastic_torque - self.rigid_torque)
-            .max(axis=0, initial=0.0).tolist(),
+            .max(axis=0, initial=0.0)
+            .tolist(),
         }
         if series:
-            out.update(t=self.t.tolist(), deviation=self.deviation.tolist(),
-                       rigid_position=self.rigid_position.tolist(),
-                       elastic_position=self.elastic_position.tolist(),
-                       rigid_torque=self.rigid_torque.tolist(),
-                       elastic_torque=self.elastic_torque.tolist())
+            out.update(
+                t=self.t.tolist(),
+                deviation=self.deviation.tolist(),
+                rigid_position=self.rigid_position.tolist(),
+                elastic_position=self.elastic_position.tolist(),
+                rigid_torque=self.rigid_torque.tolist(),
+                elastic_torque=self.elastic_torque.tolist(),
+            )
         return out
 
     def save_csv(self, path) -> Path:
         """Write the time series (one row per sample) to a CSV file."""
         path = Path(path)
-        head = (["t"] + [f"deviation_{a}" for a in AXES]
-                + [f"rigid_{c}" for c in "xyz"] + [f"elastic_{c}" for c in "xyz"]
-                + [f"rigid_torque_{j}" for j in self.joints]
-                + [f"elastic_torque_{j}" for j in self.joints])
-        rows = np.column_stack([self.t, self.deviation, self.rigid_position,
-                                self.elastic_position, self.rigid_torque, self.elastic_torque])
+        head = (
+            ["t"]
+            + [f"deviation_{a}" for a in AXES]
+            + [f"rigid_{c}" for c in "xyz"]
+            + [f"elastic_{c}" for c in "xyz"]
+            + [f"rigid_torque_{j}" for j in self.joints]
+            + [f"elastic_torque_{j}" for j in self.joints]
+        )
+        rows = np.column_stack(
+            [
+                self.t,
+                self.deviation,
+                self.rigid_position,
+                self.elastic_position,
+                self.rigid_torque,
+                self.elastic_torque,
+            ]
+        )
         with path.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(head)
@@ -140,8 +160,21 @@ def _dominant(model, frame, du, dud, count: int = 10):
     return i + 1, float(w[i] / (2 * np.pi))
 
 
-def summarize(trajectory, frame, dev, rigid_pos, rigid, tau_el, names, options, timing, *,
-              final_model, final_state, nodal=None) -> Response:
+def summarize(
+    trajectory,
+    frame,
+    dev,
+    rigid_pos,
+    rigid,
+    tau_el,
+    names,
+    options,
+    timing,
+    *,
+    final_model,
+    final_state,
+    nodal=None,
+) -> Response:
     """The :class:`Response` of the sampled series (see the module doc for the summary)."""
     t = trajectory.t
     moving = trajectory.moving
@@ -166,6 +199,26 @@ def summarize(trajectory, frame, dev, rigid_pos, rigid, tau_el, names, options, 
         mode, freq = _dominant(final_model, frame, u_end - y_static, ud_end)
     for a in (dev, rigid_pos, tau_el, static_dev):
         a.setflags(write=False)
-    return Response(t, float(trajectory.t_stop), frame, dev, rigid_pos, tuple(names),
-                    rigid.torque, tau_el, peak, rms, rot, static_dev, residual, settling, mode,
-                    freq, trajectory.q, nodal, final_model.layout, options, dict(timing))
+    return Response(
+        t,
+        float(trajectory.t_stop),
+        frame,
+        dev,
+        rigid_pos,
+        tuple(names),
+        rigid.torque,
+        tau_el,
+        peak,
+        rms,
+        rot,
+        static_dev,
+        residual,
+        settling,
+        mode,
+        freq,
+        trajectory.q,
+        nodal,
+        final_model.layout,
+        options,
+        dict(timing),
+    )

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from pkm_pin.errors import MechanismError, OptionError
+from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
+from pkm_pin.errors import MechanismError, OptionError
 from pkm_pin.linalg import stiffness_null_space, zero_stiffness
-from pkm_pin._blas import limited_blas
 
 
 @dataclass(frozen=True)
@@ -71,9 +71,11 @@ def _solve(model: ElasticModel, fz):
     if not ok:
         _, null = stiffness_null_space(K)
         if null.shape[1]:
-            raise MechanismError(f"the structure is a mechanism at this pose ({null.shape[1]} "
-                                 f"zero-stiffness mode(s)): lock or stiffen a joint",
-                                 model.expand(null))
+            raise MechanismError(
+                f"the structure is a mechanism at this pose ({null.shape[1]} "
+                f"zero-stiffness mode(s)): lock or stiffen a joint",
+                model.expand(null),
+            )
         cf = sla.cho_factor(K)
     return c.recover(sla.cho_solve(cf, fc), fz)
 

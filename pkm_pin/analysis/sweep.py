@@ -14,12 +14,20 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
+from pkm_pin._blas import limited_blas
+from pkm_pin.analysis.workspace import (
+    MapOptions,
+    assemble_map,
+    check_step,
+    estimate_bounds,
+    make_grid,
+    rows_of,
+    solve_row,
+)
+from pkm_pin.elastic.layout import build_layout
 from pkm_pin.errors import OptionError, require
 from pkm_pin.options import check_choice, check_count
-from pkm_pin.elastic.layout import build_layout
 from pkm_pin.robot.loading import load_robot
-from pkm_pin._blas import limited_blas
-from pkm_pin.analysis.workspace import MapOptions, assemble_map, check_step, estimate_bounds, make_grid, rows_of, solve_row
 
 EXECUTORS = ("serial", "processes", "dask")
 _CACHE: dict = {}  # worker processes: (source, spec) -> layout, built once per process
@@ -49,13 +57,20 @@ def _check_rebuildable(layout, source) -> None:
     fresh = load_robot(path, geometry=False, free_flyer=free_flyer)
     own = {lj.name for lj in fresh.loops}
     used = {c.name for c in layout.connections if c.kind == "loop"}
-    same = (own == used and fresh.task == robot.task and tuple(fresh.actuated) == tuple(robot.actuated)
-            and np.array_equal(fresh.q0, robot.q0) and fresh.model.nq == robot.model.nq)
+    same = (
+        own == used
+        and fresh.task == robot.task
+        and tuple(fresh.actuated) == tuple(robot.actuated)
+        and np.array_equal(fresh.q0, robot.q0)
+        and fresh.model.nq == robot.model.nq
+    )
     if not same:
-        raise OptionError("process and Dask sweeps rebuild the robot from its URDF, but this robot or "
-                        "layout differs from its URDF (loop joints passed to build_layout, or a changed "
-                        "task, actuated joints or home pose): declare them in the URDF, or use "
-                        "executor='serial'")
+        raise OptionError(
+            "process and Dask sweeps rebuild the robot from its URDF, but this robot or "
+            "layout differs from its URDF (loop joints passed to build_layout, or a changed "
+            "task, actuated joints or home pose): declare them in the URDF, or use "
+            "executor='serial'"
+        )
 
 
 def _progress(total, enabled, desc):
@@ -68,9 +83,18 @@ def _progress(total, enabled, desc):
     return tqdm(total=total, desc=desc, unit="row", file=sys.stderr)
 
 
-def frequency_map(layout, *, step: float = 0.05, bounds: dict | None = None, fixed: dict | None = None,
-                  options: MapOptions | None = None, executor: str = "serial", workers: int | None = None,
-                  scheduler: str | None = None, progress: bool = True):
+def frequency_map(
+    layout,
+    *,
+    step: float = 0.05,
+    bounds: dict | None = None,
+    fixed: dict | None = None,
+    options: MapOptions | None = None,
+    executor: str = "serial",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+):
     """First natural frequency over the constant-orientation workspace.
 
     Args:
@@ -114,7 +138,9 @@ def frequency_map(layout, *, step: float = 0.05, bounds: dict | None = None, fix
     elif executor == "processes":
         import multiprocessing as mp
 
-        with ProcessPoolExecutor(workers or os.cpu_count(), mp_context=mp.get_context("spawn")) as ex:
+        with ProcessPoolExecutor(
+            workers or os.cpu_count(), mp_context=mp.get_context("spawn")
+        ) as ex:
             futs = {ex.submit(_row_task, *a): i for i, a in enumerate(args)}
             for f in as_completed(futs):
                 results[futs[f]] = f.result()
@@ -132,8 +158,12 @@ def _dask_rows(args, workers, scheduler, bar):
     das_completed = distributed.as_completed
     cluster = None
     if scheduler in (None, "local"):
-        cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+        cluster = LocalCluster(
+            n_workers=workers or os.cpu_count(),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+        )
         client = Client(cluster)
     else:
         client = Client(scheduler)

@@ -7,9 +7,9 @@ lowest modes; unreachable cells are left out and marked, near-singular ones flag
 (``f1 -> 0``, with the platform's motion in mode 1). The global index is seed eq. 51,
 ``Omega_1 = sum(W_i f1_i) / sum(W_i)`` over the reachable cells (equal cubes: the mean).
 
-A sweep is cut into *rows* (cells sharing every coordinate but the last swept one). Each row is solved
-on its own, by continuation along the row from a canonical seed (a straight path from the home
-pose), so a row's result does not depend on which process or Dask worker computed it: the
+A sweep is cut into *rows* (cells sharing every coordinate but the last swept one). Each row is
+solved on its own, by continuation along the row from a canonical seed (a straight path from the
+home pose), so a row's result does not depend on which process or Dask worker computed it: the
 serial, multi-process and Dask sweeps give bitwise the same map (:mod:`pkm_pin.analysis.sweep`).
 """
 
@@ -19,15 +19,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.elastic.assembly import MASS_MODELS
 from pkm_pin.elastic.condensation import CONDENSATIONS
-from pkm_pin.errors import KinematicsError, OptionError, PkmPinError
-from pkm_pin.kinematics.task import task_of, task_values
-from pkm_pin.options import check_choice, check_count, check_positive, check_ratio
-from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.model import build_model
-from pkm_pin.analysis.modal import compute_modes
+from pkm_pin.errors import KinematicsError, OptionError, PkmPinError
+from pkm_pin.kinematics.solver import solve_ik
+from pkm_pin.kinematics.task import task_of, task_values
+from pkm_pin.options import check_choice, check_count, check_positive, check_ratio
 
 POSITION_DOFS = ("x", "y", "z")
 #: a pose is flagged near-singular when f1 < SINGULAR_RATIO * median(f1) of the map
@@ -109,29 +109,49 @@ class FrequencyMap:
 
     def to_dict(self) -> dict:
         """JSON-ready summary (lists; NaN as None)."""
+
         def clean(a):
             a = np.asarray(a, float)
             return [None if not np.isfinite(v) else float(v) for v in a.ravel()]
+
         return {
-            "dofs": list(self.dofs), "axes": {k: [float(v) for v in a] for k, a in self.axes.items()},
-            "fixed": {k: float(v) for k, v in self.fixed.items()}, "step": self.step,
-            "shape": list(self.shape), "n_cells": int(self.reachable.size),
-            "n_reachable": int(self.reachable.sum()), "n_singular": int(self.singular.sum()),
-            "omega1_hz": self.omega1 if np.isfinite(self.omega1) else None, "f1_hz": clean(self.f1),
+            "dofs": list(self.dofs),
+            "axes": {k: [float(v) for v in a] for k, a in self.axes.items()},
+            "fixed": {k: float(v) for k, v in self.fixed.items()},
+            "step": self.step,
+            "shape": list(self.shape),
+            "n_cells": int(self.reachable.size),
+            "n_reachable": int(self.reachable.sum()),
+            "n_singular": int(self.singular.sum()),
+            "omega1_hz": self.omega1 if np.isfinite(self.omega1) else None,
+            "f1_hz": clean(self.f1),
             "f1_min_hz": float(np.nanmin(self.f1)) if self.reachable.any() else None,
             "f1_max_hz": float(np.nanmax(self.f1)) if self.reachable.any() else None,
-            "targets": np.asarray(self.targets).tolist(), "reachable": self.reachable.tolist(),
+            "targets": np.asarray(self.targets).tolist(),
+            "reachable": self.reachable.tolist(),
             "singular": self.singular.tolist(),
-            "options": {"count": self.options.count, "mass": self.options.mass,
-                        "condensation": self.options.condensation},
+            "options": {
+                "count": self.options.count,
+                "mass": self.options.mass,
+                "condensation": self.options.condensation,
+            },
         }
 
     def save_npz(self, path) -> None:
         """Write every array to an ``.npz`` file."""
-        np.savez(path, dofs=np.array(self.dofs), targets=self.targets, reachable=self.reachable,
-                 frequencies=self.frequencies, platform_mode=self.platform_mode, singular=self.singular,
-                 loop_residual=self.loop_residual, task_residual=self.task_residual, step=self.step,
-                 **{f"axis_{k}": v for k, v in self.axes.items()})
+        np.savez(
+            path,
+            dofs=np.array(self.dofs),
+            targets=self.targets,
+            reachable=self.reachable,
+            frequencies=self.frequencies,
+            platform_mode=self.platform_mode,
+            singular=self.singular,
+            loop_residual=self.loop_residual,
+            task_residual=self.task_residual,
+            step=self.step,
+            **{f"axis_{k}": v for k, v in self.axes.items()},
+        )
 
 
 def home_target(robot, q=None) -> np.ndarray:
@@ -161,20 +181,26 @@ def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
     home = home_target(robot)
     bad = set(bounds) - set(d for d in task.dofs if d in POSITION_DOFS)
     if bad:
-        raise OptionError(f"bounds given for {sorted(bad)}: only the task's position coordinates "
-                        f"{[d for d in task.dofs if d in POSITION_DOFS]} are swept")
+        raise OptionError(
+            f"bounds given for {sorted(bad)}: only the task's position coordinates "
+            f"{[d for d in task.dofs if d in POSITION_DOFS]} are swept"
+        )
     fixed = dict(fixed or {})
     wrong = set(fixed) - set(task.dofs) | (set(fixed) & set(bounds))
     if wrong:
-        raise OptionError(f"fixed values given for {sorted(wrong)}: only task coordinates that are "
-                        f"not swept can be fixed ({[d for d in task.dofs if d not in bounds]})")
+        raise OptionError(
+            f"fixed values given for {sorted(wrong)}: only task coordinates that are "
+            f"not swept can be fixed ({[d for d in task.dofs if d not in bounds]})"
+        )
     axes = {}
     for i, d in enumerate(task.dofs):
         if d in bounds:
             lo, hi = (float(v) for v in bounds[d])
             if not (np.isfinite(lo) and np.isfinite(hi) and hi - lo >= step * (1 - 1e-9)):
-                raise OptionError(f"bounds of {d} must be finite with high - low >= step ({step} m), "
-                                f"got ({lo}, {hi})")
+                raise OptionError(
+                    f"bounds of {d} must be finite with high - low >= step ({step} m), "
+                    f"got ({lo}, {hi})"
+                )
             n = max(int(np.floor((hi - lo) / step + 1e-9)), 1)
             axes[d] = lo + step * (np.arange(n) + 0.5)
         else:
@@ -186,7 +212,9 @@ def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
     return axes, fixed, targets
 
 
-def estimate_bounds(robot, step: float, max_cells: int = 40, q_home=None, tol: float = 1e-12) -> dict:
+def estimate_bounds(
+    robot, step: float, max_cells: int = 40, q_home=None, tol: float = 1e-12
+) -> dict:
     """Box around the home pose reaching as far as the IKP converges along each position axis.
 
     Marches from home along +/- each swept axis in steps of ``step`` (continuation) until the
@@ -233,9 +261,13 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     """
     robot = layout.robot
     n, k = len(targets), options.count
-    out = {"reachable": np.zeros(n, bool), "frequencies": np.full((n, k), np.nan),
-           "platform_mode": np.full((n, 6), np.nan), "loop_residual": np.full(n, np.nan),
-           "task_residual": np.full(n, np.nan)}
+    out = {
+        "reachable": np.zeros(n, bool),
+        "frequencies": np.full((n, k), np.nan),
+        "platform_mode": np.full((n, 6), np.nan),
+        "loop_residual": np.full(n, np.nan),
+        "task_residual": np.full(n, np.nan),
+    }
     q_prev = None
     frame = task_of(robot).frame
     for i, t in enumerate(targets):
@@ -257,7 +289,7 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
             raise
         q_prev = ik.q
         out["reachable"][i] = True
-        out["frequencies"][i, :modes.count] = modes.frequencies_hz
+        out["frequencies"][i, : modes.count] = modes.frequencies_hz
         out["platform_mode"][i] = modes.frame_shape(frame)[0]
         out["loop_residual"][i] = ik.closure_residual
         out["task_residual"][i] = ik.task_residual
@@ -273,9 +305,13 @@ def rows_of(targets: np.ndarray, shape: tuple):
 def assemble_map(robot, axes, fixed, targets, rows, results, step, options) -> FrequencyMap:
     """Gather row results into a :class:`FrequencyMap` and flag near-singular cells."""
     N = len(targets)
-    arrays = {"reachable": np.zeros(N, bool), "frequencies": np.full((N, options.count), np.nan),
-              "platform_mode": np.full((N, 6), np.nan), "loop_residual": np.full(N, np.nan),
-              "task_residual": np.full(N, np.nan)}
+    arrays = {
+        "reachable": np.zeros(N, bool),
+        "frequencies": np.full((N, options.count), np.nan),
+        "platform_mode": np.full((N, 6), np.nan),
+        "loop_residual": np.full(N, np.nan),
+        "task_residual": np.full(N, np.nan),
+    }
     for idx, res in zip(rows, results):
         for key, a in arrays.items():
             a[idx] = res[key]
@@ -284,6 +320,17 @@ def assemble_map(robot, axes, fixed, targets, rows, results, step, options) -> F
     singular = np.zeros(N, bool)
     if ok.any():
         singular[ok] = f1[ok] < options.singular_ratio * np.median(f1[ok])
-    return FrequencyMap(tuple(task_of(robot).dofs), axes, fixed, targets, ok, arrays["frequencies"],
-                        arrays["platform_mode"], singular, arrays["loop_residual"], arrays["task_residual"],
-                        float(step), options)
+    return FrequencyMap(
+        tuple(task_of(robot).dofs),
+        axes,
+        fixed,
+        targets,
+        ok,
+        arrays["frequencies"],
+        arrays["platform_mode"],
+        singular,
+        arrays["loop_residual"],
+        arrays["task_residual"],
+        float(step),
+        options,
+    )

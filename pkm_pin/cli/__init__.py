@@ -30,12 +30,16 @@ from pkm_pin.errors import PkmPinError
 
 __all__ = ["build_parser", "main"]
 
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``pkm-pin`` (one sub-command per action)."""
     parser = argparse.ArgumentParser(
-        prog=PROG, formatter_class=argparse.RawDescriptionHelpFormatter, epilog=UNITS_EPILOG,
+        prog=PROG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=UNITS_EPILOG,
         description="Elastic beam models of robots on Pinocchio: natural frequencies, static "
-                    "deflection and 6x6 Cartesian compliance.")
+        "deflection and 6x6 Cartesian compliance.",
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     add = adder(sub, model_options())

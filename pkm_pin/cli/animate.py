@@ -10,17 +10,16 @@ Examples::
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import signal
 import sys
 import threading
 import time
 
-from pkm_pin.cli.options import PROG, count, duration, emit, header, load_model, positive, wrench
-from pkm_pin.errors import PkmPinError
 from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.analysis.statics import static_deflection
+from pkm_pin.cli.options import PROG, count, duration, emit, header, load_model, positive, wrench
+from pkm_pin.errors import PkmPinError
 
 
 def _mode_list(text: str) -> list[int]:
@@ -30,7 +29,8 @@ def _mode_list(text: str) -> list[int]:
         m = re.fullmatch(r"(\d+)(?:-(\d+))?", item)
         if not m or int(m.group(1)) < 1 or (m.group(2) and int(m.group(2)) < int(m.group(1))):
             raise argparse.ArgumentTypeError(
-                f"expected mode numbers >= 1 such as '2', '1-6' or '1,3,5-7', got {text!r}")
+                f"expected mode numbers >= 1 such as '2', '1-6' or '1,3,5-7', got {text!r}"
+            )
         out.extend(range(int(m.group(1)), int(m.group(2) or m.group(1)) + 1))
     if not out:
         raise argparse.ArgumentTypeError(f"expected mode numbers such as '1-6', got {text!r}")
@@ -39,49 +39,90 @@ def _mode_list(text: str) -> list[int]:
 
 def register(sub, add) -> None:
     """Add the ``animate`` sub-command (``add``: :func:`pkm_pin.cli.options.adder`)."""
-    p = add("animate", cmd_animate,
-            "show modes and/or a magnified static deflection in a meshcat viewer (browser): the "
-            "robot's meshes and its beam skeleton, animated in a loop; prints the viewer's URL "
-            "(127.0.0.1 only) and serves until Ctrl-C, or writes one self-contained HTML page")
+    p = add(
+        "animate",
+        cmd_animate,
+        "show modes and/or a magnified static deflection in a meshcat viewer (browser): the "
+        "robot's meshes and its beam skeleton, animated in a loop; prints the viewer's URL "
+        "(127.0.0.1 only) and serves until Ctrl-C, or writes one self-contained HTML page",
+    )
     which = p.add_mutually_exclusive_group()
-    which.add_argument("--mode", type=count, metavar="N",
-                       help="mode number to animate (1 = lowest; default 1 unless --static)")
-    which.add_argument("--modes", type=_mode_list, metavar="LIST",
-                       help="several modes, e.g. 1-6 or 1,3,5: one scene folder each "
-                            "('modes/mode 1 (12.34 Hz)'), the first visible, toggled in the "
-                            "viewer's controls")
-    p.add_argument("--static", metavar="FRAME",
-                   help="also show the static deflection under --wrench applied at this frame")
-    p.add_argument("--wrench", type=wrench, metavar='"Fx Fy Fz Cx Cy Cz"',
-                   help="with --static: force (N) and couple (N m) at the frame origin, world axes")
-    p.add_argument("--amplitude", type=positive(), metavar="METRES",
-                   help="largest nodal translation shown (m); default 8%% of the robot's size "
-                        "(rotations kept below 0.35 rad)")
-    p.add_argument("--period", type=positive(), default=2.0, metavar="SECONDS",
-                   help="animation period in the viewer (s; default %(default)s)")
-    p.add_argument("--html", metavar="PATH",
-                   help="write one self-contained HTML page (plays when opened from disk) and "
-                        "exit instead of serving")
-    p.add_argument("--duration", type=duration, metavar="SECONDS",
-                   help="serve for this long, then exit (default: until Ctrl-C)")
-    p.add_argument("--no-meshes", action="store_true",
-                   help="draw the beam skeleton only, not the robot's visual meshes")
+    which.add_argument(
+        "--mode",
+        type=count,
+        metavar="N",
+        help="mode number to animate (1 = lowest; default 1 unless --static)",
+    )
+    which.add_argument(
+        "--modes",
+        type=_mode_list,
+        metavar="LIST",
+        help="several modes, e.g. 1-6 or 1,3,5: one scene folder each "
+        "('modes/mode 1 (12.34 Hz)'), the first visible, toggled in the "
+        "viewer's controls",
+    )
+    p.add_argument(
+        "--static",
+        metavar="FRAME",
+        help="also show the static deflection under --wrench applied at this frame",
+    )
+    p.add_argument(
+        "--wrench",
+        type=wrench,
+        metavar='"Fx Fy Fz Cx Cy Cz"',
+        help="with --static: force (N) and couple (N m) at the frame origin, world axes",
+    )
+    p.add_argument(
+        "--amplitude",
+        type=positive(),
+        metavar="METRES",
+        help="largest nodal translation shown (m); default 8%% of the robot's size "
+        "(rotations kept below 0.35 rad)",
+    )
+    p.add_argument(
+        "--period",
+        type=positive(),
+        default=2.0,
+        metavar="SECONDS",
+        help="animation period in the viewer (s; default %(default)s)",
+    )
+    p.add_argument(
+        "--html",
+        metavar="PATH",
+        help="write one self-contained HTML page (plays when opened from disk) and "
+        "exit instead of serving",
+    )
+    p.add_argument(
+        "--duration",
+        type=duration,
+        metavar="SECONDS",
+        help="serve for this long, then exit (default: until Ctrl-C)",
+    )
+    p.add_argument(
+        "--no-meshes",
+        action="store_true",
+        help="draw the beam skeleton only, not the robot's visual meshes",
+    )
 
 
 def cmd_animate(args: argparse.Namespace) -> int:
     """``pkm-pin animate``: modes / static deflection in meshcat (served, or one HTML page)."""
     if args.static is not None and args.wrench is None:
-        raise PkmPinError("--static FRAME needs --wrench \"Fx Fy Fz Cx Cy Cz\" (N, N m)")
+        raise PkmPinError('--static FRAME needs --wrench "Fx Fy Fz Cx Cy Cz" (N, N m)')
     if args.wrench is not None and args.static is None:
         raise PkmPinError("--wrench goes with --static FRAME (the frame it is applied at)")
-    from pkm_pin.viewer.meshcat_viewer import Viewer  # meshcat (and IPython) load only for this command
+    from pkm_pin.viewer.meshcat_viewer import (
+        Viewer,
+    )  # meshcat (and IPython) load only for this command
 
     numbers = args.modes or ([args.mode] if args.mode else [] if args.static else [1])
     model, info = load_model(args, geometry=not args.no_meshes)
     modes = compute_modes(model, max(numbers)) if numbers else None
     if modes is not None and max(numbers) > modes.count:
-        raise PkmPinError(f"mode {max(numbers)} requested, but the model has only {modes.count} "
-                          f"degrees of freedom (modes 1..{modes.count})")
+        raise PkmPinError(
+            f"mode {max(numbers)} requested, but the model has only {modes.count} "
+            f"degrees of freedom (modes 1..{modes.count})"
+        )
     defl = static_deflection(model, [(args.static, args.wrench)]) if args.static else None
     with Viewer(model, meshes=not args.no_meshes, period=args.period) as v:
         if modes is not None:
@@ -93,14 +134,23 @@ def cmd_animate(args: argparse.Namespace) -> int:
         lines = [header(info)]
         for d in views:
             w = args.wrench or ()
-            what = (f"mode {d['mode']:>3d} {d['frequency_hz']:12.4f} Hz" if d["kind"] == "mode"
-                    else f"static deflection at {args.static} under F = [{' '.join(f'{x:g}' for x in w[:3])}] N,"
-                         f" C = [{' '.join(f'{x:g}' for x in w[3:])}] N m")
-            scale = (f"a = {d['factor']:.4g} on the mass-normalised shape" if d["kind"] == "mode" else
-                     f"magnified x {d['factor']:.4g}; true largest translation "
-                     f"{d['peak_translation_m'] / d['factor'] if d['factor'] else 0.0:.4g} m")
-            lines.append(f"  {what}  folder '{d['folder']}'  largest translation shown "
-                         f"{d['peak_translation_m']:.4g} m ({scale})")
+            what = (
+                f"mode {d['mode']:>3d} {d['frequency_hz']:12.4f} Hz"
+                if d["kind"] == "mode"
+                else f"static deflection at {args.static} under "
+                f"F = [{' '.join(f'{x:g}' for x in w[:3])}] N,"
+                f" C = [{' '.join(f'{x:g}' for x in w[3:])}] N m"
+            )
+            scale = (
+                f"a = {d['factor']:.4g} on the mass-normalised shape"
+                if d["kind"] == "mode"
+                else f"magnified x {d['factor']:.4g}; true largest translation "
+                f"{d['peak_translation_m'] / d['factor'] if d['factor'] else 0.0:.4g} m"
+            )
+            lines.append(
+                f"  {what}  folder '{d['folder']}'  largest translation shown "
+                f"{d['peak_translation_m']:.4g} m ({scale})"
+            )
         if args.html:
             path = v.save_html(args.html)
             info.update(html=str(path))
@@ -131,5 +181,3 @@ def cmd_animate(args: argparse.Namespace) -> int:
 def _interrupt(signum, frame):
     """SIGTERM while serving: stop like Ctrl-C (the viewer's server is killed on the way out)."""
     raise KeyboardInterrupt
-
-

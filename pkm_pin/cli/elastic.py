@@ -16,8 +16,18 @@ import numpy as np
 
 from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.analysis.statics import compliance, static_deflection
-from pkm_pin.cli.options import (COMPLIANCE_UNITS, DISP, DISP_UNITS, WRENCH, WRENCH_UNITS, count,
-                                 emit, header, load_model, wrench)
+from pkm_pin.cli.options import (
+    COMPLIANCE_UNITS,
+    DISP,
+    DISP_UNITS,
+    WRENCH,
+    WRENCH_UNITS,
+    count,
+    emit,
+    header,
+    load_model,
+    wrench,
+)
 from pkm_pin.robot.registry import available_robots
 
 
@@ -30,19 +40,38 @@ def register(sub, add) -> None:
             (:func:`pkm_pin.cli.options.adder`).
     """
     p = add("modes", cmd_modes, "lowest natural frequencies (Hz) of the elastic model at q")
-    p.add_argument("--count", type=count, default=10, metavar="N",
-                   help="number of modes (default: %(default)s; clipped to the number of DOFs)")
-    p = add("static", cmd_static, "static deflection of a frame under a wrench applied at it: "
-                                  "[ux uy uz] (m) and [rx ry rz] (rad), world axes")
+    p.add_argument(
+        "--count",
+        type=count,
+        default=10,
+        metavar="N",
+        help="number of modes (default: %(default)s; clipped to the number of DOFs)",
+    )
+    p = add(
+        "static",
+        cmd_static,
+        "static deflection of a frame under a wrench applied at it: "
+        "[ux uy uz] (m) and [rx ry rz] (rad), world axes",
+    )
     p.add_argument("--frame", required=True, help="pinocchio frame name (e.g. tool0)")
-    p.add_argument("--wrench", required=True, type=wrench, metavar='"Fx Fy Fz Cx Cy Cz"',
-                   help="force (N) and couple (N m) at the frame origin, world axes")
-    p = add("compliance", cmd_compliance, "6x6 Cartesian compliance C at a frame: "
-                                          "[u; r] = C [F; C] (m/N, m/(N m), rad/N, rad/(N m))")
+    p.add_argument(
+        "--wrench",
+        required=True,
+        type=wrench,
+        metavar='"Fx Fy Fz Cx Cy Cz"',
+        help="force (N) and couple (N m) at the frame origin, world axes",
+    )
+    p = add(
+        "compliance",
+        cmd_compliance,
+        "6x6 Cartesian compliance C at a frame: [u; r] = C [F; C] (m/N, m/(N m), rad/N, rad/(N m))",
+    )
     p.add_argument("--frame", required=True, help="pinocchio frame name (e.g. tool0)")
-    p = sub.add_parser("robots", help="names of the robots that can be loaded",
-                       description="names of the robots that can be loaded (besides any .urdf "
-                                   "path)")
+    p = sub.add_parser(
+        "robots",
+        help="names of the robots that can be loaded",
+        description="names of the robots that can be loaded (besides any .urdf path)",
+    )
     p.add_argument("--json", action="store_true", help="print a JSON list")
     p.set_defaults(func=cmd_robots)
 
@@ -53,10 +82,18 @@ def cmd_modes(args: argparse.Namespace) -> int:
     modes = compute_modes(model, args.count)
     f = [float(v) for v in modes.frequencies_hz]
     info.update(count=len(f), frequencies_hz=f, n_zero=int(modes.n_zero), solver=modes.solver)
-    rows = [f"{i:>6d}  {v:16.4f}" + ("  (zero mode: mechanism or rigid body)" if v == 0 else "")
-            for i, v in enumerate(f, 1)]
-    text = "\n".join([header(info), f"{len(f)} lowest modes ({modes.n_zero} zero):",
-                      f"{'mode':>6s}  {'frequency (Hz)':>16s}", *rows])
+    rows = [
+        f"{i:>6d}  {v:16.4f}" + ("  (zero mode: mechanism or rigid body)" if v == 0 else "")
+        for i, v in enumerate(f, 1)
+    ]
+    text = "\n".join(
+        [
+            header(info),
+            f"{len(f)} lowest modes ({modes.n_zero} zero):",
+            f"{'mode':>6s}  {'frequency (Hz)':>16s}",
+            *rows,
+        ]
+    )
     return emit(args, info, text)
 
 
@@ -65,18 +102,30 @@ def cmd_static(args: argparse.Namespace) -> int:
     model, info = load_model(args)
     d = static_deflection(model, [(args.frame, args.wrench)])
     u = [float(v) for v in d.displacement(args.frame)]
-    info.update(frame=args.frame, wrench=list(args.wrench), displacement=u,
-                energy_j=float(d.energy()),
-                units={"wrench": list(WRENCH_UNITS), "displacement": list(DISP_UNITS),
-                       "axes": "world", "energy_j": "J"})
+    info.update(
+        frame=args.frame,
+        wrench=list(args.wrench),
+        displacement=u,
+        energy_j=float(d.energy()),
+        units={
+            "wrench": list(WRENCH_UNITS),
+            "displacement": list(DISP_UNITS),
+            "axes": "world",
+            "energy_j": "J",
+        },
+    )
     w = args.wrench
-    lines = [header(info),
-             f"wrench at {args.frame} (world axes): F = [{' '.join(f'{v:g}' for v in w[:3])}] N,"
-             f" C = [{' '.join(f'{v:g}' for v in w[3:])}] N m",
-             f"displacement of {args.frame} (world axes):"]
+    lines = [
+        header(info),
+        f"wrench at {args.frame} (world axes): F = [{' '.join(f'{v:g}' for v in w[:3])}] N,"
+        f" C = [{' '.join(f'{v:g}' for v in w[3:])}] N m",
+        f"displacement of {args.frame} (world axes):",
+    ]
     lines += [f"  {n}  {v:+.6e} {unit}" for n, v, unit in zip(DISP, u, DISP_UNITS)]
-    lines += [f"  |u| = {np.linalg.norm(u[:3]):.6e} m   |r| = {np.linalg.norm(u[3:]):.6e} rad",
-              f"  strain energy {info['energy_j']:.6e} J"]
+    lines += [
+        f"  |u| = {np.linalg.norm(u[:3]):.6e} m   |r| = {np.linalg.norm(u[3:]):.6e} rad",
+        f"  strain energy {info['energy_j']:.6e} J",
+    ]
     return emit(args, info, "\n".join(lines))
 
 
@@ -84,10 +133,18 @@ def cmd_compliance(args: argparse.Namespace) -> int:
     """``pkm-pin compliance``: the 6x6 Cartesian compliance at a frame."""
     model, info = load_model(args)
     C = compliance(model, args.frame)
-    info.update(frame=args.frame, compliance=[[float(v) for v in row] for row in C],
-                units=COMPLIANCE_UNITS, rows=list(DISP), columns=list(WRENCH))
-    lines = [header(info), f"compliance at {args.frame} ({COMPLIANCE_UNITS}):",
-             "      " + "".join(f"{c:>13s}" for c in WRENCH)]
+    info.update(
+        frame=args.frame,
+        compliance=[[float(v) for v in row] for row in C],
+        units=COMPLIANCE_UNITS,
+        rows=list(DISP),
+        columns=list(WRENCH),
+    )
+    lines = [
+        header(info),
+        f"compliance at {args.frame} ({COMPLIANCE_UNITS}):",
+        "      " + "".join(f"{c:>13s}" for c in WRENCH),
+    ]
     lines += [f"  {r:>3s} " + "".join(f"{v:13.4e}" for v in row) for r, row in zip(DISP, C)]
     return emit(args, info, "\n".join(lines))
 

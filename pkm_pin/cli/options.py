@@ -25,10 +25,14 @@ DISP = ("ux", "uy", "uz", "rx", "ry", "rz")
 WRENCH = ("Fx", "Fy", "Fz", "Cx", "Cy", "Cz")
 DISP_UNITS = ("m", "m", "m", "rad", "rad", "rad")
 WRENCH_UNITS = ("N", "N", "N", "N m", "N m", "N m")
-COMPLIANCE_UNITS = ("[ux uy uz rx ry rz] = C [Fx Fy Fz Cx Cy Cz], world axes, at the frame origin; "
-                    "C[i][j] in (m or rad)/(N or N m): m/N, m/(N m), rad/N, rad/(N m)")
-DEFAULT_NOTE = ("no --spec given: using the embedded default spec (aluminium tubes sized from the "
-                "collision geometry, URDF link masses, all joints locked)")
+COMPLIANCE_UNITS = (
+    "[ux uy uz rx ry rz] = C [Fx Fy Fz Cx Cy Cz], world axes, at the frame origin; "
+    "C[i][j] in (m or rad)/(N or N m): m/N, m/(N m), rad/N, rad/(N m)"
+)
+DEFAULT_NOTE = (
+    "no --spec given: using the embedded default spec (aluminium tubes sized from the "
+    "collision geometry, URDF link masses, all joints locked)"
+)
 _VECTOR_OPTIONS = ("--q", "--wrench")
 _NUMBERS = re.compile(r"-\.?[0-9][0-9.eE+\-,\s]*")
 
@@ -60,7 +64,8 @@ def numbers(text: str) -> list[float]:
         values = []
     if not values or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(
-            f"expected finite numbers separated by spaces or commas, got {text!r}")
+            f"expected finite numbers separated by spaces or commas, got {text!r}"
+        )
     return values
 
 
@@ -69,7 +74,8 @@ def wrench(text: str) -> list[float]:
     values = numbers(text)
     if len(values) != 6:
         raise argparse.ArgumentTypeError(
-            f"a wrench is 6 numbers 'Fx Fy Fz Cx Cy Cz' (N, N m), got {len(values)} in {text!r}")
+            f"a wrench is 6 numbers 'Fx Fy Fz Cx Cy Cz' (N, N m), got {len(values)} in {text!r}"
+        )
     return values
 
 
@@ -86,6 +92,7 @@ def count(text: str) -> int:
 
 def positive(kind=float):
     """Argparse type: a finite number > 0 of ``kind`` (float or int)."""
+
     def parse(text: str):
         try:
             v = kind(text)
@@ -94,6 +101,7 @@ def positive(kind=float):
         if v is None or not math.isfinite(v) or v <= 0:
             raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
         return v
+
     return parse
 
 
@@ -112,20 +120,36 @@ def model_options() -> argparse.ArgumentParser:
     """The parent parser of every command that builds an elastic model (robot, spec, q, ...)."""
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("robot", help=f"robot name (see '{PROG} robots') or path to a .urdf file")
-    common.add_argument("--spec", metavar="PATH",
-                        help="elastic specification, TOML (E, G in Pa; rho in kg/m^3; sections in "
-                             "m; joint stiffness in N m/rad or N/m; point masses in kg, kg m^2). "
-                             "Default: embedded defaults, announced on stderr")
-    common.add_argument("--q", type=numbers, metavar='"Q1 Q2 ..."',
-                        help="configuration, the robot's nq joint coordinates (rad or m) "
-                             "separated by spaces or commas. Default: reference posture")
-    common.add_argument("--mass", choices=MASS_MODELS, default="consistent",
-                        help="beam mass matrix (default: %(default)s)")
-    common.add_argument("--condensation", choices=CONDENSATIONS, default="cammarata",
-                        help="condense joint coordinates and joint nodes (cammarata) or keep "
-                             "plain finite elements (none) (default: %(default)s)")
-    common.add_argument("--json", action="store_true",
-                        help="print one JSON document on stdout instead of a table")
+    common.add_argument(
+        "--spec",
+        metavar="PATH",
+        help="elastic specification, TOML (E, G in Pa; rho in kg/m^3; sections in "
+        "m; joint stiffness in N m/rad or N/m; point masses in kg, kg m^2). "
+        "Default: embedded defaults, announced on stderr",
+    )
+    common.add_argument(
+        "--q",
+        type=numbers,
+        metavar='"Q1 Q2 ..."',
+        help="configuration, the robot's nq joint coordinates (rad or m) "
+        "separated by spaces or commas. Default: reference posture",
+    )
+    common.add_argument(
+        "--mass",
+        choices=MASS_MODELS,
+        default="consistent",
+        help="beam mass matrix (default: %(default)s)",
+    )
+    common.add_argument(
+        "--condensation",
+        choices=CONDENSATIONS,
+        default="cammarata",
+        help="condense joint coordinates and joint nodes (cammarata) or keep "
+        "plain finite elements (none) (default: %(default)s)",
+    )
+    common.add_argument(
+        "--json", action="store_true", help="print one JSON document on stdout instead of a table"
+    )
 
     return common
 
@@ -135,9 +159,14 @@ def adder(sub, common):
     raw = argparse.RawDescriptionHelpFormatter
 
     def add(name, func, helptext):
-        p = sub.add_parser(name, parents=[common], help=helptext,
-                           description=textwrap.fill(helptext, 78), formatter_class=raw,
-                           epilog=UNITS_EPILOG)
+        p = sub.add_parser(
+            name,
+            parents=[common],
+            help=helptext,
+            description=textwrap.fill(helptext, 78),
+            formatter_class=raw,
+            epilog=UNITS_EPILOG,
+        )
         p.set_defaults(func=func)
         return p
 
@@ -154,24 +183,36 @@ def load_model(args: argparse.Namespace, geometry: bool = False) -> tuple[Elasti
         own = shipped_spec_path(robot)  # a shipped robot's TOML beside its URDF, as the API does
         if own is not None:
             spec = load_spec(own)
-            print(f"{PROG}: note: no --spec given: using the robot's shipped spec {own}", file=sys.stderr)
+            print(
+                f"{PROG}: note: no --spec given: using the robot's shipped spec {own}",
+                file=sys.stderr,
+            )
         else:
             spec = default_spec(robot)
             print(f"{PROG}: note: {DEFAULT_NOTE}", file=sys.stderr)
     else:
         spec = load_spec(args.spec)
         robot = load_robot(args.robot, geometry=geometry)
-    model = build_model(build_layout(robot, spec), args.q, mass=args.mass,
-                        condensation=args.condensation)
-    info = {"robot": robot.name, "q": [float(v) for v in model.q], "n_dofs": int(model.n_dofs),
-            "mass": args.mass, "condensation": args.condensation, "spec": spec.source}
+    model = build_model(
+        build_layout(robot, spec), args.q, mass=args.mass, condensation=args.condensation
+    )
+    info = {
+        "robot": robot.name,
+        "q": [float(v) for v in model.q],
+        "n_dofs": int(model.n_dofs),
+        "mass": args.mass,
+        "condensation": args.condensation,
+        "spec": spec.source,
+    }
     return model, info
 
 
 def header(info: dict) -> str:
     q = " ".join(f"{v:.6g}" for v in info["q"])
-    return (f"robot {info['robot']}  (spec: {info['spec']}; mass {info['mass']}; "
-            f"condensation {info['condensation']})\nq = [{q}]\n{info['n_dofs']} degrees of freedom")
+    return (
+        f"robot {info['robot']}  (spec: {info['spec']}; mass {info['mass']}; "
+        f"condensation {info['condensation']})\nq = [{q}]\n{info['n_dofs']} degrees of freedom"
+    )
 
 
 def emit(args: argparse.Namespace, data, text: str) -> int:
@@ -193,5 +234,3 @@ def join_negative_vectors(argv: list[str]) -> list[str]:
         else:
             out.append(a)
     return out
-
-

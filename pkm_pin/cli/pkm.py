@@ -12,15 +12,15 @@ import argparse
 
 import numpy as np
 
-from pkm_pin.cli.options import emit, numbers, positive
-from pkm_pin.spec.resolve import resolve_spec
-from pkm_pin.errors import SpecError
-from pkm_pin.kinematics.solver import solve_ik
-from pkm_pin.elastic.layout import build_layout
-from pkm_pin.robot.loading import load_robot
 from pkm_pin.analysis.sweep import EXECUTORS, frequency_map
 from pkm_pin.analysis.workspace import MapOptions
+from pkm_pin.cli.options import emit, numbers, positive
+from pkm_pin.elastic.layout import build_layout
+from pkm_pin.errors import SpecError
+from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import task_of
+from pkm_pin.robot.loading import load_robot
+from pkm_pin.spec.resolve import resolve_spec
 
 
 def _bounds(text: str) -> list[float]:
@@ -29,7 +29,9 @@ def _bounds(text: str) -> list[float]:
     except ValueError:
         vals = []
     if len(vals) % 2 or not vals or not np.all(np.isfinite(vals)):
-        raise argparse.ArgumentTypeError(f"bounds are finite pairs 'low high' per swept coordinate, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"bounds are finite pairs 'low high' per swept coordinate, got {text!r}"
+        )
     return vals
 
 
@@ -41,27 +43,55 @@ def register(sub, add) -> None:
         add: ``add(name, func, help)``, a sub-command with the model options
             (:func:`pkm_pin.cli.options.adder`).
     """
-    p = sub.add_parser("ik", help="closed-loop inverse kinematics: task pose -> all joint values",
-                       description="inverse kinematics of a robot with a declared task frame "
-                                   "(a PKM from urdf/): loops closed, task frame at the target")
+    p = sub.add_parser(
+        "ik",
+        help="closed-loop inverse kinematics: task pose -> all joint values",
+        description="inverse kinematics of a robot with a declared task frame "
+        "(a PKM from urdf/): loops closed, task frame at the target",
+    )
     p.add_argument("robot", help="robot name or .urdf path (must declare <pkm:task>)")
-    p.add_argument("--pose", type=numbers, required=True, metavar='"V1 V2 ..."',
-                   help="task values in the order of the robot's task dofs (x y z in m, rx ry rz in rad)")
-    p.add_argument("--q0", type=numbers, metavar='"Q1 ..."', help="initial guess (default: home pose)")
+    p.add_argument(
+        "--pose",
+        type=numbers,
+        required=True,
+        metavar='"V1 V2 ..."',
+        help="task values in the order of the robot's task dofs (x y z in m, rx ry rz in rad)",
+    )
+    p.add_argument(
+        "--q0", type=numbers, metavar='"Q1 ..."', help="initial guess (default: home pose)"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=cmd_ik)
-    p = add("map", cmd_map, "first natural frequency over the constant-orientation workspace "
-                            "(seed eq. 51: Omega_1), by layers")
-    p.add_argument("--step", type=positive(float), default=0.05, help="grid cube side (m, default %(default)s)")
-    p.add_argument("--bounds", type=_bounds, metavar='"X0 X1 Y0 Y1 Z0 Z1"',
-                   help="box of the swept position coordinates (m), in task order; default: "
-                        "as far as the IKP converges from home along each axis")
-    p.add_argument("--count", type=positive(int), default=3, help="modes per pose (default %(default)s)")
+    p = add(
+        "map",
+        cmd_map,
+        "first natural frequency over the constant-orientation workspace "
+        "(seed eq. 51: Omega_1), by layers",
+    )
+    p.add_argument(
+        "--step", type=positive(float), default=0.05, help="grid cube side (m, default %(default)s)"
+    )
+    p.add_argument(
+        "--bounds",
+        type=_bounds,
+        metavar='"X0 X1 Y0 Y1 Z0 Z1"',
+        help="box of the swept position coordinates (m), in task order; default: "
+        "as far as the IKP converges from home along each axis",
+    )
+    p.add_argument(
+        "--count", type=positive(int), default=3, help="modes per pose (default %(default)s)"
+    )
     p.add_argument("--out", metavar="PNG", help="write the map plot (layers) there")
     p.add_argument("--npz", metavar="NPZ", help="write every array of the map there")
-    p.add_argument("--executor", choices=EXECUTORS, default="serial",
-                   help="serial, local processes, or a Dask cluster (default %(default)s)")
-    p.add_argument("--workers", type=positive(int), help="processes or local Dask workers (default: CPU count)")
+    p.add_argument(
+        "--executor",
+        choices=EXECUTORS,
+        default="serial",
+        help="serial, local processes, or a Dask cluster (default %(default)s)",
+    )
+    p.add_argument(
+        "--workers", type=positive(int), help="processes or local Dask workers (default: CPU count)"
+    )
     p.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) or 'local'")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -71,21 +101,32 @@ def cmd_ik(args) -> int:
     robot = load_robot(args.robot, geometry=False)
     task = task_of(robot)
     if len(args.pose) != len(task.dofs):
-        raise SpecError(f"--pose needs {len(task.dofs)} values ({' '.join(task.dofs)}), got {len(args.pose)}")
+        raise SpecError(
+            f"--pose needs {len(task.dofs)} values ({' '.join(task.dofs)}), got {len(args.pose)}"
+        )
     res = solve_ik(robot, np.array(args.pose), q0=None if args.q0 is None else np.array(args.q0))
     model = robot.model
     joints = {}
     for j in range(1, model.njoints):
         i, n = model.idx_qs[j], model.nqs[j]
-        joints[model.names[j]] = [float(v) for v in res.q[i:i + n]] if n > 1 else float(res.q[i])
-    data = {"robot": robot.name, "task": {"frame": task.frame, "dofs": list(task.dofs)},
-            "pose": list(args.pose), "q": [float(v) for v in res.q], "joints": joints,
-            "closure_residual": float(res.closure_residual), "task_residual": float(res.task_residual),
-            "iterations": int(res.iterations)}
-    lines = [f"robot {robot.name}: {task.frame} at [{' '.join(f'{v:g}' for v in args.pose)}] "
-             f"({' '.join(task.dofs)})",
-             f"loops closed to {res.closure_residual:.1e}, task to {res.task_residual:.1e} "
-             f"in {res.iterations} iterations", f"{'joint':>28s}  value (rad or m)"]
+        joints[model.names[j]] = [float(v) for v in res.q[i : i + n]] if n > 1 else float(res.q[i])
+    data = {
+        "robot": robot.name,
+        "task": {"frame": task.frame, "dofs": list(task.dofs)},
+        "pose": list(args.pose),
+        "q": [float(v) for v in res.q],
+        "joints": joints,
+        "closure_residual": float(res.closure_residual),
+        "task_residual": float(res.task_residual),
+        "iterations": int(res.iterations),
+    }
+    lines = [
+        f"robot {robot.name}: {task.frame} at [{' '.join(f'{v:g}' for v in args.pose)}] "
+        f"({' '.join(task.dofs)})",
+        f"loops closed to {res.closure_residual:.1e}, task to {res.task_residual:.1e} "
+        f"in {res.iterations} iterations",
+        f"{'joint':>28s}  value (rad or m)",
+    ]
     lines += [f"{k:>28s}  {v if isinstance(v, list) else f'{v:+.9f}'}" for k, v in joints.items()]
     return emit(args, data, "\n".join(lines))
 
@@ -103,21 +144,43 @@ def cmd_map(args) -> int:
             raise SpecError(f"--bounds needs a pair per swept coordinate ({' '.join(swept)})")
         bounds = {d: (args.bounds[2 * i], args.bounds[2 * i + 1]) for i, d in enumerate(swept)}
     opts = MapOptions(count=args.count, mass=args.mass, condensation=args.condensation)
-    fmap = frequency_map(layout, step=args.step, bounds=bounds, options=opts, executor=args.executor,
-                         workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress)
+    fmap = frequency_map(
+        layout,
+        step=args.step,
+        bounds=bounds,
+        options=opts,
+        executor=args.executor,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=not args.no_progress,
+    )
     if args.out:
         from pkm_pin.analysis.plots import plot_frequency_map
 
         plot_frequency_map(fmap, args.out)
     if args.npz:
         fmap.save_npz(args.npz)
-    data = {"robot": robot.name, "spec": spec.source, **fmap.to_dict(), "plot": args.out, "npz": args.npz}
+    data = {
+        "robot": robot.name,
+        "spec": spec.source,
+        **fmap.to_dict(),
+        "plot": args.out,
+        "npz": args.npz,
+    }
     f = fmap.f1[fmap.reachable]
-    text = "\n".join([
-        f"robot {robot.name}: first-frequency map, step {args.step} m, fixed "
-        + ", ".join(f"{k}={v:.4g}" for k, v in fmap.fixed.items()),
-        f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
-        f"{int(fmap.singular.sum())} near-singular",
-        (f"f1 from {f.min():.3f} to {f.max():.3f} Hz; Omega_1 = {fmap.omega1:.3f} Hz" if f.size else "no reachable cell"),
-        *( [f"plot: {args.out}"] if args.out else []), *( [f"arrays: {args.npz}"] if args.npz else [])])
+    text = "\n".join(
+        [
+            f"robot {robot.name}: first-frequency map, step {args.step} m, fixed "
+            + ", ".join(f"{k}={v:.4g}" for k, v in fmap.fixed.items()),
+            f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
+            f"{int(fmap.singular.sum())} near-singular",
+            (
+                f"f1 from {f.min():.3f} to {f.max():.3f} Hz; Omega_1 = {fmap.omega1:.3f} Hz"
+                if f.size
+                else "no reachable cell"
+            ),
+            *([f"plot: {args.out}"] if args.out else []),
+            *([f"arrays: {args.npz}"] if args.npz else []),
+        ]
+    )
     return emit(args, data, text)

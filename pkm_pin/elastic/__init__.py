@@ -14,5 +14,13 @@ from pkm_pin.elastic.model import ElasticModel, build_model
 from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.elastic.structure import Structure, place
 
-__all__ = ["Body", "ElasticModel", "Layout", "LayoutPlans", "Structure", "build_layout",
-           "build_model", "place"]
+__all__ = [
+    "Body",
+    "ElasticModel",
+    "Layout",
+    "LayoutPlans",
+    "Structure",
+    "build_layout",
+    "build_model",
+    "place",
+]

@@ -13,9 +13,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from pkm_pin.elastic.beam import consistent_mass_local, lumped_mass_local, stiffness_local, to_world
+from pkm_pin.elastic.structure import Structure
 from pkm_pin.geometry import G
 from pkm_pin.options import check_choice
-from pkm_pin.elastic.structure import Structure
 
 MASS_MODELS = ("consistent", "lumped")
 
@@ -46,7 +46,10 @@ def _scatter_plan(lay, pm, order):
     ren = (lambda d: d) if order is None else (lambda d: order[d])
     edofs = _element_dofs(lay.elements)
     kd = [d for c in lay.connections if c.stiffness is not None for d in c.theta]
-    rK, cK = (np.concatenate(a) for a in zip(_pairs(ren(edofs)), _pairs(ren(np.array(kd, dtype=int)[:, None]))))
+    rK, cK = (
+        np.concatenate(a)
+        for a in zip(_pairs(ren(edofs)), _pairs(ren(np.array(kd, dtype=int)[:, None])))
+    )
     parts = [_pairs(ren(edofs))]
     if len(lay.rigid_nodes):
         parts.append(_pairs(ren(6 * lay.rigid_nodes[:, None] + np.arange(6))))
@@ -73,8 +76,9 @@ def element_matrices(st: Structure, mass: str = "consistent"):
     if len(st.el_L) == 0:
         return np.zeros((0, 12, 12)), np.zeros((0, 12, 12))
     # lengths are constant: nodes are fixed in their link frames
-    KMl = lay.plans.once_keyed("local_matrices", mass,
-                               lambda: _local_matrices(lay.el_props, st.el_L, mass))
+    KMl = lay.plans.once_keyed(
+        "local_matrices", mass, lambda: _local_matrices(lay.el_props, st.el_L, mass)
+    )
     n = KMl.shape[0] // 2
     KMw = to_world(KMl, np.concatenate([st.el_R, st.el_R]))  # K and M in one batched product
     return KMw[:n], KMw[n:]
@@ -147,13 +151,22 @@ def raw_matrices(st: Structure, mass: str = "consistent", order=None):
         blocks_M.append(np.array([b for _, b in pm]))
     dense = n <= DENSE_ASSEMBLY
     key = None if order is None else order.tobytes()
-    (rK, cK, kK), (rM, cM, kM) = lay.plans.once_keyed("scatter", key,
-                                                      lambda: _scatter_plan(lay, pm, order))
+    (rK, cK, kK), (rM, cM, kM) = lay.plans.once_keyed(
+        "scatter", key, lambda: _scatter_plan(lay, pm, order)
+    )
     vK = np.concatenate([Ke.ravel(), np.asarray(kv, float)])[kK]
     vM = np.concatenate([b.ravel() for b in blocks_M])[kM]
     if dense:
-        K = np.bincount(rK * n + cK, weights=vK, minlength=n * n).astype(float, copy=False).reshape(n, n)
-        M = np.bincount(rM * n + cM, weights=vM, minlength=n * n).astype(float, copy=False).reshape(n, n)
+        K = (
+            np.bincount(rK * n + cK, weights=vK, minlength=n * n)
+            .astype(float, copy=False)
+            .reshape(n, n)
+        )
+        M = (
+            np.bincount(rM * n + cM, weights=vM, minlength=n * n)
+            .astype(float, copy=False)
+            .reshape(n, n)
+        )
     else:
         K = sp.csr_matrix((vK, (rK, cK)), shape=(n, n))
         M = sp.csr_matrix((vM, (rM, cM)), shape=(n, n))

@@ -179,5 +179,5 @@ def to_world(Kl, R):
     n = R.shape[0]
     T = np.zeros((n, 12, 12))
     for k in range(4):
-        T[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = R
+        T[:, 3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = R
     return T @ Kl @ T.transpose(0, 2, 1)

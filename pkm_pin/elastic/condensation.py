@@ -95,9 +95,19 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
         return K, M, Condensation(n, np.arange(n), cond, None, None, None)
     keep = np.setdiff1d(np.arange(n), cond)
     tail = cond[0] == keep.size and cond[-1] == n - 1  # joint coordinates come last in z
-    blk = ((lambda A: A[keep.size:, keep.size:]), (lambda A: A[keep.size:, :keep.size]),
-           (lambda A: A[:keep.size, :keep.size])) if tail else \
-          ((lambda A: A[np.ix_(cond, cond)]), (lambda A: A[np.ix_(cond, keep)]), (lambda A: A[np.ix_(keep, keep)]))
+    blk = (
+        (
+            (lambda A: A[keep.size :, keep.size :]),
+            (lambda A: A[keep.size :, : keep.size]),
+            (lambda A: A[: keep.size, : keep.size]),
+        )
+        if tail
+        else (
+            (lambda A: A[np.ix_(cond, cond)]),
+            (lambda A: A[np.ix_(cond, keep)]),
+            (lambda A: A[np.ix_(keep, keep)]),
+        )
+    )
     ss, sm, mm = blk
     Kss = ss(K)
     Ksm = sm(K)
@@ -105,8 +115,11 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     if zero_stiffness(w)[0]:
         bad = cond[np.argmax(np.abs(V[:, 0]))]
         label = names[bad] if names is not None else str(bad)
-        raise MechanismError(f"cannot condense: the condensed coordinates have a zero-stiffness "
-                             f"direction (largest in {label}); use condensation='none'", V[:, :1])
+        raise MechanismError(
+            f"cannot condense: the condensed coordinates have a zero-stiffness "
+            f"direction (largest in {label}); use condensation='none'",
+            V[:, :1],
+        )
     lu = sla.lu_factor(Kss)
     X = -sla.lu_solve(lu, Ksm)
     Kc = Ksm.T @ X

@@ -183,22 +183,45 @@ def tree_connections(builder, owner: dict, attach, dof0: int):
             chain, parent = _chain(builder, link, parent)
             state, nv, stiff, cols = _chain_state(builder, chain)
             k = chain[-1]
-            fields = dict(name="+".join(model.names[j] for j in chain), kind="joint", joint_id=k,
-                          point_joint=k, point_local=np.zeros(3), chain=chain, chain_cols=cols)
+            fields = dict(
+                name="+".join(model.names[j] for j in chain),
+                kind="joint",
+                joint_id=k,
+                point_joint=k,
+                point_local=np.zeros(3),
+                chain=chain,
+                chain_cols=cols,
+            )
             p_parent = np.array(model.jointPlacements[chain[0]].translation)
         else:
             af = tree.attach_frame(link)
             p_parent = np.array(af.placement.translation)
             state, nv, stiff = LOCKED, 0, None
-            fields = dict(name=af.name, kind="fixed", joint_id=0, point_joint=af.parentJoint,
-                          point_local=p_parent)
+            fields = dict(
+                name=af.name,
+                kind="fixed",
+                joint_id=0,
+                point_joint=af.parentJoint,
+                point_local=p_parent,
+            )
         node_a = attach(parent, p_parent) if parent is not None else bodies[0].nodes[0]
         node_b = body.nodes[0]
         ndof = 0 if state == LOCKED else nv
-        slave, cond = choose_slave(bodies[builder.node_body[node_a]].kind, body.kind, slaved,
-                                   node_a, state)
-        c = Connection(**fields, H_local=None, node_a=node_a, node_b=node_b, state=state,
-                       ndof=ndof, dof0=dof0, stiffness=stiff, slave=slave, condense_node=cond)
+        slave, cond = choose_slave(
+            bodies[builder.node_body[node_a]].kind, body.kind, slaved, node_a, state
+        )
+        c = Connection(
+            **fields,
+            H_local=None,
+            node_a=node_a,
+            node_b=node_b,
+            state=state,
+            ndof=ndof,
+            dof0=dof0,
+            stiffness=stiff,
+            slave=slave,
+            condense_node=cond,
+        )
         slaved.add(c.slave_node)
         conns.append(c)
         dof0 += ndof
@@ -222,18 +245,39 @@ def loop_connections(builder, owner: dict, attach, dof0: int, slaved: set):
         S = lj.motion_subspace()
         # columns in the joint frame of side a; a universal's second axis moves with side b
         nb = 1 if lj.type == "universal" else 0
-        H = rotate_twists(np.asarray(Ma.rotation), S[:, :S.shape[1] - nb])
-        Hb = rotate_twists(np.asarray(Mb.rotation), S[:, S.shape[1] - nb:]) if nb else None
-        state, stiff = (joint_state(spec, lj.name, S.shape[1], False) if lj.name in spec.joints
-                        else (PASSIVE, None))
+        H = rotate_twists(np.asarray(Ma.rotation), S[:, : S.shape[1] - nb])
+        Hb = rotate_twists(np.asarray(Mb.rotation), S[:, S.shape[1] - nb :]) if nb else None
+        state, stiff = (
+            joint_state(spec, lj.name, S.shape[1], False)
+            if lj.name in spec.joints
+            else (PASSIVE, None)
+        )
         ndof = 0 if state == LOCKED else S.shape[1]
-        slave, cond = choose_slave(kinds[builder.node_body[node_a]],
-                                   kinds[builder.node_body[node_b]], slaved, node_a, state)
-        c = Connection(name=lj.name, kind="loop", joint_id=0, point_joint=tree.joint_of(lj.link_a),
-                       point_local=np.array(Ma.translation), H_local=H, node_a=node_a,
-                       node_b=node_b, state=state, ndof=ndof, dof0=dof0, stiffness=stiff,
-                       slave=slave, condense_node=cond, H_local_b=Hb,
-                       joint_b=tree.joint_of(lj.link_b))
+        slave, cond = choose_slave(
+            kinds[builder.node_body[node_a]],
+            kinds[builder.node_body[node_b]],
+            slaved,
+            node_a,
+            state,
+        )
+        c = Connection(
+            name=lj.name,
+            kind="loop",
+            joint_id=0,
+            point_joint=tree.joint_of(lj.link_a),
+            point_local=np.array(Ma.translation),
+            H_local=H,
+            node_a=node_a,
+            node_b=node_b,
+            state=state,
+            ndof=ndof,
+            dof0=dof0,
+            stiffness=stiff,
+            slave=slave,
+            condense_node=cond,
+            H_local_b=Hb,
+            joint_b=tree.joint_of(lj.link_b),
+        )
         slaved.add(c.slave_node)
         out.append(c)
         dof0 += ndof

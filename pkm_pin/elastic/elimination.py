@@ -18,8 +18,8 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from pkm_pin.geometry import G
 from pkm_pin.elastic.structure import Structure
+from pkm_pin.geometry import G
 
 #: above this many tree coordinates the slave rows are multiplied as a sparse matrix
 SPARSE_TS = 300
@@ -59,7 +59,7 @@ class Elimination:
     Ts: np.ndarray
     TL: np.ndarray | None
     n_redundant: int
-    plan: "SplitPlan | None" = None
+    plan: SplitPlan | None = None
 
     @property
     def n(self) -> int:
@@ -118,7 +118,9 @@ class Elimination:
         """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
         keep = self.plan.keep_rows
         nm, ns = self.master_raw.size, keep.size
-        return self._combine(A[:nm, :nm], A[:nm, nm:nm + ns], A[nm:nm + ns, nm:nm + ns], self.Ts[keep])
+        return self._combine(
+            A[:nm, :nm], A[:nm, nm : nm + ns], A[nm : nm + ns, nm : nm + ns], self.Ts[keep]
+        )
 
     def project(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a symmetric raw matrix (dense or sparse CSR)."""
@@ -147,7 +149,7 @@ def _columns(lay):
     col = 0
     for k in range(lay.n_nodes):
         if not lay.clamped[k] and k not in slave_nodes:
-            z_of_raw[6 * k:6 * k + 6] = np.arange(col, col + 6)
+            z_of_raw[6 * k : 6 * k + 6] = np.arange(col, col + 6)
             col += 6
     for c in lay.connections:
         z_of_raw[c.theta] = np.arange(col, col + c.ndof)
@@ -189,9 +191,18 @@ def _tree_expressions(st: Structure, z_of_raw):
 
 
 #: pinocchio joints whose motion keeps the joint point fixed (no translational subspace)
-_ROTATIONAL = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
-               "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "JointModelRevoluteUnboundedUnaligned",
-               "JointModelSpherical", "JointModelSphericalZYX")
+_ROTATIONAL = (
+    "JointModelRX",
+    "JointModelRY",
+    "JointModelRZ",
+    "JointModelRevoluteUnaligned",
+    "JointModelRUBX",
+    "JointModelRUBY",
+    "JointModelRUBZ",
+    "JointModelRevoluteUnboundedUnaligned",
+    "JointModelSpherical",
+    "JointModelSphericalZYX",
+)
 
 
 @dataclass(frozen=True)
@@ -220,8 +231,9 @@ class SplitPlan:
 
 
 def _cannot_translate(model, c) -> bool:
-    return c.kind == "fixed" or (c.kind == "joint" and all(
-        model.joints[k].shortname() in _ROTATIONAL for k in c.chain))
+    return c.kind == "fixed" or (
+        c.kind == "joint" and all(model.joints[k].shortname() in _ROTATIONAL for k in c.chain)
+    )
 
 
 def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
@@ -239,8 +251,14 @@ def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
         m, P = c.master_node, st.conn_P[ci]
         tol = 1e-12 * (1.0 + np.abs(P).max())
         zero[i] = not expr[k]  # no column at all: clamped master, no joint coordinate
-        fold[i] = (c.ndof == 0 and not lay.clamped[m] and z_of_raw[6 * m] >= 0 and _cannot_translate(model, c)
-                   and np.linalg.norm(st.nodes[k] - P) <= tol and np.linalg.norm(st.nodes[m] - P) <= tol)
+        fold[i] = (
+            c.ndof == 0
+            and not lay.clamped[m]
+            and z_of_raw[6 * m] >= 0
+            and _cannot_translate(model, c)
+            and np.linalg.norm(st.nodes[k] - P) <= tol
+            and np.linalg.norm(st.nodes[m] - P) <= tol
+        )
         if fold[i]:
             src[k] = m
     fold6, zero6 = np.repeat(fold, 6), np.repeat(zero, 6)
@@ -250,7 +268,7 @@ def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
     order[master_raw] = np.arange(nm)
     order[slave_raw[keep_rows]] = nm + np.arange(keep_rows.size)
     for k, m in src.items():
-        order[6 * k:6 * k + 6] = order[6 * m:6 * m + 6]
+        order[6 * k : 6 * k + 6] = order[6 * m : 6 * m + 6]
     for a in (fold6, zero6, keep_rows, order, master_raw, slave_raw):
         a.setflags(write=False)
     return SplitPlan(master_raw, slaves, slave_raw, fold6, zero6, keep_rows, order)
@@ -262,16 +280,16 @@ def _split(st, expr, z_of_raw, n_z):
     plan = lay.plans.once("split", lambda: _plan(st, expr, z_of_raw, n_z))
     Ts = np.zeros((plan.slave_raw.size, n_z))
     for i, k in enumerate(plan.slaves):
-        rows = Ts[6 * i:6 * i + 6]
+        rows = Ts[6 * i : 6 * i + 6]
         for col, blk in expr[k].items():
-            rows[:, col:col + blk.shape[1]] += blk
+            rows[:, col : col + blk.shape[1]] += blk
     return plan, Ts
 
 
 def _point_rows(st, expr, node, P, n_z, out, sign):
     Gp = G(P - st.nodes[node])
     for col, blk in expr[node].items():
-        out[:, col:col + blk.shape[1]] += sign * (Gp @ blk)
+        out[:, col : col + blk.shape[1]] += sign * (Gp @ blk)
 
 
 def _loop_rows(st, expr, z_of_raw, n_z):
@@ -279,11 +297,11 @@ def _loop_rows(st, expr, z_of_raw, n_z):
     C = np.zeros((6 * len(loops), n_z))
     preferred = []
     for r, (i, c) in enumerate(loops):
-        blk = C[6 * r:6 * r + 6]
+        blk = C[6 * r : 6 * r + 6]
         _point_rows(st, expr, c.node_b, st.conn_P[i], n_z, blk, 1.0)
         _point_rows(st, expr, c.node_a, st.conn_P[i], n_z, blk, -1.0)
         if c.ndof:
-            blk[:, z_of_raw[c.dof0]:z_of_raw[c.dof0] + c.ndof] -= st.conn_H[i]
+            blk[:, z_of_raw[c.dof0] : z_of_raw[c.dof0] + c.ndof] -= st.conn_H[i]
         node = c.slave_node
         if z_of_raw[6 * node] >= 0:
             preferred.extend(range(z_of_raw[6 * node], z_of_raw[6 * node] + 6))

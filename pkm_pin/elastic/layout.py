@@ -18,10 +18,10 @@ from pkm_pin.elastic.connections import Connection, loop_connections, tree_conne
 from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import GeometryError, SpecError, UnknownNameError
 from pkm_pin.geometry import joint_placements, to_world
-from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.inertia import link_inertias
-from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
+from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.tree import LinkTree
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
 #: links lighter than this (kg) carry no inertia: they are frames, not bodies
 MASSLESS = 1e-9
@@ -134,7 +134,10 @@ class _Builder:
         tree, over = self.tree, self.spec.overrides(link)
         if tree.joint_of(link) == 0:
             if over.get("flexible"):
-                raise SpecError(f"link {link!r} is fixed to the world: it is the clamped ground, not a flexible link")
+                raise SpecError(
+                    f"link {link!r} is fixed to the world: it is the clamped ground, not a "
+                    "flexible link"
+                )
             return False
         if "flexible" in over:
             return bool(over["flexible"])
@@ -146,12 +149,17 @@ class _Builder:
         """End points (in the link's joint frame) of the beams of a flexible link."""
         tree, ls = self.tree, self.spec.link(link)
         origin = tree.link_origin(link)
+
         # beam ends: child bodies, and the first joint of a chain through massless intermediates
-        attached = lambda c: self.is_body(c) or self.is_intermediate(c)
+        def attached(c):
+            return self.is_body(c) or self.is_intermediate(c)
+
         ends = [tree.origin_in_parent_joint(c) for c in tree.child_bodies(link, attached)]
         if ls.tip is not None:
             if tree.joint_of(tree.frame_link(ls.tip)) != tree.joint_of(link):
-                raise SpecError(f"tip frame {ls.tip!r} of link {link!r} does not move with that link")
+                raise SpecError(
+                    f"tip frame {ls.tip!r} of link {link!r} does not move with that link"
+                )
             ends.append(tree.frame_position(ls.tip))
         ends.extend(p for l, p in self.loop_points() if l == link)
         unique = []  # a tip and a child reached through a massless link may coincide
@@ -161,10 +169,15 @@ class _Builder:
         ends = unique
         good = [e for e in ends if np.linalg.norm(e - origin) > MIN_LENGTH]
         if explicit and not ends:
-            raise SpecError(f"flexible link {link!r} is terminal: give it a tip frame (tip = \"tool0\" in [links.{link}])")
+            raise SpecError(
+                f"flexible link {link!r} is terminal: give it a tip frame "
+                f'(tip = "tool0" in [links.{link}])'
+            )
         if explicit and len(good) < len(ends):
-            raise GeometryError(f"flexible link {link!r} has a zero-length beam: a child joint or its tip "
-                                f"coincides with the link origin; make the link rigid or choose another tip")
+            raise GeometryError(
+                f"flexible link {link!r} has a zero-length beam: a child joint or its tip "
+                f"coincides with the link origin; make the link rigid or choose another tip"
+            )
         return good
 
     def loop_points(self):
@@ -208,7 +221,10 @@ class _Builder:
         ground_links = [l for l in tree.links if tree.joint_of(l) == 0]
         for l in ground_links:
             if self.spec.overrides(l).get("flexible"):
-                raise SpecError(f"link {l!r} is fixed to the world: it is the clamped ground, not a flexible link")
+                raise SpecError(
+                    f"link {l!r} is fixed to the world: it is the clamped ground, not a "
+                    "flexible link"
+                )
         owner = {l: 0 for l in ground_links}
         self.bodies.append(Body("ground", "ground", 0, (ground,), tuple(ground_links)))
         for link in tree.links:
@@ -223,8 +239,10 @@ class _Builder:
         merged = {}
         for l, b in owner.items():
             merged.setdefault(b, []).append(l)
-        self.bodies = [Body(b.name, b.kind, b.joint, b.nodes, tuple(merged.get(i, [b.name])), b.spec)
-                       for i, b in enumerate(self.bodies)]
+        self.bodies = [
+            Body(b.name, b.kind, b.joint, b.nodes, tuple(merged.get(i, [b.name])), b.spec)
+            for i, b in enumerate(self.bodies)
+        ]
         return self.finish(owner)
 
     def make_body(self, link, index) -> Body:
@@ -256,8 +274,20 @@ class _Builder:
                 n = self.add_node(j, origin + (end - origin) * k / ls.elements, index)
                 nodes.append(n)
                 self.elements.append((prev, n))
-                self.el_rows.append((mat.E, mat.G, rho, sec.A, sec.Iy, sec.Iz, sec.J, sec.Ip, *ref,
-                                     float(ls.rotary_inertia)))
+                self.el_rows.append(
+                    (
+                        mat.E,
+                        mat.G,
+                        rho,
+                        sec.A,
+                        sec.Iy,
+                        sec.Iz,
+                        sec.J,
+                        sec.Ip,
+                        *ref,
+                        float(ls.rotary_inertia),
+                    )
+                )
                 prev = n
         return Body(link, "flexible", j, tuple(nodes), (link,), ls)
 
@@ -303,15 +333,23 @@ class _Builder:
         props["rotary"] = rows[:, 11] > 0.5
         rig = self.rigid
         return Layout(
-            robot=self.robot, spec=self.spec, bodies=bodies,
-            node_joint=node_joint, node_local=nodes_local,
+            robot=self.robot,
+            spec=self.spec,
+            bodies=bodies,
+            node_joint=node_joint,
+            node_local=nodes_local,
             node_body=np.array(self.node_body, dtype=int),
             clamped=np.array([self.node_body[k] == 0 for k in range(len(node_joint))]),
-            elements=np.array(self.elements, dtype=int).reshape(-1, 2), el_props=props,
+            elements=np.array(self.elements, dtype=int).reshape(-1, 2),
+            el_props=props,
             rigid_nodes=np.array([r[0] for r in rig], dtype=int),
             rigid_mass=np.array([r[1] for r in rig], float),
             rigid_inertia=np.array([r[2] for r in rig], float).reshape(-1, 3, 3),
-            connections=tuple(conns), frames=frames, point_masses=tuple(pms), n_raw=n_raw)
+            connections=tuple(conns),
+            frames=frames,
+            point_masses=tuple(pms),
+            n_raw=n_raw,
+        )
 
 
 def build_layout(robot: Robot, spec: ElasticSpec, loops=None) -> Layout:
@@ -331,6 +369,9 @@ def build_layout(robot: Robot, spec: ElasticSpec, loops=None) -> Layout:
     for lj in loops:
         for l in (lj.link_a, lj.link_b):
             tree.joint_of(l)  # unknown link names raise, listing the links
-    spec.check_names(links=tree.links, joints=tree.joint_names + [lj.name for lj in loops],
-                     frames=[f.name for f in robot.model.frames])
+    spec.check_names(
+        links=tree.links,
+        joints=tree.joint_names + [lj.name for lj in loops],
+        frames=[f.name for f in robot.model.frames],
+    )
     return _Builder(robot, spec, loops).build()

@@ -62,8 +62,9 @@ class RigidMotion:
 def rigid_motion(model: pin.Model, data: pin.Data, q, v, a) -> RigidMotion:
     """The :class:`RigidMotion` of the robot at ``(q, v, a)`` (pinocchio forward kinematics
     of second order on ``data``)."""
-    pin.forwardKinematics(model, data, np.asarray(q, float), np.asarray(v, float),
-                          np.asarray(a, float))
+    pin.forwardKinematics(
+        model, data, np.asarray(q, float), np.asarray(v, float), np.asarray(a, float)
+    )
     R, t = joint_placements(data)
     vl = np.array([m.linear for m in data.v])
     wl = np.array([m.angular for m in data.v])
@@ -81,7 +82,7 @@ def _element_accelerations(st, motion: RigidMotion, g) -> np.ndarray:
     e = st.el_R[:, :, 0]  # element axes in world
     out = np.zeros((len(el), 12))
     for side in (0, 1):
-        out[:, 6 * side:6 * side + 3] = motion.point_acceleration(j, st.nodes[el[:, side]]) - g
+        out[:, 6 * side : 6 * side + 3] = motion.point_acceleration(j, st.nodes[el[:, side]]) - g
     w, alpha = motion.omega[j], motion.alpha[j]
     Ae = np.cross(alpha, e) + np.cross(w, np.cross(w, e))
     rot = np.cross(e, Ae) + np.sum(alpha * e, axis=1)[:, None] * e
@@ -92,8 +93,12 @@ def _element_accelerations(st, motion: RigidMotion, g) -> np.ndarray:
 def _body_wrench(mass, inertia, acc, alpha, omega, g) -> np.ndarray:
     """(n, 6) d'Alembert wrench plus weight ``[m (g - a); -(I alpha + w x I w)]``."""
     Iw = np.einsum("nij,nj->ni", inertia, omega)
-    return np.hstack([mass[:, None] * (g - acc),
-                      -(np.einsum("nij,nj->ni", inertia, alpha) + np.cross(omega, Iw))])
+    return np.hstack(
+        [
+            mass[:, None] * (g - acc),
+            -(np.einsum("nij,nj->ni", inertia, alpha) + np.cross(omega, Iw)),
+        ]
+    )
 
 
 def motion_loads(model, q, v, a, *, gravity=None, data: pin.Data | None = None) -> np.ndarray:
@@ -126,15 +131,17 @@ def motion_loads(model, q, v, a, *, gravity=None, data: pin.Data | None = None) 
         inertia = R @ lay.rigid_inertia @ R.transpose(0, 2, 1)
         acc = motion.point_acceleration(j, st.nodes[nodes])
         w = _body_wrench(lay.rigid_mass, inertia, acc, motion.alpha[j], motion.omega[j], g)
-        f += np.bincount((6 * nodes[:, None] + np.arange(6)).ravel(), weights=w.ravel(),
-                         minlength=lay.n_raw)
+        f += np.bincount(
+            (6 * nodes[:, None] + np.arange(6)).ravel(), weights=w.ravel(), minlength=lay.n_raw
+        )
     for node, jp, p, m, I in lay.point_masses:  # p, I in the frame of the point's joint jp
         R = st.joint_R[jp]
         P = R @ p + st.joint_t[jp]
         acc = motion.point_acceleration([jp], P[None])
-        w = _body_wrench(np.array([m]), (R @ I @ R.T)[None], acc, motion.alpha[[jp]],
-                         motion.omega[[jp]], g)[0]
-        f[6 * node:6 * node + 6] += G(P - st.nodes[node]).T @ w
+        w = _body_wrench(
+            np.array([m]), (R @ I @ R.T)[None], acc, motion.alpha[[jp]], motion.omega[[jp]], g
+        )[0]
+        f[6 * node : 6 * node + 6] += G(P - st.nodes[node]).T @ w
     return f
 
 

@@ -13,14 +13,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, MASS_MODELS, raw_matrices
 from pkm_pin.elastic.condensation import CONDENSATIONS, Condensation, condense
-from pkm_pin.geometry import G
 from pkm_pin.elastic.elimination import Elimination, eliminate
-from pkm_pin.options import check_choice
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.structure import Structure, place
-from pkm_pin._blas import limited_blas
+from pkm_pin.geometry import G
+from pkm_pin.options import check_choice
 
 _AXES = ("ux", "uy", "uz", "rx", "ry", "rz")
 
@@ -88,14 +88,18 @@ class ElasticModel:
         node, _ = lay.frames[frame]
         Gf = G(st.frame_point(frame) - st.nodes[node])
         cols = 6 * node + np.arange(6)
-        return sp.csr_matrix((Gf.ravel(), (np.repeat(np.arange(6), 6), np.tile(cols, 6))), shape=(6, lay.n_raw))
+        return sp.csr_matrix(
+            (Gf.ravel(), (np.repeat(np.arange(6), 6), np.tile(cols, 6))), shape=(6, lay.n_raw)
+        )
 
     def frame_displacement(self, frame: str, x_raw) -> np.ndarray:
         """Displacement ``[u; r]`` (6,) of a frame's origin from raw DOFs (n_raw,): the
         frame's node carried by ``G(P - x_node)`` (same as ``frame_map(frame) @ x_raw``)."""
         node, _ = self.layout.frames[frame]
         st = self.structure
-        return G(st.frame_point(frame) - st.nodes[node]) @ np.asarray(x_raw)[6 * node:6 * node + 6]
+        return (
+            G(st.frame_point(frame) - st.nodes[node]) @ np.asarray(x_raw)[6 * node : 6 * node + 6]
+        )
 
     def labels(self) -> list[str]:
         """Names of the independent coordinates ``z`` (before condensation)."""
@@ -150,7 +154,9 @@ class _ZLabels:
         return z_labels(self.st.layout, self.el)[i]
 
 
-def assemble(st: Structure, mass: str = "consistent", condensation: str = "cammarata") -> ElasticModel:
+def assemble(
+    st: Structure, mass: str = "consistent", condensation: str = "cammarata"
+) -> ElasticModel:
     """Matrices of the placed structure (see :func:`build_model`)."""
     check_choice("condensation", condensation, CONDENSATIONS)
     check_choice("mass", mass, MASS_MODELS)
@@ -167,8 +173,9 @@ def assemble(st: Structure, mass: str = "consistent", condensation: str = "camma
 
 
 @limited_blas
-def build_model(layout: Layout, q=None, *, mass: str = "consistent", condensation: str = "cammarata",
-                data=None) -> ElasticModel:
+def build_model(
+    layout: Layout, q=None, *, mass: str = "consistent", condensation: str = "cammarata", data=None
+) -> ElasticModel:
     """Build the elastic model of a layout at configuration ``q``.
 
     Args:

@@ -42,8 +42,15 @@ class LayoutPlans:
         split: the :class:`~pkm_pin.elastic.elimination.SplitPlan`, or None until built.
     """
 
-    __slots__ = ("element_frames", "local_matrices", "scatter", "columns", "split", "_lock",
-                 "_local")
+    __slots__ = (
+        "element_frames",
+        "local_matrices",
+        "scatter",
+        "columns",
+        "split",
+        "_lock",
+        "_local",
+    )
 
     def __init__(self) -> None:
         self.element_frames = None

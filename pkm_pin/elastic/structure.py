@@ -1,4 +1,4 @@
-"""Geometry of the elastic model at a configuration q (docs/architecture.md §1: Structure(q), per pose).
+"""Geometry of the elastic model at a configuration q (docs/architecture.md §1: per pose).
 
 Pinocchio's forward kinematics places every joint frame; nodes, element axes, joint points
 and joint matrices ``H`` (seed eq. 1-3: ``H = [R S_v; R S_w]``, S the motion subspace) follow
@@ -13,9 +13,9 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.beam import element_frames
-from pkm_pin.geometry import G, joint_placements, rotate_twists, to_world
-from pkm_pin.errors import GeometryError, OptionError
 from pkm_pin.elastic.layout import MIN_LENGTH, Layout
+from pkm_pin.errors import GeometryError, OptionError
+from pkm_pin.geometry import G, joint_placements, rotate_twists, to_world
 
 
 @dataclass(frozen=True)
@@ -93,8 +93,10 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     model = robot.model
     q = np.array(robot.q0 if q is None else q, dtype=float).ravel()
     if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
-        raise OptionError(f"q must be {model.nq} finite numbers for {robot.name} "
-                        f"(joints: {', '.join(robot.movable_joint_names())}), got {q.size}")
+        raise OptionError(
+            f"q must be {model.nq} finite numbers for {robot.name} "
+            f"(joints: {', '.join(robot.movable_joint_names())}), got {q.size}"
+        )
     data = model.createData() if data is None else data
     pin.forwardKinematics(model, data, q)
     R, t = joint_placements(data)

@@ -1,4 +1,4 @@
-"""Loop-closure residual rows and their Jacobians, vectorised over loop joints (docs/architecture.md §5).
+"""Loop-closure residual rows and their Jacobians, vectorised over loop joints (docs §5).
 
 Rows of one loop joint (joint frames A on ``link_a`` and B on ``link_b`` with world rotations
 R_A, R_B and origins p_A, p_B; n1, n2 unit vectors with (n1, n2, e) right-handed orthonormal,
@@ -34,6 +34,7 @@ from pkm_pin.errors import GeometryError, UrdfError
 from pkm_pin.geometry import perpendicular, skew
 
 __all__ = ["CLOSURE_ROWS", "CLOSURE_TYPES", "LOOP_TYPES", "ClosurePlan", "ClosureType", "unit_axes"]
+
 
 def unit_axes(lj) -> np.ndarray:
     """(1, 3) or (2, 3) unit axes of a loop joint, in its joint frame(s).
@@ -108,8 +109,9 @@ class Revolute(_Point):
 
     def constants(self, loops):
         # columns e, n1, n2 of each joint (frame A): one batched product R_A B
-        return np.array([np.column_stack([e, *perpendicular(e)])
-                         for e in (unit_axes(lj)[0] for lj in loops)])
+        return np.array(
+            [np.column_stack([e, *perpendicular(e)]) for e in (unit_axes(lj)[0] for lj in loops)]
+        )
 
     def rows(self, const, Ra, Rb, d, Ja, Jb, dJ, r, J) -> None:
         super().rows(const, Ra, Rb, d, Ja, Jb, dJ, r, J)
@@ -173,7 +175,8 @@ class Fixed(_Point):
 
 #: Loop-joint types, in the order their rows are computed.
 CLOSURE_TYPES: dict[str, ClosureType] = {
-    t.name: t for t in (Revolute(), Prismatic(), Spherical(), Universal(), Fixed())}
+    t.name: t for t in (Revolute(), Prismatic(), Spherical(), Universal(), Fixed())
+}
 LOOP_TYPES = tuple(CLOSURE_TYPES)
 #: Closure residual rows per loop-joint type (6 minus the joint's degrees of freedom).
 CLOSURE_ROWS = {name: t.n_rows for name, t in CLOSURE_TYPES.items()}

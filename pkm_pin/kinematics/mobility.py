@@ -55,4 +55,3 @@ def platform_twist_basis(robot, q, *, frame: str | None = None, tol: float = 1e-
         return np.zeros((6, 0))
     U, s, _ = np.linalg.svd(T, full_matrices=False)
     return U[:, : int(np.sum(s > tol * max(1.0, s[0])))]
-

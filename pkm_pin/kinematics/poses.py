@@ -17,7 +17,8 @@ def closed_poses(robot, poses: dict) -> dict[str, np.ndarray]:
 
     Args:
         robot: The Robot the poses belong to (loops, actuated joints, task, loop frames).
-        poses: Declared poses (:attr:`pkm_pin.robot.urdf_ext.PkmDeclarations.poses`: objects with ``name``, ``q``, ``task``).
+        poses: Declared poses (``PkmDeclarations.poses`` of :mod:`pkm_pin.robot.urdf_ext`:
+            objects with ``name``, ``q``, ``task``).
 
     Returns:
         Name -> closed q (nq,), read-only, in declaration order.

@@ -23,8 +23,18 @@ from pkm_pin.geometry import frame_index
 from pkm_pin.kinematics.closure import ClosurePlan
 from pkm_pin.kinematics.task import Task, task_of
 
-__all__ = ["LWA", "closure_jacobian", "closure_residual", "closure_rows", "evaluate",
-           "frame_id", "scratch_data", "task_jacobian", "task_residual", "task_rows"]
+__all__ = [
+    "LWA",
+    "closure_jacobian",
+    "closure_residual",
+    "closure_rows",
+    "evaluate",
+    "frame_id",
+    "scratch_data",
+    "task_jacobian",
+    "task_residual",
+    "task_rows",
+]
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -34,17 +44,19 @@ def _loop_frame_ids(robot) -> list[tuple[int, int]]:
     for lj in robot.loops:
         for name in lj.frame_names:
             if not robot.model.existFrame(name):
-                raise UrdfError(f"the model has no frame {name!r} of loop joint {lj.name!r}: "
-                                "load the robot with load_robot or add "
-                                "pkm_pin.robot.loops.add_loop_frames")
+                raise UrdfError(
+                    f"the model has no frame {name!r} of loop joint {lj.name!r}: "
+                    "load the robot with load_robot or add "
+                    "pkm_pin.robot.loops.add_loop_frames"
+                )
         ids.append(tuple(int(robot.model.getFrameId(n)) for n in lj.frame_names))
     return ids
 
 
 class _Loops:
     """Per-robot closure data (robots are immutable): the loop frame ids and the
-    :class:`~pkm_pin.kinematics.closure.ClosurePlan`. Holds the model and loops it was built from, so that
-    their ids stay valid while cached."""
+    :class:`~pkm_pin.kinematics.closure.ClosurePlan`. Holds the model and loops it was built
+    from, so that their ids stay valid while cached."""
 
     __slots__ = ("model", "loops", "frames", "n", "plan", "named")
 
@@ -170,5 +182,3 @@ def task_jacobian(robot, q, *, task: Task | None = None) -> np.ndarray:
     task = task_of(robot, task)
     fid = frame_index(robot.model, task.frame)
     return task_rows(robot, evaluate(robot, q), fid, task, np.zeros(len(task.dofs)))[1]
-
-

@@ -63,20 +63,29 @@ class RigidDynamics:
     gravity: bool
 
 
-
 def actuated_joints(robot) -> tuple[np.ndarray, np.ndarray, tuple]:
     """(q indices, v indices, names) of the actuated joints: the declared ones of a PKM, else
     every movable joint but a free-flyer root."""
     model = robot.model
     names = tuple(getattr(robot, "actuated", ()))
     if not names:
-        names = tuple(model.names[j] for j in range(1, model.njoints)
-                      if model.joints[j].nv > 0
-                      and model.joints[j].shortname() != "JointModelFreeFlyer")
-        vi = [i for j in range(1, model.njoints) if model.names[j] in names
-              for i in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv)]
-        qi = [i for j in range(1, model.njoints) if model.names[j] in names
-              for i in range(model.joints[j].idx_q, model.joints[j].idx_q + model.joints[j].nq)]
+        names = tuple(
+            model.names[j]
+            for j in range(1, model.njoints)
+            if model.joints[j].nv > 0 and model.joints[j].shortname() != "JointModelFreeFlyer"
+        )
+        vi = [
+            i
+            for j in range(1, model.njoints)
+            if model.names[j] in names
+            for i in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv)
+        ]
+        qi = [
+            i
+            for j in range(1, model.njoints)
+            if model.names[j] in names
+            for i in range(model.joints[j].idx_q, model.joints[j].idx_q + model.joints[j].nq)
+        ]
         return np.array(qi, int), np.array(vi, int), names
     qi, vi = actuated_indices(robot)
     return qi, vi, names
@@ -128,14 +137,17 @@ def inverse_dynamics(robot, trajectory, *, gravity: bool = True) -> RigidDynamic
         x = np.linalg.lstsq(A, gen[k], rcond=None)[0]
         res = np.linalg.norm(A @ x - gen[k])
         if res > BALANCE_RTOL * max(np.linalg.norm(gen[k]), 1e-12):
-            raise KinematicsError(f"the actuators cannot balance the rigid dynamics at t = "
-                                  f"{trajectory.t[k]:.6g} s (residual {res:.3e} N m): a singular "
-                                  "pose of the closed mechanism")
-        tau[k] = x[:vi.size]
-        lam.append(x[vi.size:])
+            raise KinematicsError(
+                f"the actuators cannot balance the rigid dynamics at t = "
+                f"{trajectory.t[k]:.6g} s (residual {res:.3e} N m): a singular "
+                "pose of the closed mechanism"
+            )
+        tau[k] = x[: vi.size]
+        lam.append(x[vi.size :])
     power = np.einsum("ij,ij->i", tau, trajectory.v[:, vi])
     reactions = np.array(lam) if loops else np.zeros((n, 0))
     for arr in (gen, tau, reactions, kin, pot, power, rate):
         arr.setflags(write=False)
-    return RigidDynamics(trajectory.t, names, tau, gen, reactions, kin, pot, power, rate,
-                         bool(gravity))
+    return RigidDynamics(
+        trajectory.t, names, tau, gen, reactions, kin, pot, power, rate, bool(gravity)
+    )

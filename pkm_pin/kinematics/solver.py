@@ -15,8 +15,14 @@ from pkm_pin.errors import KinematicsError, OptionError, UnknownNameError
 from pkm_pin.kinematics.residuals import closure_rows, frame_id, scratch_data, task_rows, update
 from pkm_pin.kinematics.task import Task, task_of
 
-__all__ = ["IKResult", "actuated_indices", "actuated_values", "continuation", "solve_dk",
-           "solve_ik"]
+__all__ = [
+    "IKResult",
+    "actuated_indices",
+    "actuated_values",
+    "continuation",
+    "solve_dk",
+    "solve_ik",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,8 +58,9 @@ def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
     model = robot.model
     q = np.array(q0, dtype=float).ravel()
     if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
-        raise OptionError(f"{what}: the initial configuration must be {model.nq} finite numbers, "
-                        f"got {q.size}")
+        raise OptionError(
+            f"{what}: the initial configuration must be {model.nq} finite numbers, got {q.size}"
+        )
     q = pin.normalize(model, q)
     rc, Jc, rt, Jt = fun(q)
     mu, it, svd, polished, costs = 1e-4, 0, None, False, []
@@ -71,7 +78,8 @@ def _lm(robot, q0, fun, cols, tol, max_iter, what) -> IKResult:
         elif it >= max_iter or mu > 1e8 or stalled:
             raise KinematicsError(
                 f"{what}: no convergence after {it} iterations (out of reach or singular): "
-                f"closure residual {ec:.3e}, task residual {et:.3e} (max abs, m or rad)")
+                f"closure residual {ec:.3e}, task residual {et:.3e} (max abs, m or rad)"
+            )
         it += 1
         if svd is None:
             JJ = np.vstack([Jc, Jt])
@@ -110,7 +118,9 @@ def _problem(robot, target, task):
         except (TypeError, ValueError) as e:
             raise OptionError(f"bad target {target!r} for the task dofs {task.dofs}: {e}") from None
         if not np.all(np.isfinite(t)):
-            raise OptionError(f"the target must be finite numbers for {task.dofs}, got {t.tolist()}")
+            raise OptionError(
+                f"the target must be finite numbers for {task.dofs}, got {t.tolist()}"
+            )
         fid = frame_id(robot, task.frame)
     empty = (np.zeros(0), np.zeros((0, model.nv)))
 
@@ -122,8 +132,9 @@ def _problem(robot, target, task):
     return fun
 
 
-def solve_ik(robot, target, *, q0=None, task: Task | None = None, tol: float = 1e-12,
-             max_iter: int = 100) -> IKResult:
+def solve_ik(
+    robot, target, *, q0=None, task: Task | None = None, tol: float = 1e-12, max_iter: int = 100
+) -> IKResult:
     """Inverse kinematics: loops closed and the task frame at ``target``.
 
     Args:
@@ -165,8 +176,9 @@ def actuated_values(robot, q) -> np.ndarray:
     return np.asarray(q, float)[actuated_indices(robot)[0]].copy()
 
 
-def solve_dk(robot, actuated_values, *, q0=None, tol: float = 1e-12,
-             max_iter: int = 100) -> IKResult:
+def solve_dk(
+    robot, actuated_values, *, q0=None, tol: float = 1e-12, max_iter: int = 100
+) -> IKResult:
     """Direct kinematics: actuated joints held at given values, loops closed.
 
     Args:
@@ -189,19 +201,23 @@ def solve_dk(robot, actuated_values, *, q0=None, tol: float = 1e-12,
         bad = set(actuated_values) - set(robot.actuated)
         if bad:
             raise UnknownNameError("actuated joint", sorted(bad)[0], robot.actuated)
-        actuated_values = np.concatenate([np.atleast_1d(actuated_values[n])
-                                          for n in robot.actuated])
+        actuated_values = np.concatenate(
+            [np.atleast_1d(actuated_values[n]) for n in robot.actuated]
+        )
     vals = np.asarray(actuated_values, float).reshape(-1)
     if vals.size != qi.size:
-        raise OptionError(f"{vals.size} actuated values for {qi.size} q entries of {robot.actuated}")
+        raise OptionError(
+            f"{vals.size} actuated values for {qi.size} q entries of {robot.actuated}"
+        )
     q = np.array(robot.q0 if q0 is None else q0, float)
     q[qi] = vals
     free = np.setdiff1d(np.arange(robot.model.nv), vi)
     return _lm(robot, q, _problem(robot, None, None), free, tol, max_iter, "solve_dk")
 
 
-def continuation(robot, targets: Iterable, q0=None, *, task: Task | None = None,
-                 **kw) -> Iterator[IKResult | KinematicsError]:
+def continuation(
+    robot, targets: Iterable, q0=None, *, task: Task | None = None, **kw
+) -> Iterator[IKResult | KinematicsError]:
     """Solve a sequence of targets, each from the previous good solution (workspace sweeps).
 
     Args:

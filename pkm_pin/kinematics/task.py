@@ -38,8 +38,10 @@ class Task:
     def __post_init__(self):
         bad = [d for d in self.dofs if d not in TASK_DOFS]
         if bad or not self.dofs or len(set(self.dofs)) != len(self.dofs):
-            raise OptionError(f"task dofs must be distinct names among {' '.join(TASK_DOFS)}, "
-                            f"got {' '.join(self.dofs) or '(none)'!r}")
+            raise OptionError(
+                f"task dofs must be distinct names among {' '.join(TASK_DOFS)}, "
+                f"got {' '.join(self.dofs) or '(none)'!r}"
+            )
 
     def values(self, target) -> np.ndarray:
         """Target values in dofs order from an array (m, rad), a {dof: value} dict or a
@@ -53,7 +55,9 @@ class Task:
             return np.array([float(target[d]) for d in self.dofs])
         t = np.asarray(target, float).reshape(-1)
         if t.size != len(self.dofs):
-            raise OptionError(f"target has {t.size} values, the task has dofs {' '.join(self.dofs)}")
+            raise OptionError(
+                f"target has {t.size} values, the task has dofs {' '.join(self.dofs)}"
+            )
         return t
 
     def rows(self, M: pin.SE3, J6: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -86,8 +90,10 @@ def task_of(robot, task: Task | None = None) -> Task:
     """
     task = task if task is not None else getattr(robot, "task", None)
     if task is None:
-        raise OptionError(f"robot {robot.name!r} declares no task frame and none was given: "
-                          "declare <pkm:task frame=... dofs=...> in its URDF or pass task=")
+        raise OptionError(
+            f"robot {robot.name!r} declares no task frame and none was given: "
+            "declare <pkm:task frame=... dofs=...> in its URDF or pass task="
+        )
     return task
 
 

@@ -30,8 +30,7 @@ from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import Task, task_of
 from pkm_pin.options import check_positive
 
-__all__ = ["Trajectory", "from_samples", "load_csv", "quintic", "quintic_profile",
-           "quintic_task"]
+__all__ = ["Trajectory", "from_samples", "load_csv", "quintic", "quintic_profile", "quintic_task"]
 
 #: relative step of the central differences of the Jacobians along v (drift terms Jdot v)
 DRIFT_STEP = 1e-5
@@ -104,13 +103,14 @@ def _configuration(robot, q, what: str) -> np.ndarray:
     q = np.asarray(q, float).ravel()
     nq = robot.model.nq
     if q.shape != (nq,) or not np.all(np.isfinite(q)):
-        raise OptionError(f"{what} must be {nq} finite numbers (joints: "
-                          f"{', '.join(robot.model.names[1:])}), got {q.size}")
+        raise OptionError(
+            f"{what} must be {nq} finite numbers (joints: "
+            f"{', '.join(robot.model.names[1:])}), got {q.size}"
+        )
     return pin.normalize(robot.model, q)
 
 
-def quintic(robot, q_from, q_to, duration: float, *, dt: float, settle: float = 0.0
-            ) -> Trajectory:
+def quintic(robot, q_from, q_to, duration: float, *, dt: float, settle: float = 0.0) -> Trajectory:
     """Rest-to-rest joint-space quintic from ``q_from`` to ``q_to`` (serial robots).
 
     Args:
@@ -126,8 +126,10 @@ def quintic(robot, q_from, q_to, duration: float, *, dt: float, settle: float = 
     """
     model = robot.model
     if getattr(robot, "loops", ()):
-        raise OptionError(f"robot {robot.name!r} has closed loops: a joint-space quintic would "
-                          "open them; give task poses (quintic_task, --from-pose/--to-pose)")
+        raise OptionError(
+            f"robot {robot.name!r} has closed loops: a joint-space quintic would "
+            "open them; give task poses (quintic_task, --from-pose/--to-pose)"
+        )
     q0 = _configuration(robot, q_from, "q_from")
     q1 = _configuration(robot, q_to, "q_to")
     t = _times(duration, settle, dt)
@@ -174,16 +176,27 @@ def _task_motion(robot, task: Task, t, x, xd, xdd, t_stop, q0) -> Trajectory:
         except KinematicsError as exc:
             raise KinematicsError(
                 f"the IKP cannot follow the motion at t = {ti:.6g} s (sample {i}, task "
-                f"{dict(zip(task.dofs, np.round(x[i], 9).tolist()))}): {exc}") from None
+                f"{dict(zip(task.dofs, np.round(x[i], 9).tolist()))}): {exc}"
+            ) from None
         v, a = _rates(robot, task, q, xd[i], xdd[i])
         qs.append(q), vs.append(v), as_.append(a)
         q_prev = q
-    return Trajectory(t, np.array(qs), np.array(vs), np.array(as_), float(t_stop), x,
-                      tuple(task.dofs))
+    return Trajectory(
+        t, np.array(qs), np.array(vs), np.array(as_), float(t_stop), x, tuple(task.dofs)
+    )
 
 
-def quintic_task(robot, x_from, x_to, duration: float, *, dt: float, settle: float = 0.0,
-                 task: Task | None = None, q0=None) -> Trajectory:
+def quintic_task(
+    robot,
+    x_from,
+    x_to,
+    duration: float,
+    *,
+    dt: float,
+    settle: float = 0.0,
+    task: Task | None = None,
+    q0=None,
+) -> Trajectory:
     """Rest-to-rest quintic of the task coordinates (PKMs), joints from the closed-loop IKP.
 
     Args:
@@ -208,8 +221,9 @@ def quintic_task(robot, x_from, x_to, duration: float, *, dt: float, settle: flo
     return _task_motion(robot, task, t, x, ds[:, None] * dx, dds[:, None] * dx, duration, q0)
 
 
-def from_samples(robot, t, values, *, dt: float, space: str = "joints",
-                 task: Task | None = None, q0=None) -> Trajectory:
+def from_samples(
+    robot, t, values, *, dt: float, space: str = "joints", task: Task | None = None, q0=None
+) -> Trajectory:
     """A C2 cubic spline through samples, resampled every ``dt`` (velocities, accelerations
     from the spline; zero end velocities are not imposed: give repeated samples to rest).
 
@@ -231,13 +245,17 @@ def from_samples(robot, t, values, *, dt: float, space: str = "joints",
     values = np.atleast_2d(np.asarray(values, float))
     if t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
         bad = int(np.argmax(np.diff(t) <= 0)) + 1 if t.size >= 2 else 0
-        raise OptionError(f"sample times must be finite and strictly increasing (>= 2 samples); "
-                          f"sample {bad} breaks it")
+        raise OptionError(
+            f"sample times must be finite and strictly increasing (>= 2 samples); "
+            f"sample {bad} breaks it"
+        )
     width = robot.model.nq if space == "joints" else len(task_of(robot, task).dofs)
     if values.shape != (t.size, width) or not np.all(np.isfinite(values)):
-        raise OptionError(f"samples must be {t.size} rows of {width} finite "
-                          f"{'joint' if space == 'joints' else 'task'} values, got shape "
-                          f"{values.shape}")
+        raise OptionError(
+            f"samples must be {t.size} rows of {width} finite "
+            f"{'joint' if space == 'joints' else 'task'} values, got shape "
+            f"{values.shape}"
+        )
     spline = CubicSpline(t - t[0], values, bc_type="natural")
     ts = np.arange(int(round((t[-1] - t[0]) / dt)) + 1) * check_positive("dt", dt, "s")
     x, xd, xdd = spline(ts), spline(ts, 1), spline(ts, 2)
@@ -246,9 +264,11 @@ def from_samples(robot, t, values, *, dt: float, space: str = "joints",
     if space != "joints":
         raise OptionError(f"space must be 'joints' or 'task', got {space!r}")
     if robot.model.nq != robot.model.nv or getattr(robot, "loops", ()):
-        raise OptionError(f"robot {robot.name!r}: joint samples need nq == nv and no loops "
-                          "(a spline of quaternion or (cos, sin) entries, or of a closed "
-                          "mechanism, is not a motion); give task samples")
+        raise OptionError(
+            f"robot {robot.name!r}: joint samples need nq == nv and no loops "
+            "(a spline of quaternion or (cos, sin) entries, or of a closed "
+            "mechanism, is not a motion); give task samples"
+        )
     return Trajectory(ts, x, xd, xdd, float(ts[-1]))
 
 
@@ -269,8 +289,11 @@ def load_csv(robot, path, *, dt: float, task: bool | None = None, q0=None) -> Tr
     path = Path(path)
     task_space = getattr(robot, "task", None) is not None if task is None else bool(task)
     try:
-        rows = [r for r in csv.reader(path.read_text().splitlines())
-                if r and not r[0].lstrip().startswith("#")]
+        rows = [
+            r
+            for r in csv.reader(path.read_text().splitlines())
+            if r and not r[0].lstrip().startswith("#")
+        ]
     except OSError as exc:
         raise OptionError(f"cannot read trajectory file {path}: {exc}") from None
     want = 1 + (len(task_of(robot).dofs) if task_space else robot.model.nq)
@@ -282,8 +305,9 @@ def load_csv(robot, path, *, dt: float, task: bool | None = None, q0=None) -> Tr
         if not _numeric(r):
             raise OptionError(f"{path}: row {k + 1} holds a non-number: {r}")
     data = np.array([[float(v) for v in r] for r in body]).reshape(-1, want)
-    return from_samples(robot, data[:, 0], data[:, 1:], dt=dt,
-                        space="task" if task_space else "joints", q0=q0)
+    return from_samples(
+        robot, data[:, 0], data[:, 1:], dt=dt, space="task" if task_space else "joints", q0=q0
+    )
 
 
 def _numeric(row) -> bool:

@@ -19,8 +19,8 @@ from pkm_pin.errors import RobotFileError, UnknownNameError, UrdfError
 from pkm_pin.geometry import frame_index
 from pkm_pin.kinematics.poses import closed_poses
 from pkm_pin.kinematics.task import Task
-from pkm_pin.robot.registry import robots_dir, resolve
 from pkm_pin.robot.loops import LoopJoint, add_loop_frames
+from pkm_pin.robot.registry import resolve, robots_dir
 from pkm_pin.robot.urdf_ext import parse_pkm
 
 __all__ = ["Robot", "load_robot"]
@@ -164,8 +164,20 @@ def load_robot(
             if entry.ref_posture not in refs:
                 raise UnknownNameError("reference configuration", entry.ref_posture, refs)
             q0 = refs[entry.ref_posture]
-    rob = Robot(name, path, model, collision, visual, dirs, _read_only(q0), refs, ff,
-                pkm.loops, pkm.actuated, pkm.task)
+    rob = Robot(
+        name,
+        path,
+        model,
+        collision,
+        visual,
+        dirs,
+        _read_only(q0),
+        refs,
+        ff,
+        pkm.loops,
+        pkm.actuated,
+        pkm.task,
+    )
     if not pkm.poses:
         return rob
     poses = closed_poses(rob, pkm.poses)

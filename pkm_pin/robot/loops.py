@@ -1,4 +1,4 @@
-"""Loop-closure joints: the joints that a URDF's spanning tree cannot hold (docs/architecture.md §5).
+"""Loop-closure joints: the joints that a URDF's spanning tree cannot hold (docs §5).
 
 A :class:`LoopJoint` couples a frame on ``link_a`` to a frame on ``link_b``. In the elastic
 model it is a joint like any other (seed §2: the MSA method does not care about topology):
@@ -45,8 +45,10 @@ class LoopJoint:
 
     def __post_init__(self):
         if self.type not in LOOP_TYPES:
-            raise UrdfError(f"loop joint {self.name!r}: type must be one of "
-                            f"{', '.join(LOOP_TYPES)}, got {self.type!r}")
+            raise UrdfError(
+                f"loop joint {self.name!r}: type must be one of "
+                f"{', '.join(LOOP_TYPES)}, got {self.type!r}"
+            )
 
     def motion_subspace(self) -> np.ndarray:
         """(6, m) joint matrix in the joint frame: ``[0; e]`` revolute, ``[e; 0]`` prismatic,
@@ -87,8 +89,13 @@ class LoopJoint:
             (r, J): (n_rows,) residual and (n_rows, nv) Jacobian, ``dr = J dq``.
         """
         return ClosurePlan((self,)).rows(
-            Ma.rotation[None], Ma.translation[None], Mb.rotation[None], Mb.translation[None],
-            np.asarray(Ja, float)[None], np.asarray(Jb, float)[None])
+            Ma.rotation[None],
+            Ma.translation[None],
+            Mb.rotation[None],
+            Mb.translation[None],
+            np.asarray(Ja, float)[None],
+            np.asarray(Jb, float)[None],
+        )
 
 
 def loop_frame_names(lj: LoopJoint) -> tuple[str, str]:
@@ -109,13 +116,17 @@ def add_loop_frames(model: pin.Model, loops) -> pin.Model:
     out = pin.Model(model)
     links = {f.name: i for i, f in enumerate(model.frames) if f.type == pin.FrameType.BODY}
     for lj in loops:
-        for name, link, M in zip(lj.frame_names, (lj.link_a, lj.link_b),
-                                 (lj.placement_a, lj.placement_b)):
+        for name, link, M in zip(
+            lj.frame_names, (lj.link_a, lj.link_b), (lj.placement_a, lj.placement_b)
+        ):
             if link not in links:
                 raise UnknownNameError("link", link, links)
             if out.existFrame(name):
                 raise UrdfError(f"loop joint {lj.name!r}: a frame {name!r} already exists")
             body = model.frames[links[link]]
-            out.addFrame(pin.Frame(name, body.parentJoint, links[link], body.placement * M,
-                                   pin.FrameType.OP_FRAME))
+            out.addFrame(
+                pin.Frame(
+                    name, body.parentJoint, links[link], body.placement * M, pin.FrameType.OP_FRAME
+                )
+            )
     return out

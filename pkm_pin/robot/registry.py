@@ -15,8 +15,16 @@ from pathlib import Path
 
 from pkm_pin.errors import RobotFileError, UnknownNameError
 
-__all__ = ["ERD_ROBOTS", "RobotEntry", "available_robots", "package_dirs", "resolve",
-           "robots_dir", "shipped_dir", "shipped_robots"]
+__all__ = [
+    "ERD_ROBOTS",
+    "RobotEntry",
+    "available_robots",
+    "package_dirs",
+    "resolve",
+    "robots_dir",
+    "shipped_dir",
+    "shipped_robots",
+]
 
 
 @dataclass(frozen=True)
@@ -36,8 +44,13 @@ class RobotEntry:
     free_flyer: bool = False
 
 
-def _d(folder: str, urdf: str, srdf: str | None = None, ref: str | None = None,
-       free_flyer: bool = False) -> RobotEntry:
+def _d(
+    folder: str,
+    urdf: str,
+    srdf: str | None = None,
+    ref: str | None = None,
+    free_flyer: bool = False,
+) -> RobotEntry:
     return RobotEntry(f"{folder}/{urdf}", srdf and f"{folder}/{srdf}", ref, free_flyer)
 
 

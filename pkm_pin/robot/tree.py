@@ -33,7 +33,7 @@ class LinkTree:
         self._link_fid = {f.name: i for i, f in enumerate(fr) if f.type == _BODY}
         self._children = {l: [] for l in self.links}
         self._parent = {}
-        for l, i in self._link_fid.items():
+        for l in self._link_fid:
             p = self.parent_link(l)
             self._parent[l] = p
             if p is not None:
@@ -77,7 +77,7 @@ class LinkTree:
         return self.model.frames[self._check_link(link)].placement
 
     def origin_in_parent_joint(self, link: str) -> np.ndarray:
-        """Origin of ``link`` (its URDF joint origin) in the frame of its parent link's joint (m)."""
+        """Origin of ``link`` (its URDF joint origin) in its parent link's joint frame (m)."""
         M = self.link_in_joint(link)
         if self.on_movable_joint(link):
             M = self.model.jointPlacements[self.joint_of(link)] * M

@@ -111,13 +111,14 @@ def _loop(el, links: list[str]) -> LoopJoint:
         raise UrdfError(f"<pkm:loop_joint> ({_where(el)}) needs a name")
     kind = el.get("type", "")
     if kind not in LOOP_TYPES:
-        raise UrdfError(f"loop joint {name!r}: type must be one of {', '.join(LOOP_TYPES)}, "
-                        f"got {kind!r}")
+        raise UrdfError(
+            f"loop joint {name!r}: type must be one of {', '.join(LOOP_TYPES)}, got {kind!r}"
+        )
     sides = []
     for side in ("link_a", "link_b"):
         s = _child(el, side)
         if s is None or not s.get("link"):
-            raise UrdfError(f"loop joint {name!r} needs <pkm:{side} link=\"...\">")
+            raise UrdfError(f'loop joint {name!r} needs <pkm:{side} link="...">')
         if s.get("link") not in links:
             raise UnknownNameError("link", s.get("link"), links)
         sides.append((s.get("link"), _origin(s)))
@@ -140,8 +141,11 @@ def _loop(el, links: list[str]) -> LoopJoint:
 
 
 def _free_flyer(model: pin.Model, urdf_joints: set[str]) -> bool:
-    return (model.njoints > 1 and model.names[1] not in urdf_joints
-            and model.joints[1].shortname() == "JointModelFreeFlyer")
+    return (
+        model.njoints > 1
+        and model.names[1] not in urdf_joints
+        and model.joints[1].shortname() == "JointModelFreeFlyer"
+    )
 
 
 def _pose(el, model: pin.Model, task: Task | None, ff: bool) -> Pose:
@@ -154,8 +158,10 @@ def _pose(el, model: pin.Model, task: Task | None, ff: bool) -> Pose:
         if ff and q.size == model.nq - 7:
             q = np.concatenate([_FF_NEUTRAL, q])  # tree-only q under a free-flyer root
         if q.size != model.nq:
-            raise UrdfError(f"pose {name!r}: q has {q.size} values, the model has nq = "
-                            f"{model.nq} (joints {' '.join(model.names[1:])})")
+            raise UrdfError(
+                f"pose {name!r}: q has {q.size} values, the model has nq = "
+                f"{model.nq} (joints {' '.join(model.names[1:])})"
+            )
         q.setflags(write=False)
     if el.get("task") is not None:
         if task is None:
@@ -163,7 +169,7 @@ def _pose(el, model: pin.Model, task: Task | None, ff: bool) -> Pose:
         t = _floats(el, "task", len(task.dofs))
         t.setflags(write=False)
     if q is None and t is None:
-        raise UrdfError(f"pose {name!r} needs q=\"...\" and/or task=\"...\"")
+        raise UrdfError(f'pose {name!r} needs q="..." and/or task="..."')
     return Pose(name, q, t)
 
 
@@ -171,8 +177,11 @@ def parse_pkm_root(root, model: pin.Model) -> PkmDeclarations:
     """Read the extension from a parsed ``<robot>`` element (see :func:`parse_pkm`)."""
     links = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
     urdf_joints = {j.get("name") for j in root.findall("joint")}
-    movable = [j.get("name") for j in root.findall("joint") if j.get("type") != "fixed"
-               and model.existJointName(j.get("name") or "")]
+    movable = [
+        j.get("name")
+        for j in root.findall("joint")
+        if j.get("type") != "fixed" and model.existJointName(j.get("name") or "")
+    ]
     loops = tuple(_loop(el, links) for el in root.findall(_tag("loop_joint")))
     names = [lj.name for lj in loops]
     clash = sorted({n for n in names if names.count(n) > 1 or n in urdf_joints})

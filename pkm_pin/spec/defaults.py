@@ -13,12 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from pkm_pin.geometry import perpendicular
-from pkm_pin.spec.materials import PRESETS
-from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.inertia import link_inertias
-from pkm_pin.spec.sections import Tube
-from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
+from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.tree import LinkTree
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
+from pkm_pin.spec.materials import PRESETS
+from pkm_pin.spec.sections import Tube
 
 #: defaults as documented above
 DEFAULT_MATERIAL = "aluminium"
@@ -39,7 +39,9 @@ def _collision_extent(robot: Robot, tree: LinkTree, link: str, axis: np.ndarray)
         geo = g.geometry
         geo.computeLocalAABB()
         lo, hi = np.array(geo.aabb_local.min_), np.array(geo.aabb_local.max_)
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        corners = np.array(
+            [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+        )
         pts.append(corners @ np.array(g.placement.rotation).T + np.array(g.placement.translation))
     if not pts:
         return None
@@ -62,10 +64,15 @@ def default_spec(robot: Robot) -> ElasticSpec:
             continue
         origin = tree.link_origin(link)
         over = {}
-        kids = [c for c in tree.child_links(link) if tree.on_movable_joint(c) or inertias[c].mass > 1e-9]
+        kids = [
+            c for c in tree.child_links(link) if tree.on_movable_joint(c) or inertias[c].mass > 1e-9
+        ]
         ends = [tree.origin_in_parent_joint(c) for c in kids]
         if not kids:
-            tips = [(np.linalg.norm(tree.link_origin(c) - origin), c) for c in _massless_descendants(tree, link, inertias)]
+            tips = [
+                (np.linalg.norm(tree.link_origin(c) - origin), c)
+                for c in _massless_descendants(tree, link, inertias)
+            ]
             tips = [t for t in tips if t[0] > MIN_TIP]
             if tips:
                 d, tip = max(tips)
@@ -80,8 +87,13 @@ def default_spec(robot: Robot) -> ElasticSpec:
         D = float(np.clip(D, *DIAMETER_RANGE))
         over["section"] = Tube(D, D / 10)
         links[link] = over
-    defaults = LinkSpec(flexible=True, material=PRESETS[DEFAULT_MATERIAL], section=Tube(0.05, 0.005),
-                        elements=DEFAULT_ELEMENTS, mass="urdf")
+    defaults = LinkSpec(
+        flexible=True,
+        material=PRESETS[DEFAULT_MATERIAL],
+        section=Tube(0.05, 0.005),
+        elements=DEFAULT_ELEMENTS,
+        mass="urdf",
+    )
     return ElasticSpec(defaults=defaults, links=links, source="embedded defaults")
 
 

@@ -3,7 +3,8 @@
 An :class:`ElasticSpec` says which links are flexible beams (material, section, number of
 elements, mass mode, tip frame), how each joint behaves (locked, passive or elastic with a
 stiffness) and which point masses are attached to frames. It knows no robot: names are checked
-against a robot with :meth:`ElasticSpec.check_names`. The TOML form is in :mod:`pkm_pin.spec.toml_io`.
+against a robot with :meth:`ElasticSpec.check_names`. The TOML form is in
+:mod:`pkm_pin.spec.toml_io`.
 """
 
 from __future__ import annotations
@@ -72,7 +73,9 @@ class LinkSpec:
         if not isinstance(self.material, Material):
             raise SpecError(f"link material must be a Material, got {self.material!r}")
         if not isinstance(self.section, Section):
-            raise SpecError(f"link section must be a Section (Circle, Tube, ...), got {self.section!r}")
+            raise SpecError(
+                f"link section must be a Section (Circle, Tube, ...), got {self.section!r}"
+            )
         e = self.elements
         if isinstance(e, bool) or not isinstance(e, numbers.Integral) or e < 1:
             raise SpecError(f"link elements must be an integer >= 1, got {e!r}")
@@ -144,11 +147,14 @@ class PointMass:
         if not isinstance(self.frame, str) or not self.frame:
             raise SpecError(f"point mass frame must be a frame name, got {self.frame!r}")
         (m,) = _as_floats(f"point mass at {self.frame!r}: mass (kg)", (self.mass,), positive=True)
-        inertia = _as_floats(f"point mass at {self.frame!r}: inertia (kg m^2)", self.inertia,
-                             positive=False)
+        inertia = _as_floats(
+            f"point mass at {self.frame!r}: inertia (kg m^2)", self.inertia, positive=False
+        )
         if len(inertia) != 3:
-            raise SpecError(f"point mass at {self.frame!r}: inertia needs 3 principal moments "
-                            f"(kg m^2), got {self.inertia!r}")
+            raise SpecError(
+                f"point mass at {self.frame!r}: inertia needs 3 principal moments "
+                f"(kg m^2), got {self.inertia!r}"
+            )
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "inertia", inertia)
 
@@ -198,8 +204,10 @@ class ElasticSpec:
                 raise SpecError(f"override of link {name!r} must be a mapping, got {ov!r}")
             bad = sorted(set(ov) - set(LINK_FIELDS))
             if bad:
-                raise SpecError(f"unknown field(s) {', '.join(bad)} in the override of link "
-                                f"{name!r}; valid fields: {', '.join(LINK_FIELDS)}")
+                raise SpecError(
+                    f"unknown field(s) {', '.join(bad)} in the override of link "
+                    f"{name!r}; valid fields: {', '.join(LINK_FIELDS)}"
+                )
             try:
                 full = dataclasses.replace(self.defaults, **ov)
             except SpecError as err:
@@ -231,13 +239,22 @@ class ElasticSpec:
         """Pickle support (sweeps send specs to worker processes); read-only mappings are
         rebuilt from plain dicts."""
         links = {k: dict(v) for k, v in self.links.items()}
-        return (ElasticSpec, (self.defaults, links, self.joint_default, dict(self.joints), self.masses,
-                              self.source))
+        return (
+            ElasticSpec,
+            (self.defaults, links, self.joint_default, dict(self.joints), self.masses, self.source),
+        )
 
     def __hash__(self) -> int:
         links = tuple(sorted((k, tuple(sorted(v.items()))) for k, v in self.links.items()))
-        return hash((self.defaults, links, self.joint_default,
-                     tuple(sorted(self.joints.items())), self.masses))
+        return hash(
+            (
+                self.defaults,
+                links,
+                self.joint_default,
+                tuple(sorted(self.joints.items())),
+                self.masses,
+            )
+        )
 
     def link(self, name: str) -> LinkSpec:
         """The LinkSpec of link ``name``: the defaults with its overrides applied."""
@@ -252,8 +269,9 @@ class ElasticSpec:
         """The JointSpec of joint ``name`` (``joint_default`` if it has none of its own)."""
         return self.joints.get(name, self.joint_default)
 
-    def check_names(self, links: Collection[str], joints: Collection[str],
-                    frames: Collection[str]) -> None:
+    def check_names(
+        self, links: Collection[str], joints: Collection[str], frames: Collection[str]
+    ) -> None:
         """Check every name of the spec against a robot.
 
         Args:
@@ -273,15 +291,20 @@ class ElasticSpec:
         for name in sorted(self.joints):
             if name not in joints:
                 raise UnknownNameError("joint", name, joints)
-        wanted = [m.frame for m in self.masses] + [self.defaults.tip] + [
-            ov.get("tip") for ov in self.links.values()]
+        wanted = (
+            [m.frame for m in self.masses]
+            + [self.defaults.tip]
+            + [ov.get("tip") for ov in self.links.values()]
+        )
         for name in sorted({f for f in wanted if f is not None}):
             if name not in frames:
                 raise UnknownNameError("frame", name, frames)
 
     def replace_link(self, name: str, **fields: object) -> ElasticSpec:
         """A new spec with ``fields`` added to (or replacing) the overrides of link ``name``."""
-        return dataclasses.replace(self, links={**self.links, name: {**self.overrides(name), **fields}})
+        return dataclasses.replace(
+            self, links={**self.links, name: {**self.overrides(name), **fields}}
+        )
 
     def reset_link(self, name: str) -> ElasticSpec:
         """A new spec where link ``name`` has no overrides (it follows ``defaults``)."""
@@ -291,8 +314,9 @@ class ElasticSpec:
         """A new spec with ``fields`` of ``defaults`` replaced (overrides are kept)."""
         return dataclasses.replace(self, defaults=dataclasses.replace(self.defaults, **fields))
 
-    def replace_joint(self, name: str, joint: JointSpec | str | None = None,
-                      **fields: object) -> ElasticSpec:
+    def replace_joint(
+        self, name: str, joint: JointSpec | str | None = None, **fields: object
+    ) -> ElasticSpec:
         """A new spec with the JointSpec of joint ``name`` replaced.
 
         Args:

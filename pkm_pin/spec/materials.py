@@ -170,7 +170,9 @@ def material_from_dict(d: Mapping[str, object], name: str = "") -> Material:
     if missing:
         raise SpecError(f"{label} misses key(s) {', '.join(missing)} (needs E, nu or G, rho)")
     if ("nu" in d) == ("G" in d):
-        raise SpecError(f"{label} needs exactly one of 'nu' or 'G', got {'both' if 'nu' in d else 'neither'}")
+        raise SpecError(
+            f"{label} needs exactly one of 'nu' or 'G', got {'both' if 'nu' in d else 'neither'}"
+        )
     if "nu" in d:
         return Material.from_nu(d["E"], d["nu"], d["rho"], name=name)
     return Material(E=d["E"], G=d["G"], rho=d["rho"], name=name)

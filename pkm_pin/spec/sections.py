@@ -287,7 +287,9 @@ def section_from_dict(d: Mapping[str, object]) -> Section:
     if not isinstance(d, Mapping):
         raise SpecError(f"a section must be a table {{shape = ..., ...}}, got {d!r}")
     if "shape" not in d:
-        raise SpecError(f"section table {dict(d)!r} misses the key 'shape' (one of {', '.join(SHAPES)})")
+        raise SpecError(
+            f"section table {dict(d)!r} misses the key 'shape' (one of {', '.join(SHAPES)})"
+        )
     shape = d["shape"]
     if shape not in SHAPES:
         raise UnknownNameError("section shape", str(shape), SHAPES)

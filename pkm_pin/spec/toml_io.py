@@ -47,9 +47,9 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib  # type: ignore[no-redef]
 
 from pkm_pin.errors import SpecError, UnknownNameError
+from pkm_pin.spec.elastic import LINK_FIELDS, ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.materials import PRESETS, Material, get_material, material_from_dict
 from pkm_pin.spec.sections import section_from_dict
-from pkm_pin.spec.elastic import LINK_FIELDS, ElasticSpec, JointSpec, LinkSpec, PointMass
 
 TOP_KEYS = ("materials", "defaults", "links", "joints", "masses")
 JOINTS_TABLE_KEYS = ("default", "stiffness")  # besides the [joints.<name>] tables
@@ -114,8 +114,9 @@ def _table(value: object, table: str) -> Mapping:
 def _check_keys(d: Mapping, valid: tuple[str, ...], table: str) -> None:
     bad = [k for k in d if k not in valid]
     if bad:
-        raise SpecError(f"unknown key(s) {', '.join(map(repr, bad))}; valid keys in {table}: "
-                        f"{', '.join(valid)}")
+        raise SpecError(
+            f"unknown key(s) {', '.join(map(repr, bad))}; valid keys in {table}: {', '.join(valid)}"
+        )
 
 
 def _link_fields(d: Mapping, named: Mapping[str, Material]) -> dict[str, object]:
@@ -134,7 +135,9 @@ def _link_fields(d: Mapping, named: Mapping[str, Material]) -> dict[str, object]
         elif isinstance(m, Mapping):
             out["material"] = material_from_dict(m)
         else:
-            raise SpecError(f"material must be a name or a table {{E=, nu= or G=, rho=}}, got {m!r}")
+            raise SpecError(
+                f"material must be a name or a table {{E=, nu= or G=, rho=}}, got {m!r}"
+            )
     if "section" in out:
         out["section"] = section_from_dict(out["section"])
     return out
@@ -171,13 +174,19 @@ def spec_from_dict(data: Mapping[str, object], source: str = "<dict>") -> Elasti
         default_state = jt.get("default", "locked")
         default_k = jt.get("stiffness")
         try:
-            joint_default = JointSpec(default_state, default_k if default_state == "elastic" else None)
+            joint_default = JointSpec(
+                default_state, default_k if default_state == "elastic" else None
+            )
         except SpecError as err:
-            raise SpecError(f"default = {default_state!r}: {err} (give stiffness = ... in [joints])")
+            raise SpecError(
+                f"default = {default_state!r}: {err} (give stiffness = ... in [joints])"
+            ) from None
         for name, d in jt.items():
             if name not in JOINTS_TABLE_KEYS and not isinstance(d, Mapping):
-                raise SpecError(f"unknown key {name!r} in [joints]; valid keys: "
-                                f"{', '.join(JOINTS_TABLE_KEYS)} and [joints.<joint name>] tables")
+                raise SpecError(
+                    f"unknown key {name!r} in [joints]; valid keys: "
+                    f"{', '.join(JOINTS_TABLE_KEYS)} and [joints.<joint name>] tables"
+                )
     joints = {}
     for name, d in jt.items():
         if name in JOINTS_TABLE_KEYS:
@@ -202,8 +211,14 @@ def spec_from_dict(data: Mapping[str, object], source: str = "<dict>") -> Elasti
                 raise SpecError(f"missing key(s) {', '.join(missing)}")
             masses.append(PointMass(**d))
     with _where(source, "[links]"):
-        return ElasticSpec(defaults=defaults, links=links, joint_default=joint_default,
-                           joints=joints, masses=tuple(masses), source=source)
+        return ElasticSpec(
+            defaults=defaults,
+            links=links,
+            joint_default=joint_default,
+            joints=joints,
+            masses=tuple(masses),
+            source=source,
+        )
 
 
 # ----------------------------------------------------------------------------------- writing
@@ -272,11 +287,20 @@ def spec_to_toml_string(spec: ElasticSpec) -> str:
             body.append(f"stiffness = {_value(js.stiffness)}")
         body.append("")
     for m in spec.masses:
-        body += ["[[masses]]", f"frame = {_value(m.frame)}", f"mass = {_value(m.mass)}",
-                 f"inertia = {_value(m.inertia)}", ""]
+        body += [
+            "[[masses]]",
+            f"frame = {_value(m.frame)}",
+            f"mass = {_value(m.mass)}",
+            f"inertia = {_value(m.inertia)}",
+            "",
+        ]
     head = [f"# elastic specification (written from {' '.join(spec.source.split())})", ""]
     for name, m in named.items():
-        head += [f"[materials.{_key(name)}]", *(f"{k} = {_value(v)}" for k, v in m.as_dict().items()), ""]
+        head += [
+            f"[materials.{_key(name)}]",
+            *(f"{k} = {_value(v)}" for k, v in m.as_dict().items()),
+            "",
+        ]
     return "\n".join(head + body)
 
 

@@ -22,12 +22,18 @@ MAX_ROTATION = 0.35
 def shape_extent(shape: np.ndarray) -> tuple[float, float]:
     """Largest nodal translation norm (m per unit) and rotation norm (rad per unit) of a shape."""
     shape = np.asarray(shape, float)
-    return (float(np.linalg.norm(shape[:, :3], axis=1).max(initial=0.0)),
-            float(np.linalg.norm(shape[:, 3:], axis=1).max(initial=0.0)))
+    return (
+        float(np.linalg.norm(shape[:, :3], axis=1).max(initial=0.0)),
+        float(np.linalg.norm(shape[:, 3:], axis=1).max(initial=0.0)),
+    )
 
 
-def auto_factor(shape: np.ndarray, size: float, fraction: float = AUTO_FRACTION,
-                max_rotation: float = MAX_ROTATION) -> float:
+def auto_factor(
+    shape: np.ndarray,
+    size: float,
+    fraction: float = AUTO_FRACTION,
+    max_rotation: float = MAX_ROTATION,
+) -> float:
     """Factor ``a`` of ``x = a phi`` whose largest nodal translation is ``fraction * size``.
 
     The factor is lowered if needed so that the largest nodal rotation stays below
@@ -48,8 +54,9 @@ def factor_for_amplitude(shape: np.ndarray, amplitude: float) -> float:
     return float(amplitude) / umax if umax > 0 else 0.0
 
 
-def choose_factor(shape: np.ndarray, size: float, amplitude: float | None = None,
-                  factor: float | None = None) -> float:
+def choose_factor(
+    shape: np.ndarray, size: float, amplitude: float | None = None, factor: float | None = None
+) -> float:
     """The factor ``a`` of a view: ``factor`` if given, else from ``amplitude`` (m), else automatic.
 
     Args:

@@ -56,8 +56,13 @@ class View:
 
     def as_dict(self) -> dict:
         """Folder, kind, factor, peak translation/rotation, and the mode or the loads."""
-        d = {"folder": self.folder, "kind": self.kind, "factor": float(self.factor),
-             "peak_translation_m": float(self.peak_translation), "peak_rotation_rad": float(self.peak_rotation)}
+        d = {
+            "folder": self.folder,
+            "kind": self.kind,
+            "factor": float(self.factor),
+            "peak_translation_m": float(self.peak_translation),
+            "peak_rotation_rad": float(self.peak_rotation),
+        }
         if self.number is not None:
             d.update(mode=self.number, frequency_hz=float(self.frequency_hz))
         if self.loads is not None:
@@ -80,7 +85,9 @@ def time_function(kind: str, frames: int = FRAMES) -> np.ndarray:
     th = 2 * np.pi * np.arange(frames + 1) / frames
     out = np.sin(th) if kind == "mode" else 0.5 * (1.0 - np.cos(th))
     if frames % 4 == 0:  # exact at the quarter points (float sin(pi) is 1.2e-16, not 0)
-        out[:: frames // 4] = (0.0, 1.0, 0.0, -1.0, 0.0) if kind == "mode" else (0.0, 0.5, 1.0, 0.5, 0.0)
+        out[:: frames // 4] = (
+            (0.0, 1.0, 0.0, -1.0, 0.0) if kind == "mode" else (0.0, 0.5, 1.0, 0.5, 0.0)
+        )
     return out
 
 
@@ -109,9 +116,15 @@ def keyframes(views, scene, vis, frames: int = FRAMES, period: float = PERIOD):
         for p in scene.moving:
             pos, quat, scale = part_motion(p, scene.structure, v.shape, s)
             clip = AnimationClip(fps=fps)
-            clip.tracks["position"] = AnimationTrack("position", "vector3", list(times), pos.tolist())
-            clip.tracks["quaternion"] = AnimationTrack("quaternion", "quaternion", list(times), quat.tolist())
+            clip.tracks["position"] = AnimationTrack(
+                "position", "vector3", list(times), pos.tolist()
+            )
+            clip.tracks["quaternion"] = AnimationTrack(
+                "quaternion", "quaternion", list(times), quat.tolist()
+            )
             if scale is not None:
-                clip.tracks["scale"] = AnimationTrack("scale", "vector3", list(times), scale.tolist())
+                clip.tracks["scale"] = AnimationTrack(
+                    "scale", "vector3", list(times), scale.tolist()
+                )
             anim.clips[base[p.name].path] = clip
     return anim

@@ -26,8 +26,14 @@ def refine(V, F, max_edge: float, max_rounds: int = 12, max_faces: int = 2_000_0
         if len(F) > max_faces:
             break
         a, b, c = F[:, 0], F[:, 1], F[:, 2]
-        lengths = np.stack([np.linalg.norm(V[b] - V[a], axis=1), np.linalg.norm(V[c] - V[b], axis=1),
-                            np.linalg.norm(V[a] - V[c], axis=1)], axis=1)
+        lengths = np.stack(
+            [
+                np.linalg.norm(V[b] - V[a], axis=1),
+                np.linalg.norm(V[c] - V[b], axis=1),
+                np.linalg.norm(V[a] - V[c], axis=1),
+            ],
+            axis=1,
+        )
         k = np.argmax(lengths, axis=1)
         long = lengths[np.arange(len(F)), k] > max_edge
         if not long.any():
@@ -35,7 +41,9 @@ def refine(V, F, max_edge: float, max_rounds: int = 12, max_faces: int = 2_000_0
         T, kk = F[long], k[long]
         rows = np.arange(len(T))
         p, q, r = T[rows, kk], T[rows, (kk + 1) % 3], T[rows, (kk + 2) % 3]
-        edges, inv = np.unique(np.sort(np.column_stack([p, q]), axis=1), axis=0, return_inverse=True)
+        edges, inv = np.unique(
+            np.sort(np.column_stack([p, q]), axis=1), axis=0, return_inverse=True
+        )
         mid = len(V) + inv.ravel()
         V = np.vstack([V, 0.5 * (V[edges[:, 0]] + V[edges[:, 1]])])
         F = np.vstack([F[~long], np.column_stack([p, mid, r]), np.column_stack([mid, q, r])])
@@ -57,7 +65,9 @@ def assign_to_chain(points, layout, structure, body_index) -> np.ndarray:
     return np.where(t_best < 0.5, el[best, 0], el[best, 1])
 
 
-def cut_per_node(name: str, V, F, structure, body_index: int, *, color: int, opacity: float) -> list[Part]:
+def cut_per_node(
+    name: str, V, F, structure, body_index: int, *, color: int, opacity: float
+) -> list[Part]:
     """The pieces of a moving body's mesh, one :class:`Part` per node (``<name>/<node>``).
 
     Args:
@@ -84,6 +94,18 @@ def cut_per_node(name: str, V, F, structure, body_index: int, *, color: int, opa
     for k in np.unique(owner):
         Fk = F[owner == k]
         used, inv = np.unique(Fk, return_inverse=True)
-        parts.append(Part(f"{name}/{int(k)}", "mesh", "node", np.eye(3), nodes[k].copy(), node=int(k),
-                          vertices=V[used] - nodes[k], faces=inv.reshape(-1, 3), color=color, opacity=opacity))
+        parts.append(
+            Part(
+                f"{name}/{int(k)}",
+                "mesh",
+                "node",
+                np.eye(3),
+                nodes[k].copy(),
+                node=int(k),
+                vertices=V[used] - nodes[k],
+                faces=inv.reshape(-1, 3),
+                color=color,
+                opacity=opacity,
+            )
+        )
     return parts

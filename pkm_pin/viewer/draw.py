@@ -36,8 +36,13 @@ def draw_part(call, node, part: Part) -> None:
 
     kw = dict(color=part.color, opacity=part.opacity)
     if part.opacity < 1:  # see-through meshes and reference: behind coincident opaque tubes
-        kw.update(transparent=True, depthWrite=False, polygonOffset=True,
-                  polygonOffsetFactor=2.0, polygonOffsetUnits=40.0)
+        kw.update(
+            transparent=True,
+            depthWrite=False,
+            polygonOffset=True,
+            polygonOffsetFactor=2.0,
+            polygonOffsetUnits=40.0,
+        )
     sub = node[part.name]
     call(sub.set_object, _geometry(part), mg.MeshLambertMaterial(**kw))
     call(sub.set_transform, matrix(part.rest_R, part.rest_t))
@@ -74,8 +79,11 @@ def aim_camera(call, vis, scene, direction=None, distance: float | None = None) 
     call(vis["/Grid"].set_transform, matrix(np.eye(3), [0.0, 0.0, -c[2]]))
     call(vis["/Axes"].set_transform, matrix(np.eye(3), -c))
     # the camera lives in meshcat's y-up "rotated" frame: world (x, y, z) -> (x, z, -y)
-    call(vis["/Cameras/default/rotated/<object>"].set_property, "position",
-         [float(off[0]), float(off[2]), float(-off[1])])
+    call(
+        vis["/Cameras/default/rotated/<object>"].set_property,
+        "position",
+        [float(off[0]), float(off[2]), float(-off[1])],
+    )
 
 
 def set_backdrop(call, vis, grid: bool = True, background=None) -> None:

@@ -39,12 +39,11 @@ from pathlib import Path
 
 import numpy as np
 
-from pkm_pin.errors import OptionError
+from pkm_pin.errors import OptionError, ViewerError
 from pkm_pin.viewer.amplitude import choose_factor
 from pkm_pin.viewer.animation import FRAMES, PERIOD, View, keyframes, mode_folder
 from pkm_pin.viewer.draw import aim_camera, draw_part, set_backdrop
 from pkm_pin.viewer.scene import build_scene
-from pkm_pin.errors import ViewerError
 from pkm_pin.viewer.server import call, new_visualizer, stop_server
 
 
@@ -63,8 +62,18 @@ class Viewer:
             its server alone); default: start a server on 127.0.0.1.
     """
 
-    def __init__(self, model, *, meshes: bool = True, mesh_opacity: float = 0.5, period: float = PERIOD,
-                 frames: int = FRAMES, grid: bool = True, background=None, visualizer=None):
+    def __init__(
+        self,
+        model,
+        *,
+        meshes: bool = True,
+        mesh_opacity: float = 0.5,
+        period: float = PERIOD,
+        frames: int = FRAMES,
+        grid: bool = True,
+        background=None,
+        visualizer=None,
+    ):
         if frames < 4 or frames % 4:
             raise OptionError(f"frames must be a positive multiple of 4, got {frames}")
         if not period > 0:
@@ -76,7 +85,9 @@ class Viewer:
         self._own = visualizer is None
         self.vis = new_visualizer() if visualizer is None else visualizer
         proc = getattr(self.vis.window, "server_proc", None) if self._own else None
-        self._finalizer = weakref.finalize(self, stop_server, proc, self.vis.window.zmq_socket if self._own else None)
+        self._finalizer = weakref.finalize(
+            self, stop_server, proc, self.vis.window.zmq_socket if self._own else None
+        )
         try:
             for p in self.scene.static:
                 draw_part(self._call, self.vis["ground"], p)
@@ -130,7 +141,7 @@ class Viewer:
         aim_camera(self._call, self.vis, self.scene, direction, distance)
 
     def _add_view(self, view: View) -> str:
-        """Draw a view's parts in its folder (visible if it is the first view); no animation sent."""
+        """Draw a view's parts in its folder (visible if it is the first view); no animation."""
         if view.folder in self.views:
             raise OptionError(f"view {view.folder!r} is already shown")
         node = self.vis[view.folder]
@@ -144,16 +155,21 @@ class Viewer:
     def _check(self, result) -> None:
         mine, theirs = self.model.structure.nodes, result.model.structure.nodes
         if mine.shape != theirs.shape or not np.allclose(mine, theirs, rtol=0, atol=1e-12):
-            raise OptionError("the result belongs to another model or pose (build the Viewer with its model)")
+            raise OptionError(
+                "the result belongs to another model or pose (build the Viewer with its model)"
+            )
 
     def _factor(self, shape, amplitude, factor) -> float:
         return choose_factor(shape, self.scene.size, amplitude, factor)
 
-    def add_modes(self, modes, which=None, *, amplitude: float | None = None, factor: float | None = None) -> list[str]:
+    def add_modes(
+        self, modes, which=None, *, amplitude: float | None = None, factor: float | None = None
+    ) -> list[str]:
         """Add modes of a :class:`~pkm_pin.analysis.modal.Modes` result, one folder each.
 
         Args:
-            modes: the result of :func:`~pkm_pin.analysis.modal.compute_modes` on this viewer's model.
+            modes: the result of :func:`~pkm_pin.analysis.modal.compute_modes` on this viewer's
+                model.
             which: mode numbers (1 = lowest); default all of them.
             amplitude: largest nodal translation shown (m); default automatic.
             factor: the factor ``a`` itself (overrides ``amplitude``).
@@ -162,21 +178,44 @@ class Viewer:
             The folder names, e.g. ``["modes/mode 1 (56.23 Hz)"]``.
         """
         self._check(modes)
-        which = list(range(1, modes.count + 1)) if which is None else [int(k) for k in np.atleast_1d(which)]
+        which = (
+            list(range(1, modes.count + 1))
+            if which is None
+            else [int(k) for k in np.atleast_1d(which)]
+        )
         bad = [k for k in which if not 1 <= k <= modes.count]
         if bad:
-            raise OptionError(f"mode number(s) {bad} out of range: {modes.count} modes were computed (1..{modes.count})")
+            raise OptionError(
+                f"mode number(s) {bad} out of range: {modes.count} modes were computed "
+                f"(1..{modes.count})"
+            )
         out = []
         for k in which:
             shape = np.asarray(modes.nodal[k - 1], float)
             f = float(modes.frequencies_hz[k - 1])
-            out.append(self._add_view(View(mode_folder(k, f), "mode", shape, self._factor(shape, amplitude, factor),
-                                           number=k, frequency_hz=f)))
+            out.append(
+                self._add_view(
+                    View(
+                        mode_folder(k, f),
+                        "mode",
+                        shape,
+                        self._factor(shape, amplitude, factor),
+                        number=k,
+                        frequency_hz=f,
+                    )
+                )
+            )
         self._send_animation()
         return out
 
-    def add_deflection(self, deflection, *, amplitude: float | None = None, factor: float | None = None,
-                       name: str | None = None) -> str:
+    def add_deflection(
+        self,
+        deflection,
+        *,
+        amplitude: float | None = None,
+        factor: float | None = None,
+        name: str | None = None,
+    ) -> str:
         """Add a static deflection (:func:`~pkm_pin.analysis.statics.static_deflection`), magnified.
 
         It animates from the undeformed shape to ``factor * d`` and back; ``amplitude`` (m) sets
@@ -189,8 +228,15 @@ class Viewer:
         shape = np.asarray(deflection.nodal, float)
         frames = ", ".join(dict.fromkeys(f for f, _ in deflection.loads)) or "no load"
         folder = "static/" + (name or f"deflection at {frames}").replace("/", "_")
-        out = self._add_view(View(folder, "static", shape, self._factor(shape, amplitude, factor),
-                                  loads=tuple(deflection.loads)))
+        out = self._add_view(
+            View(
+                folder,
+                "static",
+                shape,
+                self._factor(shape, amplitude, factor),
+                loads=tuple(deflection.loads),
+            )
+        )
         self._send_animation()
         return out
 
@@ -213,7 +259,9 @@ class Viewer:
         for f, v in self.views.items():
             self._call(self.vis[f].set_property, "visible", v is target)
 
-    def set_amplitude(self, amplitude: float | None = None, *, view=None, factor: float | None = None) -> None:
+    def set_amplitude(
+        self, amplitude: float | None = None, *, view=None, factor: float | None = None
+    ) -> None:
         """Change the amplitude of one view (default: all) and re-send the animation.
 
         Args:
@@ -256,7 +304,7 @@ class Viewer:
 
 
 def _viewer_showing(result, kw: dict, add_keys, add) -> Viewer:
-    """A :class:`Viewer` of ``result.model`` after ``add(viewer, **options)`` (closed if that fails).
+    """A :class:`Viewer` of ``result.model`` after ``add(viewer, **options)`` (closed on failure).
 
     ``kw`` holds the :class:`Viewer` options and, under ``add_keys``, the options of ``add``.
     """
@@ -276,7 +324,9 @@ def show_modes(modes, which=None, **kw) -> Viewer:
     Keyword arguments go to :class:`Viewer` (meshes, mesh_opacity, period, frames) and to
     :meth:`Viewer.add_modes` (amplitude, factor).
     """
-    return _viewer_showing(modes, kw, ("amplitude", "factor"), lambda v, **o: v.add_modes(modes, which, **o))
+    return _viewer_showing(
+        modes, kw, ("amplitude", "factor"), lambda v, **o: v.add_modes(modes, which, **o)
+    )
 
 
 def show_deflection(deflection, **kw) -> Viewer:
@@ -285,8 +335,12 @@ def show_deflection(deflection, **kw) -> Viewer:
     Keyword arguments go to :class:`Viewer` and to :meth:`Viewer.add_deflection` (amplitude,
     factor, name).
     """
-    return _viewer_showing(deflection, kw, ("amplitude", "factor", "name"),
-                           lambda v, **o: v.add_deflection(deflection, **o))
+    return _viewer_showing(
+        deflection,
+        kw,
+        ("amplitude", "factor", "name"),
+        lambda v, **o: v.add_deflection(deflection, **o),
+    )
 
 
 def export_html(path, modes=None, which=None, deflection=None, **kw) -> Path:

@@ -37,7 +37,9 @@ def _rgba_int(rgba) -> tuple[int, float]:
     return (r << 16) | (g << 8) | b, float(c[3]) if c.size > 3 else 1.0
 
 
-def mesh_parts(structure, mesh_opacity: float = 0.5) -> tuple[list[Part], list[Part], list[np.ndarray]]:
+def mesh_parts(
+    structure, mesh_opacity: float = 0.5
+) -> tuple[list[Part], list[Part], list[np.ndarray]]:
     """Parts of the robot's visual meshes (none if it was loaded without geometry).
 
     Args:
@@ -57,7 +59,10 @@ def mesh_parts(structure, mesh_opacity: float = 0.5) -> tuple[list[Part], list[P
     for g in vm.geometryObjects:
         tri = geometry_triangles(g.geometry)
         if tri is None:
-            warnings.warn(f"viewer: geometry {g.name!r} ({type(g.geometry).__name__}) is not drawn")
+            warnings.warn(
+                f"viewer: geometry {g.name!r} ({type(g.geometry).__name__}) is not drawn",
+                stacklevel=2,
+            )
             continue
         bi = _body_index(lay, g, robot.model)
         if bi is None:
@@ -65,14 +70,27 @@ def mesh_parts(structure, mesh_opacity: float = 0.5) -> tuple[list[Part], list[P
         V, F = tri
         M = g.placement
         j = g.parentJoint
-        Vw = (structure.joint_R[j] @ (M.rotation @ V.T + M.translation[:, None])).T + structure.joint_t[j]
+        Vw = (
+            structure.joint_R[j] @ (M.rotation @ V.T + M.translation[:, None])
+        ).T + structure.joint_t[j]
         points.append(Vw)
         color, opacity = _rgba_int(g.meshColor)
         opacity = min(opacity, mesh_opacity)
         name = f"visuals/{g.name}"
         if lay.bodies[bi].kind == "ground":
-            static.append(Part(name, "mesh", "static", np.eye(3), np.zeros(3),
-                               vertices=Vw, faces=F, color=color, opacity=opacity))
+            static.append(
+                Part(
+                    name,
+                    "mesh",
+                    "static",
+                    np.eye(3),
+                    np.zeros(3),
+                    vertices=Vw,
+                    faces=F,
+                    color=color,
+                    opacity=opacity,
+                )
+            )
         else:
             moving += cut_per_node(name, Vw, F, structure, bi, color=color, opacity=opacity)
     return static, moving, points

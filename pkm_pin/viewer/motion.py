@@ -50,7 +50,11 @@ def part_motion(part: Part, structure, shape: np.ndarray, s: np.ndarray):
     s = np.asarray(s, float).reshape(-1)
     if part.motion == "static":
         F = s.size
-        return np.tile(part.rest_t, (F, 1)), np.tile(_quat(Rotation.from_matrix(part.rest_R[None])), (F, 1)), None
+        return (
+            np.tile(part.rest_t, (F, 1)),
+            np.tile(_quat(Rotation.from_matrix(part.rest_R[None])), (F, 1)),
+            None,
+        )
     nodes = structure.nodes
     if part.motion == "node":
         k = part.node

@@ -39,5 +39,5 @@ class Part:
     element: int = -1
     vertices: np.ndarray | None = None
     faces: np.ndarray | None = None
-    color: int = 0xcccccc
+    color: int = 0xCCCCCC
     opacity: float = 1.0

@@ -55,9 +55,13 @@ def start_server(timeout: float = 30.0):
     Raises:
         ViewerError: the server did not print its addresses.
     """
-    proc = subprocess.Popen([sys.executable, "-u", "-c", _SERVER, str(os.getpid())],
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-u", "-c", _SERVER, str(os.getpid())],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     urls = {}
     try:
         for _ in range(2000):
@@ -90,7 +94,7 @@ def stop_server(proc, socket=None) -> None:
 
 
 def new_visualizer():
-    """A ``meshcat.Visualizer`` on a fresh 127.0.0.1 server (its process at ``.window.server_proc``)."""
+    """A ``meshcat.Visualizer`` on a fresh 127.0.0.1 server (process: ``.window.server_proc``)."""
     import warnings
 
     import zmq
@@ -109,13 +113,17 @@ def new_visualizer():
         raise
     window.server_proc = proc
     window.web_url = web_url
-    for opt, val in ((zmq.RCVTIMEO, int(TIMEOUT * 1000)), (zmq.SNDTIMEO, int(TIMEOUT * 1000)), (zmq.LINGER, 0)):
+    for opt, val in (
+        (zmq.RCVTIMEO, int(TIMEOUT * 1000)),
+        (zmq.SNDTIMEO, int(TIMEOUT * 1000)),
+        (zmq.LINGER, 0),
+    ):
         window.zmq_socket.setsockopt(opt, val)
     return meshcat.Visualizer(window=window)
 
 
 def call(fn, *args):
-    """``fn(*args)``, one meshcat command; a server that does not answer raises :class:`ViewerError`."""
+    """``fn(*args)``, one meshcat command; a server that does not answer: :class:`ViewerError`."""
     import zmq
 
     try:

@@ -17,8 +17,14 @@ import numpy as np
 from pkm_pin.geometry import orthonormal_frame
 from pkm_pin.viewer.part import Part
 
-COLORS = {"beam": 0x2f6fd0, "node": 0xf5c518, "com": 0xe8590c, "ground": 0x3a3a3a,
-          "arm": 0x7a7a7a, "reference": 0xb8b8b8}
+COLORS = {
+    "beam": 0x2F6FD0,
+    "node": 0xF5C518,
+    "com": 0xE8590C,
+    "ground": 0x3A3A3A,
+    "arm": 0x7A7A7A,
+    "reference": 0xB8B8B8,
+}
 #: opacity of the undeformed reference skeleton
 REFERENCE_OPACITY = 0.35
 
@@ -43,7 +49,16 @@ def _section_part_size(section, length):
 
 def _reference(name: str, shape: str, rest_R, rest_t, size) -> Part:
     """The faint undeformed copy of a skeleton part."""
-    return Part(name, shape, "static", rest_R, rest_t, size, color=COLORS["reference"], opacity=REFERENCE_OPACITY)
+    return Part(
+        name,
+        shape,
+        "static",
+        rest_R,
+        rest_t,
+        size,
+        color=COLORS["reference"],
+        opacity=REFERENCE_OPACITY,
+    )
 
 
 def _beams(structure, sk) -> None:
@@ -54,8 +69,18 @@ def _beams(structure, sk) -> None:
         R0 = structure.el_R[e]
         rest_R = np.column_stack([-R0[:, 1], R0[:, 0], R0[:, 2]])  # local +Y along the beam
         c = 0.5 * (nodes[a] + nodes[b])
-        sk["moving"].append(Part(f"skeleton/beams/{e}", shape, "beam", rest_R, c, size, element=e,
-                                 color=COLORS["beam"]))
+        sk["moving"].append(
+            Part(
+                f"skeleton/beams/{e}",
+                shape,
+                "beam",
+                rest_R,
+                c,
+                size,
+                element=e,
+                color=COLORS["beam"],
+            )
+        )
         sk["reference"].append(_reference(f"beams/{e}", shape, rest_R, c, size))
 
 
@@ -66,13 +91,23 @@ def _nodes(structure, sk, d_ref: float) -> None:
         at = (np.eye(3), nodes[k].copy())
         if body.kind == "flexible":
             r = 0.54 * body.spec.section.outer_size  # bulges out of the tube
-            sk["moving"].append(Part(f"skeleton/nodes/{k}", "sphere", "node", *at, (r,), node=k, color=COLORS["node"]))
+            sk["moving"].append(
+                Part(
+                    f"skeleton/nodes/{k}", "sphere", "node", *at, (r,), node=k, color=COLORS["node"]
+                )
+            )
         elif body.kind == "rigid":
             h = 1.2 * d_ref
-            sk["moving"].append(Part(f"skeleton/com/{k}", "box", "node", *at, (h, h, h), node=k, color=COLORS["com"]))
+            sk["moving"].append(
+                Part(
+                    f"skeleton/com/{k}", "box", "node", *at, (h, h, h), node=k, color=COLORS["com"]
+                )
+            )
         else:
             h = 1.0 * d_ref
-            sk["static"].append(Part(f"skeleton/clamp/{k}", "box", "static", *at, (h, h, h), color=COLORS["ground"]))
+            sk["static"].append(
+                Part(f"skeleton/clamp/{k}", "box", "static", *at, (h, h, h), color=COLORS["ground"])
+            )
 
 
 def _arms(structure, sk, d_ref: float) -> None:
@@ -92,9 +127,13 @@ def _arms(structure, sk, d_ref: float) -> None:
             size = (L, 0.3 * d_ref)
             name = f"skeleton/arms/{len(seen) - 1}"
             if lay.bodies[lay.node_body[n]].kind == "ground":
-                sk["static"].append(Part(name, "cylinder", "static", R, mid, size, color=COLORS["ground"]))
+                sk["static"].append(
+                    Part(name, "cylinder", "static", R, mid, size, color=COLORS["ground"])
+                )
             else:
-                sk["moving"].append(Part(name, "cylinder", "node", R, mid, size, node=n, color=COLORS["arm"]))
+                sk["moving"].append(
+                    Part(name, "cylinder", "node", R, mid, size, node=n, color=COLORS["arm"])
+                )
             sk["reference"].append(_reference(f"arms/{len(seen) - 1}", "cylinder", R, mid, size))
 
 

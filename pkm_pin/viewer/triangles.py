@@ -16,8 +16,12 @@ N_AROUND = 32
 def _rings(radius_of, z_of, n_around):
     """Vertices and faces of a surface of revolution about z through ``len(z_of)`` rings."""
     a = 2 * np.pi * np.arange(n_around) / n_around
-    V = np.concatenate([np.column_stack([r * np.cos(a), r * np.sin(a), np.full(n_around, z)])
-                        for r, z in zip(radius_of, z_of)])
+    V = np.concatenate(
+        [
+            np.column_stack([r * np.cos(a), r * np.sin(a), np.full(n_around, z)])
+            for r, z in zip(radius_of, z_of)
+        ]
+    )
     F = []
     for i in range(len(z_of) - 1):
         for j in range(n_around):
@@ -32,7 +36,9 @@ def _capped(V, F, n_around, z_bottom, z_top):
     bottom, top = n, n + 1
     fans = [(bottom, (j + 1) % n_around, j) for j in range(n_around)]
     fans += [(top, n - n_around + j, n - n_around + (j + 1) % n_around) for j in range(n_around)]
-    return np.vstack([V, [(0.0, 0.0, z_bottom), (0.0, 0.0, z_top)]]), np.vstack([F.reshape(-1, 3), fans])
+    return np.vstack([V, [(0.0, 0.0, z_bottom), (0.0, 0.0, z_top)]]), np.vstack(
+        [F.reshape(-1, 3), fans]
+    )
 
 
 def _revolved(radius_of, z_of, z_bottom, z_top, n_around=N_AROUND):
@@ -49,8 +55,23 @@ def _sphere(radius, n=24):
 def _box(half):
     hx, hy, hz = half
     V = np.array([(x, y, z) for x in (-hx, hx) for y in (-hy, hy) for z in (-hz, hz)], float)
-    F = np.array([(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
-                  (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)], int)
+    F = np.array(
+        [
+            (0, 1, 3),
+            (0, 3, 2),
+            (4, 6, 7),
+            (4, 7, 5),
+            (0, 4, 5),
+            (0, 5, 1),
+            (2, 3, 7),
+            (2, 7, 6),
+            (0, 2, 6),
+            (0, 6, 4),
+            (1, 5, 7),
+            (1, 7, 3),
+        ],
+        int,
+    )
     return V, F
 
 
