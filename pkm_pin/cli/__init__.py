@@ -14,7 +14,7 @@ Examples::
 Results go to stdout (a table, or one JSON document with ``--json``); notes and errors go to
 stderr. Every :class:`~pkm_pin.errors.PkmPinError` and every usage error exits with status 2.
 Command groups: :mod:`~pkm_pin.cli.elastic` (modes, static, compliance, robots),
-:mod:`~pkm_pin.cli.pkm` (ik, map), :mod:`~pkm_pin.cli.animate` (animate); shared options and
+:mod:`~pkm_pin.cli.pkm` (ik, map), :mod:`~pkm_pin.cli.dynamics` (dynamics, frf), :mod:`~pkm_pin.cli.animate` (animate); shared options and
 output: :mod:`~pkm_pin.cli.options`.
 """
 
@@ -24,7 +24,7 @@ import argparse
 import sys
 
 from pkm_pin._version import __version__
-from pkm_pin.cli import animate, elastic, pkm
+from pkm_pin.cli import animate, dynamics, elastic, pkm
 from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, join_negative_vectors, model_options
 from pkm_pin.errors import PkmPinError
 
@@ -45,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     add = adder(sub, model_options())
     elastic.register(sub, add)
     pkm.register(sub, add)
+    dynamics.register(sub, add)
     animate.register(sub, add)
     return parser
 

@@ -28,6 +28,7 @@ from pkm_pin.cli.options import (
     load_model,
     wrench,
 )
+from pkm_pin.errors import OptionError
 from pkm_pin.robot.registry import available_robots
 
 
@@ -56,10 +57,14 @@ def register(sub, add) -> None:
     p.add_argument("--frame", required=True, help="pinocchio frame name (e.g. tool0)")
     p.add_argument(
         "--wrench",
-        required=True,
         type=wrench,
         metavar='"Fx Fy Fz Cx Cy Cz"',
         help="force (N) and couple (N m) at the frame origin, world axes",
+    )
+    p.add_argument(
+        "--gravity",
+        action="store_true",
+        help="add the self-weight (gravity -9.81 m/s^2 along z; consistent beam loads)",
     )
     p = add(
         "compliance",
@@ -99,12 +104,17 @@ def cmd_modes(args: argparse.Namespace) -> int:
 
 def cmd_static(args: argparse.Namespace) -> int:
     """``pkm-pin static``: deflection of a frame under a wrench applied at that frame."""
+    if args.wrench is None and not args.gravity:
+        raise OptionError("static needs --wrench, --gravity or both")
     model, info = load_model(args)
-    d = static_deflection(model, [(args.frame, args.wrench)])
+    w = [0.0] * 6 if args.wrench is None else list(args.wrench)
+    loads = [] if args.wrench is None else [(args.frame, args.wrench)]
+    d = static_deflection(model, loads, gravity=args.gravity)
     u = [float(v) for v in d.displacement(args.frame)]
     info.update(
         frame=args.frame,
-        wrench=list(args.wrench),
+        wrench=w,
+        gravity=bool(args.gravity),
         displacement=u,
         energy_j=float(d.energy()),
         units={
@@ -114,11 +124,11 @@ def cmd_static(args: argparse.Namespace) -> int:
             "energy_j": "J",
         },
     )
-    w = args.wrench
     lines = [
         header(info),
         f"wrench at {args.frame} (world axes): F = [{' '.join(f'{v:g}' for v in w[:3])}] N,"
-        f" C = [{' '.join(f'{v:g}' for v in w[3:])}] N m",
+        f" C = [{' '.join(f'{v:g}' for v in w[3:])}] N m"
+        + (", plus the self-weight" if args.gravity else ""),
         f"displacement of {args.frame} (world axes):",
     ]
     lines += [f"  {n}  {v:+.6e} {unit}" for n, v, unit in zip(DISP, u, DISP_UNITS)]

@@ -7,14 +7,17 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
 import sys
+from pathlib import Path
 import textwrap
 
 from pkm_pin.elastic.assembly import MASS_MODELS
 from pkm_pin.elastic.condensation import CONDENSATIONS
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.elastic.model import ElasticModel, build_model
+from pkm_pin.errors import OptionError
 from pkm_pin.robot.loading import load_robot
 from pkm_pin.spec.defaults import default_spec
 from pkm_pin.spec.resolve import shipped_spec_path
@@ -173,8 +176,8 @@ def adder(sub, common):
     return add
 
 
-def load_model(args: argparse.Namespace, geometry: bool = False) -> tuple[ElasticModel, dict]:
-    """Load the robot and spec of ``args`` and build the model; also the common JSON fields.
+def load_layout(args: argparse.Namespace, geometry: bool = False):
+    """The robot, spec and layout of ``args`` (``robot``, ``spec``); notes on stderr.
 
     ``geometry=True`` loads the visual meshes even with a spec (the viewer draws them).
     """
@@ -193,9 +196,13 @@ def load_model(args: argparse.Namespace, geometry: bool = False) -> tuple[Elasti
     else:
         spec = load_spec(args.spec)
         robot = load_robot(args.robot, geometry=geometry)
-    model = build_model(
-        build_layout(robot, spec), args.q, mass=args.mass, condensation=args.condensation
-    )
+    return robot, spec, build_layout(robot, spec)
+
+
+def load_model(args: argparse.Namespace, geometry: bool = False) -> tuple[ElasticModel, dict]:
+    """Load the robot and spec of ``args`` and build the model; also the common JSON fields."""
+    robot, spec, layout = load_layout(args, geometry)
+    model = build_model(layout, args.q, mass=args.mass, condensation=args.condensation)
     info = {
         "robot": robot.name,
         "q": [float(v) for v in model.q],
@@ -205,6 +212,26 @@ def load_model(args: argparse.Namespace, geometry: bool = False) -> tuple[Elasti
         "spec": spec.source,
     }
     return model, info
+
+
+def output_path(text: str | None, suffixes: tuple[str, ...], what: str):
+    """An output path checked before the work starts: its folder exists and is writable and
+    its extension is one of ``suffixes``; None passes through.
+
+    Raises:
+        OptionError: Naming the path and what is wrong.
+    """
+    if text is None:
+        return None
+    path = Path(text).expanduser()
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.suffix.lower() not in suffixes:
+        raise OptionError(f"{what} {text!r}: the file must end in {' or '.join(suffixes)}")
+    if not folder.is_dir():
+        raise OptionError(f"{what} {text!r}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise OptionError(f"{what} {text!r}: folder {str(folder)!r} is not writable")
+    return path
 
 
 def header(info: dict) -> str:
