@@ -7,7 +7,10 @@ Two levels of API:
 * objects: :func:`load_robot` -> :func:`build_layout` (once per robot and spec) ->
   :func:`build_model` (per pose) -> :func:`compute_modes`, :func:`static_deflection`,
   :func:`cartesian_compliance`; for PKMs :func:`solve_ik` / :func:`solve_dk` and
-  :func:`frequency_map`; the meshcat viewer is :class:`pkm_pin.viewer.Viewer`.
+  :func:`frequency_map`; motions: :func:`quintic` / :func:`quintic_task` / :func:`load_csv`
+  (a :class:`Trajectory`) -> :func:`inverse_dynamics` (rigid) and :func:`elastic_response`
+  (a :class:`Response`: deviation, torques rigid vs elastic); the meshcat viewer is
+  :class:`pkm_pin.viewer.Viewer`.
 
 The subpackages follow the data flow (``docs/architecture.md``): :mod:`~pkm_pin.robot` ->
 :mod:`~pkm_pin.kinematics` / :mod:`~pkm_pin.spec` -> :mod:`~pkm_pin.elastic` ->
@@ -22,7 +25,9 @@ The subpackages follow the data flow (``docs/architecture.md``): :mod:`~pkm_pin.
 from __future__ import annotations
 
 from pkm_pin._version import __version__
+from pkm_pin.analysis.dynamics import DynamicsOptions, elastic_response
 from pkm_pin.analysis.modal import Modes, compute_modes
+from pkm_pin.analysis.response import Response
 from pkm_pin.analysis.statics import Deflection, static_deflection
 from pkm_pin.analysis.statics import compliance as cartesian_compliance
 from pkm_pin.analysis.sweep import frequency_map
@@ -42,7 +47,9 @@ from pkm_pin.errors import (
     UrdfError,
     ViewerError,
 )
+from pkm_pin.kinematics.rigid_dynamics import RigidDynamics, inverse_dynamics
 from pkm_pin.kinematics.solver import solve_dk, solve_ik
+from pkm_pin.kinematics.trajectory import Trajectory, load_csv, quintic, quintic_task
 from pkm_pin.robot.loading import Robot, load_robot
 from pkm_pin.robot.registry import available_robots
 from pkm_pin.spec.defaults import default_spec
@@ -58,6 +65,7 @@ __all__ = [
     "MATERIALS",
     "Circle",
     "Deflection",
+    "DynamicsOptions",
     "ElasticModel",
     "ElasticSpec",
     "FrequencyMap",
@@ -76,9 +84,12 @@ __all__ = [
     "PointMass",
     "RectTube",
     "Rectangle",
+    "Response",
+    "RigidDynamics",
     "Robot",
     "RobotFileError",
     "SpecError",
+    "Trajectory",
     "Tube",
     "UnknownNameError",
     "UrdfError",
@@ -92,10 +103,15 @@ __all__ = [
     "default_spec",
     "deflection",
     "elastic_model",
+    "elastic_response",
     "frequency_map",
+    "inverse_dynamics",
+    "load_csv",
     "load_robot",
     "load_spec",
     "modes",
+    "quintic",
+    "quintic_task",
     "resolve_spec",
     "solve_dk",
     "solve_ik",

@@ -15,7 +15,6 @@ that ``pkm-pin animate ROBOT --motion motion.json`` can replay it in the viewer.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import warnings
 
@@ -42,37 +41,71 @@ PLOT = (".png",)
 
 def register(sub, add) -> None:
     """Add the ``dynamics`` and ``frf`` sub-commands (``add``: the model-options helper)."""
-    p = add("dynamics", cmd_dynamics,
-            "rigid vs elastic dynamics along a motion: the frame's deviation from its rigid "
-            "motion, actuator torques rigid vs elastic, residual vibration and settling time")
+    p = add(
+        "dynamics",
+        cmd_dynamics,
+        "rigid vs elastic dynamics along a motion: the frame's deviation from its rigid "
+        "motion, actuator torques rigid vs elastic, residual vibration and settling time",
+    )
     src = p.add_argument_group("motion (one of)")
-    src.add_argument("--from", dest="q_from", type=numbers, metavar='"Q1 ..."',
-                     help="start configuration (rad, m) of a joint-space quintic")
-    src.add_argument("--to", dest="q_to", type=numbers, metavar='"Q1 ..."',
-                     help="end configuration of the joint-space quintic")
-    src.add_argument("--from-pose", type=numbers, metavar='"X1 ..."',
-                     help="start task pose (m, rad) of a task-space quintic (PKMs, IKP)")
+    src.add_argument(
+        "--from",
+        dest="q_from",
+        type=numbers,
+        metavar='"Q1 ..."',
+        help="start configuration (rad, m) of a joint-space quintic",
+    )
+    src.add_argument(
+        "--to",
+        dest="q_to",
+        type=numbers,
+        metavar='"Q1 ..."',
+        help="end configuration of the joint-space quintic",
+    )
+    src.add_argument(
+        "--from-pose",
+        type=numbers,
+        metavar='"X1 ..."',
+        help="start task pose (m, rad) of a task-space quintic (PKMs, IKP)",
+    )
     src.add_argument("--to-pose", type=numbers, metavar='"X1 ..."', help="end task pose")
-    src.add_argument("--trajectory", metavar="CSV",
-                     help="samples: t, then the nq joint values (PKMs: t, then the task values)")
+    src.add_argument(
+        "--trajectory",
+        metavar="CSV",
+        help="samples: t, then the nq joint values (PKMs: t, then the task values)",
+    )
     p.add_argument("--duration", type=positive(), default=0.6, help="motion time (s)")
     p.add_argument("--settle", type=float, default=0.4, help="rest time after the motion (s)")
     p.add_argument("--dt", type=positive(), default=1e-3, help="time step (s, default %(default)s)")
     p.add_argument("--frame", required=True, help="frame whose deviation is reported (tool0)")
     p.add_argument("--damping", type=float, default=0.02, help="modal damping ratio (default 0.02)")
-    p.add_argument("--rayleigh", type=numbers, metavar='"ALPHA BETA"',
-                   help="Rayleigh damping C = alpha M + beta K instead of modal")
+    p.add_argument(
+        "--rayleigh",
+        type=numbers,
+        metavar='"ALPHA BETA"',
+        help="Rayleigh damping C = alpha M + beta K instead of modal",
+    )
     p.add_argument("--no-gravity", action="store_true", help="leave gravity out")
     p.add_argument("--quasi-static", action="store_true", help="no elastic inertia (K u = f)")
-    p.add_argument("--band", type=float, default=0.05,
-                   help="settling band, relative to the peak deviation (default 0.05)")
-    p.add_argument("--plot", metavar="PNG",
-                   help="deviation vs time there; torques and tool path beside it (_torques, _path)")
+    p.add_argument(
+        "--band",
+        type=float,
+        default=0.05,
+        help="settling band, relative to the peak deviation (default 0.05)",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="PNG",
+        help="deviation vs time there; torques and tool path beside it (_torques, _path)",
+    )
     p.add_argument("--csv", metavar="CSV", help="write the time series there")
-    p = add("frf", cmd_frf,
-            "frequency response (receptance) between a wrench component at one frame and a "
-            "displacement component at another, from the modes with modal damping and the "
-            "static correction of the truncated modes (H(0) = the static compliance)")
+    p = add(
+        "frf",
+        cmd_frf,
+        "frequency response (receptance) between a wrench component at one frame and a "
+        "displacement component at another, from the modes with modal damping and the "
+        "static correction of the truncated modes (H(0) = the static compliance)",
+    )
     p.add_argument("--frame", required=True, help="frame where the wrench is applied (input)")
     p.add_argument("--output-frame", help="frame whose displacement is measured (default --frame)")
     p.add_argument("--input", default="Fz", help="Fx Fy Fz Cx Cy Cz (default Fz)")
@@ -84,9 +117,26 @@ def register(sub, add) -> None:
 
 def motion_request(args) -> dict:
     """The JSON-ready description of a dynamics run (what ``animate --motion`` replays)."""
-    keys = ("robot", "spec", "q_from", "q_to", "from_pose", "to_pose", "trajectory", "duration",
-            "settle", "dt", "frame", "damping", "rayleigh", "no_gravity", "quasi_static", "band",
-            "mass", "condensation")
+    keys = (
+        "robot",
+        "spec",
+        "q_from",
+        "q_to",
+        "from_pose",
+        "to_pose",
+        "trajectory",
+        "duration",
+        "settle",
+        "dt",
+        "frame",
+        "damping",
+        "rayleigh",
+        "no_gravity",
+        "quasi_static",
+        "band",
+        "mass",
+        "condensation",
+    )
     return {k: getattr(args, k, None) for k in keys}
 
 
@@ -95,8 +145,10 @@ def _trajectory(robot, a):
     task = a.from_pose is not None or a.to_pose is not None
     given = sum([joint, task, a.trajectory is not None])
     if given != 1:
-        raise OptionError("give one motion: --from/--to (joint space), --from-pose/--to-pose "
-                          "(task space, PKMs) or --trajectory CSV")
+        raise OptionError(
+            "give one motion: --from/--to (joint space), --from-pose/--to-pose "
+            "(task space, PKMs) or --trajectory CSV"
+        )
     if a.trajectory is not None:
         return load_csv(robot, a.trajectory, dt=a.dt)
     if joint:
@@ -116,14 +168,20 @@ def run_motion(args, geometry: bool = False):
     if getattr(args, "rayleigh", None) is not None and len(args.rayleigh) != 2:
         raise OptionError("--rayleigh takes two numbers: alpha (1/s) and beta (s)")
     options = DynamicsOptions(
-        damping=args.damping, rayleigh=args.rayleigh, gravity=not args.no_gravity,
-        quasi_static=args.quasi_static, mass=args.mass, condensation=args.condensation,
-        band=args.band)
+        damping=args.damping,
+        rayleigh=args.rayleigh,
+        gravity=not args.no_gravity,
+        quasi_static=args.quasi_static,
+        mass=args.mass,
+        condensation=args.condensation,
+        band=args.band,
+    )
     traj = _trajectory(robot, args)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        resp = elastic_response(layout, traj, frame=args.frame, options=options,
-                                progress=_progress(traj.t.size))
+        resp = elastic_response(
+            layout, traj, frame=args.frame, options=options, progress=_progress(traj.t.size)
+        )
     for w in caught:
         print(f"{PROG}: warning: {w.message}", file=sys.stderr)
     return layout, traj, resp
@@ -134,8 +192,14 @@ def _progress(n):
         from tqdm import tqdm
     except ImportError:  # progress bars are optional
         return None
-    bar = tqdm(total=n, desc="dynamics", unit="step", file=sys.stderr, leave=False,
-               disable=not sys.stderr.isatty())
+    bar = tqdm(
+        total=n,
+        desc="dynamics",
+        unit="step",
+        file=sys.stderr,
+        leave=False,
+        disable=not sys.stderr.isatty(),
+    )
     return lambda k, total: bar.update(1) if k < total else bar.close()
 
 
@@ -150,20 +214,29 @@ def cmd_dynamics(args) -> int:
     if plot is not None:
         from pkm_pin.analysis.plots import plot_deviation, plot_tool_path, plot_torques
 
-        for fn, suffix in ((plot_deviation, ""), (plot_torques, "_torques"),
-                           (plot_tool_path, "_path")):
+        for fn, suffix in (
+            (plot_deviation, ""),
+            (plot_torques, "_torques"),
+            (plot_tool_path, "_path"),
+        ):
             path = plot.with_name(plot.stem + suffix + plot.suffix)
             fn(r, path)
             written.append(str(path))
-    data = {"request": motion_request(args), "robot": layout.robot.name,
-            "spec": layout.spec.source, "n_samples": int(traj.t.size), **r.to_dict(),
-            "files": written}
+    data = {
+        "request": motion_request(args),
+        "robot": layout.robot.name,
+        "spec": layout.spec.source,
+        "n_samples": int(traj.t.size),
+        **r.to_dict(),
+        "files": written,
+    }
     d = r.to_dict(series=False)
     fmt = lambda v, unit: "-" if v is None else f"{v:.4g} {unit}"  # noqa: E731
     lines = [
         f"robot {layout.robot.name}: {traj.t.size} samples, dt {traj.dt:g} s, motion "
         f"{r.t_stop:g} s + settle {r.t[-1] - r.t_stop:g} s; deviation of {args.frame}",
-        f"  peak deviation {fmt(d['peak_deviation_m'], 'm')} (RMS {fmt(d['rms_deviation_m'], 'm')}),"
+        f"  peak deviation {fmt(d['peak_deviation_m'], 'm')} "
+        f"(RMS {fmt(d['rms_deviation_m'], 'm')}),"
         f" peak rotation {fmt(d['peak_rotation_rad'], 'rad')}",
         f"  static sag at the end {np.linalg.norm(r.static_deviation[:3]):.4g} m; residual "
         f"vibration {fmt(d['residual_amplitude_m'], 'm')}; settling time "
@@ -182,8 +255,15 @@ def cmd_frf(args) -> int:
 
     plot = output_path(args.plot, PLOT, "--plot")
     model, info = load_model(args)
-    h = frf(model, input_frame=args.frame, output_frame=args.output_frame, input=args.input,
-            output=args.output, damping=args.damping, count=args.count)
+    h = frf(
+        model,
+        input_frame=args.frame,
+        output_frame=args.output_frame,
+        input=args.input,
+        output=args.output,
+        damping=args.damping,
+        count=args.count,
+    )
     if plot is not None:
         from pkm_pin.analysis.plots import plot_frf
 
@@ -192,9 +272,13 @@ def cmd_frf(args) -> int:
     info["plot"] = None if plot is None else str(plot)
     d = h.to_dict()
     mag = np.asarray(d.get("magnitude", []), float)
-    text = "\n".join([
-        f"robot {info['robot']}: receptance {args.output} at "
-        f"{args.output_frame or args.frame} / {args.input} at {args.frame}, zeta {args.damping}",
-        f"  {mag.size} frequencies; largest |H| {mag.max() if mag.size else float('nan'):.4g}",
-        *([f"  plot: {plot}"] if plot else [])])
+    text = "\n".join(
+        [
+            f"robot {info['robot']}: receptance {args.output} at "
+            f"{args.output_frame or args.frame} / {args.input} at {args.frame}, "
+            f"zeta {args.damping}",
+            f"  {mag.size} frequencies; largest |H| {mag.max() if mag.size else float('nan'):.4g}",
+            *([f"  plot: {plot}"] if plot else []),
+        ]
+    )
     return emit(args, info, text)
