@@ -32,7 +32,7 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.modal import Modes, compute_modes
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import MechanismError, OptionError
-from pkm_pin.linalg import zero_stiffness
+from pkm_pin.linalg import stiffness_null_space, zero_stiffness
 from pkm_pin.options import check_choice, check_count
 
 __all__ = ["FRF", "INPUTS", "OUTPUTS", "cross_compliance", "default_frequencies", "frf"]
@@ -113,19 +113,29 @@ class FRF:
         imaginary parts of every entry."""
         h = self.receptance
         out = {
-            "input_frame": self.input_frame, "output_frame": self.output_frame,
-            "input": self.input, "output": self.output, "unit": self.unit,
-            "damping": self.damping, "modes_used": self.modes_used,
+            "input_frame": self.input_frame,
+            "output_frame": self.output_frame,
+            "input": self.input,
+            "output": self.output,
+            "unit": self.unit,
+            "damping": self.damping,
+            "modes_used": self.modes_used,
             "natural_frequencies_hz": self.natural_frequencies_hz.tolist(),
-            "static": float(self.static_compliance[OUTPUTS.index(self.output),
-                                                   INPUTS.index(self.input)]),
+            "static": float(
+                self.static_compliance[OUTPUTS.index(self.output), INPUTS.index(self.input)]
+            ),
             "frequencies_hz": self.frequencies_hz.tolist(),
-            "magnitude": np.abs(h).tolist(), "phase_deg": np.degrees(np.angle(h)).tolist(),
-            "real": h.real.tolist(), "imag": h.imag.tolist(),
+            "magnitude": np.abs(h).tolist(),
+            "phase_deg": np.degrees(np.angle(h)).tolist(),
+            "real": h.real.tolist(),
+            "imag": h.imag.tolist(),
         }
         if full:
-            out.update(H_real=self.H.real.tolist(), H_imag=self.H.imag.tolist(),
-                       static_compliance=self.static_compliance.tolist())
+            out.update(
+                H_real=self.H.real.tolist(),
+                H_imag=self.H.imag.tolist(),
+                static_compliance=self.static_compliance.tolist(),
+            )
         return out
 
 
@@ -139,14 +149,20 @@ def _factor(model: ElasticModel):
     except np.linalg.LinAlgError:
         ok = False
     if not ok:
-        raise MechanismError("the structure is a mechanism at this pose (K is singular): its "
-                             "receptance is unbounded; lock or stiffen a joint")
+        _, null = stiffness_null_space(K)
+        raise MechanismError(
+            f"the structure is a mechanism at this pose ({null.shape[1]} "
+            "zero-stiffness mode(s)): its receptance is unbounded; lock or "
+            "stiffen a joint",
+            model.expand(null),
+        )
     return cf
 
 
 @limited_blas
-def cross_compliance(model: ElasticModel, input_frame: str, output_frame: str | None = None
-                     ) -> np.ndarray:
+def cross_compliance(
+    model: ElasticModel, input_frame: str, output_frame: str | None = None
+) -> np.ndarray:
     """6x6 static cross compliance: displacement of ``output_frame`` per unit wrench at
     ``input_frame``.
 
@@ -179,8 +195,11 @@ def cross_compliance(model: ElasticModel, input_frame: str, output_frame: str | 
 def default_frequencies(natural_hz, points: int = DEFAULT_POINTS) -> np.ndarray:
     """(points,) log-spaced grid from ``LOW_RATIO f_1`` to ``HIGH_RATIO f_max`` (Hz)."""
     f = np.asarray(natural_hz, float)
-    return np.logspace(np.log10(LOW_RATIO * f.min()), np.log10(HIGH_RATIO * f.max()),
-                       check_count("points", points, 2))
+    return np.logspace(
+        np.log10(LOW_RATIO * f.min()),
+        np.log10(HIGH_RATIO * f.max()),
+        check_count("points", points, 2),
+    )
 
 
 def _grid(frequencies_hz, natural_hz) -> np.ndarray:
@@ -188,8 +207,10 @@ def _grid(frequencies_hz, natural_hz) -> np.ndarray:
         return default_frequencies(natural_hz)
     f = np.array(frequencies_hz, float, ndmin=1)
     if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or f.min() < 0:
-        raise OptionError("frequencies_hz must be a non-empty 1-D array of finite frequencies "
-                          f">= 0 Hz, got shape {f.shape}")
+        raise OptionError(
+            "frequencies_hz must be a non-empty 1-D array of finite frequencies "
+            f">= 0 Hz, got shape {f.shape}"
+        )
     return f
 
 
@@ -199,16 +220,27 @@ def _modes(model: ElasticModel, modes: Modes | None, count: int) -> Modes:
     elif modes.model is not model:
         raise OptionError("modes were computed on another model: pass the model's own modes")
     if modes.n_zero:
-        raise MechanismError(f"the structure is a mechanism at this pose ({modes.n_zero} zero "
-                             "mode(s)): its receptance is unbounded; lock or stiffen a joint",
-                             model.expand(modes.shapes[:, : modes.n_zero]))
+        raise MechanismError(
+            f"the structure is a mechanism at this pose ({modes.n_zero} zero "
+            "mode(s)): its receptance is unbounded; lock or stiffen a joint",
+            model.expand(modes.shapes[:, : modes.n_zero]),
+        )
     return modes
 
 
 @limited_blas
-def frf(model: ElasticModel, *, input_frame: str, output_frame: str | None = None,
-        input: str = "Fz", output: str = "uz", frequencies_hz=None, damping: float = 0.02,
-        count: int = 20, modes: Modes | None = None) -> FRF:
+def frf(
+    model: ElasticModel,
+    *,
+    input_frame: str,
+    output_frame: str | None = None,
+    input: str = "Fz",
+    output: str = "uz",
+    frequencies_hz=None,
+    damping: float = 0.02,
+    count: int = 20,
+    modes: Modes | None = None,
+) -> FRF:
     """Receptance between a wrench at ``input_frame`` and the displacement of
     ``output_frame`` (module doc: modal sum with damping plus the static correction).
 
@@ -247,8 +279,9 @@ def frf(model: ElasticModel, *, input_frame: str, output_frame: str | None = Non
     w = 2 * np.pi * f[:, None]  # (m, 1) rad/s
     damp = 2j * damping * wi * w
     g = (w**2 - damp) / (wi**2 * (wi**2 - w**2 + damp))  # 1/D_i - 1/w_i^2, (m, k)
-    residues = np.einsum("ko,ki->koi", modes.frame_shape(output_frame),
-                         modes.frame_shape(input_frame))
+    residues = np.einsum(
+        "ko,ki->koi", modes.frame_shape(output_frame), modes.frame_shape(input_frame)
+    )
     H = C[None] + np.einsum("mk,koi->moi", g, residues)
     nat = np.array(modes.frequencies_hz)
     for a in (f, H, nat, C):

@@ -1,4 +1,5 @@
-"""Plots a person would rather look at than read: frequency maps by layers, spectra.
+"""Plots a person would rather look at than read: frequency maps by layers, spectra,
+receptances (Bode) and elastic responses along a motion (deviation, torques, tool path).
 
 matplotlib is imported lazily (an optional dependency: ``pip install 'pkm_pin[plot]'``).
 """
@@ -8,6 +9,13 @@ from __future__ import annotations
 import numpy as np
 
 from pkm_pin.errors import OptionError, require
+from pkm_pin.options import check_positive
+
+#: default magnification of the tool-path plot: the largest magnified deviation is about this
+#: fraction of the path's largest extent (rounded down to 1, 2 or 5 times a power of ten)
+PATH_DEVIATION_SHARE = 0.15
+#: deviations are drawn in mm (a scale factor of the plots only; results stay in m)
+_MM = 1e3
 
 
 def _plt():
@@ -37,8 +45,10 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     f1 = fmap.f1.reshape(shape)
     sing = fmap.singular.reshape(shape)
     if len(names) == 1:
-        raise OptionError("a map over one coordinate is a curve: plot fmap.axes and fmap.f1 directly "
-                        "(layers need two or three swept coordinates)")
+        raise OptionError(
+            "a map over one coordinate is a curve: plot fmap.axes and fmap.f1 "
+            "directly (layers need two or three swept coordinates)"
+        )
     if not fmap.reachable.any():
         raise OptionError("no cell of the map is reachable: nothing to plot")
     if len(names) == 2:  # planar: one layer
@@ -48,12 +58,14 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
         a, b, lname = names[0], names[1], names[2]
         f1, sing = np.moveaxis(f1, 2, 0), np.moveaxis(sing, 2, 0)
         layers = list(fmap.axes[lname])
-    pick = np.unique(np.linspace(0, len(layers) - 1, min(len(layers), max_layers)).round().astype(int))
+    pick = np.linspace(0, len(layers) - 1, min(len(layers), max_layers))
+    pick = np.unique(pick.round().astype(int))
     n = len(pick)
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    fig, axs = plt.subplots(rows, cols, figsize=(3.6 * cols + 1.2, 3.4 * rows), squeeze=False,
-                            layout="constrained")
+    fig, axs = plt.subplots(
+        rows, cols, figsize=(3.6 * cols + 1.2, 3.4 * rows), squeeze=False, layout="constrained"
+    )
     vmin, vmax = np.nanmin(fmap.f1), np.nanmax(fmap.f1)
     xa, ya = fmap.axes[a], fmap.axes[b] if b in fmap.axes else np.zeros(1)
     h = fmap.step / 2
@@ -62,8 +74,15 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     for k, li in enumerate(pick):
         ax = axs[k // cols][k % cols]
         ax.set_facecolor("#dddddd")
-        im = ax.imshow(f1[li].T, origin="lower", extent=extent, vmin=vmin, vmax=vmax, cmap="viridis",
-                       interpolation="nearest")
+        im = ax.imshow(
+            f1[li].T,
+            origin="lower",
+            extent=extent,
+            vmin=vmin,
+            vmax=vmax,
+            cmap="viridis",
+            interpolation="nearest",
+        )
         si, sj = np.nonzero(sing[li])
         if si.size:
             ax.plot(xa[si], ya[sj], "rx", ms=6, label="near-singular")
@@ -76,8 +95,11 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
         axs[k // cols][k % cols].axis("off")
     fig.colorbar(im, ax=axs, label="f1 [Hz]", shrink=0.9)
     fixed = ", ".join(f"{k} = {v:.3g}" for k, v in fmap.fixed.items())
-    fig.suptitle(title or f"first natural frequency, {fixed};  Omega_1 = {fmap.omega1:.2f} Hz "
-                 f"({int(fmap.reachable.sum())}/{fmap.reachable.size} cells reachable)")
+    fig.suptitle(
+        title
+        or f"first natural frequency, {fixed};  Omega_1 = {fmap.omega1:.2f} Hz "
+        f"({int(fmap.reachable.sum())}/{fmap.reachable.size} cells reachable)"
+    )
     if path is not None:
         fig.savefig(path, dpi=110)
     return fig
@@ -102,3 +124,245 @@ def plot_spectrum(freqs: dict, path=None, title: str = "natural frequencies"):
     if path is not None:
         fig.savefig(path, dpi=110)
     return fig
+
+
+def _save(fig, path):
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
+
+
+def plot_frf(frf, path=None, title: str | None = None):
+    """Bode plot of a receptance: ``|H|`` log-log above, phase (degrees) below, the natural
+    frequencies of the modes used marked by dotted vertical lines.
+
+    Args:
+        frf: a :class:`~pkm_pin.analysis.frf.FRF` (its selected ``output``/``input`` entry).
+        path: write a PNG there (else only return the figure).
+        title: figure title (default: the pair, the frames and the damping).
+
+    Returns:
+        The matplotlib figure (two axes).
+    """
+    plt = _plt()
+    f = np.asarray(frf.frequencies_hz)
+    keep = f > 0  # a log axis cannot show f = 0 (H(0) is frf.static_compliance)
+    if not keep.any():
+        raise OptionError("a Bode plot needs frequencies > 0 Hz")
+    f, h = f[keep], frf.receptance[keep]
+    fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.5), layout="constrained")
+    am.loglog(f, np.abs(h), color="C0", label=f"{frf.output}/{frf.input}")
+    ap.semilogx(f, np.degrees(np.angle(h)), color="C0")
+    inside = [fi for fi in frf.natural_frequencies_hz if f.min() <= fi <= f.max()]
+    for k, fi in enumerate(inside):
+        for ax in (am, ap):
+            ax.axvline(
+                fi,
+                color="0.5",
+                ls=":",
+                lw=0.8,
+                label="natural frequencies" if (k == 0 and ax is am) else None,
+            )
+    am.set_ylabel(f"|H| [{frf.unit}]")
+    ap.set_ylabel("phase [deg]")
+    ap.set_yticks([-180, -90, 0, 90, 180])
+    ap.set_ylim(-190, 190)
+    ap.set_xlabel("f [Hz]")
+    am.legend(loc="best", fontsize=8)
+    for ax in (am, ap):
+        ax.grid(True, which="both", alpha=0.3)
+    same = frf.input_frame == frf.output_frame
+    where = frf.input_frame if same else f"{frf.output_frame} / {frf.input_frame}"
+    fig.suptitle(
+        title
+        or f"receptance {frf.output}/{frf.input} at {where}  (zeta = "
+        f"{frf.damping:g}, {frf.modes_used} modes + static correction)",
+        fontsize=10,
+    )
+    return _save(fig, path)
+
+
+def _shade_motion(ax, response):
+    ax.axvspan(response.t[0], response.t_stop, color="0.9", zorder=0, label="motion")
+
+
+def _band(response) -> float:
+    """Settling band ratio of the response (its options', else the default 0.05)."""
+    return float(getattr(response.options, "band", 0.05))
+
+
+def plot_deviation(response, path=None, title: str | None = None):
+    """Deviation of the response's frame from its rigid motion against time.
+
+    Above: ``ux, uy, uz`` (mm), dashed at the static deviation of the final pose. Below:
+    ``|u|`` and, after the stop, ``|u - u_static|`` with the settling band
+    (``band x peak_deviation_m``) and the settling time. The motion phase is shaded.
+
+    Args:
+        response: a :class:`~pkm_pin.analysis.response.Response`.
+        path: write a PNG there (else only return the figure).
+        title: figure title (default: the frame, the peak and the settling time).
+
+    Returns:
+        The matplotlib figure (two axes).
+    """
+    plt = _plt()
+    t, u = response.t, response.deviation[:, :3] * _MM
+    stat = np.asarray(response.static_deviation)[:3] * _MM
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.5), layout="constrained")
+    for ax in (a1, a2):
+        _shade_motion(ax, response)
+    for i, c in enumerate("xyz"):
+        a1.plot(t, u[:, i], color=f"C{i}", label=f"u{c}")
+        a1.axhline(
+            stat[i], color=f"C{i}", ls="--", lw=0.8, label="static (final pose)" if i == 0 else None
+        )
+    a1.set_ylabel("deviation [mm]")
+    a1.legend(loc="best", fontsize=8, ncols=2)
+    a2.plot(t, np.linalg.norm(u, axis=1), color="k", label="|u|")
+    after = ~response.moving
+    band = _band(response) * response.peak_deviation_m * _MM
+    if after.any():
+        a2.plot(
+            t[after],
+            np.linalg.norm(u[after] - stat, axis=1),
+            color="C3",
+            label="|u - u_static| after the stop",
+        )
+        a2.add_patch(
+            plt.Rectangle(
+                (response.t_stop, 0.0),
+                t[-1] - response.t_stop,
+                band,
+                color="C2",
+                alpha=0.2,
+                label=f"settling band ({_band(response):g} x peak)",
+            )
+        )
+    if response.settling_time_s is not None:
+        a2.axvline(response.t_stop + response.settling_time_s, color="C2", ls="--", label="settled")
+    a2.set_ylabel("|deviation| [mm]")
+    a2.set_xlabel("t [s]")
+    a2.legend(loc="best", fontsize=8)
+    settle = (
+        "not settled in the record"
+        if response.settling_time_s is None
+        else f"settles {response.settling_time_s * 1e3:.1f} ms after the stop"
+    )
+    fig.suptitle(
+        title
+        or f"deviation of {response.frame}: peak "
+        f"{response.peak_deviation_m * _MM:.3g} mm, {settle}",
+        fontsize=10,
+    )
+    return _save(fig, path)
+
+
+def _torque_unit(response, joint: str) -> str:
+    """``N`` for a prismatic joint, ``N m`` for a revolute one, ``N m | N`` if unknown."""
+    robot = getattr(response.layout, "robot", None)
+    if robot is None or not robot.model.existJointName(joint):
+        return "N m | N"
+    short = robot.model.joints[robot.model.getJointId(joint)].shortname()
+    prismatic = "Prismatic" in short or short in ("JointModelPX", "JointModelPY", "JointModelPZ")
+    return "N" if prismatic else "N m"
+
+
+def plot_torques(response, path=None, title: str | None = None):
+    """Actuator torques (forces) along the motion, rigid (solid) vs elastic (dashed), one
+    panel per actuated joint, the motion phase shaded.
+
+    Args:
+        response: a :class:`~pkm_pin.analysis.response.Response`.
+        path: write a PNG there (else only return the figure).
+        title: figure title.
+
+    Returns:
+        The matplotlib figure (one axes per actuated joint; unused grid cells are removed).
+    """
+    plt = _plt()
+    names = list(response.joints)
+    if not names:
+        raise OptionError("the response has no actuated joints: no torques to plot")
+    n = len(names)
+    cols = min(n, 3)
+    rows = int(np.ceil(n / cols))
+    fig, axs = plt.subplots(
+        rows,
+        cols,
+        sharex=True,
+        squeeze=False,
+        layout="constrained",
+        figsize=(3.6 * cols + 0.8, 2.6 * rows + 0.6),
+    )
+    for k, name in enumerate(names):
+        ax = axs[k // cols][k % cols]
+        _shade_motion(ax, response)
+        ax.plot(response.t, response.rigid_torque[:, k], color="C0", label="rigid")
+        ax.plot(response.t, response.elastic_torque[:, k], color="C3", ls="--", label="elastic")
+        ax.set_title(name, fontsize=9)
+        ax.set_ylabel(f"[{_torque_unit(response, name)}]")
+        if k // cols == rows - 1 or k + cols >= n:
+            ax.set_xlabel("t [s]")
+    for k in range(n, rows * cols):
+        fig.delaxes(axs[k // cols][k % cols])
+    axs[0][0].legend(loc="best", fontsize=8)
+    fig.suptitle(title or "actuator torques: rigid vs elastic", fontsize=10)
+    return _save(fig, path)
+
+
+def _nice_factor(x: float) -> float:
+    """Largest 1, 2 or 5 times a power of ten that is <= x (at least 1)."""
+    if not np.isfinite(x) or x <= 1:
+        return 1.0
+    e = 10.0 ** np.floor(np.log10(x))
+    return float(max(m for m in (1, 2, 5) if m * e <= x) * e)
+
+
+def plot_tool_path(response, path=None, magnify: float | None = None, title: str | None = None):
+    """Rigid vs elastic path of the response's frame in three views (x-y, x-z, y-z).
+
+    The elastic path is drawn as ``rigid + magnify * u`` so that the deviation is visible.
+
+    Args:
+        response: a :class:`~pkm_pin.analysis.response.Response`.
+        path: write a PNG there (else only return the figure).
+        magnify: deviation magnification (> 0); default such that the largest magnified
+            deviation is about ``PATH_DEVIATION_SHARE`` of the path's largest extent.
+        title: figure title (default names the frame and the magnification).
+
+    Returns:
+        The matplotlib figure (three axes).
+    """
+    plt = _plt()
+    rigid = np.asarray(response.rigid_position)
+    dev = np.asarray(response.deviation)[:, :3]
+    if magnify is None:
+        extent = float(np.ptp(rigid, axis=0).max())
+        peak = float(np.linalg.norm(dev, axis=1).max())
+        magnify = _nice_factor(PATH_DEVIATION_SHARE * extent / peak) if peak > 0 else 1.0
+    else:
+        magnify = check_positive("magnify", magnify)
+    elastic = rigid + magnify * dev
+    fig, axs = plt.subplots(1, 3, figsize=(12, 4.2), layout="constrained")
+    for ax, (i, j) in zip(axs, ((0, 1), (0, 2), (1, 2))):
+        a, b = "xyz"[i], "xyz"[j]
+        ax.plot(rigid[:, i], rigid[:, j], color="C0", label="rigid")
+        ax.plot(
+            elastic[:, i],
+            elastic[:, j],
+            color="C3",
+            lw=0.9,
+            label=f"elastic (deviation x{magnify:g})",
+        )
+        ax.scatter(rigid[:1, i], rigid[:1, j], color="k", s=12, zorder=3, label="start")
+        ax.set_xlabel(f"{a} [m]")
+        ax.set_ylabel(f"{b} [m]")
+        ax.set_title(f"{a}-{b}", fontsize=9)
+        ax.set_aspect("equal", adjustable="datalim")
+    axs[0].legend(loc="best", fontsize=8)
+    fig.suptitle(
+        title or f"path of {response.frame}: rigid vs elastic, deviation magnified x{magnify:g}",
+        fontsize=10,
+    )
+    return _save(fig, path)

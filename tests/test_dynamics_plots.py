@@ -1,0 +1,138 @@
+"""Plots of a receptance and of an elastic response along a motion (pkm_pin.analysis.plots)."""
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+import pkm_pin as pp
+from pkm_pin.analysis.dynamics import elastic_response
+from pkm_pin.analysis.frf import frf
+from pkm_pin.analysis.plots import (
+    PATH_DEVIATION_SHARE,
+    plot_deviation,
+    plot_frf,
+    plot_tool_path,
+    plot_torques,
+)
+from pkm_pin.kinematics.trajectory import quintic
+from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
+from pkm_pin.spec.sections import Tube
+
+plt = pytest.importorskip("matplotlib.pyplot")
+
+Q0 = np.array([0, -1.2, 1.5, 0, 0.7, 0.0])
+Q1 = Q0 + [0.3, 0.2, -0.2, 0.1, 0.1, 0.1]
+
+
+@pytest.fixture(scope="module")
+def response():
+    """0.1 s quintic plus 0.05 s at rest of a steel-tube UR5 (76 samples, ~0.2 s to compute)."""
+    robot = pp.load_robot("ur5", geometry=False)
+    spec = ElasticSpec(
+        defaults=LinkSpec(
+            material=pp.MATERIALS["steel"], section=Tube(0.06, 0.004), elements=2, mass="material"
+        ),
+        links={"wrist_3_link": {"tip": "tool0"}},
+    )
+    layout = pp.build_layout(robot, spec)
+    trajectory = quintic(robot, Q0, Q1, 0.1, dt=0.002, settle=0.05)
+    with warnings.catch_warnings():  # dt resolves the first modes only: said, and fine here
+        warnings.simplefilter("ignore", UserWarning)
+        return elastic_response(layout, trajectory, frame="tool0")
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")
+
+
+def written(path) -> bool:
+    data = path.read_bytes()
+    return data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+
+
+def data_lines(ax):
+    """Lines that carry a time series or a path (not axhline/axvline markers)."""
+    return [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+
+
+def test_plot_frf(tmp_path):
+    m = pp.elastic_model("ur5", q=Q0)
+    r = frf(m, input_frame="tool0", count=8)
+    fig = plot_frf(r, tmp_path / "frf.png")
+    assert written(tmp_path / "frf.png")
+    am, ap = fig.axes
+    assert len(fig.axes) == 2 and am.get_xscale() == am.get_yscale() == "log"
+    (mag,) = data_lines(am)
+    (phase,) = data_lines(ap)
+    np.testing.assert_array_equal(mag.get_ydata(), r.magnitude)
+    np.testing.assert_allclose(phase.get_ydata(), r.phase_deg)
+    marks = [ln.get_xdata()[0] for ln in am.get_lines() if ln not in (mag,)]
+    np.testing.assert_allclose(marks, r.natural_frequencies_hz)  # all 8 inside the default grid
+    assert len(ap.get_lines()) == 1 + r.modes_used
+    with pytest.raises(pp.OptionError, match="> 0 Hz"):
+        plot_frf(frf(m, input_frame="tool0", count=8, frequencies_hz=[0.0]))
+
+
+def test_plot_deviation(response, tmp_path):
+    fig = plot_deviation(response, tmp_path / "deviation.png")
+    assert written(tmp_path / "deviation.png")
+    a1, a2 = fig.axes
+    assert len(fig.axes) == 2
+    comps = data_lines(a1)
+    assert [ln.get_label() for ln in comps] == ["ux", "uy", "uz"]
+    np.testing.assert_allclose(comps[2].get_ydata(), 1e3 * response.deviation[:, 2])
+    assert len(a1.get_lines()) == 6  # three components and their static values (dashed)
+    norm, residual = data_lines(a2)
+    np.testing.assert_allclose(
+        norm.get_ydata(), 1e3 * np.linalg.norm(response.deviation[:, :3], axis=1)
+    )
+    assert len(residual.get_xdata()) == int((~response.moving).sum())
+    # motion phase shaded in both panels, settling band in the lower one
+    assert len(a1.patches) == 1 and len(a2.patches) == 2
+    patch = a2.patches[1]
+    band = patch.get_patch_transform().transform(patch.get_path().vertices)[:, 1]
+    np.testing.assert_allclose(band.max(), 1e3 * 0.05 * response.peak_deviation_m)
+    assert response.settling_time_s is None  # the record ends before the band: no marker
+    assert len(a2.get_lines()) == 2
+    settled = dataclasses.replace(response, settling_time_s=0.02)
+    lines = plot_deviation(settled).axes[1].get_lines()
+    assert len(lines) == 3 and lines[2].get_xdata()[0] == pytest.approx(0.12)
+
+
+def test_plot_torques(response, tmp_path):
+    fig = plot_torques(response, tmp_path / "torques.png")
+    assert written(tmp_path / "torques.png")
+    n = len(response.joints)
+    assert n == 6 and len(fig.axes) == n
+    for k, ax in enumerate(fig.axes):
+        rigid, elastic = data_lines(ax)
+        np.testing.assert_array_equal(rigid.get_ydata(), response.rigid_torque[:, k])
+        np.testing.assert_array_equal(elastic.get_ydata(), response.elastic_torque[:, k])
+        assert ax.get_title() == response.joints[k] and ax.get_ylabel() == "[N m]"
+        assert len(ax.patches) == 1  # the motion phase
+
+
+def test_plot_tool_path(response, tmp_path):
+    fig = plot_tool_path(response, tmp_path / "path.png")
+    assert written(tmp_path / "path.png")
+    assert len(fig.axes) == 3
+    rigid = response.rigid_position
+    dev = response.deviation[:, :3]
+    # default factor: the magnified peak deviation is 0.4 .. 1 x the share of the path extent
+    elastic = data_lines(fig.axes[0])[1]
+    factor = float(f"{(elastic.get_xdata()[-1] - rigid[-1, 0]) / dev[-1, 0]:.9g}")
+    share = factor * np.linalg.norm(dev, axis=1).max() / np.ptp(rigid, axis=0).max()
+    assert 0.4 * PATH_DEVIATION_SHARE <= share <= PATH_DEVIATION_SHARE
+    assert f"magnified x{factor:g}" in fig.get_suptitle()
+    fig = plot_tool_path(response, magnify=100)
+    assert fig.get_suptitle().endswith("magnified x100")
+    for ax, (i, j) in zip(fig.axes, ((0, 1), (0, 2), (1, 2))):
+        r, e = data_lines(ax)
+        np.testing.assert_array_equal(r.get_xydata(), rigid[:, [i, j]])
+        np.testing.assert_allclose(e.get_xydata(), (rigid + 100 * dev)[:, [i, j]], rtol=1e-14)
+    with pytest.raises(pp.OptionError, match="magnify"):
+        plot_tool_path(response, magnify=-1.0)
