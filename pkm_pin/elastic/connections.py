@@ -19,6 +19,7 @@ import numpy as np
 
 from pkm_pin.errors import SpecError
 from pkm_pin.geometry import rotate_twists
+from pkm_pin.spec.elastic import JointSpec
 
 #: joint states of the elastic model
 LOCKED, PASSIVE, ELASTIC = "locked", "passive", "elastic"
@@ -83,19 +84,31 @@ class Connection:
         return self.node_a if self.slave == "b" else self.node_b
 
 
-def joint_state(spec, name: str, nv: int, free_root: bool, actuated=()):
-    """Resolved (state, stiffness array) of a joint from the spec.
+def joint_spec(spec, name: str, *, free_root: bool = False, actuated=(), loop: bool = False):
+    """The JointSpec a joint gets (one documented rule, tree and loop joints alike).
 
-    Joints the spec does not name: a free-flyer root is passive (a free body); on a robot that
-    declares its actuated joints (a PKM), actuated joints are locked and every other joint is
-    passive (seed §2, §7.1); otherwise the spec's default state applies.
+    1. a joint named in ``[joints.<name>]`` follows its table;
+    2. a free-flyer root is passive (a free body);
+    3. a declared actuated joint of a PKM follows ``[joints] actuated`` (default locked, seed
+       §2, §7.1: the actuators are locked for the analysis at a frozen pose);
+    4. every other joint follows ``[joints] default`` when the spec gives one;
+    5. otherwise loop joints and the non-actuated joints of a PKM are passive (the mechanism's
+       passive joints), every other joint locked.
     """
-    if name not in spec.joints:
-        if free_root:
-            return PASSIVE, None
-        if actuated:
-            return (LOCKED if name in actuated else PASSIVE), None
-    js = spec.joint(name)
+    if name in spec.joints:
+        return spec.joints[name]
+    if free_root:
+        return JointSpec(PASSIVE)
+    if name in actuated:
+        return spec.actuated_default
+    if spec.joint_default is not None:
+        return spec.joint_default
+    return JointSpec(PASSIVE if (loop or actuated) else LOCKED)
+
+
+def joint_state(spec, name: str, nv: int, free_root: bool, actuated=(), loop: bool = False):
+    """Resolved (state, stiffness array) of a joint from the spec (:func:`joint_spec`)."""
+    js = joint_spec(spec, name, free_root=free_root, actuated=actuated, loop=loop)
     if js.state != ELASTIC:
         return js.state, None
     k = np.atleast_1d(np.asarray(js.stiffness, float))
@@ -247,10 +260,8 @@ def loop_connections(builder, owner: dict, attach, dof0: int, slaved: set):
         nb = 1 if lj.type == "universal" else 0
         H = rotate_twists(np.asarray(Ma.rotation), S[:, : S.shape[1] - nb])
         Hb = rotate_twists(np.asarray(Mb.rotation), S[:, S.shape[1] - nb :]) if nb else None
-        state, stiff = (
-            joint_state(spec, lj.name, S.shape[1], False)
-            if lj.name in spec.joints
-            else (PASSIVE, None)
+        state, stiff = joint_state(
+            spec, lj.name, S.shape[1], False, getattr(builder.robot, "actuated", ()), loop=True
         )
         ndof = 0 if state == LOCKED else S.shape[1]
         slave, cond = choose_slave(

@@ -172,11 +172,16 @@ class ElasticSpec:
         links: Per-link overrides: link name -> {LinkSpec field: value}, only the fields given
             (the others come from ``defaults``). A LinkSpec value overrides every field.
             Stored as read-only mappings.
-        joint_default: The JointSpec of every joint not in ``joints``.
+        joint_default: The JointSpec of every joint not in ``joints`` but the actuated joints of
+            a robot that declares them (a PKM): tree and loop joints alike. None (not given):
+            passive for the loop joints and the non-actuated joints of a PKM, locked for the
+            other joints (see :func:`pkm_pin.elastic.connections.joint_state`).
         joints: Joint name -> JointSpec (a state string such as "passive" is accepted).
         masses: Point masses attached to frames.
         source: Where the spec came from ("python", a TOML path, "embedded defaults"); not part
             of equality or hash.
+        actuated_default: The JointSpec of the declared actuated joints of a PKM that are not in
+            ``joints`` (locked by default, as for a modal analysis at a frozen pose).
 
     Raises:
         SpecError: For an unknown override field or a bad value (the message names the link).
@@ -184,16 +189,21 @@ class ElasticSpec:
 
     defaults: LinkSpec = field(default_factory=LinkSpec)
     links: Mapping[str, Mapping[str, object]] = field(default_factory=lambda: _frozen({}))
-    joint_default: JointSpec = field(default_factory=JointSpec)
+    joint_default: JointSpec | None = None
     joints: Mapping[str, JointSpec] = field(default_factory=lambda: _frozen({}))
     masses: tuple[PointMass, ...] = ()
     source: str = field(default="python", compare=False)
+    actuated_default: JointSpec = field(default_factory=JointSpec)
 
     def __post_init__(self) -> None:
         if not isinstance(self.defaults, LinkSpec):
             raise SpecError(f"defaults must be a LinkSpec, got {self.defaults!r}")
-        if not isinstance(self.joint_default, JointSpec):
-            raise SpecError(f"joint_default must be a JointSpec, got {self.joint_default!r}")
+        for name in ("joint_default", "actuated_default"):
+            js = getattr(self, name)
+            if isinstance(js, str):
+                object.__setattr__(self, name, JointSpec(js))
+            elif not (isinstance(js, JointSpec) or (js is None and name == "joint_default")):
+                raise SpecError(f"{name} must be a JointSpec, got {js!r}")
         links = {}
         for name, ov in dict(self.links).items():
             if not isinstance(name, str) or not name:
@@ -241,7 +251,15 @@ class ElasticSpec:
         links = {k: dict(v) for k, v in self.links.items()}
         return (
             ElasticSpec,
-            (self.defaults, links, self.joint_default, dict(self.joints), self.masses, self.source),
+            (
+                self.defaults,
+                links,
+                self.joint_default,
+                dict(self.joints),
+                self.masses,
+                self.source,
+                self.actuated_default,
+            ),
         )
 
     def __hash__(self) -> int:
@@ -253,6 +271,7 @@ class ElasticSpec:
                 self.joint_default,
                 tuple(sorted(self.joints.items())),
                 self.masses,
+                self.actuated_default,
             )
         )
 
@@ -266,8 +285,9 @@ class ElasticSpec:
         return self.links.get(name, _frozen({}))
 
     def joint(self, name: str) -> JointSpec:
-        """The JointSpec of joint ``name`` (``joint_default`` if it has none of its own)."""
-        return self.joints.get(name, self.joint_default)
+        """The JointSpec of joint ``name``: its own, else ``joint_default`` (locked when that is
+        not given; the robot-aware rule is :func:`pkm_pin.elastic.connections.joint_state`)."""
+        return self.joints.get(name, self.joint_default or JointSpec())
 
     def check_names(
         self, links: Collection[str], joints: Collection[str], frames: Collection[str]

@@ -16,7 +16,10 @@ The keys are a contract (they may be extended, never renamed)::
     [links.wrist_3_link]       # partial override: only the keys given, same keys as [defaults]
     tip = "tool0"
     [joints]
-    default = "locked"         # locked | passive | elastic
+    default = "locked"         # locked | passive | elastic: every joint without a table, loop
+                               # joints included, but a PKM's actuated joints; not given:
+                               # passive for loop joints and a PKM's other joints, else locked
+    actuated = "locked"        # a PKM's actuated joints without a table (or {state, stiffness})
     stiffness = 1.0e5          # default stiffness, N m/rad or N/m (scalar or list)
     [joints.elbow_joint]
     state = "elastic"          # if omitted: "elastic" when a stiffness is given, else the default
@@ -52,7 +55,7 @@ from pkm_pin.spec.materials import PRESETS, Material, get_material, material_fro
 from pkm_pin.spec.sections import section_from_dict
 
 TOP_KEYS = ("materials", "defaults", "links", "joints", "masses")
-JOINTS_TABLE_KEYS = ("default", "stiffness")  # besides the [joints.<name>] tables
+JOINTS_TABLE_KEYS = ("default", "stiffness", "actuated")  # besides the [joints.<name>] tables
 JOINT_KEYS = ("state", "stiffness")
 MASS_KEYS = ("frame", "mass", "inertia")
 
@@ -174,13 +177,16 @@ def spec_from_dict(data: Mapping[str, object], source: str = "<dict>") -> Elasti
         default_state = jt.get("default", "locked")
         default_k = jt.get("stiffness")
         try:
-            joint_default = JointSpec(
-                default_state, default_k if default_state == "elastic" else None
+            joint_default = (
+                JointSpec(default_state, default_k if default_state == "elastic" else None)
+                if "default" in jt
+                else None
             )
         except SpecError as err:
             raise SpecError(
                 f"default = {default_state!r}: {err} (give stiffness = ... in [joints])"
             ) from None
+        actuated_default = _actuated(jt.get("actuated", "locked"))
         for name, d in jt.items():
             if name not in JOINTS_TABLE_KEYS and not isinstance(d, Mapping):
                 raise SpecError(
@@ -218,7 +224,21 @@ def spec_from_dict(data: Mapping[str, object], source: str = "<dict>") -> Elasti
             joints=joints,
             masses=tuple(masses),
             source=source,
+            actuated_default=actuated_default,
         )
+
+
+def _actuated(value) -> JointSpec:
+    """``[joints] actuated``: a state, or an inline table ``{state = ..., stiffness = ...}``."""
+    if isinstance(value, str):
+        return JointSpec(value)
+    if isinstance(value, Mapping):
+        _check_keys(value, JOINT_KEYS, "[joints] actuated")
+        return JointSpec(
+            value.get("state", "elastic" if "stiffness" in value else "locked"),
+            value.get("stiffness"),
+        )
+    raise SpecError(f"actuated must be a state or {{state = ..., stiffness = ...}}, got {value!r}")
 
 
 # ----------------------------------------------------------------------------------- writing
@@ -274,10 +294,15 @@ def spec_to_toml_string(spec: ElasticSpec) -> str:
     body = ["[defaults]", *fields({k: getattr(d, k) for k in LINK_FIELDS}), ""]
     for name, ov in spec.links.items():
         body += [f"[links.{_key(name)}]", *fields(ov), ""]
-    jd = spec.joint_default
-    body += ["[joints]", f"default = {_value(jd.state)}"]
-    if jd.stiffness is not None:
-        body.append(f"stiffness = {_value(jd.stiffness)}")
+    jd, ja = spec.joint_default, spec.actuated_default
+    body += ["[joints]"]
+    if jd is not None:
+        body.append(f"default = {_value(jd.state)}")
+        if jd.stiffness is not None:
+            body.append(f"stiffness = {_value(jd.stiffness)}")
+    if ja != JointSpec():
+        stiff = "" if ja.stiffness is None else f", stiffness = {_value(ja.stiffness)}"
+        body.append(f"actuated = {{ state = {_value(ja.state)}{stiff} }}")
     body.append("")
     for name, js in spec.joints.items():
         if name in JOINTS_TABLE_KEYS:
