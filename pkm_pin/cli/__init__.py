@@ -14,8 +14,8 @@ Examples::
 Results go to stdout (a table, or one JSON document with ``--json``); notes and errors go to
 stderr. Every :class:`~pkm_pin.errors.PkmPinError` and every usage error exits with status 2.
 Command groups: :mod:`~pkm_pin.cli.elastic` (modes, static, compliance, robots),
-:mod:`~pkm_pin.cli.pkm` (ik, map), :mod:`~pkm_pin.cli.dynamics` (dynamics, frf), :mod:`~pkm_pin.cli.animate` (animate); shared options and
-output: :mod:`~pkm_pin.cli.options`.
+:mod:`~pkm_pin.cli.pkm` (ik, map), :mod:`~pkm_pin.cli.dynamics` (dynamics, frf),
+:mod:`~pkm_pin.cli.animate` (animate); shared options and output: :mod:`~pkm_pin.cli.options`.
 """
 
 from __future__ import annotations

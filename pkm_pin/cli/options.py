@@ -10,8 +10,8 @@ import math
 import os
 import re
 import sys
-from pathlib import Path
 import textwrap
+from pathlib import Path
 
 from pkm_pin.elastic.assembly import MASS_MODELS
 from pkm_pin.elastic.condensation import CONDENSATIONS
