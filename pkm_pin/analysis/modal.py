@@ -10,6 +10,7 @@ nodal component positive). Zero-frequency (mechanism or free-body) modes are rep
 from __future__ import annotations
 
 from dataclasses import dataclass
+import warnings
 from functools import cached_property
 
 import numpy as np
@@ -19,7 +20,7 @@ import scipy.sparse.linalg as spla
 
 from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.model import ElasticModel
-from pkm_pin.errors import PkmPinError
+from pkm_pin.errors import PkmPinError, SpecError
 from pkm_pin.linalg import ZERO_MODE_RTOL, m_normalise, zero_modes
 from pkm_pin.options import check_choice, check_count
 
@@ -31,6 +32,10 @@ SOLVERS = ("auto", "dense", "sparse")
 
 #: shift of the shift-invert solves, relative to max(diag K / diag M)
 SHIFT_RTOL = 1e-9
+#: a shift-invert eigenvalue mu below this fraction of the largest is a massless direction
+MASSLESS_RTOL = 1e-14
+#: the sparse solver falls back on the dense one up to this many coordinates
+DENSE_FALLBACK = 4000
 
 
 @dataclass(frozen=True)
@@ -106,28 +111,67 @@ def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
     n = K.shape[0]
     if solver == "auto":
         solver = "dense" if n <= DENSE_LIMIT else "sparse"
-    scale = float(np.max(np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)))
+    dM = np.abs(np.diag(M))
+    if not np.any(dM > 0):
+        raise SpecError("the model has no mass (every beam has rho = 0 and no rigid body or "
+                        "point mass carries inertia): it has no natural frequencies")
+    massive = dM > 1e-12 * dM.max()  # the shift scales with the coordinates that carry mass
+    scale = float(np.max(np.abs(np.diag(K))[massive] / dM[massive]))
     sigma = SHIFT_RTOL * scale if scale > 0 else 1.0  # K = 0: a pure mechanism
-    if solver == "dense" or k >= n - 1:
-        # dense shift-invert: the largest mu of M phi = mu (K + sigma M) phi are the lowest
-        # lambda = 1/mu - sigma, computed to relative (not absolute) accuracy
+    if solver == "sparse" and k < n - 1:
         try:
-            mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
-        except np.linalg.LinAlgError as e:
-            raise PkmPinError(
-                f"K + sigma M is not positive definite (negative stiffness or a coordinate "
-                f"without mass): {e}"
-            ) from e
-        mu, V = mu[::-1], V[:, ::-1]
-        return 1.0 / mu - sigma, m_normalise(V, M), "dense", sigma
+            return _sparse_pairs(K, M, k, sigma) + (sigma,)
+        except spla.ArpackNoConvergence as exc:
+            if n > DENSE_FALLBACK:
+                raise PkmPinError(
+                    f"the sparse eigensolver did not converge on {n} coordinates ({exc}); the "
+                    f"stiffness spans {_span(K)}: look for very short or very stiff elements"
+                ) from None
+            warnings.warn(f"sparse eigensolver did not converge on {n} coordinates; solved "
+                          "densely instead", stacklevel=3)
+    return _dense_pairs(K, M, k, sigma) + (sigma,)
+
+
+def _span(K) -> str:
+    d = np.abs(np.diag(K))
+    d = d[d > 0]
+    return f"diag(K) {d.min():.1e} .. {d.max():.1e}" if d.size else "no stiffness"
+
+
+def _dense_pairs(K, M, k, sigma):
+    """Dense shift-invert: the largest mu of ``M phi = mu (K + sigma M) phi`` are the lowest
+    ``lambda = 1/mu - sigma``, computed to relative (not absolute) accuracy; directions
+    without mass (mu = 0, infinite frequency) are left out with a warning."""
+    n = K.shape[0]
+    try:
+        mu, V = sla.eigh(M, K + sigma * M, subset_by_index=[n - k, n - 1], check_finite=False)
+    except np.linalg.LinAlgError as e:
+        raise PkmPinError(
+            f"K + sigma M is not positive definite (negative stiffness or a coordinate "
+            f"without mass or stiffness): {e}"
+        ) from e
+    mu, V = mu[::-1], V[:, ::-1]
+    finite = mu > MASSLESS_RTOL * max(float(mu[0]) if mu.size else 0.0, 1e-300)
+    if not finite.all():
+        warnings.warn(f"only {int(finite.sum())} of the {k} requested modes have a finite "
+                      "frequency: the other directions carry no mass (beams with rho = 0?)",
+                      stacklevel=4)
+        mu, V = mu[finite], V[:, finite]
+        if mu.size == 0:
+            raise SpecError("no mode has a finite frequency: the model carries no mass")
+    return 1.0 / mu - sigma, m_normalise(V, M), "dense"
+
+
+def _sparse_pairs(K, M, k, sigma):
+    """Sparse shift-invert Lanczos around ``-sigma`` (K singular still factorises)."""
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
     # a fixed (generic) start vector: the same matrices always give the same modes, so sweeps
     # are reproducible bit for bit whichever process computes a pose
-    v0 = np.random.default_rng(0).standard_normal(n)
+    v0 = np.random.default_rng(0).standard_normal(K.shape[0])
     w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM", v0=v0)
     order = np.argsort(w)
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
-    return w[order], m_normalise(V[:, order], M), "sparse", sigma
+    return w[order], m_normalise(V[:, order], M), "sparse"
 
 
 @limited_blas
@@ -145,12 +189,14 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     check_choice("solver", solver, SOLVERS)
     n = model.n_dofs
     if n == 0:
-        raise PkmPinError(
-            "the model has no degrees of freedom (everything is clamped or rigid and locked)"
+        raise SpecError(
+            "the model has no degrees of freedom (every link rigid and every joint locked, or "
+            "everything clamped): make a link flexible or a joint elastic"
         )
     k = min(check_count("count", count), n)
     K, M = model.K, model.M
     w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)
+    k = w.size  # massless directions (infinite frequencies) are left out
     zero = zero_modes(w, V, K, sigma)
     w = np.where(zero, 0.0, w)
     x = model.expand(V)

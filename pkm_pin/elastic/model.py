@@ -19,6 +19,9 @@ from pkm_pin.elastic.condensation import CONDENSATIONS, Condensation, condense
 from pkm_pin.elastic.elimination import Elimination, eliminate
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.structure import Structure, place
+from pkm_pin.errors import KinematicsError
+from pkm_pin.kinematics.closure import CLOSURE_ROWS
+from pkm_pin.kinematics.residuals import closure_residual
 from pkm_pin.geometry import G
 from pkm_pin.options import check_choice
 
@@ -188,7 +191,45 @@ def build_model(
 
     Returns:
         The :class:`ElasticModel`.
+
+    Raises:
+        KinematicsError: A loop of the layout is open at ``q`` by more than
+            :data:`CLOSURE_TOL` (the message names the loop joint and its residual).
     """
     if data is None:  # one pinocchio Data per layout and thread, reused pose after pose
         data = layout.plans.data(layout.robot.model)
-    return assemble(place(layout, q, data), mass, condensation)
+    st = place(layout, q, data)
+    check_closed(layout, st.q)
+    return assemble(st, mass, condensation)
+
+
+#: largest loop-closure residual (m or rad) at which a configuration counts as closed
+CLOSURE_TOL = 1e-7
+
+
+def check_closed(layout: Layout, q) -> None:
+    """Refuse a configuration at which a loop joint of the layout is open.
+
+    Raises:
+        KinematicsError: Naming the worst loop joint, its residual and what to do.
+    """
+    robot = layout.robot
+    own = tuple(getattr(robot, "loops", ()))
+    if not own or own != tuple(layout_loops(layout)):
+        return  # loops passed to build_layout in Python: their closure is the caller's
+    r = np.abs(closure_residual(robot, q))
+    sizes = [CLOSURE_ROWS[lj.type] for lj in robot.loops]
+    worst = [float(part.max()) for part in np.split(r, np.cumsum(sizes)[:-1])]
+    i = int(np.argmax(worst))
+    if worst[i] > CLOSURE_TOL:
+        raise KinematicsError(
+            f"the loops are open at this q: loop joint {robot.loops[i].name!r} misses by "
+            f"{worst[i]:.3e} (m or rad, > {CLOSURE_TOL:g}); close them first with the IKP "
+            "(pkm-pin ik, pkm_pin.solve_ik) or the DK (pkm_pin.solve_dk)")
+
+
+def layout_loops(layout: Layout) -> list:
+    """The loop joints the layout closes (the robot's own unless build_layout got others)."""
+    names = [c.name for c in layout.connections if c.kind == "loop"]
+    own = {lj.name: lj for lj in getattr(layout.robot, "loops", ())}
+    return [own[n] for n in names if n in own]

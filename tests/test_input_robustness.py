@@ -1,0 +1,124 @@
+"""Bad or unusual input gets a clear error (or is handled correctly), never a silent wrong number.
+
+Each test here failed before its fix: open loops at a given q, massless models, models without
+degrees of freedom, the ``[joints] default`` rule on PKMs and loop joints.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import pkm_pin as pp
+from pkm_pin.elastic.connections import joint_spec
+from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
+from pkm_pin.spec.materials import Material
+from pkm_pin.spec.sections import Tube
+from pkm_pin.spec.toml_io import spec_from_toml_string, spec_to_toml_string
+
+MASSLESS = Material(E=7e10, G=2.6e10, rho=0.0)
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return pp.load_robot("ur5", geometry=False)
+
+
+@pytest.fixture(scope="module")
+def five_bar():
+    return pp.load_robot("five_bar", geometry=False)
+
+
+def test_open_loops_are_refused_naming_the_loop_joint(five_bar):
+    layout = pp.build_layout(five_bar, pp.resolve_spec(five_bar))
+    q = np.array(five_bar.q0)
+    q[0] += 0.3
+    with pytest.raises(pp.KinematicsError, match=r"loop joint 'tip_joint' misses by 9\.\d+e-02"):
+        pp.build_model(layout, q)
+    pp.build_model(layout, five_bar.q0)  # closed: fine
+
+
+def test_a_model_without_mass_has_no_modes(ur5):
+    spec = ElasticSpec(
+        defaults=LinkSpec(material=MASSLESS, section=Tube(0.06, 0.004)),
+        links={"wrist_3_link": {"tip": "tool0"}},
+    )
+    model = pp.build_model(pp.build_layout(ur5, spec))
+    with pytest.raises(pp.SpecError, match="no mass"):
+        pp.compute_modes(model, 3)
+    # statics need no mass: a massless frame still deflects
+    d = pp.static_deflection(model, [("tool0", [0, 0, -100, 0, 0, 0])])
+    assert d.displacement("tool0")[2] < 0
+
+
+def test_massless_directions_are_left_out_not_returned_as_nan(ur5):
+    spec = ElasticSpec(
+        defaults=LinkSpec(material=MASSLESS, section=Tube(0.06, 0.004)),
+        links={"wrist_3_link": {"tip": "tool0"}},
+        masses=(PointMass("tool0", 1.0, (1e-3, 1e-3, 1e-3)),),
+    )
+    model = pp.build_model(pp.build_layout(ur5, spec))
+    with pytest.warns(UserWarning, match="only 6 of the 10 requested modes"):
+        modes = pp.compute_modes(model, 10)
+    f = modes.frequencies_hz
+    assert f.size == 6 and np.all(np.isfinite(f)) and np.all(np.diff(f) > 0)
+    assert modes.check(1e-8) < 1e-8
+
+
+def test_a_model_without_degrees_of_freedom_is_refused(ur5):
+    model = pp.build_model(pp.build_layout(ur5, ElasticSpec(defaults=LinkSpec(flexible=False))))
+    assert model.n_dofs == 0
+    for call in (
+        lambda: pp.static_deflection(model, [("tool0", [0, 0, 1, 0, 0, 0])]),
+        lambda: pp.cartesian_compliance(model, "tool0"),
+        lambda: pp.compute_modes(model),
+    ):
+        with pytest.raises(pp.SpecError, match="no degrees of freedom"):
+            call()
+
+
+def test_joint_default_rule_covers_pkm_and_loop_joints(five_bar):
+    actuated = five_bar.actuated
+    loop = five_bar.loops[0].name
+    passive = [n for n in five_bar.movable_joint_names() if n not in actuated][0]
+    unset = ElasticSpec()
+    assert joint_spec(unset, actuated[0], actuated=actuated).state == "locked"
+    assert joint_spec(unset, passive, actuated=actuated).state == "passive"
+    assert joint_spec(unset, loop, actuated=actuated, loop=True).state == "passive"
+    assert joint_spec(unset, "shoulder_lift_joint").state == "locked"  # a serial arm's joint
+    elastic = ElasticSpec(joint_default=JointSpec("elastic", 3e4))
+    for name, loop_joint in ((passive, False), (loop, True)):  # default covers both kinds
+        js = joint_spec(elastic, name, actuated=actuated, loop=loop_joint)
+        assert js == JointSpec("elastic", (3e4,))
+    assert joint_spec(elastic, actuated[0], actuated=actuated).state == "locked"
+    act = ElasticSpec(actuated_default=JointSpec("elastic", 2e4))
+    assert joint_spec(act, actuated[0], actuated=actuated) == JointSpec("elastic", (2e4,))
+    # and in the model: an elastic default makes the five-bar's passive and loop joints springs
+    layout = pp.build_layout(
+        five_bar,
+        pp.resolve_spec(five_bar).__class__(
+            defaults=pp.resolve_spec(five_bar).defaults, joint_default=JointSpec("elastic", 3e4)
+        ),
+    )
+    springs = {c.name for c in layout.connections if c.stiffness is not None}
+    assert loop in springs and any(passive in n for n in springs)
+    assert not any(a in n for a in actuated for n in springs)
+
+
+def test_joint_default_and_actuated_in_toml():
+    text = '[joints]\ndefault = "passive"\nactuated = { state = "elastic", stiffness = 2e4 }\n'
+    spec = spec_from_toml_string(text)
+    assert spec.joint_default == JointSpec("passive")
+    assert spec.actuated_default == JointSpec("elastic", (2e4,))
+    again = spec_from_toml_string(spec_to_toml_string(spec))
+    assert again == spec
+    assert spec_from_toml_string("").joint_default is None
+    with pytest.raises(pp.SpecError, match="actuated"):
+        spec_from_toml_string("[joints]\nactuated = 3\n")
+
+
+def test_no_warning_for_a_regular_model(ur5):
+    model = pp.elastic_model("ur5")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert pp.compute_modes(model, 6).frequencies_hz.size == 6
