@@ -94,12 +94,9 @@ def test_joint_default_rule_covers_pkm_and_loop_joints(five_bar):
     act = ElasticSpec(actuated_default=JointSpec("elastic", 2e4))
     assert joint_spec(act, actuated[0], actuated=actuated) == JointSpec("elastic", (2e4,))
     # and in the model: an elastic default makes the five-bar's passive and loop joints springs
-    layout = pp.build_layout(
-        five_bar,
-        pp.resolve_spec(five_bar).__class__(
-            defaults=pp.resolve_spec(five_bar).defaults, joint_default=JointSpec("elastic", 3e4)
-        ),
-    )
+    shipped = pp.resolve_spec(five_bar)
+    spec = ElasticSpec(defaults=shipped.defaults, joint_default=JointSpec("elastic", 3e4))
+    layout = pp.build_layout(five_bar, spec)
     springs = {c.name for c in layout.connections if c.stiffness is not None}
     assert loop in springs and any(passive in n for n in springs)
     assert not any(a in n for a in actuated for n in springs)
