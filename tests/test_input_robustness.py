@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
+from pkm_pin.analysis.workspace import home_target
 from pkm_pin.elastic.connections import joint_spec
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.materials import Material
@@ -119,3 +120,43 @@ def test_no_warning_for_a_regular_model(ur5):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert pp.compute_modes(model, 6).frequencies_hz.size == 6
+
+
+@pytest.fixture(scope="module")
+def five_bar_layout(five_bar):
+    return pp.build_layout(five_bar, pp.resolve_spec(five_bar))
+
+
+def test_map_refuses_a_scheduler_without_dask_and_a_bad_address_fast(five_bar_layout):
+    with pytest.raises(pp.OptionError, match="goes with executor='dask'"):
+        pp.frequency_map(five_bar_layout, step=0.1, scheduler="tcp://127.0.0.1:8786")
+    with pytest.raises(pp.OptionError, match="not an address"):
+        pp.frequency_map(five_bar_layout, step=0.1, executor="dask", scheduler="nonsense")
+
+
+def test_map_start_configuration_is_checked(five_bar_layout):
+    with pytest.raises(pp.OptionError, match="q0 must be 4 finite numbers"):
+        pp.frequency_map(five_bar_layout, step=0.1, q0=[1.0, 2.0], progress=False)
+
+
+def test_cut_map_bounds_are_said(five_bar):
+    from pkm_pin.analysis.workspace import estimate_bounds
+
+    with pytest.warns(UserWarning, match=r"cut at 2 cells"):
+        estimate_bounds(five_bar, 0.01, max_cells=2)
+
+
+def test_map_plot_draws_every_layer_or_says_which_not(tmp_path):
+    from pkm_pin.analysis.plots import plot_frequency_map
+
+    robot = pp.load_robot("delta", geometry=False)
+    layout = pp.build_layout(robot, pp.resolve_spec(robot))
+    home = home_target(robot)
+    bounds = {d: (home[i] - 0.06, home[i] + 0.06) for i, d in enumerate("xyz")}
+    fmap = pp.frequency_map(layout, step=0.04, bounds=bounds, progress=False)
+    nz = fmap.shape[2]
+    fig = plot_frequency_map(fmap)
+    drawn = [ax for ax in fig.axes if ax.get_title().startswith("z =")]
+    assert len(drawn) == nz == 3
+    fig = plot_frequency_map(fmap, max_layers=2)
+    assert "1 of 3 z layers not drawn" in fig._suptitle.get_text()

@@ -9,8 +9,8 @@ nodal component positive). Zero-frequency (mechanism or free-body) modes are rep
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import warnings
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -113,8 +113,10 @@ def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
         solver = "dense" if n <= DENSE_LIMIT else "sparse"
     dM = np.abs(np.diag(M))
     if not np.any(dM > 0):
-        raise SpecError("the model has no mass (every beam has rho = 0 and no rigid body or "
-                        "point mass carries inertia): it has no natural frequencies")
+        raise SpecError(
+            "the model has no mass (every beam has rho = 0 and no rigid body or "
+            "point mass carries inertia): it has no natural frequencies"
+        )
     massive = dM > 1e-12 * dM.max()  # the shift scales with the coordinates that carry mass
     scale = float(np.max(np.abs(np.diag(K))[massive] / dM[massive]))
     sigma = SHIFT_RTOL * scale if scale > 0 else 1.0  # K = 0: a pure mechanism
@@ -127,8 +129,10 @@ def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
                     f"the sparse eigensolver did not converge on {n} coordinates ({exc}); the "
                     f"stiffness spans {_span(K)}: look for very short or very stiff elements"
                 ) from None
-            warnings.warn(f"sparse eigensolver did not converge on {n} coordinates; solved "
-                          "densely instead", stacklevel=3)
+            warnings.warn(
+                f"sparse eigensolver did not converge on {n} coordinates; solved densely instead",
+                stacklevel=3,
+            )
     return _dense_pairs(K, M, k, sigma) + (sigma,)
 
 
@@ -153,9 +157,11 @@ def _dense_pairs(K, M, k, sigma):
     mu, V = mu[::-1], V[:, ::-1]
     finite = mu > MASSLESS_RTOL * max(float(mu[0]) if mu.size else 0.0, 1e-300)
     if not finite.all():
-        warnings.warn(f"only {int(finite.sum())} of the {k} requested modes have a finite "
-                      "frequency: the other directions carry no mass (beams with rho = 0?)",
-                      stacklevel=4)
+        warnings.warn(
+            f"only {int(finite.sum())} of the {k} requested modes have a finite "
+            "frequency: the other directions carry no mass (beams with rho = 0?)",
+            stacklevel=4,
+        )
         mu, V = mu[finite], V[:, finite]
         if mu.size == 0:
             raise SpecError("no mode has a finite frequency: the model carries no mass")

@@ -25,7 +25,7 @@ def _plt():
     return require("matplotlib.pyplot", "plot", "plots")
 
 
-def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: int = 12):
+def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: int | None = None):
     """First-frequency map drawn layer by layer (one panel per value of the last-but-two axis).
 
     Cells out of reach are blank (grey hatch), near-singular cells are marked with ``x``.
@@ -34,7 +34,8 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
         fmap: a :class:`~pkm_pin.analysis.workspace.FrequencyMap`.
         path: write a PNG there (else only return the figure).
         title: figure title (default: robot coordinates and ``Omega_1``).
-        max_layers: at most this many layers are drawn (evenly picked).
+        max_layers: at most this many layers are drawn (evenly picked; the title then says
+            which are left out); default all.
 
     Returns:
         The matplotlib figure.
@@ -58,8 +59,9 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
         a, b, lname = names[0], names[1], names[2]
         f1, sing = np.moveaxis(f1, 2, 0), np.moveaxis(sing, 2, 0)
         layers = list(fmap.axes[lname])
-    pick = np.linspace(0, len(layers) - 1, min(len(layers), max_layers))
-    pick = np.unique(pick.round().astype(int))
+    shown = len(layers) if max_layers is None else max(1, min(len(layers), int(max_layers)))
+    pick = np.unique(np.linspace(0, len(layers) - 1, shown).round().astype(int))
+    left_out = [layers[i] for i in range(len(layers)) if i not in set(pick.tolist())]
     n = len(pick)
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
@@ -94,11 +96,21 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     for k in range(n, rows * cols):
         axs[k // cols][k % cols].axis("off")
     fig.colorbar(im, ax=axs, label="f1 [Hz]", shrink=0.9)
-    fixed = ", ".join(f"{k} = {v:.3g}" for k, v in fmap.fixed.items())
+    fixed = ", ".join(f"{k} = {v:.3g}" for k, v in fmap.fixed.items()) or "nothing fixed"
+    note = ""
+    if left_out:
+        note = (
+            f"\n{len(left_out)} of {len(layers)} {lname} layers not drawn: "
+            + ", ".join(f"{v:.3f}" for v in left_out)
+            + " m"
+        )
     fig.suptitle(
-        title
-        or f"first natural frequency, {fixed};  Omega_1 = {fmap.omega1:.2f} Hz "
-        f"({int(fmap.reachable.sum())}/{fmap.reachable.size} cells reachable)"
+        (
+            title
+            or f"first natural frequency, {fixed};  Omega_1 = {fmap.omega1:.2f} Hz "
+            f"({int(fmap.reachable.sum())}/{fmap.reachable.size} cells reachable)"
+        )
+        + note
     )
     if path is not None:
         fig.savefig(path, dpi=110)

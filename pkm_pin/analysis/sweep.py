@@ -8,6 +8,7 @@ small arguments travel. Results are bitwise those of the serial sweep.
 from __future__ import annotations
 
 import os
+import re
 import sys
 import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -94,6 +95,7 @@ def frequency_map(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: bool = True,
+    q0=None,
 ):
     """First natural frequency over the constant-orientation workspace.
 
@@ -109,6 +111,8 @@ def frequency_map(
         scheduler: Dask scheduler address (``tcp://host:8786``), or ``"local"`` (default) for
             a local cluster started for the sweep.
         progress: show a progress bar on stderr.
+        q0: home configuration (nq,) the sweep starts from (it selects the working mode);
+            default the robot's home pose.
 
     Returns:
         The :class:`~pkm_pin.analysis.workspace.FrequencyMap`.
@@ -119,11 +123,13 @@ def frequency_map(
         check_count("workers", workers)
     options = options or MapOptions()
     robot = layout.robot
-    bounds = bounds or estimate_bounds(robot, step, tol=options.ik_tol)
+    if scheduler is not None and executor != "dask":
+        raise OptionError(f"scheduler={scheduler!r} goes with executor='dask', not {executor!r}")
+    q_home = _home(robot, q0)
+    bounds = bounds or estimate_bounds(robot, step, q_home=q_home, tol=options.ik_tol)
     axes, fixed, targets = make_grid(robot, step, bounds, fixed)
     shape = tuple(len(a) for a in axes.values())
     rows = rows_of(targets, shape)
-    q_home = np.array(robot.q0)
     source = (str(robot.urdf_path), bool(robot.free_flyer))
     if executor != "serial":
         _check_rebuildable(layout, source)
@@ -152,6 +158,37 @@ def frequency_map(
     return assemble_map(robot, axes, fixed, targets, rows, results, step, options)
 
 
+def _home(robot, q0) -> np.ndarray:
+    """The sweep's start configuration, checked (closed loops, right size)."""
+    q = np.array(robot.q0 if q0 is None else q0, float).ravel()
+    nq = robot.model.nq
+    if q.shape != (nq,) or not np.all(np.isfinite(q)):
+        raise OptionError(f"q0 must be {nq} finite numbers for {robot.name}, got {q.size}")
+    return q
+
+
+#: seconds to wait for a Dask scheduler to answer
+CONNECT_TIMEOUT = 5.0
+
+
+def _connect(Client, scheduler: str):
+    """A Dask client of ``scheduler`` (``tcp://host:port``), or a clear error, fast."""
+
+    if not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s:/]+(:\d+)?/?", str(scheduler)):
+        raise OptionError(
+            f"scheduler {scheduler!r} is not an address such as "
+            "tcp://127.0.0.1:8786 (or 'local' for a local cluster)"
+        )
+    try:
+        return Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:
+        raise OptionError(
+            f"no Dask scheduler answers at {scheduler} within "
+            f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__}): start one "
+            "(dask scheduler) or use executor='processes'"
+        ) from None
+
+
 def _dask_rows(args, workers, scheduler, bar):
     distributed = require("dask.distributed", "sweep", "executor='dask'")
     Client, LocalCluster = distributed.Client, distributed.LocalCluster
@@ -166,7 +203,7 @@ def _dask_rows(args, workers, scheduler, bar):
         )
         client = Client(cluster)
     else:
-        client = Client(scheduler)
+        client = _connect(Client, scheduler)
     try:
         futs = [client.submit(_row_task, *a, pure=False) for a in args]
         index = {f.key: i for i, f in enumerate(futs)}

@@ -15,6 +15,7 @@ serial, multi-process and Dask sweeps give bitwise the same map (:mod:`pkm_pin.a
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -213,12 +214,14 @@ def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
 
 
 def estimate_bounds(
-    robot, step: float, max_cells: int = 40, q_home=None, tol: float = 1e-12
+    robot, step: float, max_cells: int = 200, q_home=None, tol: float = 1e-12
 ) -> dict:
     """Box around the home pose reaching as far as the IKP converges along each position axis.
 
     Marches from home along +/- each swept axis in steps of ``step`` (continuation) until the
-    IKP fails or ``max_cells`` steps; the box is then centred on home's cell grid.
+    IKP fails or ``max_cells`` steps; the box is then centred on home's cell grid. A direction
+    still reachable after ``max_cells`` steps is cut there, with a warning naming it (give
+    ``bounds`` or a larger step to map further).
     """
     task = task_of(robot)
     q_home = robot.q0 if q_home is None else q_home
@@ -238,6 +241,13 @@ def estimate_bounds(
                     reach = k * step
                 except KinematicsError:
                     break
+            else:
+                warnings.warn(
+                    f"the map's box along {'+' if sgn > 0 else '-'}{d} is cut at {max_cells} "
+                    f"cells ({max_cells * step:g} m from home) although the IKP still converges "
+                    "there: give bounds (--bounds) or a larger step to map further",
+                    stacklevel=3,
+                )
             ext.append(reach)
         out[d] = (home[i] - ext[0] - step / 2, home[i] + ext[1] + step / 2)
     return out

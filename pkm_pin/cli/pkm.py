@@ -9,12 +9,14 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
 
 import numpy as np
 
 from pkm_pin.analysis.sweep import EXECUTORS, frequency_map
 from pkm_pin.analysis.workspace import MapOptions
-from pkm_pin.cli.options import emit, numbers, positive
+from pkm_pin.cli.options import PROG, emit, numbers, output_path, positive
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.errors import SpecError
 from pkm_pin.kinematics.solver import solve_ik
@@ -133,6 +135,8 @@ def cmd_ik(args) -> int:
 
 def cmd_map(args) -> int:
     """``pkm-pin map``: the first-frequency map and Omega_1."""
+    out = output_path(args.out, (".png",), "--out")
+    npz = output_path(args.npz, (".npz",), "--npz")
     robot = load_robot(args.robot, geometry=False)
     spec = resolve_spec(robot, args.spec)
     layout = build_layout(robot, spec)
@@ -144,22 +148,27 @@ def cmd_map(args) -> int:
             raise SpecError(f"--bounds needs a pair per swept coordinate ({' '.join(swept)})")
         bounds = {d: (args.bounds[2 * i], args.bounds[2 * i + 1]) for i, d in enumerate(swept)}
     opts = MapOptions(count=args.count, mass=args.mass, condensation=args.condensation)
-    fmap = frequency_map(
-        layout,
-        step=args.step,
-        bounds=bounds,
-        options=opts,
-        executor=args.executor,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        progress=not args.no_progress,
-    )
-    if args.out:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fmap = frequency_map(
+            layout,
+            step=args.step,
+            bounds=bounds,
+            options=opts,
+            executor=args.executor,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+            q0=args.q,
+        )
+    for w in caught:
+        print(f"{PROG}: warning: {w.message}", file=sys.stderr)
+    if out:
         from pkm_pin.analysis.plots import plot_frequency_map
 
-        plot_frequency_map(fmap, args.out)
-    if args.npz:
-        fmap.save_npz(args.npz)
+        plot_frequency_map(fmap, out)
+    if npz:
+        fmap.save_npz(npz)
     data = {
         "robot": robot.name,
         "spec": spec.source,
@@ -171,7 +180,7 @@ def cmd_map(args) -> int:
     text = "\n".join(
         [
             f"robot {robot.name}: first-frequency map, step {args.step} m, fixed "
-            + ", ".join(f"{k}={v:.4g}" for k, v in fmap.fixed.items()),
+            + (", ".join(f"{k}={v:.4g}" for k, v in fmap.fixed.items()) or "none"),
             f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
             f"{int(fmap.singular.sum())} near-singular",
             (
