@@ -160,3 +160,62 @@ def test_map_plot_draws_every_layer_or_says_which_not(tmp_path):
     assert len(drawn) == nz == 3
     fig = plot_frequency_map(fmap, max_layers=2)
     assert "1 of 3 z layers not drawn" in fig._suptitle.get_text()
+
+
+LINK = (
+    '<link name="{n}"><inertial><origin xyz="{o}"/><mass value="{m}"/>'
+    '<inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+)
+JOINT = (
+    '<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/>'
+    '<axis xyz="{a}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+)
+
+
+def _urdf(tmp_path, links, joints, name="bad"):
+    path = tmp_path / f"{name}.urdf"
+    path.write_text(f'<robot name="{name}">' + "".join(links) + "".join(joints) + "</robot>")
+    return path
+
+
+@pytest.mark.parametrize(
+    "links, joints, message",
+    [
+        (["a", "b"], [("j1", "a", "b"), ("j2", "b", "a")], "cycle a -> b -> a"),
+        (["a", "b", "c"], [("j1", "a", "c"), ("j2", "b", "c")], "two parent joints"),
+        (["a", "b"], [("j1", "a", "zz")], "child link 'zz' is not a link"),
+        (["a", "b"], [("j1", "a", "b", "0 0 0")], "axis '0 0 0' has zero length"),
+        ([("a", "nan"), "b"], [("j1", "a", "b")], "link 'a': mass"),
+        ([("a", "-1"), "b"], [("j1", "a", "b")], "negative mass"),
+        ([("a", "1", "0 nan 0"), "b"], [("j1", "a", "b")], "inertial origin xyz"),
+        (["a", "a"], [], "used twice"),
+    ],
+)
+def test_urdf_problems_are_named_before_pinocchio(tmp_path, links, joints, message):
+    def link(spec):
+        n, m, o = (spec, "1", "0 0 0") if isinstance(spec, str) else (spec + ("0 0 0",))[:3]
+        return LINK.format(n=n, m=m, o=o)
+
+    def joint(spec):
+        n, p, c, a = (spec + ("0 0 1",))[:4]
+        return JOINT.format(n=n, p=p, c=c, a=a)
+
+    path = _urdf(tmp_path, [link(s) for s in links], [joint(s) for s in joints])
+    with pytest.raises(pp.UrdfError, match=message):
+        pp.load_robot(path, geometry=False)
+
+
+def test_too_deep_chains_are_refused_before_pinocchio(tmp_path):
+    from pkm_pin.robot.urdf_check import MAX_DEPTH
+
+    n = MAX_DEPTH + 2
+    links = [LINK.format(n=f"l{i}", m=1, o="0 0 0") for i in range(n)]
+    joints = [JOINT.format(n=f"j{i}", p=f"l{i}", c=f"l{i + 1}", a="0 0 1") for i in range(n - 1)]
+    with pytest.raises(pp.UrdfError, match=f"deeper than {MAX_DEPTH}"):
+        pp.load_robot(_urdf(tmp_path, links, joints), geometry=False)
+
+
+def test_single_link_hint_only_when_it_applies(tmp_path):
+    one = _urdf(tmp_path, [LINK.format(n="a", m=1, o="0 0 0")], [], "one")
+    robot = pp.load_robot(one, geometry=False)  # pinocchio accepts it: no error, no hint
+    assert robot.model.nq == 0

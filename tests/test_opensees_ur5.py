@@ -11,7 +11,9 @@ OpenSees 3.7.1.2): 5.2e-11 at Q, 9.1e-11 at Q2 (default); 9.1e-10 at Q, 2.1e-10 
 
 from __future__ import annotations
 
+import atexit
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -20,6 +22,16 @@ import pytest
 import scipy.linalg as sla
 
 pytest.importorskip("openseespy.opensees")
+
+
+def _silence_opensees_exit_banner() -> None:
+    """OpenSees prints "Process 0 Terminating" on stderr from a C++ destructor when the
+    process exits, after pytest's summary: point stderr at /dev/null once Python finalises."""
+    sys.stderr.flush()
+    os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
+
+
+atexit.register(_silence_opensees_exit_banner)
 
 # validation/ is a top-level folder of the repository, not part of the installed package
 _ROOT = str(Path(__file__).resolve().parents[1])

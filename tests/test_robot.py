@@ -157,8 +157,8 @@ def test_unresolved_mesh_raises(tmp_path: Path):
 
 
 def test_invalid_urdf_raises_urdf_error():
-    # example-robot-data ships ur3.urdf as an empty xacro stub: pinocchio cannot parse it
-    with pytest.raises(UrdfError, match="cannot parse"):
+    # example-robot-data ships ur3.urdf as an empty xacro stub: no link to load
+    with pytest.raises(UrdfError, match="has no <link>"):
         load_robot(robots_dir() / "ur_description/urdf/ur3.urdf", geometry=False)
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -168,7 +167,6 @@ def table2_section(robot, spec) -> list[str]:
 
 def map_section(layout, step: float, workers) -> list[str]:
     """Markdown of the Fig. 13 analogue (f1 map), with its plot and arrays."""
-    t0 = time.perf_counter()
     fmap = frequency_map(
         layout,
         step=step,
@@ -176,7 +174,6 @@ def map_section(layout, step: float, workers) -> list[str]:
         executor="processes" if workers else "serial",
         workers=workers,
     )
-    dt = time.perf_counter() - t0
     plot_frequency_map(fmap, OUT / "f1_map.png")
     fmap.save_npz(OUT / "f1_map.npz")
     f = fmap.f1[fmap.reachable]
@@ -186,8 +183,8 @@ def map_section(layout, step: float, workers) -> list[str]:
         "",
         f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
         f"{int(fmap.singular.sum())} flagged near-singular; f1 from {f.min():.3f} to "
-        f"{f.max():.3f} Hz; Omega_1 (eq. 51) = {fmap.omega1:.3f} Hz; {dt:.1f} s "
-        f"({dt / max(fmap.reachable.size, 1) * 1e3:.1f} ms per cell incl. IKP).",
+        f"{f.max():.3f} Hz; Omega_1 (eq. 51) = {fmap.omega1:.3f} Hz (run times: "
+        "benchmarks/, not in this tracked report).",
         "",
         "![f1 map](f1_map.png)",
         "",

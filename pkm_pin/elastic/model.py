@@ -20,9 +20,9 @@ from pkm_pin.elastic.elimination import Elimination, eliminate
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.structure import Structure, place
 from pkm_pin.errors import KinematicsError
+from pkm_pin.geometry import G
 from pkm_pin.kinematics.closure import CLOSURE_ROWS
 from pkm_pin.kinematics.residuals import closure_residual
-from pkm_pin.geometry import G
 from pkm_pin.options import check_choice
 
 _AXES = ("ux", "uy", "uz", "rx", "ry", "rz")

@@ -21,7 +21,8 @@ from pkm_pin.kinematics.poses import closed_poses
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loops import LoopJoint, add_loop_frames
 from pkm_pin.robot.registry import resolve, robots_dir
-from pkm_pin.robot.urdf_ext import parse_pkm
+from pkm_pin.robot.urdf_check import check_urdf, read_urdf
+from pkm_pin.robot.urdf_ext import parse_pkm_root
 
 __all__ = ["Robot", "load_robot"]
 
@@ -132,13 +133,16 @@ def load_robot(
     name, path, entry, dirs = resolve(robot)
     dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else dirs
     ff = (entry.free_flyer if entry else False) if free_flyer is None else bool(free_flyer)
+    root = read_urdf(path)
+    check_urdf(root, path)
     try:
         args = (pin.JointModelFreeFlyer(),) if ff else ()
         model = pin.buildModelFromUrdf(str(path), *args)
     except (ValueError, RuntimeError, IndexError) as exc:
-        hint = "" if ff else " (a single-link URDF needs free_flyer=True)"
+        single = len(root.findall("link")) == 1 and not root.findall("joint")
+        hint = " (a single-link URDF needs free_flyer=True)" if single and not ff else ""
         raise UrdfError(f"pinocchio cannot parse URDF {path}: {exc}{hint}") from exc
-    pkm = parse_pkm(path, model)
+    pkm = parse_pkm_root(root, model)
     model = add_loop_frames(model, pkm.loops) if pkm.loops else model
     visual = collision = None
     if geometry:

@@ -22,6 +22,7 @@ from pkm_pin.errors import OptionError, UnknownNameError, UrdfError
 from pkm_pin.kinematics.closure import LOOP_TYPES
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loops import LoopJoint
+from pkm_pin.robot.urdf_check import read_urdf
 
 __all__ = ["NS", "PkmDeclarations", "Pose", "parse_pkm", "parse_pkm_root"]
 
@@ -234,9 +235,4 @@ def parse_pkm(urdf: str | Path, model: pin.Model) -> PkmDeclarations:
             task frame does not exist (the message lists the valid names).
         UrdfError: Malformed XML or a bad declaration (type, axes, dofs, pose length, ...).
     """
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, remove_comments=True)
-    try:
-        root = etree.parse(str(urdf), parser).getroot()
-    except (etree.XMLSyntaxError, OSError) as exc:
-        raise UrdfError(f"cannot read URDF {urdf}: {exc}") from exc
-    return parse_pkm_root(root, model)
+    return parse_pkm_root(read_urdf(urdf), model)
