@@ -219,3 +219,19 @@ def test_single_link_hint_only_when_it_applies(tmp_path):
     one = _urdf(tmp_path, [LINK.format(n="a", m=1, o="0 0 0")], [], "one")
     robot = pp.load_robot(one, geometry=False)  # pinocchio accepts it: no error, no hint
     assert robot.model.nq == 0
+
+
+def test_tracked_reports_regenerate_identically(tmp_path, five_bar_layout):
+    """A rerun of a map gives the same bytes (the case-study report writes the same npz), and
+    the case-study script puts no run time into its tracked report."""
+    paths = []
+    for k in range(2):
+        fmap = pp.frequency_map(five_bar_layout, step=0.08, progress=False)
+        paths.append(tmp_path / f"map{k}.npz")
+        fmap.save_npz(paths[-1])
+    a, b = np.load(paths[0]), np.load(paths[1])
+    assert a.files == b.files
+    for key in a.files:
+        assert np.array_equal(a[key], b[key], equal_nan=a[key].dtype.kind == "f"), key
+    script = pp.robot.registry.shipped_dir().parent / "validation/cammarata_case_study.py"
+    assert "perf_counter" not in script.read_text()
