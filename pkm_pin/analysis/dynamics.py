@@ -170,11 +170,13 @@ def _actuator_motion(model, data, N) -> np.ndarray:
 
 
 def _spring_torques(model, x, names) -> dict:
-    """Spring torques ``k theta`` of the elastic tree joints named in ``names``."""
+    """Joint torques ``-k theta`` of the elastic tree joints named in ``names``: what the
+    spring, deflected by ``theta`` (the child side relative to the parent side), applies to the
+    child, in the sign convention of the rigid (RNEA) torque."""
     out = {}
     for c in model.layout.connections:
         if c.stiffness is not None and c.kind == "joint" and c.name in names:
-            out[c.name] = float(c.stiffness[0] * x[c.dof0])
+            out[c.name] = float(-c.stiffness[0] * x[c.dof0])
     return out
 
 
@@ -200,6 +202,12 @@ def elastic_response(
     options = options or DynamicsOptions()
     robot = layout.robot
     layout.robot.frame_id(frame)  # unknown frames fail before the work
+    nq, nv = robot.model.nq, robot.model.nv
+    if trajectory.q.shape[1:] != (nq,) or trajectory.v.shape[1:] != (nv,):
+        raise OptionError(
+            f"the trajectory has {trajectory.q.shape[1]} joint values per sample, "
+            f"robot {robot.name!r} has nq = {nq} (a motion of another robot?)"
+        )
     rigid = inverse_dynamics(robot, trajectory, gravity=options.gravity)
     g = None if options.gravity else np.zeros(3)
     _, vi, names = actuated_joints(robot)
@@ -228,8 +236,10 @@ def elastic_response(
             else:
                 V = m_normalise(_carry(state.model, state.R, V, model, R), M)
             C = _damping(K, M, V, w2, options)
-        if first_w2 is None:
-            first_w2 = w2
+        if w2 is not None:  # the highest frequencies met along the motion, mode by mode
+            first_w2 = (
+                w2 if first_w2 is None else np.maximum(first_w2[: w2.size], w2[: first_w2.size])
+            )
         if state is None or options.quasi_static:
             u = _static(K, f, t[k])
             ud = udd = np.zeros_like(u)
@@ -299,9 +309,10 @@ def _warn_resolution(w2, dt) -> None:
     f = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
     ok = f * dt * STEPS_PER_PERIOD <= 1.0
     if not ok.all():
-        last = int(np.sum(ok))
+        last = int(np.argmin(ok))  # the first unresolved mode
+        which = f"the first {last} mode(s) only" if last else "none of the modes"
         warnings.warn(
-            f"dt = {dt:g} s resolves the first {last} mode(s) only (f <= "
+            f"dt = {dt:g} s resolves {which} (f <= "
             f"{1.0 / (STEPS_PER_PERIOD * dt):.4g} Hz, {STEPS_PER_PERIOD} steps per "
             f"period); mode {last + 1} is at {f[last]:.4g} Hz: use dt <= "
             f"{1.0 / (STEPS_PER_PERIOD * f[last]):.3g} s to resolve it",

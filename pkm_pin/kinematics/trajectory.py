@@ -256,8 +256,9 @@ def from_samples(
             f"{'joint' if space == 'joints' else 'task'} values, got shape "
             f"{values.shape}"
         )
+    dt = check_positive("dt", dt, "s")
     spline = CubicSpline(t - t[0], values, bc_type="natural")
-    ts = np.arange(int(round((t[-1] - t[0]) / dt)) + 1) * check_positive("dt", dt, "s")
+    ts = np.arange(int(round((t[-1] - t[0]) / dt)) + 1) * dt
     x, xd, xdd = spline(ts), spline(ts, 1), spline(ts, 2)
     if space == "task":
         return _task_motion(robot, task_of(robot, task), ts, x, xd, xdd, ts[-1], q0)
