@@ -4,7 +4,9 @@ A *view* (:class:`View`: one mode, or a static deflection) moves as ``x(t) = a f
 ``f`` sampled at ``frames + 1`` keyframes over one period ``T`` (:func:`time_function`):
 ``f = sin(2 pi t/T)`` for a mode, ``f = (1 - cos(2 pi t/T)) / 2`` (0 -> 1 -> 0) for a static
 deflection. :func:`keyframes` turns every view into one clip per moving part, so the browser
-plays the animation without Python streaming frames.
+plays the animation without Python streaming frames. A view says what it draws
+(:meth:`View.parts`, :meth:`View.decorations`) and how it moves (:meth:`View.tracks`); a
+motion (:class:`~pkm_pin.viewer.motion_view.MotionView`) is a view with its own clock.
 """
 
 from __future__ import annotations
@@ -69,6 +71,25 @@ class View:
             d["loads"] = [{"frame": f, "wrench": [float(v) for v in w]} for f, w in self.loads]
         return d
 
+    def parts(self, scene) -> list:
+        """The keyframed parts drawn in the view's folder: the scene's moving parts."""
+        return scene.moving
+
+    def decorations(self, scene) -> list:
+        """Fixed parts of the folder that depend on the factor (redrawn when it changes)."""
+        return []
+
+    def tracks(self, scene, frames: int = FRAMES, period: float = PERIOD):
+        """The view's keyframes: ``(fps, frame numbers, moves)``.
+
+        ``moves`` yields ``(part, position, quaternion, scale)`` per part of :meth:`parts`
+        (see :func:`~pkm_pin.viewer.motion.part_motion`); keyframe ``f`` is at time
+        ``f / fps`` = ``f T / frames`` (s of animation time).
+        """
+        s = self.factor * time_function(self.kind, frames)
+        moves = ((p, *part_motion(p, scene.structure, self.shape, s)) for p in self.parts(scene))
+        return frames / period, list(range(frames + 1)), moves
+
 
 def mode_folder(number: int, frequency_hz: float) -> str:
     """``"modes/mode 3 (123.46 Hz)"``."""
@@ -91,40 +112,41 @@ def time_function(kind: str, frames: int = FRAMES) -> np.ndarray:
     return out
 
 
+def clip(fps: float, times, position, quaternion, scale=None):
+    """One ``meshcat.animation.AnimationClip`` of a part: position, quaternion [x y z w] and
+    (beams) scale tracks at the frame numbers ``times`` (time ``frame / fps``, s)."""
+    from meshcat.animation import AnimationClip, AnimationTrack
+
+    out = AnimationClip(fps=fps)
+    tracks = [("position", "vector3", position), ("quaternion", "quaternion", quaternion)]
+    if scale is not None:
+        tracks.append(("scale", "vector3", scale))
+    for name, kind, values in tracks:
+        out.tracks[name] = AnimationTrack(name, kind, list(times), np.asarray(values).tolist())
+    return out
+
+
 def keyframes(views, scene, vis, frames: int = FRAMES, period: float = PERIOD):
     """The keyframed ``meshcat.animation.Animation`` of ``views`` (what the browser plays).
 
     Args:
-        views: the :class:`View` objects.
+        views: the :class:`View` objects (and motions).
         scene: the :class:`~pkm_pin.viewer.scene.Scene` (its moving parts are animated).
         vis: the ``meshcat.Visualizer`` (a view's parts are at ``vis[folder][part.name]``).
         frames, period: keyframes per period and the period (s of animation time).
 
     Returns:
-        One clip per moving part of every view: keyframe ``f`` (time ``f T / frames``) holds the
-        part's placement under ``x = factor * time_function(kind)[f] * shape`` (tracks
-        ``position``, ``quaternion`` [x y z w], and ``scale`` for beams).
+        One clip per keyframed part of every view (:meth:`View.tracks`): for a mode or a
+        deflection, keyframe ``f`` (time ``f T / frames``) holds the part's placement under
+        ``x = factor * time_function(kind)[f] * shape`` (tracks ``position``, ``quaternion``
+        [x y z w], and ``scale`` for beams).
     """
-    from meshcat.animation import Animation, AnimationClip, AnimationTrack
+    from meshcat.animation import Animation
 
-    fps = frames / period
-    anim = Animation(default_framerate=fps)
-    times = list(range(frames + 1))
+    anim = Animation(default_framerate=frames / period)
     for v in views:
-        s = v.factor * time_function(v.kind, frames)
+        fps, times, moves = v.tracks(scene, frames, period)
         base = vis[v.folder]
-        for p in scene.moving:
-            pos, quat, scale = part_motion(p, scene.structure, v.shape, s)
-            clip = AnimationClip(fps=fps)
-            clip.tracks["position"] = AnimationTrack(
-                "position", "vector3", list(times), pos.tolist()
-            )
-            clip.tracks["quaternion"] = AnimationTrack(
-                "quaternion", "quaternion", list(times), quat.tolist()
-            )
-            if scale is not None:
-                clip.tracks["scale"] = AnimationTrack(
-                    "scale", "vector3", list(times), scale.tolist()
-                )
-            anim.clips[base[p.name].path] = clip
+        for p, pos, quat, scale in moves:
+            anim.clips[base[p.name].path] = clip(fps, times, pos, quat, scale)
     return anim

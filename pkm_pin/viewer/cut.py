@@ -66,7 +66,7 @@ def assign_to_chain(points, layout, structure, body_index) -> np.ndarray:
 
 
 def cut_per_node(
-    name: str, V, F, structure, body_index: int, *, color: int, opacity: float
+    name: str, V, F, structure, body_index: int, *, color: int, opacity: float, joint: int = 0
 ) -> list[Part]:
     """The pieces of a moving body's mesh, one :class:`Part` per node (``<name>/<node>``).
 
@@ -76,6 +76,7 @@ def cut_per_node(
         structure: the placed structure (its layout gives the body's nodes and elements).
         body_index: the rigid or flexible body the mesh belongs to.
         color, opacity: material of every piece.
+        joint: the pinocchio joint that carries the mesh (its geometry's parent joint).
 
     Returns:
         Parts with ``motion == "node"``, vertices relative to their node's rest position.
@@ -106,6 +107,7 @@ def cut_per_node(
                 faces=inv.reshape(-1, 3),
                 color=color,
                 opacity=opacity,
+                joint=joint,
             )
         )
     return parts

@@ -31,9 +31,19 @@ def _geometry(part: Part):
 
 
 def draw_part(call, node, part: Part) -> None:
-    """Draw ``part`` at ``node[part.name]`` (its geometry, material and rest placement)."""
+    """Draw ``part`` at ``node[part.name]`` (its geometry, material and rest placement).
+
+    A line is a polyline through its vertices (WebGL draws it 1 px wide).
+    """
     import meshcat.geometry as mg
 
+    sub = node[part.name]
+    if part.shape == "line":
+        points = mg.PointsGeometry(np.asarray(part.vertices, float).T)
+        material = mg.LineBasicMaterial(color=part.color, opacity=part.opacity)
+        call(sub.set_object, mg.Line(points, material))
+        call(sub.set_transform, matrix(part.rest_R, part.rest_t))
+        return
     kw = dict(color=part.color, opacity=part.opacity)
     if part.opacity < 1:  # see-through meshes and reference: behind coincident opaque tubes
         kw.update(
@@ -43,7 +53,6 @@ def draw_part(call, node, part: Part) -> None:
             polygonOffsetFactor=2.0,
             polygonOffsetUnits=40.0,
         )
-    sub = node[part.name]
     call(sub.set_object, _geometry(part), mg.MeshLambertMaterial(**kw))
     call(sub.set_transform, matrix(part.rest_R, part.rest_t))
 

@@ -1,4 +1,4 @@
-"""Mode shapes and static deflections in a meshcat viewer (browser), animated or exported.
+"""Modes, static deflections and motions in a meshcat viewer (browser), animated or exported.
 
 ::
 
@@ -19,14 +19,15 @@
 
 Scene (meshcat paths under ``/meshcat``): ``ground`` (base meshes and the clamp, fixed),
 ``undeformed`` (the skeleton at rest, faint), ``modes/mode <k> (<f> Hz)`` per mode and
-``static/deflection at <frames>`` per deflection, each with ``skeleton/{beams,nodes,com,arms}``
-and ``visuals/<geometry>/<node>``. Only the first view is visible at first; the checkboxes of
-meshcat's "Open Controls" panel toggle them.
+``static/deflection at <frames>`` per deflection, ``motion/<frame> (<duration> s)`` per motion
+(also ``ghost/`` and ``paths/``, :mod:`pkm_pin.viewer.motion_view`), each with
+``skeleton/{beams,nodes,com,arms}`` and ``visuals/<geometry>/<node>``. Only the first view is
+visible at first; the checkboxes of meshcat's "Open Controls" panel toggle them.
 
 How it works: the scene is built by :mod:`pkm_pin.viewer.scene`, its parts follow the nodes as
 :mod:`pkm_pin.viewer.motion` says, the browser plays a keyframed loop
 (:mod:`pkm_pin.viewer.animation`: a mode moves as ``x(t) = a sin(2 pi t / T) phi``, a deflection
-as ``x(t) = a (1 - cos) / 2 d``, ``T`` = ``period``), ``a`` is chosen by
+as ``x(t) = a (1 - cos) / 2 d``, ``T`` = ``period``; a motion in real time), ``a`` is chosen by
 :mod:`pkm_pin.viewer.amplitude` (8 % of the robot's size by default; ``amplitude=`` in metres,
 ``factor=`` itself), and the server runs on 127.0.0.1 only (:mod:`pkm_pin.viewer.server`).
 """
@@ -43,6 +44,7 @@ from pkm_pin.errors import OptionError, ViewerError
 from pkm_pin.viewer.amplitude import choose_factor
 from pkm_pin.viewer.animation import FRAMES, PERIOD, View, keyframes, mode_folder
 from pkm_pin.viewer.draw import aim_camera, draw_part, set_backdrop
+from pkm_pin.viewer.motion_view import motion_view
 from pkm_pin.viewer.scene import build_scene
 from pkm_pin.viewer.server import call, new_visualizer, stop_server
 
@@ -145,11 +147,13 @@ class Viewer:
         if view.folder in self.views:
             raise OptionError(f"view {view.folder!r} is already shown")
         node = self.vis[view.folder]
-        for p in self.scene.moving:
+        for p in view.parts(self.scene) + view.decorations(self.scene):
             draw_part(self._call, node, p)
-        first = not self.views
         self.views[view.folder] = view
-        self._call(node.set_property, "visible", first)
+        if len(self.views) == 1:  # the first view is the visible one
+            self.show(view)
+        else:
+            self._call(node.set_property, "visible", False)
         return view.folder
 
     def _check(self, result) -> None:
@@ -240,6 +244,34 @@ class Viewer:
         self._send_animation()
         return out
 
+    def add_motion(
+        self,
+        response,
+        *,
+        amplitude: float | None = None,
+        factor: float | None = None,
+        every: int | None = None,
+        ghost: bool = True,
+        paths: bool = True,
+    ) -> str:
+        """Add a motion (an elastic :class:`~pkm_pin.analysis.response.Response`), in real time:
+        ``q(t)`` plus the magnified deviation, a rigid ghost, the frame's paths as lines. The
+        model must be of the response's layout (any configuration will do), e.g.
+        ``Viewer(build_model(response.layout, response.q[0]))``.
+
+        Args:
+            response: the response (with its ``q`` and ``nodal``).
+            amplitude, factor, every, ghost, paths: see
+                :func:`~pkm_pin.viewer.motion_view.motion_view` (``amplitude`` in m).
+
+        Returns:
+            The folder name, e.g. ``"motion/tool0 (1 s)"``.
+        """
+        options = dict(amplitude=amplitude, factor=factor, every=every, ghost=ghost, paths=paths)
+        out = self._add_view(motion_view(response, self.scene, **options))
+        self._send_animation()
+        return out
+
     def _find(self, view) -> View:
         if isinstance(view, View):
             return view
@@ -258,6 +290,8 @@ class Viewer:
         target = self._find(view)
         for f, v in self.views.items():
             self._call(self.vis[f].set_property, "visible", v is target)
+        if any(v.kind == "motion" for v in self.views.values()):  # undeformed: hidden for a motion
+            self._call(self.vis["undeformed"].set_property, "visible", target.kind != "motion")
 
     def set_amplitude(
         self, amplitude: float | None = None, *, view=None, factor: float | None = None
@@ -272,6 +306,8 @@ class Viewer:
         targets = list(self.views.values()) if view is None else [self._find(view)]
         for v in targets:
             v.factor = self._factor(v.shape, amplitude, factor)
+            for p in v.decorations(self.scene):  # a motion's magnified path
+                draw_part(self._call, self.vis[v.folder], p)
         self._send_animation()
 
     # ------------------------------------------------------------------------ animation

@@ -4,7 +4,8 @@ Every geometry object of ``robot.visual_model`` is triangulated
 (:func:`~pkm_pin.viewer.triangles.geometry_triangles`), placed in world coordinates by its
 parent joint and assigned to a body of the layout (by its link name, else by its joint). The
 ground's meshes (links fixed to the world) stay put; a moving body's mesh is cut into one rigid
-piece per node it follows (:func:`~pkm_pin.viewer.cut.cut_per_node`).
+piece per node it follows (:func:`~pkm_pin.viewer.cut.cut_per_node`), and kept whole as well
+for the rigid ghost of a motion. Every part is carried by its geometry's parent joint.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ def _rgba_int(rgba) -> tuple[int, float]:
 
 def mesh_parts(
     structure, mesh_opacity: float = 0.5
-) -> tuple[list[Part], list[Part], list[np.ndarray]]:
+) -> tuple[list[Part], list[Part], list[Part], list[np.ndarray]]:
     """Parts of the robot's visual meshes (none if it was loaded without geometry).
 
     Args:
@@ -47,15 +48,16 @@ def mesh_parts(
         mesh_opacity: the meshes' opacity at most (the skeleton shows through).
 
     Returns:
-        ``(static, moving, points)``: the ground's meshes, the moving bodies' pieces (one per
-        node), and the world vertices of every drawn mesh (for the scene's size).
+        ``(static, moving, whole, points)``: the ground's meshes, the moving bodies' pieces (one
+        per node), the moving bodies' meshes whole (``motion == "static"``: they follow their
+        joint only), and the world vertices of every drawn mesh (for the scene's size).
     """
     lay = structure.layout
     robot = lay.robot
-    static, moving, points = [], [], []
+    static, moving, whole, points = [], [], [], []
     vm = robot.visual_model
     if vm is None:
-        return static, moving, points
+        return static, moving, whole, points
     for g in vm.geometryObjects:
         tri = geometry_triangles(g.geometry)
         if tri is None:
@@ -77,20 +79,23 @@ def mesh_parts(
         color, opacity = _rgba_int(g.meshColor)
         opacity = min(opacity, mesh_opacity)
         name = f"visuals/{g.name}"
+        kept = Part(
+            name,
+            "mesh",
+            "static",
+            np.eye(3),
+            np.zeros(3),
+            vertices=Vw,
+            faces=F,
+            color=color,
+            opacity=opacity,
+            joint=int(j),
+        )
         if lay.bodies[bi].kind == "ground":
-            static.append(
-                Part(
-                    name,
-                    "mesh",
-                    "static",
-                    np.eye(3),
-                    np.zeros(3),
-                    vertices=Vw,
-                    faces=F,
-                    color=color,
-                    opacity=opacity,
-                )
-            )
+            static.append(kept)
         else:
-            moving += cut_per_node(name, Vw, F, structure, bi, color=color, opacity=opacity)
-    return static, moving, points
+            whole.append(kept)
+            moving += cut_per_node(
+                name, Vw, F, structure, bi, color=color, opacity=opacity, joint=int(j)
+            )
+    return static, moving, whole, points

@@ -1,8 +1,9 @@
-"""One drawable object of the mode viewer and how it is attached to the structure.
+"""One drawable object of the viewer and how it is attached to the structure.
 
-A :class:`Part` is a primitive (mesh, cylinder, sphere, box) placed in world coordinates at the
-configuration of the analysis; its ``motion`` says what it follows when the structure moves
-(see :func:`pkm_pin.viewer.motion.part_motion`).
+A :class:`Part` is a primitive (mesh, cylinder, sphere, box, polyline) placed in world
+coordinates at the configuration of the analysis; its ``motion`` says what it follows when the
+structure deforms (see :func:`pkm_pin.viewer.motion.part_motion`), its ``joint`` what carries it
+when the configuration changes (see :func:`pkm_pin.viewer.motion.carried`).
 """
 
 from __future__ import annotations
@@ -18,15 +19,18 @@ class Part:
 
     Attributes:
         name: path inside its folder, e.g. ``"skeleton/nodes/12"`` (``/`` separates folders).
-        shape: ``"mesh"``, ``"cylinder"`` (axis local +Y), ``"sphere"`` or ``"box"``.
+        shape: ``"mesh"``, ``"cylinder"`` (axis local +Y), ``"sphere"``, ``"box"``, or
+            ``"line"`` (a polyline through ``vertices``).
         size: cylinder ``(length, radius)``, sphere ``(radius,)``, box ``(lx, ly, lz)``.
         motion: ``"node"`` (rigid with ``node``), ``"beam"`` (between the nodes of ``element``)
             or ``"static"``.
         node: the node it follows (``motion == "node"``), else -1.
         element: the beam element it draws (``motion == "beam"``), else -1.
         rest_R, rest_t: placement at rest (world): ``p_world = rest_R p_local + rest_t``.
-        vertices, faces: mesh data in the part's local frame (meshes only).
+        vertices, faces: mesh data in the part's local frame (meshes; a line's points).
         color, opacity: material (0xRRGGBB, 0..1).
+        joint: the pinocchio joint that carries the part rigidly when the configuration
+            changes (0: the world, it stays put).
     """
 
     name: str
@@ -41,3 +45,4 @@ class Part:
     faces: np.ndarray | None = None
     color: int = 0xCCCCCC
     opacity: float = 1.0
+    joint: int = 0

@@ -9,7 +9,9 @@ field of the nodes (:mod:`pkm_pin.viewer.motion`):
 * the robot's visual meshes (:mod:`pkm_pin.viewer.meshes`): rigid bodies' meshes follow their
   centre-of-mass node, a flexible link's meshes are cut per node (:mod:`pkm_pin.viewer.cut`)
   so they bend with the beam;
-* the ground's meshes and clamped nodes (links fixed to the world), which do not move.
+* the ground's meshes and clamped nodes (links fixed to the world), which do not move;
+* the moving bodies' meshes whole, for the rigid ghost of a motion
+  (:mod:`pkm_pin.viewer.motion_view`).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ class Scene:
         moving: parts drawn once per view (they follow the displacement field).
         static: parts drawn once (ground: base meshes, clamped node, fixed arms).
         reference: the undeformed skeleton (beams and arms), drawn once, faint.
+        whole: the moving bodies' meshes, not cut (a motion's rigid ghost).
         size: the robot's size (m), diagonal of the bounding box of nodes and meshes.
         center: centre of that box (m).
         points: (n, 3) sample of the robot's points (camera framing).
@@ -44,6 +47,7 @@ class Scene:
     moving: list = field(default_factory=list)
     static: list = field(default_factory=list)
     reference: list = field(default_factory=list)
+    whole: list = field(default_factory=list)
     size: float = 1.0
     center: np.ndarray = field(default_factory=lambda: np.zeros(3))
     points: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))
@@ -62,7 +66,9 @@ def build_scene(model, *, meshes: bool = True, mesh_opacity: float = 0.5) -> Sce
     """
     st = model.structure
     sc = Scene(st.layout, st)
-    mesh_static, mesh_moving, mesh_points = mesh_parts(st, mesh_opacity) if meshes else ([], [], [])
+    mesh_static, mesh_moving, whole, mesh_points = (
+        mesh_parts(st, mesh_opacity) if meshes else ([], [], [], [])
+    )
     allp = np.vstack([st.nodes, *mesh_points])
     lo, hi = allp.min(axis=0), allp.max(axis=0)
     sc.size = float(np.linalg.norm(hi - lo)) or 1.0
@@ -72,4 +78,5 @@ def build_scene(model, *, meshes: bool = True, mesh_opacity: float = 0.5) -> Sce
     sc.moving = sk["moving"] + mesh_moving
     sc.static = sk["static"] + mesh_static
     sc.reference = sk["reference"]
+    sc.whole = whole
     return sc

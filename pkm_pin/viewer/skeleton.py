@@ -7,7 +7,8 @@
 * an arm is a thin cylinder from a node to the joint point of one of its connections when they
   are apart (a rigid offset); it moves with the node, or stays put on the ground.
 
-The undeformed skeleton (beams and arms) is drawn once more, faint, as the reference.
+The undeformed skeleton (beams and arms) is drawn once more, faint, as the reference. Every part
+is carried by the joint of its node (:attr:`~pkm_pin.viewer.part.Part.joint`).
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ def _section_part_size(section, length):
     return "cylinder", (float(length), 0.5 * float(section.outer_size))
 
 
-def _reference(name: str, shape: str, rest_R, rest_t, size) -> Part:
-    """The faint undeformed copy of a skeleton part."""
+def _reference(name: str, shape: str, rest_R, rest_t, size, joint: int) -> Part:
+    """The faint undeformed copy of a skeleton part (carried by ``joint``)."""
     return Part(
         name,
         shape,
@@ -58,6 +59,7 @@ def _reference(name: str, shape: str, rest_R, rest_t, size) -> Part:
         size,
         color=COLORS["reference"],
         opacity=REFERENCE_OPACITY,
+        joint=joint,
     )
 
 
@@ -69,6 +71,7 @@ def _beams(structure, sk) -> None:
         R0 = structure.el_R[e]
         rest_R = np.column_stack([-R0[:, 1], R0[:, 0], R0[:, 2]])  # local +Y along the beam
         c = 0.5 * (nodes[a] + nodes[b])
+        j = int(lay.node_joint[a])
         sk["moving"].append(
             Part(
                 f"skeleton/beams/{e}",
@@ -79,39 +82,49 @@ def _beams(structure, sk) -> None:
                 size,
                 element=e,
                 color=COLORS["beam"],
+                joint=j,
             )
         )
-        sk["reference"].append(_reference(f"beams/{e}", shape, rest_R, c, size))
+        sk["reference"].append(_reference(f"beams/{e}", shape, rest_R, c, size, j))
 
 
 def _nodes(structure, sk, d_ref: float) -> None:
     lay, nodes = structure.layout, structure.nodes
     for k in range(lay.n_nodes):
         body = lay.bodies[lay.node_body[k]]
-        at = (np.eye(3), nodes[k].copy())
-        if body.kind == "flexible":
-            r = 0.54 * body.spec.section.outer_size  # bulges out of the tube
-            sk["moving"].append(
-                Part(
-                    f"skeleton/nodes/{k}", "sphere", "node", *at, (r,), node=k, color=COLORS["node"]
-                )
+        if body.kind == "flexible":  # a sphere bulging out of the tube
+            sub, shape, size, color = (
+                "nodes",
+                "sphere",
+                (0.54 * body.spec.section.outer_size,),
+                "node",
             )
         elif body.kind == "rigid":
-            h = 1.2 * d_ref
-            sk["moving"].append(
-                Part(
-                    f"skeleton/com/{k}", "box", "node", *at, (h, h, h), node=k, color=COLORS["com"]
-                )
-            )
+            sub, shape, size, color = "com", "box", (1.2 * d_ref,) * 3, "com"
         else:
-            h = 1.0 * d_ref
-            sk["static"].append(
-                Part(f"skeleton/clamp/{k}", "box", "static", *at, (h, h, h), color=COLORS["ground"])
+            sub, shape, size, color = "clamp", "box", (1.0 * d_ref,) * 3, "ground"
+        moving = body.kind != "ground"
+        sk["moving" if moving else "static"].append(
+            Part(
+                f"skeleton/{sub}/{k}",
+                shape,
+                "node" if moving else "static",
+                np.eye(3),
+                nodes[k].copy(),
+                size,
+                node=k if moving else -1,
+                joint=int(lay.node_joint[k]),
+                color=COLORS[color],
             )
+        )
 
 
 def _arms(structure, sk, d_ref: float) -> None:
-    """A node to the joint points of its connections when they are apart (rigid offsets)."""
+    """A node to the joint points of its connections when they are apart (rigid offsets).
+
+    An arm is carried by its node's joint: exact unless the joint point slides on the node's
+    body (the far side of a prismatic joint) as the configuration changes.
+    """
     lay, nodes = structure.layout, structure.nodes
     seen = set()
     for c, P in zip(lay.connections, structure.conn_P):
@@ -126,15 +139,18 @@ def _arms(structure, sk, d_ref: float) -> None:
             mid = nodes[n] + 0.5 * d
             size = (L, 0.3 * d_ref)
             name = f"skeleton/arms/{len(seen) - 1}"
+            j = int(lay.node_joint[n])
             if lay.bodies[lay.node_body[n]].kind == "ground":
                 sk["static"].append(
-                    Part(name, "cylinder", "static", R, mid, size, color=COLORS["ground"])
+                    Part(name, "cylinder", "static", R, mid, size, joint=j, color=COLORS["ground"])
                 )
             else:
                 sk["moving"].append(
-                    Part(name, "cylinder", "node", R, mid, size, node=n, color=COLORS["arm"])
+                    Part(
+                        name, "cylinder", "node", R, mid, size, node=n, joint=j, color=COLORS["arm"]
+                    )
                 )
-            sk["reference"].append(_reference(f"arms/{len(seen) - 1}", "cylinder", R, mid, size))
+            sk["reference"].append(_reference(f"arms/{len(seen) - 1}", "cylinder", R, mid, size, j))
 
 
 def skeleton_parts(structure, size: float) -> dict[str, list[Part]]:
