@@ -235,3 +235,45 @@ def test_tracked_reports_regenerate_identically(tmp_path, five_bar_layout):
         assert np.array_equal(a[key], b[key], equal_nan=a[key].dtype.kind == "f"), key
     script = pp.robot.registry.shipped_dir().parent / "validation/cammarata_case_study.py"
     assert "perf_counter" not in script.read_text()
+
+
+def _short_beam_urdf(tmp_path, stub=1e-4, mass=1.0, arm_mass=1.0):
+    links = [
+        '<link name="base"/>',
+        LINK.format(n="arm", m=arm_mass, o="0.25 0 0"),
+        LINK.format(n="hand", m=mass, o="0 0 0"),
+    ]
+    joints = [
+        JOINT.format(n="j1", p="base", c="arm", a="0 0 1"),
+        JOINT.format(n="j2", p="arm", c="hand", a="0 0 1").replace(
+            "<axis", '<origin xyz="0.5 0 0"/><axis'
+        ),
+        '<joint name="stub" type="fixed"><parent link="hand"/><child link="tip"/>'
+        f'<origin xyz="{stub} 0 0"/></joint>',
+    ]
+    return _urdf(tmp_path, links + ['<link name="tip"/>'], joints, "short")
+
+
+def test_short_segments_are_rigid_offsets_or_refused_when_explicit(tmp_path):
+    robot = pp.load_robot(_short_beam_urdf(tmp_path), geometry=False)
+    tube = LinkSpec(section=Tube(0.04, 0.004), elements=2)
+    spec = ElasticSpec(defaults=tube, links={"hand": {"tip": "tip"}})
+    with pytest.warns(UserWarning, match=r"'hand' has a 0.1 mm segment under a 40 mm section"):
+        layout = pp.build_layout(robot, spec)
+    assert layout.body("hand").kind == "rigid"  # its only segment: a rigid body, not a beam
+    modes = pp.compute_modes(pp.build_model(layout), 6)
+    assert modes.n_zero == 0 and np.all(np.diff(modes.frequencies_hz) >= 0)
+    explicit = ElasticSpec(defaults=tube, links={"hand": {"tip": "tip", "flexible": True}})
+    with pytest.raises(pp.GeometryError, match="not an Euler-Bernoulli beam"):
+        pp.build_layout(robot, explicit)
+
+
+def test_a_tiny_mass_is_a_body_not_a_frame(tmp_path):
+    """A 1e-12 kg link between two movable joints is a body (here a beam), not a massless
+    intermediate that would merge its two joints."""
+    path = _short_beam_urdf(tmp_path, stub=0.2, arm_mass=1e-12)
+    robot = pp.load_robot(path, geometry=False)
+    spec = ElasticSpec(defaults=LinkSpec(section=Tube(0.04, 0.004)), links={"hand": {"tip": "tip"}})
+    layout = pp.build_layout(robot, spec)
+    assert layout.body("arm").name == "arm" and layout.body("arm").kind == "flexible"
+    assert {c.name for c in layout.connections} >= {"j1", "j2"}  # not one composite j1+j2

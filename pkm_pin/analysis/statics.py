@@ -60,9 +60,11 @@ def _wrench(w):
 def _solve(model: ElasticModel, fz):
     """Solve ``K_z z = f_z`` through the condensed system; raises MechanismError if singular."""
     if model.n_dofs == 0:
-        raise SpecError("the model has no degrees of freedom (every link rigid and every joint "
-                        "locked, or everything clamped): nothing deflects; make a link flexible "
-                        "or a joint elastic")
+        raise SpecError(
+            "the model has no degrees of freedom (every link rigid and every joint "
+            "locked, or everything clamped): nothing deflects; make a link flexible "
+            "or a joint elastic"
+        )
     c = model.condensation
     fc = c.reduce_load(fz)
     K = model.K

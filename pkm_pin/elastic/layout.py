@@ -9,6 +9,7 @@ nodes, and how every frame of the model is attached to a node. Nothing here depe
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,8 +24,9 @@ from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.tree import LinkTree
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
-#: links lighter than this (kg) carry no inertia: they are frames, not bodies
-MASSLESS = 1e-9
+#: links of exactly this mass (kg) carry no inertia: they are frames, not bodies (any other mass,
+#: however small, makes a body; negative and NaN masses are refused with the URDF)
+MASSLESS = 0.0
 #: beam segments shorter than this (m) are treated as zero-length
 MIN_LENGTH = 1e-6
 
@@ -123,6 +125,7 @@ class _Builder:
         self.elements, self.el_rows = [], []
         self.rigid = []
         self.bodies = []
+        self.warned: set = set()  # links already reported with a short segment
 
     def add_node(self, joint, p, body):
         self.node_joint.append(joint)
@@ -168,6 +171,8 @@ class _Builder:
                 unique.append(e)
         ends = unique
         good = [e for e in ends if np.linalg.norm(e - origin) > MIN_LENGTH]
+        if len(good) == len(ends):
+            good = self.beam_like(link, ls, origin, good, explicit)
         if explicit and not ends:
             raise SpecError(
                 f"flexible link {link!r} is terminal: give it a tip frame "
@@ -179,6 +184,26 @@ class _Builder:
                 f"coincides with the link origin; make the link rigid or choose another tip"
             )
         return good
+
+    def beam_like(self, link, ls, origin, ends, explicit):
+        """The ends whose segment is at least as long as the section is wide (an
+        Euler-Bernoulli beam); shorter ones become rigid offsets (a warning), or an error when
+        the spec makes the link flexible explicitly."""
+        size = ls.section.outer_size
+        short = [e for e in ends if np.linalg.norm(e - origin) < size]
+        if not short:
+            return ends
+        L = min(float(np.linalg.norm(e - origin)) for e in short)
+        what = (
+            f"link {link!r} has a {L * 1e3:.3g} mm segment under a {size * 1e3:.3g} mm "
+            "section: not an Euler-Bernoulli beam"
+        )
+        if explicit:
+            raise GeometryError(f"{what}; make the link rigid, or use a smaller section")
+        if link not in self.warned:
+            self.warned.add(link)
+            warnings.warn(f"{what}: that segment is a rigid offset", stacklevel=2)
+        return [e for e in ends if np.linalg.norm(e - origin) >= size]
 
     def loop_points(self):
         """(link, joint point in the link's joint frame) of both sides of every loop joint."""

@@ -225,7 +225,8 @@ def check_closed(layout: Layout, q) -> None:
         raise KinematicsError(
             f"the loops are open at this q: loop joint {robot.loops[i].name!r} misses by "
             f"{worst[i]:.3e} (m or rad, > {CLOSURE_TOL:g}); close them first with the IKP "
-            "(pkm-pin ik, pkm_pin.solve_ik) or the DK (pkm_pin.solve_dk)")
+            "(pkm-pin ik, pkm_pin.solve_ik) or the DK (pkm_pin.solve_dk)"
+        )
 
 
 def layout_loops(layout: Layout) -> list:

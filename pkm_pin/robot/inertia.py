@@ -34,9 +34,11 @@ def link_inertias(model: pin.Model) -> dict[str, pin.Inertia]:
     frames = model.frames
     fixed_type, body_type = pin.FrameType.FIXED_JOINT, pin.FrameType.BODY
     rest = [model.inertias[j].toDynamicParameters() for j in range(model.njoints)]
+    subtracted = set()  # joints whose inertia lost fixed children (round-off to clean up)
     for f in list(frames)[1:]:  # frame 0 is "universe"
         if f.type == fixed_type:
             rest[f.parentJoint] -= f.placement.act(f.inertia).toDynamicParameters()
+            subtracted.add(f.parentJoint)
     out: dict[str, pin.Inertia] = {}
     for f in frames:
         if f.type != body_type:
@@ -45,7 +47,10 @@ def link_inertias(model: pin.Model) -> dict[str, pin.Inertia]:
         if f.parentFrame != 0 and parent.type == fixed_type:
             in_joint = parent.placement.act(parent.inertia)
         else:
-            tol = 1e-12 * max(1.0, model.inertias[f.parentJoint].mass)
-            in_joint = _from_parameters(rest[f.parentJoint], tol)
+            j = f.parentJoint
+            if j in subtracted:  # what remains of a subtraction: round-off counts as zero
+                in_joint = _from_parameters(rest[j], 1e-12 * max(1.0, model.inertias[j].mass))
+            else:  # the link's own inertia, exactly (a tiny mass is a mass)
+                in_joint = model.inertias[j]
         out[f.name] = f.placement.actInv(in_joint)
     return out

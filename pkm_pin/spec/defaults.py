@@ -5,7 +5,8 @@ flexible aluminium tube with the URDF mass (``mass = "urdf"``), 4 elements per s
 terminal links run to their farthest massless child frame (``tool0``, ``ee_link``); the outer
 diameter is 80% of the smaller cross extent of the link's collision geometry when the robot was
 loaded with geometry (else ``L/8`` within [20, 200] mm), wall thickness 10% of the diameter;
-all joints locked. Fixed-joint attachments (flanges, grippers) stay rigid with their inertia.
+all joints locked. Fixed-joint attachments (flanges, grippers) stay rigid with their inertia,
+and so does a stubby link whose every segment is shorter than its tube is wide (not a beam).
 """
 
 from __future__ import annotations
@@ -85,6 +86,9 @@ def default_spec(robot: Robot) -> ElasticSpec:
         ext = _collision_extent(robot, tree, link, ends[int(np.argmax(lengths))] - origin)
         D = 0.8 * ext if ext else max(lengths) / 8
         D = float(np.clip(D, *DIAMETER_RANGE))
+        if max(lengths) < D:  # stubby: a rigid body with its URDF inertia, not a beam
+            links[link] = {"flexible": False}
+            continue
         over["section"] = Tube(D, D / 10)
         links[link] = over
     defaults = LinkSpec(
