@@ -10,6 +10,8 @@ Examples::
     pkm-pin ik schoenflies_3t1r --pose "0.05 -0.02 -0.55 0.3"
     pkm-pin map schoenflies_3t1r --step 0.05 --out f1_map.png --json
     pkm-pin animate ur5 --modes 1-6 --html modes.html
+    pkm-pin dynamics ur5 --from "0 -1.2 1.5 0 0.7 0" --to "1.2 -0.8 1.1 0 0.7 0" --frame tool0
+    pkm-pin animate ur5 --motion motion.json --html motion.html
 
 Results go to stdout (a table, or one JSON document with ``--json``); notes and errors go to
 stderr. Every :class:`~pkm_pin.errors.PkmPinError` and every usage error exits with status 2.
