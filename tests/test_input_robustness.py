@@ -277,3 +277,32 @@ def test_a_tiny_mass_is_a_body_not_a_frame(tmp_path):
     layout = pp.build_layout(robot, spec)
     assert layout.body("arm").name == "arm" and layout.body("arm").kind == "flexible"
     assert {c.name for c in layout.connections} >= {"j1", "j2"}  # not one composite j1+j2
+
+
+def test_floating_base_is_the_same_by_name_and_by_path_and_can_be_chosen():
+    from pkm_pin.robot.registry import ERD_ROBOTS, robots_dir
+
+    by_name = pp.load_robot("talos", geometry=False)
+    by_path = pp.load_robot(robots_dir() / ERD_ROBOTS["talos"].urdf, geometry=False)
+    assert by_name.free_flyer and by_path.free_flyer and by_path.name == "talos"
+    np.testing.assert_array_equal(by_name.q0, by_path.q0)
+    fixed = pp.load_robot("talos", geometry=False, base="fixed")
+    assert not fixed.free_flyer and fixed.model.nq == by_name.model.nq - 7
+    free = pp.load_robot("ur5", geometry=False, base="free")
+    assert free.free_flyer and free.model.nv == 12
+    with pytest.raises(pp.OptionError, match="base must be"):
+        pp.load_robot("ur5", geometry=False, base="floating")
+
+
+def test_cli_says_a_floating_base(capsys):
+    from pkm_pin.cli import main
+
+    assert main(["modes", "talos", "--count", "7", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "floating base" in captured.err and "--base fixed" in captured.err
+    import json
+
+    assert json.loads(captured.out)["n_zero"] == 6
+    assert main(["modes", "talos", "--count", "7", "--base", "fixed", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "floating base" not in captured.err and json.loads(captured.out)["n_zero"] == 0

@@ -136,6 +136,7 @@ def motion_request(args) -> dict:
         "band",
         "mass",
         "condensation",
+        "base",
     )
     return {k: getattr(args, k, None) for k in keys}
 

@@ -150,11 +150,35 @@ def model_options() -> argparse.ArgumentParser:
         help="condense joint coordinates and joint nodes (cammarata) or keep "
         "plain finite elements (none) (default: %(default)s)",
     )
+    add_base(common)
     common.add_argument(
         "--json", action="store_true", help="print one JSON document on stdout instead of a table"
     )
 
     return common
+
+
+def add_base(parser) -> None:
+    """The ``--base fixed|free`` option (the robot's own default when not given)."""
+    parser.add_argument(
+        "--base",
+        choices=("fixed", "free"),
+        help="root link clamped to the world (fixed) or floating (free: a free-flyer root, 6 "
+        "rigid-body zero modes); default: the robot's own (free for floating robots such as "
+        "talos, by name or by path), said on stderr",
+    )
+
+
+def robot_of(args, geometry: bool):
+    """Load the robot of ``args`` (``robot``, ``base``); a floating base is said on stderr."""
+    robot = load_robot(args.robot, geometry=geometry, base=getattr(args, "base", None))
+    if robot.free_flyer and getattr(args, "base", None) is None:
+        print(
+            f"{PROG}: note: {robot.name} has a floating base (free flyer: 6 rigid-body zero "
+            "modes); --base fixed clamps its root link",
+            file=sys.stderr,
+        )
+    return robot
 
 
 def adder(sub, common):
@@ -182,7 +206,7 @@ def load_layout(args: argparse.Namespace, geometry: bool = False):
     ``geometry=True`` loads the visual meshes even with a spec (the viewer draws them).
     """
     if args.spec is None:
-        robot = load_robot(args.robot, geometry=True)  # the defaults size tubes from geometry
+        robot = robot_of(args, geometry=True)  # the defaults size tubes from geometry
         own = shipped_spec_path(robot)  # a shipped robot's TOML beside its URDF, as the API does
         if own is not None:
             spec = load_spec(own)
@@ -195,7 +219,7 @@ def load_layout(args: argparse.Namespace, geometry: bool = False):
             print(f"{PROG}: note: {DEFAULT_NOTE}", file=sys.stderr)
     else:
         spec = load_spec(args.spec)
-        robot = load_robot(args.robot, geometry=geometry)
+        robot = robot_of(args, geometry=geometry)
     return robot, spec, build_layout(robot, spec)
 
 

@@ -16,12 +16,11 @@ import numpy as np
 
 from pkm_pin.analysis.sweep import EXECUTORS, frequency_map
 from pkm_pin.analysis.workspace import MapOptions
-from pkm_pin.cli.options import PROG, emit, numbers, output_path, positive
+from pkm_pin.cli.options import PROG, add_base, emit, numbers, output_path, positive, robot_of
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.errors import SpecError
 from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import task_of
-from pkm_pin.robot.loading import load_robot
 from pkm_pin.spec.resolve import resolve_spec
 
 
@@ -62,6 +61,7 @@ def register(sub, add) -> None:
     p.add_argument(
         "--q0", type=numbers, metavar='"Q1 ..."', help="initial guess (default: home pose)"
     )
+    add_base(p)
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=cmd_ik)
     p = add(
@@ -100,7 +100,7 @@ def register(sub, add) -> None:
 
 def cmd_ik(args) -> int:
     """``pkm-pin ik``: all joint values for a task pose, loops closed."""
-    robot = load_robot(args.robot, geometry=False)
+    robot = robot_of(args, geometry=False)
     task = task_of(robot)
     if len(args.pose) != len(task.dofs):
         raise SpecError(
@@ -137,7 +137,7 @@ def cmd_map(args) -> int:
     """``pkm-pin map``: the first-frequency map and Omega_1."""
     out = output_path(args.out, (".png",), "--out")
     npz = output_path(args.npz, (".npz",), "--npz")
-    robot = load_robot(args.robot, geometry=False)
+    robot = robot_of(args, geometry=False)
     spec = resolve_spec(robot, args.spec)
     layout = build_layout(robot, spec)
     task = task_of(robot)

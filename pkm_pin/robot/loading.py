@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from pkm_pin.errors import RobotFileError, UnknownNameError, UrdfError
+from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError
 from pkm_pin.geometry import frame_index
 from pkm_pin.kinematics.poses import closed_poses
 from pkm_pin.kinematics.task import Task
@@ -105,6 +105,7 @@ def load_robot(
     geometry: bool = True,
     free_flyer: bool | None = None,
     package_dirs: tuple[str, ...] | None = None,
+    base: str | None = None,
 ) -> Robot:
     """Load a robot with pinocchio, with its ``urn:pkm_pin`` declarations (loops, actuated
     joints, task, poses; see ``urdf/README.md``).
@@ -117,6 +118,10 @@ def load_robot(
         free_flyer: Put a ``JointModelFreeFlyer`` root joint (nq += 7, nv += 6); None takes
             the table entry's default (False for paths and shipped URDFs).
         package_dirs: Folders that resolve ``package://`` URIs; None picks them from the source.
+        base: ``"free"`` (a free-flyer root joint: the robot floats, 6 rigid-body zero modes) or
+            ``"fixed"`` (the root link clamped to the world); None: the robot's own default,
+            the same by name and by path (free for the floating robots of the registry: talos,
+            ...; fixed otherwise). Same as ``free_flyer``, which it replaces.
 
     Returns:
         The loaded :class:`Robot`.
@@ -132,6 +137,12 @@ def load_robot(
         return robot
     name, path, entry, dirs = resolve(robot)
     dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else dirs
+    if base is not None:
+        if base not in ("fixed", "free"):
+            raise OptionError(f"base must be 'fixed' or 'free', got {base!r}")
+        if free_flyer is not None and free_flyer != (base == "free"):
+            raise OptionError(f"base={base!r} contradicts free_flyer={free_flyer!r}")
+        free_flyer = base == "free"
     ff = (entry.free_flyer if entry else False) if free_flyer is None else bool(free_flyer)
     root = read_urdf(path)
     check_urdf(root, path)

@@ -160,6 +160,13 @@ def resolve(robot: str | Path) -> tuple[str, Path, RobotEntry | None, tuple[str,
         path = Path(robot).expanduser().resolve()
         if not path.is_file():
             raise RobotFileError(f"URDF file not found: {path}")
+        for name, p in shipped.items():  # a known file by path is the same robot as by name
+            if p.resolve() == path:
+                return name, path, None, (str(shipped_dir()),)
+        root = robots_dir()
+        for name, entry in ERD_ROBOTS.items():
+            if (root / entry.urdf).resolve() == path:
+                return name, path, entry, package_dirs()
         dirs = dict.fromkeys([str(path.parent), str(path.parent.parent), *package_dirs()])
         return path.stem, path, None, tuple(dirs)
     raise UnknownNameError("robot", text, available_robots())
