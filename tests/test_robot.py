@@ -138,7 +138,10 @@ def test_load_from_path(test_urdf: Path):
         assert rob.model.nq == 1 and not rob.free_flyer
         assert rob.reference_configurations == {}
     erd = load_robot(robots_dir() / ERD_ROBOTS["ur5"].urdf, geometry=False)
-    assert erd.model.nq == 6 and erd.name == "ur5_robot"
+    # a registry file by path is the same robot as by name (name, postures, base)
+    by_name = load_robot("ur5", geometry=False)
+    assert erd.model.nq == 6 and erd.name == "ur5"
+    assert list(erd.reference_configurations) == list(by_name.reference_configurations)
 
 
 def test_missing_path_raises(tmp_path: Path):
