@@ -306,3 +306,29 @@ def test_cli_says_a_floating_base(capsys):
     assert main(["modes", "talos", "--count", "7", "--base", "fixed", "--json"]) == 0
     captured = capsys.readouterr()
     assert "floating base" not in captured.err and json.loads(captured.out)["n_zero"] == 0
+
+
+def test_modes_and_static_flag_a_near_singular_pose_as_the_map_does(five_bar_layout, capsys):
+    """The five-bar with its tcp 0.3 mm above the base line (folded flat at 0): f1 = 2.1 Hz
+    against 140 Hz at home, the map's near-singular criterion; modes and static say so."""
+    import json
+
+    from pkm_pin.analysis.workspace import near_singular
+    from pkm_pin.cli import main
+
+    robot, q = five_bar_layout.robot, five_bar_layout.robot.q0
+    for y in (0.2, 0.1, 0.03, 0.01, 0.003, 0.001, 3e-4):  # continuation towards the fold
+        q = pp.solve_ik(robot, [0.0, y], q0=q).q
+    f1 = pp.compute_modes(pp.build_model(five_bar_layout, q), 1).frequencies_hz[0]
+    flag, f_home = near_singular(five_bar_layout, f1)
+    assert flag and 0 < f1 < 0.05 * f_home
+    qs = " ".join(repr(float(v)) for v in q)
+    assert main(["modes", "five_bar", "--q", qs, "--count", "2", "--json"]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["near_singular"] is True and "near-singular pose" in out.err
+    wrench = ["--frame", "tcp", "--wrench", "1 0 0 0 0 0", "--json"]
+    assert main(["static", "five_bar", "--q", qs, *wrench]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["near_singular"] is True and "near-singular pose" in out.err
+    assert main(["modes", "five_bar", "--count", "2", "--json"]) == 0  # home: regular
+    assert json.loads(capsys.readouterr().out)["near_singular"] is False

@@ -160,6 +160,28 @@ def home_target(robot, q=None) -> np.ndarray:
     return task_values(robot, robot.q0 if q is None else q)
 
 
+def near_singular(
+    layout,
+    f1: float,
+    *,
+    mass: str = "consistent",
+    condensation: str = "cammarata",
+    ratio: float = SINGULAR_RATIO,
+):
+    """Whether a pose of a closed mechanism is near-singular, by the map's own criterion:
+    its first frequency ``f1`` (Hz) below ``ratio`` times the first frequency at the home pose.
+
+    Returns:
+        (flag, f1 at home in Hz); (False, None) for robots without loops (no singularity of
+        the closed mechanism to flag).
+    """
+    if not getattr(layout.robot, "loops", ()):
+        return False, None
+    home = compute_modes(build_model(layout, mass=mass, condensation=condensation), 1)
+    f_home = float(home.frequencies_hz[0])
+    return bool(f1 < ratio * f_home), f_home
+
+
 def check_step(step) -> float:
     """A grid step must be a finite length > 0 (m)."""
     return check_positive("step", step, "m")

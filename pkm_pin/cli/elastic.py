@@ -11,15 +11,18 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
 from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.analysis.statics import compliance, static_deflection
+from pkm_pin.analysis.workspace import SINGULAR_RATIO, near_singular
 from pkm_pin.cli.options import (
     COMPLIANCE_UNITS,
     DISP,
     DISP_UNITS,
+    PROG,
     WRENCH,
     WRENCH_UNITS,
     count,
@@ -87,6 +90,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
     modes = compute_modes(model, args.count)
     f = [float(v) for v in modes.frequencies_hz]
     info.update(count=len(f), frequencies_hz=f, n_zero=int(modes.n_zero), solver=modes.solver)
+    _flag_singularity(model, info, f[0])
     rows = [
         f"{i:>6d}  {v:16.4f}" + ("  (zero mode: mechanism or rigid body)" if v == 0 else "")
         for i, v in enumerate(f, 1)
@@ -102,6 +106,24 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return emit(args, info, text)
 
 
+def _flag_singularity(model, info: dict, f1: float | None = None) -> None:
+    """Add ``near_singular`` (and ``f1_home_hz``) to the JSON fields of a closed mechanism,
+    with a warning on stderr when the pose is near-singular (the map's criterion)."""
+    if not model.layout.robot.loops:
+        return
+    if f1 is None:
+        f1 = float(compute_modes(model, 1).frequencies_hz[0])
+    flag, f_home = near_singular(model.layout, f1, mass=model.mass, condensation=model.method)
+    info.update(near_singular=flag, f1_hz=f1, f1_home_hz=f_home)
+    if flag:
+        print(
+            f"{PROG}: warning: near-singular pose: f1 = {f1:.4g} Hz is below "
+            f"{SINGULAR_RATIO:g} of f1 at home ({f_home:.4g} Hz): results are dominated by "
+            "a (nearly) free motion of the mechanism",
+            file=sys.stderr,
+        )
+
+
 def cmd_static(args: argparse.Namespace) -> int:
     """``pkm-pin static``: deflection of a frame under a wrench applied at that frame."""
     if args.wrench is None and not args.gravity:
@@ -110,6 +132,7 @@ def cmd_static(args: argparse.Namespace) -> int:
     w = [0.0] * 6 if args.wrench is None else list(args.wrench)
     loads = [] if args.wrench is None else [(args.frame, args.wrench)]
     d = static_deflection(model, loads, gravity=args.gravity)
+    _flag_singularity(model, info)
     u = [float(v) for v in d.displacement(args.frame)]
     info.update(
         frame=args.frame,
