@@ -332,3 +332,13 @@ def test_modes_and_static_flag_a_near_singular_pose_as_the_map_does(five_bar_lay
     assert json.loads(out.out)["near_singular"] is True and "near-singular pose" in out.err
     assert main(["modes", "five_bar", "--count", "2", "--json"]) == 0  # home: regular
     assert json.loads(capsys.readouterr().out)["near_singular"] is False
+
+
+def test_a_mechanism_error_names_the_free_joints(ur5):
+    spec = ElasticSpec(
+        defaults=LinkSpec(flexible=False), joints={"elbow_joint": JointSpec("passive")}
+    )
+    model = pp.build_model(pp.build_layout(ur5, spec), condensation="none")
+    with pytest.raises(pp.MechanismError, match="free at joint\\(s\\) elbow_joint") as info:
+        pp.static_deflection(model, [("tool0", [0, 0, -1, 0, 0, 0])])
+    assert info.value.shapes.shape[1] == 1

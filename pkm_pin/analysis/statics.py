@@ -77,9 +77,12 @@ def _solve(model: ElasticModel, fz):
     if not ok:
         _, null = stiffness_null_space(K)
         if null.shape[1]:
+            joints = model.moving_joints(null)
+            free = (f"free at joint(s) {', '.join(joints)}: lock them or make them elastic"
+                    if joints else "a free body (no joint holds it): clamp its base")
             raise MechanismError(
                 f"the structure is a mechanism at this pose ({null.shape[1]} "
-                f"zero-stiffness mode(s)): lock or stiffen a joint",
+                f"zero-stiffness mode(s)), {free}",
                 model.expand(null),
             )
         cf = sla.cho_factor(K)

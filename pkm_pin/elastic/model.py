@@ -104,6 +104,15 @@ class ElasticModel:
             G(st.frame_point(frame) - st.nodes[node]) @ np.asarray(x_raw)[6 * node : 6 * node + 6]
         )
 
+    def moving_joints(self, shapes, rtol: float = 0.1) -> list[str]:
+        """Names of the joints whose coordinates move in the given shapes (n, k) of ``y``: the
+        joints that leave a mechanism free (those within ``rtol`` of the largest motion)."""
+        X = np.atleast_2d(np.asarray(self.expand(shapes)).T).T
+        motion = {c.name: float(np.linalg.norm(X[c.theta])) for c in self.layout.connections
+                  if c.ndof}
+        top = max(motion.values(), default=0.0)
+        return [n for n, v in motion.items() if top > 0 and v >= rtol * top]
+
     def labels(self) -> list[str]:
         """Names of the independent coordinates ``z`` (before condensation)."""
         return z_labels(self.layout, self.elimination)
