@@ -342,3 +342,14 @@ def test_a_mechanism_error_names_the_free_joints(ur5):
     with pytest.raises(pp.MechanismError, match="free at joint\\(s\\) elbow_joint") as info:
         pp.static_deflection(model, [("tool0", [0, 0, -1, 0, 0, 0])])
     assert info.value.shapes.shape[1] == 1
+
+
+def test_work_beyond_the_machine_is_refused_up_front_with_the_estimate(ur5, five_bar_layout):
+    spec = ElasticSpec(
+        defaults=LinkSpec(section=Tube(0.06, 0.004), elements=10**9),
+        links={"wrist_3_link": {"tip": "tool0"}},
+    )
+    with pytest.raises(pp.OptionError, match=r"would need about [0-9.e+]+ GiB.*fewer elements"):
+        pp.build_layout(ur5, spec)
+    with pytest.raises(pp.OptionError, match=r"a map of 300000000000 cells"):
+        pp.frequency_map(five_bar_layout, step=1e-6, bounds={"x": (-0.3, 0.3), "y": (0, 0.5)})

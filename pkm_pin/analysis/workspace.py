@@ -29,6 +29,7 @@ from pkm_pin.errors import KinematicsError, OptionError, PkmPinError
 from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import task_of, task_values
 from pkm_pin.options import check_choice, check_count, check_positive, check_ratio
+from pkm_pin.resources import check_memory
 
 POSITION_DOFS = ("x", "y", "z")
 #: a pose is flagged near-singular when f1 < SINGULAR_RATIO * median(f1) of the map
@@ -78,6 +79,9 @@ class FrequencyMap:
         singular: (N,) near-singular flags.
         loop_residual, task_residual: (N,) IKP residuals reached (max abs).
         step: grid step (m).
+        computed: (N,) False where the cell's row was not solved (a stopped map): such a cell
+            is unreachable and NaN; ``singular`` and ``omega1`` are over the computed cells.
+        interrupted: ``"SIGINT"`` or ``"SIGTERM"`` when a signal stopped the map, else None.
     """
 
     dofs: tuple
@@ -92,6 +96,17 @@ class FrequencyMap:
     task_residual: np.ndarray
     step: float
     options: MapOptions = field(default_factory=MapOptions)
+    computed: np.ndarray | None = None
+    interrupted: str | None = None
+
+    def __post_init__(self):  # a map given no computed flags is complete
+        if self.computed is None:
+            object.__setattr__(self, "computed", np.ones(len(self.reachable), bool))
+
+    @property
+    def partial(self) -> bool:
+        """True when some cells were not computed (a stopped map, or rows lost)."""
+        return not bool(self.computed.all())
 
     @property
     def f1(self) -> np.ndarray:
@@ -122,6 +137,9 @@ class FrequencyMap:
             "step": self.step,
             "shape": list(self.shape),
             "n_cells": int(self.reachable.size),
+            "partial": self.partial,
+            "n_computed": int(self.computed.sum()),
+            "interrupted": self.interrupted,
             "n_reachable": int(self.reachable.sum()),
             "n_singular": int(self.singular.sum()),
             "omega1_hz": self.omega1 if np.isfinite(self.omega1) else None,
@@ -129,28 +147,23 @@ class FrequencyMap:
             "f1_min_hz": float(np.nanmin(self.f1)) if self.reachable.any() else None,
             "f1_max_hz": float(np.nanmax(self.f1)) if self.reachable.any() else None,
             "targets": np.asarray(self.targets).tolist(),
+            "computed": self.computed.tolist(),
             "reachable": self.reachable.tolist(),
             "singular": self.singular.tolist(),
-            "options": {
-                "count": self.options.count,
-                "mass": self.options.mass,
-                "condensation": self.options.condensation,
-            },
+            "options": {k: getattr(self.options, k) for k in ("count", "mass", "condensation")},
         }
 
     def save_npz(self, path) -> None:
-        """Write every array to an ``.npz`` file."""
+        """Write every array to an ``.npz`` file (``partial``, ``computed`` included)."""
+        keys = "targets reachable frequencies platform_mode singular loop_residual task_residual"
+        arrays = {k: getattr(self, k) for k in (*keys.split(), "step")}
         np.savez(
             path,
             dofs=np.array(self.dofs),
-            targets=self.targets,
-            reachable=self.reachable,
-            frequencies=self.frequencies,
-            platform_mode=self.platform_mode,
-            singular=self.singular,
-            loop_residual=self.loop_residual,
-            task_residual=self.task_residual,
-            step=self.step,
+            **arrays,
+            computed=self.computed,
+            partial=self.partial,
+            interrupted=np.array(self.interrupted or ""),
             **{f"axis_{k}": v for k, v in self.axes.items()},
         )
 
@@ -228,6 +241,12 @@ def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
             axes[d] = lo + step * (np.arange(n) + 0.5)
         else:
             fixed.setdefault(d, float(home[i]))
+    cells = int(np.prod([len(a) for a in axes.values()]))
+    check_memory(
+        f"a map of {cells} cells ({' x '.join(str(len(a)) for a in axes.values())})",
+        cells * 8.0 * (len(task.dofs) + 16),
+        "use a larger step or smaller bounds",
+    )
     mesh = np.meshgrid(*axes.values(), indexing="ij")
     targets = np.zeros((mesh[0].size, len(task.dofs)))
     for i, d in enumerate(task.dofs):
@@ -334,9 +353,13 @@ def rows_of(targets: np.ndarray, shape: tuple):
     return [r.ravel() for r in idx.reshape(-1, shape[-1])]
 
 
-def assemble_map(robot, axes, fixed, targets, rows, results, step, options) -> FrequencyMap:
-    """Gather row results into a :class:`FrequencyMap` and flag near-singular cells."""
+def assemble_map(
+    robot, axes, fixed, targets, rows, results, step, options, interrupted=None
+) -> FrequencyMap:
+    """Gather row results (None: a row not computed) into a :class:`FrequencyMap`, flag
+    near-singular cells."""
     N = len(targets)
+    computed = np.zeros(N, bool)
     arrays = {
         "reachable": np.zeros(N, bool),
         "frequencies": np.full((N, options.count), np.nan),
@@ -345,6 +368,9 @@ def assemble_map(robot, axes, fixed, targets, rows, results, step, options) -> F
         "task_residual": np.full(N, np.nan),
     }
     for idx, res in zip(rows, results):
+        if res is None:
+            continue
+        computed[idx] = True
         for key, a in arrays.items():
             a[idx] = res[key]
     f1 = arrays["frequencies"][:, 0]
@@ -365,4 +391,6 @@ def assemble_map(robot, axes, fixed, targets, rows, results, step, options) -> F
         arrays["task_residual"],
         float(step),
         options,
+        computed,
+        interrupted,
     )

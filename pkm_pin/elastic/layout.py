@@ -9,16 +9,17 @@ nodes, and how every frame of the model is attached to a node. Nothing here depe
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.connections import Connection, loop_connections, tree_connections
+from pkm_pin.elastic.paths import branch_ends, loop_points
 from pkm_pin.elastic.plans import LayoutPlans
-from pkm_pin.errors import GeometryError, SpecError, UnknownNameError
+from pkm_pin.errors import SpecError, UnknownNameError
 from pkm_pin.geometry import joint_placements, to_world
+from pkm_pin.resources import DOF_BYTES, check_memory
 from pkm_pin.robot.inertia import link_inertias
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.tree import LinkTree
@@ -27,8 +28,6 @@ from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 #: links of exactly this mass (kg) carry no inertia: they are frames, not bodies (any other mass,
 #: however small, makes a body; negative and NaN masses are refused with the URDF)
 MASSLESS = 0.0
-#: beam segments shorter than this (m) are treated as zero-length
-MIN_LENGTH = 1e-6
 
 
 @dataclass(frozen=True)
@@ -126,6 +125,7 @@ class _Builder:
         self.rigid = []
         self.bodies = []
         self.warned: set = set()  # links already reported with a short segment
+        self.planned = 0  # beam nodes planned so far (bounded before they are made)
 
     def add_node(self, joint, p, body):
         self.node_joint.append(joint)
@@ -149,69 +149,12 @@ class _Builder:
         return self.branch_ends(link, explicit=False) != []
 
     def branch_ends(self, link, explicit):
-        """End points (in the link's joint frame) of the beams of a flexible link."""
-        tree, ls = self.tree, self.spec.link(link)
-        origin = tree.link_origin(link)
-
-        # beam ends: child bodies, and the first joint of a chain through massless intermediates
-        def attached(c):
-            return self.is_body(c) or self.is_intermediate(c)
-
-        ends = [tree.origin_in_parent_joint(c) for c in tree.child_bodies(link, attached)]
-        if ls.tip is not None:
-            if tree.joint_of(tree.frame_link(ls.tip)) != tree.joint_of(link):
-                raise SpecError(
-                    f"tip frame {ls.tip!r} of link {link!r} does not move with that link"
-                )
-            ends.append(tree.frame_position(ls.tip))
-        ends.extend(p for l, p in self.loop_points() if l == link)
-        unique = []  # a tip and a child reached through a massless link may coincide
-        for e in ends:
-            if all(np.linalg.norm(e - u) > MIN_LENGTH for u in unique):
-                unique.append(e)
-        ends = unique
-        good = [e for e in ends if np.linalg.norm(e - origin) > MIN_LENGTH]
-        if len(good) == len(ends):
-            good = self.beam_like(link, ls, origin, good, explicit)
-        if explicit and not ends:
-            raise SpecError(
-                f"flexible link {link!r} is terminal: give it a tip frame "
-                f'(tip = "tool0" in [links.{link}])'
-            )
-        if explicit and len(good) < len(ends):
-            raise GeometryError(
-                f"flexible link {link!r} has a zero-length beam: a child joint or its tip "
-                f"coincides with the link origin; make the link rigid or choose another tip"
-            )
-        return good
-
-    def beam_like(self, link, ls, origin, ends, explicit):
-        """The ends whose segment is at least as long as the section is wide (an
-        Euler-Bernoulli beam); shorter ones become rigid offsets (a warning), or an error when
-        the spec makes the link flexible explicitly."""
-        size = ls.section.outer_size
-        short = [e for e in ends if np.linalg.norm(e - origin) < size]
-        if not short:
-            return ends
-        L = min(float(np.linalg.norm(e - origin)) for e in short)
-        what = (
-            f"link {link!r} has a {L * 1e3:.3g} mm segment under a {size * 1e3:.3g} mm "
-            "section: not an Euler-Bernoulli beam"
-        )
-        if explicit:
-            raise GeometryError(f"{what}; make the link rigid, or use a smaller section")
-        if link not in self.warned:
-            self.warned.add(link)
-            warnings.warn(f"{what}: that segment is a rigid offset", stacklevel=2)
-        return [e for e in ends if np.linalg.norm(e - origin) >= size]
+        """End points of a flexible link's beams (:func:`pkm_pin.elastic.paths.branch_ends`)."""
+        return branch_ends(self, link, explicit)
 
     def loop_points(self):
-        """(link, joint point in the link's joint frame) of both sides of every loop joint."""
-        out = []
-        for lj in self.loops:
-            for link, M in ((lj.link_a, lj.placement_a), (lj.link_b, lj.placement_b)):
-                out.append((link, np.array((self.tree.link_in_joint(link) * M).translation)))
-        return out
+        """(link, joint point) of both sides of every loop joint (:mod:`pkm_pin.elastic.paths`)."""
+        return loop_points(self)
 
     def is_intermediate(self, link) -> bool:
         """A massless rigid link between two movable joints (a universal cross or the inner
@@ -291,6 +234,14 @@ class _Builder:
         rho = mat.rho
         if ls.mass == "urdf":
             rho = inertia.mass / (sec.A * total_len)
+        self.planned += ls.elements * len(ends)
+        n = 6 * self.planned
+        check_memory(
+            f"{self.planned} beam nodes (link {link!r}: {ls.elements} elements x "
+            f"{len(ends)} segment(s))",
+            DOF_BYTES * n * n,
+            "use fewer elements per link",
+        )
         for end in ends:
             d = (end - origin) / np.linalg.norm(end - origin)
             ref = _ref_axis(d, M.rotation)

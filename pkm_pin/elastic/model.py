@@ -108,8 +108,9 @@ class ElasticModel:
         """Names of the joints whose coordinates move in the given shapes (n, k) of ``y``: the
         joints that leave a mechanism free (those within ``rtol`` of the largest motion)."""
         X = np.atleast_2d(np.asarray(self.expand(shapes)).T).T
-        motion = {c.name: float(np.linalg.norm(X[c.theta])) for c in self.layout.connections
-                  if c.ndof}
+        motion = {
+            c.name: float(np.linalg.norm(X[c.theta])) for c in self.layout.connections if c.ndof
+        }
         top = max(motion.values(), default=0.0)
         return [n for n, v in motion.items() if top > 0 and v >= rtol * top]
 

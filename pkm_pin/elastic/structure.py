@@ -13,7 +13,8 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.beam import element_frames
-from pkm_pin.elastic.layout import MIN_LENGTH, Layout
+from pkm_pin.elastic.layout import Layout
+from pkm_pin.elastic.paths import MIN_LENGTH
 from pkm_pin.errors import GeometryError, OptionError
 from pkm_pin.geometry import G, joint_placements, rotate_twists, to_world
 
