@@ -187,14 +187,22 @@ def _urdf(tmp_path, links, joints, name="bad"):
         (["a", "b"], [("j1", "a", "b", "0 0 0")], "axis '0 0 0' has zero length"),
         ([("a", "nan"), "b"], [("j1", "a", "b")], "link 'a': mass"),
         ([("a", "-1"), "b"], [("j1", "a", "b")], "negative mass"),
+        ([("a", "1", "0 0 0", 'ixx="1"'), "b"], [("j1", "a", "b")], "misses ixy"),
         ([("a", "1", "0 nan 0"), "b"], [("j1", "a", "b")], "inertial origin xyz"),
         (["a", "a"], [], "used twice"),
     ],
 )
 def test_urdf_problems_are_named_before_pinocchio(tmp_path, links, joints, message):
     def link(spec):
-        n, m, o = (spec, "1", "0 0 0") if isinstance(spec, str) else (spec + ("0 0 0",))[:3]
-        return LINK.format(n=n, m=m, o=o)
+        if isinstance(spec, str):
+            return LINK.format(n=spec, m="1", o="0 0 0")
+        n, m, o, inertia = (*spec, *("1", "0 0 0", None)[len(spec) - 1 :])
+        text = LINK.format(n=n, m=m, o=o)
+        if inertia is not None:  # an incomplete <inertia>
+            text = text.replace(
+                text[text.index("<inertia ") : text.index("/></inertial>")], f"<inertia {inertia}"
+            )
+        return text
 
     def joint(spec):
         n, p, c, a = (spec + ("0 0 1",))[:4]
@@ -353,3 +361,31 @@ def test_work_beyond_the_machine_is_refused_up_front_with_the_estimate(ur5, five
         pp.build_layout(ur5, spec)
     with pytest.raises(pp.OptionError, match=r"a map of 300000000000 cells"):
         pp.frequency_map(five_bar_layout, step=1e-6, bounds={"x": (-0.3, 0.3), "y": (0, 0.5)})
+
+
+@pytest.mark.parametrize(
+    "inertia, problem",
+    [
+        ('ixx="1e-3" iyy="1e-3" izz="-1e-3" ixy="0"', "not positive semi-definite"),
+        ('ixx="1e-3" iyy="1e-3" izz="5e-3" ixy="0"', "triangle inequality"),
+        ('ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="2e-3"', "not positive semi-definite"),
+    ],
+)
+def test_unphysical_urdf_inertias_of_bodies_are_refused_naming_the_link(tmp_path, inertia, problem):
+    full = f'{inertia} ixz="0" iyz="0"'
+    link = f'<link name="hand"><inertial><mass value="1"/><inertia {full}/></inertial></link>'
+    urdf = _urdf(
+        tmp_path,
+        ['<link name="base"/>', link],
+        [JOINT.format(n="j1", p="base", c="hand", a="0 0 1")],
+    )
+    robot = pp.load_robot(urdf, geometry=False)
+    with pytest.raises(pp.UrdfError, match=f"link 'hand'.*not physical.*{problem}"):
+        pp.build_layout(robot, ElasticSpec(defaults=LinkSpec(flexible=False)))
+
+
+def test_point_mass_inertias_obey_the_triangle_inequality():
+    PointMass("tool0", 1.0, (1e-3, 1e-3, 2e-3))  # a flat disc: on the bound, accepted
+    PointMass("tool0", 1.0, (0.0, 0.0, 0.0))  # a point
+    with pytest.raises(pp.SpecError, match="triangle inequality"):
+        PointMass("tool0", 1.0, (1e-3, 1e-3, 3e-3))

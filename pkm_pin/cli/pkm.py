@@ -4,17 +4,21 @@ Examples::
 
     pkm-pin ik schoenflies_3t1r --pose "0.05 -0.02 -0.55 0.3"
     pkm-pin map schoenflies_3t1r --step 0.05 --out f1_map.png --json
+
+Ctrl-C (SIGINT) or SIGTERM stops ``map`` cleanly: it writes its outputs for the rows done (the
+map marked ``partial``, with ``n_computed``) and exits 130 / 143.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import warnings
 
 import numpy as np
 
-from pkm_pin.analysis.sweep import EXECUTORS, frequency_map
+from pkm_pin.analysis.sweep import EXECUTORS, SweepError, frequency_map
 from pkm_pin.analysis.workspace import MapOptions
 from pkm_pin.cli.options import PROG, add_base, emit, numbers, output_path, positive, robot_of
 from pkm_pin.elastic.layout import build_layout
@@ -150,25 +154,24 @@ def cmd_map(args) -> int:
     opts = MapOptions(count=args.count, mass=args.mass, condensation=args.condensation)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        fmap = frequency_map(
-            layout,
-            step=args.step,
-            bounds=bounds,
-            options=opts,
-            executor=args.executor,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            progress=not args.no_progress,
-            q0=args.q,
-        )
-    for w in caught:
-        print(f"{PROG}: warning: {w.message}", file=sys.stderr)
-    if out:
-        from pkm_pin.analysis.plots import plot_frequency_map
-
-        plot_frequency_map(fmap, out)
-    if npz:
-        fmap.save_npz(npz)
+        try:
+            fmap = frequency_map(
+                layout,
+                step=args.step,
+                bounds=bounds,
+                options=opts,
+                executor=args.executor,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                progress=not args.no_progress,
+                q0=args.q,
+            )
+        except SweepError as exc:  # rows lost for good: write the rows computed, then fail
+            _warn(caught)
+            _write(exc.partial_map, out, npz)
+            raise
+    _warn(caught)
+    _write(fmap, out, npz)
     data = {
         "robot": robot.name,
         "spec": spec.source,
@@ -176,11 +179,51 @@ def cmd_map(args) -> int:
         "plot": args.out,
         "npz": args.npz,
     }
+    code = emit(args, data, _map_text(robot.name, args, fmap))
+    if fmap.interrupted:  # exit as a shell reports a program ended by the signal: 128 + signum
+        print(
+            f"{PROG}: map interrupted by {fmap.interrupted}: the map is partial, "
+            f"{int(fmap.computed.sum())} of {fmap.computed.size} cells computed"
+            + (" (outputs written)" if out or npz else ""),
+            file=sys.stderr,
+        )
+        return 128 + int(getattr(signal, fmap.interrupted))
+    return code
+
+
+def _warn(caught) -> None:
+    """Print the warnings of a map on stderr (an interruption is said once, by cmd_map)."""
+    for w in caught:
+        if "returning the partial map" not in str(w.message):
+            print(f"{PROG}: warning: {w.message}", file=sys.stderr)
+
+
+def _write(fmap, out, npz) -> None:
+    """Write the map's plot (``--out``) and arrays (``--npz``), when asked for."""
+    if out:
+        from pkm_pin.analysis.plots import plot_frequency_map
+
+        plot_frequency_map(fmap, out)
+    if npz:
+        fmap.save_npz(npz)
+
+
+def _map_text(name, args, fmap) -> str:
+    """The ``pkm-pin map`` report as text."""
     f = fmap.f1[fmap.reachable]
-    text = "\n".join(
+    done = int(fmap.computed.sum())
+    return "\n".join(
         [
-            f"robot {robot.name}: first-frequency map, step {args.step} m, fixed "
+            f"robot {name}: first-frequency map, step {args.step} m, fixed "
             + (", ".join(f"{k}={v:.4g}" for k, v in fmap.fixed.items()) or "none"),
+            *(
+                [
+                    f"partial map: {done} of {fmap.computed.size} cells computed "
+                    f"(interrupted by {fmap.interrupted or 'a failure'})"
+                ]
+                if fmap.partial
+                else []
+            ),
             f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
             f"{int(fmap.singular.sum())} near-singular",
             (
@@ -192,4 +235,3 @@ def cmd_map(args) -> int:
             *([f"arrays: {args.npz}"] if args.npz else []),
         ]
     )
-    return emit(args, data, text)

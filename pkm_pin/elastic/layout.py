@@ -17,10 +17,10 @@ import pinocchio as pin
 from pkm_pin.elastic.connections import Connection, loop_connections, tree_connections
 from pkm_pin.elastic.paths import branch_ends, loop_points
 from pkm_pin.elastic.plans import LayoutPlans
-from pkm_pin.errors import SpecError, UnknownNameError
+from pkm_pin.errors import SpecError, UnknownNameError, UrdfError
 from pkm_pin.geometry import joint_placements, to_world
 from pkm_pin.resources import DOF_BYTES, check_memory
-from pkm_pin.robot.inertia import link_inertias
+from pkm_pin.robot.inertia import inertia_problem, link_inertias
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.tree import LinkTree
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
@@ -218,6 +218,9 @@ class _Builder:
         inertia = self.inertias[link]
         M = tree.link_in_joint(link)  # link placement in the joint frame
         if not self.is_flexible(link):
+            problem = inertia_problem(inertia.inertia) if inertia.mass > 0 else None
+            if problem:
+                raise UrdfError(f"link {link!r}: its URDF inertia is not physical: {problem}")
             c = M.act(inertia.lever)
             n = self.add_node(j, c, index)
             Rl = M.rotation

@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["link_inertias"]
+__all__ = ["INERTIA_RTOL", "inertia_problem", "link_inertias"]
+
+#: relative tolerance of the physical checks of a rotational inertia (round-off of URDF data)
+INERTIA_RTOL = 1e-6
 
 
 def _from_parameters(params: np.ndarray, tol: float) -> pin.Inertia:
@@ -54,3 +57,27 @@ def link_inertias(model: pin.Model) -> dict[str, pin.Inertia]:
                 in_joint = model.inertias[j]
         out[f.name] = f.placement.actInv(in_joint)
     return out
+
+
+def inertia_problem(inertia) -> str | None:
+    """What is unphysical about a rotational inertia about the centre of mass (kg m^2), or None.
+
+    A physical inertia is symmetric positive semi-definite (a point mass has zero inertia) and
+    its principal moments obey the triangle inequality ``I1 + I2 >= I3`` for every
+    permutation, both within :data:`INERTIA_RTOL` of its trace.
+    """
+    I = np.asarray(inertia, float)
+    if I.shape == (3,):
+        I = np.diag(I)
+    if not np.all(np.isfinite(I)):
+        return "it is not finite"
+    scale = max(float(np.trace(np.abs(I))), 1e-300)
+    if np.abs(I - I.T).max() > INERTIA_RTOL * scale:
+        return "it is not symmetric"
+    w = np.linalg.eigvalsh(0.5 * (I + I.T))
+    if w[0] < -INERTIA_RTOL * scale:
+        return f"it is not positive semi-definite (principal moments {np.round(w, 12).tolist()})"
+    if w[0] + w[1] < w[2] - INERTIA_RTOL * scale:
+        return (f"its principal moments {np.round(w, 12).tolist()} violate the triangle "
+                "inequality I1 + I2 >= I3")
+    return None

@@ -68,9 +68,12 @@ def _check_inertial(link) -> None:
         if m < 0:
             raise UrdfError(f"link {name!r}: negative mass {m} kg")
     inertia = inertial.find("inertia")
-    if inertia is not None:
-        for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"):
-            _numbers(inertia.get(k, "0"), 1, f"link {name!r}: inertia {k}")
+    if inertia is not None:  # urdfdom drops an incomplete <inertia> with only a printed error
+        for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+            if inertia.get(k) is None:
+                raise UrdfError(f"link {name!r}: <inertia> misses {k} (URDF needs ixx ixy ixz "
+                                "iyy iyz izz)")
+            _numbers(inertia.get(k), 1, f"link {name!r}: inertia {k}")
 
 
 def _check_axis(joint) -> None:

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from pkm_pin.errors import SpecError, UnknownNameError
+from pkm_pin.robot.inertia import inertia_problem
 from pkm_pin.spec.materials import PRESETS, Material
 from pkm_pin.spec.sections import Section, Tube
 
@@ -155,6 +156,9 @@ class PointMass:
                 f"point mass at {self.frame!r}: inertia needs 3 principal moments "
                 f"(kg m^2), got {self.inertia!r}"
             )
+        problem = inertia_problem(inertia)
+        if problem:
+            raise SpecError(f"point mass at {self.frame!r}: inertia {inertia}: {problem}")
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "inertia", inertia)
 
