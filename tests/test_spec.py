@@ -91,8 +91,8 @@ def test_joint_bad(args, word):
 
 
 def test_point_mass():
-    pm = PointMass("tool0", 0.5, [1e-3, 2e-3, 0])
-    assert pm.inertia == (1e-3, 2e-3, 0.0) and pm.mass == 0.5
+    pm = PointMass("tool0", 0.5, [1e-3, 2e-3, 1.5e-3])
+    assert pm.inertia == (1e-3, 2e-3, 1.5e-3) and pm.mass == 0.5
     for kwargs in (
         dict(mass=0.0),
         dict(mass=-1.0),
