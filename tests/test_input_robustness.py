@@ -389,3 +389,23 @@ def test_point_mass_inertias_obey_the_triangle_inequality():
     PointMass("tool0", 1.0, (0.0, 0.0, 0.0))  # a point
     with pytest.raises(pp.SpecError, match="triangle inequality"):
         PointMass("tool0", 1.0, (1e-3, 1e-3, 3e-3))
+
+
+def test_near_rigid_links_next_to_soft_springs_are_refused_not_reported_as_zeros(ur5):
+    """E = 2e17 next to 2e3 N m/rad springs: the soft modes are beyond double precision and came
+    out as six zero modes, silently; now refused naming the stiffness ratio. A real E works."""
+    q = [0, -1.2, 1.5, 0, 0.7, 0]
+
+    def spec(E):
+        material = Material(E=E, G=E / 2.6, rho=2700.0)
+        return ElasticSpec(
+            defaults=LinkSpec(material=material, section=Tube(0.06, 0.004), mass="urdf"),
+            links={"wrist_3_link": {"tip": "tool0"}},
+            joint_default=JointSpec("elastic", 2e3),
+        )
+
+    hard = pp.build_model(pp.build_layout(ur5, spec(2e17)), q)
+    with pytest.raises(pp.SpecError, match=r"stiffnesses span a ratio of 1\.\de\+12"):
+        pp.compute_modes(hard, 8)
+    modes = pp.compute_modes(pp.build_model(pp.build_layout(ur5, spec(7e10)), q), 8)
+    assert modes.n_zero == 0 and 4 < modes.frequencies_hz[0] < 6

@@ -180,6 +180,38 @@ def _sparse_pairs(K, M, k, sigma):
     return w[order], m_normalise(V[:, order], M), "sparse"
 
 
+#: stiffness spread (stiffest element / softest joint spring at the robot's reach) beyond which
+#: double precision cannot resolve the soft modes: they come out as spurious zeros
+RESOLVABLE_SPREAD = 1e10
+
+
+def stiffness_spread(model: ElasticModel) -> tuple[float, float, float]:
+    """(spread, stiffest element E A / L in N/m, softest joint spring k / r^2 in N/m, r the
+    robot's reach from its base), or (0, ...) when the model has no joint spring."""
+    lay, st = model.layout, model.structure
+    springs = [k for c in lay.connections if c.stiffness is not None for k in c.stiffness]
+    if not springs or not len(lay.elements):
+        return 0.0, 0.0, 0.0
+    p = lay.el_props
+    stiff = float(np.max(p["E"] * p["A"] / st.el_L))
+    reach = max(float(np.max(np.linalg.norm(st.nodes - st.nodes[0], axis=1))), 1e-3)
+    soft = float(min(springs)) / reach**2
+    return stiff / soft, stiff, soft
+
+
+def _check_resolvable(model: ElasticModel, n_zero: int) -> None:
+    """Zero modes next to a stiffness spread beyond double precision are not mechanisms."""
+    spread, stiff, soft = stiffness_spread(model)
+    if spread > RESOLVABLE_SPREAD:
+        raise SpecError(
+            f"{n_zero} mode(s) come out as zero because the stiffnesses span a ratio of "
+            f"{spread:.1e} (stiffest element E A / L = {stiff:.2e} N/m, softest joint spring "
+            f"k / r^2 = {soft:.2e} N/m at the robot's reach): double precision cannot resolve "
+            f"the soft modes (> {RESOLVABLE_SPREAD:.0e}); make near-rigid links rigid "
+            "(flexible = false) instead of giving them a huge E"
+        )
+
+
 @limited_blas
 def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto") -> Modes:
     """Lowest ``count`` natural modes of an elastic model.
@@ -204,6 +236,8 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)
     k = w.size  # massless directions (infinite frequencies) are left out
     zero = zero_modes(w, V, K, sigma)
+    if zero.any():
+        _check_resolvable(model, int(zero.sum()))
     w = np.where(zero, 0.0, w)
     x = model.expand(V)
     nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
