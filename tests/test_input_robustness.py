@@ -5,6 +5,7 @@ degrees of freedom, the ``[joints] default`` rule on PKMs and loop joints.
 """
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -409,3 +410,67 @@ def test_near_rigid_links_next_to_soft_springs_are_refused_not_reported_as_zeros
         pp.compute_modes(hard, 8)
     modes = pp.compute_modes(pp.build_model(pp.build_layout(ur5, spec(7e10)), q), 8)
     assert modes.n_zero == 0 and 4 < modes.frequencies_hz[0] < 6
+
+
+def test_a_late_write_failure_keeps_the_results(tmp_path, capsys, monkeypatch):
+    """The output folder is checked before the work; if writing still fails at the end (disk
+    full, folder removed), the file is written to the temporary folder and stderr says so."""
+    import json
+
+    from pkm_pin.analysis.response import Response
+    from pkm_pin.cli import main
+
+    real = Response.save_csv
+    calls = []
+
+    def flaky(self, path):
+        calls.append(path)
+        if len(calls) == 1:
+            raise OSError(28, "No space left on device")
+        return real(self, path)
+
+    monkeypatch.setattr(Response, "save_csv", flaky)
+    out = tmp_path / "m.csv"
+    args = [
+        "dynamics",
+        "ur5",
+        "--from",
+        "0 -1.2 1.5 0 0.7 0",
+        "--to",
+        "0.2 -1.1 1.4 0 0.7 0",
+        "--duration",
+        "0.05",
+        "--settle",
+        "0",
+        "--dt",
+        "0.01",
+        "--frame",
+        "tool0",
+        "--csv",
+        str(out),
+        "--json",
+    ]
+    assert main(args) == 0
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    written = Path(data["files"][0])
+    assert written != out and written.is_file() and written.read_text().startswith("t,")
+    assert "could not write --csv" in captured.err and str(written) in captured.err
+    with pytest.raises(SystemExit):
+        raise SystemExit(
+            main(
+                [
+                    "dynamics",
+                    "ur5",
+                    "--csv",
+                    str(tmp_path / "no/such/m.csv"),
+                    "--from",
+                    "0 -1.2 1.5 0 0.7 0",
+                    "--to",
+                    "0 -1.1 1.5 0 0.7 0",
+                    "--frame",
+                    "tool0",
+                ]
+            )
+        )
+    assert "does not exist" in capsys.readouterr().err

@@ -29,6 +29,7 @@ from pkm_pin.cli.options import (
     numbers,
     output_path,
     positive,
+    write_safely,
 )
 from pkm_pin.errors import OptionError
 from pkm_pin.kinematics.task import task_of, task_values
@@ -211,7 +212,7 @@ def cmd_dynamics(args) -> int:
     layout, traj, r = run_motion(args)
     written = []
     if csv_path is not None:
-        written.append(str(r.save_csv(csv_path)))
+        written.append(str(write_safely(csv_path, r.save_csv, "--csv")))
     if plot is not None:
         from pkm_pin.analysis.plots import plot_deviation, plot_tool_path, plot_torques
 
@@ -221,8 +222,7 @@ def cmd_dynamics(args) -> int:
             (plot_tool_path, "_path"),
         ):
             path = plot.with_name(plot.stem + suffix + plot.suffix)
-            fn(r, path)
-            written.append(str(path))
+            written.append(str(write_safely(path, lambda p, fn=fn: fn(r, p), "--plot")))
     data = {
         "request": motion_request(args),
         "robot": layout.robot.name,

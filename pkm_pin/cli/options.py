@@ -181,6 +181,29 @@ def robot_of(args, geometry: bool):
     return robot
 
 
+def write_safely(path: Path, write, what: str) -> Path:
+    """``write(path)``; if that fails late (disk full, folder removed), the results are not lost:
+    they are written to the temporary folder instead, and stderr says where.
+
+    Returns:
+        The path actually written.
+    """
+    try:
+        write(path)
+        return path
+    except OSError as exc:
+        import tempfile
+
+        fallback = Path(tempfile.mkdtemp(prefix="pkm_pin_")) / path.name
+        write(fallback)
+        print(
+            f"{PROG}: warning: could not write {what} {str(path)!r} ({exc.strerror or exc}); "
+            f"written to {fallback} instead",
+            file=sys.stderr,
+        )
+        return fallback
+
+
 def adder(sub, common):
     """``add(name, func, help)``: a sub-command with the model options and the units epilog."""
     raw = argparse.RawDescriptionHelpFormatter
