@@ -19,6 +19,7 @@ type                        raised for
 :class:`GeometryError`      geometry the model cannot use (zero-length beam, zero axis)
 :class:`KinematicsError`    an IKP / loop closure that did not converge (gives the residual)
 :class:`MechanismError`     a structure that is a mechanism where a stiff one was required
+:class:`SweepError`         rows of a workspace map lost for good (workers died on every retry)
 :class:`ViewerError`        the meshcat viewer could not start or was used wrongly
 :class:`MissingDependency`  an optional dependency is not installed (names the extra)
 =========================== =====================================================================
@@ -89,6 +90,19 @@ class MechanismError(PkmPinError, RuntimeError):
     def __init__(self, message: str, shapes=None):
         super().__init__(message)
         self.shapes = shapes
+
+
+class SweepError(PkmPinError, RuntimeError):
+    """Rows of a map lost for good: their worker processes died on every retry.
+
+    Attributes:
+        rows: indices of the rows lost (rows along the map's last swept axis, C order).
+        partial_map: the :class:`~pkm_pin.analysis.workspace.FrequencyMap` of the rows done.
+    """
+
+    def __init__(self, message: str, rows, partial_map):
+        super().__init__(message)
+        self.rows, self.partial_map = list(rows), partial_map
 
 
 class ViewerError(PkmPinError, RuntimeError):

@@ -474,3 +474,11 @@ def test_a_late_write_failure_keeps_the_results(tmp_path, capsys, monkeypatch):
             )
         )
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_ik_on_a_robot_without_a_task_says_what_ik_needs(capsys):
+    from pkm_pin.cli import main
+
+    assert main(["ik", "ur5", "--pose", "0 0 0"]) == 2
+    err = capsys.readouterr().err
+    assert "declares no task" in err and "closed-loop IKP" in err and "workspace map" not in err

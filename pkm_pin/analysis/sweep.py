@@ -33,7 +33,7 @@ from pkm_pin.analysis.workspace import (
     solve_row,
 )
 from pkm_pin.elastic.layout import build_layout
-from pkm_pin.errors import OptionError, PkmPinError, require
+from pkm_pin.errors import OptionError, SweepError, require
 from pkm_pin.options import check_choice, check_count
 from pkm_pin.robot.loading import load_robot
 
@@ -42,19 +42,6 @@ EXECUTORS = ("serial", "processes", "dask")
 POOL_RETRIES = 2
 _CACHE: dict = {}  # worker processes: (source, spec) -> layout, built once per process
 _LOCK = threading.Lock()
-
-
-class SweepError(PkmPinError, RuntimeError):
-    """Rows of a map lost for good: their worker processes died on every retry.
-
-    Attributes:
-        rows: indices of the rows lost (rows along the map's last swept axis, C order).
-        partial_map: the :class:`~pkm_pin.analysis.workspace.FrequencyMap` of the rows done.
-    """
-
-    def __init__(self, message: str, rows, partial_map):
-        super().__init__(message)
-        self.rows, self.partial_map = list(rows), partial_map
 
 
 class _Terminated(KeyboardInterrupt):
@@ -207,12 +194,8 @@ def frequency_map(
     fmap = assemble_map(robot, axes, fixed, targets, rows, results, step, options, stopped)
     if stopped:
         done = sum(r is not None for r in results)
-        warnings.warn(
-            f"the map was interrupted ({stopped}) after {done} of {len(rows)} rows: "
-            "returning the partial map (FrequencyMap.partial, .computed)",
-            RuntimeWarning,
-            stacklevel=2,
-        )
+        msg = f"the map was interrupted ({stopped}) after {done} of {len(rows)} rows"
+        warnings.warn(f"{msg}: returning the partial map", RuntimeWarning, stacklevel=2)
     elif lost:
         raise SweepError(_lost_message(executor, lost, args, fmap.dofs, axes), lost, fmap)
     return fmap
@@ -245,13 +228,11 @@ def _process_rows(job, args, results, bar, workers) -> list[int]:
         if not lost:
             break
         last = attempt == POOL_RETRIES
-        warnings.warn(
+        msg = (
             f"a worker process died (killed or crashed): recomputing {len(lost)} of "
             f"{len(args)} rows in a fresh process pool{', one at a time' if last else ''} "
-            f"(retry {attempt} of {POOL_RETRIES})",
-            RuntimeWarning,
-            stacklevel=5,
         )
+        warnings.warn(msg + f"(retry {attempt} of {POOL_RETRIES})", RuntimeWarning, stacklevel=5)
         if last:
             lost = _single_pass(job, args, lost, results, bar)
         else:

@@ -18,11 +18,20 @@ import warnings
 
 import numpy as np
 
-from pkm_pin.analysis.sweep import EXECUTORS, SweepError, frequency_map
+from pkm_pin.analysis.sweep import EXECUTORS, frequency_map
 from pkm_pin.analysis.workspace import MapOptions
-from pkm_pin.cli.options import PROG, add_base, emit, numbers, output_path, positive, robot_of
+from pkm_pin.cli.options import (
+    PROG,
+    add_base,
+    emit,
+    numbers,
+    output_path,
+    positive,
+    robot_of,
+    write_safely,
+)
 from pkm_pin.elastic.layout import build_layout
-from pkm_pin.errors import SpecError
+from pkm_pin.errors import OptionError, SweepError
 from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import task_of
 from pkm_pin.spec.resolve import resolve_spec
@@ -105,9 +114,15 @@ def register(sub, add) -> None:
 def cmd_ik(args) -> int:
     """``pkm-pin ik``: all joint values for a task pose, loops closed."""
     robot = robot_of(args, geometry=False)
+    if robot.task is None:
+        raise OptionError(
+            f"robot {robot.name!r} declares no task (<pkm:task frame=... dofs=...> in its "
+            "URDF): pkm-pin ik solves the closed-loop IKP of a robot with a task, such as the "
+            "shipped PKMs (urdf/README.md)"
+        )
     task = task_of(robot)
     if len(args.pose) != len(task.dofs):
-        raise SpecError(
+        raise OptionError(
             f"--pose needs {len(task.dofs)} values ({' '.join(task.dofs)}), got {len(args.pose)}"
         )
     res = solve_ik(robot, np.array(args.pose), q0=None if args.q0 is None else np.array(args.q0))
@@ -149,7 +164,7 @@ def cmd_map(args) -> int:
     if args.bounds:
         swept = [d for d in task.dofs if d in ("x", "y", "z")]
         if len(args.bounds) != 2 * len(swept):
-            raise SpecError(f"--bounds needs a pair per swept coordinate ({' '.join(swept)})")
+            raise OptionError(f"--bounds needs a pair per swept coordinate ({' '.join(swept)})")
         bounds = {d: (args.bounds[2 * i], args.bounds[2 * i + 1]) for i, d in enumerate(swept)}
     opts = MapOptions(count=args.count, mass=args.mass, condensation=args.condensation)
     with warnings.catch_warnings(record=True) as caught:
@@ -171,14 +186,9 @@ def cmd_map(args) -> int:
             _write(exc.partial_map, out, npz)
             raise
     _warn(caught)
-    _write(fmap, out, npz)
-    data = {
-        "robot": robot.name,
-        "spec": spec.source,
-        **fmap.to_dict(),
-        "plot": args.out,
-        "npz": args.npz,
-    }
+    plot = args.out if _write(fmap, out, npz) else None
+    data = {"robot": robot.name, "spec": spec.source, **fmap.to_dict(), "plot": plot}
+    data["npz"] = args.npz
     code = emit(args, data, _map_text(robot.name, args, fmap))
     if fmap.interrupted:  # exit as a shell reports a program ended by the signal: 128 + signum
         print(
@@ -198,32 +208,36 @@ def _warn(caught) -> None:
             print(f"{PROG}: warning: {w.message}", file=sys.stderr)
 
 
-def _write(fmap, out, npz) -> None:
-    """Write the map's plot (``--out``) and arrays (``--npz``), when asked for."""
+def _write(fmap, out, npz) -> bool:
+    """Write the map's arrays (``--npz``) and plot (``--out``), when asked for.
+
+    Returns:
+        Whether a plot was written (a partial map with no reachable cell yet has none).
+    """
+    if npz:
+        write_safely(npz, fmap.save_npz, "--npz")
+    if out and fmap.partial and not fmap.reachable.any():
+        print(f"{PROG}: warning: no reachable cell computed yet: no plot written", file=sys.stderr)
+        return False
     if out:
         from pkm_pin.analysis.plots import plot_frequency_map
 
-        plot_frequency_map(fmap, out)
-    if npz:
-        fmap.save_npz(npz)
+        write_safely(out, lambda p: plot_frequency_map(fmap, p), "--out")
+    return bool(out)
 
 
 def _map_text(name, args, fmap) -> str:
     """The ``pkm-pin map`` report as text."""
     f = fmap.f1[fmap.reachable]
-    done = int(fmap.computed.sum())
+    partial = (
+        f"partial map: {int(fmap.computed.sum())} of {fmap.computed.size} cells computed "
+        f"(interrupted by {fmap.interrupted or 'a failure'})"
+    )
     return "\n".join(
         [
             f"robot {name}: first-frequency map, step {args.step} m, fixed "
             + (", ".join(f"{k}={v:.4g}" for k, v in fmap.fixed.items()) or "none"),
-            *(
-                [
-                    f"partial map: {done} of {fmap.computed.size} cells computed "
-                    f"(interrupted by {fmap.interrupted or 'a failure'})"
-                ]
-                if fmap.partial
-                else []
-            ),
+            *([partial] if fmap.partial else []),
             f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
             f"{int(fmap.singular.sum())} near-singular",
             (

@@ -70,6 +70,13 @@ def default_direction(scene) -> np.ndarray:
 def aim_camera(call, vis, scene, direction=None, distance: float | None = None) -> None:
     """Aim the default camera at the scene's centre from ``direction``, ``distance`` m away.
 
+    Call it before anything is drawn in ``vis``: a meshcat 0.3.2 server replays its scene tree
+    to every browser that connects (the live page; the exported page holds the same replay)
+    folder by folder, in the order the folders were first written. Written first, the camera
+    comes before the robot's meshes, which take seconds to decode; written after them, a
+    browser shows the robot from meshcat's default camera (3 m away: a speck) until every mesh
+    has arrived.
+
     Args:
         call: the guarded call.
         vis: the ``meshcat.Visualizer``.
@@ -81,18 +88,20 @@ def aim_camera(call, vis, scene, direction=None, distance: float | None = None) 
     d = np.asarray(default_direction(scene) if direction is None else direction, float)
     d = d / np.linalg.norm(d)
     off = d * (0.7 * scene.size if distance is None else float(distance))
-    # meshcat 0.3.2's orbit controls look at the world origin: move the scene's centre there
-    # instead (the /meshcat root is shifted; the grid stays under the robot's z = 0)
-    c = scene.center
-    call(vis.set_transform, matrix(np.eye(3), -c))
-    call(vis["/Grid"].set_transform, matrix(np.eye(3), [0.0, 0.0, -c[2]]))
-    call(vis["/Axes"].set_transform, matrix(np.eye(3), -c))
-    # the camera lives in meshcat's y-up "rotated" frame: world (x, y, z) -> (x, z, -y)
+    # the camera lives in meshcat's y-up "rotated" frame: world (x, y, z) -> (x, z, -y); sent
+    # first, so that the server, which replays its scene tree to each browser that connects in
+    # the order the tree's folders were created, sends it before the meshes (see the docstring)
     call(
         vis["/Cameras/default/rotated/<object>"].set_property,
         "position",
         [float(off[0]), float(off[2]), float(-off[1])],
     )
+    # meshcat 0.3.2's orbit controls look at the world origin: move the scene's centre there
+    # instead (the /meshcat root is shifted; the grid stays under the robot's z = 0)
+    c = scene.center
+    call(vis["/Grid"].set_transform, matrix(np.eye(3), [0.0, 0.0, -c[2]]))
+    call(vis["/Axes"].set_transform, matrix(np.eye(3), -c))
+    call(vis.set_transform, matrix(np.eye(3), -c))
 
 
 def set_backdrop(call, vis, grid: bool = True, background=None) -> None:

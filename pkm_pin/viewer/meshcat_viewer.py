@@ -90,13 +90,13 @@ class Viewer:
         self._finalizer = weakref.finalize(
             self, stop_server, proc, self.vis.window.zmq_socket if self._own else None
         )
-        try:
+        try:  # camera first: a browser that connects gets it before the meshes (aim_camera)
+            self.set_camera()
+            set_backdrop(self._call, self.vis, grid, background)
             for p in self.scene.static:
                 draw_part(self._call, self.vis["ground"], p)
             for p in self.scene.reference:
                 draw_part(self._call, self.vis["undeformed"], p)
-            self.set_camera()
-            set_backdrop(self._call, self.vis, grid, background)
         except BaseException:
             self.close()
             raise
