@@ -78,8 +78,11 @@ def _solve(model: ElasticModel, fz):
         _, null = stiffness_null_space(K)
         if null.shape[1]:
             joints = model.moving_joints(null)
-            free = (f"free at joint(s) {', '.join(joints)}: lock them or make them elastic"
-                    if joints else "a free body (no joint holds it): clamp its base")
+            free = (
+                f"free at joint(s) {', '.join(joints)}: lock them or make them elastic"
+                if joints
+                else "a free body (no joint holds it): clamp its base"
+            )
             raise MechanismError(
                 f"the structure is a mechanism at this pose ({null.shape[1]} "
                 f"zero-stiffness mode(s)), {free}",

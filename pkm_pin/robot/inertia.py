@@ -78,6 +78,8 @@ def inertia_problem(inertia) -> str | None:
     if w[0] < -INERTIA_RTOL * scale:
         return f"it is not positive semi-definite (principal moments {np.round(w, 12).tolist()})"
     if w[0] + w[1] < w[2] - INERTIA_RTOL * scale:
-        return (f"its principal moments {np.round(w, 12).tolist()} violate the triangle "
-                "inequality I1 + I2 >= I3")
+        return (
+            f"its principal moments {np.round(w, 12).tolist()} violate the triangle "
+            "inequality I1 + I2 >= I3"
+        )
     return None

@@ -71,8 +71,9 @@ def _check_inertial(link) -> None:
     if inertia is not None:  # urdfdom drops an incomplete <inertia> with only a printed error
         for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
             if inertia.get(k) is None:
-                raise UrdfError(f"link {name!r}: <inertia> misses {k} (URDF needs ixx ixy ixz "
-                                "iyy iyz izz)")
+                raise UrdfError(
+                    f"link {name!r}: <inertia> misses {k} (URDF needs ixx ixy ixz iyy iyz izz)"
+                )
             _numbers(inertia.get(k), 1, f"link {name!r}: inertia {k}")
 
 
