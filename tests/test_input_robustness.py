@@ -482,3 +482,21 @@ def test_ik_on_a_robot_without_a_task_says_what_ik_needs(capsys):
     assert main(["ik", "ur5", "--pose", "0 0 0"]) == 2
     err = capsys.readouterr().err
     assert "declares no task" in err and "closed-loop IKP" in err and "workspace map" not in err
+
+
+def test_the_same_loop_closed_twice_is_refused_naming_both(five_bar, tmp_path):
+    from pkm_pin.robot.loops import LoopJoint
+
+    lj = five_bar.loops[0]
+    twin = LoopJoint("twin", lj.link_b, lj.link_a, lj.placement_b, lj.placement_a, lj.type, lj.axis)
+    with pytest.raises(pp.UrdfError, match=f"'{lj.name}' and 'twin' close the same loop twice"):
+        pp.build_layout(five_bar, pp.resolve_spec(five_bar), loops=[lj, twin])
+    text = five_bar.urdf_path.read_text()
+    start = text.index("<pkm:loop_joint")
+    end = text.index("</pkm:loop_joint>", start) + len("</pkm:loop_joint>")
+    block = text[start:end]
+    doubled = text[:end] + block.replace(f'name="{lj.name}"', 'name="twin"') + text[end:]
+    path = tmp_path / "five_bar_twice.urdf"
+    path.write_text(doubled)
+    with pytest.raises(pp.UrdfError, match="close the same loop twice"):
+        pp.load_robot(path, geometry=False)

@@ -22,6 +22,7 @@ from pkm_pin.geometry import joint_placements, to_world
 from pkm_pin.resources import DOF_BYTES, check_memory
 from pkm_pin.robot.inertia import inertia_problem, link_inertias
 from pkm_pin.robot.loading import Robot
+from pkm_pin.robot.loops import check_distinct
 from pkm_pin.robot.tree import LinkTree
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
@@ -68,7 +69,9 @@ class Layout:
         clamped: (n_nodes,) True for nodes fixed to the world.
         elements: (n_el, 2) node pairs of the beam elements.
         el_props: dict of (n_el,) arrays E, G, rho, A, Iy, Iz, J, Ip and (n_el, 3) ``ref``
-            (section y axis reference, in the element's joint frame), and ``rotary`` (bool).
+            (section y axis reference, in the element's joint frame), ``rotary`` (bool),
+            ``timoshenko`` (bool) and the shear coefficients ``ky``, ``kz`` (NaN for
+            Euler-Bernoulli elements).
         rigid_nodes: (n_rigid,) CoM nodes of rigid bodies.
         rigid_mass: (n_rigid,) masses (kg).
         rigid_inertia: (n_rigid, 3, 3) rotational inertia about the CoM in the joint frame.
@@ -235,6 +238,8 @@ class _Builder:
         sec, mat = ls.section, ls.material
         total_len = sum(np.linalg.norm(e - origin) for e in ends)
         rho = mat.rho
+        timo = ls.beam == "timoshenko"
+        ky, kz = sec.shear_coefficients(mat.nu) if timo else (np.nan, np.nan)
         if ls.mass == "urdf":
             rho = inertia.mass / (sec.A * total_len)
         self.planned += ls.elements * len(ends)
@@ -265,6 +270,9 @@ class _Builder:
                         sec.Ip,
                         *ref,
                         float(ls.rotary_inertia),
+                        ky,
+                        kz,
+                        float(timo),
                     )
                 )
                 prev = n
@@ -305,11 +313,13 @@ class _Builder:
             R = self.tree.frame_rotation(pm.frame)
             j = self.tree.joint_of(link)
             pms.append((attach(link, p), j, p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
-        rows = np.array(self.el_rows, float).reshape(-1, 12)
+        rows = np.array(self.el_rows, float).reshape(-1, 15)
         names = ("E", "G", "rho", "A", "Iy", "Iz", "J", "Ip")
         props = {k: rows[:, i].copy() for i, k in enumerate(names)}
         props["ref"] = rows[:, 8:11].copy()
         props["rotary"] = rows[:, 11] > 0.5
+        props["ky"], props["kz"] = rows[:, 12].copy(), rows[:, 13].copy()
+        props["timoshenko"] = rows[:, 14] > 0.5
         rig = self.rigid
         return Layout(
             robot=self.robot,
@@ -348,6 +358,7 @@ def build_layout(robot: Robot, spec: ElasticSpec, loops=None) -> Layout:
     for lj in loops:
         for l in (lj.link_a, lj.link_b):
             tree.joint_of(l)  # unknown link names raise, listing the links
+    check_distinct(loops)
     spec.check_names(
         links=tree.links,
         joints=tree.joint_names + [lj.name for lj in loops],

@@ -16,7 +16,7 @@ import pinocchio as pin
 from pkm_pin.errors import UnknownNameError, UrdfError
 from pkm_pin.kinematics.closure import CLOSURE_ROWS, LOOP_TYPES, ClosurePlan, unit_axes
 
-__all__ = ["LoopJoint", "add_loop_frames", "loop_frame_names"]
+__all__ = ["LoopJoint", "add_loop_frames", "check_distinct", "loop_frame_names"]
 
 
 @dataclass(frozen=True)
@@ -130,3 +130,28 @@ def add_loop_frames(model: pin.Model, loops) -> pin.Model:
                 )
             )
     return out
+
+
+def check_distinct(loops, tol: float = 1e-9) -> None:
+    """Refuse the same loop closed twice: two loop joints coupling the same two links at the
+    same points (in either order), which would double the closure silently.
+
+    Raises:
+        UrdfError: Naming both loop joints.
+    """
+    seen = []
+    for lj in loops:
+        ends = (
+            (lj.link_a, np.asarray(lj.placement_a.translation)),
+            (lj.link_b, np.asarray(lj.placement_b.translation)),
+        )
+        for other, o_ends in seen:
+            for a, b in (o_ends, o_ends[::-1]):
+                if (a[0], b[0]) == (ends[0][0], ends[1][0]) and np.allclose(
+                    [a[1], b[1]], [ends[0][1], ends[1][1]], atol=tol, rtol=0
+                ):
+                    raise UrdfError(
+                        f"loop joints {other!r} and {lj.name!r} close the same loop twice "
+                        f"(links {lj.link_a!r} and {lj.link_b!r} at the same points): keep one"
+                    )
+        seen.append((lj.name, ends))

@@ -21,7 +21,7 @@ from lxml import etree
 from pkm_pin.errors import OptionError, UnknownNameError, UrdfError
 from pkm_pin.kinematics.closure import LOOP_TYPES
 from pkm_pin.kinematics.task import Task
-from pkm_pin.robot.loops import LoopJoint
+from pkm_pin.robot.loops import LoopJoint, check_distinct
 from pkm_pin.robot.urdf_check import read_urdf
 
 __all__ = ["NS", "PkmDeclarations", "Pose", "parse_pkm", "parse_pkm_root"]
@@ -184,6 +184,7 @@ def parse_pkm_root(root, model: pin.Model) -> PkmDeclarations:
         if j.get("type") != "fixed" and model.existJointName(j.get("name") or "")
     ]
     loops = tuple(_loop(el, links) for el in root.findall(_tag("loop_joint")))
+    check_distinct(loops)
     names = [lj.name for lj in loops]
     clash = sorted({n for n in names if names.count(n) > 1 or n in urdf_joints})
     if clash:
