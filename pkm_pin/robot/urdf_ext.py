@@ -184,11 +184,11 @@ def parse_pkm_root(root, model: pin.Model) -> PkmDeclarations:
         if j.get("type") != "fixed" and model.existJointName(j.get("name") or "")
     ]
     loops = tuple(_loop(el, links) for el in root.findall(_tag("loop_joint")))
-    check_distinct(loops)
     names = [lj.name for lj in loops]
     clash = sorted({n for n in names if names.count(n) > 1 or n in urdf_joints})
     if clash:
         raise UrdfError(f"loop joint names must be unique among all joints: {', '.join(clash)}")
+    check_distinct(loops)
     actuated: list[str] = []
     for el in root.findall(_tag("actuated")):
         for j in (el.get("joints") or "").split():
