@@ -47,7 +47,7 @@ class UnknownNameError(PkmPinError, KeyError):
         self.kind = kind
         self.name = name
         self.valid = sorted(str(v) for v in valid)
-        shown = ", ".join(self.valid[:60]) + (" ..." if len(self.valid) > 60 else "")
+        shown = ", ".join(self.valid[:100]) + (" ..." if len(self.valid) > 100 else "")
         super().__init__(f"unknown {kind} {name!r}; valid {kind} names: {shown}")
 
     def __str__(self) -> str:  # KeyError would quote the message

@@ -119,8 +119,11 @@ def test_usage_errors_exit_2(capsys):
 # ---------------------------------------------------------------------------------- robots
 def test_robots(capsys):
     code, out, _ = run(capsys, "robots")
-    assert code == 0 and out.split() == pp.available_robots() and "ur5" in out.split()
-    assert run_json(capsys, "robots") == pp.available_robots()
+    rows = out.splitlines()[1:-1]  # a header, a row per robot, a closing line
+    assert code == 0 and [r.split()[0] for r in rows] == pp.available_robots()
+    ur5 = next(r.split() for r in rows if r.split()[0] == "ur5")
+    assert ur5[1:] == ["6", "fixed", "no"]
+    assert list(run_json(capsys, "robots")) == pp.available_robots()
 
 
 # ----------------------------------------------------------------------------------- modes

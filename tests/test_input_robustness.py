@@ -500,3 +500,23 @@ def test_the_same_loop_closed_twice_is_refused_naming_both(five_bar, tmp_path):
     path.write_text(doubled)
     with pytest.raises(pp.UrdfError, match="close the same loop twice"):
         pp.load_robot(path, geometry=False)
+
+
+def test_a_negligible_link_with_an_unphysical_inertia_is_corrected_with_a_warning(tmp_path):
+    """1e-6 kg dummy links with moments [0, 0, 3e-6] (quadruped bases in example-robot-data) do
+    not stop a model: the nearest physical inertia is used, and the warning names the link."""
+    bad = (
+        '<link name="dummy"><inertial><mass value="1e-6"/><inertia ixx="0" ixy="0" '
+        'ixz="0" iyy="0" iyz="0" izz="3e-6"/></inertial></link>'
+    )
+    heavy = LINK.format(n="arm", m=5, o="0 0 0")
+    joints = [
+        JOINT.format(n="j1", p="base", c="dummy", a="0 0 1"),
+        JOINT.format(n="j2", p="dummy", c="arm", a="0 1 0"),
+    ]
+    path = _urdf(tmp_path, ['<link name="base"/>', bad, heavy], joints, "dummy")
+    robot = pp.load_robot(path, geometry=False)
+    spec = ElasticSpec(defaults=LinkSpec(flexible=False), joint_default=JointSpec("elastic", 1e3))
+    with pytest.warns(UserWarning, match="link 'dummy'.*negligible link.*nearest physical"):
+        layout = pp.build_layout(robot, spec)
+    assert pp.compute_modes(pp.build_model(layout), 2).n_zero == 0

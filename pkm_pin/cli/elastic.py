@@ -31,8 +31,9 @@ from pkm_pin.cli.options import (
     load_model,
     wrench,
 )
-from pkm_pin.errors import OptionError
-from pkm_pin.robot.registry import available_robots
+from pkm_pin.errors import OptionError, PkmPinError
+from pkm_pin.robot.loading import load_robot
+from pkm_pin.robot.registry import available_robots, shipped_robots, unnamed_erd_urdfs
 
 
 def register(sub, add) -> None:
@@ -77,10 +78,16 @@ def register(sub, add) -> None:
     p.add_argument("--frame", required=True, help="pinocchio frame name (e.g. tool0)")
     p = sub.add_parser(
         "robots",
-        help="names of the robots that can be loaded",
-        description="names of the robots that can be loaded (besides any .urdf path)",
+        help="the robots that load by name: movable joints, base, shipped PKM",
+        description="the robots that load by name (besides any .urdf path): for each, the "
+        "number of movable joints (a free-flyer root not counted), the base (fixed, or free: "
+        "a free-flyer root joint) and whether it is a shipped PKM (closed loops)",
     )
-    p.add_argument("--json", action="store_true", help="print a JSON list")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print a JSON object: name -> {joints, base, pkm, source}",
+    )
     p.set_defaults(func=cmd_robots)
 
 
@@ -183,6 +190,37 @@ def cmd_compliance(args: argparse.Namespace) -> int:
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
-    """``pkm-pin robots``: the robot names :func:`~pkm_pin.robot.load_robot` accepts."""
-    names = available_robots()
-    return emit(args, names, "\n".join(names))
+    """``pkm-pin robots``: the robots :func:`~pkm_pin.robot.load_robot` accepts by name.
+
+    Each robot is loaded without geometry (no mesh is opened). Fields per name: ``joints``
+    (movable joints; a free-flyer root joint is not counted), ``base`` (``"fixed"`` or
+    ``"free"``), ``pkm`` (a shipped robot with closed loops), ``source``
+    (``"example-robot-data"`` or ``"shipped"``); a robot that does not load gets ``error``.
+    """
+    shipped = shipped_robots()
+    table: dict[str, dict] = {}
+    for name in available_robots():
+        row: dict = {"source": "shipped" if name in shipped else "example-robot-data"}
+        try:
+            rob = load_robot(name, geometry=False)
+        except PkmPinError as exc:
+            table[name] = {"joints": None, "base": None, "pkm": None, **row, "error": str(exc)}
+            continue
+        joints = len(rob.movable_joint_names()) - int(rob.free_flyer)
+        base = "free" if rob.free_flyer else "fixed"
+        table[name] = {"joints": joints, "base": base, "pkm": name in shipped and bool(rob.loops)}
+        table[name].update(row)
+    width = max(len(n) for n in table)
+    lines = [f"{'name':<{width}s}  {'joints':>6s}  {'base':<5s}  pkm"]
+    for name, r in table.items():
+        if "error" in r:
+            lines.append(f"{name:<{width}s}  cannot load: {r['error']}")
+            continue
+        pkm = "yes" if r["pkm"] else "no"
+        lines.append(f"{name:<{width}s}  {r['joints']:>6d}  {r['base']:<5s}  {pkm}")
+    unnamed = unnamed_erd_urdfs()
+    lines.append(
+        f"{len(table)} robots; any .urdf path loads too"
+        + (f" ({len(unnamed)} URDFs of example-robot-data have no name)" if unnamed else "")
+    )
+    return emit(args, table, "\n".join(lines))

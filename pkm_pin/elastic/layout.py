@@ -9,6 +9,7 @@ nodes, and how every frame of the model is attached to a node. Nothing here depe
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,12 +21,15 @@ from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import SpecError, UnknownNameError, UrdfError
 from pkm_pin.geometry import joint_placements, to_world
 from pkm_pin.resources import DOF_BYTES, check_memory
-from pkm_pin.robot.inertia import inertia_problem, link_inertias
+from pkm_pin.robot.inertia import inertia_problem, link_inertias, nearest_physical
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.loops import check_distinct
 from pkm_pin.robot.tree import LinkTree
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 
+#: a link lighter than this fraction of the robot's mass is negligible: an unphysical URDF
+#: inertia there is corrected with a warning instead of refused
+NEGLIGIBLE_MASS = 1e-4
 #: links of exactly this mass (kg) carry no inertia: they are frames, not bodies (any other mass,
 #: however small, makes a body; negative and NaN masses are refused with the URDF)
 MASSLESS = 0.0
@@ -159,6 +163,24 @@ class _Builder:
         """(link, joint point) of both sides of every loop joint (:mod:`pkm_pin.elastic.paths`)."""
         return loop_points(self)
 
+    def physical_inertia(self, link, inertia) -> np.ndarray:
+        """The URDF inertia of a rigid body, checked: unphysical is an error, except on a
+        negligible link (under :data:`NEGLIGIBLE_MASS` of the robot: dummy base links), whose
+        inertia is replaced by the nearest physical one with a warning."""
+        problem = inertia_problem(inertia.inertia, inertia.mass) if inertia.mass > 0 else None
+        if not problem:
+            return inertia.inertia
+        what = f"link {link!r}: its URDF inertia is not physical: {problem}"
+        total = sum(i.mass for i in self.inertias.values())
+        if inertia.mass >= NEGLIGIBLE_MASS * total:
+            raise UrdfError(f"{what}; correct the URDF")
+        warnings.warn(
+            f"{what}; a negligible link ({inertia.mass:.3g} kg of {total:.4g} kg): "
+            "its nearest physical inertia is used",
+            stacklevel=2,
+        )
+        return nearest_physical(inertia.inertia)
+
     def is_intermediate(self, link) -> bool:
         """A massless rigid link between two movable joints (a universal cross or the inner
         links of a spherical joint written as revolutes): not a body; the joints on both of its
@@ -221,13 +243,11 @@ class _Builder:
         inertia = self.inertias[link]
         M = tree.link_in_joint(link)  # link placement in the joint frame
         if not self.is_flexible(link):
-            problem = inertia_problem(inertia.inertia) if inertia.mass > 0 else None
-            if problem:
-                raise UrdfError(f"link {link!r}: its URDF inertia is not physical: {problem}")
+            I_G = self.physical_inertia(link, inertia)
             c = M.act(inertia.lever)
             n = self.add_node(j, c, index)
             Rl = M.rotation
-            self.rigid.append((n, inertia.mass, Rl @ inertia.inertia @ Rl.T))
+            self.rigid.append((n, inertia.mass, Rl @ I_G @ Rl.T))
             return Body(link, "rigid", j, (n,), (link,))
         ls = self.spec.link(link)
         explicit = "flexible" in self.spec.overrides(link)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["INERTIA_RTOL", "inertia_problem", "link_inertias"]
+__all__ = ["INERTIA_RTOL", "inertia_problem", "link_inertias", "nearest_physical"]
 
 #: relative tolerance of the physical checks of a rotational inertia (round-off of URDF data)
 INERTIA_RTOL = 1e-6
@@ -59,19 +59,20 @@ def link_inertias(model: pin.Model) -> dict[str, pin.Inertia]:
     return out
 
 
-def inertia_problem(inertia) -> str | None:
+def inertia_problem(inertia, mass: float = 0.0) -> str | None:
     """What is unphysical about a rotational inertia about the centre of mass (kg m^2), or None.
 
     A physical inertia is symmetric positive semi-definite (a point mass has zero inertia) and
     its principal moments obey the triangle inequality ``I1 + I2 >= I3`` for every
-    permutation, both within :data:`INERTIA_RTOL` of its trace.
+    permutation, both within :data:`INERTIA_RTOL` of its scale: its trace, or the inertia of
+    its ``mass`` (kg) at 1 cm when that is larger (round-off of a near point mass).
     """
     I = np.asarray(inertia, float)
     if I.shape == (3,):
         I = np.diag(I)
     if not np.all(np.isfinite(I)):
         return "it is not finite"
-    scale = max(float(np.trace(np.abs(I))), 1e-300)
+    scale = max(float(np.trace(np.abs(I))), float(mass) * 1e-4, 1e-300)
     if np.abs(I - I.T).max() > INERTIA_RTOL * scale:
         return "it is not symmetric"
     w = np.linalg.eigvalsh(0.5 * (I + I.T))
@@ -83,3 +84,13 @@ def inertia_problem(inertia) -> str | None:
             "inequality I1 + I2 >= I3"
         )
     return None
+
+
+def nearest_physical(inertia) -> np.ndarray:
+    """The physical inertia nearest to ``inertia`` in its principal axes: negative moments set
+    to zero, and the largest lowered to the sum of the other two where it exceeds it."""
+    I = np.asarray(inertia, float)
+    w, V = np.linalg.eigh(0.5 * (I + I.T))
+    w = np.maximum(w, 0.0)
+    w[2] = min(w[2], w[0] + w[1])
+    return (V * w) @ V.T

@@ -1,101 +1,34 @@
 """Where robots come from: example-robot-data's files by name, the shipped robots, any path.
 
 ``pip install example-robot-data`` ships the data only; the names here are those of its
-upstream Python loader (``ur3`` loads the UR3 here, not the UR5 as upstream does). The shipped
-robots (the PKMs of the repository's ``urdf/`` folder) load by their file stem: from the
-source tree, or from ``pkm_pin/data/robots`` in an installed wheel.
+upstream Python loader (the table is :mod:`pkm_pin.robot.erd_table`; ``ur3`` loads the UR3
+here, not the UR5 as upstream does). Every other URDF of the data loads by its path
+(:func:`unnamed_erd_urdfs`). The shipped robots (the PKMs of the repository's ``urdf/``
+folder) load by their file stem: from the source tree, or from ``pkm_pin/data/robots`` in an
+installed wheel.
 """
 
 from __future__ import annotations
 
 import importlib.metadata
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 from pkm_pin.errors import RobotFileError, UnknownNameError
+from pkm_pin.robot.erd_table import ERD_ROBOTS, RobotEntry
 
 __all__ = [
     "ERD_ROBOTS",
     "RobotEntry",
     "available_robots",
+    "erd_urdfs",
     "package_dirs",
     "resolve",
     "robots_dir",
     "shipped_dir",
     "shipped_robots",
+    "unnamed_erd_urdfs",
 ]
-
-
-@dataclass(frozen=True)
-class RobotEntry:
-    """One robot of example-robot-data.
-
-    Attributes:
-        urdf: URDF path relative to :func:`robots_dir`.
-        srdf: SRDF path relative to :func:`robots_dir` (reference postures), or None.
-        ref_posture: Name of the SRDF ``group_state`` used as ``Robot.q0``, or None (neutral).
-        free_flyer: True if the root link floats (a ``JointModelFreeFlyer`` root joint).
-    """
-
-    urdf: str
-    srdf: str | None = None
-    ref_posture: str | None = None
-    free_flyer: bool = False
-
-
-def _d(
-    folder: str,
-    urdf: str,
-    srdf: str | None = None,
-    ref: str | None = None,
-    free_flyer: bool = False,
-) -> RobotEntry:
-    return RobotEntry(f"{folder}/{urdf}", srdf and f"{folder}/{srdf}", ref, free_flyer)
-
-
-_UR, _TALOS, _TS, _TIAGO = "ur_description", "talos_data", "srdf/talos.srdf", "tiago_description"
-_PANDA, _PS, _DP = "panda_description", "srdf/panda.srdf", "double_pendulum_description"
-
-#: Names as in example-robot-data's python loader (except ``ur3``, which loads the UR3 here).
-ERD_ROBOTS: dict[str, RobotEntry] = {
-    "ur3": _d(_UR, "urdf/ur3_robot.urdf"),
-    "ur3_gripper": _d(_UR, "urdf/ur3_gripper.urdf", "srdf/ur3_gripper.srdf"),
-    "ur3_limited": _d(_UR, "urdf/ur3_joint_limited_robot.urdf"),
-    "ur5": _d(_UR, "urdf/ur5_robot.urdf", "srdf/ur5.srdf"),
-    "ur5_gripper": _d(_UR, "urdf/ur5_gripper.urdf", "srdf/ur5_gripper.srdf"),
-    "ur5_limited": _d(
-        _UR, "urdf/ur5_joint_limited_robot.urdf", "srdf/ur5_joint_limited_robot.srdf"
-    ),
-    "ur10": _d(_UR, "urdf/ur10_robot.urdf"),
-    "ur10_limited": _d(_UR, "urdf/ur10_joint_limited_robot.urdf"),
-    "panda": _d(_PANDA, "urdf/panda.urdf", _PS, "default"),
-    "panda_collision": _d(_PANDA, "urdf/panda_collision.urdf", _PS, "default"),
-    "kinova": _d("kinova_description", "robots/kinova.urdf", "srdf/kinova.srdf", "arm_up"),
-    "z1": _d("z1_description", "urdf/z1.urdf", "srdf/z1.srdf", "arm_up"),
-    "xarm7": _d("xarm_description", "urdf/xarm7.urdf", "srdf/xarm7.srdf", "home"),
-    "so100": _d("so_arm_description", "urdf/so100.urdf"),
-    "so101": _d("so_arm_description", "urdf/so101.urdf"),
-    "baxter": _d(
-        "baxter_description", "urdf/baxter.urdf", "srdf/baxter_manipulation.srdf", "neutral"
-    ),
-    "talos_arm": _d(_TALOS, "robots/talos_left_arm.urdf", _TS, "half_sitting"),
-    "talos": _d(_TALOS, "robots/talos_reduced.urdf", _TS, "half_sitting", True),
-    "talos_box": _d(_TALOS, "robots/talos_reduced_box.urdf", _TS, "half_sitting", True),
-    "talos_full": _d(_TALOS, "robots/talos_full_v2.urdf", _TS, "half_sitting", True),
-    "talos_full_box": _d(_TALOS, "robots/talos_full_v2_box.urdf", _TS, "half_sitting", True),
-    "tiago": _d(_TIAGO, "robots/tiago.urdf"),
-    "tiago_no_hand": _d(_TIAGO, "robots/tiago_no_hand.urdf"),
-    "tiago_dual": _d(_TIAGO, "robots/tiago_dual.urdf"),
-    "tiago_pro": _d("tiago_pro_description", "robots/tiago_pro.urdf"),
-    "finger_edu": _d(
-        "finger_edu_description", "robots/finger_edu.urdf", "srdf/finger_edu.srdf", "hanging"
-    ),
-    "asr_twodof": _d("asr_twodof_description", "urdf/TwoDofs.urdf"),
-    "double_pendulum": _d(_DP, "urdf/double_pendulum.urdf"),
-    "double_pendulum_continuous": _d(_DP, "urdf/double_pendulum_continuous.urdf"),
-    "double_pendulum_simple": _d(_DP, "urdf/double_pendulum_simple.urdf"),
-}
 
 
 @lru_cache(maxsize=1)
@@ -129,6 +62,19 @@ def shipped_robots() -> dict[str, Path]:
     """Shipped robot name (file stem) -> URDF path."""
     folder = shipped_dir()
     return {p.stem: p for p in sorted(folder.glob("*.urdf"))} if folder.is_dir() else {}
+
+
+def erd_urdfs() -> list[Path]:
+    """Every URDF file of the installed example-robot-data, sorted by path."""
+    return sorted(robots_dir().rglob("*.urdf"))
+
+
+def unnamed_erd_urdfs() -> list[Path]:
+    """The URDFs of the installed example-robot-data that no name of :data:`ERD_ROBOTS` loads
+    (they load by path, with a fixed base unless ``base="free"``)."""
+    root = robots_dir()
+    named = {(root / entry.urdf).resolve() for entry in ERD_ROBOTS.values()}
+    return [p for p in erd_urdfs() if p.resolve() not in named]
 
 
 def available_robots() -> list[str]:
