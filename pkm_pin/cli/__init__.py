@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 from pkm_pin._version import __version__
 from pkm_pin.cli import animate, dynamics, elastic, pkm
@@ -52,6 +53,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A package warning on the command line: ``pkm-pin: warning: ...``, no source line."""
+    print(f"{PROG}: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``pkm-pin`` with ``argv`` (default ``sys.argv[1:]``).
 
@@ -68,7 +74,9 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # --help / --version (0) or a usage error (2)
         return 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 2
     try:
-        return args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning  # restored on leaving the block
+            return args.func(args)
     except PkmPinError as exc:
         notes = "; ".join(getattr(exc, "__notes__", ()))
         print(f"{PROG}: error: {exc}" + (f" ({notes})" if notes else ""), file=sys.stderr)

@@ -1,7 +1,8 @@
 """Mode shapes, static deflections and motions of an elastic model in a meshcat viewer.
 
 :class:`Viewer` is the entry point; the scene is built by :mod:`~pkm_pin.viewer.scene` from
-the parts of :mod:`~pkm_pin.viewer.skeleton` (beams, nodes) and :mod:`~pkm_pin.viewer.meshes`
+the parts of :mod:`~pkm_pin.viewer.skeleton` (beams, nodes; markers sized by
+:mod:`~pkm_pin.viewer.markers`) and :mod:`~pkm_pin.viewer.meshes`
 (the robot's visual meshes cut per node), moved as :mod:`~pkm_pin.viewer.motion` says and
 keyframed by :mod:`~pkm_pin.viewer.animation` (a motion of the robot by
 :mod:`~pkm_pin.viewer.motion_view`); :mod:`~pkm_pin.viewer.server` runs meshcat on 127.0.0.1

@@ -2,10 +2,13 @@
 
 * a beam element is a tube of its real section (a box for rectangular sections) whose local +Y
   runs along the element; it moves with its two nodes (``motion == "beam"``);
-* a flexible link's node is a sphere bulging out of its tube, a rigid body's centre-of-mass
-  node a box, a clamped (ground) node a dark box that does not move;
+* a flexible link's node is a sphere ringing its tube, a rigid body's centre-of-mass node a
+  box, a clamped (ground) node a dark box that does not move;
 * an arm is a thin cylinder from a node to the joint point of one of its connections when they
   are apart (a rigid offset); it moves with the node, or stays put on the ground.
+
+Markers (nodes, boxes, arms) are sized from the beams around them, capped by the robot's size
+and the node spacing (:mod:`pkm_pin.viewer.markers`).
 
 The undeformed skeleton (beams and arms) is drawn once more, faint, as the reference. Every part
 is carried by the joint of its node (:attr:`~pkm_pin.viewer.part.Part.joint`).
@@ -16,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from pkm_pin.geometry import orthonormal_frame
+from pkm_pin.viewer.markers import MarkerSizes, marker_sizes
 from pkm_pin.viewer.part import Part
 
 COLORS = {
@@ -88,21 +92,17 @@ def _beams(structure, sk) -> None:
         sk["reference"].append(_reference(f"beams/{e}", shape, rest_R, c, size, j))
 
 
-def _nodes(structure, sk, d_ref: float) -> None:
+def _nodes(structure, sk, ms: MarkerSizes) -> None:
     lay, nodes = structure.layout, structure.nodes
     for k in range(lay.n_nodes):
         body = lay.bodies[lay.node_body[k]]
-        if body.kind == "flexible":  # a sphere bulging out of the tube
-            sub, shape, size, color = (
-                "nodes",
-                "sphere",
-                (0.54 * body.spec.section.outer_size,),
-                "node",
-            )
+        m = float(ms.marker[k])
+        if body.kind == "flexible":  # a sphere ringing the tube
+            sub, shape, size, color = "nodes", "sphere", (m,), "node"
         elif body.kind == "rigid":
-            sub, shape, size, color = "com", "box", (1.2 * d_ref,) * 3, "com"
+            sub, shape, size, color = "com", "box", (2 * m,) * 3, "com"
         else:
-            sub, shape, size, color = "clamp", "box", (1.0 * d_ref,) * 3, "ground"
+            sub, shape, size, color = "clamp", "box", (2 * m,) * 3, "ground"
         moving = body.kind != "ground"
         sk["moving" if moving else "static"].append(
             Part(
@@ -119,7 +119,7 @@ def _nodes(structure, sk, d_ref: float) -> None:
         )
 
 
-def _arms(structure, sk, d_ref: float) -> None:
+def _arms(structure, sk, ms: MarkerSizes) -> None:
     """A node to the joint points of its connections when they are apart (rigid offsets).
 
     An arm is carried by its node's joint: exact unless the joint point slides on the node's
@@ -132,12 +132,12 @@ def _arms(structure, sk, d_ref: float) -> None:
             d = P - nodes[n]
             L = float(np.linalg.norm(d))
             key = (n, tuple(np.round(P, 9)))
-            if L <= max(1e-6, 1e-3 * d_ref) or key in seen:
+            if L <= max(1e-6, 1e-3 * ms.reference) or key in seen:
                 continue
             seen.add(key)
             R = rest_frame_of_axis(d)
             mid = nodes[n] + 0.5 * d
-            size = (L, 0.3 * d_ref)
+            size = (L, float(ms.arm[n]))
             name = f"skeleton/arms/{len(seen) - 1}"
             j = int(lay.node_joint[n])
             if lay.bodies[lay.node_body[n]].kind == "ground":
@@ -158,18 +158,15 @@ def skeleton_parts(structure, size: float) -> dict[str, list[Part]]:
 
     Args:
         structure: the placed structure of the model.
-        size: the robot's size (m): nodes and arms are sized from the median beam diameter, or
-            from 2 % of ``size`` without beams.
+        size: the robot's size (m): it caps the markers
+            (:func:`~pkm_pin.viewer.markers.marker_sizes`).
 
     Returns:
         ``{"moving": [...], "static": [...], "reference": [...]}`` (beams, then nodes, then arms).
     """
-    lay = structure.layout
-    el = lay.elements
-    outer = [lay.bodies[lay.node_body[a]].spec.section.outer_size for a, _ in el] if len(el) else []
-    d_ref = float(np.median(outer)) if outer else 0.02 * size
+    ms = marker_sizes(structure, size)
     sk = {"moving": [], "static": [], "reference": []}
     _beams(structure, sk)
-    _nodes(structure, sk, d_ref)
-    _arms(structure, sk, d_ref)
+    _nodes(structure, sk, ms)
+    _arms(structure, sk, ms)
     return sk
