@@ -1,6 +1,7 @@
 """Raw stiffness and mass matrices over every nodal array and joint coordinate (seed §4-6).
 
-``K_raw`` sums the beam elements (seed eq. 4-6, rotated to world) and the joint springs
+``K_raw`` sums the beam elements (seed eq. 4-6, rotated to world; Euler-Bernoulli or, per link,
+Timoshenko: :mod:`pkm_pin.elastic.beam`) and the joint springs
 ``1/2 theta^T K_theta theta`` (seed eq. 34); ``M_raw`` sums the beam masses (consistent,
 seed eq. 39, or lumped, eq. 35-36), the rigid-body dyads at the centres of mass
 ``diag(m 1, R I_G R^T)`` (eq. 35) and point masses moved to their node by ``G^T M G``.
@@ -12,7 +13,14 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from pkm_pin.elastic.beam import consistent_mass_local, lumped_mass_local, stiffness_local, to_world
+from pkm_pin.elastic.beam import (
+    consistent_mass_local,
+    lumped_mass_local,
+    stiffness_local,
+    timoshenko_mass_local,
+    timoshenko_stiffness_local,
+    to_world,
+)
 from pkm_pin.elastic.structure import Structure
 from pkm_pin.geometry import G
 from pkm_pin.options import check_choice
@@ -92,9 +100,28 @@ def _local_matrices(p, L, mass):
     if np.any(rot):
         Mr = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=True)
         Ml = np.where(rot[:, None, None], Mr, Ml)
+    timo = p.get("timoshenko")
+    if timo is not None and np.any(timo):
+        _timoshenko_rows(p, L, mass, timo, Kl, Ml)
     KM = np.concatenate([Kl, Ml])
     KM.setflags(write=False)
     return KM
+
+
+def _timoshenko_rows(p, L, mass, timo, Kl, Ml):
+    """Overwrite, in place, the rows of the Timoshenko elements (mask ``timo``) of the local
+    Euler-Bernoulli matrices ``Kl``, ``Ml``: shear-deformable stiffness, and the consistent
+    Timoshenko mass or the lumped mass, both with the rotary inertia of the sections (part of
+    Timoshenko's theory, whatever ``rotary_inertia`` says). The other rows are not touched."""
+    E, G, rho, A, Iy, Iz, J, Ip, ky, kz = (
+        p[k][timo] for k in ("E", "G", "rho", "A", "Iy", "Iz", "J", "Ip", "ky", "kz")
+    )
+    Lt = L[timo]
+    Kl[timo] = timoshenko_stiffness_local(E, G, A, Iy, Iz, J, Lt, ky, kz)
+    if mass == "consistent":
+        Ml[timo] = timoshenko_mass_local(rho, E, G, A, Iy, Iz, Ip, Lt, ky, kz)
+    else:
+        Ml[timo] = lumped_mass_local(rho, A, Iy, Iz, Ip, Lt, rotary_inertia=True)
 
 
 def rigid_dyads(st: Structure):

@@ -1,4 +1,5 @@
-"""3D Euler-Bernoulli beam element matrices, vectorised over elements (seed §3.2, §5).
+"""3D Euler-Bernoulli and Timoshenko beam element matrices, vectorised over elements (seed §3.2,
+§5).
 
 Local axes: x along the element from node 1 to node 2, y and z principal axes of the section.
 Nodal array order ``[ux uy uz rx ry rz]`` per node, node 1 then node 2 (12 entries).
@@ -9,6 +10,15 @@ The stiffness is the textbook one (Przemieniecki, *Theory of Matrix Structural A
 1968, eq. 5.115), which corrects the seed's eq. 6b (its ``4I`` entries of ``K^{1,2}`` are
 ``2I``). The consistent mass is Przemieniecki's eq. 11.41 (translational inertia) plus, as an
 option, eq. 11.42 (rotary inertia of the sections); the seed's eq. 39 is garbled by extraction.
+
+The Timoshenko element (shear deformation and rotary inertia, :func:`timoshenko_stiffness_local`,
+:func:`timoshenko_mass_local`) uses the interpolation that solves the static Timoshenko
+equations exactly (Przemieniecki eq. 5.116 for the stiffness; Friedman & Kosmatka, "An
+improved two-node Timoshenko beam finite element", *Computers & Structures* 47 (1993) 473-481,
+for the shape functions and the consistent mass): the stiffness is exact for end loads, the
+consistent mass is the kinetic energy of those shape functions (translation and rotary
+inertia), and both reduce to the Euler-Bernoulli ones when the shear parameter ``Phi`` is 0.
+The Euler-Bernoulli functions do not go through them.
 """
 
 from __future__ import annotations
@@ -145,6 +155,112 @@ def lumped_mass_local(rho, A, Iy, Iz, Ip, L, rotary_inertia=False):
     M = np.zeros((L.shape[0], 12, 12))
     idx = np.arange(12)
     M[:, idx, idx] = np.concatenate([d, d], axis=1)
+    return M
+
+
+def shear_parameters(E, G, A, Iy, Iz, L, ky, kz):
+    """Shear parameters of Timoshenko elements, bending over shear stiffness, in each plane.
+
+    ``Phi_xy = 12 E Iz / (ky G A L^2)`` (bending in the x-y plane, shear along y) and
+    ``Phi_xz = 12 E Iy / (kz G A L^2)`` (x-z plane, shear along z); 0 is Euler-Bernoulli.
+
+    Args:
+        E, G: Young's and shear moduli (Pa).
+        A: section area (m^2).
+        Iy, Iz: second moments of area about local y, z (m^4).
+        L: element length (m).
+        ky, kz: shear coefficients along local y, z (dimensionless; shear areas ``k A``).
+
+    Returns:
+        (Phi_xy, Phi_xz), each (n,) (dimensionless).
+    """
+    E, G, A, Iy, Iz, L, ky, kz = _bcast(E, G, A, Iy, Iz, L, ky, kz)
+    GAL2 = G * A * L * L
+    return 12.0 * E * Iz / (ky * GAL2), 12.0 * E * Iy / (kz * GAL2)
+
+
+def timoshenko_stiffness_local(E, G, A, Iy, Iz, J, L, ky, kz):
+    """Timoshenko element stiffness matrices in local axes (Przemieniecki eq. 5.116).
+
+    Axial and torsion as :func:`stiffness_local`; bending in each plane, with ``Phi`` of
+    :func:`shear_parameters` (``Iz, Phi_xy`` in x-y, ``Iy, Phi_xz`` in x-z)::
+
+        E I / ((1 + Phi) L^3) [ 12,  6L,            -12,  6L
+                                6L,  (4 + Phi) L^2,  -6L, (2 - Phi) L^2
+                               -12, -6L,              12, -6L
+                                6L,  (2 - Phi) L^2,  -6L, (4 + Phi) L^2 ]
+
+    on ``(v1, rz1, v2, rz2)`` and, with the signs of ``ry = -dw/dx``, ``(w1, ry1, w2, ry2)``.
+    A cantilever of any number of them deflects ``P L^3 / (3 E I) + P L / (k G A)`` exactly.
+
+    Args:
+        E, G, A, Iy, Iz, J, L: as :func:`stiffness_local` (Pa, m^2, m^4, m).
+        ky, kz: shear coefficients along local y, z (dimensionless).
+
+    Returns:
+        (n, 12, 12) symmetric stiffness matrices (N/m, N, N m per unit displacement/rotation).
+    """
+    E, G, A, Iy, Iz, J, L, ky, kz = _bcast(E, G, A, Iy, Iz, J, L, ky, kz)
+    phi_xy, phi_xz = shear_parameters(E, G, A, Iy, Iz, L, ky, kz)
+    K = np.zeros((L.shape[0], 12, 12))
+    _add(K, (0, 6), (E * A / L)[:, None, None] * _AX)
+    _add(K, (3, 9), (G * J / L)[:, None, None] * _AX)
+    for dofs, I, phi, sign in ((_XY, Iz, phi_xy, None), (_XZ, Iy, phi_xz, _FLIP)):
+        bend = _bending(L, 12.0, 6.0, -12.0, 6.0, 4.0 + phi, 2.0 - phi)
+        _add(K, dofs, (E * I / ((1.0 + phi) * L**3))[:, None, None] * bend, sign)
+    return K
+
+
+def timoshenko_mass_local(rho, E, G, A, Iy, Iz, Ip, L, ky, kz):
+    """Consistent Timoshenko element mass matrices in local axes, rotary inertia included.
+
+    Kinetic energy ``1/2 int (rho A (dw/dt)^2 + rho I (dpsi/dt)^2) dx`` (``psi`` the section
+    rotation) of the exact static shape functions (Friedman & Kosmatka 1993; the matrix of
+    OpenSees' ElasticTimoshenkoBeam3d with -cMass), per plane with its
+    ``Phi`` (:func:`shear_parameters`), ``m = rho A L``; translational part::
+
+        m / (1 + Phi)^2 [ 13/35 + 7/10 Phi + 1/3 Phi^2,  (11/210 + 11/120 Phi + 1/24 Phi^2) L,
+                          9/70 + 3/10 Phi + 1/6 Phi^2,  -(13/420 + 3/40 Phi + 1/24 Phi^2) L;
+                          ., (1/105 + 1/60 Phi + 1/120 Phi^2) L^2,
+                          (13/420 + ...) L, -(1/140 + 1/60 Phi + 1/120 Phi^2) L^2; ... ]
+
+    rotary part ``rho I / ((1 + Phi)^2 L) [6/5, (1/10 - Phi/2) L, -6/5, (1/10 - Phi/2) L;
+    ., (2/15 + Phi/6 + Phi^2/3) L^2, -(1/10 - Phi/2) L, (-1/30 - Phi/6 + Phi^2/6) L^2; ...]``
+    (the symmetric pattern of :func:`consistent_mass_local`); axial and torsion as there.
+    ``Phi = 0`` gives :func:`consistent_mass_local` with ``rotary_inertia=True``.
+
+    Args:
+        rho: density (kg/m^3).
+        E, G: Young's and shear moduli (Pa), for ``Phi``.
+        A, Iy, Iz, Ip, L: as :func:`consistent_mass_local` (m^2, m^4, m).
+        ky, kz: shear coefficients along local y, z (dimensionless).
+
+    Returns:
+        (n, 12, 12) symmetric positive definite mass matrices (kg, kg m, kg m^2).
+    """
+    rho, E, G, A, Iy, Iz, Ip, L, ky, kz = _bcast(rho, E, G, A, Iy, Iz, Ip, L, ky, kz)
+    phi_xy, phi_xz = shear_parameters(E, G, A, Iy, Iz, L, ky, kz)
+    m = rho * A * L
+    M = np.zeros((L.shape[0], 12, 12))
+    _add(M, (0, 6), m[:, None, None] * _AXM)
+    _add(M, (3, 9), (rho * Ip * L)[:, None, None] * _AXM)
+    for dofs, I, f, sign in ((_XY, Iz, phi_xy, None), (_XZ, Iy, phi_xz, _FLIP)):
+        f2 = f * f
+        trans = _bending(
+            L,
+            13.0 / 35.0 + 7.0 / 10.0 * f + f2 / 3.0,
+            11.0 / 210.0 + 11.0 / 120.0 * f + f2 / 24.0,
+            9.0 / 70.0 + 3.0 / 10.0 * f + f2 / 6.0,
+            -(13.0 / 420.0 + 3.0 / 40.0 * f + f2 / 24.0),
+            1.0 / 105.0 + f / 60.0 + f2 / 120.0,
+            -(1.0 / 140.0 + f / 60.0 + f2 / 120.0),
+        )
+        c = 0.1 - f / 2.0
+        rot = _bending(
+            L, 1.2, c, -1.2, c, 2.0 / 15.0 + f / 6.0 + f2 / 3.0, f2 / 6.0 - f / 6.0 - 1.0 / 30.0
+        )
+        s = 1.0 / (1.0 + f) ** 2
+        _add(M, dofs, (m * s)[:, None, None] * trans + (rho * I * s / L)[:, None, None] * rot, sign)
     return M
 
 

@@ -23,6 +23,8 @@ from pkm_pin.spec.sections import Section, Tube
 
 JOINT_STATES = ("locked", "passive", "elastic")
 MASS_MODES = ("material", "urdf")
+#: beam theories of a flexible link (:mod:`pkm_pin.elastic.beam`)
+BEAM_THEORIES = ("euler", "timoshenko")
 
 
 def _as_floats(what: str, value: object, *, positive: bool) -> tuple[float, ...]:
@@ -47,16 +49,21 @@ class LinkSpec:
     """How one link is modelled.
 
     Args:
-        flexible: True for a chain of Euler-Bernoulli beams, False for a rigid body.
+        flexible: True for a chain of beams (see ``beam``), False for a rigid body.
         material: Beam material (E, G in Pa, rho in kg/m^3).
         section: Beam cross-section (A in m^2, I and J in m^4).
         elements: Number of beam elements per segment of the link path, int >= 1.
         mass: "material" (beam mass ``rho A L``, kg) or "urdf" (scaled to the URDF link mass).
         tip: Frame name a terminal flexible link runs to (None: no tip segment).
-        rotary_inertia: Include the rotary inertia terms (``rho I``) in the consistent beam mass.
+        rotary_inertia: Include the rotary inertia terms (``rho I``) in the consistent beam mass
+            of Euler-Bernoulli beams (Timoshenko beams always include them).
+        beam: "euler" (Euler-Bernoulli, the default) or "timoshenko" (shear deformation with
+            the section's shear coefficients, ``Section.shear_coefficients(material.nu)``,
+            and rotary inertia).
 
     Raises:
-        SpecError: For a value of the wrong type or out of range.
+        SpecError: For a value of the wrong type or out of range, or a Timoshenko beam on a
+            section without shear coefficients.
     """
 
     flexible: bool = True
@@ -66,6 +73,7 @@ class LinkSpec:
     mass: str = "material"
     tip: str | None = None
     rotary_inertia: bool = False
+    beam: str = "euler"
 
     def __post_init__(self) -> None:
         for name in ("flexible", "rotary_inertia"):
@@ -85,6 +93,18 @@ class LinkSpec:
             raise SpecError(f"link mass mode {self.mass!r} is not one of {', '.join(MASS_MODES)}")
         if self.tip is not None and (not isinstance(self.tip, str) or not self.tip):
             raise SpecError(f"link tip must be a frame name or None, got {self.tip!r}")
+        if not isinstance(self.beam, str) or self.beam not in BEAM_THEORIES:
+            raise SpecError(
+                f"link beam theory {self.beam!r} is not one of {', '.join(BEAM_THEORIES)}"
+            )
+        if self.beam == "timoshenko":
+            try:
+                self.section.shear_coefficients(self.material.nu)
+            except NotImplementedError:
+                raise SpecError(
+                    f"a timoshenko beam needs shear coefficients: section "
+                    f"{type(self.section).__name__} gives none"
+                ) from None
 
 
 #: Names of the LinkSpec fields, i.e. the keys a per-link override may set.
@@ -156,7 +176,7 @@ class PointMass:
                 f"point mass at {self.frame!r}: inertia needs 3 principal moments "
                 f"(kg m^2), got {self.inertia!r}"
             )
-        problem = inertia_problem(inertia)
+        problem = inertia_problem(inertia, m)
         if problem:
             raise SpecError(f"point mass at {self.frame!r}: inertia {inertia}: {problem}")
         object.__setattr__(self, "mass", m)

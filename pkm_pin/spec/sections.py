@@ -6,7 +6,9 @@ Local axes of a beam: x along the beam axis, y and z in the section plane. Every
 - ``Iy = int z^2 dA``, ``Iz = int y^2 dA``: second moments of area about local y and z (m^4),
 - ``J``: Saint-Venant torsion constant (m^4), torsional stiffness ``G J``,
 - ``Ip = Iy + Iz``: polar moment of area (m^4), for the torsional inertia ``rho Ip``,
-- ``outer_size``: the largest outer dimension (m).
+- ``outer_size``: the largest outer dimension (m),
+- ``shear_coefficients(nu)``: Timoshenko shear coefficients ``(ky, kz)`` (dimensionless),
+  shear area ``k A``, after Cowper (1966) (see :meth:`Section.shear_coefficients`).
 
 Shapes: :class:`Circle`, :class:`Tube`, :class:`Rectangle`, :class:`RectTube`;
 :func:`section_from_dict` builds one from a TOML inline table.
@@ -75,6 +77,22 @@ class Section:
         """Polar moment of area ``Ip = Iy + Iz`` (m^4), used for torsional inertia ``rho Ip``."""
         return self.Iy + self.Iz
 
+    def shear_coefficients(self, nu: float) -> tuple[float, float]:
+        """Timoshenko shear coefficients ``(ky, kz)`` for Poisson's ratio ``nu``.
+
+        ``ky A`` is the shear area for a shear force along local y (bending in the x-y plane,
+        with ``Iz``), ``kz A`` along local z (x-z plane, ``Iy``). Values from G. R. Cowper,
+        "The shear coefficient in Timoshenko's beam theory", J. Appl. Mech. 33 (1966)
+        335-340, Table 1 (given in each subclass).
+
+        Args:
+            nu: Poisson's ratio (dimensionless), in (-1, 0.5].
+
+        Returns:
+            (ky, kz), each in (0, 1).
+        """
+        raise NotImplementedError(f"{type(self).__name__} gives no shear coefficients")
+
     def as_dict(self) -> dict[str, object]:
         """The TOML inline table of this section, e.g. ``{"shape": "circle", "diameter": 0.05}``."""
         return {"shape": self.shape, **{f.name: getattr(self, f.name) for f in fields(self)}}
@@ -112,6 +130,11 @@ class Circle(Section):
     @property
     def outer_size(self) -> float:
         return self.diameter
+
+    def shear_coefficients(self, nu: float) -> tuple[float, float]:
+        """Cowper's solid circle ``k = 6 (1 + nu) / (7 + 6 nu)`` (0.886 at nu = 0.3)."""
+        k = 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu)
+        return k, k
 
 
 @dataclass(frozen=True)
@@ -163,6 +186,16 @@ class Tube(Section):
     def outer_size(self) -> float:
         return self.outer_diameter
 
+    def shear_coefficients(self, nu: float) -> tuple[float, float]:
+        """Cowper's hollow circle, ``m = d / D`` (inner over outer diameter):
+        ``k = 6 (1 + nu) (1 + m^2)^2 / ((7 + 6 nu) (1 + m^2)^2 + (20 + 12 nu) m^2)``;
+        the solid circle at ``m = 0``, the thin tube ``2 (1 + nu) / (4 + 3 nu)`` as ``m -> 1``.
+        """
+        m2 = (self.inner_diameter / self.outer_diameter) ** 2
+        k = 6.0 * (1.0 + nu) * (1.0 + m2) ** 2
+        k /= (7.0 + 6.0 * nu) * (1.0 + m2) ** 2 + (20.0 + 12.0 * nu) * m2
+        return k, k
+
 
 def _rect_torsion(a: float, b: float) -> float:
     """Saint-Venant constant of a solid a x b rectangle (m^4), Roark's approximation.
@@ -210,6 +243,12 @@ class Rectangle(Section):
     @property
     def outer_size(self) -> float:
         return max(self.width, self.height)
+
+    def shear_coefficients(self, nu: float) -> tuple[float, float]:
+        """Cowper's rectangle ``k = 10 (1 + nu) / (12 + 11 nu)`` (0.850 at nu = 0.3), both
+        directions (Cowper's value does not depend on the aspect ratio)."""
+        k = 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu)
+        return k, k
 
 
 @dataclass(frozen=True)
@@ -267,6 +306,28 @@ class RectTube(Section):
     @property
     def outer_size(self) -> float:
         return max(self.width, self.height)
+
+    def shear_coefficients(self, nu: float) -> tuple[float, float]:
+        """Cowper's thin-walled box, on the median lines (``wm = w - t``, ``hm = h - t``).
+
+        For a shear force parallel to the webs of depth ``hw`` (flanges of width ``bf``, one
+        thickness): ``m = n = bf / hw`` and
+        ``k = 10 (1 + nu) (1 + 3 m)^2 / ((12 + 72 m + 150 m^2 + 90 m^3)
+        + nu (11 + 66 m + 135 m^2 + 90 m^3) + 10 n^2 ((3 + nu) m + 3 m^2))``;
+        ``kz`` has ``m = wm / hm``, ``ky`` ``m = hm / wm``. A square tube gives
+        ``20 (1 + nu) / (48 + 39 nu)`` (0.436 at nu = 0.3); a thin-wall formula.
+        """
+        wm, hm = self.width - self.thickness, self.height - self.thickness
+        return _box_k(nu, hm / wm), _box_k(nu, wm / hm)
+
+
+def _box_k(nu: float, m: float) -> float:
+    """Cowper's thin-walled box, uniform wall (``m = n = flange width / web depth``)."""
+    num = 10.0 * (1.0 + nu) * (1.0 + 3.0 * m) ** 2
+    den = (12.0 + 72.0 * m + 150.0 * m**2 + 90.0 * m**3) + nu * (
+        11.0 + 66.0 * m + 135.0 * m**2 + 90.0 * m**3
+    )
+    return num / (den + 10.0 * m**2 * ((3.0 + nu) * m + 3.0 * m**2))
 
 
 #: TOML shape name -> section class.

@@ -13,6 +13,7 @@ The keys are a contract (they may be extended, never renamed)::
     elements = 4
     mass = "material"          # or "urdf"
     rotary_inertia = false
+    beam = "euler"             # or "timoshenko" (shear, Cowper's coefficients, rotary inertia)
     [links.wrist_3_link]       # partial override: only the keys given, same keys as [defaults]
     tip = "tool0"
     [joints]
