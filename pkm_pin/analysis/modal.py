@@ -20,7 +20,7 @@ import scipy.sparse.linalg as spla
 
 from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.model import ElasticModel
-from pkm_pin.errors import PkmPinError, SpecError
+from pkm_pin.errors import PkmPinError, SpecError, require
 from pkm_pin.linalg import ZERO_MODE_RTOL, m_normalise, zero_modes
 from pkm_pin.options import check_choice, check_count
 
@@ -73,6 +73,20 @@ class Modes:
         res = np.where(zero, nk / (kmax * np.linalg.norm(V, axis=0)), res)
         res.setflags(write=False)
         return res
+
+    def to_frame(self):
+        """The modes as a pandas DataFrame: mode (1-based), frequency_hz, eigenvalue, zero
+        (pandas is optional: ``pip install "pkm_pin[pandas]"``)."""
+        pd = require("pandas", "pandas", "Modes.to_frame")
+        k = np.arange(1, self.count + 1)
+        return pd.DataFrame(
+            {
+                "mode": k,
+                "frequency_hz": self.frequencies_hz,
+                "eigenvalue": self.eigenvalues,
+                "zero": k <= self.n_zero,
+            }
+        )
 
     @property
     def count(self) -> int:

@@ -17,7 +17,7 @@ import scipy.linalg as sla
 from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
-from pkm_pin.errors import MechanismError, OptionError, SpecError
+from pkm_pin.errors import MechanismError, OptionError, SpecError, require
 from pkm_pin.linalg import stiffness_null_space, zero_stiffness
 
 
@@ -42,6 +42,16 @@ class Deflection:
     def displacement(self, frame: str) -> np.ndarray:
         """Displacement ``[ux uy uz rx ry rz]`` (m, rad) of a frame's origin, world axes."""
         return np.asarray(self.model.frame_map(frame) @ self.x).ravel()
+
+    def to_frame(self):
+        """Node displacements as a pandas DataFrame: node, body, ux uy uz (m), rx ry rz (rad),
+        world axes (pandas is optional: ``pip install "pkm_pin[pandas]"``)."""
+        pd = require("pandas", "pandas", "Deflection.to_frame")
+        lay = self.model.layout
+        frame = pd.DataFrame(self.nodal, columns=["ux", "uy", "uz", "rx", "ry", "rz"])
+        frame.insert(0, "body", [lay.bodies[b].name for b in lay.node_body])
+        frame.insert(0, "node", np.arange(len(self.nodal)))
+        return frame
 
     def energy(self) -> float:
         """Strain energy ``1/2 f^T x`` (J)."""

@@ -27,7 +27,7 @@ import sys
 import warnings
 
 from pkm_pin._version import __version__
-from pkm_pin.cli import animate, dynamics, elastic, pkm
+from pkm_pin.cli import animate, dynamics, elastic, export, pkm
 from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, join_negative_vectors, model_options
 from pkm_pin.errors import PkmPinError
 
@@ -50,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     pkm.register(sub, add)
     dynamics.register(sub, add)
     animate.register(sub, add)
+    export.register(sub, add)
     return parser
 
 

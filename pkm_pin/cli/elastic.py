@@ -15,7 +15,10 @@ import sys
 
 import numpy as np
 
+from pkm_pin.analysis.export import save_modes
 from pkm_pin.analysis.modal import compute_modes
+from pkm_pin.analysis.modal_quantities import DIRECTIONS, modal_quantities
+from pkm_pin.analysis.mode_plots import plot_mode_shapes
 from pkm_pin.analysis.statics import compliance, static_deflection
 from pkm_pin.analysis.workspace import SINGULAR_RATIO, near_singular
 from pkm_pin.cli.options import (
@@ -29,7 +32,9 @@ from pkm_pin.cli.options import (
     emit,
     header,
     load_model,
+    output_path,
     wrench,
+    write_safely,
 )
 from pkm_pin.errors import OptionError, PkmPinError
 from pkm_pin.robot.loading import load_robot
@@ -51,6 +56,24 @@ def register(sub, add) -> None:
         default=10,
         metavar="N",
         help="number of modes (default: %(default)s; clipped to the number of DOFs)",
+    )
+    p.add_argument(
+        "--participation",
+        action="store_true",
+        help="add the modal masses, participation factors and effective masses per base "
+        "direction (x y z in kg, rx ry rz about the base origin in kg m^2) and the dominant "
+        "body or joint of each mode (kinetic and strain energy)",
+    )
+    p.add_argument(
+        "--npz",
+        metavar="PATH",
+        help="write frequencies (Hz), M-normalised shapes (coordinates and nodes), labels, "
+        "node positions (m) and the modal quantities to a numpy .npz archive",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="PATH",
+        help="draw the first (up to 4) mode shapes, three views, to a PNG",
     )
     p = add(
         "static",
@@ -93,11 +116,20 @@ def register(sub, add) -> None:
 
 def cmd_modes(args: argparse.Namespace) -> int:
     """``pkm-pin modes``: the lowest natural frequencies (Hz)."""
+    npz = output_path(args.npz, (".npz",), "modes file")
+    png = output_path(args.plot, (".png",), "plot file")
     model, info = load_model(args)
     modes = compute_modes(model, args.count)
     f = [float(v) for v in modes.frequencies_hz]
     info.update(count=len(f), frequencies_hz=f, n_zero=int(modes.n_zero), solver=modes.solver)
     _flag_singularity(model, info, f[0])
+    mq = modal_quantities(modes) if args.participation or npz is not None else None
+    if npz is not None:
+        info["npz"] = str(write_safely(npz, lambda p: save_modes(modes, p, mq), "modes file"))
+    if png is not None:
+        info["plot"] = str(write_safely(png, lambda p: plot_mode_shapes(modes, p), "plot"))
+    if args.participation:
+        info["modal"] = mq.to_dict()
     rows = [
         f"{i:>6d}  {v:16.4f}" + ("  (zero mode: mechanism or rigid body)" if v == 0 else "")
         for i, v in enumerate(f, 1)
@@ -110,7 +142,26 @@ def cmd_modes(args: argparse.Namespace) -> int:
             *rows,
         ]
     )
+    if args.participation:
+        text += "\n" + _participation_table(mq)
     return emit(args, info, text)
+
+
+def _participation_table(mq) -> str:
+    """Effective masses per mode and their sums against ``r^T M r`` (text output)."""
+    head = "".join(f"{d:>10s}" for d in DIRECTIONS)
+    lines = [
+        "effective masses (x y z kg; rx ry rz kg m^2 about the base origin):",
+        f"{'mode':>6s}{head}  dominant (kinetic / strain energy)",
+    ]
+    dk, ds = mq.dominant("kinetic"), mq.dominant("strain")
+    for i, row in enumerate(mq.effective_mass):
+        vals = "".join(f"{v:10.4g}" for v in row)
+        lines.append(f"{i + 1:>6d}{vals}  {dk[i]} / {ds[i]}")
+    lines.append(f"{'sum':>6s}" + "".join(f"{v:10.4g}" for v in mq.effective_sum))
+    lines.append(f"{'r^TMr':>6s}" + "".join(f"{v:10.4g}" for v in mq.rigid_mass))
+    lines.append(f"{'share':>6s}" + "".join(f"{v:10.3%}" for v in mq.effective_ratio))
+    return "\n".join(lines)
 
 
 def _flag_singularity(model, info: dict, f1: float | None = None) -> None:
