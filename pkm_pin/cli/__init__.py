@@ -41,7 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=UNITS_EPILOG,
         description="Elastic beam models of robots on Pinocchio: natural frequencies, static "
-        "deflection and 6x6 Cartesian compliance.",
+        "deflection and compliance, workspace maps, rigid vs elastic dynamics along a motion, "
+        "frequency responses, exports, and mode shapes in the browser.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
