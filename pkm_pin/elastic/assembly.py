@@ -4,7 +4,8 @@
 Timoshenko: :mod:`pkm_pin.elastic.beam`) and the joint springs
 ``1/2 theta^T K_theta theta`` (seed eq. 34); ``M_raw`` sums the beam masses (consistent,
 seed eq. 39, or lumped, eq. 35-36), the rigid-body dyads at the centres of mass
-``diag(m 1, R I_G R^T)`` (eq. 35) and point masses moved to their node by ``G^T M G``.
+``diag(m 1, R I_G R^T)`` (eq. 35) and point masses moved to their node by ``G^T M G``: the
+spec's ``[[masses]]`` and the joints' own masses (seed §5.3, :mod:`pkm_pin.elastic.joint_masses`).
 Both are scipy CSR matrices of size ``n_raw``; constraints are eliminated afterwards.
 """
 

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.connections import Connection, loop_connections, tree_connections
+from pkm_pin.elastic.joint_masses import joint_point_masses
 from pkm_pin.elastic.paths import branch_ends, loop_points
 from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import SpecError, UnknownNameError, UrdfError
@@ -82,7 +83,8 @@ class Layout:
         connections: the joints of the elastic model (tree first, then loop closures).
         frames: pinocchio frame name -> (node, position in the node's joint frame).
         point_masses: list of (node, joint, position, mass, 3x3 inertia): position and inertia
-            in the frame of pinocchio joint ``joint`` (the frame's own joint).
+            in the frame of pinocchio joint ``joint``; the spec's point masses, then the
+            joints' own masses (:mod:`pkm_pin.elastic.joint_masses`).
         n_raw: number of raw DOFs (6 per node + joint coordinates).
     """
 
@@ -333,6 +335,7 @@ class _Builder:
             R = self.tree.frame_rotation(pm.frame)
             j = self.tree.joint_of(link)
             pms.append((attach(link, p), j, p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
+        pms += joint_point_masses(self, conns, frames)  # the joints' own masses (seed §5.3)
         rows = np.array(self.el_rows, float).reshape(-1, 15)
         names = ("E", "G", "rho", "A", "Iy", "Iz", "J", "Ip")
         props = {k: rows[:, i].copy() for i, k in enumerate(names)}

@@ -121,30 +121,48 @@ class JointSpec:
         stiffness: Spring rates, N m/rad (revolute dof) or N/m (prismatic dof), one per joint
             dof; a single value applies to every dof of the joint. A scalar is accepted and
             stored as a 1-tuple. Required (all > 0) iff ``state == "elastic"``.
+        mass, inertia: The joint's own mass (motor, gearbox, bearing; kg, >= 0) and principal
+            moments about the joint frame axes (kg m^2), checked as a PointMass's (seed §5.3).
+        side: Their split (seed eq. 43-44): "both" (half on each side's node), "parent",
+            "child", or the fraction (0 to 1) on the parent side.
 
     Raises:
-        SpecError: For an unknown state, a missing or non-positive stiffness of an elastic
-            joint, or a stiffness given to a locked/passive joint.
+        SpecError: For an unknown state, a bad stiffness (elastic: > 0; else none) or mass.
     """
 
     state: str = "locked"
     stiffness: tuple[float, ...] | None = None
+    mass: float = 0.0
+    inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    side: str | float = "both"
 
     def __post_init__(self) -> None:
         if self.state not in JOINT_STATES:
             raise SpecError(f"joint state {self.state!r} is not one of {', '.join(JOINT_STATES)}")
         if self.state == "elastic":
-            if self.stiffness is None:
-                raise SpecError("an elastic joint needs a stiffness (N m/rad or N/m, > 0)")
-            k = _as_floats("joint stiffness (N m/rad or N/m)", self.stiffness, positive=True)
+            k, what = self.stiffness, "joint stiffness (N m/rad or N/m)"
+            k = () if k is None else _as_floats(what, k, positive=True)
             if not k:
-                raise SpecError("an elastic joint needs at least one stiffness value")
+                raise SpecError("an elastic joint needs a stiffness: at least one value > 0")
             object.__setattr__(self, "stiffness", k)
         elif self.stiffness is not None:
             raise SpecError(
                 f"a {self.state} joint takes no stiffness (got {self.stiffness!r}); "
                 "use state 'elastic' for a spring"
             )
+        (m,) = _as_floats("joint mass (kg)", (self.mass,), positive=False)
+        try:  # the checks of a point mass; a zero mass carries no inertia
+            inertia = PointMass("joint", m or 1.0, self.inertia).inertia
+        except SpecError as err:
+            raise SpecError(str(err).replace("point mass at 'joint'", "joint mass")) from None
+        if not m and any(inertia):
+            raise SpecError(f"a joint inertia {inertia} needs a joint mass (kg, > 0)")
+        s = self.side
+        s = s if isinstance(s, str) else _as_floats("joint side", (s,), positive=False)[0]
+        if s not in ("both", "parent", "child") and not (isinstance(s, float) and s <= 1.0):
+            raise SpecError(f"joint side {s!r} is not one of both, parent, child or 0-1")
+        for name, value in (("mass", m), ("inertia", inertia), ("side", s)):
+            object.__setattr__(self, name, value)
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,9 @@ The keys are a contract (they may be extended, never renamed)::
     [joints.elbow_joint]
     state = "elastic"          # if omitted: "elastic" when a stiffness is given, else the default
     stiffness = 2.0e5
+    mass = 1.2                 # the joint's own mass (motor, gearbox; kg), lumped at its nodes
+    inertia = [1e-3, 1e-3, 2e-3]   # kg m^2, principal moments about the joint frame axes
+    side = "both"              # both (half on each side) | parent | child | parent fraction
     [[masses]]
     frame = "tool0"
     mass = 0.5                 # kg
@@ -57,7 +60,8 @@ from pkm_pin.spec.sections import section_from_dict
 
 TOP_KEYS = ("materials", "defaults", "links", "joints", "masses")
 JOINTS_TABLE_KEYS = ("default", "stiffness", "actuated")  # besides the [joints.<name>] tables
-JOINT_KEYS = ("state", "stiffness")
+JOINT_KEYS = ("state", "stiffness", "mass", "inertia", "side")
+JOINT_MASS_KEYS = ("mass", "inertia", "side")  # the joint's own mass (seed §5.3)
 MASS_KEYS = ("frame", "mass", "inertia")
 
 
@@ -203,7 +207,7 @@ def spec_from_dict(data: Mapping[str, object], source: str = "<dict>") -> Elasti
             _check_keys(d, JOINT_KEYS, table)
             state = d.get("state", "elastic" if "stiffness" in d else default_state)
             k = d.get("stiffness", default_k if state == "elastic" else None)
-            joints[name] = JointSpec(state, k)
+            joints[name] = JointSpec(state, k, **_mass_fields(d))
     masses = []
     raw = data.get("masses", [])
     with _where(source, "[[masses]]"):
@@ -238,8 +242,23 @@ def _actuated(value) -> JointSpec:
         return JointSpec(
             value.get("state", "elastic" if "stiffness" in value else "locked"),
             value.get("stiffness"),
+            **_mass_fields(value),
         )
     raise SpecError(f"actuated must be a state or {{state = ..., stiffness = ...}}, got {value!r}")
+
+
+def _mass_fields(d: Mapping) -> dict:
+    """The joint-mass keys (mass, inertia, side) given in a joint table."""
+    return {k: d[k] for k in JOINT_MASS_KEYS if k in d}
+
+
+def _mass_lines(js: JointSpec) -> list[str]:
+    """``key = value`` lines of the joint-mass fields that differ from the defaults."""
+    return [
+        f"{k} = {_value(getattr(js, k))}"
+        for k in JOINT_MASS_KEYS
+        if getattr(js, k) != getattr(JointSpec(), k)
+    ]
 
 
 # ----------------------------------------------------------------------------------- writing
@@ -303,7 +322,8 @@ def spec_to_toml_string(spec: ElasticSpec) -> str:
             body.append(f"stiffness = {_value(jd.stiffness)}")
     if ja != JointSpec():
         stiff = "" if ja.stiffness is None else f", stiffness = {_value(ja.stiffness)}"
-        body.append(f"actuated = {{ state = {_value(ja.state)}{stiff} }}")
+        extra = "".join(f", {line}" for line in _mass_lines(ja))
+        body.append(f"actuated = {{ state = {_value(ja.state)}{stiff}{extra} }}")
     body.append("")
     for name, js in spec.joints.items():
         if name in JOINTS_TABLE_KEYS:
@@ -311,7 +331,7 @@ def spec_to_toml_string(spec: ElasticSpec) -> str:
         body += [f"[joints.{_key(name)}]", f"state = {_value(js.state)}"]
         if js.stiffness is not None:
             body.append(f"stiffness = {_value(js.stiffness)}")
-        body.append("")
+        body += [*_mass_lines(js), ""]
     for m in spec.masses:
         body += [
             "[[masses]]",
