@@ -17,8 +17,9 @@ from pkm_pin.elastic.assembly import MASS_MODELS
 from pkm_pin.elastic.condensation import CONDENSATIONS
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.elastic.model import ElasticModel, build_model
-from pkm_pin.errors import OptionError
-from pkm_pin.robot.loading import load_robot
+from pkm_pin.errors import OptionError, RobotFileError
+from pkm_pin.robot.loading import joint_values, load_robot, named_configuration
+from pkm_pin.robot.registry import resolve
 from pkm_pin.spec.defaults import default_spec
 from pkm_pin.spec.resolve import shipped_spec_path
 from pkm_pin.spec.toml_io import load_spec
@@ -36,6 +37,12 @@ DEFAULT_NOTE = (
     "no --spec given: using the embedded default spec (aluminium tubes sized from the "
     "collision geometry, URDF link masses, all joints locked)"
 )
+MESHLESS_NOTE = (
+    "no --spec given and the meshes of {name} are missing ({error}): using the embedded "
+    "default spec with tubes sized from the URDF link inertias (--package-dir DIR finds "
+    "package:// meshes)"
+)
+_NAME = re.compile(r"[A-Za-z_][\w.\-]*")
 _VECTOR_OPTIONS = ("--q", "--wrench")
 _NUMBERS = re.compile(r"-\.?[0-9][0-9.eE+\-,\s]*")
 
@@ -45,7 +52,9 @@ translations m, rotations rad. Displacements and wrenches are [x y z] components
 world axes of the robot's root, taken at the origin of the named frame. Joint coordinates
 q are pinocchio's (rad for revolute, m for prismatic joints; a free-flyer root puts its
 position (m) and unit quaternion (x y z w) first). Numbers may be separated by spaces or
-commas: --q "0 -1.2 1.5 0 0.7 0", --q 0,-1.2,1.5,0,0.7,0 and --q=-1,0,0,0,0,0 all work."""
+commas: --q "0 -1.2 1.5 0 0.7 0", --q 0,-1.2,1.5,0,0.7,0 and --q=-1,0,0,0,0,0 all work.
+--q also takes a configuration name (--q home: an SRDF group_state or a pkm:pose) or joint
+values by name, the others at the reference posture: --q "elbow_joint=1.5 wrist_1_joint=0"."""
 
 
 def numbers(text: str) -> list[float]:
@@ -70,6 +79,39 @@ def numbers(text: str) -> list[float]:
             f"expected finite numbers separated by spaces or commas, got {text!r}"
         )
     return values
+
+
+def configuration(text: str) -> list[float] | str:
+    """Parse ``--q``: numbers (:func:`numbers`), a configuration name (``home``) or
+    ``NAME=VALUE`` joint values; names are resolved once the robot is loaded
+    (:func:`~pkm_pin.robot.loading.named_configuration`).
+
+    Raises:
+        argparse.ArgumentTypeError: Text that is none of the three forms.
+    """
+    try:
+        return numbers(text)
+    except argparse.ArgumentTypeError:
+        pass
+    items = [s for s in re.split(r"[\s,]+", text.strip()) if s]
+    single = len(items) == 1 and _NAME.fullmatch(items[0])
+    pairs = items and all(
+        "=" in s and _NAME.fullmatch(s.partition("=")[0]) and s.partition("=")[2] for s in items
+    )
+    if not (single or pairs):
+        raise argparse.ArgumentTypeError(
+            "expected nq numbers, a configuration name (home) or joint values "
+            f"'NAME=VALUE NAME=VALUE', got {text!r}"
+        )
+    return text
+
+
+def xacro_arg(text: str) -> tuple[str, str]:
+    """Parse ``--xacro-arg KEY:=VALUE`` into ``(KEY, VALUE)``."""
+    key, sep, value = text.partition(":=")
+    if not sep or not _NAME.fullmatch(key.strip()):
+        raise argparse.ArgumentTypeError(f"expected KEY:=VALUE, got {text!r}")
+    return key.strip(), value
 
 
 def wrench(text: str) -> list[float]:
@@ -122,7 +164,9 @@ def duration(text: str) -> float:
 def model_options() -> argparse.ArgumentParser:
     """The parent parser of every command that builds an elastic model (robot, spec, q, ...)."""
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("robot", help=f"robot name (see '{PROG} robots') or path to a .urdf file")
+    common.add_argument(
+        "robot", help=f"robot name (see '{PROG} robots') or path to a .urdf or .xacro file"
+    )
     common.add_argument(
         "--spec",
         metavar="PATH",
@@ -132,10 +176,11 @@ def model_options() -> argparse.ArgumentParser:
     )
     common.add_argument(
         "--q",
-        type=numbers,
-        metavar='"Q1 Q2 ..."',
-        help="configuration, the robot's nq joint coordinates (rad or m) "
-        "separated by spaces or commas. Default: reference posture",
+        type=configuration,
+        metavar="Q",
+        help="configuration: the robot's nq joint coordinates (rad or m) separated by spaces "
+        "or commas, a configuration name (SRDF group_state or pkm:pose, e.g. home), or joint "
+        "values by name (the others at the reference posture). Default: reference posture",
     )
     common.add_argument(
         "--mass",
@@ -151,6 +196,7 @@ def model_options() -> argparse.ArgumentParser:
         "plain finite elements (none) (default: %(default)s)",
     )
     add_base(common)
+    add_robot_inputs(common)
     common.add_argument(
         "--json", action="store_true", help="print one JSON document on stdout instead of a table"
     )
@@ -169,9 +215,39 @@ def add_base(parser) -> None:
     )
 
 
+def add_robot_inputs(parser) -> None:
+    """The ``--xacro-arg KEY:=VALUE`` and ``--package-dir DIR`` options (both repeatable)."""
+    parser.add_argument(
+        "--xacro-arg",
+        dest="xacro_args",
+        action="append",
+        type=xacro_arg,
+        metavar="KEY:=VALUE",
+        help="argument of a .xacro robot file (repeatable); needs pip install 'pkm_pin[xacro]'",
+    )
+    parser.add_argument(
+        "--package-dir",
+        dest="package_dirs",
+        action="append",
+        metavar="DIR",
+        help="folder that resolves package://NAME/... mesh URIs (it holds NAME/; repeatable; "
+        "searched before the robot's own folders)",
+    )
+
+
 def robot_of(args, geometry: bool):
-    """Load the robot of ``args`` (``robot``, ``base``); a floating base is said on stderr."""
-    robot = load_robot(args.robot, geometry=geometry, base=getattr(args, "base", None))
+    """Load the robot of ``args`` (``robot``, ``base``, ``xacro_args``, ``package_dirs``); a
+    floating base is said on stderr. A named ``args.q`` (``home``, ``JOINT=VALUE ...``) is
+    replaced by its numbers."""
+    dirs = [str(Path(d).expanduser().resolve()) for d in getattr(args, "package_dirs", ()) or ()]
+    dirs = tuple(dict.fromkeys(dirs + list(resolve(args.robot)[3]))) if dirs else None
+    xargs = dict(getattr(args, "xacro_args", None) or ())
+    base = getattr(args, "base", None)
+    robot = load_robot(
+        args.robot, geometry=geometry, base=base, package_dirs=dirs, xacro_args=xargs
+    )
+    if isinstance(getattr(args, "q", None), str):
+        args.q = [float(v) for v in named_configuration(robot, args.q)]
     if robot.free_flyer and getattr(args, "base", None) is None:
         print(
             f"{PROG}: note: {robot.name} has a floating base (free flyer: 6 rigid-body zero "
@@ -229,7 +305,12 @@ def load_layout(args: argparse.Namespace, geometry: bool = False):
     ``geometry=True`` loads the visual meshes even with a spec (the viewer draws them).
     """
     if args.spec is None:
-        robot = robot_of(args, geometry=True)  # the defaults size tubes from geometry
+        try:
+            robot = robot_of(args, geometry=True)  # the defaults size tubes from geometry
+            meshless = None
+        except RobotFileError as exc:  # a missing mesh: size the tubes from the inertias
+            robot = robot_of(args, geometry=False)  # raises again if the URDF itself is missing
+            meshless = str(exc)
         own = shipped_spec_path(robot)  # a shipped robot's TOML beside its URDF, as the API does
         if own is not None:
             spec = load_spec(own)
@@ -237,6 +318,10 @@ def load_layout(args: argparse.Namespace, geometry: bool = False):
                 f"{PROG}: note: no --spec given: using the robot's shipped spec {own}",
                 file=sys.stderr,
             )
+        elif meshless is not None:
+            spec = default_spec(robot, from_inertia=True)
+            note = MESHLESS_NOTE.format(name=robot.name, error=meshless)
+            print(f"{PROG}: note: {note}", file=sys.stderr)
         else:
             spec = default_spec(robot)
             print(f"{PROG}: note: {DEFAULT_NOTE}", file=sys.stderr)
@@ -253,6 +338,7 @@ def load_model(args: argparse.Namespace, geometry: bool = False) -> tuple[Elasti
     info = {
         "robot": robot.name,
         "q": [float(v) for v in model.q],
+        "joints": joint_values(robot, model.q),
         "n_dofs": int(model.n_dofs),
         "mass": args.mass,
         "condensation": args.condensation,

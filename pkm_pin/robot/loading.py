@@ -1,4 +1,4 @@
-"""Robot loading: example-robot-data arms, the repository's own URDFs, or any URDF path.
+"""Robot loading: example-robot-data arms, the repository's own URDFs, any URDF or xacro path.
 
 Everything is parsed by pinocchio (``pin.buildModelFromUrdf`` / ``pin.buildGeomFromUrdf``);
 the ``urn:pkm_pin`` declarations (loops, actuation, task, poses) by
@@ -20,11 +20,11 @@ from pkm_pin.geometry import frame_index
 from pkm_pin.kinematics.poses import closed_poses
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loops import LoopJoint, add_loop_frames
-from pkm_pin.robot.registry import resolve, robots_dir
+from pkm_pin.robot.registry import expand_xacro, resolve, robots_dir
 from pkm_pin.robot.urdf_check import check_urdf, read_urdf
 from pkm_pin.robot.urdf_ext import parse_pkm_root
 
-__all__ = ["Robot", "load_robot"]
+__all__ = ["Robot", "joint_values", "load_robot", "named_configuration"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,7 +33,9 @@ class Robot:
 
     Attributes:
         name: Table name, or the URDF file stem when loaded from a path.
-        urdf_path: Absolute path of the URDF file.
+        urdf_path: Absolute path of the URDF file pinocchio parsed: for a xacro input, the URDF
+            xacro generated in a temporary folder of the process (it exists until the process
+            exits, so a robot reloads from it; :func:`~pkm_pin.robot.registry.expand_xacro`).
         model: Kinematic and inertial pinocchio model (SI units).
         collision_model: Collision geometry, or None when loaded with ``geometry=False``.
         visual_model: Visual geometry, or None when loaded with ``geometry=False``.
@@ -48,6 +50,8 @@ class Robot:
         task: Frame and coordinates the inverse kinematics prescribes, or None.
         poses: Declared poses by name, closed by the kinematics (loops closed to 1e-12),
             each (nq,) and read-only; ``q0`` is ``poses["home"]`` when there is one.
+        xacro_path: The ``.xacro`` file the URDF was generated from, or None.
+        xacro_args: The xacro arguments it was generated with (``name:=value``).
     """
 
     name: str
@@ -63,6 +67,8 @@ class Robot:
     actuated: tuple[str, ...] = ()
     task: Task | None = None
     poses: dict[str, np.ndarray] = field(default_factory=dict)
+    xacro_path: Path | None = None
+    xacro_args: dict[str, str] = field(default_factory=dict)
 
     def frame_id(self, name: str) -> int:
         """Index of the frame called ``name`` in ``model.frames``.
@@ -106,12 +112,14 @@ def load_robot(
     free_flyer: bool | None = None,
     package_dirs: tuple[str, ...] | None = None,
     base: str | None = None,
+    xacro_args: dict[str, str] | None = None,
 ) -> Robot:
     """Load a robot with pinocchio, with its ``urn:pkm_pin`` declarations (loops, actuated
     joints, task, poses; see ``urdf/README.md``).
 
     Args:
-        robot: A name from :func:`available_robots`, a path to a ``.urdf`` file, or a Robot
+        robot: A name from :func:`available_robots`, a path to a ``.urdf`` or ``.xacro`` file
+            (run through xacro into a temporary URDF, see ``Robot.urdf_path``), or a Robot
             (returned unchanged).
         geometry: Build the visual and collision GeometryModels (meshes are opened); False
             skips them (fast, kinematics and inertia only).
@@ -122,6 +130,8 @@ def load_robot(
             ``"fixed"`` (the root link clamped to the world); None: the robot's own default,
             the same by name and by path (free for the floating robots of the registry: talos,
             ...; fixed otherwise). Same as ``free_flyer``, which it replaces.
+        xacro_args: Arguments of a ``.xacro`` input, ``{"name": "ur5e"}`` for ``name:=ur5e``
+            (needs ``pip install "pkm_pin[xacro]"``).
 
     Returns:
         The loaded :class:`Robot`.
@@ -132,11 +142,18 @@ def load_robot(
         UrdfError: Pinocchio cannot parse the URDF, a ``pkm:`` declaration is wrong or a
             declared pose cannot be closed.
         UnknownNameError: A ``pkm:`` declaration names an unknown link, joint or frame.
+        OptionError: ``xacro_args`` for an input that is not a ``.xacro`` file.
+        MissingDependency: A ``.xacro`` input without xacro installed.
     """
     if isinstance(robot, Robot):
         return robot
     name, path, entry, dirs = resolve(robot)
     dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else dirs
+    source, xargs = None, {str(k): str(v) for k, v in (xacro_args or {}).items()}
+    if path.suffix == ".xacro":
+        source, path = path, expand_xacro(path, xargs)
+    elif xargs:
+        raise OptionError(f"xacro arguments {xargs} given for {path}, which is not a .xacro file")
     if base is not None:
         if base not in ("fixed", "free"):
             raise OptionError(f"base must be 'fixed' or 'free', got {base!r}")
@@ -192,8 +209,87 @@ def load_robot(
         pkm.loops,
         pkm.actuated,
         pkm.task,
+        xacro_path=source,
+        xacro_args=xargs,
     )
     if not pkm.poses:
         return rob
     poses = closed_poses(rob, pkm.poses)
     return replace(rob, poses=poses, q0=poses.get("home", rob.q0))
+
+
+def _scalar_joints(robot: Robot) -> dict[str, tuple[int, int]]:
+    """Joint name -> (idx_q, nq) of the joints with one degree of freedom (nq 1, or 2 for a
+    continuous joint stored as cos, sin)."""
+    m = robot.model
+    out = {}
+    for j in range(1, m.njoints):
+        jm = m.joints[j]
+        if jm.nv == 1 and jm.nq in (1, 2):
+            out[m.names[j]] = (jm.idx_q, jm.nq)
+    return out
+
+
+def joint_values(robot: Robot, q) -> dict[str, float | list[float]]:
+    """The joint coordinates of ``q`` by joint name (rad or m; a continuous joint as its angle,
+    a free-flyer as its 7 coordinates x y z qx qy qz qw)."""
+    q = np.asarray(q, dtype=float)
+    scalar = _scalar_joints(robot)
+    m = robot.model
+    out: dict[str, float | list[float]] = {}
+    for j in range(1, m.njoints):
+        name, jm = m.names[j], m.joints[j]
+        if jm.nq == 0:
+            continue
+        if name in scalar and jm.nq == 2:
+            out[name] = float(np.arctan2(q[jm.idx_q + 1], q[jm.idx_q]))
+        elif name in scalar:
+            out[name] = float(q[jm.idx_q])
+        else:
+            out[name] = [float(v) for v in q[jm.idx_q : jm.idx_q + jm.nq]]
+    return out
+
+
+def named_configuration(robot: Robot, text: str) -> np.ndarray:
+    """A configuration (nq,) from a name or from joint values.
+
+    Args:
+        robot: The robot.
+        text: A declared pose (``robot.poses``, ``pkm:pose``) or SRDF ``group_state``
+            (``robot.reference_configurations``) name, e.g. ``"home"``; or ``NAME=VALUE``
+            pairs separated by spaces or commas, ``"shoulder_lift_joint=-1.2 elbow_joint=1.5"``
+            (rad or m), the other joints at the reference posture ``robot.q0``.
+
+    Returns:
+        The configuration, a new writable array.
+
+    Raises:
+        UnknownNameError: An unknown configuration or joint name (lists the valid ones).
+        OptionError: A value that is not a finite number.
+    """
+    items = [s for s in text.replace(",", " ").split() if s]
+    if len(items) == 1 and "=" not in items[0]:
+        named = {**robot.reference_configurations, **robot.poses}
+        if not named:
+            raise OptionError(
+                f"{robot.name} declares no named configuration (SRDF group_state or pkm:pose): "
+                f"{items[0]!r}; give the nq numbers or JOINT=VALUE pairs"
+            )
+        if items[0] not in named:
+            raise UnknownNameError("configuration", items[0], named)
+        return np.array(named[items[0]], dtype=float)
+    scalar = _scalar_joints(robot)
+    q = np.array(robot.q0, dtype=float)
+    for item in items:
+        name, _, value = item.partition("=")
+        if name not in scalar:
+            raise UnknownNameError("joint", name, scalar)
+        try:
+            v = float(value)
+        except ValueError:
+            v = float("nan")
+        if not np.isfinite(v):
+            raise OptionError(f"joint {name}: expected a finite number, got {value!r}")
+        i, nq = scalar[name]
+        q[i : i + nq] = (np.cos(v), np.sin(v)) if nq == 2 else v
+    return q

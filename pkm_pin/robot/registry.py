@@ -10,11 +10,15 @@ installed wheel.
 
 from __future__ import annotations
 
+import atexit
 import importlib.metadata
+import shutil
+import tempfile
+from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
 
-from pkm_pin.errors import RobotFileError, UnknownNameError
+from pkm_pin.errors import RobotFileError, UnknownNameError, UrdfError, require
 from pkm_pin.robot.erd_table import ERD_ROBOTS, RobotEntry
 
 __all__ = [
@@ -22,6 +26,7 @@ __all__ = [
     "RobotEntry",
     "available_robots",
     "erd_urdfs",
+    "expand_xacro",
     "package_dirs",
     "resolve",
     "robots_dir",
@@ -102,10 +107,12 @@ def resolve(robot: str | Path) -> tuple[str, Path, RobotEntry | None, tuple[str,
             raise UnknownNameError("robot", robot, available_robots())
         return robot, path, entry, package_dirs()
     text = str(robot)
-    if isinstance(robot, Path) or text.endswith(".urdf") or "/" in text or "\\" in text:
+    path_like = text.endswith((".urdf", ".xacro")) or "/" in text or "\\" in text
+    if isinstance(robot, Path) or path_like:
         path = Path(robot).expanduser().resolve()
         if not path.is_file():
-            raise RobotFileError(f"URDF file not found: {path}")
+            kind = "xacro" if path.suffix == ".xacro" else "URDF"
+            raise RobotFileError(f"{kind} file not found: {path}")
         for name, p in shipped.items():  # a known file by path is the same robot as by name
             if p.resolve() == path:
                 return name, path, None, (str(shipped_dir()),)
@@ -114,5 +121,67 @@ def resolve(robot: str | Path) -> tuple[str, Path, RobotEntry | None, tuple[str,
             if (root / entry.urdf).resolve() == path:
                 return name, path, entry, package_dirs()
         dirs = dict.fromkeys([str(path.parent), str(path.parent.parent), *package_dirs()])
-        return path.stem, path, None, tuple(dirs)
+        return _stem(path), path, None, tuple(dirs)
     raise UnknownNameError("robot", text, available_robots())
+
+
+def _stem(path: Path) -> str:
+    """``arm`` for ``arm.urdf``, ``arm.urdf.xacro`` and ``arm.xacro``."""
+    name = path.name
+    for suffix in (".xacro", ".urdf"):
+        name = name.removesuffix(suffix)
+    return name or path.stem
+
+
+_XACRO_CACHE: dict[tuple, Path] = {}
+_XACRO_DIR: list[Path] = []
+
+
+def _xacro_dir() -> Path:
+    """The process's temporary folder of generated URDFs (removed when the process exits)."""
+    if not _XACRO_DIR:
+        folder = Path(tempfile.mkdtemp(prefix="pkm_pin_xacro_"))
+        atexit.register(shutil.rmtree, folder, True)
+        _XACRO_DIR.append(folder)
+    return _XACRO_DIR[0]
+
+
+def expand_xacro(path: str | Path, args: Mapping[str, str] | None = None) -> Path:
+    """Run xacro on ``path`` with the arguments ``args`` and write the URDF it makes.
+
+    The URDF goes to a temporary folder of this process (never beside the xacro file) and stays
+    there until the process exits, so that code which reloads a robot from its URDF path (the
+    workspace sweeps) finds it. The same file, unchanged, with the same arguments, is expanded
+    once.
+
+    Args:
+        path: The ``.xacro`` file (``$(find pkg)`` needs ROS and is not supported).
+        args: xacro arguments, ``{"name": "ur5e"}`` for ``name:=ur5e``.
+
+    Returns:
+        The generated URDF, ``<tmp>/<n>/<stem>.urdf`` (``arm`` for ``arm.urdf.xacro``).
+
+    Raises:
+        MissingDependency: xacro is not installed (``pip install "pkm_pin[xacro]"``).
+        RobotFileError: ``path`` does not exist.
+        UrdfError: xacro fails (unknown macro, missing argument, bad XML, ...).
+    """
+    path = Path(path).expanduser().resolve()
+    if not path.is_file():
+        raise RobotFileError(f"xacro file not found: {path}")
+    mappings = {str(k): str(v) for k, v in (args or {}).items()}
+    key = (str(path), path.stat().st_mtime_ns, tuple(sorted(mappings.items())))
+    cached = _XACRO_CACHE.get(key)
+    if cached is not None and cached.is_file():
+        return cached
+    xacro = require("xacro", "xacro", "xacro input files")
+    try:
+        text = xacro.process_file(str(path), mappings=mappings).toxml()
+    except Exception as exc:  # xacro raises XacroException, XML and NameErrors, ...
+        raise UrdfError(f"xacro cannot process {path} with {mappings}: {exc}") from exc
+    folder = _xacro_dir() / str(len(_XACRO_CACHE))
+    folder.mkdir()
+    out = folder / f"{_stem(path)}.urdf"
+    out.write_text(text, encoding="utf-8")
+    _XACRO_CACHE[key] = out
+    return out

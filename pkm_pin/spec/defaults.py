@@ -4,8 +4,10 @@ Every link on a movable joint that has a URDF mass and a non-degenerate beam pat
 flexible aluminium tube with the URDF mass (``mass = "urdf"``), 4 elements per segment;
 terminal links run to their farthest massless child frame (``tool0``, ``ee_link``); the outer
 diameter is 80% of the smaller cross extent of the link's collision geometry when the robot was
-loaded with geometry (else ``L/8`` within [20, 200] mm), wall thickness 10% of the diameter;
-all joints locked. Fixed-joint attachments (flanges, grippers) stay rigid with their inertia,
+loaded with geometry (else ``L/8`` within [20, 200] mm; with ``from_inertia=True``, for a robot
+whose meshes are missing, the tube whose polar radius of gyration is the link's URDF one about
+the beam axis, see :func:`inertia_diameter`), wall thickness 10% of the diameter; all joints
+locked. Fixed-joint attachments (flanges, grippers) stay rigid with their inertia,
 and so does a stubby link whose every segment is shorter than its tube is wide (not a beam).
 """
 
@@ -52,8 +54,32 @@ def _collision_extent(robot: Robot, tree: LinkTree, link: str, axis: np.ndarray)
     return float(min(ext))
 
 
-def default_spec(robot: Robot) -> ElasticSpec:
-    """The embedded default :class:`~pkm_pin.spec.ElasticSpec` for ``robot`` (see module doc)."""
+def inertia_diameter(tree: LinkTree, link: str, inertia, axis: np.ndarray):
+    """Outer diameter (m) of the uniform tube (wall 10% of the diameter) of the link's mass
+    whose rotational inertia about the beam axis is the link's URDF one, or None.
+
+    A tube of outer radius R and inner radius 0.8 R has a polar radius of gyration
+    r^2 = (R^2 + (0.8 R)^2) / 2 = 0.82 R^2; its length does not enter. ``axis`` is in the
+    frame of the link's joint, the inertia in the link frame.
+    """
+    if inertia.mass <= 1e-9:
+        return None
+    R = np.array(tree.link_in_joint(link).rotation)
+    a = R.T @ (axis / np.linalg.norm(axis))
+    moment = float(a @ np.array(inertia.inertia) @ a)
+    if not moment > 0:
+        return None
+    return 2 * np.sqrt(moment / inertia.mass / 0.82)
+
+
+def default_spec(robot: Robot, *, from_inertia: bool = False) -> ElasticSpec:
+    """The embedded default :class:`~pkm_pin.spec.ElasticSpec` for ``robot`` (see module doc).
+
+    Args:
+        robot: The robot; tubes are sized from its collision geometry when it has one.
+        from_inertia: Size the tubes of links without collision geometry from their URDF
+            inertia (:func:`inertia_diameter`) instead of ``L/8`` (for missing meshes).
+    """
     tree = LinkTree(robot.model)
     inertias = link_inertias(robot.model)
     links = {}
@@ -83,8 +109,12 @@ def default_spec(robot: Robot) -> ElasticSpec:
         if not ends or min(lengths) <= 1e-6:
             links[link] = {"flexible": False}
             continue
-        ext = _collision_extent(robot, tree, link, ends[int(np.argmax(lengths))] - origin)
-        D = 0.8 * ext if ext else max(lengths) / 8
+        axis = ends[int(np.argmax(lengths))] - origin
+        ext = _collision_extent(robot, tree, link, axis)
+        D = 0.8 * ext if ext else None
+        if D is None and from_inertia:
+            D = inertia_diameter(tree, link, inertias[link], axis)
+        D = max(lengths) / 8 if D is None else D
         D = float(np.clip(D, *DIAMETER_RANGE))
         if max(lengths) < D:  # stubby: a rigid body with its URDF inertia, not a beam
             links[link] = {"flexible": False}
