@@ -34,6 +34,7 @@ from pkm_pin.analysis.workspace import (
 )
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.errors import OptionError, SweepError, require
+from pkm_pin.kinematics.task import task_of
 from pkm_pin.options import check_choice, check_count
 from pkm_pin.robot.loading import load_robot
 
@@ -136,6 +137,7 @@ def frequency_map(
     scheduler: str | None = None,
     progress: bool = True,
     q0=None,
+    task=None,
     row_task=solve_row,
 ):
     """First natural frequency over the constant-orientation workspace.
@@ -145,7 +147,8 @@ def frequency_map(
     that died are solved again in fresh pools (:data:`POOL_RETRIES`, with a warning).
 
     Args:
-        layout: the elastic layout of a robot with a declared task (a PKM from ``urdf/``).
+        layout: the elastic layout of a robot with a declared task (a PKM from ``urdf/``), or
+            of any robot with ``task``.
         step: cube side of the grid (m); the seed uses 0.05.
         bounds: position coordinate -> (low, high) (m); default a box reaching as far as the
             IKP converges from the home pose along each axis.
@@ -158,6 +161,9 @@ def frequency_map(
         progress: show a progress bar on stderr.
         q0: home configuration (nq,) the sweep starts from (it selects the working mode);
             default the robot's home pose.
+        task: the map's :class:`~pkm_pin.kinematics.task.Task`, overriding the robot's (a
+            serial arm: ``Task("tool0", ("x", "y", "z", "rx", "ry", "rz"))`` sweeps x y z at
+            the home orientation); carried to every row in ``options.task``.
         row_task: the function solving one row, ``row_task(layout, targets, q_home, step,
             options) -> dict`` (default :func:`~pkm_pin.analysis.workspace.solve_row`), a hook
             for instrumentation and fault tests; process and Dask maps pickle it: a
@@ -173,13 +179,14 @@ def frequency_map(
     check_step(step)
     if workers is not None:
         check_count("workers", workers)
-    options = options or MapOptions()
+    options = (options or MapOptions()).with_task(task)
     robot = layout.robot
+    task = task_of(robot, options.task)
     if scheduler is not None and executor != "dask":
         raise OptionError(f"scheduler={scheduler!r} goes with executor='dask', not {executor!r}")
     q_home = _home(robot, q0)
-    bounds = bounds or estimate_bounds(robot, step, q_home=q_home, tol=options.ik_tol)
-    axes, fixed, targets = make_grid(robot, step, bounds, fixed)
+    bounds = bounds or estimate_bounds(robot, step, q_home=q_home, tol=options.ik_tol, task=task)
+    axes, fixed, targets = make_grid(robot, step, bounds, fixed, task)
     rows = rows_of(targets, tuple(len(a) for a in axes.values()))
     source = (str(robot.urdf_path), bool(robot.free_flyer))
     if executor != "serial":

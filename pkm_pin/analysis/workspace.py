@@ -11,15 +11,29 @@ A sweep is cut into *rows* (cells sharing every coordinate but the last swept on
 solved on its own, by continuation along the row from a canonical seed (a straight path from the
 home pose), so a row's result does not depend on which process or Dask worker computed it: the
 serial, multi-process and Dask sweeps give bitwise the same map (:mod:`pkm_pin.analysis.sweep`).
+
+The task is the robot's declared one (a PKM), or ``MapOptions.task`` (a serial arm: e.g. the
+6-dof task of ``tool0``, swept in position at the home orientation); it travels with the
+options of every row, so the process and Dask workers solve the same task. Grids:
+:mod:`pkm_pin.analysis.grid` (re-exported here).
 """
 
 from __future__ import annotations
 
-import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from pkm_pin.analysis.grid import (
+    PATH_SUBSTEPS,
+    POSITION_DOFS,
+    check_step,
+    estimate_bounds,
+    home_target,
+    make_grid,
+    path_seed,
+    rows_of,
+)
 from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.elastic.assembly import MASS_MODELS
 from pkm_pin.elastic.condensation import CONDENSATIONS
@@ -27,15 +41,27 @@ from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.model import build_model
 from pkm_pin.errors import KinematicsError, OptionError, PkmPinError
 from pkm_pin.kinematics.solver import solve_ik
-from pkm_pin.kinematics.task import task_of, task_values
+from pkm_pin.kinematics.task import Task, task_of
 from pkm_pin.options import check_choice, check_count, check_positive, check_ratio
-from pkm_pin.resources import check_memory
 
-POSITION_DOFS = ("x", "y", "z")
+__all__ = [
+    "PATH_SUBSTEPS",
+    "POSITION_DOFS",
+    "SINGULAR_RATIO",
+    "FrequencyMap",
+    "MapOptions",
+    "assemble_map",
+    "check_step",
+    "estimate_bounds",
+    "home_target",
+    "make_grid",
+    "near_singular",
+    "rows_of",
+    "solve_row",
+]
+
 #: a pose is flagged near-singular when f1 < SINGULAR_RATIO * median(f1) of the map
 SINGULAR_RATIO = 0.05
-#: substeps per grid step on the canonical path from the home pose to a row's first cell
-PATH_SUBSTEPS = 2
 
 
 @dataclass(frozen=True)
@@ -48,6 +74,7 @@ class MapOptions:
         condensation: ``cammarata`` or ``none``.
         singular_ratio: near-singular flag threshold, relative to the median f1.
         ik_tol: IKP convergence tolerance (loop and task residuals).
+        task: the map's task, overriding the robot's (None: the robot's declared task).
     """
 
     count: int = 3
@@ -55,6 +82,7 @@ class MapOptions:
     condensation: str = "cammarata"
     singular_ratio: float = SINGULAR_RATIO
     ik_tol: float = 1e-12
+    task: Task | None = None
 
     def __post_init__(self):
         check_count("count", self.count)
@@ -62,6 +90,16 @@ class MapOptions:
         check_choice("condensation", self.condensation, CONDENSATIONS)
         check_ratio("singular_ratio", self.singular_ratio)
         check_positive("ik_tol", self.ik_tol, "m or rad")
+        if self.task is not None and not isinstance(self.task, Task):
+            raise OptionError(f"task must be a pkm_pin Task or None, got {self.task!r}")
+
+    def with_task(self, task: Task | None) -> MapOptions:
+        """These options carrying ``task`` (None: as they are); a different task is refused."""
+        if task is None or self.task == task:
+            return self
+        if self.task is not None:
+            raise OptionError(f"task={task!r} differs from the options' task {self.task!r}")
+        return replace(self, task=task)
 
 
 @dataclass(frozen=True)
@@ -168,11 +206,6 @@ class FrequencyMap:
         )
 
 
-def home_target(robot, q=None) -> np.ndarray:
-    """Task values of the robot at ``q`` (default its home pose)."""
-    return task_values(robot, robot.q0 if q is None else q)
-
-
 def near_singular(
     layout,
     f1: float,
@@ -195,115 +228,6 @@ def near_singular(
     return bool(f1 < ratio * f_home), f_home
 
 
-def check_step(step) -> float:
-    """A grid step must be a finite length > 0 (m)."""
-    return check_positive("step", step, "m")
-
-
-def make_grid(robot, step: float, bounds: dict, fixed: dict | None = None):
-    """Cell centres of a grid of cubes of side ``step`` inside ``bounds``.
-
-    Args:
-        robot: a robot with a declared task.
-        step: cube side (m), > 0.
-        bounds: position coordinate -> (low, high) (m); coordinates not given stay fixed.
-        fixed: values of the other task coordinates (default: the home pose's).
-
-    Returns:
-        (axes dict, fixed dict, targets (N, n_dofs)).
-    """
-    check_step(step)
-    task = task_of(robot)
-    home = home_target(robot)
-    bad = set(bounds) - set(d for d in task.dofs if d in POSITION_DOFS)
-    if bad:
-        raise OptionError(
-            f"bounds given for {sorted(bad)}: only the task's position coordinates "
-            f"{[d for d in task.dofs if d in POSITION_DOFS]} are swept"
-        )
-    fixed = dict(fixed or {})
-    wrong = set(fixed) - set(task.dofs) | (set(fixed) & set(bounds))
-    if wrong:
-        raise OptionError(
-            f"fixed values given for {sorted(wrong)}: only task coordinates that are "
-            f"not swept can be fixed ({[d for d in task.dofs if d not in bounds]})"
-        )
-    axes = {}
-    for i, d in enumerate(task.dofs):
-        if d in bounds:
-            lo, hi = (float(v) for v in bounds[d])
-            if not (np.isfinite(lo) and np.isfinite(hi) and hi - lo >= step * (1 - 1e-9)):
-                raise OptionError(
-                    f"bounds of {d} must be finite with high - low >= step ({step} m), "
-                    f"got ({lo}, {hi})"
-                )
-            n = max(int(np.floor((hi - lo) / step + 1e-9)), 1)
-            axes[d] = lo + step * (np.arange(n) + 0.5)
-        else:
-            fixed.setdefault(d, float(home[i]))
-    cells = int(np.prod([len(a) for a in axes.values()]))
-    check_memory(
-        f"a map of {cells} cells ({' x '.join(str(len(a)) for a in axes.values())})",
-        cells * 8.0 * (len(task.dofs) + 16),
-        "use a larger step or smaller bounds",
-    )
-    mesh = np.meshgrid(*axes.values(), indexing="ij")
-    targets = np.zeros((mesh[0].size, len(task.dofs)))
-    for i, d in enumerate(task.dofs):
-        targets[:, i] = mesh[list(axes).index(d)].ravel() if d in axes else fixed[d]
-    return axes, fixed, targets
-
-
-def estimate_bounds(
-    robot, step: float, max_cells: int = 200, q_home=None, tol: float = 1e-12
-) -> dict:
-    """Box around the home pose reaching as far as the IKP converges along each position axis.
-
-    Marches from home along +/- each swept axis in steps of ``step`` (continuation) until the
-    IKP fails or ``max_cells`` steps; the box is then centred on home's cell grid. A direction
-    still reachable after ``max_cells`` steps is cut there, with a warning naming it (give
-    ``bounds`` or a larger step to map further).
-    """
-    task = task_of(robot)
-    q_home = robot.q0 if q_home is None else q_home
-    home = home_target(robot, q_home)
-    out = {}
-    for i, d in enumerate(task.dofs):
-        if d not in POSITION_DOFS:
-            continue
-        ext = []
-        for sgn in (-1.0, 1.0):
-            q, reach = q_home, 0.0
-            for k in range(1, max_cells + 1):
-                t = home.copy()
-                t[i] += sgn * k * step
-                try:
-                    q = solve_ik(robot, t, q0=q, tol=tol).q
-                    reach = k * step
-                except KinematicsError:
-                    break
-            else:
-                warnings.warn(
-                    f"the map's box along {'+' if sgn > 0 else '-'}{d} is cut at {max_cells} "
-                    f"cells ({max_cells * step:g} m from home) although the IKP still converges "
-                    "there: give bounds (--bounds) or a larger step to map further",
-                    stacklevel=3,
-                )
-            ext.append(reach)
-        out[d] = (home[i] - ext[0] - step / 2, home[i] + ext[1] + step / 2)
-    return out
-
-
-def _path_seed(robot, target, q_home, step, tol):
-    """IKP at ``target`` by continuation along the straight task path from the home pose."""
-    home = home_target(robot, q_home)
-    n = max(int(np.ceil(np.abs(target - home).max() / step * PATH_SUBSTEPS)), 1)
-    q = q_home
-    for s in np.linspace(0, 1, n + 1)[1:]:
-        q = solve_ik(robot, home + s * (target - home), q0=q, tol=tol).q
-    return q
-
-
 def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options: MapOptions):
     """Solve one row of cells (continuation along the row); deterministic given its inputs.
 
@@ -320,14 +244,14 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
         "task_residual": np.full(n, np.nan),
     }
     q_prev = None
-    frame = task_of(robot).frame
+    task = task_of(robot, options.task)
     for i, t in enumerate(targets):
         try:
             if q_prev is None:
-                seed = _path_seed(robot, t, q_home, step, options.ik_tol)
+                seed = path_seed(robot, t, q_home, step, options.ik_tol, task)
             else:
                 seed = q_prev
-            ik = solve_ik(robot, t, q0=seed, tol=options.ik_tol)
+            ik = solve_ik(robot, t, q0=seed, task=task, tol=options.ik_tol)
         except KinematicsError:
             q_prev = None
             continue
@@ -336,21 +260,15 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
             modes = compute_modes(model, k)
         except PkmPinError as exc:
             if hasattr(exc, "add_note"):  # Python >= 3.11
-                exc.add_note(f"at the map cell {dict(zip(task_of(robot).dofs, t.tolist()))}")
+                exc.add_note(f"at the map cell {dict(zip(task.dofs, t.tolist()))}")
             raise
         q_prev = ik.q
         out["reachable"][i] = True
         out["frequencies"][i, : modes.count] = modes.frequencies_hz
-        out["platform_mode"][i] = modes.frame_shape(frame)[0]
+        out["platform_mode"][i] = modes.frame_shape(task.frame)[0]
         out["loop_residual"][i] = ik.closure_residual
         out["task_residual"][i] = ik.task_residual
     return out
-
-
-def rows_of(targets: np.ndarray, shape: tuple):
-    """Split C-ordered cell indices into rows along the LAST swept axis."""
-    idx = np.arange(len(targets)).reshape(shape)
-    return [r.ravel() for r in idx.reshape(-1, shape[-1])]
 
 
 def assemble_map(
@@ -379,7 +297,7 @@ def assemble_map(
     if ok.any():
         singular[ok] = f1[ok] < options.singular_ratio * np.median(f1[ok])
     return FrequencyMap(
-        tuple(task_of(robot).dofs),
+        tuple(task_of(robot, options.task).dofs),
         axes,
         fixed,
         targets,

@@ -4,6 +4,12 @@ Examples::
 
     pkm-pin ik schoenflies_3t1r --pose "0.05 -0.02 -0.55 0.3"
     pkm-pin map schoenflies_3t1r --step 0.05 --out f1_map.png --json
+    pkm-pin ik ur5 --frame tool0 --pose "0.4 0.2 0.3 1.5708 0 3.1416"
+    pkm-pin map ur5 --frame tool0 --step 0.2 --bounds "0.2 0.8 -0.4 0.4 -0.2 0.4"
+
+``--frame F`` gives any robot (a serial arm) a task: ``x y z`` of F for a 3-value ``--pose``,
+``x y z rx ry rz`` for 6; ``map`` sweeps x y z of F with rx ry rz held at the home pose's
+values. On a robot that declares a task (a PKM), ``--frame`` overrides the declared task.
 
 Ctrl-C (SIGINT) or SIGTERM stops ``map`` cleanly: it writes its outputs for the rows done (the
 map marked ``partial``, with ``n_computed``) and exits 130 / 143.
@@ -33,7 +39,7 @@ from pkm_pin.cli.options import (
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.errors import OptionError, SweepError
 from pkm_pin.kinematics.solver import solve_ik
-from pkm_pin.kinematics.task import task_of
+from pkm_pin.kinematics.task import TASK_DOFS, Task, task_of
 from pkm_pin.spec.resolve import resolve_spec
 
 
@@ -47,6 +53,34 @@ def _bounds(text: str) -> list[float]:
             f"bounds are finite pairs 'low high' per swept coordinate, got {text!r}"
         )
     return vals
+
+
+def _frame_option(p, what: str) -> None:
+    p.add_argument(
+        "--frame",
+        metavar="FRAME",
+        help=f"task frame (any robot, e.g. a serial arm's tool0): {what}; "
+        "overrides the declared task of a PKM",
+    )
+
+
+def _task(robot, frame, n_pose=None) -> Task:
+    """The task of ``ik`` / ``map``: the robot's declared one, or ``--frame`` with the dofs
+    ``x y z`` (3 pose values) or ``x y z rx ry rz`` (6 values; ``map``: n_pose None)."""
+    if frame is None:
+        if robot.task is None:
+            raise OptionError(
+                f"robot {robot.name!r} declares no task (<pkm:task frame=... dofs=...> in its "
+                "URDF): give the task frame with --frame (e.g. --frame tool0 for a serial arm), "
+                "or a robot with a task for its closed-loop IKP, such as the shipped PKMs "
+                "(urdf/README.md)"
+            )
+        return task_of(robot)
+    if n_pose not in (None, 3, 6):
+        raise OptionError(
+            f"--pose needs 3 values (x y z) or 6 (x y z rx ry rz) with --frame, got {n_pose}"
+        )
+    return Task(frame, TASK_DOFS[: 3 if n_pose == 3 else 6])
 
 
 def register(sub, add) -> None:
@@ -63,14 +97,16 @@ def register(sub, add) -> None:
         description="inverse kinematics of a robot with a declared task frame "
         "(a PKM from urdf/): loops closed, task frame at the target",
     )
-    p.add_argument("robot", help="robot name or .urdf path (must declare <pkm:task>)")
+    p.add_argument("robot", help="robot name or .urdf path (declaring <pkm:task>, or give --frame)")
     p.add_argument(
         "--pose",
         type=numbers,
         required=True,
         metavar='"V1 V2 ..."',
-        help="task values in the order of the robot's task dofs (x y z in m, rx ry rz in rad)",
+        help="task values in the order of the robot's task dofs (x y z in m, rx ry rz in rad); "
+        "with --frame: x y z, or x y z rx ry rz",
     )
+    _frame_option(p, "--pose is x y z or x y z rx ry rz of its origin")
     p.add_argument(
         "--q0", type=numbers, metavar='"Q1 ..."', help="initial guess (default: home pose)"
     )
@@ -86,6 +122,7 @@ def register(sub, add) -> None:
     p.add_argument(
         "--step", type=positive(float), default=0.05, help="grid cube side (m, default %(default)s)"
     )
+    _frame_option(p, "x y z of its origin swept, rx ry rz held at the home pose's")
     p.add_argument(
         "--bounds",
         type=_bounds,
@@ -114,18 +151,13 @@ def register(sub, add) -> None:
 def cmd_ik(args) -> int:
     """``pkm-pin ik``: all joint values for a task pose, loops closed."""
     robot = robot_of(args, geometry=False)
-    if robot.task is None:
-        raise OptionError(
-            f"robot {robot.name!r} declares no task (<pkm:task frame=... dofs=...> in its "
-            "URDF): pkm-pin ik solves the closed-loop IKP of a robot with a task, such as the "
-            "shipped PKMs (urdf/README.md)"
-        )
-    task = task_of(robot)
+    task = _task(robot, args.frame, len(args.pose))
     if len(args.pose) != len(task.dofs):
         raise OptionError(
             f"--pose needs {len(task.dofs)} values ({' '.join(task.dofs)}), got {len(args.pose)}"
         )
-    res = solve_ik(robot, np.array(args.pose), q0=None if args.q0 is None else np.array(args.q0))
+    q0 = None if args.q0 is None else np.array(args.q0)
+    res = solve_ik(robot, np.array(args.pose), q0=q0, task=task)
     model = robot.model
     joints = {}
     for j in range(1, model.njoints):
@@ -144,8 +176,8 @@ def cmd_ik(args) -> int:
     lines = [
         f"robot {robot.name}: {task.frame} at [{' '.join(f'{v:g}' for v in args.pose)}] "
         f"({' '.join(task.dofs)})",
-        f"loops closed to {res.closure_residual:.1e}, task to {res.task_residual:.1e} "
-        f"in {res.iterations} iterations",
+        (f"loops closed to {res.closure_residual:.1e}, " if robot.loops else "no loops, ")
+        + f"task to {res.task_residual:.1e} in {res.iterations} iterations",
         f"{'joint':>28s}  value (rad or m)",
     ]
     lines += [f"{k:>28s}  {v if isinstance(v, list) else f'{v:+.9f}'}" for k, v in joints.items()]
@@ -159,7 +191,7 @@ def cmd_map(args) -> int:
     robot = robot_of(args, geometry=False)
     spec = resolve_spec(robot, args.spec)
     layout = build_layout(robot, spec)
-    task = task_of(robot)
+    task = _task(robot, args.frame)
     bounds = None
     if args.bounds:
         swept = [d for d in task.dofs if d in ("x", "y", "z")]
@@ -180,6 +212,7 @@ def cmd_map(args) -> int:
                 scheduler=args.scheduler,
                 progress=not args.no_progress,
                 q0=args.q,
+                task=task,
             )
         except SweepError as exc:  # rows lost for good: write the rows computed, then fail
             _warn(caught)
@@ -188,6 +221,7 @@ def cmd_map(args) -> int:
     _warn(caught)
     plot = args.out if _write(fmap, out, npz) else None
     data = {"robot": robot.name, "spec": spec.source, **fmap.to_dict(), "plot": plot}
+    data["task"] = {"frame": task.frame, "dofs": list(task.dofs)}
     data["npz"] = args.npz
     code = emit(args, data, _map_text(robot.name, args, fmap))
     if fmap.interrupted:  # exit as a shell reports a program ended by the signal: 128 + signum
@@ -229,13 +263,14 @@ def _write(fmap, out, npz) -> bool:
 def _map_text(name, args, fmap) -> str:
     """The ``pkm-pin map`` report as text."""
     f = fmap.f1[fmap.reachable]
+    frame = fmap.options.task.frame if fmap.options.task else "the task frame"
     partial = (
         f"partial map: {int(fmap.computed.sum())} of {fmap.computed.size} cells computed "
         f"(interrupted by {fmap.interrupted or 'a failure'})"
     )
     return "\n".join(
         [
-            f"robot {name}: first-frequency map, step {args.step} m, fixed "
+            f"robot {name}: first-frequency map of {frame}, step {args.step} m, fixed "
             + (", ".join(f"{k}={v:.4g}" for k, v in fmap.fixed.items()) or "none"),
             *([partial] if fmap.partial else []),
             f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "

@@ -1,0 +1,153 @@
+"""Serial-arm IK and f1 maps: ``pkm-pin ik/map ur5 --frame tool0`` and ``frequency_map(task=)``."""
+
+import json
+
+import numpy as np
+import pytest
+
+import pkm_pin as pp
+from pkm_pin.analysis.grid import path_seed
+from pkm_pin.analysis.sweep import frequency_map
+from pkm_pin.analysis.workspace import MapOptions
+from pkm_pin.cli import main
+from pkm_pin.kinematics.residuals import task_residual
+from pkm_pin.kinematics.task import TASK_DOFS, Task, task_values
+from pkm_pin.spec.resolve import resolve_spec
+
+TOOL = Task("tool0", TASK_DOFS)
+Q = np.array([0.3, -1.0, 1.2, -0.5, 0.8, 0.2])
+BOUNDS = "0.2 0.8 -0.4 0.4 -0.2 0.4"
+BOX = {"x": (0.2, 0.8), "y": (-0.4, 0.4), "z": (-0.2, 0.4)}
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return pp.load_robot("ur5", geometry=False)
+
+
+@pytest.fixture(scope="module")
+def layout(ur5):
+    return pp.build_layout(ur5, resolve_spec(ur5))
+
+
+def _pose(values) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+@pytest.mark.parametrize("dofs", [TASK_DOFS, TASK_DOFS[:3]])
+def test_ik_of_the_fk_of_a_known_q_reaches_it(capsys, ur5, dofs):
+    task = Task("tool0", dofs)
+    pose = task_values(ur5, Q, task)
+    code, out, _ = run(capsys, "ik", "ur5", "--frame", "tool0", "--pose", _pose(pose), "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert d["task"] == {"frame": "tool0", "dofs": list(dofs)}
+    assert d["task_residual"] <= 1e-12 and d["closure_residual"] == 0.0
+    assert d["iterations"] >= 1 and len(d["q"]) == 6
+    # the printed q itself puts tool0 on the pose
+    assert np.abs(task_residual(ur5, d["q"], pose, task=task)).max() <= 1e-12
+    if len(dofs) == 6:  # 6 dofs from this start: the known q itself
+        np.testing.assert_allclose(d["q"], Q, rtol=0, atol=1e-9)
+    code, out, _ = run(capsys, "ik", "ur5", "--frame", "tool0", "--pose", _pose(pose))
+    assert code == 0 and "no loops, task to" in out and "iterations" in out
+
+
+def test_ik_errors(capsys):
+    code, _, err = run(capsys, "ik", "ur5", "--frame", "tool0", "--pose", "2 0 0")
+    assert code == 2 and "no convergence" in err and "task residual" in err
+    code, _, err = run(capsys, "ik", "ur5", "--frame", "tool0", "--pose", "0.4 0 0.3 1")
+    assert code == 2 and "3 values (x y z) or 6" in err
+    code, _, err = run(capsys, "ik", "ur5", "--frame", "nope", "--pose", "0.4 0 0.3")
+    assert code == 2 and "unknown frame 'nope'" in err and "tool0" in err
+    code, _, err = run(capsys, "ik", "ur5", "--pose", "0.4 0 0.3")
+    assert code == 2 and "--frame" in err
+
+
+def test_frame_overrides_the_task_of_a_pkm(capsys):
+    robot = pp.load_robot("schoenflies_3t1r", geometry=False)
+    ref = pp.solve_ik(robot, [0.05, -0.02, -0.55, 0.3])
+    pose = task_values(robot, ref.q, Task("platform", TASK_DOFS[:3]))
+    argv = ("ik", "schoenflies_3t1r", "--frame", "platform", "--pose", _pose(pose), "--json")
+    code, out, _ = run(capsys, *argv)
+    d = json.loads(out)
+    assert code == 0 and d["task"] == {"frame": "platform", "dofs": ["x", "y", "z"]}
+    assert d["closure_residual"] <= 1e-12 and d["task_residual"] <= 1e-12
+
+
+def test_map_cells_are_the_modes_at_the_ik_solution(capsys, tmp_path, ur5, layout):
+    npz = tmp_path / "m.npz"
+    argv = ("map", "ur5", "--frame", "tool0", "--step", "0.2", "--bounds", BOUNDS)
+    code, out, _ = run(capsys, *argv, "--npz", str(npz), "--json", "--no-progress")
+    assert code == 0
+    d = json.loads(out)
+    assert d["task"]["frame"] == "tool0" and d["dofs"] == list(TASK_DOFS)
+    assert d["shape"] == [3, 4, 3] and 0 < d["n_reachable"] < d["n_cells"]
+    home = task_values(ur5, ur5.q0, TOOL)
+    assert d["fixed"] == {k: float(v) for k, v in zip(("rx", "ry", "rz"), home[3:])}
+    z = np.load(npz)
+    targets, f = z["targets"], z["frequencies"]
+    assert np.all(targets[:, 3:] == home[3:])  # constant orientation: the home pose's
+    reach = np.flatnonzero(z["reachable"])
+    assert np.all(z["task_residual"][reach] <= 1e-12)
+    for i in reach:  # each cell: IKP from home along the straight path, model, modes
+        q = path_seed(ur5, targets[i], ur5.q0, 0.2, 1e-12, TOOL)
+        ik = pp.solve_ik(ur5, targets[i], q0=q, task=TOOL)
+        assert np.abs(task_residual(ur5, ik.q, targets[i], task=TOOL)).max() <= 1e-12
+        ref = pp.compute_modes(pp.build_model(layout, ik.q), 3).frequencies_hz
+        np.testing.assert_allclose(f[i], ref, rtol=1e-9)
+    assert d["omega1_hz"] == pytest.approx(np.mean(f[reach, 0]), rel=1e-14)
+    code, out, _ = run(capsys, *argv, "--no-progress")
+    assert code == 0 and "map of tool0" in out and "Omega_1" in out
+
+
+def test_map_needs_a_task(capsys):
+    code, _, err = run(capsys, "map", "ur5", "--step", "0.2", "--no-progress")
+    assert code == 2 and "--frame" in err
+
+
+@pytest.fixture(scope="module")
+def serial_map(layout):
+    return frequency_map(layout, step=0.2, bounds=BOX, task=TOOL, progress=False)
+
+
+def _same(a, b):
+    for k in ("frequencies", "platform_mode", "loop_residual", "task_residual", "targets"):
+        assert np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True), k
+    assert np.array_equal(a.reachable, b.reachable) and a.fixed == b.fixed
+
+
+def test_api_serial_process_and_dask_maps_are_bitwise_equal(layout, serial_map):
+    assert serial_map.options.task == TOOL and 0 < serial_map.reachable.sum()
+    procs = frequency_map(
+        layout, step=0.2, bounds=BOX, task=TOOL, progress=False, executor="processes", workers=2
+    )
+    _same(procs, serial_map)
+    pytest.importorskip("dask.distributed")
+    dask = frequency_map(
+        layout, step=0.2, bounds=BOX, task=TOOL, progress=False, executor="dask", workers=2
+    )
+    _same(dask, serial_map)
+
+
+def test_task_in_the_options(layout, serial_map):
+    opts = MapOptions(task=TOOL)
+    _same(frequency_map(layout, step=0.2, bounds=BOX, options=opts, progress=False), serial_map)
+    with pytest.raises(pp.OptionError, match="differs"):
+        frequency_map(
+            layout, step=0.2, bounds=BOX, options=opts, task=Task("wrist_3_link", TASK_DOFS)
+        )
+    with pytest.raises(pp.OptionError, match="Task"):
+        MapOptions(task="tool0")
+    with pytest.raises(pp.OptionError, match="no task"):
+        frequency_map(layout, step=0.2, bounds=BOX, progress=False)
+
+
+def test_default_box_of_a_serial_arm(layout):
+    fmap = frequency_map(layout, step=0.3, task=TOOL, progress=False)
+    assert set(fmap.axes) == {"x", "y", "z"} and fmap.reachable.sum() > 1
