@@ -94,7 +94,7 @@ class Elimination:
         """
         Ts = self.Ts if Ts is None else Ts
         if not Ts.shape[0]:  # every slave folded: the assembled matrix is the answer
-            return Amm if self.TL is None else self.TL.T @ Amm @ self.TL
+            return self._loop_project(Amm)
         K = np.array(Amm, dtype=float)
         if Ts.shape[1] > SPARSE_TS:
             # large systems: slave rows touch few columns; work on those columns only
@@ -110,9 +110,25 @@ class Elimination:
             K += X
             K += X.T
             K += Ts.T @ (Ass @ Ts)  # symmetric to round-off: A is, and the products keep it
-        if self.TL is not None:
-            K = self.TL.T @ K @ self.TL
-        return K
+        return self._loop_project(K)
+
+    def _loop_project(self, K) -> np.ndarray:
+        """``TL^T K TL`` of a dense (n_z0, n_z0) matrix; sparse ``TL`` above :data:`SPARSE_TS`.
+
+        ``TL`` is the identity on the kept tree coordinates plus a few dense slave rows
+        (0.1-1 % non-zero on the shipped PKMs): two sparse-dense products cost ``O(nnz n)``
+        instead of the ``O(n^3)`` of the dense ones (3T1R, 412 x 370: 0.6 ms instead of 5.7).
+        """
+        if self.TL is None:
+            return K
+        if self.TL.shape[0] <= SPARSE_TS:
+            return self.TL.T @ K @ self.TL
+        St = self._TL_sparse.T
+        return np.ascontiguousarray(St @ (St @ K).T)
+
+    @cached_property
+    def _TL_sparse(self) -> sp.csc_matrix:
+        return sp.csc_matrix(self.TL)
 
     def project_ordered(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
