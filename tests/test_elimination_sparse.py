@@ -34,6 +34,10 @@ def test_sparse_loop_projection_equals_the_dense_one(name, monkeypatch):
     )
     if name == "schoenflies_3t1r":
         assert used_sparse  # the 3T1R (412 tree coordinates) exercises the sparse branch
+    for m in sparse:
+        e = m.elimination
+        if e.TL is not None:
+            np.testing.assert_array_equal(e.TL_sparse.toarray(), e.TL)
     for a, b in zip(sparse, dense):
         for A, B in ((a.K, b.K), (a.M, b.M)):
             assert A.shape == B.shape

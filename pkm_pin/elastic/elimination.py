@@ -47,6 +47,7 @@ class Elimination:
         master_raw: (n_z0,) raw DOF of each tree coordinate.
         slave_raw: (n_s,) raw DOFs of the slave nodes; Ts: (n_s, n_z0) their rows.
         TL: (n_z0, n_z) loop-closure map, or None without loops.
+        TL_sparse: the same map as a sparse matrix (products above :data:`SPARSE_TS`).
         n_redundant: number of redundant loop-closure rows dropped (over-constrained loops).
         plan: the per-layout :class:`SplitPlan` (which slave rows fold into their master,
             which are held by the ground, and the renumbering :attr:`SplitPlan.order`).
@@ -60,6 +61,7 @@ class Elimination:
     TL: np.ndarray | None
     n_redundant: int
     plan: SplitPlan | None = None
+    TL_sparse: sp.csc_matrix | None = None
 
     @property
     def n(self) -> int:
@@ -123,12 +125,9 @@ class Elimination:
             return K
         if self.TL.shape[0] <= SPARSE_TS:
             return self.TL.T @ K @ self.TL
-        St = self._TL_sparse.T
+        TLs = sp.csc_matrix(self.TL) if self.TL_sparse is None else self.TL_sparse
+        St = TLs.T
         return np.ascontiguousarray(St @ (St @ K).T)
-
-    @cached_property
-    def _TL_sparse(self) -> sp.csc_matrix:
-        return sp.csc_matrix(self.TL)
 
     def project_ordered(self, A) -> np.ndarray:
         """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
@@ -361,7 +360,16 @@ def eliminate(st: Structure) -> Elimination:
     TL = np.zeros((n_z, keep.size))
     TL[keep, np.arange(keep.size)] = 1.0
     TL[slaves] = X
+    xr, xc = np.nonzero(X)  # the sparse copy from its parts: no scan of the dense TL
+    TLs = sp.csc_matrix(
+        (
+            np.concatenate([np.ones(keep.size), X[xr, xc]]),
+            (np.concatenate([keep, slaves[xr]]), np.concatenate([np.arange(keep.size), xc])),
+        ),
+        shape=TL.shape,
+    )
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
-    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, C.shape[0] - rank, plan)
+    n_red = C.shape[0] - rank
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, n_red, plan, TLs)
