@@ -83,7 +83,9 @@ def table1_section(layout) -> list[str]:
         "|---|---|---|---|---|---|---|---|",
     ]
     for cond, n, d in t1:
-        lines.append(f"| {cond} | {n} | " + " | ".join(f"{1e3 * v:.6f}" for v in d) + " |")
+        lines.append(
+            f"| {cond} | {n} | " + " | ".join(f"{round(1e3 * v, 6) + 0.0:.6f}" for v in d) + " |"
+        )
     rel = np.abs(t1[0][2] - t1[1][2]).max() / np.abs(t1[1][2]).max()
     d = t1[1][2]
     return lines + [
