@@ -96,7 +96,11 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     for k in range(n, rows * cols):
         axs[k // cols][k % cols].axis("off")
     fig.colorbar(im, ax=axs, label="f1 [Hz]", shrink=0.9)
-    fixed = ", ".join(f"{k} = {v:.3g}" for k, v in fmap.fixed.items()) or "nothing fixed"
+    # rounded to 1e-9 first: a held orientation of round-off size (ry = 9.8e-12) prints as 0
+    fixed = (
+        ", ".join(f"{k} = {round(v, 9) + 0.0:.3g}" for k, v in fmap.fixed.items())
+        or "nothing fixed"
+    )
     note = ""
     if left_out:
         note = (
