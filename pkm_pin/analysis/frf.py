@@ -30,9 +30,9 @@ import scipy.linalg as sla
 
 from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.modal import Modes, compute_modes
+from pkm_pin.analysis.statics import factor_stiffness
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import MechanismError, OptionError
-from pkm_pin.linalg import stiffness_null_space, zero_stiffness
 from pkm_pin.options import check_choice, check_count
 
 __all__ = ["FRF", "INPUTS", "OUTPUTS", "cross_compliance", "default_frequencies", "frf"]
@@ -139,26 +139,6 @@ class FRF:
         return out
 
 
-def _factor(model: ElasticModel):
-    """Cholesky factors of ``K``; a zero pivot (a mechanism) raises MechanismError."""
-    K = model.K
-    try:
-        cf = sla.cho_factor(K)
-        pivots = np.abs(np.diag(cf[0])) ** 2
-        ok = not zero_stiffness(np.r_[pivots.min(), np.diag(K).max()]).any()
-    except np.linalg.LinAlgError:
-        ok = False
-    if not ok:
-        _, null = stiffness_null_space(K)
-        raise MechanismError(
-            f"the structure is a mechanism at this pose ({null.shape[1]} "
-            "zero-stiffness mode(s)): its receptance is unbounded; lock or "
-            "stiffen a joint",
-            model.expand(null),
-        )
-    return cf
-
-
 @limited_blas
 def cross_compliance(
     model: ElasticModel, input_frame: str, output_frame: str | None = None
@@ -187,7 +167,9 @@ def cross_compliance(
     Ba, Bb = model.frame_map(input_frame), model.frame_map(output_frame)
     el, c = model.elimination, model.condensation
     F = el.restrict(Ba.T.toarray())
-    Z = c.recover(sla.cho_solve(_factor(model), c.reduce_load(F)), F)
+    Z = c.recover(
+        sla.cho_solve(factor_stiffness(model, "its receptance is unbounded"), c.reduce_load(F)), F
+    )
     C = np.asarray(Bb @ el.apply(Z))
     return 0.5 * (C + C.T) if output_frame == input_frame else C
 

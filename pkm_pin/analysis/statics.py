@@ -76,30 +76,49 @@ def _solve(model: ElasticModel, fz):
             "or a joint elastic"
         )
     c = model.condensation
-    fc = c.reduce_load(fz)
+    cf = factor_stiffness(model)
+    return c.recover(sla.cho_solve(cf, c.reduce_load(fz)), fz)
+
+
+def factor_stiffness(model: ElasticModel, consequence: str = ""):
+    """Cholesky factors of the condensed ``K``, or MechanismError with the free joints named.
+
+    A (near-)zero pivot relative to the largest diagonal entry means a mechanism: its
+    zero-stiffness shapes are found and carried by the error (nodal arrays, see
+    :meth:`ElasticModel.expand`).
+
+    Args:
+        model: the elastic model.
+        consequence: what the mechanism makes impossible, added to the message
+            (e.g. ``"its receptance is unbounded"``).
+
+    Returns:
+        The factors, as ``scipy.linalg.cho_factor`` gives them.
+    """
     K = model.K
-    try:  # Cholesky first; a (near-)zero pivot means a mechanism: find its shapes then
+    try:
         cf = sla.cho_factor(K)
         pivots = np.abs(np.diag(cf[0])) ** 2
         ok = not zero_stiffness(np.r_[pivots.min(), np.diag(K).max()]).any()
     except np.linalg.LinAlgError:
         ok = False
-    if not ok:
-        _, null = stiffness_null_space(K)
-        if null.shape[1]:
-            joints = model.moving_joints(null)
-            free = (
-                f"free at joint(s) {', '.join(joints)}: lock them or make them elastic"
-                if joints
-                else "a free body (no joint holds it): clamp its base"
-            )
-            raise MechanismError(
-                f"the structure is a mechanism at this pose ({null.shape[1]} "
-                f"zero-stiffness mode(s)), {free}",
-                model.expand(null),
-            )
-        cf = sla.cho_factor(K)
-    return c.recover(sla.cho_solve(cf, fc), fz)
+    if ok:
+        return cf
+    _, null = stiffness_null_space(K)
+    if not null.shape[1]:  # a small pivot but no null space: K is only ill-conditioned
+        return sla.cho_factor(K)
+    joints = model.moving_joints(null)
+    free = (
+        f"free at joint(s) {', '.join(joints)}: lock them or make them elastic"
+        if joints
+        else "a free body (no joint holds it): clamp its base"
+    )
+    why = f"; {consequence}" if consequence else ""
+    raise MechanismError(
+        f"the structure is a mechanism at this pose ({null.shape[1]} "
+        f"zero-stiffness mode(s)), {free}{why}",
+        model.expand(null),
+    )
 
 
 def raw_loads(model: ElasticModel, loads, gravity=False) -> np.ndarray:
