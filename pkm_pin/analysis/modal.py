@@ -1,9 +1,11 @@
 """Natural frequencies and mode shapes: ``(K - w^2 M) phi = 0`` (seed eq. 50, homogeneous part).
 
 The eigensolver is chosen by size: dense LAPACK (``dsygvx`` on ``M phi = mu (K + sigma M) phi``,
-only the wanted eigenpairs) below :data:`DENSE_LIMIT` coordinates, sparse shift-invert Lanczos
-(``eigsh`` around a small negative shift, so mechanisms with ``K`` singular still factorise)
-above; ``K`` and ``M`` may be dense arrays or scipy sparse matrices (large models). Shapes
+only the wanted eigenpairs) below :data:`DENSE_LIMIT` coordinates, sparse shift-invert around a
+small negative shift (so mechanisms with ``K`` singular still factorise) above: the block
+Krylov solver of :mod:`~pkm_pin.analysis.krylov`, ARPACK's Lanczos (``eigsh``) when that one
+cannot be used or does not converge. ``K`` and ``M`` may be dense arrays or scipy sparse
+matrices (large models). Shapes
 are M-orthonormal (``phi^T M phi = I``) with a deterministic sign (the largest nodal component
 positive). Zero-frequency (mechanism or free-body) modes are reported as such.
 """
@@ -20,6 +22,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from pkm_pin._blas import limited_blas
+from pkm_pin.analysis.krylov import NotConverged, block_krylov_pairs
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import PkmPinError, SpecError, require
 from pkm_pin.linalg import ZERO_MODE_RTOL, dense, m_normalise, zero_modes
@@ -189,15 +192,26 @@ def _dense_pairs(K, M, k, sigma):
 
 
 def _sparse_pairs(K, M, k, sigma):
-    """Sparse shift-invert Lanczos around ``-sigma`` (K singular still factorises)."""
+    """Sparse shift-invert around ``-sigma`` (K singular still factorises): the block Krylov
+    solver (:mod:`~pkm_pin.analysis.krylov`), ARPACK's Lanczos when it cannot be used
+    (``K + sigma M`` indefinite, a basis as large as the model) or does not converge."""
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
+    try:
+        w, V = block_krylov_pairs(Ks, Ms, k, sigma)
+        return w, V, "sparse"
+    except (np.linalg.LinAlgError, ValueError, NotConverged):
+        return _arpack_pairs(Ks, Ms, k, sigma)
+
+
+def _arpack_pairs(Ks, Ms, k, sigma):
+    """ARPACK's shift-invert Lanczos (``eigsh``)."""
     # a fixed (generic) start vector: the same matrices always give the same modes, so sweeps
     # are reproducible bit for bit whichever process computes a pose
-    v0 = np.random.default_rng(0).standard_normal(K.shape[0])
+    v0 = np.random.default_rng(0).standard_normal(Ks.shape[0])
     w, V = spla.eigsh(Ks, k=k, M=Ms, sigma=-sigma, which="LM", v0=v0)
     order = np.argsort(w)
     # M-orthonormalise (eigsh returns M-orthogonal vectors, normalised loosely)
-    return w[order], m_normalise(V[:, order], M), "sparse"
+    return w[order], m_normalise(V[:, order], Ms), "sparse"
 
 
 #: stiffness spread (stiffest element / softest joint spring at the robot's reach) beyond which

@@ -14,6 +14,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+from pkm_pin.elastic.projection import project_sparse
 from pkm_pin.errors import MechanismError
 from pkm_pin.linalg import zero_stiffness
 
@@ -96,7 +97,7 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
         return K, M, Condensation(n, np.arange(n), cond, None, None, None)
     keep = np.setdiff1d(np.arange(n), cond)
     if sp.issparse(K):
-        return _condense_sparse(sp.csc_matrix(K), sp.csc_matrix(M), cond, keep, names)
+        raise TypeError("sparse matrices are condensed as they are projected: condense_sparse")
     tail = cond[0] == keep.size and cond[-1] == n - 1  # joint coordinates come last in z
     blk = (
         (
@@ -139,21 +140,41 @@ def _factor(Kss, cond, names):
     return sla.lu_factor(Kss)
 
 
-def _condense_sparse(K, M, cond, keep, names):
-    """:func:`condense` of sparse (CSC) K, M; the result stays sparse.
+def condense_sparse(T, K_raw, M_raw, cond: np.ndarray, names=None):
+    """Project and condense sparse raw matrices in one: ``T_c^T K_raw T_c`` with
+    ``T_c = T T_s`` (the elimination's map followed by the condensation's).
 
-    ``K_ss`` (a few joint coordinates and joint nodes) is factorised densely; ``X`` is exactly
-    zero outside the columns that the condensed coordinates touch, so ``K_c`` and ``M_c`` keep
-    the sparsity of ``K_mm`` plus the couplings through each condensed joint.
+    Only the columns ``K_z[:, cond] = T^T K_raw T[:, cond]`` of the projected stiffness are
+    formed, for ``X = -K_ss^-1 K_sm`` (``K_ss`` a few joint coordinates and joint nodes,
+    factorised densely); ``T_s = [I; X]`` is exactly zero outside the columns that the
+    condensed coordinates touch, so the result keeps the sparsity of ``K_mm`` plus the
+    couplings through each condensed joint. Same matrices as :func:`condense` of the projected
+    pair (``T_s^T K_z T_s = K_mm + K_ms X`` since ``K_sm + K_ss X = 0``), without the
+    sub-matrices of ``K_z`` and ``M_z``.
+
+    Args:
+        T: (n_raw, n) CSR map of the elimination; K_raw, M_raw: (n_raw, n_raw) CSR.
+        cond: indices of ``z`` to condense; names: optional labels of ``z`` (error messages).
+
+    Returns:
+        (K_c, M_c, Condensation), the matrices CSC.
     """
-    Kc_cols, Kk_cols = K[:, cond], K[:, keep]
-    Ksm = Kk_cols[cond].toarray()
-    lu = _factor(Kc_cols[cond].toarray(), cond, names)
+    n = T.shape[1]
+    cond = np.unique(np.asarray(cond, dtype=int))
+    if cond.size == 0:
+        c = Condensation(n, np.arange(n), cond, None, None, None)
+        return project_sparse(T, K_raw), project_sparse(T, M_raw), c
+    keep = np.setdiff1d(np.arange(n), cond)
+    Tc = sp.csc_matrix(T)[:, cond]
+    Kzc = (T.T @ (K_raw @ Tc)).toarray()  # K_z[:, cond]
+    Ksm = Kzc[keep].T
+    lu = _factor(Kzc[cond], cond, names)
     X = -sla.lu_solve(lu, Ksm)
-    Xs = sp.csc_matrix(X)
-    Kc = Kk_cols[keep] + sp.csc_matrix(Kc_cols[keep]) @ Xs
-    Mc_cols = M[:, cond]
-    W = M[:, keep][cond] + 0.5 * (sp.csc_matrix(Mc_cols[cond]) @ Xs)
-    XtW = Xs.T @ W
-    Mc = M[:, keep][keep] + XtW + XtW.T
-    return Kc.tocsc(), Mc.tocsc(), Condensation(K.shape[0], keep, cond, X, lu, Ksm)
+    touched = np.flatnonzero(np.any(Ksm != 0, axis=0))  # X is exactly zero elsewhere
+    rows = np.concatenate([keep, np.repeat(cond, touched.size)])
+    cols = np.concatenate([np.arange(keep.size), np.tile(touched, cond.size)])
+    vals = np.concatenate([np.ones(keep.size), X[:, touched].ravel()])
+    Ts = sp.csr_matrix((vals, (rows, cols)), shape=(n, keep.size))
+    Tt = (T @ Ts).tocsr()
+    c = Condensation(n, keep, cond, X, lu, Ksm)
+    return project_sparse(Tt, K_raw), project_sparse(Tt, M_raw), c

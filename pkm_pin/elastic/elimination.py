@@ -65,6 +65,8 @@ class Elimination:
     def apply(self, z):
         """Raw DOFs ``x = T z`` of (n,) or (n, k) coordinates."""
         z = np.asarray(z, float)
+        if "T" in self.__dict__:  # the sparse map is built (large models): one product
+            return self.T @ z
         z0 = z if self.TL is None else self.TL @ z
         x = np.zeros((self.n_raw,) + z.shape[1:])
         x[self.master_raw] = z0

@@ -15,10 +15,9 @@ import scipy.sparse as sp
 
 from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, MASS_MODELS, raw_matrices
-from pkm_pin.elastic.condensation import CONDENSATIONS, Condensation, condense
+from pkm_pin.elastic.condensation import CONDENSATIONS, Condensation, condense, condense_sparse
 from pkm_pin.elastic.elimination import Elimination, eliminate
 from pkm_pin.elastic.layout import Layout
-from pkm_pin.elastic.projection import project_sparse
 from pkm_pin.elastic.structure import Structure, place
 from pkm_pin.errors import KinematicsError
 from pkm_pin.geometry import G
@@ -177,14 +176,14 @@ def assemble(
     check_choice("condensation", condensation, CONDENSATIONS)
     check_choice("mass", mass, MASS_MODELS)
     el = eliminate(st)
+    cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
     if st.layout.n_raw <= DENSE_ASSEMBLY:  # assembled straight into the elimination's numbering
         Kr, Mr, _ = raw_matrices(st, mass, el.order, dense=True)
         Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
-    else:  # sparse from assembly to eigensolve
+        K, M, c = condense(Kz, Mz, cond, _ZLabels(st, el))
+    else:  # sparse from assembly to eigensolve, projected and condensed in one
         Kr, Mr, _ = raw_matrices(st, mass, dense=False)
-        Kz, Mz = project_sparse(el.T, Kr), project_sparse(el.T, Mr)
-    cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
-    K, M, c = condense(Kz, Mz, cond, _ZLabels(st, el))
+        K, M, c = condense_sparse(el.T, Kr, Mr, cond, _ZLabels(st, el))
     return ElasticModel(st, el, c, K, M, mass, condensation)
 
 

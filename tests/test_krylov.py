@@ -1,0 +1,137 @@
+"""The block shift-invert Krylov eigensolver (pkm_pin.analysis.krylov) against closed forms,
+the dense LAPACK solve and ARPACK, and its fallbacks."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import pkm_pin as pp
+from pkm_pin.analysis import krylov, modal
+from pkm_pin.linalg import dense
+from pkm_pin.spec.resolve import resolve_spec
+
+
+def spring_chain(n, k=2.0e5, m=1.5, free=True):
+    """n equal masses joined by n - 1 equal springs (free-free), or also tied to the ground
+    at one end (fixed-free): tridiagonal sparse K, diagonal M."""
+    main = np.full(n, 2 * k)
+    main[-1] = k
+    main[0] = k if free else 2 * k
+    K = sp.diags([main, np.full(n - 1, -k), np.full(n - 1, -k)], [0, 1, -1], format="csc")
+    return K, sp.identity(n, format="csc") * m
+
+
+def chain_eigenvalues(n, k=2.0e5, m=1.5, free=True):
+    j = np.arange(n)
+    if free:  # free-free: 4 k/m sin^2(j pi / 2n), j = 0 .. n-1 (j = 0: the rigid motion)
+        return 4 * k / m * np.sin(j * np.pi / (2 * n)) ** 2
+    # fixed-free: 4 k/m sin^2((2j+1) pi / (2(2n+1)))
+    return 4 * k / m * np.sin((2 * j + 1) * np.pi / (2 * (2 * n + 1))) ** 2
+
+
+def sigma_of(K, M):
+    return modal.SHIFT_RTOL * float(np.max(K.diagonal() / M.diagonal()))
+
+
+@pytest.mark.parametrize("free", [True, False])
+def test_spring_chain_closed_form(free):
+    """Eigenvalues of a 300-mass chain against the closed form; the free chain's rigid motion
+    comes out as a zero eigenvalue (K singular: the shift keeps A definite)."""
+    K, M = spring_chain(300, free=free)
+    lam, V = krylov.block_krylov_pairs(K, M, 6, sigma_of(K, M))
+    ref = chain_eigenvalues(300, free=free)[:6]
+    scale = ref[1]
+    assert np.max(np.abs(lam - ref)) <= 1e-10 * scale
+    np.testing.assert_allclose(V.T @ (M @ V), np.eye(6), atol=1e-12)
+    res = np.linalg.norm(K @ V - (M @ V) * lam, axis=0) / np.linalg.norm(K @ V + 1e-300, axis=0)
+    assert np.all(res[1 if free else 0 :] < 1e-8)
+
+
+@pytest.fixture(scope="module")
+def models():
+    """Sparse models (the 3T1R at home and two poses of its map, Talos) and a dense one (UR5)."""
+    r = pp.load_robot("schoenflies_3t1r", geometry=False)
+    lay = pp.build_layout(r, resolve_spec(r))
+    out = {f"3t1r {p}": pp.build_model(lay, q) for p, q in r.poses.items()}
+    out["3t1r none"] = pp.build_model(lay, condensation="none")
+    ur5 = pp.load_robot("ur5")
+    out["ur5"] = pp.build_model(pp.build_layout(ur5, pp.default_spec(ur5)), np.full(6, 0.4))
+    return out
+
+
+@pytest.mark.parametrize("k", [3, 10])
+def test_against_dense_lapack(models, k):
+    """Same eigenvalues as dsygvx on dense copies (1e-10 relative), the same shapes (MAC to
+    1e-10 for well separated modes), M-orthonormal, K-residuals below the modes check."""
+    for name, m in models.items():
+        K, M = m.K, m.M
+        s = sigma_of(K, M)
+        lam, V = krylov.block_krylov_pairs(K, M, k, s)
+        ref, Vr, _ = modal._dense_pairs(dense(K), dense(M), k, s)
+        assert np.max(np.abs(lam - ref) / ref) < 1e-10, name
+        Md = dense(M)
+        np.testing.assert_allclose(V.T @ Md @ V, np.eye(k), atol=1e-10, err_msg=name)
+        gap = np.minimum(np.diff(ref, prepend=-np.inf), np.diff(ref, append=np.inf)) / ref
+        mac = np.abs(np.sum(Vr * (Md @ V), axis=0))
+        assert np.all(1 - mac[gap > 1e-3] < 1e-10), name
+        Kd = dense(K)
+        res = np.linalg.norm(Kd @ V - Md @ V * lam, axis=0) / np.linalg.norm(Kd @ V, axis=0)
+        assert res.max() < 1e-9, name
+
+
+def test_repeated_frequencies_span_the_same_subspace():
+    """The Delta's symmetric pairs: the solver's cluster spans the dense solve's subspace."""
+    r = pp.load_robot("delta", geometry=False)
+    m = pp.build_model(pp.build_layout(r, resolve_spec(r)), condensation="none")
+    K, M = sp.csc_matrix(m.K), sp.csc_matrix(m.M)
+    s = sigma_of(K, M)
+    lam, V = krylov.block_krylov_pairs(K, M, 6, s)
+    ref, Vr, _ = modal._dense_pairs(dense(K), dense(M), 6, s)
+    assert np.max(np.abs(lam - ref) / ref) < 1e-10
+    pairs = np.flatnonzero(np.diff(ref) / ref[1:] < 1e-6)
+    assert pairs.size, "the Delta at home should have repeated frequencies"
+    # the M-projection of the reference shapes on the solver's: singular values 1 (same span)
+    cos = np.linalg.svd(V.T @ dense(M) @ Vr, compute_uv=False)
+    assert np.min(cos) > 1 - 1e-10
+
+
+def test_same_matrices_same_modes_bitwise(models):
+    m = models["3t1r home"]
+    a = krylov.block_krylov_pairs(m.K, m.M, 3, sigma_of(m.K, m.M))
+    b = krylov.block_krylov_pairs(m.K.copy(), m.M.copy(), 3, sigma_of(m.K, m.M))
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+def test_superlu_path_agrees_with_banded(models, monkeypatch):
+    """Two factorisations, the same modes to the problem's round-off (the dense solve and
+    ARPACK differ from each other by ~2e-11 on this model's first eigenvalue)."""
+    m = models["3t1r home"]
+    s = sigma_of(m.K, m.M)
+    banded = krylov.block_krylov_pairs(m.K, m.M, 3, s)
+    monkeypatch.setattr(krylov, "BANDED_LIMIT", -1)
+    lu = krylov.block_krylov_pairs(m.K, m.M, 3, s)
+    assert np.max(np.abs(lu[0] - banded[0]) / banded[0]) < 1e-10
+
+
+def test_not_positive_definite_is_reported():
+    K, M = spring_chain(100, free=False)
+    K = K - 3 * chain_eigenvalues(100, free=False)[0] * M  # one negative eigenvalue
+    with pytest.raises(np.linalg.LinAlgError):
+        krylov.block_krylov_pairs(K.tocsc(), M, 3, 1e-3)
+
+
+def test_modes_fall_back_on_arpack(models, monkeypatch):
+    """No convergence (one cycle allowed) or an indefinite K + sigma M: compute_modes takes
+    ARPACK and gets the same frequencies; a basis as large as the model too."""
+    m = models["3t1r home"]
+    ref = pp.compute_modes(m, 3).frequencies_hz
+    calls = []
+    arpack = modal._arpack_pairs
+    monkeypatch.setattr(modal, "_arpack_pairs", lambda *a: calls.append(1) or arpack(*a))
+    monkeypatch.setattr(krylov, "KRYLOV_MAXIT", 1)
+    f = pp.compute_modes(m, 3).frequencies_hz
+    assert calls and np.max(np.abs(f - ref) / ref) < 1e-9
+    K, M = spring_chain(40, free=False)
+    w, _, used, _ = modal.lowest_eigenpairs(K, M, 36, "sparse")  # basis 74 > 40 coordinates
+    assert len(calls) == 2 and used == "sparse"
+    np.testing.assert_allclose(w, chain_eigenvalues(40, free=False)[:36], rtol=1e-9)
