@@ -23,10 +23,9 @@ import pkm_pin as pp  # noqa: E402
 from pkm_pin._blas import limited_blas  # noqa: E402
 from pkm_pin.analysis.modal import compute_modes, lowest_eigenpairs  # noqa: E402
 from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, element_matrices, raw_matrices  # noqa: E402
-from pkm_pin.elastic.condensation import condense  # noqa: E402
+from pkm_pin.elastic.condensation import condense, condense_sparse  # noqa: E402
 from pkm_pin.elastic.elimination import eliminate  # noqa: E402
 from pkm_pin.elastic.model import condensed_coordinates  # noqa: E402
-from pkm_pin.elastic.projection import project_sparse  # noqa: E402
 from pkm_pin.elastic.structure import place  # noqa: E402
 from pkm_pin.linalg import dense  # noqa: E402
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
@@ -59,11 +58,13 @@ def breakdown(layout, q, count=10, condensation="none", solver="auto"):
     else:
         (Kr, Mr, _), t_raw = _t(raw_matrices, st)
         t0 = time.perf_counter()
-        Kz, Mz = project_sparse(el.T, Kr), project_sparse(el.T, Mr)
     times["assembly"] = max(t_raw - times["elements"], 0.0)
     times["elimination"] = t_elim + time.perf_counter() - t0
     cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
-    (K, M, _), times["condensation"] = _t(condense, Kz, Mz, cond)
+    if layout.n_raw <= DENSE_ASSEMBLY:
+        (K, M, _), times["condensation"] = _t(condense, Kz, Mz, cond)
+    else:  # the sparse path projects and condenses in one (timed as the condensation)
+        (K, M, _), times["condensation"] = _t(condense_sparse, el.T, Kr, Mr, cond)
     _, times["eigensolve"] = _t(lowest_eigenpairs, K, M, count, solver)
     # the whole public pipeline, and the bare eigensolve of its own final matrices
     t0 = time.perf_counter()

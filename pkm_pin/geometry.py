@@ -118,9 +118,8 @@ def orthonormal_frame(a, ref) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def joint_placements(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
     """World rotations (njoints, 3, 3) and origins (njoints, 3) of every joint, from
     ``data.oMi`` after ``pin.forwardKinematics`` (joint 0 is the world)."""
-    R = np.array([M.rotation for M in data.oMi])
-    t = np.array([M.translation for M in data.oMi])
-    return R, t
+    H = np.array([M.homogeneous for M in data.oMi])  # one copy per joint: half the time
+    return H[:, :3, :3], H[:, :3, 3]
 
 
 def to_world(R, t, joints, local) -> np.ndarray:

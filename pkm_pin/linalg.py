@@ -7,7 +7,8 @@
   the round-off level of ``phi^T K phi``, ``w^2 < ZERO_MODE_RTOL (|K|_max |phi|^2 + sigma)``
   (``sigma`` the eigensolver's shift);
 * :func:`m_normalise`: mass-normalised shapes, ``phi^T M phi = 1``;
-* :func:`dense`: a stiffness or mass as an array (large models keep them sparse).
+* :func:`dense`: a stiffness or mass as an array (large models keep them sparse);
+* :func:`complement`: the indices of ``0..n-1`` not in a set (``setdiff1d`` without its sort).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 __all__ = [
     "ZERO_MODE_RTOL",
     "ZERO_STIFFNESS_RTOL",
+    "complement",
     "dense",
     "m_normalise",
     "stiffness_null_space",
@@ -56,3 +58,11 @@ def m_normalise(V: np.ndarray, M) -> np.ndarray:
 def dense(A) -> np.ndarray:
     """``A`` as a dense array (a scipy sparse matrix is expanded, an array passed through)."""
     return A.toarray() if hasattr(A, "toarray") else np.asarray(A)
+
+
+def complement(n: int, idx) -> np.ndarray:
+    """Sorted indices of ``range(n)`` not in ``idx`` (what ``np.setdiff1d(np.arange(n), idx)``
+    gives, by a mask: a few microseconds instead of two sorts)."""
+    mask = np.ones(n, bool)
+    mask[np.asarray(idx, dtype=int)] = False
+    return np.flatnonzero(mask)

@@ -45,70 +45,100 @@ class NotConverged(RuntimeError):
     """The block Krylov cycles did not converge (the caller falls back)."""
 
 
-def factorise(A):
-    """A solver ``x = A^-1 b`` (``b`` (n,) or (n, m)) of a symmetric positive definite ``A``.
+def factorise(K, M, sigma: float):
+    """A solver ``x = A^-1 b`` (``b`` (n,) or (n, m)) of ``A = K + sigma M``, symmetric
+    positive definite.
+
+    Sparse ``K``, ``M``: the band of ``A`` in the reverse Cuthill-McKee order of ``K``'s pattern
+    (the ordering cached per pattern: a sweep's poses share it) is summed straight from the
+    entries of ``K`` and ``M``, without forming ``A``.
 
     Raises:
         numpy.linalg.LinAlgError: ``A`` is not positive definite (dense or banded Cholesky).
     """
-    if not sp.issparse(A):
-        c, info = sla.lapack.dpotrf(A, lower=0, clean=0)
+    if not sp.issparse(K):
+        c, info = sla.lapack.dpotrf(K + sigma * M, lower=0, clean=0, overwrite_a=1)
         if info:
             raise np.linalg.LinAlgError("A is not positive definite")
         return lambda b: sla.lapack.dpotrs(c, b, lower=0)[0]
-    A = sp.csr_matrix(A)
-    p = sp.csgraph.reverse_cuthill_mckee(A, symmetric_mode=True)
-    inv = np.empty_like(p)
-    inv[p] = np.arange(p.size)
-    coo = A.tocoo()
-    r, c = inv[coo.row], inv[coo.col]
-    upper = r <= c
-    bw = int(np.max(c[upper] - r[upper], initial=0))
+    n = K.shape[0]
+    p, inv = _rcm(K)
+    Kc, Mc = K.tocoo(), M.tocoo()
+    r = inv[np.concatenate([Kc.row, Mc.row])]
+    c = inv[np.concatenate([Kc.col, Mc.col])]
+    v = np.concatenate([Kc.data, sigma * Mc.data])
+    up = r <= c
+    r, c, v = r[up], c[up], v[up]
+    bw = int(np.max(c - r, initial=0))
     if bw > BANDED_LIMIT:
-        lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0)
-        return lu.solve
-    ab = np.zeros((bw + 1, A.shape[0]))
-    ab[bw - (c[upper] - r[upper]), c[upper]] = coo.data[upper]  # LAPACK upper band storage
-    cb, info = sla.lapack.dpbtrf(ab, lower=0, overwrite_ab=1)
+        A = sp.csc_matrix((v, (c, r)), shape=(n, n))  # the lower triangle, permuted
+        A = (A + sp.triu(A.T, 1)).tocsc()
+        lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0)
+        return lambda b: _permuted(lu.solve, b, p)
+    ab = np.bincount((bw - (c - r)) * n + c, weights=v, minlength=(bw + 1) * n)
+    cb, info = sla.lapack.dpbtrf(ab.reshape(bw + 1, n), lower=0, overwrite_ab=1)  # upper band
     if info:
         raise np.linalg.LinAlgError("A is not positive definite")
+    return lambda b: _permuted(lambda x: sla.lapack.dpbtrs(cb, x, lower=0)[0], b, p)
 
-    def solve(b):
-        x = np.empty_like(b, dtype=float)
-        x[p] = sla.lapack.dpbtrs(cb, np.asarray(b, float)[p], lower=0)[0]
-        return x
 
-    return solve
+def _permuted(solve, b, p):
+    x = np.empty_like(b, dtype=float)
+    x[p] = solve(np.asarray(b, float)[p])
+    return x
+
+
+_RCM_CACHE: dict = {}
+
+
+def _rcm(K):
+    """(p, p^-1) of the reverse Cuthill-McKee order of a sparse pattern, cached per pattern."""
+    key = (K.format, K.shape[0], K.indptr.tobytes(), K.indices.tobytes())
+    hit = _RCM_CACHE.get(key)
+    if hit is None:
+        p = sp.csgraph.reverse_cuthill_mckee(sp.csr_matrix(K), symmetric_mode=True)
+        inv = np.empty_like(p)
+        inv[p] = np.arange(p.size)
+        if len(_RCM_CACHE) >= 8:
+            _RCM_CACHE.clear()
+        hit = _RCM_CACHE[key] = (p, inv)
+    return hit
 
 
 def _orthonormal(W, MW, drop: float = 1e-10):
-    """M-orthonormal basis of the columns of ``W`` (and ``M`` times it): Cholesky QR twice, or
-    Stathopoulos & Wu's SVQB when the columns are (nearly) dependent, which drops those that
-    add less than ``drop`` (relative)."""
+    """M-orthonormal basis of the columns of ``W`` (and ``M`` times it): Cholesky QR of the
+    column-scaled Gram matrix (a second pass unless the columns were well conditioned), or
+    Stathopoulos & Wu's SVQB when they are (nearly) dependent, which drops those that add less
+    than ``drop`` (relative)."""
     for _ in range(2):
         G = W.T @ MW
-        c, info = sla.lapack.dpotrf(G, lower=0)
-        if info == 0 and np.diag(c).min() > 1e-4 * np.sqrt(np.abs(G).max()):
-            T = sla.lapack.dtrtri(c, lower=0)[0]
-        else:
-            d = np.sqrt(np.abs(np.diag(G)))
-            d[d == 0] = 1.0
-            s, U = np.linalg.eigh(G / np.outer(d, d))
-            keep = s > drop * max(float(s[-1]), 1e-300)
-            T = (U[:, keep] / np.sqrt(s[keep])) / d[:, None]
+        d = np.sqrt(np.abs(np.diag(G)))
+        if d.min(initial=1.0) > 0:
+            c, info = sla.lapack.dpotrf(G / np.outer(d, d), lower=0)
+            cmin = np.diag(c).min() if info == 0 else 0.0
+            if cmin > 1e-4:  # condition number of the scaled columns below ~1e4
+                T = sla.lapack.dtrtri(c, lower=0)[0] / d[:, None]
+                W, MW = W @ T, MW @ T
+                if cmin > 0.1:  # below ~10: one pass leaves ~eps 1e2 of orthogonality
+                    break
+                continue
+        d[d == 0] = 1.0
+        s, U = np.linalg.eigh(G / np.outer(d, d))
+        keep = s > drop * max(float(s[-1]), 1e-300)
+        T = (U[:, keep] / np.sqrt(s[keep])) / d[:, None]
         W, MW = W @ T, MW @ T
     return W, MW
 
 
+def basis_shape(k: int) -> tuple[int, int, int]:
+    """Default (keep, block, depth) for ``k`` pairs: a few modes (a map's) converge fastest from
+    a block of ``k + 1`` with two Krylov steps and ``2 k + 2`` kept; more modes from half blocks,
+    three steps and ``k + 4`` kept (the projected eigenproblem's ``n^3`` then stays small)."""
+    return (2 * k + 2, k + 1, 2) if k <= 4 else (k + 4, k // 2 + 1, 3)
+
+
 def block_krylov_pairs(
-    K,
-    M,
-    k: int,
-    sigma: float,
-    *,
-    keep: int | None = None,
-    block: int | None = None,
-    depth: int = 2,
+    K, M, k: int, sigma: float, *, keep: int | None = None, block: int | None = None, depth=None
 ):
     """The ``k`` lowest eigenpairs of ``K phi = lambda M phi`` (module doc).
 
@@ -116,9 +146,9 @@ def block_krylov_pairs(
         K, M: (n, n) symmetric, ``K + sigma M`` positive definite; arrays or scipy sparse.
         k: number of pairs, ``1 <= k`` and ``keep + block * depth < n``.
         sigma: the shift (1/s^2 units of ``lambda``), > 0.
-        keep: Ritz vectors kept from one cycle to the next (default ``2 k + 2``).
-        block: vectors per Krylov block (default ``k + 1``).
-        depth: Krylov blocks added per cycle.
+        keep: Ritz vectors kept from one cycle to the next; block: vectors per Krylov block;
+            depth: Krylov blocks added per cycle. Defaults (:func:`basis_shape`): measured on
+            the shipped robots and UR5 frames of 144 to 1152 coordinates.
 
     Returns:
         (lambda (k,) ascending, M-orthonormal shapes (n, k)).
@@ -128,10 +158,11 @@ def block_krylov_pairs(
         NotConverged: no convergence within :data:`KRYLOV_MAXIT` cycles.
     """
     n = K.shape[0]
-    p, b = keep or 2 * k + 2, block or k + 1
+    p0, b0, d0 = basis_shape(k)
+    p, b, depth = keep or p0, block or b0, depth or d0
     if p + b * depth >= n or b > p:
         raise ValueError(f"a basis of {p + b * depth} vectors needs more than {n} coordinates")
-    solve = factorise(K + sigma * M)
+    solve = factorise(K, M, sigma)
     P = np.random.default_rng(0).standard_normal((n, b))
     P, MP = _orthonormal(P, M @ P)
     SP = solve(MP)

@@ -16,7 +16,7 @@ import scipy.sparse as sp
 
 from pkm_pin.elastic.projection import project_sparse
 from pkm_pin.errors import MechanismError
-from pkm_pin.linalg import zero_stiffness
+from pkm_pin.linalg import complement, zero_stiffness
 
 CONDENSATIONS = ("cammarata", "none")
 
@@ -95,7 +95,7 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     cond = np.unique(np.asarray(cond, dtype=int))
     if cond.size == 0:
         return K, M, Condensation(n, np.arange(n), cond, None, None, None)
-    keep = np.setdiff1d(np.arange(n), cond)
+    keep = complement(n, cond)
     if sp.issparse(K):
         raise TypeError("sparse matrices are condensed as they are projected: condense_sparse")
     tail = cond[0] == keep.size and cond[-1] == n - 1  # joint coordinates come last in z
@@ -164,7 +164,7 @@ def condense_sparse(T, K_raw, M_raw, cond: np.ndarray, names=None):
     if cond.size == 0:
         c = Condensation(n, np.arange(n), cond, None, None, None)
         return project_sparse(T, K_raw), project_sparse(T, M_raw), c
-    keep = np.setdiff1d(np.arange(n), cond)
+    keep = complement(n, cond)
     Tc = sp.csc_matrix(T)[:, cond]
     Kzc = (T.T @ (K_raw @ Tc)).toarray()  # K_z[:, cond]
     Ksm = Kzc[keep].T

@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from pkm_pin.elastic.loop_map import loop_map
 from pkm_pin.elastic.projection import sparse_T
 from pkm_pin.elastic.structure import Structure
-from pkm_pin.geometry import G
+from pkm_pin.elastic.tree_terms import RowPlan, TreeTerms, row_plan, rows_at, tree_terms
 
 _EYE = np.eye(6)
 _EYE.setflags(write=False)
@@ -135,38 +135,6 @@ def _columns(lay):
     return z_of_raw, col
 
 
-def _tree_expressions(st: Structure, z_of_raw):
-    """Each node's displacement as {first z column: (6, w) block}; clamped nodes are {}."""
-    lay = st.layout
-    by_slave = {c.slave_node: (i, c) for i, c in enumerate(lay.connections) if c.kind != "loop"}
-    expr = {}
-
-    def of(k):
-        if k in expr:
-            return expr[k]
-        if lay.clamped[k]:
-            e = {}
-        elif k not in by_slave:
-            e = {int(z_of_raw[6 * k]): _EYE}
-        else:
-            i, c = by_slave[k]
-            m = c.master_node
-            P = st.conn_P[i]
-            Ginv = G(st.nodes[k] - P)  # G(P - x_s)^-1 = G(x_s - P)
-            A = G(st.nodes[k] - st.nodes[m])  # G(x_s - x_m)
-            em = of(m)
-            e = {col: (A if blk is _EYE else A @ blk) for col, blk in em.items()}
-            if c.ndof:
-                sign = 1.0 if c.slave == "b" else -1.0
-                e[int(z_of_raw[c.dof0])] = sign * (Ginv @ st.conn_H[i])
-        expr[k] = e
-        return e
-
-    for k in range(lay.n_nodes):
-        of(k)
-    return expr
-
-
 #: pinocchio joints whose motion keeps the joint point fixed (no translational subspace)
 _ROTATIONAL = (
     "JointModelRX",
@@ -198,6 +166,9 @@ class SplitPlan:
             and zero rows are -1 (dropped).
         ts_pattern: (rows, cols) of the structural non-zeros of ``Ts`` (each slave node's
             blocks: the same at every pose), so the sparse ``T`` gathers them without a scan.
+        terms: every node's :class:`~pkm_pin.elastic.tree_terms.TreeTerms`.
+        ts_rows: where the slave nodes' terms go in ``Ts``; loop_rows: where the loop nodes'
+            terms go in the loop-closure rows (None without loops).
     """
 
     master_raw: np.ndarray
@@ -208,6 +179,9 @@ class SplitPlan:
     keep_rows: np.ndarray
     order: np.ndarray
     ts_pattern: tuple
+    terms: TreeTerms
+    ts_rows: RowPlan
+    loop_rows: RowPlan | None
 
 
 def _cannot_translate(model, c) -> bool:
@@ -216,8 +190,9 @@ def _cannot_translate(model, c) -> bool:
     )
 
 
-def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
+def _plan(st, z_of_raw, n_z) -> SplitPlan:
     lay = st.layout
+    terms = tree_terms(lay, z_of_raw)
     model = lay.robot.model
     master_raw = np.empty(n_z, dtype=int)
     ok = z_of_raw >= 0
@@ -230,7 +205,7 @@ def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
         ci, c = by_slave[k]
         m, P = c.master_node, st.conn_P[ci]
         tol = 1e-12 * (1.0 + np.abs(P).max())
-        zero[i] = not expr[k]  # no column at all: clamped master, no joint coordinate
+        zero[i] = not terms.of(k)  # no column at all: clamped master, no joint coordinate
         fold[i] = (
             c.ndof == 0
             and not lay.clamped[m]
@@ -249,28 +224,34 @@ def _plan(st, expr, z_of_raw, n_z) -> SplitPlan:
     order[slave_raw[keep_rows]] = nm + np.arange(keep_rows.size)
     for k, m in src.items():
         order[6 * k : 6 * k + 6] = order[6 * m : 6 * m + 6]
-    pr, pc = [], []
-    for i, k in enumerate(slaves):
-        for col, blk in expr[k].items():
-            w = blk.shape[1]
-            pr.append(np.repeat(6 * i + np.arange(6), w))
-            pc.append(np.tile(col + np.arange(w), 6))
-    pattern = tuple(np.concatenate(a) if a else np.zeros(0, int) for a in (pr, pc))
+    ts_rows = row_plan(terms, [(6 * i, k, k, -1, 1.0) for i, k in enumerate(slaves)], n_z)
+    flat = np.unique(ts_rows.dst)
+    pattern = (flat // n_z, flat % n_z)
+    loops = [(i, c) for i, c in enumerate(lay.connections) if c.kind == "loop"]
+    groups = [(6 * r, c.node_b, -1, i, 1.0) for r, (i, c) in enumerate(loops)]
+    groups += [(6 * r, c.node_a, -1, i, -1.0) for r, (i, c) in enumerate(loops)]
+    loop_rows = row_plan(terms, groups, n_z) if loops else None
     for a in (fold6, zero6, keep_rows, order, master_raw, slave_raw, *pattern):
         a.setflags(write=False)
-    return SplitPlan(master_raw, slaves, slave_raw, fold6, zero6, keep_rows, order, pattern)
+    return SplitPlan(
+        master_raw,
+        slaves,
+        slave_raw,
+        fold6,
+        zero6,
+        keep_rows,
+        order,
+        pattern,
+        terms,
+        ts_rows,
+        loop_rows,
+    )
 
 
-def _split(st, expr, z_of_raw, n_z):
+def _split(st, z_of_raw, n_z):
     """(plan, Ts) of the tree elimination: the per-layout plan and this pose's slave rows."""
-    lay = st.layout
-    plan = lay.plans.once("split", lambda: _plan(st, expr, z_of_raw, n_z))
-    Ts = np.zeros((plan.slave_raw.size, n_z))
-    for i, k in enumerate(plan.slaves):
-        rows = Ts[6 * i : 6 * i + 6]
-        for col, blk in expr[k].items():
-            rows[:, col : col + blk.shape[1]] += blk
-    return plan, Ts
+    plan = st.layout.plans.once("split", lambda: _plan(st, z_of_raw, n_z))
+    return plan, rows_at(st, plan.terms, plan.ts_rows, plan.slave_raw.size)
 
 
 def eliminate(st: Structure) -> Elimination:
@@ -284,12 +265,11 @@ def eliminate(st: Structure) -> Elimination:
     """
     lay = st.layout
     z_of_raw, n_z = _master_columns(st)
-    expr = _tree_expressions(st, z_of_raw)
-    plan, Ts = _split(st, expr, z_of_raw, n_z)
+    plan, Ts = _split(st, z_of_raw, n_z)
     master_raw, slave_raw = plan.master_raw, plan.slave_raw
     if not any(c.kind == "loop" for c in lay.connections):
         return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0, plan)
-    TL, TLs, keep, n_red = loop_map(st, expr, z_of_raw, n_z)
+    TL, TLs, keep, n_red = loop_map(st, plan, z_of_raw, n_z)
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)

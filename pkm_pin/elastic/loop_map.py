@@ -1,9 +1,10 @@
 """Elimination of the loop-closure rows: ``z0 = TL z`` (docs/architecture.md §4.3).
 
 Each loop joint gives six rows ``u_B(P) - u_A(P) - H theta = 0`` written in the tree
-coordinates ``z0`` (through each node's tree expression). Further slaves are chosen: the
-flexible node of each loop joint when that is enough, otherwise a rank-revealing QR with column
-pivoting, which also drops the redundant rows of over-constrained loops. Then
+coordinates ``z0`` (each side's tree terms at the loop point,
+:mod:`~pkm_pin.elastic.tree_terms`). Further slaves are chosen: the flexible node of each loop
+joint when that is enough, otherwise a rank-revealing QR with column pivoting, which also drops
+the redundant rows of over-constrained loops. Then
 ``z_s = -C_s^+ C_keep z_keep`` and ``TL`` is the identity on the kept coordinates plus those
 dense slave rows (0.1-1 % non-zero on the shipped PKMs), kept dense and as a sparse copy.
 """
@@ -14,7 +15,8 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from pkm_pin.geometry import G
+from pkm_pin.elastic.tree_terms import rows_at
+from pkm_pin.linalg import complement
 
 __all__ = ["RANK_RTOL", "loop_map"]
 
@@ -22,20 +24,21 @@ __all__ = ["RANK_RTOL", "loop_map"]
 RANK_RTOL = 1e-10
 
 
-def loop_map(st, expr, z_of_raw, n_z):
+def loop_map(st, plan, z_of_raw, n_z):
     """The loop map of a placed structure.
 
     Args:
-        st: the placed structure; expr: each node's tree expression {z column: (6, w) block};
+        st: the placed structure; plan: the elimination's per-layout
+            :class:`~pkm_pin.elastic.elimination.SplitPlan` (its tree terms and loop rows);
         z_of_raw: (n_raw,) tree column of each raw DOF; n_z: number of tree coordinates.
 
     Returns:
         (TL (n_z, n_keep) dense, TL as CSC, kept tree columns (n_keep,), number of redundant
         loop rows dropped).
     """
-    C, preferred = _loop_rows(st, expr, z_of_raw, n_z)
+    C, preferred = _loop_rows(st, plan, z_of_raw)
     slaves, rank = _choose_loop_slaves(C, preferred)
-    keep = np.setdiff1d(np.arange(n_z), slaves)
+    keep = complement(n_z, slaves)
     # z_s = -C_s^+ C_keep z_keep (consistent: redundant rows are combinations of the others)
     X = _slave_rows(C[:, slaves], C[:, keep])
     TL = np.zeros((n_z, keep.size))
@@ -52,22 +55,16 @@ def loop_map(st, expr, z_of_raw, n_z):
     return TL, TLs, keep, C.shape[0] - rank
 
 
-def _point_rows(st, expr, node, P, n_z, out, sign):
-    Gp = G(P - st.nodes[node])
-    for col, blk in expr[node].items():
-        out[:, col : col + blk.shape[1]] += sign * (Gp @ blk)
-
-
-def _loop_rows(st, expr, z_of_raw, n_z):
+def _loop_rows(st, plan, z_of_raw):
+    """The loop-closure rows ``u_B(P) - u_A(P) - H theta`` in ``z0`` (both sides' tree terms
+    at the loop point, minus the loop joint's own twists) and the preferred slave columns."""
+    C = rows_at(st, plan.terms, plan.loop_rows)
     loops = [(i, c) for i, c in enumerate(st.layout.connections) if c.kind == "loop"]
-    C = np.zeros((6 * len(loops), n_z))
     preferred = []
     for r, (i, c) in enumerate(loops):
-        blk = C[6 * r : 6 * r + 6]
-        _point_rows(st, expr, c.node_b, st.conn_P[i], n_z, blk, 1.0)
-        _point_rows(st, expr, c.node_a, st.conn_P[i], n_z, blk, -1.0)
         if c.ndof:
-            blk[:, z_of_raw[c.dof0] : z_of_raw[c.dof0] + c.ndof] -= st.conn_H[i]
+            col = z_of_raw[c.dof0]
+            C[6 * r : 6 * r + 6, col : col + c.ndof] -= st.conn_H[i]
         node = c.slave_node
         if z_of_raw[6 * node] >= 0:
             preferred.extend(range(z_of_raw[6 * node], z_of_raw[6 * node] + 6))

@@ -1,0 +1,49 @@
+"""The elimination's map ``x = T z`` (built from the unrolled tree terms of
+pkm_pin.elastic.tree_terms) against the joint equations themselves: every displacement it
+produces satisfies ``u_B(P) - u_A(P) - H theta = 0`` at every tree and loop joint, clamped
+nodes do not move, and each coordinate of ``z`` is one raw DOF of ``x``."""
+
+import numpy as np
+import pytest
+
+import pkm_pin as pp
+from pkm_pin.elastic.elimination import eliminate
+from pkm_pin.elastic.structure import place
+from pkm_pin.geometry import G
+from pkm_pin.spec.resolve import resolve_spec
+
+SERIAL = ["ur5", "panda", "talos"]
+CLOSED = ["five_bar", "delta", "schoenflies_3t1r"]
+
+
+def poses(robot, rng):
+    if robot.loops:
+        return list(robot.poses.values())
+    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    return [rng.uniform(np.maximum(lo, -3), np.minimum(hi, 3)) for _ in range(2)]
+
+
+@pytest.mark.parametrize("name", SERIAL + CLOSED)
+def test_T_satisfies_every_joint_equation(name):
+    rng = np.random.default_rng(7)
+    robot = pp.load_robot(name, geometry=name in SERIAL)
+    lay = pp.build_layout(robot, resolve_spec(robot) if robot.loops else pp.default_spec(robot))
+    for q in poses(robot, rng):
+        st = place(lay, q, lay.plans.data(robot.model))
+        el = eliminate(st)
+        z = rng.standard_normal((el.n, 3))
+        for x in (el.apply(z), el.T @ z):
+            scale = np.abs(x).max()
+            u = x[: 6 * lay.n_nodes].reshape(lay.n_nodes, 6, -1)
+            assert np.abs(u[lay.clamped]).max(initial=0.0) == 0.0
+            worst = 0.0
+            for i, c in enumerate(lay.connections):
+                P = st.conn_P[i]
+                ub = G(P - st.nodes[c.node_b]) @ u[c.node_b]
+                ua = G(P - st.nodes[c.node_a]) @ u[c.node_a]
+                r = ub - ua - st.conn_H[i] @ x[c.theta]
+                worst = max(worst, float(np.abs(r).max()))
+            assert worst <= 1e-12 * scale, (name, worst / scale)
+        # every z coordinate is a raw DOF that stayed independent: x there equals z
+        ok = el.z_of_raw >= 0
+        np.testing.assert_array_equal(el.apply(z)[ok], z[el.z_of_raw[ok]])
