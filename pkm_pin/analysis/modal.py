@@ -97,9 +97,10 @@ class Modes:
         return self.frequencies_hz.size
 
     def frame_shape(self, frame: str) -> np.ndarray:
-        """(k, 6) displacement ``[u; r]`` of a frame's origin in each mode."""
-        m = self.model
-        return (m.frame_map(frame) @ m.expand(self.shapes)).T
+        """(k, 6) displacement ``[u; r]`` of a frame's origin in each mode (its node's nodal
+        shape carried by the rigid offset, ``G(P - x_node)``)."""
+        node, Gf = self.model.frame_offset(frame)
+        return self.nodal[:, node] @ Gf.T
 
     def mechanism_shapes(self) -> np.ndarray:
         """(n_zero, n_nodes, 6) nodal shapes of the zero modes."""

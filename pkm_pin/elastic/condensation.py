@@ -92,9 +92,10 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
         MechanismError: ``K_ss`` is singular (a condensed coordinate has no stiffness).
     """
     n = K.shape[0]
-    cond = np.unique(np.asarray(cond, dtype=int))
+    cond = np.asarray(cond, dtype=int)
     if cond.size == 0:
         return K, M, Condensation(n, np.arange(n), cond, None, None, None)
+    cond = np.unique(cond)
     keep = complement(n, cond)
     if sp.issparse(K):
         raise TypeError("sparse matrices are condensed as they are projected: condense_sparse")

@@ -41,8 +41,8 @@ class Elimination:
         z_of_raw: (n_raw,) column of ``z`` of each raw DOF that stayed independent, else -1.
         master_raw: (n_z0,) raw DOF of each tree coordinate.
         slave_raw: (n_s,) raw DOFs of the slave nodes; Ts: (n_s, n_z0) their rows.
-        TL: (n_z0, n_z) loop-closure map, or None without loops.
-        TL_sparse: the same map as a sparse matrix (the sparse path's ``T``).
+        TL_sparse: (n_z0, n_z) loop-closure map (CSR), or None without loops; :attr:`TL` is
+            the same map dense.
         n_redundant: number of redundant loop-closure rows dropped (over-constrained loops).
         plan: the per-layout :class:`SplitPlan` (which slave rows fold into their master,
             which are held by the ground, and the renumbering :attr:`SplitPlan.order`).
@@ -53,14 +53,18 @@ class Elimination:
     master_raw: np.ndarray
     slave_raw: np.ndarray
     Ts: np.ndarray
-    TL: np.ndarray | None
+    TL_sparse: sp.csr_matrix | None
     n_redundant: int
     plan: SplitPlan | None = None
-    TL_sparse: sp.csc_matrix | None = None
 
     @property
     def n(self) -> int:
-        return self.master_raw.size if self.TL is None else self.TL.shape[1]
+        return self.master_raw.size if self.TL_sparse is None else self.TL_sparse.shape[1]
+
+    @cached_property
+    def TL(self) -> np.ndarray | None:
+        """The loop map as a dense array (built on first use), or None without loops."""
+        return None if self.TL_sparse is None else self.TL_sparse.toarray()
 
     def apply(self, z):
         """Raw DOFs ``x = T z`` of (n,) or (n, k) coordinates."""
@@ -269,8 +273,8 @@ def eliminate(st: Structure) -> Elimination:
     master_raw, slave_raw = plan.master_raw, plan.slave_raw
     if not any(c.kind == "loop" for c in lay.connections):
         return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0, plan)
-    TL, TLs, keep, n_red = loop_map(st, plan, z_of_raw, n_z)
+    TLs, keep, n_red = loop_map(st, plan, z_of_raw, n_z)
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
-    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TL, n_red, plan, TLs)
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TLs, n_red, plan)

@@ -33,26 +33,32 @@ def loop_map(st, plan, z_of_raw, n_z):
         z_of_raw: (n_raw,) tree column of each raw DOF; n_z: number of tree coordinates.
 
     Returns:
-        (TL (n_z, n_keep) dense, TL as CSC, kept tree columns (n_keep,), number of redundant
-        loop rows dropped).
+        (TL (n_z, n_keep) as CSR, kept tree columns (n_keep,), number of redundant loop rows
+        dropped).
     """
     C, preferred = _loop_rows(st, plan, z_of_raw)
     slaves, rank = _choose_loop_slaves(C, preferred)
     keep = complement(n_z, slaves)
     # z_s = -C_s^+ C_keep z_keep (consistent: redundant rows are combinations of the others)
     X = _slave_rows(C[:, slaves], C[:, keep])
-    TL = np.zeros((n_z, keep.size))
-    TL[keep, np.arange(keep.size)] = 1.0
-    TL[slaves] = X
-    xr, xc = np.nonzero(X)  # the sparse copy from its parts: no scan of the dense TL
-    TLs = sp.csc_matrix(
-        (
-            np.concatenate([np.ones(keep.size), X[xr, xc]]),
-            (np.concatenate([keep, slaves[xr]]), np.concatenate([np.arange(keep.size), xc])),
-        ),
-        shape=TL.shape,
-    )
-    return TL, TLs, keep, C.shape[0] - rank
+    return _sparse_map(X, keep, slaves, n_z), keep, C.shape[0] - rank
+
+
+def _sparse_map(X, keep, slaves, n_z) -> sp.csr_matrix:
+    """``TL`` (n_z, n_keep) as CSR from its parts (identity rows of the kept coordinates, the
+    non-zeros of the slave rows ``X``), row by row: no COO detour, no scan of a dense TL."""
+    nz = X != 0
+    counts = np.zeros(n_z, dtype=np.int64)
+    counts[keep] = 1
+    counts[slaves] = nz.sum(axis=1)
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    indices, data = np.empty(indptr[-1], np.int32), np.empty(indptr[-1])
+    indices[indptr[keep]], data[indptr[keep]] = np.arange(keep.size), 1.0
+    r, c = np.nonzero(nz)  # row-major: slave row by slave row, columns ascending
+    first = np.concatenate([[0], np.cumsum(counts[slaves])])[:-1]
+    at = indptr[slaves][r] + np.arange(r.size) - first[r]
+    indices[at], data[at] = c, X[r, c]
+    return sp.csr_matrix((data, indices, indptr), shape=(n_z, keep.size))
 
 
 def _loop_rows(st, plan, z_of_raw):

@@ -82,29 +82,36 @@ class ElasticModel:
         """(n_nodes, 6) ``[ux uy uz rx ry rz]`` of every node (m, rad) from raw DOFs."""
         return np.asarray(x_raw)[: 6 * self.layout.n_nodes].reshape(-1, 6)
 
+    def frame_offset(self, frame: str) -> tuple[int, np.ndarray]:
+        """(node, ``G(P - x_node)``) of a frame: the node it rides on and the rigid offset map
+        that carries that node's ``[u; r]`` to the frame's origin ``P``.
+
+        Args:
+            frame: any pinocchio frame name of the robot (an unknown one lists the names).
+        """
+        lay, st = self.layout, self.structure
+        lay.robot.frame_id(frame)  # clear error for unknown names
+        node, _ = lay.frames[frame]
+        return node, G(st.frame_point(frame) - st.nodes[node])
+
     def frame_map(self, frame: str) -> sp.csr_matrix:
         """(6, n_raw) map from raw DOFs to the displacement ``[u; r]`` of a frame's origin.
 
         Args:
             frame: any pinocchio frame name of the robot.
         """
-        lay, st = self.layout, self.structure
-        lay.robot.frame_id(frame)  # clear error for unknown names
-        node, _ = lay.frames[frame]
-        Gf = G(st.frame_point(frame) - st.nodes[node])
+        node, Gf = self.frame_offset(frame)
         cols = 6 * node + np.arange(6)
         return sp.csr_matrix(
-            (Gf.ravel(), (np.repeat(np.arange(6), 6), np.tile(cols, 6))), shape=(6, lay.n_raw)
+            (Gf.ravel(), (np.repeat(np.arange(6), 6), np.tile(cols, 6))),
+            shape=(6, self.layout.n_raw),
         )
 
     def frame_displacement(self, frame: str, x_raw) -> np.ndarray:
         """Displacement ``[u; r]`` (6,) of a frame's origin from raw DOFs (n_raw,): the
         frame's node carried by ``G(P - x_node)`` (same as ``frame_map(frame) @ x_raw``)."""
-        node, _ = self.layout.frames[frame]
-        st = self.structure
-        return (
-            G(st.frame_point(frame) - st.nodes[node]) @ np.asarray(x_raw)[6 * node : 6 * node + 6]
-        )
+        node, Gf = self.frame_offset(frame)
+        return Gf @ np.asarray(x_raw)[6 * node : 6 * node + 6]
 
     def moving_joints(self, shapes, rtol: float = 0.1) -> list[str]:
         """Names of the joints whose coordinates move in the given shapes (n, k) of ``y``: the

@@ -25,7 +25,7 @@ def sparse_T(el) -> sp.csr_matrix:
     cols = np.concatenate([np.arange(n0), c])
     vals = np.concatenate([np.ones(n0), el.Ts[r, c]])
     T0 = sp.csr_matrix((vals, (rows, cols)), shape=(el.n_raw, n0))
-    if el.TL is None:
+    if el.TL_sparse is None:
         return T0
     return (T0 @ el.TL_sparse).tocsr()
 
