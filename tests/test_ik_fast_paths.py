@@ -13,7 +13,7 @@ from test_kinematics import FD_ATOL, LOOPS, ROWS, bench, fd_jacobian, five_bar_i
 
 from pkm_pin import kinematics as kin
 from pkm_pin.errors import OptionError
-from pkm_pin.kinematics import residuals, solver
+from pkm_pin.kinematics import damped_step, residuals, solver
 from pkm_pin.kinematics.closure import SERIES_SINE, ClosurePlan
 from pkm_pin.robot.loading import load_robot
 
@@ -147,7 +147,7 @@ def test_cholesky_step_equals_the_svd_step(cond):
     # s_2 / s_1 = 0.53 as on the 3T1R (a gap: the power steps of s_max^2 converge)
     J = U @ np.diag(np.r_[4.0, np.geomspace(2.1, 4.0 / cond, 24)]) @ V.T
     r = rng.normal(size=39)
-    step = solver._DampedStep(J, r)
+    step = damped_step.DampedStep(J, r)
     assert step.svd is None  # the Cholesky path
     assert step.smax2 == pytest.approx(16.0, rel=1e-14)
     for mu in (1e-4, 1e-8, 1e-14):
@@ -155,7 +155,7 @@ def test_cholesky_step_equals_the_svd_step(cond):
         np.testing.assert_allclose(step(mu), ref, rtol=0, atol=1e-7 * np.abs(ref).max())
     # the next iterate of the same solve: s_max^2 by power steps from the previous vector
     J2 = J + 1e-3 * rng.normal(size=J.shape)
-    warm = solver._DampedStep(J2, r, step.v)
+    warm = damped_step.DampedStep(J2, r, step.v)
     s2 = np.linalg.svd(J2, compute_uv=False)[0] ** 2
     assert warm.smax2 == pytest.approx(s2, rel=1e-9)
 
@@ -166,7 +166,7 @@ def test_rank_deficient_jacobian_takes_the_minimum_norm_svd_step():
     rng = np.random.default_rng(4)
     J = rng.normal(size=(20, 6)) @ rng.normal(size=(6, 9))  # rank 6 of 9 columns
     r = rng.normal(size=20)
-    step = solver._DampedStep(J, r)
+    step = damped_step.DampedStep(J, r)
     assert step.svd is not None
     null = np.linalg.svd(J)[2][6:]
     dq = step(1e-14)
@@ -194,3 +194,78 @@ def test_initial_damping_is_checked(mu0):
     rob = load_robot(LOOPS / "five_bar.urdf", geometry=False)
     with pytest.raises(OptionError, match="mu0"):
         kin.solve_ik(rob, np.array([0.0, 0.35]), mu0=mu0)
+
+
+# ------------------------------------------- double roots: the lengthened step (reach boundary)
+# The five-bar's reach boundary on its axis of symmetry: both arms stretched at the target
+# (0, Y_FOLD), |target - pivot| = L1 + L2; Newton converges linearly there (a double root).
+L1, L2 = 0.2, 0.3
+Y_FOLD = float(np.sqrt((L1 + L2) ** 2 - 0.1**2))
+
+
+def _from_neighbour(rob, target, start=0.05):
+    """solve_ik at target from the converged neighbour ``start`` m below it (a map's row)."""
+    q = kin.solve_ik(rob, np.array([0.0, Y_FOLD - start])).q
+    return kin.solve_ik(rob, target, q0=q, mu0=solver.MU_NEIGHBOUR)
+
+
+@pytest.mark.parametrize("start", [0.05, 0.01])
+@pytest.mark.parametrize("inside", [1e-9, 1e-8, 1e-7, 1e-6, 1e-5])
+def test_lengthened_step_keeps_the_working_mode_near_the_fold(start, inside):
+    """Just inside the reach the two working modes are 2 elbow angles apart (2.6e-4 rad at
+    1e-9 m): the closed-form elbows-out solution, not its mirror (a step of twice Newton's,
+    the geometric series' sum, lands on the mirror: measured 3e-4 .. 8e-3 rad off)."""
+    rob = load_robot(LOOPS / "five_bar.urdf", geometry=False)
+    target = np.array([0.0, Y_FOLD - inside])
+    res = _from_neighbour(rob, target, start)
+    # simple roots here; measured <= 6e-11 (conditioning ~ 1 / elbow angle)
+    np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-9, rtol=0)
+
+
+def test_lengthened_step_converges_faster_on_a_double_root(monkeypatch):
+    """On the fold itself (a double root, q known to ~ sqrt(tol)): the closed form to the same
+    accuracy as plain Newton, in fewer iterations (measured 12 against 19)."""
+    rob = load_robot(LOOPS / "five_bar.urdf", geometry=False)
+    target = np.array([0.0, Y_FOLD])
+    fast = _from_neighbour(rob, target)
+    monkeypatch.setattr(solver, "LINEAR_RATIOS", (1.0, 0.0))  # never lengthened
+    plain = _from_neighbour(rob, target)
+    for res in (fast, plain):
+        assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
+        # |r| ~ dq^2 at a double root: tol 1e-12 gives q to ~ 1e-6 (measured 2e-6 both)
+        np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-5, rtol=0)
+    assert fast.iterations <= plain.iterations - 5
+
+
+def test_no_polishing_step_at_round_off(monkeypatch):
+    """A start already closed to round-off returns at once (no polishing step, no Jacobian);
+    one just within tol still takes its polishing step and ends at round-off."""
+    rob = load_robot(LOOPS / "five_bar.urdf", geometry=False)
+    target = np.array([0.03, 0.35 - 0.3 * 0.03])
+    exact = five_bar_ik(target)
+    calls = []
+    jacobian = solver._Problem.jacobian
+    monkeypatch.setattr(solver._Problem, "jacobian", lambda self: calls.append(1) or jacobian(self))
+    res = kin.solve_ik(rob, target, q0=exact)
+    assert max(res.closure_residual, res.task_residual) <= solver.ROUND_OFF
+    assert res.iterations == 0 and not calls
+    near = kin.solve_ik(rob, target, q0=exact + 1e-13)  # residual ~ 1e-13: within tol
+    assert near.iterations == 1 and len(calls) == 1
+    assert max(near.closure_residual, near.task_residual) <= 1e-15
+
+
+@pytest.mark.parametrize("cond", [1e3, 1e7])
+def test_chord_step_equals_the_svd_step_of_its_residual(cond):
+    """The polishing step on the last Jacobian (Cholesky path at cond 1e3, SVD path at 1e7):
+    the SVD formula for the new residual."""
+    rng = np.random.default_rng(5)
+    U = np.linalg.qr(rng.normal(size=(39, 25)))[0]
+    V = np.linalg.qr(rng.normal(size=(25, 25)))[0]
+    J = U @ np.diag(np.r_[4.0, np.geomspace(2.1, 4.0 / cond, 24)]) @ V.T
+    step = damped_step.DampedStep(J, rng.normal(size=39))
+    assert (step.svd is None) == (cond < 1e5)
+    r2 = rng.normal(size=39)
+    chord = step.with_residual(r2)
+    for mu in (1e-4, 1e-10):
+        ref = _svd_step(J, r2, mu)
+        np.testing.assert_allclose(chord(mu), ref, rtol=0, atol=1e-7 * np.abs(ref).max())

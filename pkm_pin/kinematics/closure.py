@@ -329,27 +329,33 @@ def _swing_residual(B, b, r):
     c = D[:, 0]
     s = np.hypot(D[:, 1], D[:, 2])
     wb = D[:, _WB_IDX] * _WB_SIGN  # (k, 2): w_i . b
-    big = s > SERIES_SINE
     flip = None
-    if big.all():
+    if s.min() > SERIES_SINE:  # every joint tilted
         g = np.arctan2(s, c) / s
         dg = (c * g - 1.0) / (s * s)
-    else:
+    elif s.max() <= SERIES_SINE:  # none (the closed loops of a map): the series only
         # series at phi = 0: g = 1 + s^2/6 + ..., g' = -1/3 - 2 s^2/15 + ...
-        pos = s > 0
-        if pos.all():
-            g = np.arctan2(s, c) / s
-        else:
-            g = np.where(pos, np.arctan2(s, c) / np.where(pos, s, 1.0), 1.0)
+        g = np.arctan2(s, c) / s if s.min() > 0 else _g_series(s, c, s > 0)
         dg = -1.0 / 3.0 - 2.0 * s**2 / 15.0
-        if big.any():
-            dg = np.where(big, (c * g - 1.0) / np.where(big, s, 1.0) ** 2, dg)
+        if not c.min() > 0:
+            flip = ~(c > 0)  # axis flipped (phi ~ pi): t undefined, push back along the tilt
+    else:
+        big = s > SERIES_SINE  # some tilted: the series where not
+        pos = s > 0
+        g = np.arctan2(s, c) / s if pos.all() else _g_series(s, c, pos)
+        dg = -1.0 / 3.0 - 2.0 * s**2 / 15.0
+        dg = np.where(big, (c * g - 1.0) / np.where(big, s, 1.0) ** 2, dg)
         if not (big | (c > 0)).all():
             flip = ~big & ~(c > 0)  # axis flipped (phi ~ pi): t undefined, push back along the tilt
     np.multiply(g[:, None], wb, out=r)
     if flip is not None:
         r[flip] = (np.pi, 0.0)
     return B, D, wb, g, dg, flip
+
+
+def _g_series(s, c, pos):
+    """g = phi / sin(phi) where s > 0, its limit 1 where s = 0."""
+    return np.where(pos, np.arctan2(s, c) / np.where(pos, s, 1.0), 1.0)
 
 
 def _swing_jacobian(aux, dw, J) -> None:

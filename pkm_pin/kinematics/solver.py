@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import KinematicsError, OptionError, UnknownNameError
+from pkm_pin.kinematics.damped_step import DampedStep
 from pkm_pin.kinematics.residuals import (
     LWA,
     closure_size,
@@ -62,124 +63,79 @@ MU_START = 1e-4
 #: initial damping from the converged neighbour of a continuation (workspace rows). On the
 #: 3T1R map at step 0.05 1e-7 already sends some cells to another branch; 1e-5 keeps a margin
 MU_NEIGHBOUR = 1e-5
-#: the damped step is solved by Cholesky of ``J^T J + lam I`` while the reciprocal condition
-#: number (LAPACK 1-norm estimate) of ``J^T J`` exceeds this, else by the truncated SVD
-CHOLESKY_RCOND = 1e-10
-#: singular values below this times s_max are dropped from the step (SVD path)
-SVD_CUTOFF = 1e-12
-#: power steps from the previous iterate's top eigenvector of J^T J that give s_max^2
-POWER_STEPS = 2
-
-
-class _DampedStep:
-    """The LM step ``dq = -(J^T J + lam I)^+ J^T r``, ``lam = mu s_max^2``, for one (J, r) and
-    any number of ``mu`` (the trial steps of one iterate share it).
-
-    Cholesky (LAPACK ``potrf``/``potrs``) while ``J^T J`` is well conditioned
-    (:data:`CHOLESKY_RCOND`): then every singular value is far above the SVD's cut-off and
-    both give the same step to round-off (relative error <= eps cond(J)^2); ``s_max^2`` is
-    then the top eigenvalue of ``J^T J`` (LAPACK ``syevr``, or, given the top eigenvector
-    ``v`` of the previous iterate of the same solve, :data:`POWER_STEPS` power steps from it:
-    a Rayleigh quotient, below s_max^2 by ~ (s_2 / s_1)^(4 POWER_STEPS) |dv|^2). Near a
-    singular pose, the SVD ``J = U S V^T``: ``dq = -V diag(s / (s^2 + lam)) U^T r``, singular
-    values below :data:`SVD_CUTOFF` s_max dropped (minimum norm).
-    """
-
-    __slots__ = ("J", "r", "A", "g", "smax2", "svd", "v")
-
-    def __init__(self, J: np.ndarray, r: np.ndarray, v: np.ndarray | None = None):
-        self.J, self.r, self.svd, self.v = J, r, None, None
-        self.A = A = J.T @ J
-        lapack = _lapack()
-        n = A.shape[0]
-        chol, info = lapack.dpotrf(A) if n else (A, 1)
-        if info == 0 and lapack.dpocon(chol, lapack.dlange("1", A))[0] > CHOLESKY_RCOND:
-            self.g = J.T @ r
-            if v is None:
-                w, z = lapack.dsyevr(A, range="I", il=n, iu=n)[:2]
-                self.smax2, self.v = float(w[0]), z[:, 0]
-            else:
-                for _ in range(POWER_STEPS):
-                    w = A @ v
-                    v = w / np.sqrt(w @ w)
-                self.smax2, self.v = float(v @ (A @ v)), v
-        else:
-            self._use_svd()
-
-    def _use_svd(self) -> None:
-        U, s, Vt = np.linalg.svd(self.J, full_matrices=False)
-        self.svd = (s, Vt, U.T @ self.r)
-        self.smax2 = float(s[0] ** 2) if s.size else 1.0
-        self.v = Vt[0] if s.size else None
-
-    def __call__(self, mu: float) -> np.ndarray:
-        lam = mu * self.smax2
-        if self.svd is None:
-            lapack = _lapack()
-            A = self.A.copy()
-            A.flat[:: A.shape[0] + 1] += lam
-            chol, info = lapack.dpotrf(A, overwrite_a=1)
-            if info == 0:
-                return -lapack.dpotrs(chol, self.g)[0]
-            self._use_svd()  # not positive definite in floating point: the SVD decides
-        s, Vt, Ur = self.svd
-        keep = s > SVD_CUTOFF * (s[0] if s.size else 1.0)
-        return -Vt.T @ (np.where(keep, s / (s**2 + lam), 0.0) * Ur)
-
-
-def _lapack():
-    """scipy's LAPACK wrappers (imported on first use: not at package import)."""
-    global _LAPACK
-    if _LAPACK is None:
-        from scipy.linalg import lapack
-
-        _LAPACK = lapack
-    return _LAPACK
-
-
-_LAPACK = None
+#: a kept step that lowers |r|^2 below this fraction of it is in Newton's quadratic regime:
+#: ``mu`` is divided by 100 after it (by 10 after any other kept step)
+QUADRATIC_DECREASE = 0.05
+#: the smallest damping ``mu``
+MU_MIN = 1e-14
+#: a residual within ``tol`` and at most this (max abs, m or rad) is at round-off already: no
+#: polishing step (it could not lower it)
+ROUND_OFF = 1e-15
+#: Newton on a double root (a target on the reach boundary, a singular pose) halves the error
+#: per step: |r|^2 falls by ~1/16 per kept step. After two kept plain steps in a row with
+#: |r|^2 ratios in this range (a lengthened step between them does not count) the next trial
+#: step is lengthened by :data:`LINEAR_FACTOR`, kept if it lowers |r|^2 by more than the last
+#: plain step did, else the plain step is tried
+LINEAR_RATIOS = (0.04, 0.1)
+#: the lengthened step: on a double root the error u becomes ~ (1 - LINEAR_FACTOR / 2) u. Below
+#: 2 (the series' sum) so that near a fold (two roots 2h apart) it stays on the side of its
+#: root, u -> (1 - f/2) u + (f/2) h^2 / u > 0: 2 was measured to cross to the other working
+#: mode on the five-bar 1e-9 m inside its reach
+LINEAR_FACTOR = 1.8
 
 
 def _lm(robot, q0, problem, cols, tol, max_iter, what, polish=True, mu0=MU_START) -> IKResult:
     """Levenberg-Marquardt on the stacked residual with pin.integrate steps.
 
-    Step: dq = -(J^T J + lam I)^+ J^T r over the free columns (:class:`_DampedStep`: minimum
+    Step: dq = -(J^T J + lam I)^+ J^T r over the free columns (:class:`DampedStep`: minimum
     norm, singular values below 1e-12 s_max dropped), lam = mu s_max^2, mu from ``mu0``,
-    / 10 after a step that lowers |r|^2 and x 10 after one that does not; |dq| <= 0.5 per
-    coordinate. A trial step evaluates the residual only; its Jacobian when it is kept. Fails
-    when mu > 1e8, when 10 iterations lowered |r|^2 by less than 1e-4 of it (a local minimum
-    of |r| > 0: out of reach), or at max_iter. ``cols`` None: all columns. Once within
-    ``tol``, one more step is taken (kept if it lowers |r|) unless ``polish`` is False.
+    / 10 after a step that lowers |r|^2 (/ 100 when by more than :data:`QUADRATIC_DECREASE`)
+    and x 10 after one that does not; |dq| <= 0.5 per coordinate. On Newton's linear
+    convergence to a double root (:data:`LINEAR_RATIOS`) the trial step is lengthened first. A
+    trial step evaluates the residual only; the Jacobian is evaluated when a step is needed
+    from a new iterate. Fails when mu > 1e8, when 10 iterations lowered |r|^2 by less than
+    1e-4 of it (a local minimum of |r| > 0: out of reach), or at max_iter. ``cols`` None: all
+    columns. Once within ``tol``, one more step is taken (kept if it lowers |r|; on the last
+    iterate's Jacobian, a chord step, when there is one) unless ``polish`` is False or the
+    residual is at :data:`ROUND_OFF`. ``what`` names the solve in
+    messages (None: :func:`solve_ik` with its target).
     """
     model = robot.model
     q = np.array(q0, dtype=float).ravel()
     if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
         raise OptionError(
-            f"{what}: the initial configuration must be {model.nq} finite numbers, got {q.size}"
+            f"{_name(what, problem)}: the initial configuration must be {model.nq} finite "
+            f"numbers, got {q.size}"
         )
     q = pin.normalize(model, q)
     nc = problem.n_closure
     r = problem.residual(q)
-    J = problem.jacobian()
-    mu, it, step_of, polished, costs, v = mu0, 0, None, False, [], None
+    mu, it, step_of, polished, costs, v, last = mu0, 0, None, False, [], None, None
+    ratios = []  # |r|^2 ratios of the kept plain steps (a lengthened one keeps the last)
+    lo, hi = LINEAR_RATIOS
     while True:
         ec, et = _maxabs(r[:nc]), _maxabs(r[nc:])
         cost = float(r @ r)
         costs.append(cost)
         stalled = len(costs) > 10 and costs[-11] - cost < 1e-4 * costs[-11]
         if ec <= tol and et <= tol:
-            if polished or not polish or cost == 0.0 or it >= max_iter:
+            done = polished or not polish or cost == 0.0 or it >= max_iter
+            if done or max(ec, et) <= ROUND_OFF:
                 q.setflags(write=False)
                 return IKResult(q, ec, et, it)
             polished = True  # one more step, kept if it lowers |r|: ends near round-off
         elif it >= max_iter or mu > 1e8 or stalled:
             raise KinematicsError(
-                f"{what}: no convergence after {it} iterations (out of reach or singular): "
-                f"closure residual {ec:.3e}, task residual {et:.3e} (max abs, m or rad)"
+                f"{_name(what, problem)}: no convergence after {it} iterations (out of "
+                f"reach or singular): closure residual {ec:.3e}, task residual {et:.3e} "
+                "(max abs, m or rad)"
             )
         it += 1
-        if step_of is None:
-            step_of = _DampedStep(J if cols is None else J[:, cols], r, v)
+        if step_of is None and polished and last is not None:
+            step_of = last.with_residual(r)  # the polishing step on the last Jacobian
+        elif step_of is None:
+            J = problem.jacobian()
+            step_of = DampedStep(J if cols is None else J[:, cols], r, v)
             v = step_of.v  # deterministic within the solve: the next iterate starts from it
         step = step_of(mu)
         if cols is None:
@@ -190,15 +146,36 @@ def _lm(robot, q0, problem, cols, tol, max_iter, what, polish=True, mu0=MU_START
         big = _maxabs(dq)
         if big > 0.5:  # at most 0.5 rad (or m) per joint and step: stay in the working mode
             dq *= 0.5 / big
-        qn = pin.integrate(model, q, dq)
-        rn = problem.residual(qn)
-        cost_new = float(rn @ rn)
+        rn = None
+        linear = len(ratios) > 1 and lo < ratios[-1] < hi and lo < ratios[-2] < hi
+        if linear and it < max_iter and LINEAR_FACTOR * big <= 0.5:
+            qn = pin.integrate(model, q, LINEAR_FACTOR * dq)
+            rn = problem.residual(qn)
+            cost_new = float(rn @ rn)
+            if cost_new < ratios[-1] * cost:
+                del ratios[:-1]  # one plain step more in the range lengthens again
+            else:
+                rn, it = None, it + 1  # the plain step is one more trial
+        if rn is None:
+            qn = pin.integrate(model, q, dq)
+            rn = problem.residual(qn)
+            cost_new = float(rn @ rn)
+            if cost_new < cost:
+                ratios.append(cost_new / cost)
         if cost_new < cost:
-            q, r, step_of = qn, rn, None
-            J = problem.jacobian()
-            mu = max(mu / 10.0, 1e-14)
+            q, r, last, step_of = qn, rn, step_of, None
+            mu = max(mu / (100.0 if cost_new < QUADRATIC_DECREASE * cost else 10.0), MU_MIN)
         else:
             mu *= 10.0
+
+
+def _name(what: str | None, problem) -> str:
+    """The solve's name in messages; None: solve_ik's, with its target (built on failure only)."""
+    if what is not None:
+        return what
+    if problem.target is None:
+        return "solve_ik (loops only)"
+    return f"solve_ik(target={np.round(problem.target, 9).tolist()})"
 
 
 class _Problem:
@@ -245,7 +222,7 @@ class _Problem:
         if self.target is None:
             return Jc
         J6 = pin.getFrameJacobian(model, data, self.fid, LWA)
-        return np.vstack([Jc, self.task.jacobian(self.rpy, J6)])
+        return np.concatenate((Jc, self.task.jacobian(self.rpy, J6)))
 
 
 def solve_ik(
@@ -284,10 +261,7 @@ def solve_ik(
     q0 = robot.q0 if q0 is None else q0
     mu0 = check_positive("mu0", mu0)
     problem = _Problem(robot, target, task)
-    what = "solve_ik (loops only)"
-    if target is not None:
-        what = f"solve_ik(target={np.round(task_of(robot, task).values(target), 9).tolist()})"
-    return _lm(robot, q0, problem, None, tol, max_iter, what, polish, mu0)
+    return _lm(robot, q0, problem, None, tol, max_iter, None, polish, mu0)
 
 
 def actuated_indices(robot) -> tuple[np.ndarray, np.ndarray]:

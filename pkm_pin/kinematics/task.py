@@ -88,7 +88,10 @@ class Task:
         if not angles:
             return J6[k]
         E_inv = pin.rpy.computeRpyJacobianInverse(rpy, pin.ReferenceFrame.WORLD)
-        return np.vstack([J6[:3], E_inv @ J6[3:]])[k]
+        out = np.empty(J6.shape)
+        out[:3] = J6[:3]
+        np.matmul(E_inv, J6[3:], out=out[3:])
+        return out[k]
 
     def rows(self, M: pin.SE3, J6: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Task residual ``x(M) - t`` (angles wrapped to (-pi, pi]) and its Jacobian.
