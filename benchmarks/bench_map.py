@@ -58,6 +58,8 @@ if __name__ == "__main__":  # not in spawned workers, which import this file aga
     np.savez(sys.argv[3], seconds=dt, cpu=dc, frequencies=fm.frequencies,
              reachable=fm.reachable, singular=fm.singular, computed=fm.computed)
 """
+#: the core a serial run is pinned to (``--cpu``)
+SERIAL_CPU = 0
 EXECUTOR_NAMES = {"process": "processes", "processes": "processes", "dask": "dask"}
 
 
@@ -73,7 +75,7 @@ def run(tree: Path, step: float, out: Path, executor="serial", workers=None) -> 
     cmd = [sys.executable, str(script), str(tree), str(step), str(out)]
     cmd += [executor, str(workers)] if workers else []
     if hasattr(os, "sched_setaffinity"):
-        cmd = ["taskset", "-c", f"0-{workers - 1}" if workers else "0", *cmd]
+        cmd = ["taskset", "-c", f"0-{workers - 1}" if workers else str(SERIAL_CPU), *cmd]
     subprocess.run(cmd, check=True, env=env, capture_output=True)
     with np.load(out) as d:
         return {k: d[k] for k in d.files}
@@ -140,7 +142,10 @@ def main(argv=None) -> None:
         default=["processes"],
         help="with --workers: process (pool) and/or dask (local cluster)",
     )
+    ap.add_argument("--cpu", type=int, default=0, help="core of the serial runs (default 0)")
     args = ap.parse_args(argv)
+    global SERIAL_CPU
+    SERIAL_CPU = args.cpu
     if args.workers:
         report = parallel(args)
         if args.json:

@@ -8,7 +8,9 @@
   (``sigma`` the eigensolver's shift);
 * :func:`m_normalise`: mass-normalised shapes, ``phi^T M phi = 1``;
 * :func:`dense`: a stiffness or mass as an array (large models keep them sparse);
-* :func:`complement`: the indices of ``0..n-1`` not in a set (``setdiff1d`` without its sort).
+* :func:`complement`: the indices of ``0..n-1`` not in a set (``setdiff1d`` without its sort);
+* :func:`shape_signs`: the deterministic sign of mode shapes (largest component positive, ties
+  broken by position).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ __all__ = [
     "ZERO_STIFFNESS_RTOL",
     "complement",
     "dense",
+    "shape_signs",
     "m_normalise",
     "stiffness_null_space",
     "zero_modes",
@@ -28,6 +31,8 @@ __all__ = [
 
 #: an eigenvalue of K below this fraction of its largest one is a zero-stiffness direction
 ZERO_STIFFNESS_RTOL = 1e-12
+#: components of a shape within this fraction of its largest one tie for deciding its sign
+SIGN_TIE_RTOL = 1e-6
 #: a mode is a zero mode when its strain energy is at the round-off level of K (1e3 epsilons)
 ZERO_MODE_RTOL = 1e3 * np.finfo(float).eps
 
@@ -66,3 +71,18 @@ def complement(n: int, idx) -> np.ndarray:
     mask = np.ones(n, bool)
     mask[np.asarray(idx, dtype=int)] = False
     return np.flatnonzero(mask)
+
+
+def shape_signs(flat: np.ndarray) -> np.ndarray:
+    """(k,) signs that make each row of ``flat`` (k, n) start positive at its largest component.
+
+    Components within :data:`SIGN_TIE_RTOL` of the largest magnitude tie, and the first of them
+    decides: a symmetric machine has mirror-equal components, among which round-off alone would
+    otherwise pick (and flip the shape between two builds that differ at 1e-16).
+    """
+    a = np.abs(flat)
+    top = a.max(axis=1, initial=0.0)
+    first = np.argmax(a >= (1.0 - SIGN_TIE_RTOL) * top[:, None], axis=1)
+    sgn = np.sign(flat[np.arange(flat.shape[0]), first])
+    sgn[sgn == 0] = 1.0
+    return sgn

@@ -135,3 +135,27 @@ def test_modes_fall_back_on_arpack(models, monkeypatch):
     w, _, used, _ = modal.lowest_eigenpairs(K, M, 36, "sparse")  # basis 74 > 40 coordinates
     assert len(calls) == 2 and used == "sparse"
     np.testing.assert_allclose(w, chain_eigenvalues(40, free=False)[:36], rtol=1e-9)
+
+
+def test_shape_signs_break_ties_by_position():
+    """Mirror-equal components tie: the first decides, whatever round-off says is larger."""
+    from pkm_pin.linalg import shape_signs
+
+    flat = np.array([[0.3, -0.5, 0.5 * (1 - 1e-12)], [0.3, 0.5 * (1 - 1e-12), -0.5], [0, 0, 0]])
+    np.testing.assert_array_equal(shape_signs(flat), [-1.0, 1.0, 1.0])
+    np.testing.assert_array_equal(shape_signs(-flat[:2]), [1.0, -1.0])
+    np.testing.assert_array_equal(shape_signs(np.array([[0.1, -0.2, 0.19]])), [-1.0])
+
+
+def test_dense_and_krylov_modes_have_the_same_signs():
+    """The same modes from two solvers (round-off apart) come out with the same sign on the
+    3T1R, whose mirrored legs give shapes with equal components."""
+    r = pp.load_robot("schoenflies_3t1r", geometry=False)
+    lay = pp.build_layout(r, resolve_spec(r))
+    for q in r.poses.values():
+        m = pp.build_model(lay, q)
+        a = pp.compute_modes(m, 6, solver="dense")
+        b = pp.compute_modes(m, 6, solver="sparse")
+        scale = np.abs(a.nodal).max(axis=(1, 2))
+        err = np.abs(a.nodal - b.nodal).max(axis=(1, 2)) / scale
+        assert err.max() < 1e-6, err

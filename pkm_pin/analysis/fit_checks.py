@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from pkm_pin.errors import OptionError, UnidentifiableError
+from pkm_pin.linalg import shape_signs
 
 __all__ = ["check_bounds", "check_identifiable"]
 
@@ -42,8 +43,9 @@ def check_identifiable(Js, names, rank_rtol: float):
         raise UnidentifiableError(msg, tuple(names), np.zeros(len(names)))
     s, V = np.linalg.svd(Js, full_matrices=False)[1:]
     if s[-1] <= rank_rtol * s[0]:
-        v = V[-1] * np.sign(V[-1][np.argmax(np.abs(V[-1]))])
-        who = [i for i in np.argsort(-np.abs(v)) if abs(v[i]) > 0.05]
+        v = V[-1] * shape_signs(V[-1][None])[0]  # mirror-equal entries: the first decides
+        order = np.argsort(-np.round(np.abs(v), 6), kind="stable")  # ties keep the given order
+        who = [i for i in order if abs(v[i]) > 0.05]
         combo = " ".join(f"{v[i]:+.3f} d({names[i]})/p0" for i in who)
         raise UnidentifiableError(
             f"parameters {', '.join(names[i] for i in who)} are not identifiable from these "

@@ -26,7 +26,6 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
-import scipy.sparse.csgraph  # noqa: F401  (sp.csgraph)
 import scipy.sparse.linalg as spla
 
 #: converged when ``|S phi_i - mu_i phi_i|_M <= KRYLOV_TOL * mu_i`` for every wanted pair
@@ -96,7 +95,9 @@ def _rcm(K):
     key = (K.format, K.shape[0], K.indptr.tobytes(), K.indices.tobytes())
     hit = _RCM_CACHE.get(key)
     if hit is None:
-        p = sp.csgraph.reverse_cuthill_mckee(sp.csr_matrix(K), symmetric_mode=True)
+        from scipy.sparse.csgraph import reverse_cuthill_mckee  # on first use (start-up)
+
+        p = reverse_cuthill_mckee(sp.csr_matrix(K), symmetric_mode=True)
         inv = np.empty_like(p)
         inv[p] = np.arange(p.size)
         if len(_RCM_CACHE) >= 8:
@@ -167,20 +168,23 @@ def block_krylov_pairs(
     P, MP = _orthonormal(P, M @ P)
     SP = solve(MP)
     W = SP
+    width = p + b * depth
+    Qa, MQa, SQa = np.empty((n, width)), np.empty((n, width)), np.empty((n, width))
     for _ in range(KRYLOV_MAXIT):
-        blocks, mblocks, images = [P], [MP], [SP]  # images[j] = S blocks[j]
+        c = P.shape[1]  # the basis Qa[:, :c], M times it and S times it (the images)
+        Qa[:, :c], MQa[:, :c], SQa[:, :c] = P, MP, SP
         for _ in range(depth):
-            Q, MQ = np.hstack(blocks), np.hstack(mblocks)
+            Q, MQ = Qa[:, :c], MQa[:, :c]
             for _ in range(2):
                 W = W - Q @ (MQ.T @ W)
             W, MW = _orthonormal(W, M @ W)
-            if W.shape[1] == 0:  # the space is invariant: its Ritz pairs are exact
+            w = W.shape[1]
+            if w == 0:  # the space is invariant: its Ritz pairs are exact
                 break
-            blocks.append(W)
-            mblocks.append(MW)
-            W = solve(MW)
-            images.append(W)
-        Q, MQ, SQ = np.hstack(blocks), np.hstack(mblocks), np.hstack(images)
+            Qa[:, c : c + w], MQa[:, c : c + w] = W, MW
+            W = SQa[:, c : c + w] = solve(MW)
+            c += w
+        Q, MQ, SQ = Qa[:, :c], MQa[:, :c], SQa[:, :c]
         H = MQ.T @ SQ  # Rayleigh-Ritz on S in the M inner product
         mu, Y = np.linalg.eigh(0.5 * (H + H.T))
         mu, Y = mu[::-1][:p], Y[:, ::-1][:, :p]

@@ -25,7 +25,7 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.krylov import NotConverged, block_krylov_pairs
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import PkmPinError, SpecError, require
-from pkm_pin.linalg import ZERO_MODE_RTOL, dense, m_normalise, zero_modes
+from pkm_pin.linalg import ZERO_MODE_RTOL, dense, m_normalise, shape_signs, zero_modes
 from pkm_pin.options import check_choice, check_count
 
 #: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
@@ -276,10 +276,7 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     w = np.where(zero, 0.0, w)
     x = model.expand(V)
     nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
-    # deterministic sign: largest nodal component positive
-    flat = nodal.reshape(k, -1)
-    sgn = np.sign(flat[np.arange(k), np.argmax(np.abs(flat), axis=1)])
-    sgn[sgn == 0] = 1.0
+    sgn = shape_signs(nodal.reshape(k, -1))  # deterministic: largest nodal component positive
     V, nodal = V * sgn, nodal * sgn[:, None, None]
     f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
     for a in (f, w, V, nodal):
