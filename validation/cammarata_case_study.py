@@ -181,7 +181,7 @@ def map_section(layout, step: float, workers) -> list[str]:
     f = fmap.f1[fmap.reachable]
     return [
         f"## Fig. 13 analogue: first frequency over the constant-orientation workspace (rz = "
-        f"{fmap.fixed.get('rz', 0):.2f} rad, {step * 100:.0f} cm cubes)",
+        f"{round(fmap.fixed.get('rz', 0), 2) + 0.0:.2f} rad, {step * 100:.0f} cm cubes)",
         "",
         f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
         f"{int(fmap.singular.sum())} flagged near-singular; f1 from {f.min():.3f} to "

@@ -29,7 +29,8 @@ sys.path.insert(0, str(ROOT))
 
 import pkm_pin as pp  # noqa: E402
 from pkm_pin.analysis.sensitivity import frequency_sensitivity  # noqa: E402
-from pkm_pin.analysis.updating import UnidentifiableError, fit_parameters  # noqa: E402
+from pkm_pin.analysis.updating import fit_parameters  # noqa: E402
+from pkm_pin.errors import UnidentifiableError  # noqa: E402
 from pkm_pin.spec.toml_io import load_spec  # noqa: E402
 
 OUT = ROOT / "validation" / "report" / "update_3t1r.md"
