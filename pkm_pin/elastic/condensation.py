@@ -14,7 +14,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from pkm_pin.elastic.projection import project_sparse
+from pkm_pin.elastic.projection import identity_plus_rows, project_pair
 from pkm_pin.errors import MechanismError
 from pkm_pin.linalg import complement, zero_stiffness
 
@@ -138,7 +138,7 @@ def _factor(Kss, cond, names):
             f"direction (largest in {label}); use condensation='none'",
             V[:, :1],
         )
-    return sla.lu_factor(Kss)
+    return sla.lu_factor(Kss, check_finite=False)
 
 
 def condense_sparse(T, K_raw, M_raw, cond: np.ndarray, names=None):
@@ -164,18 +164,14 @@ def condense_sparse(T, K_raw, M_raw, cond: np.ndarray, names=None):
     cond = np.unique(np.asarray(cond, dtype=int))
     if cond.size == 0:
         c = Condensation(n, np.arange(n), cond, None, None, None)
-        return project_sparse(T, K_raw), project_sparse(T, M_raw), c
+        return (*project_pair(T, K_raw, M_raw), c)
     keep = complement(n, cond)
-    Tc = sp.csc_matrix(T)[:, cond]
-    Kzc = (T.T @ (K_raw @ Tc)).toarray()  # K_z[:, cond]
+    E = sp.csr_matrix((np.ones(cond.size), (cond, np.arange(cond.size))), shape=(n, cond.size))
+    Kzc = (T.T @ (K_raw @ (T @ E))).toarray()  # K_z[:, cond]
     Ksm = Kzc[keep].T
     lu = _factor(Kzc[cond], cond, names)
-    X = -sla.lu_solve(lu, Ksm)
-    touched = np.flatnonzero(np.any(Ksm != 0, axis=0))  # X is exactly zero elsewhere
-    rows = np.concatenate([keep, np.repeat(cond, touched.size)])
-    cols = np.concatenate([np.arange(keep.size), np.tile(touched, cond.size)])
-    vals = np.concatenate([np.ones(keep.size), X[:, touched].ravel()])
-    Ts = sp.csr_matrix((vals, (rows, cols)), shape=(n, keep.size))
-    Tt = (T @ Ts).tocsr()
+    X = -sla.lu_solve(lu, Ksm, check_finite=False)
+    # X is exactly zero outside each joint's neighbours (~1 % of it): only its non-zeros
+    Tt = (T @ identity_plus_rows(X, keep, cond, n)).tocsr()
     c = Condensation(n, keep, cond, X, lu, Ksm)
-    return project_sparse(Tt, K_raw), project_sparse(Tt, M_raw), c
+    return (*project_pair(Tt, K_raw, M_raw), c)

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as sla
-import scipy.sparse as sp
 
+from pkm_pin.elastic.projection import identity_plus_rows
 from pkm_pin.elastic.tree_terms import rows_at
 from pkm_pin.linalg import complement
 
@@ -41,24 +41,7 @@ def loop_map(st, plan, z_of_raw, n_z):
     keep = complement(n_z, slaves)
     # z_s = -C_s^+ C_keep z_keep (consistent: redundant rows are combinations of the others)
     X = _slave_rows(C[:, slaves], C[:, keep])
-    return _sparse_map(X, keep, slaves, n_z), keep, C.shape[0] - rank
-
-
-def _sparse_map(X, keep, slaves, n_z) -> sp.csr_matrix:
-    """``TL`` (n_z, n_keep) as CSR from its parts (identity rows of the kept coordinates, the
-    non-zeros of the slave rows ``X``), row by row: no COO detour, no scan of a dense TL."""
-    nz = X != 0
-    counts = np.zeros(n_z, dtype=np.int64)
-    counts[keep] = 1
-    counts[slaves] = nz.sum(axis=1)
-    indptr = np.concatenate([[0], np.cumsum(counts)])
-    indices, data = np.empty(indptr[-1], np.int32), np.empty(indptr[-1])
-    indices[indptr[keep]], data[indptr[keep]] = np.arange(keep.size), 1.0
-    r, c = np.nonzero(nz)  # row-major: slave row by slave row, columns ascending
-    first = np.concatenate([[0], np.cumsum(counts[slaves])])[:-1]
-    at = indptr[slaves][r] + np.arange(r.size) - first[r]
-    indices[at], data[at] = c, X[r, c]
-    return sp.csr_matrix((data, indices, indptr), shape=(n_z, keep.size))
+    return identity_plus_rows(X, keep, slaves, n_z), keep, C.shape[0] - rank
 
 
 def _loop_rows(st, plan, z_of_raw):

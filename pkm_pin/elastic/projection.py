@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["sparse_T", "project_sparse"]
+__all__ = ["identity_plus_rows", "project_pair", "sparse_T"]
 
 
 def sparse_T(el) -> sp.csr_matrix:
@@ -30,6 +30,35 @@ def sparse_T(el) -> sp.csr_matrix:
     return (T0 @ el.TL_sparse).tocsr()
 
 
-def project_sparse(T: sp.csr_matrix, A) -> sp.csc_matrix:
-    """``T^T A T`` of a sparse symmetric raw matrix, CSC (symmetric to round-off)."""
-    return (T.T @ (sp.csr_matrix(A) @ T)).tocsc()
+def project_pair(T: sp.csr_matrix, K, M) -> tuple[sp.csc_matrix, sp.csc_matrix]:
+    """``(T^T K T, T^T M T)`` of two sparse symmetric raw matrices, CSC.
+
+    ``T^T`` is formed once (CSR) for both and all products are CSR times CSR (no format
+    conversions inside them). (Reading a result's CSR arrays as CSC, its transpose, would save
+    the conversion, but the lowest frequencies of a stiff model see which triangle carries the
+    round-off: the 3T1R's first frequency moved by 1e-8.)
+    """
+    Tt = T.T.tocsr()
+    out = []
+    for A in (K, M):
+        P = Tt @ (sp.csr_matrix(A) @ T)
+        out.append(P.tocsc())
+    return out[0], out[1]
+
+
+def identity_plus_rows(X, keep, rows, n: int) -> sp.csr_matrix:
+    """The (n, len(keep)) map that is the identity on the rows ``keep`` and ``X`` on the rows
+    ``rows`` (both sorted, together ``0..n-1``), CSR from its parts: the loop map ``TL`` and
+    the condensation's ``T_s``. Only the non-zeros of ``X`` are stored; no COO detour."""
+    nz = X != 0
+    counts = np.zeros(n, dtype=np.int64)
+    counts[keep] = 1
+    counts[rows] = nz.sum(axis=1)
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    indices, data = np.empty(indptr[-1], np.int32), np.empty(indptr[-1])
+    indices[indptr[keep]], data[indptr[keep]] = np.arange(len(keep)), 1.0
+    r, c = np.nonzero(nz)  # row-major: row by row, columns ascending
+    first = np.concatenate([[0], np.cumsum(counts[rows])])[:-1]
+    at = indptr[rows][r] + np.arange(r.size) - first[r]
+    indices[at], data[at] = c, X[r, c]
+    return sp.csr_matrix((data, indices, indptr), shape=(n, len(keep)))
