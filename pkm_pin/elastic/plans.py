@@ -14,6 +14,8 @@ field              what                                         built by
                    DOF numbering
 ``columns``        column of ``z`` of each raw DOF of the tree   :mod:`~pkm_pin.elastic.elimination`
 ``split``          which slave rows fold, vanish or stay         :mod:`~pkm_pin.elastic.elimination`
+``twists``         where each column of the joint matrices H     ``elastic/joint_twists.py``
+                   comes from
 ================== ============================================ ===============================
 
 Each field is built by its owner on first use, under a lock, so that several threads
@@ -40,6 +42,7 @@ class LayoutPlans:
         scatter: DOF numbering key -> index arrays of the K and M entries.
         columns: ``(z_of_raw, n_z)`` of the tree elimination, or None until built.
         split: the :class:`~pkm_pin.elastic.elimination.SplitPlan`, or None until built.
+        twists: the :class:`~pkm_pin.elastic.joint_twists.TwistPlan`, or None until built.
     """
 
     __slots__ = (
@@ -48,6 +51,7 @@ class LayoutPlans:
         "scatter",
         "columns",
         "split",
+        "twists",
         "_lock",
         "_local",
     )
@@ -58,6 +62,7 @@ class LayoutPlans:
         self.scatter: dict[Any, Any] = {}
         self.columns = None
         self.split = None
+        self.twists = None
         self._lock = threading.Lock()
         self._local = threading.local()
 
@@ -92,7 +97,8 @@ class LayoutPlans:
         return data
 
     def __repr__(self) -> str:
-        built = [n for n in ("element_frames", "columns", "split") if getattr(self, n) is not None]
+        names = ("element_frames", "columns", "split", "twists")
+        built = [n for n in names if getattr(self, n) is not None]
         built += [f"local_matrices[{k}]" for k in self.local_matrices]
         built += [f"scatter x{len(self.scatter)}"] if self.scatter else []
         return f"LayoutPlans({', '.join(built) or 'nothing built yet'})"

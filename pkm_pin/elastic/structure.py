@@ -13,10 +13,11 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.beam import element_frames
+from pkm_pin.elastic.joint_twists import points_and_twists, twist_plan
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.paths import MIN_LENGTH
 from pkm_pin.errors import GeometryError, OptionError
-from pkm_pin.geometry import G, joint_placements, rotate_twists, to_world
+from pkm_pin.geometry import joint_placements, to_world
 
 
 @dataclass(frozen=True)
@@ -109,24 +110,6 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
         elR = R[layout.node_joint[el[:, 0]]] @ Rl
     else:
         elR, elL = np.zeros((0, 3, 3)), np.zeros(0)
-    P, H = [], []
-    for c in layout.connections:
-        Rj = R[c.point_joint]
-        P.append(Rj @ c.point_local + t[c.point_joint])
-        if c.ndof == 0:
-            H.append(np.zeros((6, 0)))
-        elif c.kind == "joint":
-            cols = []
-            for k, keep in zip(c.chain, c.chain_cols):
-                S = np.asarray(data.joints[k].S).reshape(6, -1)[:, np.asarray(keep)]
-                Hk = rotate_twists(R[k], S)
-                if k != c.point_joint:  # twist of joint k carried to the connection point
-                    Hk = G(P[-1] - t[k]) @ Hk
-                cols.append(Hk)
-            H.append(np.hstack(cols))
-        else:
-            Hc = rotate_twists(Rj, c.H_local)
-            if c.H_local_b is not None:
-                Hc = np.hstack([Hc, rotate_twists(R[c.joint_b], c.H_local_b)])
-            H.append(Hc)
-    return Structure(layout, q, R, t, nodes, elR, elL, np.array(P).reshape(-1, 3), tuple(H))
+    plan = layout.plans.once("twists", lambda: twist_plan(layout, data))
+    P, H = points_and_twists(plan, R, t, data)
+    return Structure(layout, q, R, t, nodes, elR, elL, P, H)

@@ -1,0 +1,112 @@
+"""Joint points ``P`` and joint matrices ``H`` of every connection at a pose, in one batch.
+
+``H = [R S_v; R S_w]`` (seed eq. 1-3) stacks the world twists of a connection's coordinates:
+for a tree joint, the kept columns of the motion subspace ``S`` of each pinocchio joint ``k``
+of its chain, rotated by ``R_k`` and carried to the joint point, ``G(P - t_k) [R S_v; R S_w]``;
+for a loop joint, its local columns rotated by the frame that carries them. Every column is
+one entry of a per-layout :class:`TwistPlan`; a pose rotates and carries all of them at once.
+Motion subspaces that do not depend on ``q`` (revolute, prismatic, spherical, translation and
+free-flyer joints) are read once; the others from ``pin.Data`` at every pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["TwistPlan", "points_and_twists", "twist_plan"]
+
+#: pinocchio joints whose motion subspace ``S`` (in the joint frame) does not depend on q
+CONSTANT_S = frozenset(
+    "JointModel" + n
+    for n in (
+        "RX RY RZ PX PY PZ RUBX RUBY RUBZ RevoluteUnaligned RevoluteUnboundedUnaligned "
+        "PrismaticUnaligned Spherical Translation FreeFlyer"
+    ).split()
+)
+
+
+@dataclass(frozen=True)
+class TwistPlan:
+    """Where each column of every connection's ``H`` comes from (per layout).
+
+    Attributes:
+        point_joint: (n_conn,) joint carrying each connection point; point_local: (n_conn, 3).
+        conn: (n_e,) connection of each column; frame: (n_e,) joint whose rotation turns it.
+        carry: (n_e,) whether it is carried from the joint origin to the connection point.
+        S: (n_e, 6) the local twist (columns read from ``pin.Data`` are refreshed per pose).
+        dynamic: (joint, column, entry) of the columns whose ``S`` depends on q.
+        splits: (n_conn - 1,) column offsets of the connections in the stacked ``H``.
+    """
+
+    point_joint: np.ndarray
+    point_local: np.ndarray
+    conn: np.ndarray
+    frame: np.ndarray
+    carry: np.ndarray
+    S: np.ndarray
+    dynamic: tuple
+    splits: np.ndarray
+
+
+def twist_plan(layout, data) -> TwistPlan:
+    """The :class:`TwistPlan` of a layout (``data``: any pin.Data after forward kinematics)."""
+    model = layout.robot.model
+    conn, frame, carry, S, dynamic, counts = [], [], [], [], [], []
+    for i, c in enumerate(layout.connections):
+        n0 = len(conn)
+        if c.ndof and c.kind == "joint":
+            for k, keep in zip(c.chain, c.chain_cols):
+                Sk = np.asarray(data.joints[k].S).reshape(6, -1)
+                const = model.joints[k].shortname() in CONSTANT_S
+                for j in np.flatnonzero(np.asarray(keep, dtype=bool)):  # a mask of S columns
+                    if not const:
+                        dynamic.append((k, int(j), len(conn)))
+                    conn.append(i)
+                    frame.append(k)
+                    carry.append(k != c.point_joint)
+                    S.append(Sk[:, j])
+        elif c.ndof:
+            sides = [(c.point_joint, c.H_local)]
+            if c.H_local_b is not None:
+                sides.append((c.joint_b, c.H_local_b))
+            for k, H in sides:
+                for col in np.asarray(H, float).reshape(6, -1).T:
+                    conn.append(i)
+                    frame.append(k)
+                    carry.append(False)
+                    S.append(col)
+        counts.append(len(conn) - n0)
+    plan = TwistPlan(
+        np.array([c.point_joint for c in layout.connections], dtype=int),
+        np.array([c.point_local for c in layout.connections], dtype=float).reshape(-1, 3),
+        np.array(conn, dtype=int),
+        np.array(frame, dtype=int),
+        np.array(carry, dtype=bool),
+        np.array(S, dtype=float).reshape(-1, 6),
+        tuple(dynamic),
+        np.cumsum(counts)[:-1],
+    )
+    for a in (plan.point_joint, plan.point_local, plan.conn, plan.frame, plan.carry, plan.S):
+        a.setflags(write=False)
+    return plan
+
+
+def points_and_twists(plan: TwistPlan, R, t, data) -> tuple[np.ndarray, tuple]:
+    """(P (n_conn, 3), H: tuple of (6, ndof) per connection) at the pose of ``R``, ``t``
+    (:func:`~pkm_pin.geometry.joint_placements`) and ``data``."""
+    pj = plan.point_joint
+    P = np.einsum("nij,nj->ni", R[pj], plan.point_local) + t[pj]
+    S = plan.S
+    if plan.dynamic:
+        S = S.copy()
+        for k, j, e in plan.dynamic:
+            S[e] = np.asarray(data.joints[k].S).reshape(6, -1)[:, j]
+    Rk = R[plan.frame]
+    v = np.einsum("nij,nj->ni", Rk, S[:, :3])
+    w = np.einsum("nij,nj->ni", Rk, S[:, 3:])
+    d = P[plan.conn[plan.carry]] - t[plan.frame[plan.carry]]
+    v[plan.carry] -= np.cross(d, w[plan.carry])  # G(d) [v; w] = [v - d x w; w]
+    H = np.concatenate([v, w], axis=1).T
+    return P, tuple(np.split(H, plan.splits, axis=1)) if len(pj) else ()
