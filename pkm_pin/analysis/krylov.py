@@ -62,10 +62,9 @@ def factorise(K, M, sigma: float):
         return lambda b: sla.lapack.dpotrs(c, b, lower=0)[0]
     n = K.shape[0]
     p, inv = _rcm(K)
-    Kc, Mc = K.tocoo(), M.tocoo()
-    r = inv[np.concatenate([Kc.row, Mc.row])]
-    c = inv[np.concatenate([Kc.col, Mc.col])]
-    v = np.concatenate([Kc.data, sigma * Mc.data])
+    (rK, cK, vK), (rM, cM, vM) = _entries(K), _entries(M)
+    r, c = inv[np.concatenate([rK, rM])], inv[np.concatenate([cK, cM])]
+    v = np.concatenate([vK, sigma * vM])
     up = r <= c
     r, c, v = r[up], c[up], v[up]
     bw = int(np.max(c - r, initial=0))
@@ -79,6 +78,12 @@ def factorise(K, M, sigma: float):
     if info:
         raise np.linalg.LinAlgError("A is not positive definite")
     return lambda b: _permuted(lambda x: sla.lapack.dpbtrs(cb, x, lower=0)[0], b, p)
+
+
+def _entries(A):
+    """(rows, columns, values) of a CSC or CSR matrix's stored entries, without a COO copy."""
+    major = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+    return (A.indices, major, A.data) if A.format == "csc" else (major, A.indices, A.data)
 
 
 def _permuted(solve, b, p):
@@ -131,6 +136,20 @@ def _orthonormal(W, MW, drop: float = 1e-10):
     return W, MW
 
 
+_STARTS: dict = {}
+
+
+def _start_block(n: int, b: int) -> np.ndarray:
+    """The fixed start block (n, b): seeded normal numbers, drawn once per shape (a copy)."""
+    block = _STARTS.get((n, b))
+    if block is None:
+        if len(_STARTS) >= 8:
+            _STARTS.clear()
+        block = _STARTS[(n, b)] = np.random.default_rng(0).standard_normal((n, b))
+        block.setflags(write=False)
+    return block.copy()
+
+
 def basis_shape(k: int) -> tuple[int, int, int]:
     """Default (keep, block, depth) for ``k`` pairs: a few modes (a map's) converge fastest from
     a block of ``k + 1`` with two Krylov steps and ``2 k + 2`` kept; more modes from half blocks,
@@ -164,7 +183,7 @@ def block_krylov_pairs(
     if p + b * depth >= n or b > p:
         raise ValueError(f"a basis of {p + b * depth} vectors needs more than {n} coordinates")
     solve = factorise(K, M, sigma)
-    P = np.random.default_rng(0).standard_normal((n, b))
+    P = _start_block(n, b)
     P, MP = _orthonormal(P, M @ P)
     SP = solve(MP)
     W = SP
@@ -186,7 +205,9 @@ def block_krylov_pairs(
             c += w
         Q, MQ, SQ = Qa[:, :c], MQa[:, :c], SQa[:, :c]
         H = MQ.T @ SQ  # Rayleigh-Ritz on S in the M inner product
-        mu, Y = np.linalg.eigh(0.5 * (H + H.T))
+        mu, Y, info = sla.lapack.dsyevd(0.5 * (H + H.T), overwrite_a=1)
+        if info:
+            break  # LAPACK did not converge on the projected problem: the caller falls back
         mu, Y = mu[::-1][:p], Y[:, ::-1][:, :p]
         P, MP, SP = Q @ Y, MQ @ Y, SQ @ Y  # thick restart: images of Ritz vectors for free
         m = max(k, b)
