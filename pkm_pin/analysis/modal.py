@@ -22,7 +22,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from pkm_pin._blas import limited_blas
-from pkm_pin.analysis.krylov import NotConverged, block_krylov_pairs
+from pkm_pin.analysis.krylov import NotConverged, basis_shape, block_krylov_pairs
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import PkmPinError, SpecError, require
 from pkm_pin.linalg import ZERO_MODE_RTOL, dense, m_normalise, shape_signs, zero_modes
@@ -197,11 +197,14 @@ def _sparse_pairs(K, M, k, sigma):
     solver (:mod:`~pkm_pin.analysis.krylov`), ARPACK's Lanczos when it cannot be used
     (``K + sigma M`` indefinite, a basis as large as the model) or does not converge."""
     Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
-    try:
-        w, V = block_krylov_pairs(Ks, Ms, k, sigma)
-        return w, V, "sparse"
-    except (np.linalg.LinAlgError, ValueError, NotConverged):
-        return _arpack_pairs(Ks, Ms, k, sigma)
+    keep, block, depth = basis_shape(k)
+    if keep + block * depth < K.shape[0]:
+        try:
+            w, V = block_krylov_pairs(Ks, Ms, k, sigma)
+            return w, V, "sparse"
+        except (np.linalg.LinAlgError, NotConverged):
+            pass
+    return _arpack_pairs(Ks, Ms, k, sigma)
 
 
 def _arpack_pairs(Ks, Ms, k, sigma):

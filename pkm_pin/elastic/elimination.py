@@ -22,9 +22,6 @@ from pkm_pin.elastic.projection import sparse_T
 from pkm_pin.elastic.structure import Structure
 from pkm_pin.elastic.tree_terms import RowPlan, TreeTerms, row_plan, rows_at, tree_terms
 
-_EYE = np.eye(6)
-_EYE.setflags(write=False)
-
 
 @dataclass(frozen=True)
 class Elimination:
@@ -63,7 +60,8 @@ class Elimination:
 
     @cached_property
     def TL(self) -> np.ndarray | None:
-        """The loop map as a dense array (built on first use), or None without loops."""
+        """The loop map as a dense array (built on first use: the dense projection's), or None
+        without loops."""
         return None if self.TL_sparse is None else self.TL_sparse.toarray()
 
     def apply(self, z):
@@ -71,7 +69,7 @@ class Elimination:
         z = np.asarray(z, float)
         if "T" in self.__dict__:  # the sparse map is built (large models): one product
             return self.T @ z
-        z0 = z if self.TL is None else self.TL @ z
+        z0 = z if self.TL_sparse is None else self.TL_sparse @ z
         x = np.zeros((self.n_raw,) + z.shape[1:])
         x[self.master_raw] = z0
         x[self.slave_raw] = self.Ts @ z0
@@ -80,8 +78,10 @@ class Elimination:
     def restrict(self, f):
         """Generalized load ``T^T f`` of (n_raw,) or (n_raw, k) raw loads."""
         f = np.asarray(f, float)
+        if "T" in self.__dict__:  # as in apply
+            return self.T.T @ f
         f0 = f[self.master_raw] + self.Ts.T @ f[self.slave_raw]
-        return f0 if self.TL is None else self.TL.T @ f0
+        return f0 if self.TL_sparse is None else self.TL_sparse.T @ f0
 
     @property
     def order(self) -> np.ndarray:
