@@ -15,13 +15,14 @@ import time
 
 import numpy as np
 import pytest
+from conftest import FIVE_BAR_BOUNDS
 
 import pkm_pin as pp
 from pkm_pin.analysis.sweep import POOL_RETRIES, frequency_map
 from pkm_pin.analysis.workspace import solve_row
 from pkm_pin.errors import SweepError
 
-BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}  # 8 rows (one per x) of 7 cells, step 0.05
+BOUNDS = FIVE_BAR_BOUNDS
 ROW_X = -0.175 + 0.05 * np.arange(8)  # x of each row's cells
 ARRAYS = ("reachable", "frequencies", "platform_mode", "loop_residual", "task_residual")
 
@@ -32,8 +33,8 @@ def layout(five_bar_layout):
 
 
 @pytest.fixture(scope="module")
-def serial(layout):
-    return frequency_map(layout, step=0.05, bounds=BOUNDS, progress=False)
+def serial(five_bar_serial_map):
+    return five_bar_serial_map
 
 
 def die_once(marker, row_x, layout, targets, q_home, step, options):

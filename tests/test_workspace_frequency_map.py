@@ -2,13 +2,14 @@
 
 import numpy as np
 import pytest
+from conftest import FIVE_BAR_BOUNDS
 
 import pkm_pin as pp
 from pkm_pin.analysis.sweep import frequency_map
 from pkm_pin.analysis.workspace import make_grid
 from pkm_pin.kinematics.residuals import closure_residual, task_residual
 
-BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}
+BOUNDS = FIVE_BAR_BOUNDS
 
 
 @pytest.fixture(scope="module")
@@ -17,8 +18,8 @@ def layout(five_bar_layout):
 
 
 @pytest.fixture(scope="module")
-def serial(layout):
-    return frequency_map(layout, step=0.05, bounds=BOUNDS, progress=False)
+def serial(five_bar_serial_map):
+    return five_bar_serial_map
 
 
 def test_grid_cells_are_cube_centres(layout):
