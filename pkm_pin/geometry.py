@@ -84,6 +84,20 @@ def rotate_twists(R, S) -> np.ndarray:
     return np.vstack([R @ S[:3], R @ S[3:]])
 
 
+def cross(a, b) -> np.ndarray:
+    """Row-wise cross product ``a x b`` of (..., 3) arrays (as ``np.cross``, the same
+    arithmetic, without its axis handling: a few microseconds instead of ~40 on a pose's
+    batches)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def dot(a, b) -> np.ndarray:
+    """Row-wise dot product of (..., 3) arrays."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
 def perpendicular(e) -> tuple[np.ndarray, np.ndarray]:
     """Unit ``n1, n2`` with ``(n1, n2, e)`` right-handed orthonormal, ``e`` a unit vector.
 
@@ -112,7 +126,7 @@ def orthonormal_frame(a, ref) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ref = np.asarray(ref, float)
     y = ref - np.sum(ref * x, axis=-1)[..., None] * x
     y /= np.linalg.norm(y, axis=-1)[..., None]
-    return x, y, np.cross(x, y)
+    return x, y, cross(x, y)
 
 
 def joint_placements(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:

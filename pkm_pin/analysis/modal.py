@@ -13,7 +13,7 @@ positive). Zero-frequency (mechanism or free-body) modes are reported as such.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -46,23 +46,47 @@ DENSE_FALLBACK = 4000
 class Modes:
     """Lowest natural modes of an elastic model.
 
+    The shapes are worked out on first access (a sweep that reads only frequencies does not
+    pay for them): :attr:`shapes` and :attr:`nodal`.
+
     Attributes:
         frequencies_hz: (k,) natural frequencies (Hz), ascending; zero modes are 0.
         eigenvalues: (k,) ``w^2`` (rad^2/s^2).
-        shapes: (n, k) M-orthonormal shapes in the model's independent coordinates.
-        nodal: (k, n_nodes, 6) shapes on every node ``[ux uy uz rx ry rz]`` (world axes).
         n_zero: number of zero-frequency (mechanism / rigid-body) modes among the k.
         solver: ``dense`` or ``sparse``.
         model: the model they were computed on.
+        vectors: (n, k) the eigensolver's M-orthonormal vectors, before the sign convention
+            of :attr:`shapes`.
     """
 
     frequencies_hz: np.ndarray
     eigenvalues: np.ndarray
-    shapes: np.ndarray
-    nodal: np.ndarray
     n_zero: int
     solver: str
     model: ElasticModel
+    vectors: np.ndarray = field(repr=False)
+
+    @cached_property
+    def _signed(self) -> tuple[np.ndarray, np.ndarray]:
+        V, model = self.vectors, self.model
+        k = V.shape[1]
+        nodal = np.asarray(model.expand(V)[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
+        sgn = shape_signs(nodal.reshape(k, -1))  # deterministic: largest component positive
+        V, nodal = V * sgn, nodal * sgn[:, None, None]
+        for a in (V, nodal):
+            a.setflags(write=False)
+        return V, nodal
+
+    @property
+    def shapes(self) -> np.ndarray:
+        """(n, k) M-orthonormal shapes in the model's independent coordinates, each with its
+        largest nodal component positive (:func:`~pkm_pin.linalg.shape_signs`)."""
+        return self._signed[0]
+
+    @property
+    def nodal(self) -> np.ndarray:
+        """(k, n_nodes, 6) shapes on every node ``[ux uy uz rx ry rz]`` (world axes)."""
+        return self._signed[1]
 
     @cached_property
     def residuals(self) -> np.ndarray:
@@ -167,9 +191,11 @@ def _dense_pairs(K, M, k, sigma):
     without mass (mu = 0, infinite frequency) are left out with a warning."""
     n = K.shape[0]
     # LAPACK's dsygvx straight (what eigh(subset_by_index) calls, without its wrapper: 0.15 ms
-    # of a 1.4 ms solve at 144 coordinates); B = K + sigma M is a temporary, overwritten
+    # of a 1.4 ms solve at 144 coordinates); B = K + sigma M is a temporary, overwritten in
+    # place. Both go in transposed: symmetric, and so already in LAPACK's column order (no
+    # copies, ~20 us at 144 coordinates); LAPACK reads their upper triangles
     mu, V, found, _, info = sla.lapack.dsygvx(
-        M, K + sigma * M, itype=1, jobz="V", range="I", il=n - k + 1, iu=n, overwrite_b=1
+        M.T, (K + sigma * M).T, itype=1, jobz="V", range="I", il=n - k + 1, iu=n, overwrite_b=1
     )
     if info > n or info < 0 or found != k:
         raise PkmPinError(
@@ -189,7 +215,9 @@ def _dense_pairs(K, M, k, sigma):
         mu, V = mu[finite], V[:, finite]
         if mu.size == 0:
             raise SpecError("no mode has a finite frequency: the model carries no mass")
-    return 1.0 / mu - sigma, m_normalise(V, M), "dense"
+    # dsygvx normalises phi^T (K + sigma M) phi = 1, so phi^T M phi = mu: M-normalised by
+    # 1 / sqrt(mu) without another product with M
+    return 1.0 / mu - sigma, V * (1.0 / np.sqrt(mu)), "dense"
 
 
 def _sparse_pairs(K, M, k, sigma):
@@ -271,17 +299,12 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
         )
     k = min(check_count("count", count), n)
     K, M = model.K, model.M
-    w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)
-    k = w.size  # massless directions (infinite frequencies) are left out
+    w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)  # fewer than k: massless ones
     zero = zero_modes(w, V, K, sigma)
     if zero.any():
         _check_resolvable(model, int(zero.sum()))
     w = np.where(zero, 0.0, w)
-    x = model.expand(V)
-    nodal = np.asarray(x[: 6 * model.layout.n_nodes]).T.reshape(k, -1, 6)
-    sgn = shape_signs(nodal.reshape(k, -1))  # deterministic: largest nodal component positive
-    V, nodal = V * sgn, nodal * sgn[:, None, None]
     f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
-    for a in (f, w, V, nodal):
+    for a in (f, w, V):
         a.setflags(write=False)
-    return Modes(f, w, V, nodal, int(zero.sum()), used, model)
+    return Modes(f, w, int(zero.sum()), used, model, V)

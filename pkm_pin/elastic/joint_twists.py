@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pkm_pin.geometry import cross
+
 __all__ = ["TwistPlan", "points_and_twists", "twist_plan"]
 
 #: pinocchio joints whose motion subspace ``S`` (in the joint frame) does not depend on q
@@ -107,6 +109,7 @@ def points_and_twists(plan: TwistPlan, R, t, data) -> tuple[np.ndarray, tuple]:
     v = np.einsum("nij,nj->ni", Rk, S[:, :3])
     w = np.einsum("nij,nj->ni", Rk, S[:, 3:])
     d = P[plan.conn[plan.carry]] - t[plan.frame[plan.carry]]
-    v[plan.carry] -= np.cross(d, w[plan.carry])  # G(d) [v; w] = [v - d x w; w]
+    v[plan.carry] -= cross(d, w[plan.carry])  # G(d) [v; w] = [v - d x w; w]
     H = np.concatenate([v, w], axis=1).T
-    return P, tuple(np.split(H, plan.splits, axis=1)) if len(pj) else ()
+    b = (0, *plan.splits.tolist(), H.shape[1])
+    return P, tuple(H[:, i:j] for i, j in zip(b, b[1:])) if len(pj) else ()

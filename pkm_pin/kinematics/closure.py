@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import GeometryError, UrdfError
-from pkm_pin.geometry import perpendicular, skew
+from pkm_pin.geometry import cross, dot, perpendicular, skew
 
 __all__ = ["CLOSURE_ROWS", "CLOSURE_TYPES", "LOOP_TYPES", "ClosurePlan", "ClosureType", "unit_axes"]
 
@@ -47,18 +47,6 @@ def unit_axes(lj) -> np.ndarray:
     if np.any(n < 1e-12):
         raise GeometryError(f"loop joint {lj.name!r} has a zero axis")
     return axes / n[:, None]
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (..., 3) arrays (as np.cross, without its overhead)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise dot product of (..., 3) arrays."""
-    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
 
 
 class ClosureType:
@@ -163,13 +151,13 @@ class Universal(_Point):
         super().residual(const, Ra, Rb, d, r)
         e1, e2, c12 = const
         E1, E2 = (Ra @ e1)[:, :, 0], (Rb @ e2)[:, :, 0]
-        r[:, 3] = _dot(E1, E2) - c12
+        r[:, 3] = dot(E1, E2) - c12
         return E1, E2
 
     def jacobian(self, const, aux, Ra, Rb, d, Ja, Jb, dJ, J) -> None:
         super().jacobian(const, aux, Ra, Rb, d, Ja, Jb, dJ, J)
         E1, E2 = aux
-        J[:, 3] = (_cross(E2, E1)[:, None, :] @ dJ[:, 3:])[:, 0]
+        J[:, 3] = (cross(E2, E1)[:, None, :] @ dJ[:, 3:])[:, 0]
 
 
 class Prismatic(ClosureType):
@@ -186,7 +174,7 @@ class Prismatic(ClosureType):
     def jacobian(self, const, aux, Ra, Rb, d, Ja, Jb, dJ, J) -> None:
         # d(u_i . d) = u_i . (v_B - v_A) + (u_i x d) . w_A
         U, rot = aux
-        J[:, :2] = U @ dJ[:, :3] + _cross(U, d[:, None, :]) @ Ja[:, 3:]
+        J[:, :2] = U @ dJ[:, :3] + cross(U, d[:, None, :]) @ Ja[:, 3:]
         _rotation_jacobian(rot, Ra, Rb, Ja, Jb, J)
 
 
