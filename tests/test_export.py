@@ -126,7 +126,7 @@ def test_participation_of_a_known_mode(model, all_modes):
     np.testing.assert_allclose(mq.effective_mass[0], (phi @ model.M @ r) ** 2, rtol=1e-12)
     # a one-mode set whose shape is the rigid z translation, M-normalised
     rz = r[:, 2] / np.sqrt(r[:, 2] @ model.M @ r[:, 2])
-    fake = pp.Modes(np.ones(1), np.ones(1), rz[:, None], all_modes.nodal[:1], 0, "dense", model)
+    fake = pp.Modes(np.ones(1), np.ones(1), 0, "dense", model, rz[:, None])
     one = modal_quantities(fake)
     np.testing.assert_allclose(one.effective_mass[0, 2], mq.rigid_mass[2], rtol=1e-12)
     np.testing.assert_allclose(one.effective_ratio[2], 1.0, rtol=1e-12)

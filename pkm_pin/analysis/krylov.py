@@ -49,8 +49,8 @@ def factorise(K, M, sigma: float):
     positive definite.
 
     Sparse ``K``, ``M``: the band of ``A`` in the reverse Cuthill-McKee order of ``K``'s pattern
-    (the ordering cached per pattern: a sweep's poses share it) is summed straight from the
-    entries of ``K`` and ``M``, without forming ``A``.
+    is summed straight from the entries of ``K`` and ``M``, without forming ``A`` (where each
+    entry goes is planned once per pair of patterns: a sweep's poses share it).
 
     Raises:
         numpy.linalg.LinAlgError: ``A`` is not positive definite (dense or banded Cholesky).
@@ -61,19 +61,14 @@ def factorise(K, M, sigma: float):
             raise np.linalg.LinAlgError("A is not positive definite")
         return lambda b: sla.lapack.dpotrs(c, b, lower=0)[0]
     n = K.shape[0]
-    p, inv = _rcm(K)
-    (rK, cK, vK), (rM, cM, vM) = _entries(K), _entries(M)
-    r, c = inv[np.concatenate([rK, rM])], inv[np.concatenate([cK, cM])]
-    v = np.concatenate([vK, sigma * vM])
-    up = r <= c
-    r, c, v = r[up], c[up], v[up]
-    bw = int(np.max(c - r, initial=0))
+    p, up, (r, c), slot, bw = _band_plan(K, M)
+    v = np.concatenate([K.data, sigma * M.data])[up]
     if bw > BANDED_LIMIT:
         A = sp.csc_matrix((v, (c, r)), shape=(n, n))  # the lower triangle, permuted
         A = (A + sp.triu(A.T, 1)).tocsc()
         lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0)
         return lambda b: _permuted(lu.solve, b, p)
-    ab = np.bincount((bw - (c - r)) * n + c, weights=v, minlength=(bw + 1) * n)
+    ab = np.bincount(slot, weights=v, minlength=(bw + 1) * n)
     cb, info = sla.lapack.dpbtrf(ab.reshape(bw + 1, n), lower=0, overwrite_ab=1)  # upper band
     if info:
         raise np.linalg.LinAlgError("A is not positive definite")
@@ -81,9 +76,9 @@ def factorise(K, M, sigma: float):
 
 
 def _entries(A):
-    """(rows, columns, values) of a CSC or CSR matrix's stored entries, without a COO copy."""
+    """(rows, columns) of a CSC or CSR matrix's stored entries (in the order of ``A.data``)."""
     major = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-    return (A.indices, major, A.data) if A.format == "csc" else (major, A.indices, A.data)
+    return (A.indices, major) if A.format == "csc" else (major, A.indices)
 
 
 def _permuted(solve, b, p):
@@ -92,22 +87,34 @@ def _permuted(solve, b, p):
     return x
 
 
-_RCM_CACHE: dict = {}
+_PLANS: dict = {}
 
 
-def _rcm(K):
-    """(p, p^-1) of the reverse Cuthill-McKee order of a sparse pattern, cached per pattern."""
-    key = (K.format, K.shape[0], K.indptr.tobytes(), K.indices.tobytes())
-    hit = _RCM_CACHE.get(key)
+def _band_plan(K, M):
+    """Where the entries of ``K`` and ``M`` go in the band of ``A`` (cached per pair of
+    patterns: a sweep's poses share it): ``(p, up, (r, c), slot, bw)`` with ``p`` the reverse
+    Cuthill-McKee order of ``K``'s pattern, ``up`` the stored entries of ``[K, M]`` on or above
+    the permuted diagonal, ``(r, c)`` their permuted row and column, ``slot`` their place in
+    LAPACK's upper band storage and ``bw`` the half-bandwidth."""
+    key = tuple(
+        x for A in (K, M) for x in (A.format, A.shape[0], A.indptr.tobytes(), A.indices.tobytes())
+    )
+    hit = _PLANS.get(key)
     if hit is None:
         from scipy.sparse.csgraph import reverse_cuthill_mckee  # on first use (start-up)
 
+        n = K.shape[0]
         p = reverse_cuthill_mckee(sp.csr_matrix(K), symmetric_mode=True)
         inv = np.empty_like(p)
         inv[p] = np.arange(p.size)
-        if len(_RCM_CACHE) >= 8:
-            _RCM_CACHE.clear()
-        hit = _RCM_CACHE[key] = (p, inv)
+        (rK, cK), (rM, cM) = _entries(K), _entries(M)
+        r, c = inv[np.concatenate([rK, rM])], inv[np.concatenate([cK, cM])]
+        up = r <= c
+        r, c = r[up], c[up]
+        bw = int(np.max(c - r, initial=0))
+        if len(_PLANS) >= 8:
+            _PLANS.clear()
+        hit = _PLANS[key] = (p, up, (r, c), (bw - (c - r)) * n + c, bw)
     return hit
 
 

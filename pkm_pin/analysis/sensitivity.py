@@ -36,6 +36,7 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.modal import Modes, compute_modes
 from pkm_pin.analysis.statics import Deflection, factor_stiffness, static_deflection
 from pkm_pin.elastic.assembly import raw_matrices
+from pkm_pin.elastic.condensation import lu_solve
 from pkm_pin.elastic.derivative_forms import (
     element_bases,
     element_forms,
@@ -153,7 +154,7 @@ def _condensation_adjoint(model: ElasticModel, X: np.ndarray) -> np.ndarray | No
     Mr = raw_matrices(model.structure, model.mass)[1]
     g = el.restrict(Mr @ X)
     az = np.zeros((c.n, X.shape[1]))
-    az[c.cond] = sla.lu_solve(c.lu, g[c.cond])
+    az[c.cond] = lu_solve(c.lu, g[c.cond])
     return el.apply(az)
 
 
@@ -261,14 +262,12 @@ def _first(modes: Modes, k: int) -> Modes:
     if modes.count == k:
         return modes
     cut = [a[:k] for a in (modes.frequencies_hz, modes.eigenvalues)]
-    shapes, nodal = modes.shapes[:, :k], modes.nodal[:k]
-    return replace(
+    return replace(  # each shape's sign is its own: the first k keep theirs
         modes,
         frequencies_hz=cut[0],
         eigenvalues=cut[1],
-        shapes=shapes,
-        nodal=nodal,
         n_zero=min(modes.n_zero, k),
+        vectors=modes.vectors[:, :k],
     )
 
 

@@ -12,7 +12,6 @@ Both are scipy CSR matrices of size ``n_raw``; constraints are eliminated afterw
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
 from pkm_pin.elastic.beam import (
     consistent_mass_local,
@@ -26,6 +25,7 @@ from pkm_pin.elastic.structure import Structure
 from pkm_pin.elastic.urdf_inertia import with_urdf_inertia
 from pkm_pin.geometry import G
 from pkm_pin.options import check_choice
+from pkm_pin.sparse_kernels import csr
 
 MASS_MODELS = ("consistent", "lumped")
 
@@ -229,4 +229,4 @@ def _csr_plan(rows, cols, n):
 
 def _csr(slot, pattern, values, n):
     data = np.bincount(slot, weights=values, minlength=pattern[0].size)
-    return sp.csr_matrix((data, *pattern), shape=(n, n))
+    return csr(data, *pattern, (n, n))

@@ -17,6 +17,7 @@ import scipy.sparse as sp
 from pkm_pin.elastic.projection import identity_plus_rows, project_pair
 from pkm_pin.errors import MechanismError
 from pkm_pin.linalg import complement, zero_stiffness
+from pkm_pin.sparse_kernels import csr, csr_columns, matmat, to_csc
 
 CONDENSATIONS = ("cammarata", "none")
 
@@ -62,7 +63,7 @@ class Condensation:
         f = np.asarray(f, float)
         if self.lu is None:
             return f
-        return f[self.keep] - self.Ksm.T @ sla.lu_solve(self.lu, f[self.cond])
+        return f[self.keep] - self.Ksm.T @ lu_solve(self.lu, f[self.cond])
 
     def recover(self, um, f):
         """Full ``z`` from the kept solution and the load: ``s = K_ss^-1 (f_s - K_sm m)``."""
@@ -70,7 +71,7 @@ class Condensation:
             return np.asarray(um)
         z = np.zeros((self.n,) + np.shape(um)[1:])
         z[self.keep] = um
-        z[self.cond] = sla.lu_solve(self.lu, np.asarray(f, float)[self.cond] - self.Ksm @ um)
+        z[self.cond] = lu_solve(self.lu, np.asarray(f, float)[self.cond] - self.Ksm @ um)
         return z
 
 
@@ -117,7 +118,7 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     Kss = ss(K)
     Ksm = sm(K)
     lu = _factor(Kss, cond, names)
-    X = -sla.lu_solve(lu, Ksm)
+    X = -lu_solve(lu, Ksm)
     Kc = Ksm.T @ X
     Kc += mm(K)
     # M_c = M_mm + X^T W + W^T X with W = M_sm + M_ss X / 2: one rank-2s product
@@ -125,6 +126,15 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     Mc = np.hstack([X.T, W.T]) @ np.vstack([W, X])
     Mc += mm(M)
     return Kc, Mc, Condensation(n, keep, cond, X, lu, Ksm)
+
+
+def lu_solve(lu, b) -> np.ndarray:
+    """``K_ss^-1 b`` from :func:`scipy.linalg.lu_factor`'s factors: LAPACK's ``dgetrs``, which
+    ``scipy.linalg.lu_solve`` calls, without its wrapper (~80 us of a 20 us solve per pose)."""
+    x, info = sla.lapack.dgetrs(lu[0], lu[1], b)
+    if info:
+        raise ValueError(f"dgetrs: illegal value in argument {-info}")
+    return x
 
 
 def _factor(Kss, cond, names):
@@ -166,12 +176,14 @@ def condense_sparse(T, K_raw, M_raw, cond: np.ndarray, names=None):
         c = Condensation(n, np.arange(n), cond, None, None, None)
         return (*project_pair(T, K_raw, M_raw), c)
     keep = complement(n, cond)
-    E = sp.csr_matrix((np.ones(cond.size), (cond, np.arange(cond.size))), shape=(n, cond.size))
-    Kzc = (T.T @ (K_raw @ (T @ E))).toarray()  # K_z[:, cond]
+    # K_z[:, cond] = T^T (K_raw T[:, cond]), formed as its transpose (T[:, cond]^T K_raw) T
+    KTc = to_csc(matmat(K_raw, csr_columns(T, cond)))
+    KTc = csr(KTc.data, KTc.indices, KTc.indptr, KTc.shape[::-1])
+    Kzc = matmat(KTc, T).toarray().T
     Ksm = Kzc[keep].T
     lu = _factor(Kzc[cond], cond, names)
-    X = -sla.lu_solve(lu, Ksm, check_finite=False)
+    X = -lu_solve(lu, Ksm)
     # X is exactly zero outside each joint's neighbours (~1 % of it): only its non-zeros
-    Tt = (T @ identity_plus_rows(X, keep, cond, n)).tocsr()
+    Tt = matmat(T, identity_plus_rows(X, keep, cond, n))
     c = Condensation(n, keep, cond, X, lu, Ksm)
     return (*project_pair(Tt, K_raw, M_raw), c)

@@ -18,7 +18,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from pkm_pin.elastic.loop_map import loop_map
-from pkm_pin.elastic.projection import sparse_T
+from pkm_pin.elastic.projection import sparse_T, t0_pattern
 from pkm_pin.elastic.structure import Structure
 from pkm_pin.elastic.tree_terms import RowPlan, TreeTerms, row_plan, rows_at, tree_terms
 
@@ -169,7 +169,8 @@ class SplitPlan:
             first, then the kept slave rows; folded rows share their master's number; clamped
             and zero rows are -1 (dropped).
         ts_pattern: (rows, cols) of the structural non-zeros of ``Ts`` (each slave node's
-            blocks: the same at every pose), so the sparse ``T`` gathers them without a scan.
+            blocks: the same at every pose), so the sparse ``T`` gathers them without a scan;
+            t0_csr: the CSR structure of the tree map (:func:`~.projection.t0_pattern`).
         terms: every node's :class:`~pkm_pin.elastic.tree_terms.TreeTerms`.
         ts_rows: where the slave nodes' terms go in ``Ts``; loop_rows: where the loop nodes'
             terms go in the loop-closure rows (None without loops).
@@ -183,6 +184,7 @@ class SplitPlan:
     keep_rows: np.ndarray
     order: np.ndarray
     ts_pattern: tuple
+    t0_csr: tuple
     terms: TreeTerms
     ts_rows: RowPlan
     loop_rows: RowPlan | None
@@ -246,6 +248,7 @@ def _plan(st, z_of_raw, n_z) -> SplitPlan:
         keep_rows,
         order,
         pattern,
+        t0_pattern(master_raw, slave_raw, pattern, lay.n_raw),
         terms,
         ts_rows,
         loop_rows,

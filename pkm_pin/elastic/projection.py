@@ -14,36 +14,51 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["identity_plus_rows", "project_pair", "sparse_T"]
+from pkm_pin.sparse_kernels import csr, matmat, to_csc, transpose
+
+__all__ = ["identity_plus_rows", "project_pair", "sparse_T", "t0_pattern"]
+
+
+def t0_pattern(master_raw, slave_raw, ts_pattern, n_raw: int):
+    """CSR structure of the tree map ``T_0`` (per layout): ``(order, indices, indptr)`` such
+    that a pose's values ``[1 ... 1, Ts[ts_pattern]][order]`` are its CSR data (rows, and the
+    columns in each row, ascending: what the COO route gave)."""
+    n0 = master_raw.size
+    r, c = ts_pattern
+    rows = np.concatenate([master_raw, slave_raw[r]])
+    cols = np.concatenate([np.arange(n0), c])
+    order = np.lexsort((cols, rows))
+    indptr = np.searchsorted(rows[order], np.arange(n_raw + 1)).astype(np.int32)
+    out = (order, cols[order].astype(np.int32), indptr)
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 def sparse_T(el) -> sp.csr_matrix:
     """``T`` (n_raw, n) of an :class:`~pkm_pin.elastic.elimination.Elimination`, CSR."""
     n0 = el.master_raw.size
     r, c = el.plan.ts_pattern  # the slave rows' structural non-zeros (per layout)
-    rows = np.concatenate([el.master_raw, el.slave_raw[r]])
-    cols = np.concatenate([np.arange(n0), c])
-    vals = np.concatenate([np.ones(n0), el.Ts[r, c]])
-    T0 = sp.csr_matrix((vals, (rows, cols)), shape=(el.n_raw, n0))
+    order, indices, indptr = el.plan.t0_csr
+    vals = np.concatenate([np.ones(n0), el.Ts[r, c]])[order]
+    T0 = csr(vals, indices, indptr, (el.n_raw, n0))
     if el.TL_sparse is None:
         return T0
-    return (T0 @ el.TL_sparse).tocsr()
+    return matmat(T0, el.TL_sparse)
 
 
 def project_pair(T: sp.csr_matrix, K, M) -> tuple[sp.csc_matrix, sp.csc_matrix]:
-    """``(T^T K T, T^T M T)`` of two sparse symmetric raw matrices, CSC.
+    """``(T^T K T, T^T M T)`` of two sparse symmetric raw matrices (CSR), CSC.
 
     ``T^T`` is formed once (CSR) for both and all products are CSR times CSR (no format
-    conversions inside them). (Reading a result's CSR arrays as CSC, its transpose, would save
-    the conversion, but the lowest frequencies of a stiff model see which triangle carries the
-    round-off: the 3T1R's first frequency moved by 1e-8.)
+    conversions inside them), through :mod:`pkm_pin.sparse_kernels`. (Reading a result's CSR
+    arrays as CSC, its transpose, would save the conversion, but the lowest frequencies of a
+    stiff model see which triangle carries the round-off: the 3T1R's first frequency moved by
+    1e-8.)
     """
-    Tt = T.T.tocsr()
-    out = []
-    for A in (K, M):
-        P = Tt @ (sp.csr_matrix(A) @ T)
-        out.append(P.tocsc())
-    return out[0], out[1]
+    Tt = transpose(T)
+    K, M = (to_csc(matmat(Tt, matmat(A, T))) for A in (K, M))
+    return K, M
 
 
 def identity_plus_rows(X, keep, rows, n: int) -> sp.csr_matrix:
@@ -61,4 +76,4 @@ def identity_plus_rows(X, keep, rows, n: int) -> sp.csr_matrix:
     first = np.concatenate([[0], np.cumsum(counts[rows])])[:-1]
     at = indptr[rows][r] + np.arange(r.size) - first[r]
     indices[at], data[at] = c, X[r, c]
-    return sp.csr_matrix((data, indices, indptr), shape=(n, len(keep)))
+    return csr(data, indices, indptr, (n, len(keep)))

@@ -1,0 +1,120 @@
+"""Sparse products of a pose through scipy's own C kernels, without its Python layer.
+
+A 3T1R pose projects and condenses its raw matrices in about ten sparse products and format
+conversions of a few hundred rows each. scipy's C kernels (``csr_matmat``, ``csr_tocsc``) take
+~20-40 us of each; the Python around them (index-dtype checks, format conversions, the
+validating constructor) as much again. These functions call the same kernels on the same
+arrays in the same order, so the results are bit for bit those of the ``@`` and ``.tocsc()``
+they replace (tests/test_sparse_kernels.py), at about half the cost.
+
+Matrices are scipy CSR / CSC with ``int32`` indices (a pose's sizes are far below 2^31).
+The kernels come from ``scipy.sparse._sparsetools``, scipy's private extension module, stable
+since scipy 0.14; if a scipy release moves it, the public operators are used instead
+(:data:`KERNELS` is False) with the same results. Results are wrapped without scipy's
+validating constructor (~10 us each, twenty times a pose) by :func:`csr` and :func:`csc`,
+which set the attributes that constructor sets; that they are the same attributes is checked
+when this module loads, and the constructor is used if not (:data:`FAST_WRAP`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+try:
+    from scipy.sparse._sparsetools import csr_matmat, csr_matmat_maxnnz, csr_tocsc
+
+    KERNELS = True
+except ImportError:  # pragma: no cover - a scipy that moved its kernels
+    KERNELS = False
+
+__all__ = ["FAST_WRAP", "KERNELS", "csc", "csr", "csr_columns", "matmat", "to_csc", "transpose"]
+
+_I = np.int32
+
+
+def _ix(a) -> np.ndarray:
+    return np.asarray(a, dtype=_I)
+
+
+def _wrap(cls, data, indices, indptr, shape):
+    A = cls.__new__(cls)
+    A._shape, A.maxprint = shape, _MAXPRINT
+    A.indices, A.indptr, A.data = indices, indptr, data
+    return A
+
+
+def _probe() -> tuple[bool, int]:
+    """Whether :func:`_wrap` builds what scipy's constructor builds (same attributes)."""
+    args = (np.ones(2), np.array([0, 1], _I), np.array([0, 1, 2], _I))
+    try:
+        ref = [cls(args, shape=(2, 2)) for cls in (sp.csr_matrix, sp.csc_matrix)]
+        fast = [_wrap(type(r), *args, (2, 2)) for r in ref]
+        ok = all(vars(a).keys() == vars(b).keys() for a, b in zip(ref, fast))
+        ok = ok and all((a != b).nnz == 0 for a, b in zip(ref, fast))
+        return ok, ref[0].maxprint
+    except Exception:  # pragma: no cover - a scipy whose matrices are built differently
+        return False, 50
+
+
+_MAXPRINT = 50
+FAST_WRAP, _MAXPRINT = _probe()
+
+
+def csr(data, indices, indptr, shape) -> sp.csr_matrix:
+    """A CSR matrix of valid arrays (indices int32, ``indptr[-1] == len(data)``), unchecked."""
+    if not FAST_WRAP:  # pragma: no cover
+        return sp.csr_matrix((data, indices, indptr), shape=shape)
+    return _wrap(sp.csr_matrix, data, _ix(indices), _ix(indptr), tuple(shape))
+
+
+def csc(data, indices, indptr, shape) -> sp.csc_matrix:
+    """A CSC matrix of valid arrays (as :func:`csr`), unchecked."""
+    if not FAST_WRAP:  # pragma: no cover
+        return sp.csc_matrix((data, indices, indptr), shape=shape)
+    return _wrap(sp.csc_matrix, data, _ix(indices), _ix(indptr), tuple(shape))
+
+
+def matmat(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
+    """``A @ B`` of two CSR matrices (CSR, row indices unsorted as scipy leaves them)."""
+    if not KERNELS:  # pragma: no cover
+        return (A @ B).tocsr()
+    m, n = A.shape[0], B.shape[1]
+    ap, ai, bp, bi = _ix(A.indptr), _ix(A.indices), _ix(B.indptr), _ix(B.indices)
+    nnz = csr_matmat_maxnnz(m, n, ap, ai, bp, bi)
+    indptr, indices, data = np.empty(m + 1, _I), np.empty(nnz, _I), np.empty(nnz)
+    csr_matmat(m, n, ap, ai, A.data, bp, bi, B.data, indptr, indices, data)
+    k = int(indptr[-1])
+    return csr(data[:k], indices[:k], indptr, (m, n))
+
+
+def to_csc(A: sp.csr_matrix) -> sp.csc_matrix:
+    """``A.tocsc()`` of a CSR matrix (sorted row indices)."""
+    if not KERNELS:  # pragma: no cover
+        return A.tocsc()
+    m, n = A.shape
+    indptr, indices, data = np.empty(n + 1, _I), np.empty(A.nnz, _I), np.empty(A.nnz)
+    csr_tocsc(m, n, _ix(A.indptr), _ix(A.indices), A.data, indptr, indices, data)
+    out = csc(data, indices, indptr, (m, n))
+    out.has_sorted_indices = True
+    return out
+
+
+def transpose(A: sp.csr_matrix) -> sp.csr_matrix:
+    """``A.T.tocsr()`` of a CSR matrix: its transpose as CSR (sorted column indices)."""
+    C = to_csc(A)
+    out = csr(C.data, C.indices, C.indptr, A.shape[::-1])
+    out.has_sorted_indices = True
+    return out
+
+
+def csr_columns(A: sp.csr_matrix, cols: np.ndarray) -> sp.csr_matrix:
+    """The columns ``cols`` (sorted, distinct) of a CSR matrix, renumbered ``0..len-1``, with
+    each row's entries in ``A``'s order (the values are ``A``'s: exact)."""
+    where = np.full(A.shape[1], -1, dtype=_I)
+    where[cols] = np.arange(len(cols), dtype=_I)
+    pos = where[A.indices]
+    hit = pos >= 0
+    before = np.concatenate([[0], np.cumsum(hit)])  # hits before each stored entry
+    indptr = before[A.indptr].astype(_I)
+    return csr(A.data[hit], pos[hit], indptr, (A.shape[0], len(cols)))

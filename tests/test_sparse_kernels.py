@@ -1,0 +1,79 @@
+"""The direct sparse kernels give bit for bit what scipy's operators give."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from pkm_pin.sparse_kernels import (
+    FAST_WRAP,
+    KERNELS,
+    csc,
+    csr,
+    csr_columns,
+    matmat,
+    to_csc,
+    transpose,
+)
+
+
+def _random(m, n, density, seed, empty_rows=()):
+    A = sp.random(m, n, density=density, random_state=seed, format="csr")
+    A = A.tolil()
+    for r in empty_rows:
+        A[r, :] = 0
+    A = A.tocsr()
+    A.eliminate_zeros()
+    return A
+
+
+def _same(A, B):
+    assert A.format == B.format and A.shape == B.shape
+    assert np.array_equal(A.indptr, B.indptr)
+    assert np.array_equal(A.indices, B.indices)
+    assert np.array_equal(A.data, B.data)  # bitwise: the same kernel on the same arrays
+
+
+def test_the_kernels_and_the_fast_wrap_are_in_use():
+    # this scipy has both: a silent fallback would keep the results but lose the speed
+    assert KERNELS and FAST_WRAP
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_matmat_is_scipys_product(seed):
+    A = _random(40, 30, 0.15, seed, empty_rows=(0, 17, 39))
+    B = _random(30, 25, 0.2, seed + 10, empty_rows=(5,))
+    _same(matmat(A, B), (A @ B).tocsr())
+
+
+def test_to_csc_and_transpose_are_scipys():
+    A = _random(40, 30, 0.15, 4, empty_rows=(3, 39))
+    C = matmat(A, _random(30, 30, 0.2, 5))  # unsorted row indices, as products leave them
+    _same(to_csc(C), C.tocsc())
+    _same(transpose(C), C.T.tocsr())
+    assert to_csc(C).has_sorted_indices and transpose(C).has_sorted_indices
+
+
+def test_csr_columns_selects_exactly():
+    A = _random(40, 30, 0.2, 6, empty_rows=(0, 38, 39))  # trailing empty rows
+    cols = np.array([1, 4, 5, 20, 29])
+    S = csr_columns(A, cols)
+    assert S.shape == (40, 5)
+    assert np.array_equal(S.toarray(), A.toarray()[:, cols])
+    # each row keeps A's order of entries: a product with it sums as with A @ E
+    E = sp.csr_matrix((np.ones(5), (cols, np.arange(5))), shape=(30, 5))
+    K = _random(50, 40, 0.2, 7)
+    _same(to_csc(matmat(K, S)), (K @ (A @ E)).tocsc())
+
+
+def test_fast_wrap_builds_what_the_constructor_builds():
+    data, ind, ptr = np.arange(1.0, 4.0), np.array([2, 0, 1], np.int32), np.array([0, 1, 3])
+    for fast, cls in ((csr, sp.csr_matrix), (csc, sp.csc_matrix)):
+        A, B = (
+            fast(data, ind, ptr, (2, 3) if cls is sp.csr_matrix else (3, 2)),
+            cls((data, ind, ptr), shape=(2, 3) if cls is sp.csr_matrix else (3, 2)),
+        )
+        assert vars(A).keys() == vars(B).keys()
+        assert np.array_equal(A.toarray(), B.toarray())
+        assert A.indptr.dtype == np.int32 and A.indices.dtype == np.int32
