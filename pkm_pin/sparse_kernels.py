@@ -22,13 +22,29 @@ import numpy as np
 import scipy.sparse as sp
 
 try:
-    from scipy.sparse._sparsetools import csr_matmat, csr_matmat_maxnnz, csr_tocsc
+    from scipy.sparse._sparsetools import (
+        csc_matvecs,
+        csr_matmat,
+        csr_matmat_maxnnz,
+        csr_matvecs,
+        csr_tocsc,
+    )
 
     KERNELS = True
 except ImportError:  # pragma: no cover - a scipy that moved its kernels
     KERNELS = False
 
-__all__ = ["FAST_WRAP", "KERNELS", "csc", "csr", "csr_columns", "matmat", "to_csc", "transpose"]
+__all__ = [
+    "FAST_WRAP",
+    "KERNELS",
+    "csc",
+    "csr",
+    "csr_columns",
+    "matmat",
+    "matvecs",
+    "to_csc",
+    "transpose",
+]
 
 _I = np.int32
 
@@ -86,6 +102,18 @@ def matmat(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
     csr_matmat(m, n, ap, ai, A.data, bp, bi, B.data, indptr, indices, data)
     k = int(indptr[-1])
     return csr(data[:k], indices[:k], indptr, (m, n))
+
+
+def matvecs(A, X: np.ndarray) -> np.ndarray:
+    """``A @ X`` of a CSR or CSC matrix and a dense (n,) or (n, k) array of floats."""
+    if not KERNELS or A.format not in ("csr", "csc"):  # pragma: no cover
+        return A @ X
+    X = np.ascontiguousarray(X, dtype=float)
+    k = X.shape[1] if X.ndim == 2 else 1
+    out = np.zeros((A.shape[0], k))
+    kernel = csr_matvecs if A.format == "csr" else csc_matvecs
+    kernel(A.shape[0], A.shape[1], k, A.indptr, A.indices, A.data, X.ravel(), out.ravel())
+    return out if X.ndim == 2 else out[:, 0]
 
 
 def to_csc(A: sp.csr_matrix) -> sp.csc_matrix:

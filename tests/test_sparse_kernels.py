@@ -13,6 +13,7 @@ from pkm_pin.sparse_kernels import (
     csr,
     csr_columns,
     matmat,
+    matvecs,
     to_csc,
     transpose,
 )
@@ -77,3 +78,12 @@ def test_fast_wrap_builds_what_the_constructor_builds():
         assert vars(A).keys() == vars(B).keys()
         assert np.array_equal(A.toarray(), B.toarray())
         assert A.indptr.dtype == np.int32 and A.indices.dtype == np.int32
+
+
+@pytest.mark.parametrize("fmt", ["csr", "csc"])
+def test_matvecs_is_scipys_product(fmt):
+    A = _random(40, 30, 0.2, 8, empty_rows=(2,)).asformat(fmt)
+    X = np.random.default_rng(0).standard_normal((30, 4))
+    assert np.array_equal(matvecs(A, X), A @ X)
+    assert np.array_equal(matvecs(A, X[:, 1]), A @ X[:, 1])
+    assert np.array_equal(matvecs(A, X.T.copy().T), A @ X)  # a column-major block

@@ -28,6 +28,8 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from pkm_pin.sparse_kernels import matvecs
+
 #: converged when ``|S phi_i - mu_i phi_i|_M <= KRYLOV_TOL * mu_i`` for every wanted pair
 KRYLOV_TOL = 1e-10
 #: ... or ``<= KRYLOV_FLOOR * mu_1``: the round-off floor of the solves scales with the largest
@@ -87,7 +89,11 @@ def _permuted(solve, b, p):
     return x
 
 
-_PLANS: dict = {}
+_PLANS: list = []  # [(patterns, plan)], the latest first
+
+
+def _same_pattern(a, b) -> bool:
+    return a[0] == b[0] and all(np.array_equal(x, y) for x, y in zip(a[1:], b[1:]))
 
 
 def _band_plan(K, M):
@@ -95,11 +101,10 @@ def _band_plan(K, M):
     patterns: a sweep's poses share it): ``(p, up, (r, c), slot, bw)`` with ``p`` the reverse
     Cuthill-McKee order of ``K``'s pattern, ``up`` the stored entries of ``[K, M]`` on or above
     the permuted diagonal, ``(r, c)`` their permuted row and column, ``slot`` their place in
-    LAPACK's upper band storage and ``bw`` the half-bandwidth."""
-    key = tuple(
-        x for A in (K, M) for x in (A.format, A.shape[0], A.indptr.tobytes(), A.indices.tobytes())
-    )
-    hit = _PLANS.get(key)
+    LAPACK's upper band storage and ``bw`` the half-bandwidth. (Patterns are compared, not
+    hashed: a comparison is a memcmp, hashing the bytes cost ~60 us a pose.)"""
+    key = ((K.format, M.format, K.shape), K.indptr, K.indices, M.indptr, M.indices)
+    hit = next((plan for k, plan in _PLANS if _same_pattern(k, key)), None)
     if hit is None:
         from scipy.sparse.csgraph import reverse_cuthill_mckee  # on first use (start-up)
 
@@ -112,9 +117,9 @@ def _band_plan(K, M):
         up = r <= c
         r, c = r[up], c[up]
         bw = int(np.max(c - r, initial=0))
-        if len(_PLANS) >= 8:
-            _PLANS.clear()
-        hit = _PLANS[key] = (p, up, (r, c), (bw - (c - r)) * n + c, bw)
+        hit = (p, up, (r, c), (bw - (c - r)) * n + c, bw)
+        key = (key[0], *(a.copy() for a in key[1:]))
+        _PLANS[:] = [(key, hit)] + _PLANS[:7]
     return hit
 
 
@@ -190,8 +195,9 @@ def block_krylov_pairs(
     if p + b * depth >= n or b > p:
         raise ValueError(f"a basis of {p + b * depth} vectors needs more than {n} coordinates")
     solve = factorise(K, M, sigma)
+    Mx = (lambda X: matvecs(M, X)) if sp.issparse(M) else (lambda X: M @ X)
     P = _start_block(n, b)
-    P, MP = _orthonormal(P, M @ P)
+    P, MP = _orthonormal(P, Mx(P))
     SP = solve(MP)
     W = SP
     width = p + b * depth
@@ -203,7 +209,7 @@ def block_krylov_pairs(
             Q, MQ = Qa[:, :c], MQa[:, :c]
             for _ in range(2):
                 W = W - Q @ (MQ.T @ W)
-            W, MW = _orthonormal(W, M @ W)
+            W, MW = _orthonormal(W, Mx(W))
             w = W.shape[1]
             if w == 0:  # the space is invariant: its Ritz pairs are exact
                 break
@@ -219,14 +225,14 @@ def block_krylov_pairs(
         P, MP, SP = Q @ Y, MQ @ Y, SQ @ Y  # thick restart: images of Ritz vectors for free
         m = max(k, b)
         R = SP[:, :m] - P[:, :m] * mu[:m]
-        res = np.sqrt(np.abs(np.einsum("ij,ij->j", R, M @ R)))
+        res = np.sqrt(np.abs(np.einsum("ij,ij->j", R, Mx(R))))
         done = res <= np.maximum(KRYLOV_TOL * mu[:m], KRYLOV_FLOOR * mu[0])
         if done[:k].all():
             # one more inverse iteration (free: the images) takes out the error along stiff
             # modes, which K would amplify: |K phi - lambda M phi| ~ |M r| / mu, not |A r| / mu
             # (Cholesky QR: M-orthonormal to round-off again, each shape moved by ~ the residual)
             V = SP[:, :k] / mu[:k]
-            V = _orthonormal(V, M @ V)[0]
+            V = _orthonormal(V, Mx(V))[0]
             if V.shape[1] == k:
                 return 1.0 / mu[:k] - sigma, V
         # the residuals span the next Krylov block: those of the lowest unconverged pairs

@@ -21,6 +21,7 @@ from pkm_pin.elastic.loop_map import loop_map
 from pkm_pin.elastic.projection import sparse_T, t0_pattern
 from pkm_pin.elastic.structure import Structure
 from pkm_pin.elastic.tree_terms import RowPlan, TreeTerms, row_plan, rows_at, tree_terms
+from pkm_pin.sparse_kernels import matvecs
 
 
 @dataclass(frozen=True)
@@ -68,7 +69,7 @@ class Elimination:
         """Raw DOFs ``x = T z`` of (n,) or (n, k) coordinates."""
         z = np.asarray(z, float)
         if "T" in self.__dict__:  # the sparse map is built (large models): one product
-            return self.T @ z
+            return matvecs(self.T, z)
         z0 = z if self.TL_sparse is None else self.TL_sparse @ z
         x = np.zeros((self.n_raw,) + z.shape[1:])
         x[self.master_raw] = z0
