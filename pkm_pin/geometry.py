@@ -9,7 +9,9 @@
 * :func:`perpendicular` and :func:`orthonormal_frame`: unit vectors across an axis;
 * :func:`joint_placements`, :func:`to_world`: pinocchio's joint placements ``oMi`` as arrays,
   and points given in joint frames placed in the world;
-* :func:`frame_index`: a frame's index by name, with the package's error for unknown names.
+* :func:`frame_index`: a frame's index by name, with the package's error for unknown names;
+  :func:`frame_indices` all of them in one pass;
+* :func:`cross`, :func:`dot`: row-wise products of (..., 3) batches.
 
 Lengths in m, rotations as 3x3 matrices whose columns are the frame's axes in world.
 """
@@ -24,7 +26,10 @@ from pkm_pin.errors import UnknownNameError
 __all__ = [
     "G",
     "G_batch",
+    "cross",
+    "dot",
     "frame_index",
+    "frame_indices",
     "joint_placements",
     "orthonormal_frame",
     "perpendicular",
@@ -141,6 +146,17 @@ def to_world(R, t, joints, local) -> np.ndarray:
     ``joints`` (n,), from :func:`joint_placements` ``(R, t)``."""
     j = np.asarray(joints)
     return np.einsum("nij,nj->ni", R[j], np.asarray(local, float)) + t[j]
+
+
+def frame_indices(model: pin.Model) -> dict[str, int]:
+    """Every frame name's index in ``model.frames`` by the rule of :func:`frame_index`, in one
+    pass (reading ``model.frames`` copies each frame out of C++: ~30 us per lookup by scan)."""
+    first, body = {}, {}
+    for i, f in enumerate(model.frames):
+        first.setdefault(f.name, i)
+        if f.type == pin.FrameType.BODY:
+            body.setdefault(f.name, i)
+    return {n: body.get(n, i) for n, i in first.items()}
 
 
 def frame_index(model: pin.Model, name: str) -> int:

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError
-from pkm_pin.geometry import frame_index
+from pkm_pin.geometry import frame_indices
 from pkm_pin.kinematics.poses import closed_poses
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loops import LoopJoint, add_loop_frames
@@ -147,12 +148,21 @@ class Robot:
         )
 
     def frame_id(self, name: str) -> int:
-        """Index of the frame called ``name`` in ``model.frames``.
+        """Index of the frame called ``name`` in ``model.frames`` (a BODY frame wins when
+        several share the name; looked up in a table built on first use: the model is never
+        mutated).
 
         Raises:
             UnknownNameError: No frame has that name (the message lists the frame names).
         """
-        return frame_index(self.model, name)
+        fid = self._frame_ids.get(name)
+        if fid is None:
+            raise UnknownNameError("frame", name, set(self._frame_ids))
+        return fid
+
+    @cached_property
+    def _frame_ids(self) -> dict[str, int]:
+        return frame_indices(self.model)
 
     def joint_id(self, name: str) -> int:
         """Index (>= 1) of the joint called ``name``; ``"universe"`` is not a joint here.

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import UnknownNameError
-from pkm_pin.geometry import frame_index
+from pkm_pin.geometry import frame_indices
 
 _BODY, _JOINT, _FIXED = pin.FrameType.BODY, pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT
 
@@ -28,7 +28,7 @@ class LinkTree:
     def __init__(self, model: pin.Model):
         self.model = model
         fr = model.frames
-        self._fid = {f.name: frame_index(model, f.name) for f in fr}
+        self._fid = frame_indices(model)
         self.links = [f.name for f in fr if f.type == _BODY]
         self._link_fid = {f.name: i for i, f in enumerate(fr) if f.type == _BODY}
         self._children = {l: [] for l in self.links}
