@@ -182,8 +182,11 @@ def condense_sparse(T, K_raw, M_raw, cond: np.ndarray, names=None):
     Kzc = matmat(KTc, T).toarray().T
     Ksm = Kzc[keep].T
     lu = _factor(Kzc[cond], cond, names)
-    X = -lu_solve(lu, Ksm)
-    # X is exactly zero outside each joint's neighbours (~1 % of it): only its non-zeros
+    # X is exactly zero outside each joint's neighbours (~1 % of it): solved only for the
+    # columns of K_sm that are not zero (215 of 342 on the 3T1R), only its non-zeros kept
+    X = np.zeros_like(Ksm)
+    cols = np.flatnonzero(np.any(Ksm != 0, axis=0))
+    X[:, cols] = -lu_solve(lu, Ksm[:, cols])
     Tt = matmat(T, identity_plus_rows(X, keep, cond, n))
     c = Condensation(n, keep, cond, X, lu, Ksm)
     return (*project_pair(Tt, K_raw, M_raw), c)
