@@ -174,12 +174,24 @@ class RowRunner:
         self.bar and self.bar.update(len(rows))
 
 
-def process_rows(runner: RowRunner, workers: int) -> list[int]:
-    """Rows on local processes; rows lost with a dead worker go to a fresh pool, the last time
-    one at a time (only a row that ends its worker by itself stays lost). Returns those."""
+def start_pool(workers: int, job) -> ProcessPoolExecutor:
+    """A process pool for the rows of ``job = (source, spec, ...)`` whose ``workers`` start now
+    (spawn, imports, layout: ~0.4 s), while the caller prepares the map (bounds, grid, row
+    seeds); hand it to :func:`process_rows`, which ends it, or end it with :func:`stop_pool`."""
+    with blas_environment():  # workers spawn on submit: one BLAS thread before numpy loads
+        ex = _pool(workers, job)
+        for _ in range(workers):
+            ex.submit(_warm)
+    return ex
+
+
+def process_rows(runner: RowRunner, workers: int, pool=None) -> list[int]:
+    """Rows on local processes (the first pass on ``pool`` from :func:`start_pool` when
+    given); rows lost with a dead worker go to a fresh pool, the last time one at a time (only
+    a row that ends its worker by itself stays lost). Returns those."""
     n = len(runner.targets)
     row_cells = max(len(t) for t in runner.targets) if n else 1
-    lost = _pool_pass(runner, chunk_rows(row_cells, n, workers), workers)
+    lost = _pool_pass(runner, chunk_rows(row_cells, n, workers), workers, ex=pool)
     for attempt in range(1, POOL_RETRIES + 1):
         if not lost:
             break
@@ -196,18 +208,21 @@ def process_rows(runner: RowRunner, workers: int) -> list[int]:
     return lost
 
 
-def _pool_pass(runner, chunks, workers, rows=None) -> list[int]:
-    """Solve the chunks (of positions in ``rows``, default every row) on a fresh pool; returns
-    the rows lost with a worker. A stop or a row's error keeps every chunk done, ends the pool
-    at once (:func:`_stop_pool`) and goes on up."""
+def _pool_pass(runner, chunks, workers, rows=None, ex=None) -> list[int]:
+    """Solve the chunks (of positions in ``rows``, default every row) on ``ex`` or a fresh
+    pool; returns the rows lost with a worker. A stop or a row's error keeps every chunk done,
+    ends the pool at once (:func:`stop_pool`) and goes on up."""
     rows = list(range(len(runner.targets))) if rows is None else rows
     chunks = [[rows[k] for k in c] for c in chunks]
     lost = []
-    with blas_environment():  # workers spawn on submit: one BLAS thread before numpy loads
-        ex = _pool(min(workers, len(chunks)), runner.job)
-        for _ in range(min(workers, len(chunks))):  # they start (imports, layout) while
-            ex.submit(_warm)  # this process makes the row seeds (runner.starts) below
+    try:
+        # the workers start (imports, layout) while this process makes the row seeds
+        # (runner.starts, in payload)
+        ex = ex or start_pool(min(workers, len(chunks)), runner.job)
         futs = {ex.submit(_pool_chunk, *runner.payload(c)): c for c in chunks}
+    except BaseException:
+        ex and stop_pool(ex)
+        raise
     try:
         for f in as_completed(futs):
             try:
@@ -219,7 +234,7 @@ def _pool_pass(runner, chunks, workers, rows=None) -> list[int]:
             if runner.results[c[0]] is None and f.done() and not f.cancelled():
                 if f.exception() is None:
                     runner.store(c, f.result())
-        _stop_pool(ex)
+        stop_pool(ex)
         raise
     ex.shutdown(wait=True)
     return sorted(lost)
@@ -240,13 +255,13 @@ def _single_pass(runner, todo) -> list[int]:
                     ex.shutdown(wait=True)
                     ex = _pool(1, runner.job)  # a fresh pool for the next row
         except BaseException:
-            _stop_pool(ex)
+            stop_pool(ex)
             raise
     ex.shutdown(wait=True)
     return lost
 
 
-def _stop_pool(ex) -> None:
+def stop_pool(ex) -> None:
     """Cancel the chunks not started and end the workers now: a stop waits for no row."""
     if hasattr(ex, "terminate_workers"):  # Python >= 3.14
         return ex.terminate_workers()
