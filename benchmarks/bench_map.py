@@ -46,7 +46,16 @@ def cpu():
     import resource  # the process and its workers (waited for when the pool closes)
 
     a, b = (resource.getrusage(w) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
-    return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+    t = a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+    try:  # processes still alive (a fork server) and the workers they waited for
+        import psutil
+    except ImportError:
+        return t
+    for p in psutil.Process().children(recursive=True):
+        with __import__("contextlib").suppress(psutil.Error):
+            c = p.cpu_times()
+            t += c.user + c.system + c.children_user + c.children_system
+    return t
 
 
 if __name__ == "__main__":  # not in spawned workers, which import this file again

@@ -26,6 +26,7 @@ import contextlib
 import math
 import re
 import signal
+import sys
 import threading
 import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -51,6 +52,12 @@ CONNECT_TIMEOUT = 5.0
 LOCAL_DASK_CONFIG = {
     "distributed.worker.profile.enabled": False,
 }
+
+#: how local worker processes start: forks of a fork server that imported :data:`PRELOAD` once
+#: (:func:`mp_context`), or spawned afresh where there is none (Windows)
+START_METHOD = "forkserver" if sys.platform.startswith("linux") else "spawn"
+#: modules a fork server imports for its workers (the row function's and the executors')
+PRELOAD = ("pkm_pin.analysis.executors", "pkm_pin.analysis.workspace")
 
 _CACHE: dict = {}  # (source, spec) -> layout, in a worker process (one entry)
 _LOCK = threading.Lock()
@@ -272,12 +279,27 @@ def stop_pool(ex) -> None:
 
 
 def _pool(workers, job):
+    return ProcessPoolExecutor(
+        workers, mp_context=mp_context(), initializer=_pool_init, initargs=(job[0], job[1])
+    )
+
+
+def mp_context(extra=()):
+    """The multiprocessing context of local worker processes (pools and a local Dask
+    cluster's nannies): :data:`START_METHOD`. A fork server is started here, once per process,
+    with one BLAS thread in its environment and :data:`PRELOAD` (and ``extra``) imported: each
+    worker is then a fork of it, without ~0.4 s CPU of imports of its own. (A fork server
+    started before by other code is used as it is: its workers import what they need.)"""
     import multiprocessing as mp
 
-    ctx = mp.get_context("spawn")
-    return ProcessPoolExecutor(
-        workers, mp_context=ctx, initializer=_pool_init, initargs=(job[0], job[1])
-    )
+    ctx = mp.get_context(START_METHOD)
+    if START_METHOD == "forkserver":
+        from multiprocessing import forkserver
+
+        with blas_environment():  # the server's environment is every worker's
+            ctx.set_forkserver_preload([*PRELOAD, *extra])
+            forkserver.ensure_running()
+    return ctx
 
 
 def _connect(Client, scheduler: str):
@@ -301,7 +323,12 @@ def _local_cluster(distributed, workers):
     """A local cluster of ``workers`` processes with one thread and one BLAS thread each."""
     import dask
 
-    config = {**LOCAL_DASK_CONFIG, "distributed.nanny.pre-spawn-environ": blas_thread_env()}
+    config = {
+        **LOCAL_DASK_CONFIG,
+        "distributed.nanny.pre-spawn-environ": blas_thread_env(),
+        "distributed.worker.multiprocessing-method": START_METHOD,
+    }
+    mp_context(extra=("distributed",))  # workers forked with distributed imported
     # nannies read both when created (the environment's values win over the config's) and
     # start their workers with them
     with dask.config.set(config), blas_environment():
