@@ -168,3 +168,24 @@ def test_a_sparse_path_map_with_row_seeds_is_bitwise_the_same_on_processes():
         q = pp.solve_ik(robot, serial.targets[i], q0=robot.q0).q
         f = pp.compute_modes(pp.build_model(layout, q), 3).frequencies_hz
         np.testing.assert_allclose(serial.frequencies[i], f, rtol=1e-9)
+
+
+def test_pool_workers_run_one_blas_thread(five_bar, monkeypatch):
+    """Pool workers (forks of the fork server where there is one) load their BLAS with one
+    thread: it is the environment when the server, or a spawned worker, starts (whatever the
+    parent's own setting)."""
+    import threadpoolctl
+
+    from pkm_pin.analysis import executors
+
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "3")
+
+    robot = five_bar.robot
+    job = ((str(robot.urdf_path), bool(robot.free_flyer)), five_bar.spec)
+    ex = executors.start_pool(1, job)
+    try:
+        info = ex.submit(threadpoolctl.threadpool_info).result(timeout=120)
+    finally:
+        executors.stop_pool(ex)
+    libs = [i for i in info if i["user_api"] == "blas"]
+    assert libs and all(i["num_threads"] == BLAS_THREADS for i in libs)

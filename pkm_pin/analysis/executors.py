@@ -10,10 +10,15 @@ chunk travels once, not once per cell:
   builds it in its initializer, a Dask worker on its first chunk of a map;
 - a chunk carries the row function, the home pose, the step, the options and the targets of
   its rows; it returns one small dict of arrays per row;
-- each worker process runs one BLAS thread, set through the environment before numpy loads in
-  it (:func:`pkm_pin._blas.blas_environment` around the spawn of a pool's workers, the
-  nanny's ``pre-spawn-environ`` on a local Dask cluster). A BLAS limit set at run time from a
-  thread other than the main one is ignored by OpenBLAS, and Dask runs tasks on threads.
+- local worker processes (a pool's, a local Dask cluster's) are forks of a fork server that
+  imported the pipeline once (:func:`mp_context`: ~0.4 s CPU of imports per worker saved, and
+  a second map in the same process starts its workers in ~0.05 s); the pool's workers start
+  while the parent plans the map (:func:`start_pool`);
+- each worker process runs one BLAS thread, set through the environment before numpy loads
+  (:func:`pkm_pin._blas.blas_environment` around the start of the fork server, or of spawned
+  workers, and the nanny's ``pre-spawn-environ`` on a local Dask cluster). A BLAS limit set at
+  run time from a thread other than the main one is ignored by OpenBLAS, and Dask runs tasks
+  on threads.
 
 Faults: rows lost with a worker process that died are solved again in fresh pools
 (:data:`POOL_RETRIES`, the last pass one row at a time); Dask retries on its own
