@@ -188,13 +188,20 @@ class RowRunner:
 
 def start_pool(workers: int, job) -> ProcessPoolExecutor:
     """A process pool for the rows of ``job = (source, spec, ...)`` whose ``workers`` start now
-    (spawn, imports, layout: ~0.4 s), while the caller prepares the map (bounds, grid, row
-    seeds); hand it to :func:`process_rows`, which ends it, or end it with :func:`stop_pool`."""
-    with blas_environment():  # workers spawn on submit: one BLAS thread before numpy loads
-        ex = _pool(workers, job)
-        for _ in range(workers):
-            ex.submit(_warm)
+    (fork server imports or spawn, layout: ~0.4 s), in the background while the caller
+    prepares the map (bounds, grid, row seeds); hand it to :func:`process_rows`, which ends
+    it, or end it with :func:`stop_pool`."""
+    ex = _pool(workers, job)  # the fork server is started (not waited for) in here
+    threading.Thread(target=_start_workers, args=(ex, workers), daemon=True).start()
     return ex
+
+
+def _start_workers(ex, workers) -> None:
+    """Make the pool's workers start (a worker starts on a submit; with a fork server the
+    submit waits until the server has imported the pipeline)."""
+    with blas_environment(), contextlib.suppress(RuntimeError):  # a pool already shut down
+        for _ in range(workers):  # spawned workers: one BLAS thread before numpy loads
+            ex.submit(_warm)
 
 
 def process_rows(runner: RowRunner, workers: int, pool=None) -> list[int]:
