@@ -53,9 +53,20 @@ CONNECT_TIMEOUT = 5.0
 #: Dask settings of a local cluster started for a map: one BLAS thread per worker, no
 #: ``MALLOC_TRIM_THRESHOLD_`` (setting it turns off glibc's dynamic mmap threshold: every
 #: large temporary array is then mmapped and page-faulted afresh, +45% CPU per cell), no
-#: statistical profiler sampling the task thread every 10 ms
+#: statistical profiler sampling the task thread every 10 ms, no memory monitor polling every
+#: worker's memory every 100 ms (a map's worker holds one layout: a worker that dies anyway is
+#: restarted by its nanny and its rows retried), the system monitor every 5 s instead of 0.5 s,
+#: the event loops' tick every 1 s instead of 20 ms, no work stealing (chunks are queued on
+#: the scheduler and handed out as workers free up): ~0.4 s CPU of a 1694-cell 3T1R map
 LOCAL_DASK_CONFIG = {
     "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.target": False,
+    "distributed.worker.memory.spill": False,
+    "distributed.worker.memory.pause": False,
+    "distributed.worker.memory.terminate": False,
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.admin.tick.interval": "1s",
+    "distributed.scheduler.work-stealing": False,
 }
 
 #: how local worker processes start: forks of a fork server that imported :data:`PRELOAD` once
