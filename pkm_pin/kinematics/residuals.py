@@ -199,7 +199,9 @@ def closure_residual(robot, q) -> np.ndarray:
     Returns:
         (sum of rows,) in m (position rows) and rad (rotation rows); zero when closed.
     """
-    return closure_state(robot, evaluate(robot, q))[0]  # the residual only
+    data = scratch_data(robot.model)  # placements only: no joint Jacobians for a residual
+    pin.framesForwardKinematics(robot.model, data, np.asarray(q, float))
+    return closure_state(robot, data)[0]
 
 
 def closure_jacobian(robot, q) -> np.ndarray:
