@@ -10,12 +10,14 @@
 * :func:`dense`: a stiffness or mass as an array (large models keep them sparse);
 * :func:`complement`: the indices of ``0..n-1`` not in a set (``setdiff1d`` without its sort);
 * :func:`shape_signs`: the deterministic sign of mode shapes (largest component positive, ties
-  broken by position).
+  broken by position);
+* :func:`lu_solve`: a solve with LU factors, LAPACK straight.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg as sla
 
 __all__ = [
     "ZERO_MODE_RTOL",
@@ -86,3 +88,13 @@ def shape_signs(flat: np.ndarray) -> np.ndarray:
     sgn = np.sign(flat[np.arange(flat.shape[0]), first])
     sgn[sgn == 0] = 1.0
     return sgn
+
+
+def lu_solve(lu, b) -> np.ndarray:
+    """``A^-1 b`` from :func:`scipy.linalg.lu_factor`'s factors of ``A``: LAPACK's ``dgetrs``,
+    which ``scipy.linalg.lu_solve`` calls, without its wrapper (~80 us around a 20 us solve of
+    a pose's condensation)."""
+    x, info = sla.lapack.dgetrs(lu[0], lu[1], b)
+    if info:
+        raise ValueError(f"dgetrs: illegal value in argument {-info}")
+    return x

@@ -10,7 +10,9 @@ they replace (tests/test_sparse_kernels.py), at about half the cost.
 Matrices are scipy CSR / CSC with ``int32`` indices (a pose's sizes are far below 2^31).
 The kernels come from ``scipy.sparse._sparsetools``, scipy's private extension module, stable
 since scipy 0.14; if a scipy release moves it, the public operators are used instead
-(:data:`KERNELS` is False) with the same results. Results are wrapped without scipy's
+(:data:`KERNELS` is False, also when the kernels fail a one-product check at import) with
+the same results. Operands the kernels do not take as they are (not CSR, not float64) go
+through scipy's operators too. Results are wrapped without scipy's
 validating constructor (~10 us each, twenty times a pose) by :func:`csr` and :func:`csc`,
 which set the attributes that constructor sets; that they are the same attributes is checked
 when this module loads, and the constructor is used if not (:data:`FAST_WRAP`).
@@ -60,6 +62,21 @@ def _wrap(cls, data, indices, indptr, shape):
     return A
 
 
+def _kernels_work() -> bool:
+    """Whether the kernels, called as this module calls them, give scipy's own product."""
+    if not KERNELS:  # pragma: no cover
+        return False
+    try:
+        A = sp.csr_matrix(np.array([[1.0, 0.0, 2.0], [0.0, 3.0, 0.0]]))
+        B = sp.csr_matrix(np.array([[0.0, 1.0], [4.0, 0.0], [5.0, 6.0]]))
+        ip, ix, d = np.empty(3, _I), np.empty(4, _I), np.empty(4)
+        csr_matmat(2, 2, A.indptr, A.indices, A.data, B.indptr, B.indices, B.data, ip, ix, d)
+        got = sp.csr_matrix((d[: ip[-1]], ix[: ip[-1]], ip), shape=(2, 2)).toarray()
+        return bool(np.array_equal(got, (A @ B).toarray()))
+    except Exception:  # pragma: no cover - a scipy whose kernels changed their signature
+        return False
+
+
 def _probe() -> tuple[bool, int]:
     """Whether :func:`_wrap` builds what scipy's constructor builds (same attributes)."""
     args = (np.ones(2), np.array([0, 1], _I), np.array([0, 1, 2], _I))
@@ -75,6 +92,7 @@ def _probe() -> tuple[bool, int]:
 
 _MAXPRINT = 50
 FAST_WRAP, _MAXPRINT = _probe()
+KERNELS = _kernels_work()
 
 
 def csr(data, indices, indptr, shape) -> sp.csr_matrix:
@@ -91,13 +109,33 @@ def csc(data, indices, indptr, shape) -> sp.csc_matrix:
     return _wrap(sp.csc_matrix, data, _ix(indices), _ix(indptr), tuple(shape))
 
 
-def matmat(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
-    """``A @ B`` of two CSR matrices (CSR, row indices unsorted as scipy leaves them)."""
-    if not KERNELS:  # pragma: no cover
-        return (A @ B).tocsr()
+_IMAX = np.iinfo(_I).max
+
+
+def _direct(*mats) -> bool:
+    """Whether the kernels take these matrices as they are: CSR, float64 values, int32-sized.
+    Anything else goes through scipy's own operators (same results, scipy's checks)."""
+    return KERNELS and all(
+        A.format == "csr" and A.data.dtype == np.float64 and A.nnz < _IMAX for A in mats
+    )
+
+
+def matmat(A, B) -> sp.csr_matrix:
+    """``A @ B`` as CSR (row indices unsorted, as scipy leaves them); CSR float64 operands go
+    straight to the kernel, any other sparse operands through ``(A @ B).tocsr()``.
+
+    Raises:
+        ValueError: the shapes do not match.
+    """
+    if A.shape[1] != B.shape[0]:
+        raise ValueError(f"matmat: shapes {A.shape} and {B.shape} do not match")
+    if not _direct(A, B):
+        return sp.csr_matrix(A @ B)
     m, n = A.shape[0], B.shape[1]
     ap, ai, bp, bi = _ix(A.indptr), _ix(A.indices), _ix(B.indptr), _ix(B.indices)
-    nnz = csr_matmat_maxnnz(m, n, ap, ai, bp, bi)
+    nnz = int(csr_matmat_maxnnz(m, n, ap, ai, bp, bi))
+    if nnz >= _IMAX:  # pragma: no cover - far beyond a pose's size
+        return sp.csr_matrix(A @ B)
     indptr, indices, data = np.empty(m + 1, _I), np.empty(nnz, _I), np.empty(nnz)
     csr_matmat(m, n, ap, ai, A.data, bp, bi, B.data, indptr, indices, data)
     k = int(indptr[-1])
@@ -105,20 +143,24 @@ def matmat(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
 
 
 def matvecs(A, X: np.ndarray) -> np.ndarray:
-    """``A @ X`` of a CSR or CSC matrix and a dense (n,) or (n, k) array of floats."""
-    if not KERNELS or A.format not in ("csr", "csc"):  # pragma: no cover
+    """``A @ X`` of a sparse matrix and a dense (n,) or (n, k) array (CSR or CSC float64
+    matrices straight to the kernel)."""
+    fmt = A.format
+    if not (KERNELS and fmt in ("csr", "csc") and A.data.dtype == np.float64):
         return A @ X
+    if A.shape[1] != X.shape[0]:
+        raise ValueError(f"matvecs: shapes {A.shape} and {X.shape} do not match")
     X = np.ascontiguousarray(X, dtype=float)
     k = X.shape[1] if X.ndim == 2 else 1
     out = np.zeros((A.shape[0], k))
-    kernel = csr_matvecs if A.format == "csr" else csc_matvecs
+    kernel = csr_matvecs if fmt == "csr" else csc_matvecs
     kernel(A.shape[0], A.shape[1], k, A.indptr, A.indices, A.data, X.ravel(), out.ravel())
     return out if X.ndim == 2 else out[:, 0]
 
 
-def to_csc(A: sp.csr_matrix) -> sp.csc_matrix:
-    """``A.tocsc()`` of a CSR matrix (sorted row indices)."""
-    if not KERNELS:  # pragma: no cover
+def to_csc(A) -> sp.csc_matrix:
+    """``A.tocsc()`` (sorted row indices); CSR float64 straight to the kernel."""
+    if not _direct(A):
         return A.tocsc()
     m, n = A.shape
     indptr, indices, data = np.empty(n + 1, _I), np.empty(A.nnz, _I), np.empty(A.nnz)
@@ -128,17 +170,20 @@ def to_csc(A: sp.csr_matrix) -> sp.csc_matrix:
     return out
 
 
-def transpose(A: sp.csr_matrix) -> sp.csr_matrix:
-    """``A.T.tocsr()`` of a CSR matrix: its transpose as CSR (sorted column indices)."""
+def transpose(A) -> sp.csr_matrix:
+    """``A.T.tocsr()``: the transpose as CSR (sorted column indices)."""
+    if not _direct(A):
+        return A.T.tocsr()
     C = to_csc(A)
     out = csr(C.data, C.indices, C.indptr, A.shape[::-1])
     out.has_sorted_indices = True
     return out
 
 
-def csr_columns(A: sp.csr_matrix, cols: np.ndarray) -> sp.csr_matrix:
-    """The columns ``cols`` (sorted, distinct) of a CSR matrix, renumbered ``0..len-1``, with
-    each row's entries in ``A``'s order (the values are ``A``'s: exact)."""
+def csr_columns(A, cols: np.ndarray) -> sp.csr_matrix:
+    """The columns ``cols`` (sorted, distinct) of a sparse matrix as CSR, renumbered
+    ``0..len-1``, with each row's entries in ``A``'s CSR order (the values are ``A``'s)."""
+    A = A if A.format == "csr" else sp.csr_matrix(A)
     where = np.full(A.shape[1], -1, dtype=_I)
     where[cols] = np.arange(len(cols), dtype=_I)
     pos = where[A.indices]

@@ -196,3 +196,16 @@ def test_fixed_attachments_keep_their_inertia_under_a_flexible_parent():
     assert lay.rigid_mass[i] == pytest.approx(
         link_inertias(panda.model)["panda_hand"].mass, rel=1e-12
     )
+
+
+def test_dense_modes_are_m_orthonormal_across_a_wide_spectrum(ur5):
+    """40 UR5 frame modes (a spread of ~10^3 in frequency): phi^T M phi = I to 2e-12 (2e-13
+    measured) and each pair's residual below the modes check. (Scaling LAPACK's B-normalised
+    vectors by 1/sqrt(mu) instead of normalising against M gives 6.3e-12 here, 3.6e-11 at
+    other poses: the last digits of the stiff modes.)"""
+    m = pp.build_model(pp.build_layout(ur5, steel()), Q, condensation="none")
+    modes = pp.compute_modes(m, 40)
+    assert modes.solver == "dense" and modes.count == 40
+    V = modes.shapes
+    assert np.abs(V.T @ m.M @ V - np.eye(40)).max() < 2e-12
+    assert modes.check() < 1e-8

@@ -87,3 +87,53 @@ def test_matvecs_is_scipys_product(fmt):
     assert np.array_equal(matvecs(A, X), A @ X)
     assert np.array_equal(matvecs(A, X[:, 1]), A @ X[:, 1])
     assert np.array_equal(matvecs(A, X.T.copy().T), A @ X)  # a column-major block
+
+
+def test_other_operands_go_through_scipy():
+    """CSC (or COO) operands are not read as CSR (a square CSC read as CSR is its transpose),
+    and mismatched shapes are refused, as scipy's operators do."""
+    A = _random(6, 5, 0.4, 11).tocsc()
+    B = _random(5, 4, 0.4, 12)
+    assert np.array_equal(matmat(A, B).toarray(), (A @ B).toarray())
+    S = _random(5, 5, 0.5, 13)
+    assert np.array_equal(to_csc(S.tocoo()).toarray(), S.toarray())
+    assert np.array_equal(transpose(S.tocsc()).toarray(), S.toarray().T)
+    with pytest.raises(ValueError, match="do not match"):
+        matmat(_random(6, 5, 0.4, 14), _random(4, 4, 0.4, 15))
+
+
+def test_project_pair_takes_any_sparse_format():
+    from pkm_pin.elastic.projection import project_pair
+
+    T = _random(8, 5, 0.5, 16)
+    K = _random(8, 8, 0.5, 17)
+    K = K + K.T  # symmetric, as raw stiffness matrices are
+    ref = (T.T @ K @ T).toarray()
+    for fmt in ("csr", "csc", "coo"):
+        P, _ = project_pair(T.asformat(fmt), K.asformat(fmt), K.asformat(fmt))
+        np.testing.assert_allclose(P.toarray(), ref, rtol=1e-14, atol=1e-14)
+
+
+def test_fallbacks_give_the_same_bits(monkeypatch):
+    """With the kernels and the fast wrapper off (a scipy that moved them), the 3T1R's
+    projection and condensation come out bit for bit the same through scipy's operators."""
+    import pkm_pin as pp
+    from pkm_pin import sparse_kernels
+    from pkm_pin.elastic.condensation import condense_sparse
+    from pkm_pin.spec.resolve import resolve_spec
+
+    robot = pp.load_robot("schoenflies_3t1r", geometry=False)
+    model = pp.build_model(pp.build_layout(robot, resolve_spec(robot)))
+    el, st = model.elimination, model.structure
+    from pkm_pin.elastic.assembly import raw_matrices
+    from pkm_pin.elastic.model import condensed_coordinates
+
+    Kr, Mr, _ = raw_matrices(st, dense=False)
+    cond = condensed_coordinates(st, el)
+    fast = condense_sparse(el.T, Kr, Mr, cond)
+    monkeypatch.setattr(sparse_kernels, "KERNELS", False)
+    monkeypatch.setattr(sparse_kernels, "FAST_WRAP", False)
+    slow = condense_sparse(el.T, Kr, Mr, cond)
+    for a, b in zip(fast[:2], slow[:2]):
+        _same(a, b)
+    assert np.array_equal(fast[0].toarray(), model.K.toarray())

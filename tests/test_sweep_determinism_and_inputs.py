@@ -174,10 +174,14 @@ def test_pool_workers_run_one_blas_thread(five_bar, monkeypatch):
     """Pool workers (forks of the fork server where there is one) load their BLAS with one
     thread: it is the environment when the server, or a spawned worker, starts (whatever the
     parent's own setting)."""
+    import os
+
     import threadpoolctl
 
     from pkm_pin.analysis import executors
 
+    if len(os.sched_getaffinity(0)) < 2:  # OpenBLAS caps its threads at the CPUs it may use
+        pytest.skip("needs two CPUs to see more than one BLAS thread")
     monkeypatch.setenv("OPENBLAS_NUM_THREADS", "3")
 
     robot = five_bar.robot
@@ -189,3 +193,17 @@ def test_pool_workers_run_one_blas_thread(five_bar, monkeypatch):
         executors.stop_pool(ex)
     libs = [i for i in info if i["user_api"] == "blas"]
     assert libs and all(i["num_threads"] == BLAS_THREADS for i in libs)
+
+
+def test_a_fork_server_started_by_other_code_is_not_used(monkeypatch):
+    """Workers fork only from the fork server this package started (with one BLAS thread in
+    its environment); another one (Python 3.14's default start method, a user's pool) has an
+    unknown environment: workers are spawned instead."""
+    from multiprocessing import forkserver
+
+    from pkm_pin.analysis import workers
+
+    if workers.START_METHOD != "forkserver":
+        pytest.skip("no fork server on this platform")
+    monkeypatch.setattr(forkserver._forkserver, "_forkserver_pid", -12345)  # someone else's
+    assert workers.mp_context().get_start_method() == "spawn"

@@ -10,10 +10,10 @@ chunk travels once, not once per cell:
   builds it in its initializer, a Dask worker on its first chunk of a map;
 - a chunk carries the row function, the home pose, the step, the options and the targets of
   its rows; it returns one small dict of arrays per row;
-- local worker processes (a pool's, a local Dask cluster's) are forks of a fork server that
-  imported the pipeline once (:func:`mp_context`: ~0.4 s CPU of imports per worker saved, and
-  a second map in the same process starts its workers in ~0.05 s); the pool's workers start
-  while the parent plans the map (:func:`start_pool`);
+- local worker processes (a pool's, a local Dask cluster's) start as
+  :mod:`~pkm_pin.analysis.workers` says: on Linux forks of a fork server that imported the
+  pipeline once (it starts importing while the map is planned); a pool's workers start while
+  this process makes the row seeds (:func:`start_pool`);
 - each worker process runs one BLAS thread, set through the environment before numpy loads
   (:func:`pkm_pin._blas.blas_environment` around the start of the fork server, or of spawned
   workers, and the nanny's ``pre-spawn-environ`` on a local Dask cluster). A BLAS limit set at
@@ -31,13 +31,13 @@ import contextlib
 import math
 import re
 import signal
-import sys
 import threading
 import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
 from pkm_pin._blas import blas_environment, blas_thread_env, limited_blas
+from pkm_pin.analysis.workers import mp_context
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.errors import OptionError, require
 from pkm_pin.robot.loading import load_robot
@@ -53,9 +53,9 @@ CONNECT_TIMEOUT = 5.0
 #: Dask settings of a local cluster started for a map: one BLAS thread per worker, no
 #: ``MALLOC_TRIM_THRESHOLD_`` (setting it turns off glibc's dynamic mmap threshold: every
 #: large temporary array is then mmapped and page-faulted afresh, +45% CPU per cell), no
-#: statistical profiler sampling the task thread every 10 ms, no memory monitor polling every
-#: worker's memory every 100 ms (a map's worker holds one layout: a worker that dies anyway is
-#: restarted by its nanny and its rows retried), the system monitor every 5 s instead of 0.5 s,
+#: statistical profiler sampling the task thread every 10 ms, no spilling to disk (a map's
+#: worker holds one layout), the nannies' memory check (terminate at 95 %) every 1 s instead of
+#: 100 ms, the system monitor every 5 s instead of 0.5 s,
 #: the event loops' tick every 1 s instead of 20 ms, no work stealing (chunks are queued on
 #: the scheduler and handed out as workers free up): ~0.4 s CPU of a 1694-cell 3T1R map
 LOCAL_DASK_CONFIG = {
@@ -63,17 +63,11 @@ LOCAL_DASK_CONFIG = {
     "distributed.worker.memory.target": False,
     "distributed.worker.memory.spill": False,
     "distributed.worker.memory.pause": False,
-    "distributed.worker.memory.terminate": False,
+    "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.admin.tick.interval": "1s",
     "distributed.scheduler.work-stealing": False,
 }
-
-#: how local worker processes start: forks of a fork server that imported :data:`PRELOAD` once
-#: (:func:`mp_context`), or spawned afresh where there is none (Windows)
-START_METHOD = "forkserver" if sys.platform.startswith("linux") else "spawn"
-#: modules a fork server imports for its workers (the row function's and the executors')
-PRELOAD = ("pkm_pin.analysis.executors", "pkm_pin.analysis.workspace")
 
 _CACHE: dict = {}  # (source, spec) -> layout, in a worker process (one entry)
 _LOCK = threading.Lock()
@@ -199,29 +193,32 @@ class RowRunner:
 
 def start_pool(workers: int, job) -> ProcessPoolExecutor:
     """A process pool for the rows of ``job = (source, spec, ...)`` whose ``workers`` start now
-    (fork server imports or spawn, layout: ~0.4 s), in the background while the caller
-    prepares the map (bounds, grid, row seeds); hand it to :func:`process_rows`, which ends
-    it, or end it with :func:`stop_pool`."""
-    ex = _pool(workers, job)  # the fork server is started (not waited for) in here
-    threading.Thread(target=_start_workers, args=(ex, workers), daemon=True).start()
+    (forks of the fork server, or spawned, and their layout), while the caller goes on (the
+    row seeds); hand it to :func:`process_rows`, which ends it, or end it with
+    :func:`stop_pool`."""
+    ctx = mp_context()
+    ex = _pool(workers, job, ctx)
+    if ctx.get_start_method() == "forkserver":  # a submit waits until the server is ready:
+        # from a thread (the workers get the server's environment: one BLAS thread)
+        threading.Thread(target=_start_workers, args=(ex, workers), daemon=True).start()
+    else:
+        _start_workers(ex, workers)  # spawned now, in the environment of one BLAS thread
     return ex
 
 
 def _start_workers(ex, workers) -> None:
-    """Make the pool's workers start (a worker starts on a submit; with a fork server the
-    submit waits until the server has imported the pipeline)."""
+    """Make the pool's workers start (a worker starts on a submit)."""
     with blas_environment(), contextlib.suppress(RuntimeError):  # a pool already shut down
-        for _ in range(workers):  # spawned workers: one BLAS thread before numpy loads
+        for _ in range(workers):
             ex.submit(_warm)
 
 
-def process_rows(runner: RowRunner, workers: int, pool=None) -> list[int]:
-    """Rows on local processes (the first pass on ``pool`` from :func:`start_pool` when
-    given); rows lost with a dead worker go to a fresh pool, the last time one at a time (only
-    a row that ends its worker by itself stays lost). Returns those."""
+def process_rows(runner: RowRunner, workers: int) -> list[int]:
+    """Rows on local processes; rows lost with a dead worker go to a fresh pool, the last time
+    one at a time (only a row that ends its worker by itself stays lost). Returns those."""
     n = len(runner.targets)
     row_cells = max(len(t) for t in runner.targets) if n else 1
-    lost = _pool_pass(runner, chunk_rows(row_cells, n, workers), workers, ex=pool)
+    lost = _pool_pass(runner, chunk_rows(row_cells, n, workers), workers)
     for attempt in range(1, POOL_RETRIES + 1):
         if not lost:
             break
@@ -238,20 +235,19 @@ def process_rows(runner: RowRunner, workers: int, pool=None) -> list[int]:
     return lost
 
 
-def _pool_pass(runner, chunks, workers, rows=None, ex=None) -> list[int]:
-    """Solve the chunks (of positions in ``rows``, default every row) on ``ex`` or a fresh
-    pool; returns the rows lost with a worker. A stop or a row's error keeps every chunk done,
-    ends the pool at once (:func:`stop_pool`) and goes on up."""
+def _pool_pass(runner, chunks, workers, rows=None) -> list[int]:
+    """Solve the chunks (of positions in ``rows``, default every row) on a fresh pool; returns
+    the rows lost with a worker. A stop or a row's error keeps every chunk done, ends the pool
+    at once (:func:`stop_pool`) and goes on up."""
     rows = list(range(len(runner.targets))) if rows is None else rows
     chunks = [[rows[k] for k in c] for c in chunks]
     lost = []
+    # the workers start (layout) while this process makes the row seeds (in payload)
+    ex = start_pool(min(workers, len(chunks)), runner.job)
     try:
-        # the workers start (imports, layout) while this process makes the row seeds
-        # (runner.starts, in payload)
-        ex = ex or start_pool(min(workers, len(chunks)), runner.job)
         futs = {ex.submit(_pool_chunk, *runner.payload(c)): c for c in chunks}
     except BaseException:
-        ex and stop_pool(ex)
+        stop_pool(ex)
         raise
     try:
         for f in as_completed(futs):
@@ -301,28 +297,13 @@ def stop_pool(ex) -> None:
         proc.terminate()
 
 
-def _pool(workers, job):
+def _pool(workers, job, ctx=None):
     return ProcessPoolExecutor(
-        workers, mp_context=mp_context(), initializer=_pool_init, initargs=(job[0], job[1])
+        workers,
+        mp_context=ctx or mp_context(),
+        initializer=_pool_init,
+        initargs=(job[0], job[1]),
     )
-
-
-def mp_context(extra=()):
-    """The multiprocessing context of local worker processes (pools and a local Dask
-    cluster's nannies): :data:`START_METHOD`. A fork server is started here, once per process,
-    with one BLAS thread in its environment and :data:`PRELOAD` (and ``extra``) imported: each
-    worker is then a fork of it, without ~0.4 s CPU of imports of its own. (A fork server
-    started before by other code is used as it is: its workers import what they need.)"""
-    import multiprocessing as mp
-
-    ctx = mp.get_context(START_METHOD)
-    if START_METHOD == "forkserver":
-        from multiprocessing import forkserver
-
-        with blas_environment():  # the server's environment is every worker's
-            ctx.set_forkserver_preload([*PRELOAD, *extra])
-            forkserver.ensure_running()
-    return ctx
 
 
 def _connect(Client, scheduler: str):
@@ -346,12 +327,13 @@ def _local_cluster(distributed, workers):
     """A local cluster of ``workers`` processes with one thread and one BLAS thread each."""
     import dask
 
+    # workers forked with distributed imported, or spawned (no fork server of this module's)
+    method = mp_context(extra=("distributed",)).get_start_method()
     config = {
         **LOCAL_DASK_CONFIG,
         "distributed.nanny.pre-spawn-environ": blas_thread_env(),
-        "distributed.worker.multiprocessing-method": START_METHOD,
+        "distributed.worker.multiprocessing-method": method,
     }
-    mp_context(extra=("distributed",))  # workers forked with distributed imported
     # nannies read both when created (the environment's values win over the config's) and
     # start their workers with them
     with dask.config.set(config), blas_environment():

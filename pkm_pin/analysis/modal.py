@@ -192,8 +192,9 @@ def _dense_pairs(K, M, k, sigma):
     n = K.shape[0]
     # LAPACK's dsygvx straight (what eigh(subset_by_index) calls, without its wrapper: 0.15 ms
     # of a 1.4 ms solve at 144 coordinates); B = K + sigma M is a temporary, overwritten in
-    # place. Both go in transposed: symmetric, and so already in LAPACK's column order (no
-    # copies, ~20 us at 144 coordinates); LAPACK reads their upper triangles
+    # place. Both go in transposed: symmetric, and so already in LAPACK's column order (B is
+    # not copied; M is, as LAPACK overwrites A: ~20 us at 144 coordinates); LAPACK reads their
+    # upper triangles
     mu, V, found, _, info = sla.lapack.dsygvx(
         M.T, (K + sigma * M).T, itype=1, jobz="V", range="I", il=n - k + 1, iu=n, overwrite_b=1
     )
@@ -215,9 +216,10 @@ def _dense_pairs(K, M, k, sigma):
         mu, V = mu[finite], V[:, finite]
         if mu.size == 0:
             raise SpecError("no mode has a finite frequency: the model carries no mass")
-    # dsygvx normalises phi^T (K + sigma M) phi = 1, so phi^T M phi = mu: M-normalised by
-    # 1 / sqrt(mu) without another product with M
-    return 1.0 / mu - sigma, V * (1.0 / np.sqrt(mu)), "dense"
+    # (dsygvx normalises phi^T (K + sigma M) phi = 1, so phi^T M phi = mu in exact arithmetic;
+    # scaling by 1 / sqrt(mu) instead of normalising against M lost digits of
+    # M-orthonormality as the modes spread: 3.6e-11 instead of 2.6e-12 at 40 UR5 modes)
+    return 1.0 / mu - sigma, m_normalise(V, M), "dense"
 
 
 def _sparse_pairs(K, M, k, sigma):

@@ -36,7 +36,6 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.modal import Modes, compute_modes
 from pkm_pin.analysis.statics import Deflection, factor_stiffness, static_deflection
 from pkm_pin.elastic.assembly import raw_matrices
-from pkm_pin.elastic.condensation import lu_solve
 from pkm_pin.elastic.derivative_forms import (
     element_bases,
     element_forms,
@@ -49,6 +48,7 @@ from pkm_pin.elastic.derivative_forms import (
 from pkm_pin.elastic.derivatives import RawDerivative, raw_derivative
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import OptionError
+from pkm_pin.linalg import lu_solve
 from pkm_pin.options import check_count
 
 #: relative gap ``|w_i^2 - w_j^2| / w_j^2`` below which eigenvalues form a cluster

@@ -26,9 +26,8 @@ from pkm_pin.analysis.executors import (
     POOL_RETRIES,
     RowRunner,
     dask_rows,
+    mp_context,
     process_rows,
-    start_pool,
-    stop_pool,
 )
 from pkm_pin.analysis.row_seeds import map_row_starts
 from pkm_pin.analysis.workspace import (
@@ -168,31 +167,24 @@ def frequency_map(
     if executor != "serial":
         _check_rebuildable(layout, source)
     workers = workers or os.cpu_count() or 1
-    # a process pool's workers start (spawn, imports, layout) while this process plans the map
-    pool = start_pool(workers, (source, layout.spec)) if executor == "processes" else None
-    try:
-        bounds = bounds or estimate_bounds(
-            robot, step, q_home=q_home, tol=options.ik_tol, task=task
-        )
-        axes, fixed, targets = make_grid(robot, step, bounds, fixed, task)
-        rows = rows_of(targets, tuple(len(a) for a in axes.values()))
-        bar = _progress(len(rows), progress, f"f1 map {robot.name}")
-        results = [None] * len(rows)
-        runner = RowRunner(
-            (source, layout.spec, row_task),
-            (q_home, step, options),
-            [targets[r] for r in rows],
-            results,
-            bar,
-            prepare=lambda: map_row_starts(
-                robot, axes, targets, rows, q_home, step, options.ik_tol, task
-            ),  # the row seeds, made in this process inside _run (under its signal handling)
-        )
-        stopped, lost = _run(executor, layout, runner, workers, scheduler, pool)
-    except BaseException:
-        if pool is not None:  # ended already when the rows ran; not when planning failed
-            stop_pool(pool)
-        raise
+    if executor == "processes":
+        mp_context()  # a fork server starts importing the pipeline while the map is planned
+    bounds = bounds or estimate_bounds(robot, step, q_home=q_home, tol=options.ik_tol, task=task)
+    axes, fixed, targets = make_grid(robot, step, bounds, fixed, task)
+    rows = rows_of(targets, tuple(len(a) for a in axes.values()))
+    bar = _progress(len(rows), progress, f"f1 map {robot.name}")
+    results = [None] * len(rows)
+    runner = RowRunner(
+        (source, layout.spec, row_task),
+        (q_home, step, options),
+        [targets[r] for r in rows],
+        results,
+        bar,
+        prepare=lambda: map_row_starts(
+            robot, axes, targets, rows, q_home, step, options.ik_tol, task
+        ),  # the row seeds, made in this process inside _run (under its signal handling)
+    )
+    stopped, lost = _run(executor, layout, runner, workers, scheduler)
     if bar:
         bar.close()
     fmap = assemble_map(robot, axes, fixed, targets, rows, results, step, options, stopped)
@@ -205,17 +197,17 @@ def frequency_map(
     return fmap
 
 
-def _run(executor, layout, runner, workers, scheduler, pool=None):
-    """Solve the rows into ``runner.results`` (None: not done), on ``pool`` (a started process
-    pool) for ``processes``; stop cleanly on SIGINT / SIGTERM. Returns (``"SIGINT"`` /
-    ``"SIGTERM"`` if a signal stopped the map, else None; rows lost)."""
+def _run(executor, layout, runner, workers, scheduler):
+    """Solve the rows into ``runner.results`` (None: not done); stop cleanly on SIGINT /
+    SIGTERM. Returns (``"SIGINT"`` / ``"SIGTERM"`` if a signal stopped the map, else None;
+    rows lost)."""
     with _sigterm_interrupts():
         try:
             if executor == "serial":  # this layout itself, no cache; one BLAS limit
                 limited_blas(_serial_rows)(layout, runner)
                 return None, []
             if executor == "processes":
-                return None, process_rows(runner, workers, pool)
+                return None, process_rows(runner, workers)
             return None, dask_rows(runner, workers, scheduler)
         except KeyboardInterrupt as exc:
             return ("SIGTERM" if isinstance(exc, _Terminated) else "SIGINT"), []

@@ -16,7 +16,7 @@ import scipy.sparse as sp
 
 from pkm_pin.elastic.projection import identity_plus_rows, project_pair
 from pkm_pin.errors import MechanismError
-from pkm_pin.linalg import complement, zero_stiffness
+from pkm_pin.linalg import complement, lu_solve, zero_stiffness
 from pkm_pin.sparse_kernels import csr, csr_columns, matmat, to_csc
 
 CONDENSATIONS = ("cammarata", "none")
@@ -126,15 +126,6 @@ def condense(K: np.ndarray, M: np.ndarray, cond: np.ndarray, names=None):
     Mc = np.hstack([X.T, W.T]) @ np.vstack([W, X])
     Mc += mm(M)
     return Kc, Mc, Condensation(n, keep, cond, X, lu, Ksm)
-
-
-def lu_solve(lu, b) -> np.ndarray:
-    """``K_ss^-1 b`` from :func:`scipy.linalg.lu_factor`'s factors: LAPACK's ``dgetrs``, which
-    ``scipy.linalg.lu_solve`` calls, without its wrapper (~80 us of a 20 us solve per pose)."""
-    x, info = sla.lapack.dgetrs(lu[0], lu[1], b)
-    if info:
-        raise ValueError(f"dgetrs: illegal value in argument {-info}")
-    return x
 
 
 def _factor(Kss, cond, names):

@@ -56,8 +56,9 @@ def project_pair(T: sp.csr_matrix, K, M) -> tuple[sp.csc_matrix, sp.csc_matrix]:
     stiff model see which triangle carries the round-off: the 3T1R's first frequency moved by
     1e-8.)
     """
+    T = T if T.format == "csr" else sp.csr_matrix(T)
     Tt = transpose(T)
-    K, M = (to_csc(matmat(Tt, matmat(A, T))) for A in (K, M))
+    K, M = (to_csc(matmat(Tt, matmat(sp.csr_matrix(A), T))) for A in (K, M))
     return K, M
 
 
