@@ -63,16 +63,29 @@ def _wrap(cls, data, indices, indptr, shape):
 
 
 def _kernels_work() -> bool:
-    """Whether the kernels, called as this module calls them, give scipy's own product."""
+    """Whether the kernels, called as this module calls them, give scipy's own results (a
+    product, its pattern bound, a conversion, both multi-vector products)."""
     if not KERNELS:  # pragma: no cover
         return False
     try:
         A = sp.csr_matrix(np.array([[1.0, 0.0, 2.0], [0.0, 3.0, 0.0]]))
         B = sp.csr_matrix(np.array([[0.0, 1.0], [4.0, 0.0], [5.0, 6.0]]))
-        ip, ix, d = np.empty(3, _I), np.empty(4, _I), np.empty(4)
+        nnz = int(csr_matmat_maxnnz(2, 2, A.indptr, A.indices, B.indptr, B.indices))
+        ip, ix, d = np.empty(3, _I), np.empty(nnz, _I), np.empty(nnz)
         csr_matmat(2, 2, A.indptr, A.indices, A.data, B.indptr, B.indices, B.data, ip, ix, d)
-        got = sp.csr_matrix((d[: ip[-1]], ix[: ip[-1]], ip), shape=(2, 2)).toarray()
-        return bool(np.array_equal(got, (A @ B).toarray()))
+        ok = np.array_equal(
+            sp.csr_matrix((d[: ip[-1]], ix[: ip[-1]], ip), shape=(2, 2)).toarray(),
+            (A @ B).toarray(),
+        )
+        cp, ci, cd = np.empty(4, _I), np.empty(A.nnz, _I), np.empty(A.nnz)
+        csr_tocsc(2, 3, A.indptr, A.indices, A.data, cp, ci, cd)
+        ok = ok and np.array_equal(sp.csc_matrix((cd, ci, cp), shape=(2, 3)).toarray(), A.toarray())
+        X = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+        for kernel, C in ((csr_matvecs, A), (csc_matvecs, A.tocsc())):
+            out = np.zeros((2, 2))
+            kernel(2, 3, 2, C.indptr, C.indices, C.data, X.ravel(), out.ravel())
+            ok = ok and np.array_equal(out, A.toarray() @ X)
+        return bool(ok)
     except Exception:  # pragma: no cover - a scipy whose kernels changed their signature
         return False
 
@@ -146,7 +159,8 @@ def matvecs(A, X: np.ndarray) -> np.ndarray:
     """``A @ X`` of a sparse matrix and a dense (n,) or (n, k) array (CSR or CSC float64
     matrices straight to the kernel)."""
     fmt = A.format
-    if not (KERNELS and fmt in ("csr", "csc") and A.data.dtype == np.float64):
+    real = np.asarray(X).dtype.kind in "fiub"  # complex loads go through scipy (complex out)
+    if not (KERNELS and real and fmt in ("csr", "csc") and A.data.dtype == np.float64):
         return A @ X
     if A.shape[1] != X.shape[0]:
         raise ValueError(f"matvecs: shapes {A.shape} and {X.shape} do not match")

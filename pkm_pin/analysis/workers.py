@@ -44,15 +44,14 @@ def mp_context(extra=()):
     from multiprocessing import forkserver
 
     server = getattr(forkserver, "_forkserver", None)
+    pid = getattr(server, "_forkserver_pid", 0)  # 0: a Python without that attribute
     with _LOCK:
-        if _SERVER.get("pid") is None:
-            if server is None or getattr(server, "_forkserver_pid", 0) is not None:
-                return mp.get_context("spawn")  # someone else's server (or an unknown Python)
-            ctx = mp.get_context("forkserver")
-            with blas_environment():  # the server's environment is every worker's
+        if pid is not None and pid != _SERVER.get("pid"):
+            return mp.get_context("spawn")  # someone else's server (or an unknown Python)
+        ctx = mp.get_context("forkserver")
+        with blas_environment():  # the server's environment is every worker's
+            if pid is None:
                 ctx.set_forkserver_preload([*PRELOAD, *extra])
-                forkserver.ensure_running()
-            _SERVER["pid"] = server._forkserver_pid
-        elif getattr(server, "_forkserver_pid", None) != _SERVER["pid"]:
-            return mp.get_context("spawn")  # ours was replaced
-    return mp.get_context("forkserver")
+            forkserver.ensure_running()  # ours restarted here, in this environment, if it died
+        _SERVER["pid"] = server._forkserver_pid
+    return ctx
