@@ -34,7 +34,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parents[1]
 
 _CHILD = """
-import sys, time
+import contextlib, sys, time
 import numpy as np
 sys.path.insert(0, sys.argv[1])
 import pkm_pin as pp
@@ -52,7 +52,7 @@ def cpu():
     except ImportError:
         return t
     for p in psutil.Process().children(recursive=True):
-        with __import__("contextlib").suppress(psutil.Error):
+        with contextlib.suppress(psutil.Error):
             c = p.cpu_times()
             t += c.user + c.system + c.children_user + c.children_system
     return t

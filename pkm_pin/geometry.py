@@ -159,15 +159,19 @@ def frame_indices(model: pin.Model) -> dict[str, int]:
     return {n: body.get(n, i) for n, i in first.items()}
 
 
-def frame_index(model: pin.Model, name: str) -> int:
+def frame_index(model: pin.Model, name: str, table: dict | None = None) -> int:
     """Index of the frame ``name`` in ``model.frames``; a BODY frame wins when several frames
     share the name (pinocchio gives a link and its joint the same name in some URDFs).
+
+    Args:
+        model: the pinocchio model; table: its :func:`frame_indices`, when kept (lookups
+            without a pass over the frames).
 
     Raises:
         UnknownNameError: No frame has that name (the message lists the frame names).
     """
-    hits = [i for i, f in enumerate(model.frames) if f.name == name]
-    if not hits:
-        raise UnknownNameError("frame", name, {f.name for f in model.frames})
-    body = [i for i in hits if model.frames[i].type == pin.FrameType.BODY]
-    return (body or hits)[0]
+    ids = frame_indices(model) if table is None else table
+    fid = ids.get(name)
+    if fid is None:
+        raise UnknownNameError("frame", name, set(ids))
+    return fid

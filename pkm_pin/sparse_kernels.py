@@ -10,12 +10,12 @@ they replace (tests/test_sparse_kernels.py), at about half the cost.
 Matrices are scipy CSR / CSC with ``int32`` indices (a pose's sizes are far below 2^31).
 The kernels come from ``scipy.sparse._sparsetools``, scipy's private extension module, stable
 since scipy 0.14; if a scipy release moves it, the public operators are used instead
-(:data:`KERNELS` is False, also when the kernels fail a one-product check at import) with
-the same results. Operands the kernels do not take as they are (not CSR, not float64) go
-through scipy's operators too. Results are wrapped without scipy's
-validating constructor (~10 us each, twenty times a pose) by :func:`csr` and :func:`csc`,
-which set the attributes that constructor sets; that they are the same attributes is checked
-when this module loads, and the constructor is used if not (:data:`FAST_WRAP`).
+(:data:`KERNELS` is False, also when the kernels fail a check of each of them at import)
+with the same results. Operands the kernels do not take as they are (not CSR, not float64)
+go through scipy's operators too. Results are wrapped without scipy's validating
+constructor (~10 us each, twenty times a pose) by :func:`csr` and :func:`csc`, which set the
+attributes that constructor sets; that they are the same attributes is checked when this
+module loads, and the constructor is used if not (:data:`FAST_WRAP`).
 """
 
 from __future__ import annotations

@@ -6,6 +6,12 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+import pkm_pin as pp
+from pkm_pin import sparse_kernels
+from pkm_pin.elastic.assembly import raw_matrices
+from pkm_pin.elastic.condensation import condense_sparse
+from pkm_pin.elastic.model import condensed_coordinates
+from pkm_pin.elastic.projection import project_pair
 from pkm_pin.sparse_kernels import (
     FAST_WRAP,
     KERNELS,
@@ -17,6 +23,7 @@ from pkm_pin.sparse_kernels import (
     to_csc,
     transpose,
 )
+from pkm_pin.spec.resolve import resolve_spec
 
 
 def _random(m, n, density, seed, empty_rows=()):
@@ -103,8 +110,6 @@ def test_other_operands_go_through_scipy():
 
 
 def test_project_pair_takes_any_sparse_format():
-    from pkm_pin.elastic.projection import project_pair
-
     T = _random(8, 5, 0.5, 16)
     K = _random(8, 8, 0.5, 17)
     K = K + K.T  # symmetric, as raw stiffness matrices are
@@ -117,17 +122,9 @@ def test_project_pair_takes_any_sparse_format():
 def test_fallbacks_give_the_same_bits(monkeypatch):
     """With the kernels and the fast wrapper off (a scipy that moved them), the 3T1R's
     projection and condensation come out bit for bit the same through scipy's operators."""
-    import pkm_pin as pp
-    from pkm_pin import sparse_kernels
-    from pkm_pin.elastic.condensation import condense_sparse
-    from pkm_pin.spec.resolve import resolve_spec
-
     robot = pp.load_robot("schoenflies_3t1r", geometry=False)
     model = pp.build_model(pp.build_layout(robot, resolve_spec(robot)))
     el, st = model.elimination, model.structure
-    from pkm_pin.elastic.assembly import raw_matrices
-    from pkm_pin.elastic.model import condensed_coordinates
-
     Kr, Mr, _ = raw_matrices(st, dense=False)
     cond = condensed_coordinates(st, el)
     fast = condense_sparse(el.T, Kr, Mr, cond)

@@ -194,8 +194,7 @@ class RowRunner:
 def start_pool(workers: int, job) -> ProcessPoolExecutor:
     """A process pool for the rows of ``job = (source, spec, ...)`` whose ``workers`` start now
     (forks of the fork server, or spawned, and their layout), while the caller goes on (the
-    row seeds); hand it to :func:`process_rows`, which ends it, or end it with
-    :func:`stop_pool`."""
+    row seeds); the caller ends it (``shutdown``, or :func:`stop_pool` at once)."""
     ctx = mp_context()
     ex = _pool(workers, job, ctx)
     if ctx.get_start_method() == "forkserver":  # a submit waits until the server is ready:

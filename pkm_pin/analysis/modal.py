@@ -216,9 +216,8 @@ def _dense_pairs(K, M, k, sigma):
         mu, V = mu[finite], V[:, finite]
         if mu.size == 0:
             raise SpecError("no mode has a finite frequency: the model carries no mass")
-    # (dsygvx normalises phi^T (K + sigma M) phi = 1, so phi^T M phi = mu in exact arithmetic;
-    # scaling by 1 / sqrt(mu) instead of normalising against M lost digits of
-    # M-orthonormality as the modes spread: 3.6e-11 instead of 2.6e-12 at 40 UR5 modes)
+    # normalised against M, not by 1 / sqrt(mu) from dsygvx's phi^T (K + sigma M) phi = 1,
+    # which loses M-orthonormality as the modes spread (tests/test_elastic_model_invariants.py)
     return 1.0 / mu - sigma, m_normalise(V, M), "dense"
 
 

@@ -17,7 +17,7 @@ import scipy.sparse as sp
 from pkm_pin.elastic.projection import identity_plus_rows, project_pair
 from pkm_pin.errors import MechanismError
 from pkm_pin.linalg import complement, lu_solve, zero_stiffness
-from pkm_pin.sparse_kernels import csr, csr_columns, matmat, to_csc
+from pkm_pin.sparse_kernels import csr_columns, matmat, transpose
 
 CONDENSATIONS = ("cammarata", "none")
 
@@ -168,8 +168,7 @@ def condense_sparse(T, K_raw, M_raw, cond: np.ndarray, names=None):
         return (*project_pair(T, K_raw, M_raw), c)
     keep = complement(n, cond)
     # K_z[:, cond] = T^T (K_raw T[:, cond]), formed as its transpose (T[:, cond]^T K_raw) T
-    KTc = to_csc(matmat(K_raw, csr_columns(T, cond)))
-    KTc = csr(KTc.data, KTc.indices, KTc.indptr, KTc.shape[::-1])
+    KTc = transpose(matmat(K_raw, csr_columns(T, cond)))
     Kzc = matmat(KTc, T).toarray().T
     Ksm = Kzc[keep].T
     lu = _factor(Kzc[cond], cond, names)

@@ -148,9 +148,15 @@ def condensed_coordinates(st: Structure, elim: Elimination) -> np.ndarray:
     """Columns of ``z`` that the seed's cases a), b), c) condense (cammarata).
 
     Joint coordinates of non-locked joints with a flexible side, and the joint node of
-    beam-beam joints.
+    beam-beam joints: raw DOFs decided once per layout, mapped to this pose's ``z`` (a raw
+    DOF that the loop closure made a slave has no column and is left out).
     """
-    lay = st.layout
+    raw = st.layout.plans.once("condensed", lambda: _condensed_raw(st.layout))
+    out = elim.z_of_raw[raw]
+    return out[out >= 0]
+
+
+def _condensed_raw(lay) -> np.ndarray:
     kinds = [b.kind for b in lay.bodies]
     out = []
     for c in lay.connections:
@@ -159,11 +165,12 @@ def condensed_coordinates(st: Structure, elim: Elimination) -> np.ndarray:
         ka, kb = kinds[lay.node_body[c.node_a]], kinds[lay.node_body[c.node_b]]
         if "flexible" not in (ka, kb):
             continue
-        out.extend(elim.z_of_raw[c.theta])
+        out.extend(c.theta)
         if c.condense_node >= 0:
-            out.extend(elim.z_of_raw[6 * c.condense_node + np.arange(6)])
+            out.extend(6 * c.condense_node + np.arange(6))
     out = np.asarray(out, dtype=int)
-    return out[out >= 0]
+    out.setflags(write=False)
+    return out
 
 
 class _ZLabels:

@@ -16,6 +16,7 @@ field              what                                         built by
 ``split``          which slave rows fold, vanish or stay         :mod:`~pkm_pin.elastic.elimination`
 ``twists``         where each column of the joint matrices H     ``elastic/joint_twists.py``
                    comes from
+``condensed``      raw DOFs the cammarata condensation takes     :mod:`~pkm_pin.elastic.model`
 ================== ============================================ ===============================
 
 Each field is built by its owner on first use, under a lock, so that several threads
@@ -43,6 +44,7 @@ class LayoutPlans:
         columns: ``(z_of_raw, n_z)`` of the tree elimination, or None until built.
         split: the :class:`~pkm_pin.elastic.elimination.SplitPlan`, or None until built.
         twists: the :class:`~pkm_pin.elastic.joint_twists.TwistPlan`, or None until built.
+        condensed: raw DOFs of the coordinates the cammarata condensation takes, or None.
     """
 
     __slots__ = (
@@ -52,6 +54,7 @@ class LayoutPlans:
         "columns",
         "split",
         "twists",
+        "condensed",
         "_lock",
         "_local",
     )
@@ -63,6 +66,7 @@ class LayoutPlans:
         self.columns = None
         self.split = None
         self.twists = None
+        self.condensed = None
         self._lock = threading.Lock()
         self._local = threading.local()
 
@@ -97,7 +101,7 @@ class LayoutPlans:
         return data
 
     def __repr__(self) -> str:
-        names = ("element_frames", "columns", "split", "twists")
+        names = ("element_frames", "columns", "split", "twists", "condensed")
         built = [n for n in names if getattr(self, n) is not None]
         built += [f"local_matrices[{k}]" for k in self.local_matrices]
         built += [f"scatter x{len(self.scatter)}"] if self.scatter else []

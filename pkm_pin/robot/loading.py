@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError
-from pkm_pin.geometry import frame_indices
+from pkm_pin.geometry import frame_index, frame_indices
 from pkm_pin.kinematics.poses import closed_poses
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loops import LoopJoint, add_loop_frames
@@ -155,10 +155,7 @@ class Robot:
         Raises:
             UnknownNameError: No frame has that name (the message lists the frame names).
         """
-        fid = self._frame_ids.get(name)
-        if fid is None:
-            raise UnknownNameError("frame", name, set(self._frame_ids))
-        return fid
+        return frame_index(self.model, name, self._frame_ids)
 
     @cached_property
     def _frame_ids(self) -> dict[str, int]:
