@@ -52,11 +52,11 @@ def breakdown(layout, q, count=10, condensation="none", solver="auto"):
     _, times["elements"] = _t(element_matrices, st)
     el, t_elim = _t(eliminate, st)
     if layout.n_raw <= DENSE_ASSEMBLY:
-        (Kr, Mr, _), t_raw = _t(raw_matrices, st, "consistent", el.order)
+        (Kr, Mr), t_raw = _t(raw_matrices, st, "consistent", el.order)
         t0 = time.perf_counter()
         Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
     else:
-        (Kr, Mr, _), t_raw = _t(raw_matrices, st)
+        (Kr, Mr), t_raw = _t(raw_matrices, st)
         t0 = time.perf_counter()
     times["assembly"] = max(t_raw - times["elements"], 0.0)
     times["elimination"] = t_elim + time.perf_counter() - t0

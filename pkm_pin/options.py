@@ -33,6 +33,8 @@ def check_count(what: str, value, minimum: int = 1) -> int:
     Raises:
         OptionError: Otherwise.
     """
+    if type(value) is int and value >= minimum:  # the common case, without the ABC check
+        return value
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
         raise OptionError(f"{what} must be an integer >= {minimum}, got {value!r}")
     return int(value)

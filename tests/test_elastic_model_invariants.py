@@ -62,7 +62,7 @@ def test_rotating_the_whole_robot_leaves_frequencies_unchanged(ur5):
 
 def test_urdf_mass_mode_gives_the_urdf_total_mass(ur5):
     m = pp.build_model(pp.build_layout(ur5, steel(mass="urdf")), Q, condensation="none")
-    _, Mr, _ = raw_matrices(m.structure)
+    _, Mr = raw_matrices(m.structure)
     X = rigid_motions(m.structure)
     Mrig = X.T @ Mr @ X
     total = pin.computeTotalMass(ur5.model)  # moving links (the clamped base is left out)
@@ -75,7 +75,7 @@ def test_rigid_robot_mass_and_com_equal_pinocchio():
     q[7:] = Q
     spec = ElasticSpec(defaults=LinkSpec(flexible=False))
     m = pp.build_model(pp.build_layout(robot, spec), q, condensation="none")
-    _, Mr, _ = raw_matrices(m.structure)
+    _, Mr = raw_matrices(m.structure)
     X = rigid_motions(m.structure)
     Mrig = X.T @ Mr @ X
     data = robot.model.createData()
@@ -186,7 +186,7 @@ def test_fixed_attachments_keep_their_inertia_under_a_flexible_parent():
     assert hand.kind == "rigid" and lay.body("panda_link7").kind == "flexible"
     assert "panda_link8" in lay.body("panda_link7").links  # massless: a frame, not a body
     m = pp.build_model(lay, panda.q0, condensation="none")
-    _, Mr, _ = raw_matrices(m.structure)
+    _, Mr = raw_matrices(m.structure)
     X = rigid_motions(m.structure)
     Mrig = X.T @ Mr @ X
     np.testing.assert_allclose(np.diag(Mrig)[:3], pin.computeTotalMass(panda.model), rtol=1e-12)

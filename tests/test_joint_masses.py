@@ -79,7 +79,7 @@ def rigid_motions(st):
 
 def rigid_mass(model):
     """6x6 kinetic-energy matrix of the rigid motions from the raw mass matrix."""
-    _, Mr, _ = raw_matrices(model.structure)
+    _, Mr = raw_matrices(model.structure)
     X = rigid_motions(model.structure)
     return X.T @ np.asarray(Mr.todense() if hasattr(Mr, "todense") else Mr) @ X
 

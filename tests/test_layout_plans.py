@@ -22,15 +22,13 @@ def freq_and_compliance(layout, q, frame):
     return pp.compute_modes(m, 8).frequencies_hz, pp.cartesian_compliance(m, frame)
 
 
-PLANS = ("element_frames", "columns", "split")
+PLANS = ("local_geometry", "columns", "split")
 
 
 def check_two_poses(robot, spec, qa, qb, frame):
     lay = pp.build_layout(robot, spec)
     pp.build_model(lay, qa)  # plans decided here
     decided = {name: getattr(lay.plans, name) for name in PLANS}
-    if len(lay.elements) == 0:  # all links rigid: no element frames to plan
-        assert decided.pop("element_frames") is None
     assert all(p is not None for p in decided.values()), decided
     f, C = freq_and_compliance(lay, qb, frame)
     # pose B really ran on the plans of pose A (not rebuilt)
@@ -106,7 +104,7 @@ def test_point_mass_on_a_massless_intermediate_link():
     st1 = pp.build_model(pp.build_layout(robot, with_pm), condensation="none").structure
     dM = []
     for st in (st0, st1):
-        _, M, _ = raw_matrices(st)
+        _, M = raw_matrices(st)
         X = np.zeros((st.layout.n_raw, 6))
         G = G_batch(st.nodes)
         for k in range(st.layout.n_nodes):

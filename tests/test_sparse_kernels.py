@@ -125,7 +125,7 @@ def test_fallbacks_give_the_same_bits(monkeypatch):
     robot = pp.load_robot("schoenflies_3t1r", geometry=False)
     model = pp.build_model(pp.build_layout(robot, resolve_spec(robot)))
     el, st = model.elimination, model.structure
-    Kr, Mr, _ = raw_matrices(st, dense=False)
+    Kr, Mr = raw_matrices(st, dense=False)
     cond = condensed_coordinates(st, el)
     fast = condense_sparse(el.T, Kr, Mr, cond)
     monkeypatch.setattr(sparse_kernels, "KERNELS", False)

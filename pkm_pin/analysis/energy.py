@@ -118,7 +118,7 @@ def mode_energy(modes: Modes) -> EnergyShares:
     """
     model = modes.model
     names, kinds, group = _groups(model.layout)
-    Kr, Mr, _ = raw_matrices(model.structure, model.mass)
+    Kr, Mr = raw_matrices(model.structure, model.mass)
     X = np.asarray(model.expand(modes.shapes)).reshape(model.layout.n_raw, -1)
     U = _parts(Kr, X, group, len(names))
     T = _parts(Mr, X, group, len(names))

@@ -155,12 +155,13 @@ def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
     if solver == "auto":
         solver = "dense" if n <= DENSE_LIMIT else "sparse"
     dM = np.abs(M.diagonal())
-    if not np.any(dM > 0):
+    dmax = float(dM.max(initial=0.0))
+    if not dmax > 0:
         raise SpecError(
             "the model has no mass (every beam has rho = 0 and no rigid body or "
             "point mass carries inertia): it has no natural frequencies"
         )
-    massive = dM > 1e-12 * dM.max()  # the shift scales with the coordinates that carry mass
+    massive = dM > 1e-12 * dmax  # the shift scales with the coordinates that carry mass
     scale = float(np.max(np.abs(K.diagonal())[massive] / dM[massive]))
     sigma = SHIFT_RTOL * scale if scale > 0 else 1.0  # K = 0: a pure mechanism
     if solver == "sparse" and k < n - 1:
@@ -191,12 +192,14 @@ def _dense_pairs(K, M, k, sigma):
     without mass (mu = 0, infinite frequency) are left out with a warning."""
     n = K.shape[0]
     # LAPACK's dsygvx straight (what eigh(subset_by_index) calls, without its wrapper: 0.15 ms
-    # of a 1.4 ms solve at 144 coordinates); B = K + sigma M is a temporary, overwritten in
-    # place. Both go in transposed: symmetric, and so already in LAPACK's column order (B is
-    # not copied; M is, as LAPACK overwrites A: ~20 us at 144 coordinates); LAPACK reads their
-    # upper triangles
+    # of a 1.4 ms solve at 144 coordinates); B = K + sigma M is a temporary (one array),
+    # overwritten in place. Both go in transposed: symmetric, and so already in LAPACK's
+    # column order (B is not copied; M is, as LAPACK overwrites A: ~20 us at 144
+    # coordinates); LAPACK reads their upper triangles
+    B = M * sigma
+    B += K
     mu, V, found, _, info = sla.lapack.dsygvx(
-        M.T, (K + sigma * M).T, itype=1, jobz="V", range="I", il=n - k + 1, iu=n, overwrite_b=1
+        M.T, B.T, itype=1, jobz="V", range="I", il=n - k + 1, iu=n, overwrite_b=1
     )
     if info > n or info < 0 or found != k:
         raise PkmPinError(
@@ -205,9 +208,12 @@ def _dense_pairs(K, M, k, sigma):
         )
     if info > 0:
         raise PkmPinError(f"the dense eigensolver did not converge on {info} eigenvector(s)")
-    mu, V = mu[:k][::-1], V[:, :k][:, ::-1]
-    finite = mu > MASSLESS_RTOL * max(float(mu[0]) if mu.size else 0.0, 1e-300)
-    if not finite.all():
+    # descending mu (ascending frequencies); the vectors copied in that order, so that the
+    # products with them run in BLAS (a reversed view goes through numpy's own loop)
+    mu, V = mu[k - 1 :: -1], np.ascontiguousarray(V[:, k - 1 :: -1])
+    floor = MASSLESS_RTOL * max(float(mu[0]), 1e-300)
+    if not mu[-1] > floor:  # the smallest mu: a direction without mass
+        finite = mu > floor
         warnings.warn(
             f"only {int(finite.sum())} of the {k} requested modes have a finite "
             "frequency: the other directions carry no mass (beams with rho = 0?)",
@@ -300,12 +306,15 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
         )
     k = min(check_count("count", count), n)
     K, M = model.K, model.M
+    kmax = float(K.diagonal().max())  # read while K is in cache, before the solve
     w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)  # fewer than k: massless ones
-    zero = zero_modes(w, V, K, sigma)
-    if zero.any():
-        _check_resolvable(model, int(zero.sum()))
-    w = np.where(zero, 0.0, w)
-    f = np.sqrt(np.maximum(w, 0.0)) / (2 * np.pi)
+    zero = zero_modes(w, V, K, sigma, kmax)
+    n_zero = int(zero.sum())
+    if n_zero:
+        _check_resolvable(model, n_zero)
+        w = np.where(zero, 0.0, w)
+    # w >= 0 here: a negative w2 is below the zero-mode bound (which is > 0), so set to 0
+    f = np.sqrt(w) / (2 * np.pi)
     for a in (f, w, V):
         a.setflags(write=False)
-    return Modes(f, w, int(zero.sum()), used, model, V)
+    return Modes(f, w, n_zero, used, model, V)

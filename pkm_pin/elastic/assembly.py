@@ -16,60 +16,24 @@ import numpy as np
 from pkm_pin.elastic.beam import (
     consistent_mass_local,
     lumped_mass_local,
+    rotate_stacked,
+    stack_local,
     stiffness_local,
     timoshenko_mass_local,
     timoshenko_stiffness_local,
-    to_world,
 )
+from pkm_pin.elastic.scatter import scatter, scatter_plan
 from pkm_pin.elastic.structure import Structure
 from pkm_pin.elastic.urdf_inertia import with_urdf_inertia
 from pkm_pin.geometry import G
 from pkm_pin.options import check_choice
-from pkm_pin.sparse_kernels import csr
 
 MASS_MODELS = ("consistent", "lumped")
-
-
-def _element_dofs(elements):
-    """(n_el, 12) raw DOF indices of the two nodes of each element."""
-    base = 6 * np.asarray(elements)
-    off = np.arange(6)
-    return np.concatenate([base[:, :1] + off, base[:, 1:] + off], axis=1)
 
 
 #: raw systems up to this size are assembled dense and projected densely; above it the
 #: pipeline is sparse from assembly to eigensolve (measured crossover: benchmarks/README.md)
 DENSE_ASSEMBLY = 400
-
-
-def _pairs(dofs):
-    """Row and column indices of the entries of (k, m, m) blocks on (k, m) DOF rows."""
-    dofs = np.asarray(dofs, dtype=int)
-    if dofs.size == 0:
-        return np.zeros(0, int), np.zeros(0, int)
-    dofs = dofs.reshape(len(dofs), -1)
-    m = dofs.shape[1]
-    return np.repeat(dofs, m, axis=1).ravel(), np.tile(dofs, (1, m)).ravel()
-
-
-def _scatter_plan(lay, pm, order):
-    """Index arrays (rows, cols) of every K and M entry, in the order of their values."""
-    ren = (lambda d: d) if order is None else (lambda d: order[d])
-    edofs = _element_dofs(lay.elements)
-    kd = [d for c in lay.connections if c.stiffness is not None for d in c.theta]
-    rK, cK = (
-        np.concatenate(a)
-        for a in zip(_pairs(ren(edofs)), _pairs(ren(np.array(kd, dtype=int)[:, None])))
-    )
-    parts = [_pairs(ren(edofs))]
-    if len(lay.rigid_nodes):
-        parts.append(_pairs(ren(6 * lay.rigid_nodes[:, None] + np.arange(6))))
-    if pm:
-        parts.append(_pairs(ren(np.array([6 * k + np.arange(6) for k, _ in pm]))))
-    rM, cM = (np.concatenate(a) for a in zip(*parts))
-    # renumbered DOFs < 0 are dropped (clamped nodes): keep masks on the values
-    kK, kM = (rK >= 0) & (cK >= 0), (rM >= 0) & (cM >= 0)
-    return (rK[kK], cK[kK], kK), (rM[kM], cM[kM], kM)
 
 
 def element_matrices(st: Structure, mass: str = "consistent"):
@@ -82,19 +46,30 @@ def element_matrices(st: Structure, mass: str = "consistent"):
     Returns:
         (Ke, Me), each (n_el, 12, 12).
     """
+    KM = _rotated_blocks(st, mass).transpose(3, 0, 4, 1, 5, 2).reshape(2, -1, 12, 12)
+    return KM[0], KM[1]
+
+
+def _rotated_blocks(st: Structure, mass: str):
+    """Both world element matrices of every element in :func:`~.beam.rotate_stacked`'s
+    layout (what the assembly scatters)."""
     check_choice("mass model", mass, MASS_MODELS)
     lay = st.layout
-    if len(st.el_L) == 0:
-        return np.zeros((0, 12, 12)), np.zeros((0, 12, 12))
+    if not len(st.el_L):
+        return np.zeros((0, 3, 3, 2, 4, 4))
     # lengths are constant: nodes are fixed in their link frames
-    KMl = lay.plans.once_keyed(  # with the links' URDF inertia kept (mass = "urdf-exact")
+    X = lay.plans.once_keyed(  # with the links' URDF inertia kept (mass = "urdf-exact")
         "local_matrices",
         mass,
-        lambda: with_urdf_inertia(lay, _local_matrices(lay.el_props, st.el_L, mass)),
+        lambda: _stacked(with_urdf_inertia(lay, _local_matrices(lay.el_props, st.el_L, mass))),
     )
-    n = KMl.shape[0] // 2
-    KMw = to_world(KMl, np.concatenate([st.el_R, st.el_R]))  # K and M in one batched product
-    return KMw[:n], KMw[n:]
+    return rotate_stacked(X, st.el_R)
+
+
+def _stacked(KM):
+    X = stack_local(KM)
+    X.setflags(write=False)
+    return X
 
 
 def _local_matrices(p, L, mass):
@@ -176,57 +151,21 @@ def raw_matrices(st: Structure, mass: str = "consistent", order=None, *, dense=N
             :data:`DENSE_ASSEMBLY` rows.
 
     Returns:
-        (K_raw, M_raw, (Ke, Me)) with the world element matrices for reuse; dense arrays up to
-        :data:`DENSE_ASSEMBLY` raw DOFs, CSR above.
+        (K_raw, M_raw): dense arrays up to :data:`DENSE_ASSEMBLY` raw DOFs, CSR above
+        (:mod:`~pkm_pin.elastic.scatter`: one ``bincount`` for both).
     """
     lay = st.layout
-    n = lay.n_raw if order is None else int(order.max()) + 1
-    Ke, Me = element_matrices(st, mass)
+    if dense is None:
+        dense = (lay.n_raw if order is None else int(order.max()) + 1) <= DENSE_ASSEMBLY
+    Y = _rotated_blocks(st, mass)
     pm = point_mass_dyads(st)
-    kv = [k for c in lay.connections if c.stiffness is not None for k in c.stiffness]
-    blocks_M = [Me]
+    key = (dense, None if order is None else order.tobytes())
+    plan = lay.plans.once_keyed("scatter", key, lambda: scatter_plan(lay, len(pm), order, dense))
+    extra = []
+    if plan.springs.size:
+        extra.append(plan.springs)
     if len(lay.rigid_nodes):
-        blocks_M.append(rigid_dyads(st))
+        extra.append(rigid_dyads(st).ravel())
     if pm:
-        blocks_M.append(np.array([b for _, b in pm]))
-    dense = n <= DENSE_ASSEMBLY if dense is None else dense
-    key = None if order is None else order.tobytes()
-    (rK, cK, kK), (rM, cM, kM) = lay.plans.once_keyed(
-        "scatter", key, lambda: _scatter_plan(lay, pm, order)
-    )
-    vK = np.concatenate([Ke.ravel(), np.asarray(kv, float)])[kK]
-    vM = np.concatenate([b.ravel() for b in blocks_M])[kM]
-    if dense:
-        K = (
-            np.bincount(rK * n + cK, weights=vK, minlength=n * n)
-            .astype(float, copy=False)
-            .reshape(n, n)
-        )
-        M = (
-            np.bincount(rM * n + cM, weights=vM, minlength=n * n)
-            .astype(float, copy=False)
-            .reshape(n, n)
-        )
-    else:
-        (sK, pK), (sM, pM) = lay.plans.once_keyed(
-            "scatter", ("csr", key), lambda: (_csr_plan(rK, cK, n), _csr_plan(rM, cM, n))
-        )
-        K, M = _csr(sK, pK, vK, n), _csr(sM, pM, vM, n)
-    return K, M, (Ke, Me)
-
-
-def _csr_plan(rows, cols, n):
-    """(slot of each entry, (indices, indptr)) of the CSR pattern of the (rows, cols) entries:
-    duplicates share a slot, so a pose sums its values with one ``bincount``."""
-    keys, slot = np.unique(rows.astype(np.int64) * n + cols, return_inverse=True)
-    r = keys // n
-    indptr = np.searchsorted(r, np.arange(n + 1)).astype(np.int32)
-    indices = (keys - r * n).astype(np.int32)
-    for a in (slot, indptr, indices):
-        a.setflags(write=False)
-    return slot.ravel(), (indices, indptr)
-
-
-def _csr(slot, pattern, values, n):
-    data = np.bincount(slot, weights=values, minlength=pattern[0].size)
-    return csr(data, *pattern, (n, n))
+        extra.append(np.array([b for _, b in pm]).ravel())
+    return scatter(plan, np.concatenate([Y.ravel(), *extra]) if extra else Y.ravel())

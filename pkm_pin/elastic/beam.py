@@ -297,3 +297,29 @@ def to_world(Kl, R):
     for k in range(4):
         T[:, 3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = R
     return T @ Kl @ T.transpose(0, 2, 1)
+
+
+def stack_local(KM):
+    """Local K and M of n elements ((2n, 12, 12): K then M) arranged for :func:`rotate_stacked`:
+    (n, 3, 96) with ``X[e, p, (q, s, a, b)] = KM_s[e][3a + p, 3b + q]`` (s = 0 for K, 1 for M)."""
+    n = KM.shape[0] // 2
+    X = KM.reshape(2, n, 4, 3, 4, 3).transpose(1, 3, 5, 0, 2, 4)
+    return np.ascontiguousarray(X).reshape(n, 3, 96)
+
+
+def rotate_stacked(X, R):
+    """``T KM T^T`` of both matrices of every element, ``T = diag(R, R, R, R)``, from
+    :func:`stack_local`, in two batched products of 3 x 3 blocks (a quarter of the work of
+    :func:`to_world`'s 12 x 12 ones): ``Z = R X`` turns the rows, then ``R Z_i`` the columns
+    of each row ``i``.
+
+    Args:
+        X: (n, 3, 96) local matrices from :func:`stack_local`.
+        R: (n, 3, 3) local axes as columns.
+
+    Returns:
+        (n, 3, 3, 2, 4, 4) ``Y[e, i, j, s, a, b] = (T KM_s T^T)[e][3a + i, 3b + j]``.
+    """
+    n = R.shape[0]
+    Z = (R @ X).reshape(n, 3, 3, 32)  # (e, i, q, (s, a, b))
+    return (R[:, None] @ Z).reshape(n, 3, 3, 2, 4, 4)

@@ -11,7 +11,7 @@ nodes are zero. ``z`` holds the remaining nodal arrays and joint coordinates.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -38,22 +38,31 @@ class Elimination:
         n_raw: number of raw DOFs.
         z_of_raw: (n_raw,) column of ``z`` of each raw DOF that stayed independent, else -1.
         master_raw: (n_z0,) raw DOF of each tree coordinate.
-        slave_raw: (n_s,) raw DOFs of the slave nodes; Ts: (n_s, n_z0) their rows.
+        slave_raw: (n_s,) raw DOFs of the slave nodes; :attr:`Ts` their rows.
         TL_sparse: (n_z0, n_z) loop-closure map (CSR), or None without loops; :attr:`TL` is
             the same map dense.
         n_redundant: number of redundant loop-closure rows dropped (over-constrained loops).
         plan: the per-layout :class:`SplitPlan` (which slave rows fold into their master,
             which are held by the ground, and the renumbering :attr:`SplitPlan.order`).
+        structure: the placed structure the rows are evaluated on.
     """
 
     n_raw: int
     z_of_raw: np.ndarray
     master_raw: np.ndarray
     slave_raw: np.ndarray
-    Ts: np.ndarray
     TL_sparse: sp.csr_matrix | None
     n_redundant: int
-    plan: SplitPlan | None = None
+    plan: SplitPlan
+    structure: Structure = field(repr=False)
+
+    @cached_property
+    def Ts(self) -> np.ndarray:
+        """(n_s, n_z0) rows of the slave nodes, ``x[slave_raw] = Ts z0``: evaluated on first
+        use (a dense pose whose slave rows all fold into their masters, a serial arm's locked
+        joints, projects without them)."""
+        plan = self.plan
+        return rows_at(self.structure, plan.terms, plan.ts_rows, plan.slave_raw.size)
 
     @property
     def n(self) -> int:
@@ -92,8 +101,6 @@ class Elimination:
 
     def _combine(self, Amm, Ams, Ass, Ts) -> np.ndarray:
         """``Amm + Ams Ts + Ts^T Ams^T + Ts^T Ass Ts`` (then the loop map), dense result."""
-        if not Ts.shape[0]:  # every slave folded: the assembled matrix is the answer
-            return self._loop_project(Amm)
         K = np.array(Amm, dtype=float)
         X = Ams @ Ts
         K += X
@@ -110,6 +117,8 @@ class Elimination:
         """Dense ``T^T A T`` of a dense symmetric matrix assembled in :attr:`order`."""
         keep = self.plan.keep_rows
         nm, ns = self.master_raw.size, keep.size
+        if not ns:  # every slave row folded or held: the assembled matrix is the answer
+            return self._loop_project(A[:nm, :nm])
         return self._combine(
             A[:nm, :nm], A[:nm, nm : nm + ns], A[nm : nm + ns, nm : nm + ns], self.Ts[keep]
         )
@@ -256,10 +265,9 @@ def _plan(st, z_of_raw, n_z) -> SplitPlan:
     )
 
 
-def _split(st, z_of_raw, n_z):
-    """(plan, Ts) of the tree elimination: the per-layout plan and this pose's slave rows."""
-    plan = st.layout.plans.once("split", lambda: _plan(st, z_of_raw, n_z))
-    return plan, rows_at(st, plan.terms, plan.ts_rows, plan.slave_raw.size)
+def _split_plan(st, z_of_raw, n_z) -> SplitPlan:
+    """The per-layout plan of the tree elimination."""
+    return st.layout.plans.once("split", lambda: _plan(st, z_of_raw, n_z))
 
 
 def eliminate(st: Structure) -> Elimination:
@@ -273,12 +281,12 @@ def eliminate(st: Structure) -> Elimination:
     """
     lay = st.layout
     z_of_raw, n_z = _master_columns(st)
-    plan, Ts = _split(st, z_of_raw, n_z)
+    plan = _split_plan(st, z_of_raw, n_z)
     master_raw, slave_raw = plan.master_raw, plan.slave_raw
     if not any(c.kind == "loop" for c in lay.connections):
-        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, Ts, None, 0, plan)
+        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, None, 0, plan, st)
     TLs, keep, n_red = loop_map(st, plan, z_of_raw, n_z)
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
-    return Elimination(lay.n_raw, z2, master_raw, slave_raw, Ts, TLs, n_red, plan)
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, TLs, n_red, plan, st)

@@ -36,20 +36,20 @@ class TwistPlan:
     Attributes:
         point_joint: (n_conn,) joint carrying each connection point; point_local: (n_conn, 3).
         conn: (n_e,) connection of each column; frame: (n_e,) joint whose rotation turns it.
-        carry: (n_e,) whether it is carried from the joint origin to the connection point.
+        carried: indices of the columns carried from the joint origin to the connection point.
         S: (n_e, 6) the local twist (columns read from ``pin.Data`` are refreshed per pose).
         dynamic: (joint, column, entry) of the columns whose ``S`` depends on q.
-        splits: (n_conn - 1,) column offsets of the connections in the stacked ``H``.
+        bounds: (0, ..., n_e) column offsets of the connections in the stacked ``H``.
     """
 
     point_joint: np.ndarray
     point_local: np.ndarray
     conn: np.ndarray
     frame: np.ndarray
-    carry: np.ndarray
+    carried: np.ndarray
     S: np.ndarray
     dynamic: tuple
-    splits: np.ndarray
+    bounds: tuple
 
 
 def twist_plan(layout, data) -> TwistPlan:
@@ -85,12 +85,12 @@ def twist_plan(layout, data) -> TwistPlan:
         np.array([c.point_local for c in layout.connections], dtype=float).reshape(-1, 3),
         np.array(conn, dtype=int),
         np.array(frame, dtype=int),
-        np.array(carry, dtype=bool),
+        np.flatnonzero(carry),
         np.array(S, dtype=float).reshape(-1, 6),
         tuple(dynamic),
-        np.cumsum(counts)[:-1],
+        (0, *np.cumsum(counts).tolist()),
     )
-    for a in (plan.point_joint, plan.point_local, plan.conn, plan.frame, plan.carry, plan.S):
+    for a in (plan.point_joint, plan.point_local, plan.conn, plan.frame, plan.carried, plan.S):
         a.setflags(write=False)
     return plan
 
@@ -99,17 +99,25 @@ def points_and_twists(plan: TwistPlan, R, t, data) -> tuple[np.ndarray, tuple]:
     """(P (n_conn, 3), H: tuple of (6, ndof) per connection) at the pose of ``R``, ``t``
     (:func:`~pkm_pin.geometry.joint_placements`) and ``data``."""
     pj = plan.point_joint
+    if not len(pj):
+        return np.zeros((0, 3)), ()
     P = np.einsum("nij,nj->ni", R[pj], plan.point_local) + t[pj]
+    if not plan.conn.size:  # no joint coordinate at all (every joint locked or fixed)
+        return P, (_NO_TWIST,) * len(pj)
     S = plan.S
     if plan.dynamic:
         S = S.copy()
         for k, j, e in plan.dynamic:
             S[e] = np.asarray(data.joints[k].S).reshape(6, -1)[:, j]
-    Rk = R[plan.frame]
-    v = np.einsum("nij,nj->ni", Rk, S[:, :3])
-    w = np.einsum("nij,nj->ni", Rk, S[:, 3:])
-    d = P[plan.conn[plan.carry]] - t[plan.frame[plan.carry]]
-    v[plan.carry] -= cross(d, w[plan.carry])  # G(d) [v; w] = [v - d x w; w]
-    H = np.concatenate([v, w], axis=1).T
-    b = (0, *plan.splits.tolist(), H.shape[1])
-    return P, tuple(H[:, i:j] for i, j in zip(b, b[1:])) if len(pj) else ()
+    vw = np.einsum("nij,nkj->nki", R[plan.frame], S.reshape(-1, 2, 3))  # [R S_v, R S_w]
+    c = plan.carried
+    if c.size:  # G(d) [v; w] = [v - d x w; w]
+        vw[c, 0] -= cross(P[plan.conn[c]] - t[plan.frame[c]], vw[c, 1])
+    H = vw.reshape(-1, 6).T
+    b = plan.bounds
+    return P, tuple(H[:, i:j] for i, j in zip(b, b[1:]))
+
+
+#: the (6, 0) twist block of a connection without coordinates (read-only, shared)
+_NO_TWIST = np.zeros((6, 0))
+_NO_TWIST.setflags(write=False)

@@ -192,11 +192,11 @@ def assemble(
     el = eliminate(st)
     cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
     if st.layout.n_raw <= DENSE_ASSEMBLY:  # assembled straight into the elimination's numbering
-        Kr, Mr, _ = raw_matrices(st, mass, el.order, dense=True)
+        Kr, Mr = raw_matrices(st, mass, el.order, dense=True)
         Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
         K, M, c = condense(Kz, Mz, cond, _ZLabels(st, el))
     else:  # sparse from assembly to eigensolve, projected and condensed in one
-        Kr, Mr, _ = raw_matrices(st, mass, dense=False)
+        Kr, Mr = raw_matrices(st, mass, dense=False)
         K, M, c = condense_sparse(el.T, Kr, Mr, cond, _ZLabels(st, el))
     return ElasticModel(st, el, c, K, M, mass, condensation)
 

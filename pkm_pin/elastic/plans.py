@@ -7,11 +7,11 @@ under its own name:
 ================== ============================================ ===============================
 field              what                                         built by
 ================== ============================================ ===============================
-``element_frames`` element axes and lengths in their joint       :mod:`~pkm_pin.elastic.structure`
-                   frames (nodes are fixed in their link frames)
+``local_geometry`` element axes and lengths, node positions in   :mod:`~pkm_pin.elastic.structure`
+                   their joint frames (fixed in the link frames)
 ``local_matrices`` local element K and M per mass model          :mod:`~pkm_pin.elastic.assembly`
-``scatter``        row/column indices of every K, M entry per    :mod:`~pkm_pin.elastic.assembly`
-                   DOF numbering
+``scatter``        the slot in K or M of every value of a pose,  :mod:`~pkm_pin.elastic.scatter`
+                   per DOF numbering (dense or sparse)
 ``columns``        column of ``z`` of each raw DOF of the tree   :mod:`~pkm_pin.elastic.elimination`
 ``split``          which slave rows fold, vanish or stay         :mod:`~pkm_pin.elastic.elimination`
 ``twists``         where each column of the joint matrices H     ``elastic/joint_twists.py``
@@ -37,10 +37,11 @@ class LayoutPlans:
     """The plans of one layout (see the module table); built once each, thread-safe.
 
     Attributes:
-        element_frames: ``(R_local, L)``: (n_el, 3, 3) element axes in their joint frames and
-            (n_el,) lengths (m), or None until built.
-        local_matrices: mass model -> (2 n_el, 12, 12) local K then M, read-only.
-        scatter: DOF numbering key -> index arrays of the K and M entries.
+        local_geometry: the :class:`~pkm_pin.elastic.structure.LocalGeometry` (element axes
+            and lengths, node positions in their joint frames), or None until built.
+        local_matrices: mass model -> (n_el, 3, 96) local K and M arranged for
+            :func:`~pkm_pin.elastic.beam.rotate_stacked`, read-only.
+        scatter: (dense, DOF numbering) -> :class:`~pkm_pin.elastic.scatter.ScatterPlan`.
         columns: ``(z_of_raw, n_z)`` of the tree elimination, or None until built.
         split: the :class:`~pkm_pin.elastic.elimination.SplitPlan`, or None until built.
         twists: the :class:`~pkm_pin.elastic.joint_twists.TwistPlan`, or None until built.
@@ -48,7 +49,7 @@ class LayoutPlans:
     """
 
     __slots__ = (
-        "element_frames",
+        "local_geometry",
         "local_matrices",
         "scatter",
         "columns",
@@ -60,7 +61,7 @@ class LayoutPlans:
     )
 
     def __init__(self) -> None:
-        self.element_frames = None
+        self.local_geometry = None
         self.local_matrices: dict[str, Any] = {}
         self.scatter: dict[Any, Any] = {}
         self.columns = None
@@ -101,7 +102,7 @@ class LayoutPlans:
         return data
 
     def __repr__(self) -> str:
-        names = ("element_frames", "columns", "split", "twists", "condensed")
+        names = ("local_geometry", "columns", "split", "twists", "condensed")
         built = [n for n in names if getattr(self, n) is not None]
         built += [f"local_matrices[{k}]" for k in self.local_matrices]
         built += [f"scatter x{len(self.scatter)}"] if self.scatter else []

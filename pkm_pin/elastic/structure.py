@@ -17,7 +17,7 @@ from pkm_pin.elastic.joint_twists import points_and_twists, twist_plan
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.paths import MIN_LENGTH
 from pkm_pin.errors import GeometryError, OptionError
-from pkm_pin.geometry import joint_placements, to_world
+from pkm_pin.geometry import joint_transforms, to_world
 
 
 @dataclass(frozen=True)
@@ -61,19 +61,43 @@ class Structure:
         return self.joint_R[f.parentJoint] @ f.placement.rotation
 
 
-def _local_frames(layout: Layout):
-    """(R_local, L) of the elements in their joint frames (once per layout)."""
-    return layout.plans.once("element_frames", lambda: _build_local_frames(layout))
+@dataclass(frozen=True)
+class LocalGeometry:
+    """What the layout fixes in the joint frames (once per layout).
+
+    Attributes:
+        el_R: (n_el, 3, 3) element axes in the frame of their first node's joint;
+        el_L: (n_el,) element lengths (m); el_joint: (n_el,) that joint.
+        node_h: (n_nodes, 4) node positions in their joints' frames, homogeneous ``[p; 1]``.
+    """
+
+    el_R: np.ndarray
+    el_L: np.ndarray
+    el_joint: np.ndarray
+    node_h: np.ndarray
 
 
-def _build_local_frames(layout: Layout):
+def _local_geometry(layout: Layout) -> LocalGeometry:
+    """The layout's :class:`LocalGeometry` (built on first use)."""
+    return layout.plans.once("local_geometry", lambda: _build_local_geometry(layout))
+
+
+def _build_local_geometry(layout: Layout) -> LocalGeometry:
     el = layout.elements
-    p1, p2 = layout.node_local[el[:, 0]], layout.node_local[el[:, 1]]
-    L = np.linalg.norm(p2 - p1, axis=1)
-    if np.any(L <= MIN_LENGTH):
-        bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
-        raise GeometryError(f"zero-length beam element in link {bad!r}")
-    return element_frames(p1, p2, layout.el_props["ref"])
+    node_h = np.hstack([layout.node_local, np.ones((layout.n_nodes, 1))])
+    if not len(el):
+        out = LocalGeometry(np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, int), node_h)
+    else:
+        p1, p2 = layout.node_local[el[:, 0]], layout.node_local[el[:, 1]]
+        L = np.linalg.norm(p2 - p1, axis=1)
+        if np.any(L <= MIN_LENGTH):
+            bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
+            raise GeometryError(f"zero-length beam element in link {bad!r}")
+        R, L = element_frames(p1, p2, layout.el_props["ref"])
+        out = LocalGeometry(R, L, layout.node_joint[el[:, 0]], node_h)
+    for a in (out.el_R, out.el_L, out.el_joint, out.node_h):
+        a.setflags(write=False)
+    return out
 
 
 def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
@@ -94,22 +118,19 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     robot = layout.robot
     model = robot.model
     q = np.array(robot.q0 if q is None else q, dtype=float).ravel()
-    if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
+    if q.shape != (model.nq,) or not np.isfinite(q).all():
         raise OptionError(
             f"q must be {model.nq} finite numbers for {robot.name} "
             f"(joints: {', '.join(robot.movable_joint_names())}), got {q.size}"
         )
     data = model.createData() if data is None else data
     pin.forwardKinematics(model, data, q)
-    R, t = joint_placements(data)
-    nodes = to_world(R, t, layout.node_joint, layout.node_local)
-    el = layout.elements
-    if len(el):
-        # element axes are fixed in the frame of their link's joint: rotate them once per pose
-        Rl, elL = _local_frames(layout)
-        elR = R[layout.node_joint[el[:, 0]]] @ Rl
-    else:
-        elR, elL = np.zeros((0, 3, 3)), np.zeros(0)
+    Hj = joint_transforms(data)
+    R, t = Hj[:, :3, :3], Hj[:, :3, 3]
+    g = _local_geometry(layout)
+    nodes = np.einsum("nij,nj->ni", Hj[layout.node_joint, :3], g.node_h)  # R_j p + t_j
+    # element axes are fixed in the frame of their link's joint: rotate them once per pose
+    elR = R[g.el_joint] @ g.el_R
     plan = layout.plans.once("twists", lambda: twist_plan(layout, data))
     P, H = points_and_twists(plan, R, t, data)
-    return Structure(layout, q, R, t, nodes, elR, elL, P, H)
+    return Structure(layout, q, R, t, nodes, elR, g.el_L, P, H)
