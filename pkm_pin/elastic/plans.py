@@ -7,8 +7,8 @@ under its own name:
 ================== ============================================ ===============================
 field              what                                         built by
 ================== ============================================ ===============================
-``local_geometry`` element axes and lengths, node positions in   :mod:`~pkm_pin.elastic.structure`
-                   their joint frames (fixed in the link frames)
+``local_geometry`` element axes and lengths in their joint      :mod:`~pkm_pin.elastic.structure`
+                   frames, and those joints (per layout)
 ``local_matrices`` local element K and M per mass model          :mod:`~pkm_pin.elastic.assembly`
 ``scatter``        the slot in K or M of every value of a pose,  :mod:`~pkm_pin.elastic.scatter`
                    per DOF numbering (dense or sparse)
@@ -38,7 +38,7 @@ class LayoutPlans:
 
     Attributes:
         local_geometry: the :class:`~pkm_pin.elastic.structure.LocalGeometry` (element axes
-            and lengths, node positions in their joint frames), or None until built.
+            and lengths in their joint frames, and those joints), or None until built.
         local_matrices: mass model -> (n_el, 3, 96) local K and M arranged for
             :func:`~pkm_pin.elastic.beam.rotate_stacked`, read-only.
         scatter: (dense, DOF numbering) -> :class:`~pkm_pin.elastic.scatter.ScatterPlan`.

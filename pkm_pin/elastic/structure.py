@@ -17,7 +17,7 @@ from pkm_pin.elastic.joint_twists import points_and_twists, twist_plan
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.paths import MIN_LENGTH
 from pkm_pin.errors import GeometryError, OptionError
-from pkm_pin.geometry import joint_transforms, to_world
+from pkm_pin.geometry import joint_placements, to_world
 
 
 @dataclass(frozen=True)
@@ -63,18 +63,16 @@ class Structure:
 
 @dataclass(frozen=True)
 class LocalGeometry:
-    """What the layout fixes in the joint frames (once per layout).
+    """What the layout fixes in the joint frames of the elements (once per layout).
 
     Attributes:
         el_R: (n_el, 3, 3) element axes in the frame of their first node's joint;
         el_L: (n_el,) element lengths (m); el_joint: (n_el,) that joint.
-        node_h: (n_nodes, 4) node positions in their joints' frames, homogeneous ``[p; 1]``.
     """
 
     el_R: np.ndarray
     el_L: np.ndarray
     el_joint: np.ndarray
-    node_h: np.ndarray
 
 
 def _local_geometry(layout: Layout) -> LocalGeometry:
@@ -84,9 +82,8 @@ def _local_geometry(layout: Layout) -> LocalGeometry:
 
 def _build_local_geometry(layout: Layout) -> LocalGeometry:
     el = layout.elements
-    node_h = np.hstack([layout.node_local, np.ones((layout.n_nodes, 1))])
     if not len(el):
-        out = LocalGeometry(np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, int), node_h)
+        out = LocalGeometry(np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, int))
     else:
         p1, p2 = layout.node_local[el[:, 0]], layout.node_local[el[:, 1]]
         L = np.linalg.norm(p2 - p1, axis=1)
@@ -94,8 +91,8 @@ def _build_local_geometry(layout: Layout) -> LocalGeometry:
             bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
             raise GeometryError(f"zero-length beam element in link {bad!r}")
         R, L = element_frames(p1, p2, layout.el_props["ref"])
-        out = LocalGeometry(R, L, layout.node_joint[el[:, 0]], node_h)
-    for a in (out.el_R, out.el_L, out.el_joint, out.node_h):
+        out = LocalGeometry(R, L, layout.node_joint[el[:, 0]])
+    for a in (out.el_R, out.el_L, out.el_joint):
         a.setflags(write=False)
     return out
 
@@ -125,10 +122,10 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
         )
     data = model.createData() if data is None else data
     pin.forwardKinematics(model, data, q)
-    Hj = joint_transforms(data)
-    R, t = Hj[:, :3, :3], Hj[:, :3, 3]
+    R, t = joint_placements(data)
     g = _local_geometry(layout)
-    nodes = np.einsum("nij,nj->ni", Hj[layout.node_joint, :3], g.node_h)  # R_j p + t_j
+    nj = layout.node_joint
+    nodes = np.einsum("nij,nj->ni", R[nj], layout.node_local) + t[nj]  # R_j p + t_j
     # element axes are fixed in the frame of their link's joint: rotate them once per pose
     elR = R[g.el_joint] @ g.el_R
     plan = layout.plans.once("twists", lambda: twist_plan(layout, data))
