@@ -38,6 +38,28 @@ def test_open_loops_are_refused_naming_the_loop_joint(five_bar):
     with pytest.raises(pp.KinematicsError, match=r"loop joint 'tip_joint' misses by 9\.\d+e-02"):
         pp.build_model(layout, q)
     pp.build_model(layout, five_bar.q0)  # closed: fine
+    # the check is the caller's to skip when a solver has just closed the loops: the same q
+    # then builds (the map's cells pass False after their IKP)
+    assert pp.build_model(layout, q, check_closure=False).n_dofs > 0
+
+
+def test_map_cells_skip_the_closure_check_only_after_the_ikp_closed_them(monkeypatch):
+    """The map's cells do not check the closure twice, and its result is unchanged."""
+    from pkm_pin.analysis import workspace
+
+    robot = pp.load_robot("five_bar", geometry=False)
+    layout = pp.build_layout(robot, pp.resolve_spec(robot))
+    ref = pp.frequency_map(layout, step=0.05)
+    seen = []
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs["check_closure"])
+        return pp.build_model(*args, **kwargs)
+
+    monkeypatch.setattr(workspace, "build_model", spy)
+    fm = pp.frequency_map(layout, step=0.05)
+    assert seen and not any(seen)
+    np.testing.assert_array_equal(fm.frequencies, ref.frequencies)
 
 
 def test_a_model_without_mass_has_no_modes(ur5):

@@ -28,7 +28,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from pkm_pin.sparse_kernels import matvecs
+from pkm_pin.sparse_kernels import csr, matvecs, transpose
 
 #: converged when ``|S phi_i - mu_i phi_i|_M <= KRYLOV_TOL * mu_i`` for every wanted pair
 KRYLOV_TOL = 1e-10
@@ -77,10 +77,22 @@ def factorise(K, M, sigma: float):
     return lambda b: _permuted(lambda x: sla.lapack.dpbtrs(cb, x, lower=0)[0], b, p)
 
 
-def _entries(A):
-    """(rows, columns) of a CSC or CSR matrix's stored entries (in the order of ``A.data``)."""
-    major = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-    return (A.indices, major) if A.format == "csc" else (major, A.indices)
+def _permuted_entries(A, inv):
+    """(rows, columns) of a CSC or CSR matrix's stored entries (in the order of ``A.data``),
+    renumbered by ``inv`` (``new = inv[old]``)."""
+    major = np.repeat(inv, np.diff(A.indptr))
+    minor = inv[A.indices]
+    return (minor, major) if A.format == "csc" else (major, minor)
+
+
+def _as_csr(A):
+    """The pattern of a square CSC or CSR matrix as CSR (a CSC one through the transpose
+    kernel: the arrays of ``A.tocsr()``, without scipy's constructors)."""
+    if A.format == "csr":
+        return A
+    if A.format != "csc":
+        return sp.csr_matrix(A)
+    return transpose(csr(A.data, A.indices, A.indptr, A.shape[::-1]))
 
 
 def _permuted(solve, b, p):
@@ -93,7 +105,13 @@ _PLANS: list = []  # [(patterns, plan)], the latest first
 
 
 def _same_pattern(a, b) -> bool:
-    return a[0] == b[0] and all(np.array_equal(x, y) for x, y in zip(a[1:], b[1:]))
+    # the sizes first: poses whose round-off leaves a different number of entries (the usual
+    # way patterns differ) are told apart without reading the arrays
+    return (
+        a[0] == b[0]
+        and all(x.size == y.size for x, y in zip(a[1:], b[1:]))
+        and all(np.array_equal(x, y) for x, y in zip(a[1:], b[1:]))
+    )
 
 
 def _band_plan(K, M):
@@ -109,11 +127,11 @@ def _band_plan(K, M):
         from scipy.sparse.csgraph import reverse_cuthill_mckee  # on first use (start-up)
 
         n = K.shape[0]
-        p = reverse_cuthill_mckee(sp.csr_matrix(K), symmetric_mode=True)
+        p = reverse_cuthill_mckee(_as_csr(K), symmetric_mode=True)
         inv = np.empty_like(p)
         inv[p] = np.arange(p.size)
-        (rK, cK), (rM, cM) = _entries(K), _entries(M)
-        r, c = inv[np.concatenate([rK, rM])], inv[np.concatenate([cK, cM])]
+        (rK, cK), (rM, cM) = _permuted_entries(K, inv), _permuted_entries(M, inv)
+        r, c = np.concatenate([rK, rM]), np.concatenate([cK, cM])
         up = r <= c
         r, c = r[up], c[up]
         bw = int(np.max(c - r, initial=0))

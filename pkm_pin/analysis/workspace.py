@@ -38,7 +38,7 @@ from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.elastic.assembly import MASS_MODELS
 from pkm_pin.elastic.condensation import CONDENSATIONS
 from pkm_pin.elastic.layout import Layout
-from pkm_pin.elastic.model import build_model
+from pkm_pin.elastic.model import CLOSURE_TOL, build_model
 from pkm_pin.errors import KinematicsError, OptionError, PkmPinError
 from pkm_pin.kinematics.mobility import mobility
 from pkm_pin.kinematics.solver import MU_NEIGHBOUR, solve_ik
@@ -304,8 +304,12 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
                 q_prev = None
                 continue
             try:  # only an IKP failure makes a cell unreachable; any other error is an error
-                model = build_model(
-                    layout, ik.q, mass=options.mass, condensation=options.condensation
+                model = build_model(  # loops the IKP closed need no second check
+                    layout,
+                    ik.q,
+                    mass=options.mass,
+                    condensation=options.condensation,
+                    check_closure=ik.closure_residual > CLOSURE_TOL,
                 )
                 modes = compute_modes(model, k)
             except PkmPinError as exc:

@@ -203,7 +203,13 @@ def assemble(
 
 @limited_blas
 def build_model(
-    layout: Layout, q=None, *, mass: str = "consistent", condensation: str = "cammarata", data=None
+    layout: Layout,
+    q=None,
+    *,
+    mass: str = "consistent",
+    condensation: str = "cammarata",
+    data=None,
+    check_closure: bool = True,
 ) -> ElasticModel:
     """Build the elastic model of a layout at configuration ``q``.
 
@@ -214,6 +220,9 @@ def build_model(
         condensation: ``"cammarata"`` (condense joint coordinates and joint nodes, as the
             seed's cases a-c) or ``"none"`` (plain finite elements).
         data: optional pinocchio Data (default: this thread's, kept with the layout).
+        check_closure: refuse a ``q`` at which the robot's loops are open (False: ``q`` is
+            known closed, e.g. by the IKP that returned it with its residual; saves a frame
+            placement pass, ~60 us on the 3T1R).
 
     Returns:
         The :class:`ElasticModel`.
@@ -225,7 +234,8 @@ def build_model(
     if data is None:  # one pinocchio Data per layout and thread, reused pose after pose
         data = layout.plans.data(layout.robot.model)
     st = place(layout, q, data)
-    check_closed(layout, st.q)
+    if check_closure:
+        check_closed(layout, st.q)
     return assemble(st, mass, condensation)
 
 
