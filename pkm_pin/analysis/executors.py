@@ -57,7 +57,9 @@ CONNECT_TIMEOUT = 5.0
 #: worker holds one layout), the nannies' memory check (terminate at 95 %) every 1 s instead of
 #: 100 ms, the system monitor every 5 s instead of 0.5 s,
 #: the event loops' tick every 1 s instead of 20 ms, no work stealing (chunks are queued on
-#: the scheduler and handed out as workers free up): ~0.4 s CPU of a 1694-cell 3T1R map
+#: the scheduler and handed out as workers free up): ~0.4 s CPU of a 1694-cell 3T1R map; no
+#: GIL-contention poll (a thread knocking every 1 ms when ``gilknocker`` is installed) and no
+#: HTTP routes (the dashboard is off: a private cluster serves no metrics)
 LOCAL_DASK_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.worker.memory.target": False,
@@ -67,6 +69,9 @@ LOCAL_DASK_CONFIG = {
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.admin.tick.interval": "1s",
     "distributed.scheduler.work-stealing": False,
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.scheduler.http.routes": [],
+    "distributed.worker.http.routes": [],
 }
 
 _CACHE: dict = {}  # (source, spec) -> layout, in a worker process (one entry)
