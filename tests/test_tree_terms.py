@@ -47,3 +47,19 @@ def test_T_satisfies_every_joint_equation(name):
         # every z coordinate is a raw DOF that stayed independent: x there equals z
         ok = el.z_of_raw >= 0
         np.testing.assert_array_equal(el.apply(z)[ok], z[el.z_of_raw[ok]])
+
+
+def test_slave_rows_are_evaluated_only_when_a_projection_needs_them():
+    """A serial arm's locked joints fold every slave row into its master: the dense model is
+    built without evaluating ``Ts``; read afterwards, it gives the map the sparse ``T`` gives."""
+    robot = pp.load_robot("ur5", geometry=False)
+    spec = pp.default_spec(robot)
+    lay = pp.build_layout(robot, spec)
+    q = np.array([0.3, -1.1, 1.4, -0.5, 0.8, 0.2])
+    m = pp.build_model(lay, q, condensation="none")
+    el = m.elimination
+    assert el.plan.keep_rows.size == 0 and "Ts" not in el.__dict__
+    z = np.random.default_rng(0).standard_normal(el.n)
+    x = el.apply(z)  # evaluates Ts
+    assert "Ts" in el.__dict__
+    np.testing.assert_allclose(x, el.T @ z, rtol=0, atol=1e-14 * np.abs(x).max())
