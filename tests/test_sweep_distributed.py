@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.executors import RowRunner, chunk_rows, dask_rows, process_rows
+from pkm_pin.analysis.dask_cluster import dask_rows
+from pkm_pin.analysis.executors import RowRunner, chunk_rows, process_rows
 from pkm_pin.analysis.sweep import frequency_map
 from pkm_pin.analysis.workspace import MapOptions
 
@@ -198,3 +199,15 @@ def test_worker_processes_start_with_one_blas_thread(layout, executor, monkeypat
             "MALLOC_TRIM_THRESHOLD_": None,  # it would turn off glibc's adaptive mmap threshold
         }
     assert os.environ["OPENBLAS_NUM_THREADS"] == "3" and "OMP_NUM_THREADS" not in os.environ
+
+
+def test_dask_sizes_a_chunk_by_its_arrays_without_walking_them():
+    """A chunk's rows go back as one ChunkRows, which Dask sizes through __sizeof__."""
+    from dask.sizeof import sizeof
+
+    from pkm_pin.analysis.dask_cluster import ChunkRows
+
+    rows = [{"reachable": np.ones(7, bool), "frequencies": np.zeros((7, 3))} for _ in range(4)]
+    chunk, nbytes = ChunkRows(rows), 4 * (7 + 7 * 3 * 8)
+    assert sizeof(chunk) == sys.getsizeof(chunk)  # the object's own size, not a walk
+    assert 0 < sizeof(chunk) - nbytes < 200

@@ -1,4 +1,5 @@
-"""Where the rows of a frequency map are solved: local process pools and Dask clusters.
+"""Where the rows of a frequency map are solved: local process pools (Dask clusters:
+:mod:`~pkm_pin.analysis.dask_cluster`).
 
 The unit of work sent to a worker is a *chunk*: a few consecutive rows (:func:`chunk_rows`),
 each still solved on its own by the row function, so a chunk's results are bitwise those of
@@ -29,17 +30,15 @@ from __future__ import annotations
 
 import contextlib
 import math
-import re
 import signal
 import threading
 import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
-from pkm_pin._blas import blas_environment, blas_thread_env, limited_blas
+from pkm_pin._blas import blas_environment, limited_blas
 from pkm_pin.analysis.workers import mp_context
 from pkm_pin.elastic.layout import build_layout
-from pkm_pin.errors import OptionError, require
 from pkm_pin.robot.loading import load_robot
 
 #: fresh process pools tried for the rows lost with a worker process that died
@@ -48,32 +47,6 @@ POOL_RETRIES = 2
 CHUNK_CELLS = 32
 #: at least this many chunks per worker, so that the last chunks even out the workers' loads
 CHUNKS_PER_WORKER = 8
-#: seconds to wait for a Dask scheduler to answer
-CONNECT_TIMEOUT = 5.0
-#: Dask settings of a local cluster started for a map: one BLAS thread per worker, no
-#: ``MALLOC_TRIM_THRESHOLD_`` (setting it turns off glibc's dynamic mmap threshold: every
-#: large temporary array is then mmapped and page-faulted afresh, +45% CPU per cell), no
-#: statistical profiler sampling the task thread every 10 ms, no spilling to disk (a map's
-#: worker holds one layout), the nannies' memory check (terminate at 95 %) every 1 s instead of
-#: 100 ms, the system monitor every 5 s instead of 0.5 s,
-#: the event loops' tick every 1 s instead of 20 ms, no work stealing (chunks are queued on
-#: the scheduler and handed out as workers free up): ~0.4 s CPU of a 1694-cell 3T1R map; no
-#: GIL-contention poll (a thread knocking every 1 ms when ``gilknocker`` is installed) and no
-#: HTTP routes (the dashboard is off: a private cluster serves no metrics)
-LOCAL_DASK_CONFIG = {
-    "distributed.worker.profile.enabled": False,
-    "distributed.worker.memory.target": False,
-    "distributed.worker.memory.spill": False,
-    "distributed.worker.memory.pause": False,
-    "distributed.worker.memory.monitor-interval": "1s",
-    "distributed.admin.system-monitor.interval": "5s",
-    "distributed.admin.tick.interval": "1s",
-    "distributed.scheduler.work-stealing": False,
-    "distributed.admin.system-monitor.gil.enabled": False,
-    "distributed.scheduler.http.routes": [],
-    "distributed.worker.http.routes": [],
-}
-
 _CACHE: dict = {}  # (source, spec) -> layout, in a worker process (one entry)
 _LOCK = threading.Lock()
 
@@ -143,12 +116,6 @@ def _warm() -> None:
 def _pool_chunk(row_task, q_home, step, options, targets, starts=None):
     """A chunk in a pool worker, on the layout its initializer built."""
     layout = worker_layout(*_JOB["job"])
-    return _solve_limited(layout, row_task, q_home, step, options, targets, starts)
-
-
-def _dask_chunk(source, spec, row_task, q_home, step, options, targets, starts=None):
-    """A chunk on a Dask worker, on the layout of ``source`` and ``spec`` (built once)."""
-    layout = worker_layout(source, spec)
     return _solve_limited(layout, row_task, q_home, step, options, targets, starts)
 
 
@@ -308,73 +275,3 @@ def _pool(workers, job, ctx=None):
         initializer=_pool_init,
         initargs=(job[0], job[1]),
     )
-
-
-def _connect(Client, scheduler: str):
-    """A Dask client of ``scheduler`` (``tcp://host:port``), or a clear error, fast."""
-    if not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s:/]+(:\d+)?/?", str(scheduler)):
-        raise OptionError(
-            f"scheduler {scheduler!r} is not an address such as "
-            "tcp://127.0.0.1:8786 (or 'local' for a local cluster)"
-        )
-    try:
-        return Client(scheduler, timeout=CONNECT_TIMEOUT)
-    except (OSError, TimeoutError) as exc:
-        raise OptionError(
-            f"no Dask scheduler answers at {scheduler} within "
-            f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__}): start one "
-            "(dask scheduler) or use executor='processes'"
-        ) from None
-
-
-def _local_cluster(distributed, workers):
-    """A local cluster of ``workers`` processes with one thread and one BLAS thread each."""
-    import dask
-
-    # workers forked with distributed imported, or spawned (no fork server of this module's)
-    method = mp_context(extra=("distributed",)).get_start_method()
-    config = {
-        **LOCAL_DASK_CONFIG,
-        "distributed.nanny.pre-spawn-environ": blas_thread_env(),
-        "distributed.worker.multiprocessing-method": method,
-    }
-    # nannies read both when created (the environment's values win over the config's) and
-    # start their workers with them
-    with dask.config.set(config), blas_environment():
-        return distributed.LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-
-
-def dask_rows(runner: RowRunner, workers: int, scheduler) -> list[int]:
-    """Rows on a Dask cluster (``scheduler`` an address, or None / ``"local"``: a local
-    cluster of ``workers`` processes started for the map); returns the rows lost
-    (``KilledWorker``)."""
-    distributed = require("dask.distributed", "sweep", "executor='dask'")
-    cluster = None
-    if scheduler in (None, "local"):
-        cluster = _local_cluster(distributed, workers)
-        client = distributed.Client(cluster)
-    else:
-        client = _connect(distributed.Client, scheduler)
-    try:
-        n = len(runner.targets)
-        row_cells = max(len(t) for t in runner.targets) if n else 1
-        width = workers if cluster is not None else max(sum(client.nthreads().values()), 1)
-        source, spec, _ = runner.job
-        chunks = chunk_rows(row_cells, n, width)
-        futs = [
-            client.submit(_dask_chunk, source, spec, *runner.payload(c), pure=False) for c in chunks
-        ]
-        index = {f.key: c for f, c in zip(futs, chunks)}
-        lost = []
-        for f in distributed.as_completed(futs):
-            try:
-                runner.store(index[f.key], f.result())
-            except distributed.KilledWorker:  # Dask has retried it on other workers
-                lost.extend(index[f.key])
-        return sorted(lost)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()

@@ -21,14 +21,8 @@ import warnings
 import numpy as np
 
 from pkm_pin._blas import limited_blas
-from pkm_pin.analysis.executors import (
-    CONNECT_TIMEOUT,
-    POOL_RETRIES,
-    RowRunner,
-    dask_rows,
-    mp_context,
-    process_rows,
-)
+from pkm_pin.analysis.dask_cluster import CONNECT_TIMEOUT, dask_rows
+from pkm_pin.analysis.executors import POOL_RETRIES, RowRunner, mp_context, process_rows
 from pkm_pin.analysis.row_seeds import map_row_starts
 from pkm_pin.analysis.workspace import (
     MapOptions,

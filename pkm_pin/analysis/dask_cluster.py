@@ -1,0 +1,152 @@
+"""The rows of a frequency map on a Dask cluster: a local one started for the map, or one at
+a scheduler's address (``frequency_map(..., executor="dask", scheduler=...)``).
+
+The chunks are those of the process pools (:func:`~pkm_pin.analysis.executors.chunk_rows`),
+each solved on a worker by the same row function on the layout the worker rebuilt once
+(:func:`~pkm_pin.analysis.executors.worker_layout`): the map is bitwise the serial one. A
+local cluster's workers are forks of this package's fork server with ``distributed``
+imported (:mod:`~pkm_pin.analysis.workers`), one thread and one BLAS thread each, and run with
+the settings of :data:`LOCAL_DASK_CONFIG`.
+"""
+
+from __future__ import annotations
+
+import re
+
+from pkm_pin._blas import blas_environment, blas_thread_env, limited_blas
+from pkm_pin.analysis.executors import RowRunner, chunk_rows, solve_chunk, worker_layout
+from pkm_pin.analysis.workers import mp_context
+from pkm_pin.errors import OptionError, require
+
+__all__ = ["CONNECT_TIMEOUT", "LOCAL_DASK_CONFIG", "ChunkRows", "dask_rows"]
+
+#: seconds to wait for a Dask scheduler to answer
+CONNECT_TIMEOUT = 5.0
+#: Dask settings of a local cluster started for a map: one BLAS thread per worker, no
+#: ``MALLOC_TRIM_THRESHOLD_`` (setting it turns off glibc's dynamic mmap threshold: every
+#: large temporary array is then mmapped and page-faulted afresh, +45% CPU per cell), no
+#: statistical profiler sampling the task thread every 10 ms, no spilling to disk (a map's
+#: worker holds one layout), the nannies' memory check (terminate at 95 %) every 1 s instead of
+#: 100 ms, the system monitor every 5 s instead of 0.5 s,
+#: the event loops' tick every 1 s instead of 20 ms, no work stealing (chunks are queued on
+#: the scheduler and handed out as workers free up): ~0.4 s CPU of a 1694-cell 3T1R map; no
+#: GIL-contention poll (a thread knocking every 1 ms when ``gilknocker`` is installed) and no
+#: HTTP routes (the dashboard is off: a private cluster serves no metrics)
+LOCAL_DASK_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.target": False,
+    "distributed.worker.memory.spill": False,
+    "distributed.worker.memory.pause": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.admin.tick.interval": "1s",
+    "distributed.scheduler.work-stealing": False,
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.scheduler.http.routes": [],
+    "distributed.worker.http.routes": [],
+}
+
+_solve = limited_blas(solve_chunk)  # a chunk under one BLAS limit
+
+
+def _dask_chunk(source, spec, row_task, q_home, step, options, targets, starts=None):
+    """A chunk on a Dask worker, on the layout of ``source`` and ``spec`` (built once)."""
+    layout = worker_layout(source, spec)
+    return ChunkRows(_solve(layout, row_task, q_home, step, options, targets, starts))
+
+
+class ChunkRows:
+    """A chunk's row results (one dict of arrays per row) as one object for Dask, which sizes
+    every result it keeps: through ``__sizeof__`` here, instead of walking each row's dict and
+    arrays (~8000 dispatched calls of a 1694-cell 3T1R map per worker)."""
+
+    __slots__ = ("rows",)
+
+    def __init__(self, rows: list[dict]):
+        self.rows = rows
+
+    def __sizeof__(self) -> int:
+        return 64 + sum(a.nbytes for r in self.rows for a in r.values())
+
+
+def _connect(Client, scheduler: str):
+    """A Dask client of ``scheduler`` (``tcp://host:port``), or a clear error, fast."""
+    if not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s:/]+(:\d+)?/?", str(scheduler)):
+        raise OptionError(
+            f"scheduler {scheduler!r} is not an address such as "
+            "tcp://127.0.0.1:8786 (or 'local' for a local cluster)"
+        )
+    try:
+        return Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:
+        raise OptionError(
+            f"no Dask scheduler answers at {scheduler} within "
+            f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__}): start one "
+            "(dask scheduler) or use executor='processes'"
+        ) from None
+
+
+def _local_cluster(distributed, workers):
+    """A local cluster of ``workers`` processes with one thread and one BLAS thread each."""
+    import dask
+
+    # workers forked with distributed imported, or spawned (no fork server of this module's)
+    method = mp_context(extra=("distributed", __name__)).get_start_method()
+    if method == "forkserver":
+        _keep_our_preload()
+    config = {
+        **LOCAL_DASK_CONFIG,
+        "distributed.nanny.pre-spawn-environ": blas_thread_env(),
+        "distributed.worker.multiprocessing-method": method,
+    }
+    # nannies read both when created (the environment's values win over the config's) and
+    # start their workers with them
+    with dask.config.set(config), blas_environment():
+        return distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+
+
+def _keep_our_preload() -> None:
+    """Tell distributed that the fork server's preload is set (ours, running already): its
+    first nanny would otherwise import every package it could preload, pandas included, in
+    this process (~0.25 s CPU of a map) and replace the preload list a restarted server gets.
+    (A module flag of ``distributed.utils``; a release without it is left alone.)"""
+    import distributed.utils as du
+
+    if hasattr(du, "_forkserver_preload_set"):
+        du._forkserver_preload_set = True
+
+
+def dask_rows(runner: RowRunner, workers: int, scheduler) -> list[int]:
+    """Rows on a Dask cluster (``scheduler`` an address, or None / ``"local"``: a local
+    cluster of ``workers`` processes started for the map); returns the rows lost
+    (``KilledWorker``)."""
+    distributed = require("dask.distributed", "sweep", "executor='dask'")
+    cluster = None
+    if scheduler in (None, "local"):
+        cluster = _local_cluster(distributed, workers)
+        client = distributed.Client(cluster)
+    else:
+        client = _connect(distributed.Client, scheduler)
+    try:
+        n = len(runner.targets)
+        row_cells = max(len(t) for t in runner.targets) if n else 1
+        width = workers if cluster is not None else max(sum(client.nthreads().values()), 1)
+        source, spec, _ = runner.job
+        chunks = chunk_rows(row_cells, n, width)
+        futs = [
+            client.submit(_dask_chunk, source, spec, *runner.payload(c), pure=False) for c in chunks
+        ]
+        index = {f.key: c for f, c in zip(futs, chunks)}
+        lost = []
+        for f in distributed.as_completed(futs):
+            try:
+                runner.store(index[f.key], f.result().rows)
+            except distributed.KilledWorker:  # Dask has retried it on other workers
+                lost.extend(index[f.key])
+        return sorted(lost)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
