@@ -7,6 +7,7 @@ import scipy.sparse as sp
 
 import pkm_pin as pp
 from pkm_pin.analysis import krylov, modal
+from pkm_pin.analysis.workspace import home_target
 from pkm_pin.linalg import dense
 from pkm_pin.spec.resolve import resolve_spec
 
@@ -159,3 +160,43 @@ def test_dense_and_krylov_modes_have_the_same_signs():
         scale = np.abs(a.nodal).max(axis=(1, 2))
         err = np.abs(a.nodal - b.nodal).max(axis=(1, 2)) / scale
         assert err.max() < 1e-6, err
+
+
+def test_a_start_from_a_neighbouring_pose_converges_to_the_same_pairs_in_fewer_solves(
+    monkeypatch,
+):
+    """The 3T1R at two poses 2 cm apart: started from the first pose's shapes, the second's
+    3 lowest pairs are those of a cold start to the solver's tolerance, after fewer solves;
+    a start of the wrong size is ignored (another pose's coordinates)."""
+    robot = pp.load_robot("schoenflies_3t1r", geometry=False)
+    lay = pp.build_layout(robot, resolve_spec(robot))
+    t = home_target(robot)
+    a = pp.build_model(lay, pp.solve_ik(robot, t).q)
+    t[0] += 0.02
+    b = pp.build_model(lay, pp.solve_ik(robot, t).q)
+    assert a.n_dofs == b.n_dofs and a.layout.n_raw > 400  # the sparse path
+    va = pp.compute_modes(a, 3).vectors
+    counts = []
+    real = krylov.factorise
+
+    def counting(K, M, sigma):
+        solve, n = real(K, M, sigma), [0]
+        counts.append(n)
+
+        def counted(x):
+            n[0] += 1
+            return solve(x)
+
+        return counted
+
+    monkeypatch.setattr(krylov, "factorise", counting)
+    cold = pp.compute_modes(b, 3)
+    warm = pp.compute_modes(b, 3, start=va)
+    other = pp.compute_modes(b, 3, start=va[:-1])  # wrong size: a cold start
+    assert warm.solver == cold.solver == "sparse"
+    np.testing.assert_allclose(warm.frequencies_hz, cold.frequencies_hz, rtol=1e-11)
+    overlap = np.abs(np.sum(warm.vectors * (b.M @ cold.vectors), axis=0))
+    np.testing.assert_allclose(overlap, 1.0, atol=1e-9)
+    assert counts[1][0] < counts[0][0]
+    assert counts[2][0] == counts[0][0]
+    assert np.array_equal(other.frequencies_hz, cold.frequencies_hz)

@@ -15,7 +15,8 @@ shapes are the images ``S phi / mu`` (one more inverse iteration, free), whose r
 
 Against ARPACK (``scipy.sparse.linalg.eigsh``), which applies ``S`` to one vector per
 Python-level reverse-communication step (about 80 for 3 modes of the 3T1R), a cycle is a few
-multi-vector solves and dense BLAS-3 products, and 3-4 cycles converge. The factorisation is a
+multi-vector solves and dense BLAS-3 products, and 3-4 cycles converge (1-2 from a
+neighbouring pose's shapes, ``start``). The factorisation is a
 LAPACK Cholesky: dense ``dpotrf`` for arrays, banded ``dpbtrf`` after a reverse Cuthill-McKee
 ordering for sparse matrices with a narrow band, SuperLU otherwise. The start block is fixed
 (seeded): the same matrices give the same modes bit for bit in any process.
@@ -188,7 +189,15 @@ def basis_shape(k: int) -> tuple[int, int, int]:
 
 
 def block_krylov_pairs(
-    K, M, k: int, sigma: float, *, keep: int | None = None, block: int | None = None, depth=None
+    K,
+    M,
+    k: int,
+    sigma: float,
+    *,
+    keep: int | None = None,
+    block: int | None = None,
+    depth=None,
+    start=None,
 ):
     """The ``k`` lowest eigenpairs of ``K phi = lambda M phi`` (module doc).
 
@@ -199,6 +208,9 @@ def block_krylov_pairs(
         keep: Ritz vectors kept from one cycle to the next; block: vectors per Krylov block;
             depth: Krylov blocks added per cycle. Defaults (:func:`basis_shape`): measured on
             the shipped robots and UR5 frames of 144 to 1152 coordinates.
+        start: optional (n, j) vectors close to the wanted shapes (a neighbouring pose's): the
+            first ``min(j, block)`` columns of the start block, the others the fixed seeded
+            ones. Fewer cycles when they are close; the same convergence test either way.
 
     Returns:
         (lambda (k,) ascending, M-orthonormal shapes (n, k)).
@@ -215,6 +227,9 @@ def block_krylov_pairs(
     solve = factorise(K, M, sigma)
     Mx = (lambda X: matvecs(M, X)) if sp.issparse(M) else (lambda X: M @ X)
     P = _start_block(n, b)
+    if start is not None:
+        j = min(start.shape[1], b)
+        P[:, :j] = start[:, :j]
     P, MP = _orthonormal(P, Mx(P))
     SP = solve(MP)
     W = SP

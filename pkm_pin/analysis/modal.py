@@ -140,13 +140,15 @@ class Modes:
         return worst
 
 
-def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
+def lowest_eigenpairs(K, M, k: int, solver: str = "auto", start=None):
     """The ``k`` lowest eigenpairs of ``K phi = w^2 M phi`` by shift-invert (module doc).
 
     Args:
         K, M: (n, n) symmetric stiffness (PSD) and mass (PD), dense arrays or scipy sparse.
         k: number of eigenpairs, 1 <= k <= n.
         solver: ``"auto"``, ``"dense"`` or ``"sparse"``.
+        start: optional (n, j) vectors near the wanted shapes, for the sparse solver's start
+            block (:func:`~pkm_pin.analysis.krylov.block_krylov_pairs`); the dense one ignores it.
 
     Returns:
         (w2 (k,) ascending in rad^2/s^2, M-normalised V (n, k), solver used, shift sigma).
@@ -166,7 +168,7 @@ def lowest_eigenpairs(K, M, k: int, solver: str = "auto"):
     sigma = SHIFT_RTOL * scale if scale > 0 else 1.0  # K = 0: a pure mechanism
     if solver == "sparse" and k < n - 1:
         try:
-            return _sparse_pairs(K, M, k, sigma) + (sigma,)
+            return _sparse_pairs(K, M, k, sigma, start) + (sigma,)
         except spla.ArpackNoConvergence as exc:
             if n > DENSE_FALLBACK:
                 raise PkmPinError(
@@ -227,15 +229,17 @@ def _dense_pairs(K, M, k, sigma):
     return 1.0 / mu - sigma, m_normalise(V, M), "dense"
 
 
-def _sparse_pairs(K, M, k, sigma):
+def _sparse_pairs(K, M, k, sigma, start=None):
     """Sparse shift-invert around ``-sigma`` (K singular still factorises): the block Krylov
     solver (:mod:`~pkm_pin.analysis.krylov`), ARPACK's Lanczos when it cannot be used
     (``K + sigma M`` indefinite, a basis as large as the model) or does not converge."""
-    Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
+    Ks, Ms = (A if sp.issparse(A) and A.format == "csc" else sp.csc_matrix(A) for A in (K, M))
     keep, block, depth = basis_shape(k)
+    if start is not None and start.shape[0] != K.shape[0]:
+        start = None  # another pose's coordinates: no start from them
     if keep + block * depth < K.shape[0]:
         try:
-            w, V = block_krylov_pairs(Ks, Ms, k, sigma)
+            w, V = block_krylov_pairs(Ks, Ms, k, sigma, start=start)
             return w, V, "sparse"
         except (np.linalg.LinAlgError, NotConverged):
             pass
@@ -286,13 +290,18 @@ def _check_resolvable(model: ElasticModel, n_zero: int) -> None:
 
 
 @limited_blas
-def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto") -> Modes:
+def compute_modes(
+    model: ElasticModel, count: int = 10, *, solver: str = "auto", start=None
+) -> Modes:
     """Lowest ``count`` natural modes of an elastic model.
 
     Args:
         model: the model from :func:`~pkm_pin.elastic.model.build_model`.
         count: number of modes (clipped to the number of coordinates).
         solver: ``"auto"`` (by size), ``"dense"`` or ``"sparse"``.
+        start: optional (n, j) vectors near the wanted shapes, e.g. a neighbouring pose's
+            :attr:`Modes.vectors` (a map's row passes them from cell to cell): the sparse
+            solver starts from them and converges in fewer cycles, to the same tolerance.
 
     Returns:
         The :class:`Modes`.
@@ -307,7 +316,7 @@ def compute_modes(model: ElasticModel, count: int = 10, *, solver: str = "auto")
     k = min(check_count("count", count), n)
     K, M = model.K, model.M
     kmax = float(K.diagonal().max())  # read while K is in cache, before the solve
-    w, V, used, sigma = lowest_eigenpairs(K, M, k, solver)  # fewer than k: massless ones
+    w, V, used, sigma = lowest_eigenpairs(K, M, k, solver, start)  # fewer than k: massless
     zero = zero_modes(w, V, K, sigma, kmax)
     n_zero = int(zero.sum())
     if n_zero:

@@ -287,10 +287,10 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     # outward from a start cell: closed mechanisms only (row seeds; a serial arm's branches)
     loops = bool(getattr(robot, "loops", ()))
     sweeps = _sweeps(robot, targets, q_home, step, task) if loops else [range(n)]
-    q_start = None
+    q_start = v_start = None
     for cells in sweeps:
-        q_prev = q_start
-        for i in cells:
+        q_prev, v_prev = q_start, v_start  # a cell's IKP and eigensolver start from its
+        for i in cells:  # neighbour's solution and shapes
             t = targets[i]
             try:
                 if q_prev is None:
@@ -301,7 +301,7 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
                     seed = q_prev
                 ik = solve_ik(robot, t, q0=seed, task=task, tol=options.ik_tol, mu0=MU_NEIGHBOUR)
             except KinematicsError:
-                q_prev = None
+                q_prev = v_prev = None
                 continue
             try:  # only an IKP failure makes a cell unreachable; any other error is an error
                 model = build_model(  # loops the IKP closed need no second check
@@ -311,14 +311,14 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
                     condensation=options.condensation,
                     check_closure=ik.closure_residual > CLOSURE_TOL,
                 )
-                modes = compute_modes(model, k)
+                modes = compute_modes(model, k, start=v_prev)
             except PkmPinError as exc:
                 if hasattr(exc, "add_note"):  # Python >= 3.11
                     exc.add_note(f"at the map cell {dict(zip(task.dofs, t.tolist()))}")
                 raise
-            q_prev = ik.q
+            q_prev, v_prev = ik.q, modes.vectors
             if cells is sweeps[0] and i == cells[0]:
-                q_start = ik.q  # the outward sweeps both start from the start cell
+                q_start, v_start = q_prev, v_prev  # both outward sweeps start from the start cell
             out["reachable"][i] = True
             out["frequencies"][i, : modes.count] = modes.frequencies_hz
             out["platform_mode"][i] = modes.frame_shape(task.frame)[0]
