@@ -115,6 +115,9 @@ def run(name, layout, repeat, rng, **kw):
         "n_dofs": n,
         "median_s": med,
         "ratio_total_to_bare": med["total"] / med["bare"],
+        # each pose's pipeline and its bare solve run back to back: the median of those
+        # ratios is the least disturbed by a shared machine's drifts
+        "ratio_paired_median": float(np.median([r["total"] / r["bare"] for r in rows])),
     }
 
 
@@ -231,7 +234,8 @@ def main(argv=None):
             print(f"  {s:13s} {med[s] * 1e3:9.3f} ms")
         print(
             f"  total / bare eigensolve = {r['ratio_total_to_bare']:.2f} (best), "
-            f"{med['total_median'] / med['bare_median']:.2f} (median)"
+            f"{med['total_median'] / med['bare_median']:.2f} (median), "
+            f"{r['ratio_paired_median']:.2f} (median of each pose's ratio)"
         )
     if ops:
         print(

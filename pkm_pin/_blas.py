@@ -25,6 +25,7 @@ from threadpoolctl import ThreadpoolController
 BLAS_THREADS = 1
 _LOCK = threading.Lock()
 _STATE = {"depth": 0, "saved": None}  # process-wide: BLAS thread counts are process-wide
+_THREAD = threading.local()  # .inside: this thread is within a decorated call
 _BLAS = None
 #: environment variables that fix the BLAS / OpenMP thread counts when the libraries load
 BLAS_ENV_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
@@ -43,8 +44,8 @@ def limited_blas(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        if BLAS_THREADS is None:
-            return fn(*args, **kwargs)
+        if BLAS_THREADS is None or getattr(_THREAD, "inside", False):
+            return fn(*args, **kwargs)  # this thread holds the limit already: no lock
         with _LOCK:  # the first caller in (any thread) limits, the last one out restores
             if _STATE["depth"] == 0:
                 libs = _blas_libs()
@@ -52,9 +53,11 @@ def limited_blas(fn):
                 for lib in libs:
                     lib.set_num_threads(BLAS_THREADS)
             _STATE["depth"] += 1
+        _THREAD.inside = True
         try:
             return fn(*args, **kwargs)
         finally:
+            _THREAD.inside = False
             with _LOCK:
                 _STATE["depth"] -= 1
                 if _STATE["depth"] == 0:

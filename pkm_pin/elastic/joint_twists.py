@@ -1,4 +1,5 @@
-"""Joint points ``P`` and joint matrices ``H`` of every connection at a pose, in one batch.
+"""Joint matrices ``H`` of every connection at a pose, in one batch (their joint points ``P``
+are placed with the nodes, :func:`~pkm_pin.elastic.structure.place`).
 
 ``H = [R S_v; R S_w]`` (seed eq. 1-3) stacks the world twists of a connection's coordinates:
 for a tree joint, the kept columns of the motion subspace ``S`` of each pinocchio joint ``k``
@@ -17,7 +18,7 @@ import numpy as np
 
 from pkm_pin.geometry import cross
 
-__all__ = ["TwistPlan", "points_and_twists", "twist_plan"]
+__all__ = ["TwistPlan", "joint_twists", "twist_plan"]
 
 #: pinocchio joints whose motion subspace ``S`` (in the joint frame) does not depend on q
 CONSTANT_S = frozenset(
@@ -95,15 +96,12 @@ def twist_plan(layout, data) -> TwistPlan:
     return plan
 
 
-def points_and_twists(plan: TwistPlan, R, t, data) -> tuple[np.ndarray, tuple]:
-    """(P (n_conn, 3), H: tuple of (6, ndof) per connection) at the pose of ``R``, ``t``
-    (:func:`~pkm_pin.geometry.joint_placements`) and ``data``."""
-    pj = plan.point_joint
-    if not len(pj):
-        return np.zeros((0, 3)), ()
-    P = np.einsum("nij,nj->ni", R[pj], plan.point_local) + t[pj]
+def joint_twists(plan: TwistPlan, R, t, P, data) -> tuple:
+    """H: tuple of (6, ndof) per connection, at the joint points ``P`` (n_conn, 3) of the pose
+    of ``R``, ``t`` and ``data``."""
+    n = len(plan.point_joint)
     if not plan.conn.size:  # no joint coordinate at all (every joint locked or fixed)
-        return P, (_NO_TWIST,) * len(pj)
+        return (_NO_TWIST,) * n
     S = plan.S
     if plan.dynamic:
         S = S.copy()
@@ -115,7 +113,7 @@ def points_and_twists(plan: TwistPlan, R, t, data) -> tuple[np.ndarray, tuple]:
         vw[c, 0] -= cross(P[plan.conn[c]] - t[plan.frame[c]], vw[c, 1])
     H = vw.reshape(-1, 6).T
     b = plan.bounds
-    return P, tuple(H[:, i:j] for i, j in zip(b, b[1:]))
+    return tuple(H[:, i:j] for i, j in zip(b, b[1:]))
 
 
 #: the (6, 0) twist block of a connection without coordinates (read-only, shared)

@@ -7,13 +7,14 @@ from the constant local data of the :class:`~pkm_pin.elastic.layout.Layout`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.beam import element_frames
-from pkm_pin.elastic.joint_twists import points_and_twists, twist_plan
+from pkm_pin.elastic.joint_twists import joint_twists, twist_plan
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.paths import MIN_LENGTH
 from pkm_pin.errors import GeometryError, OptionError
@@ -63,16 +64,20 @@ class Structure:
 
 @dataclass(frozen=True)
 class LocalGeometry:
-    """What the layout fixes in the joint frames of the elements (once per layout).
+    """What the layout fixes in the joint frames (once per layout).
 
     Attributes:
         el_R: (n_el, 3, 3) element axes in the frame of their first node's joint;
         el_L: (n_el,) element lengths (m); el_joint: (n_el,) that joint.
+        point_joint, point_local: the nodes then the connection points, each with the joint
+            whose frame carries it and its position in that frame (m): placed in one product.
     """
 
     el_R: np.ndarray
     el_L: np.ndarray
     el_joint: np.ndarray
+    point_joint: np.ndarray
+    point_local: np.ndarray
 
 
 def _local_geometry(layout: Layout) -> LocalGeometry:
@@ -82,8 +87,11 @@ def _local_geometry(layout: Layout) -> LocalGeometry:
 
 def _build_local_geometry(layout: Layout) -> LocalGeometry:
     el = layout.elements
+    conns = layout.connections
+    pj = np.concatenate([layout.node_joint, [c.point_joint for c in conns]]).astype(int)
+    pl = np.concatenate([layout.node_local, [c.point_local for c in conns]]).reshape(-1, 3)
     if not len(el):
-        out = LocalGeometry(np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, int))
+        out = LocalGeometry(np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, int), pj, pl)
     else:
         p1, p2 = layout.node_local[el[:, 0]], layout.node_local[el[:, 1]]
         L = np.linalg.norm(p2 - p1, axis=1)
@@ -91,8 +99,8 @@ def _build_local_geometry(layout: Layout) -> LocalGeometry:
             bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
             raise GeometryError(f"zero-length beam element in link {bad!r}")
         R, L = element_frames(p1, p2, layout.el_props["ref"])
-        out = LocalGeometry(R, L, layout.node_joint[el[:, 0]])
-    for a in (out.el_R, out.el_L, out.el_joint):
+        out = LocalGeometry(R, L, layout.node_joint[el[:, 0]], pj, pl)
+    for a in (out.el_R, out.el_L, out.el_joint, out.point_joint, out.point_local):
         a.setflags(write=False)
     return out
 
@@ -115,7 +123,7 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     robot = layout.robot
     model = robot.model
     q = np.array(robot.q0 if q is None else q, dtype=float).ravel()
-    if q.shape != (model.nq,) or not np.isfinite(q).all():
+    if q.shape != (model.nq,) or not math.isfinite(q.sum()):  # a nan or inf sums to one
         raise OptionError(
             f"q must be {model.nq} finite numbers for {robot.name} "
             f"(joints: {', '.join(robot.movable_joint_names())}), got {q.size}"
@@ -124,10 +132,11 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     pin.forwardKinematics(model, data, q)
     R, t = joint_placements(data)
     g = _local_geometry(layout)
-    nj = layout.node_joint
-    nodes = np.einsum("nij,nj->ni", R[nj], layout.node_local) + t[nj]  # R_j p + t_j
+    pj = g.point_joint  # nodes and connection points: R_j p + t_j
+    points = np.einsum("nij,nj->ni", R[pj], g.point_local) + t[pj]
+    nodes, P = points[: layout.n_nodes], points[layout.n_nodes :]
     # element axes are fixed in the frame of their link's joint: rotate them once per pose
     elR = R[g.el_joint] @ g.el_R
     plan = layout.plans.once("twists", lambda: twist_plan(layout, data))
-    P, H = points_and_twists(plan, R, t, data)
+    H = joint_twists(plan, R, t, P, data)
     return Structure(layout, q, R, t, nodes, elR, g.el_L, P, H)
