@@ -88,8 +88,10 @@ def _local_geometry(layout: Layout) -> LocalGeometry:
 def _build_local_geometry(layout: Layout) -> LocalGeometry:
     el = layout.elements
     conns = layout.connections
-    pj = np.concatenate([layout.node_joint, [c.point_joint for c in conns]]).astype(int)
-    pl = np.concatenate([layout.node_local, [c.point_local for c in conns]]).reshape(-1, 3)
+    cj = np.array([c.point_joint for c in conns], dtype=int)
+    cl = np.array([c.point_local for c in conns], dtype=float).reshape(-1, 3)
+    pj = np.concatenate([layout.node_joint, cj]).astype(int)
+    pl = np.concatenate([layout.node_local, cl])
     if not len(el):
         out = LocalGeometry(np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, int), pj, pl)
     else:
