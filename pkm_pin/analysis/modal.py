@@ -235,8 +235,11 @@ def _sparse_pairs(K, M, k, sigma, start=None):
     (``K + sigma M`` indefinite, a basis as large as the model) or does not converge."""
     Ks, Ms = (A if sp.issparse(A) and A.format == "csc" else sp.csc_matrix(A) for A in (K, M))
     keep, block, depth = basis_shape(k)
-    if start is not None and start.shape[0] != K.shape[0]:
-        start = None  # another pose's coordinates: no start from them
+    if start is not None:
+        start = np.asarray(start, dtype=float)
+        start = start[:, None] if start.ndim == 1 else start
+        if start.shape[0] != K.shape[0]:
+            start = None  # another pose's coordinates: no start from them
     if keep + block * depth < K.shape[0]:
         try:
             w, V = block_krylov_pairs(Ks, Ms, k, sigma, start=start)

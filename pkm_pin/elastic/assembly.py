@@ -6,7 +6,9 @@ Timoshenko: :mod:`pkm_pin.elastic.beam`) and the joint springs
 seed eq. 39, or lumped, eq. 35-36), the rigid-body dyads at the centres of mass
 ``diag(m 1, R I_G R^T)`` (eq. 35) and point masses moved to their node by ``G^T M G``: the
 spec's ``[[masses]]`` and the joints' own masses (seed §5.3, :mod:`pkm_pin.elastic.joint_masses`).
-Both are scipy CSR matrices of size ``n_raw``; constraints are eliminated afterwards.
+Both are dense arrays up to :data:`DENSE_ASSEMBLY` raw DOFs and scipy CSR matrices above,
+scattered by one ``bincount`` (:mod:`~pkm_pin.elastic.scatter`); constraints are eliminated
+afterwards.
 """
 
 from __future__ import annotations
