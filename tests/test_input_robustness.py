@@ -49,16 +49,21 @@ def test_map_cells_skip_the_closure_check_only_after_the_ikp_closed_them(monkeyp
 
     robot = pp.load_robot("five_bar", geometry=False)
     layout = pp.build_layout(robot, pp.resolve_spec(robot))
-    ref = pp.frequency_map(layout, step=0.05)
     seen = []
+
+    def checking(*args, **kwargs):  # the reference: every cell checked
+        return pp.build_model(*args, **{**kwargs, "check_closure": True})
 
     def spy(*args, **kwargs):
         seen.append(kwargs["check_closure"])
         return pp.build_model(*args, **kwargs)
 
+    monkeypatch.setattr(workspace, "build_model", checking)
+    ref = pp.frequency_map(layout, step=0.05)
     monkeypatch.setattr(workspace, "build_model", spy)
     fm = pp.frequency_map(layout, step=0.05)
     assert seen and not any(seen)
+    np.testing.assert_array_equal(fm.reachable, ref.reachable)
     np.testing.assert_array_equal(fm.frequencies, ref.frequencies)
 
 

@@ -200,3 +200,17 @@ def test_a_start_from_a_neighbouring_pose_converges_to_the_same_pairs_in_fewer_s
     assert counts[1][0] < counts[0][0]
     assert counts[2][0] == counts[0][0]
     assert np.array_equal(other.frequencies_hz, cold.frequencies_hz)
+
+
+@pytest.mark.parametrize("k", [3, 6])
+def test_a_start_on_the_exact_modes_still_converges(k):
+    """A start that spans the wanted invariant subspace to the last bit (two identical poses
+    in a row) converges: a seeded column stays in the start block, and Krylov columns that
+    the basis already holds (round-off once projected) are dropped, not normalised."""
+    import scipy.linalg as sla
+
+    K, M = spring_chain(300, free=False)
+    V = sla.eigh(K.toarray(), M.toarray())[1]
+    lam, _ = krylov.block_krylov_pairs(K, M, k, sigma_of(K, M), start=V[:, :k])
+    ref = chain_eigenvalues(300, free=False)[:k]
+    assert np.max(np.abs(lam - ref)) <= 1e-10 * ref[1]

@@ -83,13 +83,24 @@ def test_scatter_is_the_element_by_element_assembly(ur5_mixed):
     assert np.array_equal(Ks.toarray(), K) and np.array_equal(Ms.toarray(), M)
 
 
-def test_a_numbering_drops_and_merges_dofs_like_its_projection(ur5_mixed):
+@pytest.fixture(scope="module")
+def ur5_locked():
+    """A UR5 with its joints locked: the slave nodes fold into their masters."""
+    robot = pp.load_robot("ur5", geometry=False)
+    lay = pp.build_layout(robot, pp.default_spec(robot))
+    return pp.build_model(lay, np.array([0.3, -1.1, 1.4, -0.5, 0.8, 0.2])).structure
+
+
+@pytest.mark.parametrize("which", ["ur5_mixed", "ur5_locked"])
+def test_a_numbering_drops_and_merges_dofs_like_its_projection(which, request):
     """With the elimination's numbering (clamped DOFs -1, folded ones sharing a number) the
     scattered matrices are P^T K_raw P, P the 0/1 map of the numbering; the dropped values
     land in the spare slots, not in K or M."""
-    st = ur5_mixed
+    st = request.getfixturevalue(which)
     order = pp.build_model(st.layout, st.q, condensation="none").elimination.order
     assert (order < 0).any()  # the clamped base node is dropped
+    if which == "ur5_locked":  # the locked joints' nodes share their masters' numbers
+        assert np.bincount(order[order >= 0]).max() > 1
     n = int(order.max()) + 1
     P = np.zeros((st.layout.n_raw, n))
     kept = np.flatnonzero(order >= 0)

@@ -211,3 +211,5 @@ def test_dask_sizes_a_chunk_by_its_arrays_without_walking_them():
     chunk, nbytes = ChunkRows(rows), 4 * (7 + 7 * 3 * 8)
     assert sizeof(chunk) == sys.getsizeof(chunk)  # the object's own size, not a walk
     assert 0 < sizeof(chunk) - nbytes < 200
+    # a row function of the caller's may return other values: sized by sys.getsizeof
+    assert sizeof(ChunkRows([{"note": "x" * 100, "n": 3}])) > 100

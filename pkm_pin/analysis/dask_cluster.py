@@ -12,6 +12,7 @@ the settings of :data:`LOCAL_DASK_CONFIG`.
 from __future__ import annotations
 
 import re
+import sys
 
 from pkm_pin._blas import blas_environment, blas_thread_env, limited_blas
 from pkm_pin.analysis.executors import RowRunner, chunk_rows, solve_chunk, worker_layout
@@ -66,7 +67,9 @@ class ChunkRows:
         self.rows = rows
 
     def __sizeof__(self) -> int:
-        return 64 + sum(a.nbytes for r in self.rows for a in r.values())
+        return 64 + sum(
+            getattr(a, "nbytes", None) or sys.getsizeof(a) for r in self.rows for a in r.values()
+        )
 
 
 def _connect(Client, scheduler: str):
@@ -111,7 +114,9 @@ def _keep_our_preload() -> None:
     """Tell distributed that the fork server's preload is set (ours, running already): its
     first nanny would otherwise import every package it could preload, pandas included, in
     this process (~0.25 s CPU of a map) and replace the preload list a restarted server gets.
-    (A module flag of ``distributed.utils``; a release without it is left alone.)"""
+    (A module flag of ``distributed.utils``; a release without it is left alone. The flag stays
+    set for the process: a cluster the caller starts later with the forkserver method forks
+    from the same server, with this package's preload, as its pools already do.)"""
     import distributed.utils as du
 
     if hasattr(du, "_forkserver_preload_set"):

@@ -36,6 +36,9 @@ KRYLOV_TOL = 1e-10
 #: ... or ``<= KRYLOV_FLOOR * mu_1``: the round-off floor of the solves scales with the largest
 #: ``mu`` (a zero mode's ``1 / sigma``), below which the softer pairs' residuals cannot go
 KRYLOV_FLOOR = 1e-13
+#: a Krylov column that keeps less than this fraction of its norm when made M-orthogonal to
+#: the basis lies in it already (what is left is round-off): it is dropped
+DEPENDENT_RTOL = 1e-10
 #: cycles before giving up (the caller then uses its fallback solver)
 KRYLOV_MAXIT = 12
 #: a banded Cholesky is used for sparse ``A`` when its (reverse Cuthill-McKee) half-bandwidth
@@ -227,8 +230,8 @@ def block_krylov_pairs(
     solve = factorise(K, M, sigma)
     Mx = (lambda X: matvecs(M, X)) if sp.issparse(M) else (lambda X: M @ X)
     P = _start_block(n, b)
-    if start is not None:
-        j = min(start.shape[1], b)
+    if start is not None:  # at least one seeded column stays: a start that spans an invariant
+        j = min(start.shape[1], b - 1)  # subspace exactly still grows a Krylov space
         P[:, :j] = start[:, :j]
     P, MP = _orthonormal(P, Mx(P))
     SP = solve(MP)
@@ -240,8 +243,12 @@ def block_krylov_pairs(
         Qa[:, :c], MQa[:, :c], SQa[:, :c] = P, MP, SP
         for _ in range(depth):
             Q, MQ = Qa[:, :c], MQa[:, :c]
+            before = np.linalg.norm(W, axis=0)
             for _ in range(2):
                 W = W - Q @ (MQ.T @ W)
+            left = np.linalg.norm(W, axis=0) > DEPENDENT_RTOL * before
+            if not left.all():  # directions the basis holds already: round-off, not new ones
+                W = W[:, left]
             W, MW = _orthonormal(W, Mx(W))
             w = W.shape[1]
             if w == 0:  # the space is invariant: its Ritz pairs are exact

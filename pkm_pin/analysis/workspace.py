@@ -265,7 +265,7 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     ``q_home``'s own, the row is solved outward from that cell in both directions, else from
     its first cell. Each cell's IKP starts from the previous cell's solution and its sparse
     eigensolver from the previous cell's shapes (frequencies as from a cold start to the
-    solver's tolerance: 7.6e-14 on the 3T1R map); a cell after an
+    solver's tolerance: within 2.5e-13 on the 3T1R map); a cell after an
     unreachable one (or the first) from a straight path from ``q_home``. When the task's
     solutions are locally unique (:func:`unique_solution`) that path's points are solved only
     to :data:`SEED_TOL`: it changes the iterations, not the solution (every cell is solved to

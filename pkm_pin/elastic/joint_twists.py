@@ -35,7 +35,7 @@ class TwistPlan:
     """Where each column of every connection's ``H`` comes from (per layout).
 
     Attributes:
-        point_joint: (n_conn,) joint carrying each connection point; point_local: (n_conn, 3).
+        n_conn: number of connections (their points: :func:`~pkm_pin.elastic.structure.place`).
         conn: (n_e,) connection of each column; frame: (n_e,) joint whose rotation turns it.
         carried: indices of the columns carried from the joint origin to the connection point.
         S: (n_e, 6) the local twist (columns read from ``pin.Data`` are refreshed per pose).
@@ -43,8 +43,7 @@ class TwistPlan:
         bounds: (0, ..., n_e) column offsets of the connections in the stacked ``H``.
     """
 
-    point_joint: np.ndarray
-    point_local: np.ndarray
+    n_conn: int
     conn: np.ndarray
     frame: np.ndarray
     carried: np.ndarray
@@ -82,8 +81,7 @@ def twist_plan(layout, data) -> TwistPlan:
                     S.append(col)
         counts.append(len(conn) - n0)
     plan = TwistPlan(
-        np.array([c.point_joint for c in layout.connections], dtype=int),
-        np.array([c.point_local for c in layout.connections], dtype=float).reshape(-1, 3),
+        len(layout.connections),
         np.array(conn, dtype=int),
         np.array(frame, dtype=int),
         np.flatnonzero(carry),
@@ -91,7 +89,7 @@ def twist_plan(layout, data) -> TwistPlan:
         tuple(dynamic),
         (0, *np.cumsum(counts).tolist()),
     )
-    for a in (plan.point_joint, plan.point_local, plan.conn, plan.frame, plan.carried, plan.S):
+    for a in (plan.conn, plan.frame, plan.carried, plan.S):
         a.setflags(write=False)
     return plan
 
@@ -99,7 +97,7 @@ def twist_plan(layout, data) -> TwistPlan:
 def joint_twists(plan: TwistPlan, R, t, P, data) -> tuple:
     """H: tuple of (6, ndof) per connection, at the joint points ``P`` (n_conn, 3) of the pose
     of ``R``, ``t`` and ``data``."""
-    n = len(plan.point_joint)
+    n = plan.n_conn
     if not plan.conn.size:  # no joint coordinate at all (every joint locked or fixed)
         return (_NO_TWIST,) * n
     S = plan.S

@@ -222,14 +222,15 @@ def build_model(
         data: optional pinocchio Data (default: this thread's, kept with the layout).
         check_closure: refuse a ``q`` at which the robot's loops are open (False: ``q`` is
             known closed, e.g. by the IKP that returned it with its residual; saves a frame
-            placement pass, ~60 us on the 3T1R).
+            placement pass, ~0.1 ms a 3T1R map cell).
 
     Returns:
         The :class:`ElasticModel`.
 
     Raises:
         KinematicsError: A loop of the layout is open at ``q`` by more than
-            :data:`CLOSURE_TOL` (the message names the loop joint and its residual).
+            :data:`CLOSURE_TOL` (the message names the loop joint and its residual); not
+            checked with ``check_closure=False``.
     """
     if data is None:  # one pinocchio Data per layout and thread, reused pose after pose
         data = layout.plans.data(layout.robot.model)
