@@ -7,8 +7,7 @@
 * :func:`rotate_twists`: columns ``[v; w]`` expressed in a frame turned to world axes,
   ``[R v; R w]`` (seed eq. 1-3: ``H = [R S_v; R S_w]``);
 * :func:`perpendicular` and :func:`orthonormal_frame`: unit vectors across an axis;
-* :func:`joint_transforms`, :func:`joint_placements`, :func:`to_world`: pinocchio's joint
-  placements ``oMi`` as arrays,
+* :func:`joint_placements`, :func:`to_world`: pinocchio's joint placements ``oMi`` as arrays,
   and points given in joint frames placed in the world;
 * :func:`frame_index`: a frame's index by name, with the package's error for unknown names;
   :func:`frame_indices` all of them in one pass;
@@ -32,7 +31,6 @@ __all__ = [
     "frame_index",
     "frame_indices",
     "joint_placements",
-    "joint_transforms",
     "orthonormal_frame",
     "perpendicular",
     "rotate_twists",
@@ -136,17 +134,11 @@ def orthonormal_frame(a, ref) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, y, cross(x, y)
 
 
-def joint_transforms(data: pin.Data) -> np.ndarray:
-    """(njoints, 4, 4) homogeneous world placements of every joint, from ``data.oMi`` after
-    ``pin.forwardKinematics`` (joint 0 is the world)."""
-    return np.array(data.oMi.tolist())  # through SE3's array interface: half the time of
-    # reading each joint's .homogeneous
-
-
 def joint_placements(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-    """World rotations (njoints, 3, 3) and origins (njoints, 3) of every joint (views of
-    :func:`joint_transforms`)."""
-    H = joint_transforms(data)
+    """World rotations (njoints, 3, 3) and origins (njoints, 3) of every joint, from
+    ``data.oMi`` after ``pin.forwardKinematics`` (joint 0 is the world)."""
+    H = np.array(data.oMi.tolist())  # (njoints, 4, 4) through SE3's array interface: half
+    # the time of reading each joint's .homogeneous
     return H[:, :3, :3], H[:, :3, 3]
 
 

@@ -50,12 +50,10 @@ def stiffness_null_space(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w, V[:, zero_stiffness(w)]
 
 
-def zero_modes(w2: np.ndarray, V: np.ndarray, K, sigma: float, kmax: float | None = None):
+def zero_modes(w2: np.ndarray, V: np.ndarray, kmax: float, sigma: float) -> np.ndarray:
     """Mask of the zero modes among eigenpairs ``(w2, V)`` of ``(K, M)`` found with shift
-    ``sigma``: ``w2 < rtol (K_max |v|^2 + sigma)``. For a positive semi-definite ``K`` its
-    largest entry is on the diagonal (``kmax``, if the caller has it already)."""
-    if kmax is None:
-        kmax = float(K.diagonal().max())
+    ``sigma``: ``w2 < rtol (K_max |v|^2 + sigma)``, ``kmax`` the largest diagonal entry of
+    ``K`` (its largest entry: ``K`` is positive semi-definite)."""
     return w2 < ZERO_MODE_RTOL * (max(kmax, 1e-300) * np.einsum("ik,ik->k", V, V) + sigma)
 
 

@@ -212,8 +212,8 @@ def block_krylov_pairs(
             depth: Krylov blocks added per cycle. Defaults (:func:`basis_shape`): measured on
             the shipped robots and UR5 frames of 144 to 1152 coordinates.
         start: optional (n, j) vectors close to the wanted shapes (a neighbouring pose's): the
-            first ``min(j, block)`` columns of the start block, the others the fixed seeded
-            ones. Fewer cycles when they are close; the same convergence test either way.
+            first ``min(j, block - 1)`` columns of the start block, the others the fixed
+            seeded ones. Fewer cycles when they are close; the same convergence test either way.
 
     Returns:
         (lambda (k,) ascending, M-orthonormal shapes (n, k)).

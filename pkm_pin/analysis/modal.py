@@ -320,7 +320,7 @@ def compute_modes(
     K, M = model.K, model.M
     kmax = float(K.diagonal().max())  # read while K is in cache, before the solve
     w, V, used, sigma = lowest_eigenpairs(K, M, k, solver, start)  # fewer than k: massless
-    zero = zero_modes(w, V, K, sigma, kmax)
+    zero = zero_modes(w, V, kmax, sigma)
     n_zero = int(zero.sum())
     if n_zero:
         _check_resolvable(model, n_zero)
