@@ -15,7 +15,8 @@ thread each), each a fresh process on cores ``0..N-1``. No BLAS thread variable 
 runs: the package gives every worker process one BLAS thread by itself. The report gives, per
 executor, the median wall time and CPU time (the process and all its workers, start-up
 included), cells per wall second, CPU ms per cell, the speed-up over serial (wall) and the CPU
-ratio to serial, and whether the map is bitwise the serial one.
+ratio to serial, and whether the map is bitwise the serial one; with both executors, Dask's
+CPU over the pool's (ratio of the medians, and the median of each repetition's ratio).
 """
 
 from __future__ import annotations
@@ -123,6 +124,16 @@ def parallel(args) -> dict:
         "speedup_wall": {m: med["serial"][0] / med[m][0] for m in modes[1:]},
         "cpu_ratio": {m: med[m][1] / med["serial"][1] for m in modes[1:]},
         "bitwise_equal_serial": {m: bitwise(last[m], last["serial"]) for m in modes[1:]},
+    } | (dask_against_pool(cpu) if {"processes", "dask"} <= set(modes) else {})
+
+
+def dask_against_pool(cpu: dict) -> dict:
+    """Dask's CPU over the process pool's: ratio of the medians, and the median of each
+    repetition's ratio (the two run back to back: least moved by the host's slow periods)."""
+    paired = [d / p for d, p in zip(cpu["dask"], cpu["processes"])]
+    return {
+        "dask_cpu_over_pool": statistics.median(cpu["dask"]) / statistics.median(cpu["processes"]),
+        "dask_cpu_over_pool_paired": statistics.median(paired),
     }
 
 
@@ -173,6 +184,11 @@ def main(argv=None) -> None:
                     f" of serial, bitwise equal: {report['bitwise_equal_serial'][m]}"
                 )
             print(line)
+        if "dask_cpu_over_pool" in report:
+            print(
+                f"dask CPU over the pool's: x{report['dask_cpu_over_pool']:.3f} (medians), "
+                f"x{report['dask_cpu_over_pool_paired']:.3f} (median of each repetition's ratio)"
+            )
         return
     trees = {"this": HERE} | ({"against": args.against.resolve()} if args.against else {})
     times: dict[str, list[float]] = {k: [] for k in trees}

@@ -213,3 +213,41 @@ def test_dask_sizes_a_chunk_by_its_arrays_without_walking_them():
     assert 0 < sizeof(chunk) - nbytes < 200
     # a row function of the caller's may return other values: sized by sys.getsizeof
     assert sizeof(ChunkRows([{"note": "x" * 100, "n": 3}])) > 100
+
+
+def fragile_row(layout, targets, q_home, step, options):
+    """Test support (a ``row_task``): ends its worker process on a target at x = 1, raises on
+    one at x = 2, else returns the target's x."""
+    x = float(targets[0, 0])
+    if x == 1.0:
+        os._exit(3)
+    if x == 2.0:
+        raise ValueError("a row function's own error")
+    return {"x": np.array([x])}
+
+
+def _fragile_runner(layout, xs):
+    targets = [np.array([[x, 0.0]]) for x in xs]
+    source = (str(layout.robot.urdf_path), False)
+    common = (layout.robot.q0, 0.05, MapOptions())
+    return RowRunner((source, layout.spec, fragile_row), common, targets, [None] * len(xs), None)
+
+
+def test_dask_reports_the_rows_whose_worker_died_and_keeps_the_others(layout):
+    """A row that kills its worker at every try comes back as lost (Dask's KilledWorker), the
+    other rows are solved; a row function's own exception reaches the caller."""
+    import dask
+
+    runner = _fragile_runner(layout, [0.0, 1.0, 3.0])
+    # one task at a time on the one worker: only the killing row is running when it dies
+    cfg = {
+        "distributed.scheduler.allowed-failures": 1,
+        "distributed.scheduler.worker-saturation": 1.0,
+    }
+    with dask.config.set(cfg):
+        lost = dask_rows(runner, 1, None)
+    assert lost == [1]
+    assert runner.results[1] is None
+    assert [float(runner.results[i]["x"][0]) for i in (0, 2)] == [0.0, 3.0]
+    with pytest.raises(ValueError, match="own error"):
+        dask_rows(_fragile_runner(layout, [0.0, 2.0]), 1, None)

@@ -19,7 +19,7 @@ from pkm_pin.analysis.executors import RowRunner, chunk_rows, solve_chunk, worke
 from pkm_pin.analysis.workers import mp_context
 from pkm_pin.errors import OptionError, require
 
-__all__ = ["CONNECT_TIMEOUT", "LOCAL_DASK_CONFIG", "ChunkRows", "dask_rows"]
+__all__ = ["CONNECT_TIMEOUT", "LOCAL_DASK_CONFIG", "LOCAL_PRELOAD", "ChunkRows", "dask_rows"]
 
 #: seconds to wait for a Dask scheduler to answer
 CONNECT_TIMEOUT = 5.0
@@ -46,6 +46,10 @@ LOCAL_DASK_CONFIG = {
     "distributed.scheduler.http.routes": [],
     "distributed.worker.http.routes": [],
 }
+
+#: modules the fork server of a local cluster's workers imports besides the pipeline
+#: (:func:`~pkm_pin.analysis.workers.mp_context`): each worker is a fork with them loaded
+LOCAL_PRELOAD = ("distributed", __name__)
 
 _solve = limited_blas(solve_chunk)  # a chunk under one BLAS limit
 
@@ -94,7 +98,7 @@ def _local_cluster(distributed, workers):
     import dask
 
     # workers forked with distributed imported, or spawned (no fork server of this module's)
-    method = mp_context(extra=("distributed", __name__)).get_start_method()
+    method = mp_context(extra=LOCAL_PRELOAD).get_start_method()
     if method == "forkserver":
         _keep_our_preload()
     config = {
@@ -140,16 +144,22 @@ def dask_rows(runner: RowRunner, workers: int, scheduler) -> list[int]:
         width = workers if cluster is not None else max(sum(client.nthreads().values()), 1)
         source, spec, _ = runner.job
         chunks = chunk_rows(row_cells, n, width)
-        futs = [
-            client.submit(_dask_chunk, source, spec, *runner.payload(c), pure=False) for c in chunks
-        ]
+        # one graph for every chunk; each result fetched on the client's event loop as its
+        # chunk finishes (not by a call from this thread per chunk): ~1.2 ms less a chunk
+        args = zip(*(runner.payload(c) for c in chunks))
+        futs = client.map(
+            _dask_chunk, [source] * len(chunks), [spec] * len(chunks), *args, pure=False
+        )
         index = {f.key: c for f, c in zip(futs, chunks)}
         lost = []
-        for f in distributed.as_completed(futs):
-            try:
-                runner.store(index[f.key], f.result().rows)
-            except distributed.KilledWorker:  # Dask has retried it on other workers
+        done = distributed.as_completed(futs, with_results=True, raise_errors=False)
+        for f, result in done:
+            if f.status != "error":
+                runner.store(index[f.key], result.rows)
+            elif isinstance(result[1], distributed.KilledWorker):  # retried on other workers
                 lost.extend(index[f.key])
+            else:
+                raise result[1].with_traceback(result[2])
         return sorted(lost)
     finally:
         client.close()

@@ -43,8 +43,9 @@ from pkm_pin.robot.loading import load_robot
 
 #: fresh process pools tried for the rows lost with a worker process that died
 POOL_RETRIES = 2
-#: cells a chunk of rows aims at: fewer, longer tasks (less scheduling per cell)
-CHUNK_CELLS = 32
+#: cells a chunk of rows aims at: fewer, longer tasks (less scheduling per cell: a task costs
+#: a local Dask cluster ~3 ms CPU, its client and its worker together, a pool ~0.3 ms)
+CHUNK_CELLS = 64
 #: at least this many chunks per worker, so that the last chunks even out the workers' loads
 CHUNKS_PER_WORKER = 8
 _CACHE: dict = {}  # (source, spec) -> layout, in a worker process (one entry)

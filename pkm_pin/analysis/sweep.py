@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 
 from pkm_pin._blas import limited_blas
-from pkm_pin.analysis.dask_cluster import CONNECT_TIMEOUT, dask_rows
+from pkm_pin.analysis.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows
 from pkm_pin.analysis.executors import POOL_RETRIES, RowRunner, mp_context, process_rows
 from pkm_pin.analysis.row_seeds import map_row_starts
 from pkm_pin.analysis.workspace import (
@@ -161,8 +161,9 @@ def frequency_map(
     if executor != "serial":
         _check_rebuildable(layout, source)
     workers = workers or os.cpu_count() or 1
-    if executor == "processes":
-        mp_context()  # a fork server starts importing the pipeline while the map is planned
+    if executor == "processes" or (executor == "dask" and scheduler in (None, "local")):
+        # a fork server starts importing the pipeline (and Dask's) while the map is planned
+        mp_context(extra=LOCAL_PRELOAD if executor == "dask" else ())
     bounds = bounds or estimate_bounds(robot, step, q_home=q_home, tol=options.ik_tol, task=task)
     axes, fixed, targets = make_grid(robot, step, bounds, fixed, task)
     rows = rows_of(targets, tuple(len(a) for a in axes.values()))
