@@ -3,10 +3,15 @@ a scheduler's address (``frequency_map(..., executor="dask", scheduler=...)``).
 
 The chunks are those of the process pools (:func:`~pkm_pin.analysis.executors.chunk_rows`),
 each solved on a worker by the same row function on the layout the worker rebuilt once
-(:func:`~pkm_pin.analysis.executors.worker_layout`): the map is bitwise the serial one. A
-local cluster's workers are forks of this package's fork server with ``distributed``
-imported (:mod:`~pkm_pin.analysis.workers`), one thread and one BLAS thread each, and run with
-the settings of :data:`LOCAL_DASK_CONFIG`.
+(:func:`~pkm_pin.analysis.executors.worker_layout`): the map is bitwise the serial one. The
+chunks go to the scheduler as one graph and each result is fetched on the client's event loop
+as its chunk finishes. A local cluster's workers are forks of this package's fork server with
+``distributed`` imported (:data:`LOCAL_PRELOAD`, :mod:`~pkm_pin.analysis.workers`; the map
+starts it while it plans the rows), one thread and one BLAS thread each, and run with the
+settings of :data:`LOCAL_DASK_CONFIG`. Against a process pool on the same map, such a
+cluster costs a fixed ~0.7-0.8 s CPU of its own (importing distributed in this process and in
+the fork server, ~0.2 s each; starting the scheduler, nannies, workers and client; ~3 ms a
+chunk; heartbeats), and the same CPU per cell.
 """
 
 from __future__ import annotations
