@@ -158,9 +158,11 @@ def dask_rows(runner: RowRunner, workers: int, scheduler) -> list[int]:
         index = {f.key: c for f, c in zip(futs, chunks)}
         lost = []
         done = distributed.as_completed(futs, with_results=True, raise_errors=False)
-        for f, result in done:
-            if f.status != "error":
+        for f, result in done:  # result: (type, exception, traceback) of an error
+            if f.status == "finished":
                 runner.store(index[f.key], result.rows)
+            elif f.status != "error":  # cancelled: the scheduler or the client went away
+                raise result
             elif isinstance(result[1], distributed.KilledWorker):  # retried on other workers
                 lost.extend(index[f.key])
             else:
