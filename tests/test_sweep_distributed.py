@@ -236,18 +236,24 @@ def _fragile_runner(layout, xs):
 def test_dask_reports_the_rows_whose_worker_died_and_keeps_the_others(layout):
     """A row that kills its worker at every try comes back as lost (Dask's KilledWorker), the
     other rows are solved; a row function's own exception reaches the caller."""
+    import faulthandler
+
     import dask
 
-    runner = _fragile_runner(layout, [0.0, 1.0, 3.0])
-    # one task at a time on the one worker: only the killing row is running when it dies
-    cfg = {
-        "distributed.scheduler.allowed-failures": 1,
-        "distributed.scheduler.worker-saturation": 1.0,
-    }
-    with dask.config.set(cfg):
-        lost = dask_rows(runner, 1, None)
-    assert lost == [1]
-    assert runner.results[1] is None
-    assert [float(runner.results[i]["x"][0]) for i in (0, 2)] == [0.0, 3.0]
-    with pytest.raises(ValueError, match="own error"):
-        dask_rows(_fragile_runner(layout, [0.0, 2.0]), 1, None)
+    faulthandler.dump_traceback_later(300, exit=True)  # a hung cluster fails, with its stacks
+    try:
+        runner = _fragile_runner(layout, [0.0, 1.0, 3.0])
+        # one task at a time on the one worker: only the killing row is running when it dies
+        cfg = {
+            "distributed.scheduler.allowed-failures": 1,
+            "distributed.scheduler.worker-saturation": 1.0,
+        }
+        with dask.config.set(cfg):
+            lost = dask_rows(runner, 1, None)
+        assert lost == [1]
+        assert runner.results[1] is None
+        assert [float(runner.results[i]["x"][0]) for i in (0, 2)] == [0.0, 3.0]
+        with pytest.raises(ValueError, match="own error"):
+            dask_rows(_fragile_runner(layout, [0.0, 2.0]), 1, None)
+    finally:
+        faulthandler.cancel_dump_traceback_later()

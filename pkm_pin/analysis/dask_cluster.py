@@ -4,11 +4,12 @@ a scheduler's address (``frequency_map(..., executor="dask", scheduler=...)``).
 The chunks are those of the process pools (:func:`~pkm_pin.analysis.executors.chunk_rows`),
 each solved on a worker by the same row function on the layout the worker rebuilt once
 (:func:`~pkm_pin.analysis.executors.worker_layout`): the map is bitwise the serial one. The
-chunks go to the scheduler as one graph and each result is fetched on the client's event loop
-as its chunk finishes. A local cluster's workers are forks of this package's fork server with
-``distributed`` imported (:data:`LOCAL_PRELOAD`, :mod:`~pkm_pin.analysis.workers`; the map
-starts it while it plans the rows), one thread and one BLAS thread each, and run with the
-settings of :data:`LOCAL_DASK_CONFIG`. Against a process pool on the same map, such a
+chunks go to the scheduler as one graph. A local cluster's workers are forks of this
+package's fork server (:mod:`~pkm_pin.analysis.workers`), with ``distributed`` imported when
+a Dask map started the server (:data:`LOCAL_PRELOAD`; the map starts it while it plans the
+rows; a server a process pool started first has the pipeline only, and each worker imports
+distributed itself), one thread and one BLAS thread each, and run with the settings of
+:data:`LOCAL_DASK_CONFIG`. Against a process pool on the same map, such a
 cluster costs a fixed ~0.7-0.8 s CPU of its own (importing distributed in this process and in
 the fork server, ~0.2 s each; starting the scheduler, nannies, workers and client; ~3 ms a
 chunk; heartbeats), and the same CPU per cell.
@@ -24,7 +25,14 @@ from pkm_pin.analysis.executors import RowRunner, chunk_rows, solve_chunk, worke
 from pkm_pin.analysis.workers import mp_context
 from pkm_pin.errors import OptionError, require
 
-__all__ = ["CONNECT_TIMEOUT", "LOCAL_DASK_CONFIG", "LOCAL_PRELOAD", "ChunkRows", "dask_rows"]
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "LOCAL_DASK_CONFIG",
+    "LOCAL_PRELOAD",
+    "ChunkRows",
+    "dask_rows",
+    "is_local",
+]
 
 #: seconds to wait for a Dask scheduler to answer
 CONNECT_TIMEOUT = 5.0
@@ -52,8 +60,8 @@ LOCAL_DASK_CONFIG = {
     "distributed.worker.http.routes": [],
 }
 
-#: modules the fork server of a local cluster's workers imports besides the pipeline
-#: (:func:`~pkm_pin.analysis.workers.mp_context`): each worker is a fork with them loaded
+#: modules the fork server imports besides the pipeline when a local cluster's map starts it
+#: (:func:`~pkm_pin.analysis.workers.mp_context`): each worker is then a fork with them loaded
 LOCAL_PRELOAD = ("distributed", __name__)
 
 _solve = limited_blas(solve_chunk)  # a chunk under one BLAS limit
@@ -132,41 +140,42 @@ def _keep_our_preload() -> None:
         du._forkserver_preload_set = True
 
 
+def is_local(scheduler) -> bool:
+    """Whether ``scheduler`` asks for a local cluster started for the map (None or "local")."""
+    return scheduler is None or scheduler == "local"
+
+
 def dask_rows(runner: RowRunner, workers: int, scheduler) -> list[int]:
     """Rows on a Dask cluster (``scheduler`` an address, or None / ``"local"``: a local
     cluster of ``workers`` processes started for the map); returns the rows lost
     (``KilledWorker``)."""
     distributed = require("dask.distributed", "sweep", "executor='dask'")
+    n = len(runner.targets)
+    if n == 0:
+        return []
     cluster = None
-    if scheduler in (None, "local"):
+    if is_local(scheduler):
         cluster = _local_cluster(distributed, workers)
         client = distributed.Client(cluster)
     else:
         client = _connect(distributed.Client, scheduler)
     try:
-        n = len(runner.targets)
-        row_cells = max(len(t) for t in runner.targets) if n else 1
+        row_cells = max(len(t) for t in runner.targets)
         width = workers if cluster is not None else max(sum(client.nthreads().values()), 1)
         source, spec, _ = runner.job
         chunks = chunk_rows(row_cells, n, width)
-        # one graph for every chunk; each result fetched on the client's event loop as its
-        # chunk finishes (not by a call from this thread per chunk): ~1.2 ms less a chunk
-        args = zip(*(runner.payload(c) for c in chunks))
+        args = zip(*(runner.payload(c) for c in chunks))  # one graph for every chunk
         futs = client.map(
             _dask_chunk, [source] * len(chunks), [spec] * len(chunks), *args, pure=False
         )
         index = {f.key: c for f, c in zip(futs, chunks)}
         lost = []
-        done = distributed.as_completed(futs, with_results=True, raise_errors=False)
-        for f, result in done:  # result: (type, exception, traceback) of an error
-            if f.status == "finished":
-                runner.store(index[f.key], result.rows)
-            elif f.status != "error":  # cancelled: the scheduler or the client went away
-                raise result
-            elif isinstance(result[1], distributed.KilledWorker):  # retried on other workers
+        for f in distributed.as_completed(futs):
+            try:  # result() waits again if the worker holding it died: Dask recomputes it
+                runner.store(index[f.key], f.result().rows)
+            except distributed.KilledWorker:  # Dask has retried it on other workers
                 lost.extend(index[f.key])
-            else:
-                raise result[1].with_traceback(result[2])
+            f.release()  # stored: a worker that dies later need not recompute it
         return sorted(lost)
     finally:
         client.close()

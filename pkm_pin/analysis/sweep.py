@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 
 from pkm_pin._blas import limited_blas
-from pkm_pin.analysis.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows
+from pkm_pin.analysis.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows, is_local
 from pkm_pin.analysis.executors import POOL_RETRIES, RowRunner, mp_context, process_rows
 from pkm_pin.analysis.row_seeds import map_row_starts
 from pkm_pin.analysis.workspace import (
@@ -161,7 +161,7 @@ def frequency_map(
     if executor != "serial":
         _check_rebuildable(layout, source)
     workers = workers or os.cpu_count() or 1
-    if executor == "processes" or (executor == "dask" and scheduler in (None, "local")):
+    if executor == "processes" or (executor == "dask" and is_local(scheduler)):
         # a fork server starts importing the pipeline (and Dask's) while the map is planned
         mp_context(extra=LOCAL_PRELOAD if executor == "dask" else ())
     bounds = bounds or estimate_bounds(robot, step, q_home=q_home, tol=options.ik_tol, task=task)
