@@ -4,12 +4,14 @@ Run: ``python benchmarks/bench_map.py [--step 0.05] [--repeat 2] [--against DIR]
 Each run is a fresh process pinned to one core with one BLAS thread that maps the shipped
 ``schoenflies_3t1r`` (shipped spec, 3 modes per cell) serially. With ``--against DIR`` (a
 checkout of an older commit, e.g. ``git worktree add /tmp/old <commit>``) the two trees run
-alternately and the report gives the median cells per second of each, their ratio, and how far
-the two maps differ: reachable and singular flags, and the largest relative frequency difference
-on the cells not flagged near-singular.
+alternately (in reversed order on odd repetitions: :func:`in_turn`) and the report gives the
+median cells per second of each, their ratio, and how far the two maps differ: reachable and
+singular flags, and the largest relative frequency difference on the cells not flagged
+near-singular.
 
 Parallel sweeps: ``python benchmarks/bench_map.py --workers 2 --executor processes [dask]``
-runs, alternately in one session, the serial map and the map on ``N`` local worker processes
+runs, alternately in one session (in turn, as above), the serial map and the map on ``N`` local
+worker processes
 (``process``/``processes``: a process pool; ``dask``: a local Dask cluster of processes with one
 thread each), each a fresh process on cores ``0..N-1``. No BLAS thread variable is set for these
 runs: the package gives every worker process one BLAS thread by itself. The report gives, per
@@ -91,6 +93,13 @@ def run(tree: Path, step: float, out: Path, executor="serial", workers=None) -> 
         return {k: d[k] for k in d.files}
 
 
+def in_turn(items: list, i: int) -> list:
+    """The runs of repetition ``i``: in order, reversed on odd repetitions (ABBA), so that no
+    tree or executor is always the one run first after another's (a tree timed against an
+    identical copy of itself, always first, measured 0.97x)."""
+    return items if i % 2 == 0 else items[::-1]
+
+
 def bitwise(a: dict, b: dict) -> bool:
     """The two maps are bitwise equal (frequencies, flags, computed cells)."""
     keys = ("frequencies", "reachable", "singular", "computed")
@@ -105,7 +114,7 @@ def parallel(args) -> dict:
     last: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
-            for m in modes:
+            for m in in_turn(modes, i):
                 # serial on the same cores as the parallel runs: one process, one BLAS thread
                 ex, w = ("serial", args.workers) if m == "serial" else (m, args.workers)
                 last[m] = run(HERE, args.step, Path(tmp) / f"{m}{i}.npz", ex, w)
@@ -195,7 +204,7 @@ def main(argv=None) -> None:
     last: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
-            for name, tree in trees.items():
+            for name, tree in in_turn(list(trees.items()), i):
                 last[name] = run(tree, args.step, Path(tmp) / f"{name}{i}.npz")
                 times[name].append(float(last[name]["seconds"]))
     cells = int(last["this"]["computed"].sum())
