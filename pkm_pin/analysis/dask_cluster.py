@@ -10,7 +10,7 @@ a Dask map started the server (:data:`LOCAL_PRELOAD`; the map starts it while it
 rows; a server a process pool started first has the pipeline only, and each worker imports
 distributed itself), one thread and one BLAS thread each, and run with the settings of
 :data:`LOCAL_DASK_CONFIG`. Against a process pool on the same map, such a
-cluster costs a fixed ~0.7-0.8 s CPU of its own (importing distributed in this process and in
+cluster costs a fixed ~0.8 s CPU of its own (importing distributed in this process and in
 the fork server, ~0.2 s each; starting the scheduler, nannies, workers and client; ~3 ms a
 chunk; heartbeats), and the same CPU per cell.
 """
@@ -20,7 +20,7 @@ from __future__ import annotations
 import re
 import sys
 
-from pkm_pin._blas import blas_environment, blas_thread_env, limited_blas
+from pkm_pin._blas import blas_environment, blas_thread_env
 from pkm_pin.analysis.executors import RowRunner, chunk_rows, solve_chunk, worker_layout
 from pkm_pin.analysis.workers import mp_context
 from pkm_pin.errors import OptionError, require
@@ -64,13 +64,11 @@ LOCAL_DASK_CONFIG = {
 #: (:func:`~pkm_pin.analysis.workers.mp_context`): each worker is then a fork with them loaded
 LOCAL_PRELOAD = ("distributed", __name__)
 
-_solve = limited_blas(solve_chunk)  # a chunk under one BLAS limit
-
 
 def _dask_chunk(source, spec, row_task, q_home, step, options, targets, starts=None):
     """A chunk on a Dask worker, on the layout of ``source`` and ``spec`` (built once)."""
     layout = worker_layout(source, spec)
-    return ChunkRows(_solve(layout, row_task, q_home, step, options, targets, starts))
+    return ChunkRows(solve_chunk(layout, row_task, q_home, step, options, targets, starts))
 
 
 class ChunkRows:

@@ -86,6 +86,7 @@ def worker_layout(source, spec):
         return _CACHE[key]
 
 
+@limited_blas
 def solve_chunk(layout, row_task, q_home, step, options, targets, starts=None) -> list[dict]:
     """The rows ``targets`` (a list of (n, dofs) arrays), each solved on its own by
     ``row_task``, under one BLAS limit, from ``q_home`` or its own start configuration
@@ -97,7 +98,6 @@ def solve_chunk(layout, row_task, q_home, step, options, targets, starts=None) -
     ]
 
 
-_solve_limited = limited_blas(solve_chunk)
 _JOB: dict = {}  # in a pool worker process: the map's (source, spec)
 
 
@@ -117,7 +117,7 @@ def _warm() -> None:
 def _pool_chunk(row_task, q_home, step, options, targets, starts=None):
     """A chunk in a pool worker, on the layout its initializer built."""
     layout = worker_layout(*_JOB["job"])
-    return _solve_limited(layout, row_task, q_home, step, options, targets, starts)
+    return solve_chunk(layout, row_task, q_home, step, options, targets, starts)
 
 
 class RowRunner:

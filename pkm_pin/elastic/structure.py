@@ -134,8 +134,7 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     pin.forwardKinematics(model, data, q)
     R, t = joint_placements(data)
     g = _local_geometry(layout)
-    pj = g.point_joint  # nodes and connection points: R_j p + t_j
-    points = np.einsum("nij,nj->ni", R[pj], g.point_local) + t[pj]
+    points = to_world(R, t, g.point_joint, g.point_local)  # the nodes, then the joint points
     nodes, P = points[: layout.n_nodes], points[layout.n_nodes :]
     # element axes are fixed in the frame of their link's joint: rotate them once per pose
     elR = R[g.el_joint] @ g.el_R
