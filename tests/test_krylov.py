@@ -1,5 +1,14 @@
 """The block shift-invert Krylov eigensolver (pkm_pin.analysis.krylov) against closed forms,
-the dense LAPACK solve and ARPACK, and its fallbacks."""
+the dense LAPACK solve and ARPACK, and its fallbacks.
+
+Tolerances follow from the solver's stopping rule, not from a run: it stops when every wanted
+Ritz pair has ``|S phi - mu phi|_M <= KRYLOV_TOL mu`` (S = (K + sigma M)^-1 M), which bounds
+the relative error of each eigenvalue by KRYLOV_TOL (Kato-Temple gives the square of it over
+the relative gap; the first-order bound is used) and the angle of each shape with its exact
+one by KRYLOV_TOL / gap (Davis-Kahan), so ``1 - MAC <= (KRYLOV_TOL / gap)^2 / 2`` (5e-15 at a
+relative gap of 1e-3). The dense references (dsygvx) carry their own round-off,
+``eig_roundoff`` of tests/tolerances.py, far below KRYLOV_TOL on these models.
+"""
 
 import numpy as np
 import pytest
@@ -10,6 +19,9 @@ from pkm_pin.analysis import krylov, modal
 from pkm_pin.analysis.workspace import home_target
 from pkm_pin.linalg import dense
 from pkm_pin.spec.resolve import resolve_spec
+
+#: the solver's relative residual at convergence: the bound of every eigenvalue check here
+TOL = krylov.KRYLOV_TOL
 
 
 def spring_chain(n, k=2.0e5, m=1.5, free=True):
@@ -42,10 +54,12 @@ def test_spring_chain_closed_form(free):
     lam, V = krylov.block_krylov_pairs(K, M, 6, sigma_of(K, M))
     ref = chain_eigenvalues(300, free=free)[:6]
     scale = ref[1]
-    assert np.max(np.abs(lam - ref)) <= 1e-10 * scale
-    np.testing.assert_allclose(V.T @ (M @ V), np.eye(6), atol=1e-12)
+    assert np.max(np.abs(lam - ref)) <= TOL * scale  # the zero mode to the scale of the first
+    # Cholesky QR of the final shapes: M-orthonormal to round-off of a 6x6 Gram matrix (cond ~1)
+    np.testing.assert_allclose(V.T @ (M @ V), np.eye(6), rtol=0, atol=1e-12)
+    # |K phi - lam M phi| / |K phi| <= |r| / (mu lam) ~ TOL (lam_6 / lam_1): < 100 TOL here
     res = np.linalg.norm(K @ V - (M @ V) * lam, axis=0) / np.linalg.norm(K @ V + 1e-300, axis=0)
-    assert np.all(res[1 if free else 0 :] < 1e-8)
+    assert np.all(res[1 if free else 0 :] < 100 * TOL)
 
 
 @pytest.fixture(scope="module")
@@ -62,16 +76,18 @@ def models():
 
 @pytest.mark.parametrize("k", [3, 10])
 def test_against_dense_lapack(models, k):
-    """Same eigenvalues as dsygvx on dense copies (1e-10 relative), the same shapes (MAC to
-    1e-10 for well separated modes), M-orthonormal, K-residuals below the modes check."""
+    """Same eigenvalues as dsygvx on dense copies (KRYLOV_TOL relative), the same shapes (MAC
+    to 1e-10 for modes separated by a relative gap > 1e-3: the bound is 5e-15), M-orthonormal,
+    K-residuals 10x below the default of ``Modes.check`` (1e-8)."""
     for name, m in models.items():
         K, M = m.K, m.M
         s = sigma_of(K, M)
         lam, V = krylov.block_krylov_pairs(K, M, k, s)
         ref, Vr, _ = modal._dense_pairs(dense(K), dense(M), k, s)
-        assert np.max(np.abs(lam - ref) / ref) < 1e-10, name
+        assert np.max(np.abs(lam - ref) / ref) < TOL, name
         Md = dense(M)
-        np.testing.assert_allclose(V.T @ Md @ V, np.eye(k), atol=1e-10, err_msg=name)
+        # the final Cholesky QR: orthonormal to ~ eps cond(V^T M V) (~1): 1e-10 is a loose bound
+        np.testing.assert_allclose(V.T @ Md @ V, np.eye(k), rtol=0, atol=1e-10, err_msg=name)
         gap = np.minimum(np.diff(ref, prepend=-np.inf), np.diff(ref, append=np.inf)) / ref
         mac = np.abs(np.sum(Vr * (Md @ V), axis=0))
         assert np.all(1 - mac[gap > 1e-3] < 1e-10), name
@@ -88,12 +104,12 @@ def test_repeated_frequencies_span_the_same_subspace():
     s = sigma_of(K, M)
     lam, V = krylov.block_krylov_pairs(K, M, 6, s)
     ref, Vr, _ = modal._dense_pairs(dense(K), dense(M), 6, s)
-    assert np.max(np.abs(lam - ref) / ref) < 1e-10
+    assert np.max(np.abs(lam - ref) / ref) < TOL
     pairs = np.flatnonzero(np.diff(ref) / ref[1:] < 1e-6)
     assert pairs.size, "the Delta at home should have repeated frequencies"
     # the M-projection of the reference shapes on the solver's: singular values 1 (same span)
     cos = np.linalg.svd(V.T @ dense(M) @ Vr, compute_uv=False)
-    assert np.min(cos) > 1 - 1e-10
+    assert np.min(cos) > 1 - 1e-10  # cos of the largest angle: 1 - (TOL / gap)^2 / 2
 
 
 def test_same_matrices_same_modes_bitwise(models):
@@ -104,14 +120,14 @@ def test_same_matrices_same_modes_bitwise(models):
 
 
 def test_superlu_path_agrees_with_banded(models, monkeypatch):
-    """Two factorisations, the same modes to the problem's round-off (the dense solve and
-    ARPACK differ from each other by ~2e-11 on this model's first eigenvalue)."""
+    """Two factorisations, the same modes: both runs meet the stopping rule, so they agree to
+    2 KRYLOV_TOL (the dense solve and ARPACK differ from each other by ~2e-11 here)."""
     m = models["3t1r home"]
     s = sigma_of(m.K, m.M)
     banded = krylov.block_krylov_pairs(m.K, m.M, 3, s)
     monkeypatch.setattr(krylov, "BANDED_LIMIT", -1)
     lu = krylov.block_krylov_pairs(m.K, m.M, 3, s)
-    assert np.max(np.abs(lu[0] - banded[0]) / banded[0]) < 1e-10
+    assert np.max(np.abs(lu[0] - banded[0]) / banded[0]) < 2 * TOL
 
 
 def test_not_positive_definite_is_reported():
@@ -131,11 +147,12 @@ def test_modes_fall_back_on_arpack(models, monkeypatch):
     monkeypatch.setattr(modal, "_arpack_pairs", lambda *a: calls.append(1) or arpack(*a))
     monkeypatch.setattr(krylov, "KRYLOV_MAXIT", 1)
     f = pp.compute_modes(m, 3).frequencies_hz
-    assert calls and np.max(np.abs(f - ref) / ref) < 1e-9
+    # ARPACK's eigsh converges to machine precision (tol=0), ours to TOL: < 2 TOL
+    assert calls and np.max(np.abs(f - ref) / ref) < 2 * TOL
     K, M = spring_chain(40, free=False)
     w, _, used, _ = modal.lowest_eigenpairs(K, M, 36, "sparse")  # basis 74 > 40 coordinates
     assert len(calls) == 2 and used == "sparse"
-    np.testing.assert_allclose(w, chain_eigenvalues(40, free=False)[:36], rtol=1e-9)
+    np.testing.assert_allclose(w, chain_eigenvalues(40, free=False)[:36], rtol=TOL, atol=0)
 
 
 def test_shape_signs_break_ties_by_position():
@@ -159,20 +176,29 @@ def test_dense_and_krylov_modes_have_the_same_signs():
         b = pp.compute_modes(m, 6, solver="sparse")
         scale = np.abs(a.nodal).max(axis=(1, 2))
         err = np.abs(a.nodal - b.nodal).max(axis=(1, 2)) / scale
+        # the shapes of two solvers agree to TOL / gap (relative gaps >= 1e-4 on these poses):
+        # 1e-6; a sign flip would give an error of 2
         assert err.max() < 1e-6, err
 
 
 def test_a_start_from_a_neighbouring_pose_converges_to_the_same_pairs_in_fewer_solves(
     monkeypatch,
 ):
-    """The 3T1R at two poses 2 cm apart: started from the first pose's shapes, the second's
-    3 lowest pairs are those of a cold start to the solver's tolerance, after fewer solves;
-    a start of the wrong size is ignored (another pose's coordinates)."""
+    """The 3T1R at two poses 2 mm apart (a map's neighbours at a fine step): started from the
+    first pose's shapes, the second's 3 lowest pairs are those of a cold start to the solver's
+    tolerance, after one cycle (``depth`` = 2 solves) fewer; a start of the wrong size is
+    ignored (another pose's coordinates).
+
+    A solve count is a discrete outcome of a residual test: the case is chosen far from its
+    edge. Measured under the Haswell, SandyBridge and Nehalem kernels: the warm start's residual
+    ratio (residual / threshold) is 0.10-0.11 at the cycle it stops and ~600 one cycle before
+    (a 9x margin; each cycle divides it by ~5000); the cold start's 0.05 and ~135. At 2 cm the
+    warm start stopped at a ratio 0.98-1.06: one more cycle on some kernels."""
     robot = pp.load_robot("schoenflies_3t1r", geometry=False)
     lay = pp.build_layout(robot, resolve_spec(robot))
     t = home_target(robot)
     a = pp.build_model(lay, pp.solve_ik(robot, t).q)
-    t[0] += 0.02
+    t[0] += 0.002
     b = pp.build_model(lay, pp.solve_ik(robot, t).q)
     assert a.n_dofs == b.n_dofs and a.layout.n_raw > 400  # the sparse path
     va = pp.compute_modes(a, 3).vectors
@@ -194,10 +220,11 @@ def test_a_start_from_a_neighbouring_pose_converges_to_the_same_pairs_in_fewer_s
     warm = pp.compute_modes(b, 3, start=va)
     other = pp.compute_modes(b, 3, start=va[:-1])  # wrong size: a cold start
     assert warm.solver == cold.solver == "sparse"
-    np.testing.assert_allclose(warm.frequencies_hz, cold.frequencies_hz, rtol=1e-11)
+    # both meet the stopping rule: eigenvalues within 2 TOL, frequencies within TOL
+    np.testing.assert_allclose(warm.frequencies_hz, cold.frequencies_hz, rtol=TOL, atol=0)
     overlap = np.abs(np.sum(warm.vectors * (b.M @ cold.vectors), axis=0))
-    np.testing.assert_allclose(overlap, 1.0, atol=1e-9)
-    assert counts[1][0] < counts[0][0]
+    np.testing.assert_allclose(overlap, 1.0, rtol=0, atol=1e-9)  # 1 - (TOL / gap)^2 / 2
+    assert counts[1][0] == counts[0][0] - 2  # one cycle of depth 2 fewer
     assert counts[2][0] == counts[0][0]
     assert np.array_equal(other.frequencies_hz, cold.frequencies_hz)
 
@@ -213,4 +240,4 @@ def test_a_start_on_the_exact_modes_still_converges(k):
     V = sla.eigh(K.toarray(), M.toarray())[1]
     lam, _ = krylov.block_krylov_pairs(K, M, k, sigma_of(K, M), start=V[:, :k])
     ref = chain_eigenvalues(300, free=False)[:k]
-    assert np.max(np.abs(lam - ref)) <= 1e-10 * ref[1]
+    assert np.max(np.abs(lam - ref)) <= TOL * ref[1]

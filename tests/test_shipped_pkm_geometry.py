@@ -28,6 +28,7 @@ What is shown numerically:
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -47,6 +48,24 @@ NS = "{urn:pkm_pin}"
 ROBOTS = ("schoenflies_3t1r", "five_bar", "delta")
 VARIANTS = ("schoenflies_3t1r_pinwheel",)  # written by make_pkms.py --variants only (not shipped)
 ROWS = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}  # LOCAL_WORLD_ALIGNED twist rows
+
+# Tolerances (tests/tolerances.py): the Jacobians here are small (<= 40 columns) with
+# |J|_2 < 10 (m/rad and 1/rad rows of metre-sized machines).
+#: the generator's stopping criterion on the stacked closure + task residual (m, cosines, rad):
+#: ``PoseSolver.solve(tol=1e-13)`` in urdf/generator/pose_solver.py; every stored pose and every
+#: pose :meth:`Mech.close` reaches is closed to it, whatever the CPU's kernels
+SOLVE_TOL = 1e-13
+#: a zero singular value of an exactly rank-deficient Jacobian comes out at most n eps |J|_2
+#: (< 1e-13 for n <= 40 and |J| < 10); the nonzero ones are asserted >= 1e-4: a rank decision at
+#: RANK_RTOL s_max sits five decades from either edge
+ZERO_SV = 1e-12
+RANK_RTOL = 1e-9
+#: round-off of a computed null-space basis and of the twists it maps to: Wedin's sin-theta
+#: bound eps |J| / gap (gap = the smallest nonzero singular value, asserted >= 1e-4) and the
+#: closure residual SOLVE_TOL / gap: <= 1e-9 together
+NULL_TOL = 1e-9
+#: a number written with ``repr`` or an arithmetic of a few roundings (``Rz(psi) @ v``): a few ulps
+ULPS = 8 * np.finfo(float).eps
 
 
 def floats(text):
@@ -154,7 +173,7 @@ class Mech:
         full = np.concatenate([M.translation, rpy])
         return np.array([full[ROWS[d]] for d in self.dofs])
 
-    def close(self, q, tol=1e-13, iters=30):
+    def close(self, q, tol=SOLVE_TOL, iters=30):
         """Gauss-Newton with minimum-norm steps on the loop residual alone."""
         q = np.array(q, float)
         for _ in range(iters):
@@ -173,7 +192,7 @@ class Mech:
         if columns is not None:
             J = J[:, columns]
         _, s, Vt = np.linalg.svd(J)
-        rank = int(np.sum(s > 1e-9 * s[0]))
+        rank = int(np.sum(s > RANK_RTOL * s[0]))
         s_full = np.concatenate([s, np.zeros(J.shape[1] - len(s))])
         zero = s_full[rank:].max() if rank < J.shape[1] else 0.0
         return Vt[rank:].T, zero, s[rank - 1]
@@ -282,16 +301,67 @@ def test_urdf_tree_and_extension(mech):
 
 
 def test_poses_close_the_loops_and_hit_the_task(mech):
-    """urdf/README.md: the poses home and offset are closed to ~1e-15 (measured <= 8.9e-16, task
-    <= 4.4e-16); the pinwheel's extra pose "axis" to 9.0e-15."""
+    """Every pose closes its loops and hits its task to the generator's criterion SOLVE_TOL on
+    any CPU (urdf/README.md: measured ~1e-15 for home and offset, the last Gauss-Newton step
+    converging quadratically; only SOLVE_TOL is guaranteed)."""
     m = mech
     assert {"home", "offset"} <= set(m.poses)
     for name, (q, task) in m.poses.items():
         assert q.shape == (m.model.nq,)
         r, _ = m.closure(q)
-        tol = 3e-15 if name in ("home", "offset") else 3e-14
-        assert np.linalg.norm(r, np.inf) < tol, (name, np.abs(r).max())
-        np.testing.assert_allclose(m.task_value(q), task, rtol=0, atol=2e-15, err_msg=name)
+        t = m.task_value(q) - task
+        assert np.linalg.norm(np.r_[r, t]) < SOLVE_TOL, (name, np.abs(r).max(), np.abs(t).max())
+
+
+NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+
+
+def solve_bound(m):
+    """How far two machines' solves of the same pose may land apart (rad): each stops at
+    ``|r| < SOLVE_TOL``, so ``|q_1 - q_2| <= 2 SOLVE_TOL / sigma_min`` of the stacked closure +
+    task Jacobian (the smallest over the file's poses)."""
+    smallest = np.inf
+    for q, _ in m.poses.values():
+        _, Jc = m.closure(q)
+        Jt = m.jac(m.task_frame)[[ROWS[d] for d in m.dofs]]
+        smallest = min(smallest, np.linalg.svd(np.vstack([Jc, Jt]), compute_uv=False)[-1])
+    return 2 * SOLVE_TOL / smallest
+
+
+COMMENT = re.compile(r"<!--.*?-->|#[^\n]*", re.S)
+
+
+def _numbers(text: str) -> tuple[str, np.ndarray, np.ndarray, list[str]]:
+    """The text with every number replaced by ``@``, the numbers, the half unit of the last
+    digit of those inside comments (written with fixed decimals, ``.6f``; 0 elsewhere, where
+    numbers are ``repr``s: exact), and the number tokens."""
+    parts, pos = [], 0
+    for c in COMMENT.finditer(text):
+        parts += [(text[pos : c.start()], False), (c.group(), True)]
+        pos = c.end()
+    parts.append((text[pos:], False))
+    words, values, half, tokens = [], [], [], []
+    for part, comment in parts:
+        found = NUMBER.findall(part)
+        tokens += found
+        values += [float(t) for t in found]
+        half += [
+            0.5 * 10.0 ** -len(t.split(".")[1]) if comment and "." in t else 0.0 for t in found
+        ]
+        words.append(NUMBER.sub("@", part))
+    return "".join(words), np.array(values), np.array(half), tokens
+
+
+def assert_same_numbers(new: str, old: str, atol: float, what: str):
+    """The two texts agree word for word outside their numbers, and number by number within
+    ``atol`` + a few ulps (+ half a unit of the last digit written in comments: a ``.6f``
+    value may round the other way). The solved poses go through LAPACK (least-squares steps),
+    whose last bits differ between CPUs' kernels: a byte comparison fails on another machine."""
+    w_new, x, _, a = _numbers(new)
+    w_old, y, half, b = _numbers(old)
+    assert w_new == w_old, f"{what} is stale: run make_pkms.py"
+    bad = np.flatnonzero(np.abs(x - y) > atol + ULPS * np.abs(y) + half)
+    assert bad.size == 0, f"{what} is stale (run make_pkms.py): {[(a[i], b[i]) for i in bad[:5]]}"
 
 
 def test_generator_is_deterministic_and_files_are_current(tmp_path, generated):
@@ -302,12 +372,14 @@ def test_generator_is_deterministic_and_files_are_current(tmp_path, generated):
         timeout=60,
     )
     for stem in ROBOTS:
+        atol = solve_bound(Mech(stem))
+        assert atol < 1e-10  # the poses are well conditioned: the bound still sees an edit
         for ext in ("urdf", "toml"):
-            new = (tmp_path / f"{stem}.{ext}").read_bytes()
-            assert new == (URDF_DIR / f"{stem}.{ext}").read_bytes(), (
-                f"urdf/{stem}.{ext} is stale: run make_pkms.py"
-            )
-            assert (generated / f"{stem}.{ext}").read_bytes() == new, (
+            new = (tmp_path / f"{stem}.{ext}").read_text(encoding="utf-8")
+            old = (URDF_DIR / f"{stem}.{ext}").read_text(encoding="utf-8")
+            assert_same_numbers(new, old, atol, f"urdf/{stem}.{ext}")
+            # the same code on the same machine: bit for bit
+            assert (generated / f"{stem}.{ext}").read_text(encoding="utf-8") == new, (
                 f"--variants changes {stem}.{ext}"
             )
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
@@ -317,33 +389,57 @@ def test_generator_is_deterministic_and_files_are_current(tmp_path, generated):
         assert not (URDF_DIR / f"{stem}.urdf").exists() and (generated / f"{stem}.urdf").is_file()
 
 
+def test_the_file_comparison_sees_an_edit():
+    """:func:`assert_same_numbers` is no check that cannot fail: a moved joint (1 um), a
+    changed word and a pose off by 1e-9 rad are all caught."""
+    text = (URDF_DIR / "five_bar.urdf").read_text(encoding="utf-8")
+    atol = solve_bound(Mech("five_bar"))
+    assert_same_numbers(text, text, atol, "same")
+    first = NUMBER.search(text[text.index("<origin xyz=") :])
+    start = text.index("<origin xyz=") + first.start()
+    moved = text[:start] + repr(float(first.group()) + 1e-6) + text[start + len(first.group()) :]
+    with pytest.raises(AssertionError, match="stale"):
+        assert_same_numbers(moved, text, atol, "moved")
+    with pytest.raises(AssertionError, match="stale"):
+        assert_same_numbers(text.replace("revolute", "prismatic", 1), text, atol, "word")
+    pose = re.search(r'q="([^"]+)"', text)
+    q = floats(pose.group(1))
+    q[0] += 1e-9
+    shifted = text.replace(pose.group(1), " ".join(repr(float(v)) for v in q), 1)
+    with pytest.raises(AssertionError, match="stale"):
+        assert_same_numbers(shifted, text, atol, "pose")
+
+
 # ------------------------------------------------------------------------------ Schoenflies 3T1R
 def test_schoenflies_home_is_symmetric(any3t1r):
     m = any3t1r
+    tol = solve_bound(m)  # each leg's angles within it of the exactly symmetric solution
     mirror = m.stem == "schoenflies_3t1r"
     q = dict(zip(m.names, m.poses["home"][0]))
     for i in (2, 3, 4):
         for part in ("actuated", "elbow", "pi_in_top", "pi_in_bottom", "pi_out_top"):
-            assert q[f"leg{i}_{part}"] == pytest.approx(q[f"leg1_{part}"], abs=1e-12)
+            assert q[f"leg{i}_{part}"] == pytest.approx(q[f"leg1_{part}"], rel=0, abs=2 * tol)
         # shipped: legs 2 and 4 are mirror images of legs 1 and 3 (the swivel turns the other
         # way); pinwheel: four identical legs
         sign = (-1) ** (i + 1) if mirror else 1
-        assert q[f"leg{i}_swivel"] == pytest.approx(sign * q["leg1_swivel"], abs=1e-12)
+        assert q[f"leg{i}_swivel"] == pytest.approx(sign * q["leg1_swivel"], rel=0, abs=2 * tol)
     # the parallelogram keeps the output link parallel to the input link
     for i in range(1, 5):
-        assert q[f"leg{i}_pi_in_top"] == pytest.approx(q[f"leg{i}_pi_in_bottom"], abs=1e-12)
-    np.testing.assert_allclose(m.poses["home"][1], [0, 0, -0.5, 0], atol=1e-15)
+        assert q[f"leg{i}_pi_in_top"] == pytest.approx(
+            q[f"leg{i}_pi_in_bottom"], rel=0, abs=2 * tol
+        )
+    np.testing.assert_array_equal(m.poses["home"][1], [0, 0, -0.5, 0])  # the target, as written
 
 
 def assert_3t1r(m, q):
     """Actuators free: mobility 4, platform twists of rank 4 in x y z rz, none in rx ry."""
     r, _ = m.closure(q)
-    assert np.linalg.norm(r, np.inf) < 1e-10
+    assert np.linalg.norm(r) < SOLVE_TOL
     N, zero, smallest = m.null_space(q)
     assert N.shape[1] == 4, N.shape
-    assert zero < 1e-12 and smallest > 1e-3, (zero, smallest)  # a clear rank gap
+    assert zero < ZERO_SV and smallest > 1e-3, (zero, smallest)  # a clear rank gap
     T = m.jac(m.task_frame) @ N  # platform twists [v; w] of the closed mechanism
-    assert np.abs(T[3:5]).max() < 1e-9, np.abs(T[3:5]).max()  # no rotation about x or y
+    assert np.abs(T[3:5]).max() < NULL_TOL, np.abs(T[3:5]).max()  # no rotation about x or y
     s = np.linalg.svd(T[[0, 1, 2, 5]], compute_uv=False)
     assert s[-1] > 1e-3 * s[0], s  # x, y, z, rz all reachable: rank 4
 
@@ -386,7 +482,7 @@ def leg_twists(m, q, i):
     pi = [lp for lp in m.loops if lp["name"] == f"leg{i}_pi_out_bottom"]
     _, Jpi = m.closure(q, pi)
     _, s, Vt = np.linalg.svd(Jpi[:, cols])
-    Npi = Vt[int(np.sum(s > 1e-9 * s[0])) :].T  # leg motions with its parallelogram closed
+    Npi = Vt[int(np.sum(s > RANK_RTOL * s[0])) :].T  # leg motions with its parallelogram closed
     assert Npi.shape[1] == len(cols) - 2  # a planar four-bar: 2 independent rows of 5
     m.update(q)
     act = Npi[[cols.index(m.names.index(f"leg{i}_actuated"))]]
@@ -409,15 +505,15 @@ def test_schoenflies_legs_have_rank_5_and_a_radial_constraint_couple(any3t1r):
         for i in range(1, 5):
             tw, _ = leg_twists(m, q, i)
             s = np.linalg.svd(tw, compute_uv=False)
-            rank = int(np.sum(s > 1e-9 * s[0]))
+            rank = int(np.sum(s > RANK_RTOL * s[0]))
             assert rank == 5, (i, s)
             # the reciprocal wrench (f, c) at the tcp: f . v + c . w = 0 for every leg twist
             U, _, _ = np.linalg.svd(np.vstack([tw[:3], tw[3:]]))
             w = U[:, -1]
             f, c = w[:3], w[3:]
             e_i = m.data.oMi[m.model.getJointId(f"leg{i}_actuated")].rotation[:, 1]  # actuated axis
-            assert np.linalg.norm(f) < 1e-9, (i, f)  # a pure couple ...
-            assert abs(c @ [0, 0, 1]) < 1e-9 and abs(c @ e_i) < 1e-9, (
+            assert np.linalg.norm(f) < NULL_TOL, (i, f)  # a pure couple ...
+            assert abs(c @ [0, 0, 1]) < NULL_TOL and abs(c @ e_i) < NULL_TOL, (
                 i,
                 c,
             )  # ... about r_i = e_i x z
@@ -433,11 +529,11 @@ def fz_mz(m, q):
         _, s, Vt = np.linalg.svd(act)
         L = tw @ Vt[1:].T  # leg twists with the actuated joint at rest
         U, s, _ = np.linalg.svd(L)
-        assert int(np.sum(s > 1e-9 * s[0])) == 4, (i, s)
+        assert int(np.sum(s > RANK_RTOL * s[0])) == 4, (i, s)
         W = U[:, 4:]  # 6 x 2: wrenches [f; c] with f . v + c . w = 0 for every locked twist
-        assert np.allclose(W.T @ L, 0, atol=1e-12)
+        assert np.allclose(W.T @ L, 0, atol=NULL_TOL)
         u, sw, _ = np.linalg.svd(W[[2, 5]])
-        assert sw[1] < 1e-9 * sw[0], (i, sw)  # (fz, mz) of the two wrenches: one line
+        assert sw[1] < RANK_RTOL * sw[0], (i, sw)  # (fz, mz) of the two wrenches: one line
         out.append(u[:, 0] * np.sign(u[0, 0]))
     return np.array(out)
 
@@ -448,30 +544,30 @@ def test_schoenflies_actuation_wrenches_span_fz_mz_only_when_mirrored(any3t1r):
     cross = [d[0, 0] * d[i, 1] - d[0, 1] * d[i, 0] for i in range(4)]
     if m.stem == "schoenflies_3t1r":
         # legs 3 = leg 1 rotated by 180 deg; legs 2 and 4 its mirror images: mz flips, fz stays
-        np.testing.assert_allclose(d[2], d[0], atol=1e-12)
-        np.testing.assert_allclose(d[[1, 3]], [[d[0, 0], -d[0, 1]]] * 2, atol=1e-12)
+        np.testing.assert_allclose(d[2], d[0], atol=NULL_TOL)
+        np.testing.assert_allclose(d[[1, 3]], [[d[0, 0], -d[0, 1]]] * 2, atol=NULL_TOL)
         assert abs(cross[1]) > 0.1, cross  # the four span the (fz, mz) plane: vz and rz are held
     else:
         # four identical legs turned about z: all four wrenches have the same (fz, mz)
-        np.testing.assert_allclose(d, [d[0]] * 4, atol=1e-12)
-        assert np.abs(cross).max() < 1e-12, cross
+        np.testing.assert_allclose(d, [d[0]] * 4, atol=NULL_TOL)
+        assert np.abs(cross).max() < NULL_TOL, cross
 
 
 def test_pinwheel_is_singular_on_the_central_axis(pinwheel):
     m = pinwheel
     for name in ("home", "axis"):
         q, task = m.poses[name]
-        assert abs(task[0]) < 1e-15 and abs(task[1]) < 1e-15  # on the central axis
+        assert task[0] == 0.0 and task[1] == 0.0  # on the central axis (the targets as written)
         assert_3t1r(m, q)
         Nl, smallest = locked(m, q)
-        assert Nl.shape[1] == 1 and smallest < 1e-12, (name, Nl.shape, smallest)
+        assert Nl.shape[1] == 1 and smallest < ZERO_SV, (name, Nl.shape, smallest)
         m.update(q)
         T = m.jac(m.task_frame) @ Nl[:, 0]
         T = T / T[5]
         # the free motion: a screw about the central axis (no x, y, rx, ry), pitch -mz/fz
-        assert np.abs(T[[0, 1, 3, 4]]).max() < 1e-9, T
+        assert np.abs(T[[0, 1, 3, 4]]).max() < NULL_TOL, T
         fz, mz = fz_mz(m, q)[0]
-        assert T[2] == pytest.approx(-mz / fz, rel=1e-9, abs=1e-12), (T[2], -mz / fz)
+        assert T[2] == pytest.approx(-mz / fz, rel=0, abs=NULL_TOL), (T[2], -mz / fz)
         print(
             f"\npinwheel at {name}: locked smallest sv {smallest:.1e}, "
             f"free screw pitch {T[2]:.5f} m/rad"
@@ -491,19 +587,23 @@ def test_delta_mobility_is_3t(delta):
     passive = [i for i in range(m.model.nv) if i not in act]
     q = dict(zip(m.names, m.poses["home"][0]))
     for i in (2, 3):
-        assert q[f"leg{i}_actuated"] == pytest.approx(q["leg1_actuated"], abs=1e-12)
+        assert q[f"leg{i}_actuated"] == pytest.approx(
+            q["leg1_actuated"], rel=0, abs=2 * solve_bound(m)
+        )
     for qq in closed_poses(m):
         N, zero, smallest = m.null_space(qq)
-        assert N.shape[1] == 3 and zero < 1e-12 and smallest > 1e-3, (N.shape, zero, smallest)
+        assert N.shape[1] == 3 and zero < ZERO_SV and smallest > 1e-3, (N.shape, zero, smallest)
         T = m.jac(m.task_frame) @ N
-        assert np.abs(T[3:]).max() < 1e-9, np.abs(T[3:]).max()  # the platform never rotates
+        assert np.abs(T[3:]).max() < NULL_TOL, np.abs(T[3:]).max()  # the platform never rotates
         s = np.linalg.svd(T[:3], compute_uv=False)
         assert s[-1] > 1e-3 * s[0], s
         Nl, _, smallest = m.null_space(qq, passive)
         assert Nl.shape[1] == 0 and smallest > 1e-4, smallest
         # the platform stays parallel to the base
         m.update(qq)
-        np.testing.assert_allclose(m.data.oMf[m.task_frame].rotation, np.eye(3), atol=1e-10)
+        np.testing.assert_allclose(
+            m.data.oMf[m.task_frame].rotation, np.eye(3), rtol=0, atol=NULL_TOL
+        )
 
 
 # ---------------------------------------------------------------------------------- five-bar
@@ -513,9 +613,10 @@ def test_five_bar_mobility_is_planar_2dof(five_bar):
     passive = [i for i in range(m.model.nv) if i not in act]
     for q in closed_poses(m):
         N, zero, smallest = m.null_space(q)
-        assert N.shape[1] == 2 and zero < 1e-12 and smallest > 1e-3
+        assert N.shape[1] == 2 and zero < ZERO_SV and smallest > 1e-3
         T = m.jac(m.task_frame) @ N
-        assert np.abs(T[[2, 3, 4]]).max() < 1e-12  # in the x-y plane
+        # in the x-y plane: z-axis joints give exact zeros in the rows vz, wx, wy of J
+        assert np.abs(T[[2, 3, 4]]).max() == 0.0
         s = np.linalg.svd(T[:2], compute_uv=False)
         assert s[-1] > 1e-3 * s[0], s
         assert m.null_space(q, passive)[0].shape[1] == 0
@@ -584,26 +685,29 @@ def test_toml_spec_matches_the_urdf(mech):
         ends = beam_ends(m, name)
         assert len(ends) == 1, (name, ends)  # one straight tube from the link origin along +x
         L = ends[0][0]
-        np.testing.assert_allclose(ends[0], [L, 0, 0], atol=1e-15)
+        np.testing.assert_array_equal(ends[0][1:], [0, 0])
         ro, ri = D / 2, D / 2 - t
         mass = mat["rho"] * np.pi * (ro**2 - ri**2) * L
-        assert float(inertial.find("mass").get("value")) == pytest.approx(mass, rel=1e-12), name
+        # the generator's own evaluation order: a few roundings, amplified by the cancellation
+        # in ro^2 - ri^2 ((ro^2 + ri^2) / (ro^2 - ri^2) < 20 for these tubes): < 1e-13
+        assert float(inertial.find("mass").get("value")) == pytest.approx(mass, rel=1e-12, abs=0), (
+            name
+        )
         np.testing.assert_allclose(
-            floats(inertial.find("origin").get("xyz")), [L / 2, 0, 0], atol=1e-15
+            floats(inertial.find("origin").get("xyz")), [L / 2, 0, 0], rtol=ULPS, atol=0
         )
         I = {k: float(v) for k, v in inertial.find("inertia").attrib.items()}
         ia, it = mass * (ro**2 + ri**2) / 2, mass * (3 * (ro**2 + ri**2) + L**2) / 12
         np.testing.assert_allclose(
             [I["ixx"], I["iyy"], I["izz"], I["ixy"], I["ixz"], I["iyz"]],
             [ia, it, it, 0, 0, 0],
-            rtol=1e-12,
-            atol=1e-18,
+            rtol=1e-12,  # as the mass; the products of inertia are written as exact zeros
+            atol=0,
             err_msg=name,
         )
         cyl = l.find("collision/geometry/cylinder")
-        assert float(cyl.get("radius")) == pytest.approx(ro) and float(
-            cyl.get("length")
-        ) == pytest.approx(L)
+        assert float(cyl.get("radius")) == pytest.approx(ro, rel=ULPS, abs=0)
+        assert float(cyl.get("length")) == pytest.approx(L, rel=ULPS, abs=0)
     assert (
         n_flex
         >= {"schoenflies_3t1r": 16, "five_bar": 4, "delta": 9, "schoenflies_3t1r_pinwheel": 16}[

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 import pytest
+from children import default_sigint
 from conftest import FIVE_BAR_BOUNDS
 
 import pkm_pin as pp
@@ -178,8 +179,7 @@ def stop_cli_map(tmp_path, sig, *argv):
             [*cmd, str(npz), *argv],
             stdout=fo,
             stderr=fe,
-            # a Python started with SIGINT ignored (a background job) would never see Ctrl-C
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+            preexec_fn=default_sigint,
         )
         try:
             deadline = time.monotonic() + 120

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from children import default_sigint
 from headless_chromium import page_animation, page_commands
 from scipy.spatial import cKDTree
 
@@ -45,6 +46,8 @@ from pkm_pin.viewer.triangles import geometry_triangles
 
 psutil = pytest.importorskip("psutil")
 ROOT = Path(__file__).resolve().parent.parent
+#: a value of the scene takes a handful of float operations (no factorisation, no BLAS kernel):
+#: 1e-12 of a metre-sized quantity is thousands of ulps on any CPU
 TOL = 1e-12
 
 
@@ -190,7 +193,7 @@ def test_meshes_follow_their_node(viewer, ur5):
         # the pieces (long triangles bisected) cover the placed mesh exactly: same area, and
         # every vertex of the placed mesh (pinocchio oMg, its triangles) is a vertex of a piece
         placed = [(p.vertices + p.rest_t, p.faces) for p in got]
-        assert sum(area(P, T) for P, T in placed) == pytest.approx(area(world, F), rel=1e-9)
+        assert sum(area(P, T) for P, T in placed) == pytest.approx(area(world, F), rel=1e-9, abs=0)
         d, _ = cKDTree(np.vstack([P for P, _ in placed])).query(world[np.unique(F)])
         assert d.max() < 1e-9
 
@@ -257,18 +260,18 @@ def test_auto_amplitude(viewer, ur5):
         # largest nodal translation and rotation of the shape, computed here
         umax = max(np.linalg.norm(row[:3]) for row in v.shape)
         rmax = max(np.linalg.norm(row[3:]) for row in v.shape)
-        assert shape_extent(v.shape) == pytest.approx((umax, rmax), rel=1e-15)
+        assert shape_extent(v.shape) == pytest.approx((umax, rmax), rel=1e-15, abs=0)
         assert v.factor == pytest.approx(
             min(AUTO_FRACTION * size / umax, MAX_ROTATION / rmax), rel=1e-12
         )
         # the peaks shown: one of the two bounds is reached, neither is exceeded
-        assert v.peak_translation == pytest.approx(v.factor * umax, rel=1e-12)
-        assert v.peak_rotation == pytest.approx(v.factor * rmax, rel=1e-12)
+        assert v.peak_translation == pytest.approx(v.factor * umax, rel=1e-12, abs=0)
+        assert v.peak_rotation == pytest.approx(v.factor * rmax, rel=1e-12, abs=0)
         assert v.peak_translation <= AUTO_FRACTION * size * (1 + 1e-12)
         assert v.peak_rotation <= MAX_ROTATION * (1 + 1e-12)
         assert max(
             v.peak_translation / (AUTO_FRACTION * size), v.peak_rotation / MAX_ROTATION
-        ) == pytest.approx(1.0, rel=1e-12)
+        ) == pytest.approx(1.0, rel=1e-12, abs=0)
         assert v.peak_translation > 0.01 * size  # visible
 
 
@@ -278,7 +281,7 @@ def test_set_amplitude_and_show(ur5):
         v.add_modes(modes, [1, 2])
         v.set_amplitude(0.05, view=2)
         view = v.views[mode_folder(2, modes.frequencies_hz[1])]
-        assert view.peak_translation == pytest.approx(0.05, rel=1e-12)
+        assert view.peak_translation == pytest.approx(0.05, rel=1e-12, abs=0)
         v.set_amplitude(factor=0.3, view=1)
         assert v.views[mode_folder(1, modes.frequencies_hz[0])].factor == 0.3
         v.show(2)
@@ -318,7 +321,7 @@ def test_html_contains_the_animation(viewer, page):
         assert f"/meshcat/{f}/skeleton/beams/0" in got
     assert got == sent  # every clip, not one of them
     for clip in got.values():
-        assert clip["fps"] == pytest.approx(viewer.frames / viewer.period)
+        assert clip["fps"] == pytest.approx(viewer.frames / viewer.period, rel=1e-15, abs=0)
     objects = {c["path"] for c in page_commands(page) if c["type"] == "set_object"}
     assert any(p.startswith("/meshcat/ground/visuals/") for p in objects)  # the base mesh
     assert any("/visuals/upper_arm_link" in p for p in objects)
@@ -484,6 +487,7 @@ def test_cli_animate_ctrl_c_stops_the_server(stop):
         text=True,
         env=env,
         cwd=ROOT,
+        preexec_fn=default_sigint,  # Ctrl-C reaches it even from a suite run in the background
     )
     try:
         lines = []

@@ -84,7 +84,7 @@ def test_page_renders_and_plays_from_disk(page):
         time.sleep(0.4)
         second = browser.animation_state()
         assert first["playing"] and second["playing"]
-        assert first["duration"] == pytest.approx(period)
+        assert first["duration"] == pytest.approx(period, rel=1e-6, abs=0)  # JSON, float32 times
         assert second["time"] != first["time"]  # the clock runs (it loops: the time may wrap)
 
         browser.seek(0.25 * period)  # mode 1 at +a phi

@@ -38,7 +38,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 import warnings
 from pathlib import Path
 
@@ -243,17 +242,26 @@ def served():
                 p.wait()
 
 
-def _settled(browser, timeout=120.0) -> int:
-    """Wait until the object count stops growing for 1.5 s (every command ran); the count."""
-    deadline, last, since = time.monotonic() + timeout, -1, time.monotonic()
-    while time.monotonic() < deadline:
-        n = int(browser.eval(COUNT))
-        if n != last:
-            last, since = n, time.monotonic()
-        elif n > 0 and time.monotonic() - since > 1.5:
-            return n
-        time.sleep(0.1)
-    raise AssertionError(f"the page kept loading ({last} objects)")
+def _page_count(browser, timeout=120.0) -> int:
+    """The object count of an exported page once its loader ran every command (its explicit
+    readiness signal: ``pkm_pin_times.commands``, pkm_pin.viewer.page)."""
+    browser.wait_for("window.pkm_pin_times && window.pkm_pin_times.commands > 0", timeout=timeout)
+    return int(browser.eval(COUNT))
+
+
+def _live_count(browser, expected: int, timeout=120.0) -> int:
+    """The object count of a live page once it holds the ``expected`` objects of the exported
+    page of the same scene (the server sends them over a websocket in its own order: there is
+    no end-of-scene signal; a count that never gets there fails after ``timeout``)."""
+    from headless_chromium import BrowserError
+
+    try:
+        browser.wait_for(f"{COUNT} >= {int(expected)}", timeout=timeout)
+    except BrowserError as exc:
+        raise AssertionError(
+            f"the live page holds {browser.eval(COUNT)} of the exported page's {expected} objects"
+        ) from exc
+    return int(browser.eval(COUNT))
 
 
 def _pictures(Image, browser, t):
@@ -285,7 +293,7 @@ def test_live_page_frames_the_robot_as_the_exported_page(served, tmp_path):
 
     with HeadlessPage(html, size=size, chromium=CHROMIUM, timeout=120) as browser:
         browser.wait_for_animation()
-        n_page = _settled(browser)
+        n_page = _page_count(browser)
         cam_page = browser.eval(CAMERA)
         page_robot, page_empty = _pictures(Image, browser, t)
 
@@ -294,9 +302,10 @@ def test_live_page_frames_the_robot_as_the_exported_page(served, tmp_path):
         browser.wait_for(f"{COUNT} > 0", timeout=120)  # the first robot part has arrived ...
         cam_first = browser.eval(CAMERA)  # ... and the camera is aimed already
         browser.wait_for_animation()
-        n_live = _settled(browser)
+        n_live = _live_count(browser, n_page)
         cam_live = browser.eval(CAMERA)
         live_robot, live_empty = _pictures(Image, browser, t)
+        assert int(browser.eval(COUNT)) == n_live  # nothing arrived after the pictures
 
     assert n_live == n_page
     assert np.allclose(cam_first, cam_page, rtol=0, atol=1e-9), (cam_first, cam_page)
