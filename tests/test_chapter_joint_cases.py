@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import EPS, FACTOR, ik_floor, roundoff
 
 import pkm_pin as pp
 from pkm_pin.elastic.beam import consistent_mass_local, stiffness_local
@@ -51,12 +52,6 @@ from pkm_pin.spec.sections import Circle, Rectangle
 
 DATA = Path(__file__).parent / "data"
 STEEL = Material.from_nu(2.1e11, 0.3, 7850.0)
-# round-off: max |difference| / max |entry|, per case (measured at the neutral / generic
-# configuration: case a 4.3e-16 (theta of eq. 11: 5.7e-16), case c 2.4e-16, case b 1.9e-13:
-# case b condenses a 7x7 (u_1^2, theta) block of condition number ~3e4, here and in the pipeline)
-RTOL_A = 2e-15
-RTOL_C = 1e-15
-RTOL_B = 5e-13
 
 I3, O3 = np.eye(3), np.zeros((3, 3))
 
@@ -108,6 +103,25 @@ def rot12(R):
 
 def rel_err(A, B):
     return float(np.abs(A - B).max() / np.abs(B).max())
+
+
+def chain_tol(ref, *factors, solve=0.0) -> float:
+    """Round-off bound for ``rel_err(pipeline, ref)``, ``ref`` the product of ``factors``
+    (``Tm^T X^T K_beam X Tm``): each side sums the same products in its own grouping, within
+    ``gamma_m |F_1| ... |F_n|`` (m the inner dimensions, plus 24 for the beam's rotation
+    ``T K_local T^T``), and ``solve`` (relative: 10 eps cond of a condensed block) of that
+    magnitude for the solve of a condensation; max-norm, relative to ``max |ref|``."""
+    mag = np.abs(factors[0])
+    for F in factors[1:]:
+        mag = mag @ np.abs(F)
+    m = sum(F.shape[1] for F in factors[:-1]) + 24
+    return float(2 * (m * EPS + solve) * mag.max() / np.abs(ref).max())
+
+
+def rotation_tol(robot) -> float:
+    """Round-off of a unit vector or rotation's entries from two forward kinematics: the nq
+    joint rotations composed, each a few eps per entry (<= 1)."""
+    return FACTOR * EPS * robot.model.nq
 
 
 # --------------------------------------------------------------------------- beam (typed)
@@ -359,14 +373,17 @@ def seed_map(model, node1, node2):
     rows = np.r_[6 * node1 + np.arange(6), 6 * node2 + np.arange(6)]
     Tm = T[rows] @ model.condensation.Ts
     assert Tm.shape == (12, model.n_dofs) == (12, 12)
+    # invertible, far from the edge (cond(Tm) measured <= 1.2)
     assert np.linalg.cond(Tm) < 1e6, "the seed's (u_1^1, u_2^2) must be independent coordinates"
     return Tm
 
 
 def check_nodes(model, expected):
-    """The pipeline's geometry is the URDF's (my own FK): node -> world position."""
+    """The pipeline's geometry is the URDF's (my own FK): node -> world position, to both
+    forward kinematics' round-off (tolerances.ik_floor)."""
+    tol = ik_floor(model.layout.robot, model.q)
     for node, x in expected.items():
-        np.testing.assert_allclose(model.structure.nodes[node], x, atol=1e-12)
+        np.testing.assert_allclose(model.structure.nodes[node], x, rtol=0, atol=tol)
 
 
 def beam_axes(pose, link):
@@ -384,19 +401,28 @@ def test_typed_beam_matches_library_element():
     for sec, L in ((Circle(0.03), 0.6), (Rectangle(0.03, 0.018), 0.45)):
         K = stiffness_local(STEEL.E, STEEL.G, sec.A, sec.Iy, sec.Iz, sec.J, L)[0]
         M = consistent_mass_local(STEEL.rho, sec.A, sec.Iy, sec.Iz, sec.Ip, L)[0]
-        assert rel_err(K, beam_K_local(STEEL.E, STEEL.G, sec.A, sec.Iy, sec.Iz, sec.J, L)) < 1e-14
-        assert rel_err(M, beam_M_local(STEEL.rho, sec.A, sec.Ip, L)) < 1e-14
+        # the same formulas, their few products and quotients (E I / L^3 ...) in another
+        # order: each entry within a few roundings (measured <= 2 eps)
+        tol = FACTOR * EPS
+        assert rel_err(K, beam_K_local(STEEL.E, STEEL.G, sec.A, sec.Iy, sec.Iz, sec.J, L)) <= tol
+        assert rel_err(M, beam_M_local(STEEL.rho, sec.A, sec.Ip, L)) <= tol
 
 
 def test_typed_beam_is_a_beam():
     """The typed element has the 6 rigid-body modes (and only those) in its null space."""
     K, _ = beam_world(Rectangle(0.03, 0.018), rpy_matrix(0.3, -0.2, 0.9), 0.45)
     w = np.linalg.eigvalsh(K)
-    assert np.all(np.abs(w[:6]) < 1e-10 * w[-1]) and w[6] > 1e-8 * w[-1]
+    # zero to round-off: the rotation's (gamma_24 |T| |K_local| |T|^T, ~ 24 eps |K|) and
+    # eigvalsh's backward error (c(n) eps |K|_2); the 7th is physics (measured 2.6e-5 |K|_2)
+    zero_tol = FACTOR * EPS * (24 + K.shape[0]) * w[-1]
+    assert np.all(np.abs(w[:6]) <= zero_tol) and w[6] > 1e-8 * w[-1]
     x1, x2 = np.zeros(3), rpy_matrix(0.3, -0.2, 0.9)[:, 0] * 0.45
     for k in range(6):  # rigid motion about x1: node 2 moves by G(x2 - x1)
         u = np.eye(6)[k]
-        assert np.abs(K @ np.r_[u, G_of(x2 - x1) @ u]).max() < 1e-9 * np.abs(K).max()
+        v = np.r_[u, G_of(x2 - x1) @ u]
+        # K v = 0 but for K's rotation (gamma_24) and the product's rounding (gamma_12)
+        tol = (24 + 12) * EPS * (np.abs(K) @ np.abs(v)).max()
+        assert np.abs(K @ v).max() <= tol
 
 
 # --------------------------------------------------------------------------- case a
@@ -422,7 +448,11 @@ def seed_case_a(generic):
     Ka = X.T @ Kb @ X  # eq. 15
     Ma = X.T @ Mb @ X  # eq. 42a
     Ma[:6, :6] += dyad(mR, IR)  # R's own dyad at u_1^1
-    return dict(K=Ka, M=Ma, xR=xR, P=P, tip=points["tip_joint"], Y=(Y1, Y2), H=H)
+    Md = np.zeros((12, 12))
+    Md[:6, :6] = dyad(mR, IR)
+    return dict(
+        K=Ka, M=Ma, xR=xR, P=P, tip=points["tip_joint"], Y=(Y1, Y2), H=H, X=X, Kb=Kb, Mb=Mb, Md=Md
+    )
 
 
 @pytest.mark.parametrize("generic", GENERIC, ids=IDS)
@@ -433,17 +463,26 @@ def test_case_a_stiffness(generic):
     nR, nb = lay.body("R").nodes[0], lay.body("beam").nodes
     check_nodes(model, {nR: ref["xR"], nb[0]: ref["P"], nb[-1]: ref["tip"]})
     np.testing.assert_allclose(
-        model.structure.conn_H[[c.name for c in lay.connections].index("jp")], ref["H"], atol=1e-14
+        model.structure.conn_H[[c.name for c in lay.connections].index("jp")],
+        ref["H"],
+        rtol=0,
+        atol=rotation_tol(lay.robot),
     )
     Tm = seed_map(model, nR, nb[-1])
-    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL_A
+    K_ref = Tm.T @ ref["K"] @ Tm
+    X = ref["X"]
+    assert rel_err(model.K, K_ref) <= chain_tol(K_ref, Tm.T, X.T, ref["Kb"], X, Tm)
     # the condensed joint angle follows eq. 11: theta = Y^1 u_1^1 + Y^2 u_2^2
     T = model.elimination.T.toarray()
     theta = T[[c for c in lay.connections if c.name == "jp"][0].dof0] @ model.condensation.Ts
     Y1, Y2 = ref["Y"]
-    np.testing.assert_allclose(
-        theta, (np.hstack([Y1, Y2]) @ Tm).ravel(), rtol=0, atol=RTOL_A * np.abs(theta).max()
-    )
+    Y = np.hstack([Y1, Y2])
+    # Y = -S H^T [K11 G, K12] (S the 1x1 inverse): the products' round-off, both sides
+    S = np.linalg.inv(ref["H"].T @ blocks(ref["Kb"])[0] @ ref["H"])
+    KG = np.hstack([blocks(ref["Kb"])[0] @ G_of(ref["P"] - ref["xR"]), blocks(ref["Kb"])[1]])
+    theta_ref = (Y @ Tm).ravel()
+    tol = chain_tol(theta_ref, S, ref["H"].T, KG, Tm) * np.abs(theta_ref).max()
+    np.testing.assert_allclose(theta, theta_ref, rtol=0, atol=tol)
 
 
 @pytest.mark.parametrize("generic", GENERIC, ids=IDS)
@@ -452,7 +491,10 @@ def test_case_a_mass_guyan(generic):
     ref = seed_case_a(generic)
     lay = model.layout
     Tm = seed_map(model, lay.body("R").nodes[0], lay.body("beam").nodes[-1])
-    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL_A
+    M_ref = Tm.T @ ref["M"] @ Tm
+    X = ref["X"]
+    tol = chain_tol(M_ref, Tm.T, X.T, ref["Mb"], X, Tm) + chain_tol(M_ref, Tm.T, ref["Md"], Tm)
+    assert rel_err(model.M, M_ref) <= tol
 
 
 def test_case_a_condensation_none_is_the_same_energy():
@@ -469,7 +511,9 @@ def test_case_a_condensation_none_is_the_same_energy():
     Kc = K[np.ix_(keep, keep)] - np.outer(K[keep, z_theta], K[z_theta, keep]) / K[z_theta, z_theta]
     rows = np.r_[6 * nR + np.arange(6), 6 * nt + np.arange(6)]
     Tm = T[rows][:, keep]
-    assert rel_err(Kc, Tm.T @ seed_case_a(True)["K"] @ Tm) < RTOL_A
+    ref = seed_case_a(True)
+    K_ref, X = Tm.T @ ref["K"] @ Tm, ref["X"]
+    assert rel_err(Kc, K_ref) <= chain_tol(K_ref, Tm.T, X.T, ref["Kb"], X, Tm)
 
 
 # --------------------------------------------------------------------------- case c
@@ -496,7 +540,9 @@ def seed_case_c(generic):
     Mc[6:, 6:] += dyad(m2, I2)  # R2 at u_2^2
     G0 = G_of(x0 - A)  # u_R0 = G(x_R0 - x_1) u_1^1
     Mc[:6, :6] += G0.T @ dyad(m0, I0) @ G0
-    return dict(K=Kc, M=Mc, nodes=(A, P, x2))
+    Md = np.zeros((12, 12))
+    Md[6:, 6:], Md[:6, :6] = dyad(m2, I2), G0.T @ dyad(m0, I0) @ G0
+    return dict(K=Kc, M=Mc, nodes=(A, P, x2), X=X, Kb=Kb, Mb=Mb, Md=Md)
 
 
 @pytest.mark.parametrize("generic", GENERIC, ids=IDS)
@@ -508,8 +554,11 @@ def test_case_c_stiffness_and_mass(generic):
     A, P, x2 = ref["nodes"]
     check_nodes(model, {nb[0]: A, nb[-1]: P, n2: x2})
     Tm = seed_map(model, nb[0], n2)
-    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL_C
-    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL_C
+    K_ref, M_ref, X = Tm.T @ ref["K"] @ Tm, Tm.T @ ref["M"] @ Tm, ref["X"]
+    assert rel_err(model.K, K_ref) <= chain_tol(K_ref, Tm.T, X.T, ref["Kb"], X, Tm)
+    # plus the rigid bodies' dyads (G0^T D G0 rounds as the other products: its 24 slack)
+    m_tol = chain_tol(M_ref, Tm.T, X.T, ref["Mb"], X, Tm) + chain_tol(M_ref, Tm.T, ref["Md"], Tm)
+    assert rel_err(model.M, M_ref) <= m_tol
 
 
 def test_section_axes_follow_link_axes():
@@ -521,7 +570,10 @@ def test_section_axes_follow_link_axes():
         el = [k for k, (n1, _) in enumerate(model.layout.elements) if n1 in b.nodes]
         assert len(el) == 1  # elements=1: one beam element per flexible link
         for k in el:
-            np.testing.assert_allclose(model.structure.el_R[k], beam_axes(pose, link), atol=1e-12)
+            tol = rotation_tol(model.layout.robot)
+            np.testing.assert_allclose(
+                model.structure.el_R[k], beam_axes(pose, link), rtol=0, atol=tol
+            )
 
 
 # --------------------------------------------------------------------------- case b
@@ -556,7 +608,24 @@ def seed_case_b(generic):
     Kb, Mb = W.T @ Kw @ W, W.T @ Mw @ W
     G0 = G_of(x0 - A)
     Mb[:6, :6] += G0.T @ dyad(m0, I0) @ G0
-    return dict(K=Kb, M=Mb, K1=K1, K2=K2, M1=M1, M2=M2, H=H, nodes=(A, P, tip))
+    # the condensation's solve: within 10 eps cond(K_ss) (Jacobi-scaled; the 7x7 block)
+    solve = roundoff(Kw[np.ix_(s_idx, s_idx)])
+    return dict(
+        K=Kb,
+        M=Mb,
+        K1=K1,
+        K2=K2,
+        M1=M1,
+        M2=M2,
+        H=H,
+        nodes=(A, P, tip),
+        W=W,
+        Kw=Kw,
+        Mw=Mw,
+        solve=solve,
+        G0=G0,
+        D0=dyad(m0, I0),
+    )
 
 
 def seed_case_b_chain(ref, printed=False):
@@ -603,8 +672,13 @@ def test_case_b_stiffness_and_mass(generic):
     A, P, tip = ref["nodes"]
     check_nodes(model, {n1[0]: A, n1[-1]: P, n2[0]: P, n2[-1]: tip})
     Tm = seed_map(model, n1[0], n2[-1])
-    assert rel_err(model.K, Tm.T @ ref["K"] @ Tm) < RTOL_B
-    assert rel_err(model.M, Tm.T @ ref["M"] @ Tm) < RTOL_B
+    K_ref, M_ref, W, c = Tm.T @ ref["K"] @ Tm, Tm.T @ ref["M"] @ Tm, ref["W"], ref["solve"]
+    assert rel_err(model.K, K_ref) <= chain_tol(K_ref, Tm.T, W.T, ref["Kw"], W, Tm, solve=c)
+    G0 = np.zeros((6, 12))
+    G0[:, :6] = ref["G0"]
+    m_tol = chain_tol(M_ref, Tm.T, W.T, ref["Mw"], W, Tm, solve=c)
+    m_tol += chain_tol(M_ref, Tm.T, G0.T, ref["D0"], G0, Tm)
+    assert rel_err(model.M, M_ref) <= m_tol
 
 
 @pytest.mark.parametrize("generic", GENERIC, ids=IDS)
@@ -619,7 +693,10 @@ def test_case_b_seed_route_rederived(generic):
     x0, m0, I0 = com(CASES["b"][0], pose, "R0")
     G0 = G_of(x0 - points["j0"])
     Mb[:6, :6] -= G0.T @ dyad(m0, I0) @ G0
-    assert rel_err(K, ref["K"]) < RTOL_B
-    assert rel_err(M, Mb) < RTOL_B
+    # the route's inverses (1x1 S, 6x6 Z) against the 7x7 solve: both within 10 eps cond of
+    # their block (the 7x7's bounds the 6x6 Schur complement's, by interlacing), plus products
+    W, c = ref["W"], ref["solve"]
+    assert rel_err(K, ref["K"]) <= 2 * chain_tol(ref["K"], W.T, ref["Kw"], W, solve=c)
+    assert rel_err(M, Mb) <= 2 * chain_tol(Mb, W.T, ref["Mw"], W, solve=c)
     Kp, _ = seed_case_b_chain(ref, printed=True)
-    assert rel_err(Kp, ref["K"]) > 1e-3
+    assert rel_err(Kp, ref["K"]) > 1e-3  # the erratum is O(1) (measured 8.7e2)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import EPS, roundoff
 
 import pkm_pin as pp
 from pkm_pin.cli import main
@@ -134,7 +135,8 @@ def test_modes_default_spec_text(capsys):
     rows = [line.split() for line in out.splitlines()]
     rows = [r for r in rows if len(r) == 2 and r[0].isdigit()]
     assert [r[0] for r in rows] == ["1", "2", "3"]
-    # the printed values (4 decimals) are the API's frequencies
+    # the printed values (4 decimals) are the API's frequencies (the same computation): off
+    # by the print's rounding, half a unit of the 4th decimal (5e-5 Hz, plus the parse's ulp)
     robot = pp.load_robot("ur5", geometry=True)
     api = pp.compute_modes(pp.build_model(pp.build_layout(robot, pp.default_spec(robot))), 3)
     np.testing.assert_allclose(
@@ -150,8 +152,9 @@ def test_modes_default_spec_json_equals_api(capsys):
     api = pp.compute_modes(model, 4)
     assert d["spec"] == "embedded defaults" and d["robot"] == "ur5" and d["n_zero"] == api.n_zero
     assert d["q"] == list(robot.q0) and d["n_dofs"] == model.n_dofs
-    # JSON floats round-trip: the same computation gives the same numbers (measured: bitwise)
-    np.testing.assert_allclose(d["frequencies_hz"], api.frequencies_hz, rtol=1e-14)
+    # exact: JSON floats round-trip and the CLI runs the same calls on the same inputs in this
+    # process (load_layout, build_model, compute_modes): bitwise the same numbers
+    np.testing.assert_array_equal(d["frequencies_hz"], api.frequencies_hz)
 
 
 def test_modes_spec_json_equals_api(capsys, spec_files, api_model):
@@ -161,8 +164,9 @@ def test_modes_spec_json_equals_api(capsys, spec_files, api_model):
     assert d["q"] == [0, -1.2, 1.5, 0, 0.7, 0] and d["spec"] == str(spec_files[0])
     assert (d["mass"], d["condensation"]) == ("consistent", "cammarata")
     assert d["n_dofs"] == api_model.n_dofs and len(d["frequencies_hz"]) == 10
-    np.testing.assert_allclose(
-        d["frequencies_hz"], pp.compute_modes(api_model, 10).frequencies_hz, rtol=1e-14
+    # exact: the same calls on the same inputs (see test_modes_default_spec_json_equals_api)
+    np.testing.assert_array_equal(
+        d["frequencies_hz"], pp.compute_modes(api_model, 10).frequencies_hz
     )
 
 
@@ -197,9 +201,8 @@ def test_modes_mass_and_condensation(capsys, spec_files, api_model):
     assert (d["mass"], d["condensation"]) == ("lumped", "none")
     model = pp.build_model(api_model.layout, api_model.q, mass="lumped", condensation="none")
     assert d["n_dofs"] == model.n_dofs
-    np.testing.assert_allclose(
-        d["frequencies_hz"], pp.compute_modes(model, 3).frequencies_hz, rtol=1e-14
-    )
+    # exact: the same calls on the same inputs (see test_modes_default_spec_json_equals_api)
+    np.testing.assert_array_equal(d["frequencies_hz"], pp.compute_modes(model, 3).frequencies_hz)
 
 
 def test_q_separators(capsys, spec_files):
@@ -232,12 +235,18 @@ def test_static_json_equals_api(capsys, spec_files, api_model):
     for key in ("robot", "q", "frame", "wrench", "displacement", "n_dofs"):
         assert key in d
     assert d["frame"] == "tool0" and d["wrench"] == [0, 0, -100, 0, 0, 0]
-    api = pp.static_deflection(api_model, [("tool0", [0, 0, -100, 0, 0, 0])])
+    w = np.array([0, 0, -100, 0, 0, 0], float)
+    api = pp.static_deflection(api_model, [("tool0", w)])
     u = api.displacement("tool0")
-    np.testing.assert_allclose(d["displacement"], u, rtol=1e-14, atol=1e-14 * np.abs(u).max())
+    # exact: the same calls on the same inputs (see test_modes_default_spec_json_equals_api)
+    np.testing.assert_array_equal(d["displacement"], u)
     assert d["displacement"][2] < 0  # pushed down, moves down
-    # strain energy = work of the load / 2 (Clapeyron)
-    assert d["energy_j"] == pytest.approx(0.5 * np.dot([0, 0, -100, 0, 0, 0], u), rel=1e-12)
+    # strain energy = work of the load / 2 (Clapeyron): f^T x / 2 (raw loads f = B^T w) against
+    # w^T (B x) / 2, two orders of sums of 6 products each, within 7 eps |w|^T |B| |x|
+    B = api_model.frame_map("tool0")
+    scale = np.abs(w) @ np.asarray(abs(B) @ np.abs(api.x)).ravel()
+    work = 0.5 * np.dot(w, u)
+    assert d["energy_j"] == pytest.approx(work, rel=14 * EPS * scale / abs(2 * work), abs=0)
 
 
 def test_static_text(capsys, spec_files, api_model):
@@ -245,7 +254,8 @@ def test_static_text(capsys, spec_files, api_model):
         capsys, "static", "ur5", "--spec", spec_files[0], "--frame", "tool0", "--wrench", WRENCH
     )
     assert code == 0
-    # no --q: the robot's q0; the printed values (7 significant digits) are the API's
+    # no --q: the robot's q0; the printed values (7 significant digits) are the API's (the same
+    # computation): off by the print's rounding, half a unit of the 7th digit (5e-7 relative)
     model = pp.build_model(api_model.layout, api_model.layout.robot.q0)
     u = pp.static_deflection(model, [("tool0", [0, 0, -100, 0, 0, 0])]).displacement("tool0")
     printed = []
@@ -253,31 +263,33 @@ def test_static_text(capsys, spec_files, api_model):
         line = next(x for x in out.splitlines() if x.split()[:1] == [label])
         assert line.endswith(unit), line
         printed.append(float(line.split()[1]))
-    np.testing.assert_allclose(printed, u, rtol=5.01e-7, atol=1e-12 * np.abs(u).max())
+    np.testing.assert_allclose(printed, u, rtol=5.01e-7, atol=0)
     energy = next(x for x in out.splitlines() if "strain energy" in x).split()[2]
-    assert float(energy) == pytest.approx(0.5 * 100 * -u[2], rel=5.01e-7)  # W = F . u / 2
+    # W = F . u / 2: the print's rounding (the sums' round-off, ~1e-15, is far below)
+    assert float(energy) == pytest.approx(0.5 * 100 * -u[2], rel=5.01e-7, abs=0)
 
 
 def test_compliance(capsys, spec_files, api_model):
     d = run_json(capsys, "compliance", "ur5", "--spec", spec_files[0], "--q", Q, "--frame", "tool0")
     C = np.array(d["compliance"])
     assert C.shape == (6, 6) and d["frame"] == "tool0" and "units" in d
-    assert np.array_equal(C, C.T)  # symmetrised (Maxwell-Betti)
-    assert np.all(np.linalg.eigvalsh(C) > 0)
+    assert np.array_equal(C, C.T)  # symmetrised (Maxwell-Betti): (C + C^T) / 2, exact
+    assert np.all(np.linalg.eigvalsh(C) > 0)  # physics: lambda_min / lambda_max ~ 1e-2 here
     u = pp.static_deflection(api_model, [("tool0", [0, 0, -100, 0, 0, 0])]).displacement("tool0")
-    # one column of C is the deflection under that unit load (measured 2.4e-16 relative)
-    np.testing.assert_allclose(C @ [0, 0, -100, 0, 0, 0], u, rtol=0, atol=1e-12 * np.abs(u).max())
+    # one column of C is the deflection under that load: the same factors of K, but C is the
+    # symmetrised mean of solves, each within the solve's round-off 10 eps cond(K_s) (~4e-8)
+    tol = roundoff(api_model.K) * np.abs(u).max()
+    np.testing.assert_allclose(C @ [0, 0, -100, 0, 0, 0], u, rtol=0, atol=tol)
     code, out, _ = run(capsys, "compliance", "ur5", "--spec", spec_files[0], "--frame", "tool0")
     assert code == 0 and "m/N" in out
-    # the printed table (5 significant digits, no --q: at q0) is the API's compliance
+    # the printed table (5 significant digits, no --q: at q0) is the API's compliance (the same
+    # computation): off by the print's rounding, half a unit of the 5th digit (5e-5 relative)
     labels = ["ux", "uy", "uz", "rx", "ry", "rz"]
     rows = [x.split() for x in out.splitlines() if x.split()[:1] and x.split()[0] in labels]
     assert [r[0] for r in rows] == labels
     model = pp.build_model(api_model.layout, api_model.layout.robot.q0)
     C0 = pp.cartesian_compliance(model, "tool0")
-    np.testing.assert_allclose(
-        np.array([r[1:] for r in rows], float), C0, rtol=5.01e-5, atol=1e-12 * np.abs(C0).max()
-    )
+    np.testing.assert_allclose(np.array([r[1:] for r in rows], float), C0, rtol=5.01e-5, atol=0)
 
 
 # ---------------------------------------------------------------------------------- errors
@@ -351,6 +363,8 @@ def test_mechanism(capsys, tmp_path):
     mech = tmp_path / "passive.toml"
     mech.write_text('[joints]\ndefault = "passive"\n')
     d = run_json(capsys, "modes", "ur5", "--spec", mech, "--count", 8)
+    # far from the zero-mode threshold: the six zero w^2 <= 3e-5 of it, the 7th 2e5 above it;
+    # zero modes are reported as exactly 0
     assert d["n_zero"] == 6 and d["frequencies_hz"][:6] == [0.0] * 6
     err = _error(capsys, "static", "ur5", "--spec", mech, "--frame", "tool0", "--wrench", WRENCH)
     assert "mechanism" in err

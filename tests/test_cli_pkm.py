@@ -4,7 +4,7 @@
 import json
 
 import numpy as np
-import pytest
+from tolerances import ik_floor
 
 import pkm_pin as pp
 from pkm_pin.analysis.sweep import frequency_map
@@ -29,14 +29,17 @@ def test_ik_closes_the_loops_and_reaches_the_pose(capsys):
     code, out, _ = run(capsys, "ik", "schoenflies_3t1r", "--pose", "0.05 -0.02 -0.55 0.3", "--json")
     assert code == 0
     d = json.loads(out)
-    # the IKP ends at round-off (tol 1e-12 plus a polishing step; measured 2e-16)
-    assert d["closure_residual"] <= 1e-15 and d["task_residual"] <= 1e-15
-    assert set(d["task"]["dofs"]) == {"x", "y", "z", "rz"} and len(d["q"]) > 4
-    # the printed q itself closes the loops and puts the platform on the pose
     robot = pp.load_robot("schoenflies_3t1r", geometry=False)
     q = np.array(d["q"])
-    assert np.abs(closure_residual(robot, q)).max() <= 1e-15
-    assert np.abs(task_residual(robot, q, [0.05, -0.02, -0.55, 0.3])).max() <= 1e-15
+    # the IKP ends at round-off (tol 1e-12 plus a polishing step): tolerances.ik_floor, 6.5e-14
+    # here (measured <= 3.3e-16)
+    floor = ik_floor(robot, q)
+    assert d["closure_residual"] <= floor and d["task_residual"] <= floor
+    assert set(d["task"]["dofs"]) == {"x", "y", "z", "rz"} and len(d["q"]) > 4
+    # the printed q itself (JSON floats round-trip) closes the loops and puts the platform on
+    # the pose
+    assert np.abs(closure_residual(robot, q)).max() <= floor
+    assert np.abs(task_residual(robot, q, [0.05, -0.02, -0.55, 0.3])).max() <= floor
     assert [d["joints"][n] for n in robot.model.names[1:]] == d["q"]
     code, out, _ = run(capsys, "ik", "schoenflies_3t1r", "--pose", "0.05 -0.02 -0.55 0.3")
     assert code == 0 and "loops closed" in out
@@ -56,12 +59,11 @@ def test_modes_and_static_of_the_pkm(capsys):
     d = json.loads(out)
     assert code == 0 and len(d["frequencies_hz"]) == 10 and d["n_zero"] == 0
     assert d["spec"].endswith("schoenflies_3t1r.toml")
-    # the API at home with the shipped spec gives the same numbers
+    # the API at home with the shipped spec gives the same numbers: exact, the CLI makes the
+    # same calls on the same inputs in this process (and JSON floats round-trip)
     robot = pp.load_robot("schoenflies_3t1r", geometry=False)
     model = pp.build_model(pp.build_layout(robot, resolve_spec(robot)), robot.q0)
-    np.testing.assert_allclose(
-        d["frequencies_hz"], pp.compute_modes(model, 10).frequencies_hz, rtol=1e-12
-    )
+    np.testing.assert_array_equal(d["frequencies_hz"], pp.compute_modes(model, 10).frequencies_hz)
     code, out, _ = run(
         capsys,
         "static",
@@ -76,7 +78,7 @@ def test_modes_and_static_of_the_pkm(capsys):
     assert code == 0 and len(u) == 6 and u[0] > 0
     ref = pp.static_deflection(model, [("platform", [1000.0, 0, 0, 0, 0, 0])])
     ref = ref.displacement("platform")
-    np.testing.assert_allclose(u, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+    np.testing.assert_array_equal(u, ref)  # exact: the same calls on the same inputs
 
 
 def test_map_writes_plot_and_json(capsys, tmp_path):
@@ -108,6 +110,7 @@ def test_map_writes_plot_and_json(capsys, tmp_path):
         bounds={"x": (-0.1, 0.1), "y": (0.2, 0.35)},
         progress=False,
     )
+    # exact: the CLI runs this same serial sweep on the same inputs in this process
     assert d["n_reachable"] == int(ref.reachable.sum())
-    assert d["omega1_hz"] == pytest.approx(ref.omega1, rel=1e-12)
-    np.testing.assert_allclose(np.load(npz)["frequencies"], ref.frequencies, rtol=1e-12)
+    assert d["omega1_hz"] == ref.omega1
+    np.testing.assert_array_equal(np.load(npz)["frequencies"], ref.frequencies)

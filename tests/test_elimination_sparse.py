@@ -4,8 +4,13 @@ Above :data:`~pkm_pin.elastic.assembly.DENSE_ASSEMBLY` raw DOFs a model is assem
 (``T^T K T``) and condensed as sparse matrices; below, as dense blocks in the elimination's
 numbering. Both are the same sums in a different order. Each robot here is built both ways
 (the threshold moved to 0 and to infinity): the matrices must agree to round-off and the
-frequencies to the eigensolver's round-off (the speed issue's bound, 1e-9 relative), at every
-named pose of the shipped PKMs and for a UR5 frame that passes the threshold by itself.
+frequencies to the eigensolver's round-off, at every named pose of the shipped PKMs and for a
+UR5 frame that passes the threshold by itself.
+
+Round-off (tests/tolerances.py): the projection sums the same terms in another order, within
+``2 gamma_n |T|^T |A_raw| |T|``; the condensation solves with ``K_ss`` (the coordinates it
+condenses), within 10 eps cond(K_ss) of the largest entry. Both pipelines are backward stable,
+so each frequency is within half w2_roundoff of the exact one of the stored pencil.
 """
 
 from __future__ import annotations
@@ -13,9 +18,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from tolerances import EPS, roundoff, w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.elastic import assembly, model
+from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.linalg import dense
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 from pkm_pin.spec.resolve import resolve_spec
@@ -31,6 +38,21 @@ def _layout_and_poses(name):
         spec = ElasticSpec(defaults=tube, links={"wrist_3_link": {"tip": "tool0"}})
         return pp.build_layout(robot, spec), [robot.q0, np.array([0.3, -1.2, 1.5, -0.4, 0.7, 0.2])]
     return pp.build_layout(robot, resolve_spec(robot)), list(robot.poses.values())
+
+
+def _matrix_roundoff(b) -> tuple[float, float]:
+    """Bounds on max |A_sparse - A_dense| for K and M of model b (module doc)."""
+    m0 = pp.build_model(b.layout, b.q, condensation="none")
+    T = np.asarray(m0.elimination.apply(np.eye(m0.n_dofs)))
+    out = []
+    for A_raw in raw_matrices(m0.structure):
+        out.append(2 * len(T) * EPS * (np.abs(T).T @ np.asarray(abs(A_raw) @ np.abs(T))).max())
+    cnd = b.condensation.cond
+    if len(cnd):
+        s = np.ix_(cnd, cnd)
+        c = roundoff(dense(m0.K)[s])
+        out = [p + c * np.abs(dense(A)).max() for p, A in zip(out, (m0.K, m0.M))]
+    return out[0], out[1]
 
 
 def _models(layout, poses, monkeypatch, limit):
@@ -51,13 +73,16 @@ def test_sparse_pipeline_equals_the_dense_one(name, monkeypatch):
         if e.TL is not None:
             np.testing.assert_array_equal(e.TL_sparse.toarray(), e.TL)
     for a, b in zip(sparse, dense_):
-        for A, B in ((a.K, b.K), (a.M, b.M)):
+        for A, B, tol in zip((a.K, a.M), (b.K, b.M), _matrix_roundoff(b)):
             A = dense(A)
             assert A.shape == B.shape
-            assert np.abs(A - B).max() <= 1e-13 * np.abs(B).max()
+            assert np.abs(A - B).max() <= tol
         fa = pp.compute_modes(a, 6).frequencies_hz
-        fb = pp.compute_modes(b, 6).frequencies_hz
-        np.testing.assert_allclose(fa, fb, rtol=1e-9)
+        mb = pp.compute_modes(b, 6)
+        # both within half w2_roundoff (<= 3.5e-8 on the 3T1R, 2.3e-4 on the 16-element
+        # UR5, cond(K_s) 4.5e9; measured <= 1e-11 and 0)
+        tol = w2_roundoff(mb)
+        assert np.all(np.abs(fa - mb.frequencies_hz) <= tol * mb.frequencies_hz)
 
 
 def test_the_default_threshold_sends_big_models_sparse():

@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 import scipy.io as sio
+from tolerances import EPS
 
 import pkm_pin as pp
 from pkm_pin.analysis.export import coordinate_labels, model_arrays, save_model, save_modes
@@ -72,8 +73,12 @@ def test_npz_round_trip(model, all_modes, tmp_path):
         assert np.array_equal(z["coordinate_dofs"], model.coordinate_dofs)
         E = z["expand"]
     assert E.shape == (6 * model.layout.n_nodes, model.n_dofs)
-    nodal = (E @ all_modes.shapes).T.reshape(all_modes.count, -1, 6)
-    np.testing.assert_allclose(nodal, all_modes.nodal, atol=1e-12)
+    S = all_modes.shapes
+    nodal = (E @ S).T.reshape(all_modes.count, -1, 6)
+    # round-off: E y against T (T_s y), two orders of the same products, each within
+    # n eps |E| |y| (Higham's gamma_n; |T| |T_s| = |E|: no cancellation in the product)
+    bound = 2 * model.n_dofs * EPS * (np.abs(E) @ np.abs(S)).T.reshape(nodal.shape)
+    assert np.all(np.abs(nodal - all_modes.nodal) <= bound)
 
 
 def test_labels_name_the_coordinates(model):
@@ -95,24 +100,42 @@ def test_matrix_market_files(model, tmp_path):
     assert names == sorted(
         ["model_K.mtx", "model_M.mtx", "model_expand.mtx", "model_labels.txt", "model_nodes.txt"]
     )
-    np.testing.assert_allclose(sio.mmread(tmp_path / "model_K.mtx"), model.K, rtol=1e-15)
-    np.testing.assert_allclose(sio.mmread(tmp_path / "model_M.mtx"), model.M, rtol=1e-15)
+    # exact: mmwrite writes float64 to round-trip precision (17 significant digits)
+    np.testing.assert_array_equal(sio.mmread(tmp_path / "model_K.mtx"), model.K)
+    np.testing.assert_array_equal(sio.mmread(tmp_path / "model_M.mtx"), model.M)
     E = sio.mmread(tmp_path / "model_expand.mtx").toarray()
-    np.testing.assert_allclose(E, model_arrays(model)["expand"], rtol=1e-15)
+    np.testing.assert_array_equal(E, model_arrays(model)["expand"])
     labels = (tmp_path / "model_labels.txt").read_text().splitlines()
     assert labels == coordinate_labels(model)
 
 
 def test_effective_mass_sum_over_all_modes_is_rTMr(model, all_modes):
+    """``sum_i (phi_i^T M r)^2 = r^T M r`` with all modes. Its round-off: with
+    ``Phi^T M Phi = I + D`` (the eigensolver's M-orthonormality defect, measured here),
+    ``r^T M r = L^T (I + D)^-1 L``, so the sum of ``L^2`` is off by ``|D|_2 r^T M r`` to first
+    order, plus the round-off of ``L = (M Phi)^T r`` (gamma_n) and of the sum."""
     mq = modal_quantities(all_modes)
     r = influence_vectors(model)
-    rTMr = np.einsum("ij,ij->j", r, model.M @ r)
-    np.testing.assert_allclose(mq.modal_mass, 1.0, atol=1e-10)
-    np.testing.assert_allclose(mq.effective_sum, rTMr, rtol=1e-10, atol=0)
-    np.testing.assert_allclose(mq.effective_ratio, 1.0, atol=1e-10)
-    # the translations move (nearly) all the mass of the moving bodies: kg, equal in x y z
+    M, S, n = model.M, all_modes.shapes, model.n_dofs
+    rTMr = np.einsum("ij,ij->j", r, M @ r)
+    # m_normalise scaled each shape to phi^T M phi = 1: recomputing that quadratic form
+    # differs by its round-off, gamma_n |phi|^T |M| |phi| (twice: before and after scaling)
+    quad = np.einsum("ik,ik->k", np.abs(S), np.abs(M) @ np.abs(S))
+    assert np.all(np.abs(mq.modal_mass - 1.0) <= 2 * n * EPS * quad)
+    D = np.linalg.norm(S.T @ M @ S - np.eye(n), 2)
+    L = (M @ S).T @ r
+    dL = n * EPS * (np.abs(M @ S).T @ np.abs(r))  # round-off of L
+    tol = D * rTMr + 2 * np.sum(np.abs(L) * dL, axis=0) + n * EPS * np.sum(L**2, axis=0)
+    assert np.all(np.abs(mq.effective_sum - rTMr) <= 2 * tol), (mq.effective_sum - rTMr, tol)
+    assert np.all(np.abs(mq.effective_ratio - 1.0) <= 2 * tol / rTMr)
+    # the translations move (nearly) all the mass of the moving bodies: kg, equal in x y z.
+    # Physics: only the elements at the clamp keep a direction-dependent share of their
+    # consistent mass (their free node's diagonal: 1/3 axial, 13/35 transverse plus rotary
+    # terms), a few % of those elements' mass, a small part of the total (measured 0.2 %)
     assert np.ptp(rTMr[:3]) < 0.05 * rTMr[0]
-    np.testing.assert_allclose(mq.kinetic_share.sum(axis=1), 1.0, atol=1e-10)
+    # the shares are parts / their sum: 1 to the round-off of a sum of n_groups terms >= 0
+    share_tol = 4 * len(mq.groups) * EPS
+    np.testing.assert_allclose(mq.kinetic_share.sum(axis=1), 1.0, rtol=0, atol=share_tol)
 
 
 def test_participation_of_a_known_mode(model, all_modes):
@@ -121,15 +144,23 @@ def test_participation_of_a_known_mode(model, all_modes):
     ``sqrt(r^T M r)`` along it and nothing else (M-orthogonal directions)."""
     mq = modal_quantities(all_modes)
     r = influence_vectors(model)
+    M, n = model.M, model.n_dofs
     phi = all_modes.shapes[:, 0]
-    np.testing.assert_allclose(mq.participation[0], phi @ model.M @ r, rtol=1e-12)
-    np.testing.assert_allclose(mq.effective_mass[0], (phi @ model.M @ r) ** 2, rtol=1e-12)
+    L = phi @ M @ r
+    # round-off: (M Phi)^T r against phi^T M r, two orders of the same sums, each within
+    # gamma_n |phi|^T |M| |r| (an absolute bound: small L_j are cancellations)
+    dL = 2 * n * EPS * (np.abs(phi) @ np.abs(M) @ np.abs(r))
+    assert np.all(np.abs(mq.participation[0] - L) <= dL), (mq.participation[0] - L, dL)
+    assert np.all(np.abs(mq.effective_mass[0] - L**2) <= 2.5 * np.abs(L) * dL)
     # a one-mode set whose shape is the rigid z translation, M-normalised
-    rz = r[:, 2] / np.sqrt(r[:, 2] @ model.M @ r[:, 2])
+    rz = r[:, 2] / np.sqrt(r[:, 2] @ M @ r[:, 2])
     fake = pp.Modes(np.ones(1), np.ones(1), 0, "dense", model, rz[:, None])
     one = modal_quantities(fake)
-    np.testing.assert_allclose(one.effective_mass[0, 2], mq.rigid_mass[2], rtol=1e-12)
-    np.testing.assert_allclose(one.effective_ratio[2], 1.0, rtol=1e-12)
+    # (rz^T M r_z)^2 against r_z^T M r_z: the round-off of a few quadratic forms gamma_n
+    # |r|^T |M| |r| relative to r^T M r (a rigid translation: no cancellation, ratio ~ 1)
+    rz_tol = 8 * n * EPS * (np.abs(r[:, 2]) @ np.abs(M) @ np.abs(r[:, 2])) / mq.rigid_mass[2]
+    np.testing.assert_allclose(one.effective_mass[0, 2], mq.rigid_mass[2], rtol=rz_tol, atol=0)
+    np.testing.assert_allclose(one.effective_ratio[2], 1.0, rtol=rz_tol, atol=0)
 
 
 def test_dominant_joint_in_strain_of_a_soft_joint(ur5):
@@ -142,6 +173,7 @@ def test_dominant_joint_in_strain_of_a_soft_joint(ur5):
     m = pp.build_model(pp.build_layout(ur5, spec), Q, condensation="none")
     mq = modal_quantities(pp.compute_modes(m, 3))
     assert mq.dominant("strain")[0] == "joint elbow_joint"
+    # physics: the 50 N m/rad joint is ~1e3 x softer than the links (measured share 0.9993)
     assert mq.strain_share[0, mq.groups.index("joint elbow_joint")] > 0.9
 
 

@@ -9,7 +9,19 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from test_kinematics import FD_ATOL, LOOPS, ROWS, bench, fd_jacobian, five_bar_ik, random_q
+from test_kinematics import (
+    FD_H,
+    LOOPS,
+    ROWS,
+    assert_same_root,
+    bench,
+    fd_atol,
+    fd_jacobian,
+    five_bar_ik,
+    fk_floor,
+    random_q,
+)
+from tolerances import EPS, FACTOR, ik_floor, roundoff
 
 from pkm_pin import kinematics as kin
 from pkm_pin.errors import OptionError
@@ -32,23 +44,26 @@ def test_loop_frame_jacobians_equal_pinocchio(tmp_path, type, free_flyer):
     rob = bench(tmp_path, type, free_flyer)
     frames = [rob.model.getFrameId(f"lj__{s}") for s in "ab"]
     for seed in range(3):
-        data = residuals.evaluate(rob, random_q(rob.model, seed))
+        data_q = random_q(rob.model, seed)
+        data = residuals.evaluate(rob, data_q)
         p = np.array([data.oMf[f].translation for f in frames])
         got = residuals._loops_of(rob).jacobians(data, p)
         for k, f in enumerate(frames):
             ref = pin.getFrameJacobian(rob.model, data, f, LWA)
-            np.testing.assert_allclose(got[k], ref, atol=1e-15, rtol=0)  # measured <= 1.2e-16
+            # the same products in another order: round-off of lever arms x rotations
+            np.testing.assert_allclose(got[k], ref, rtol=0, atol=fk_floor(rob, data_q))
 
 
 def test_loop_frame_jacobians_equal_pinocchio_schoenflies(schoenflies):
     rob = schoenflies
     frames = [rob.model.getFrameId(lj.frame_names[0]) for lj in rob.loops]
     frames += [rob.model.getFrameId(lj.frame_names[1]) for lj in rob.loops]  # A frames, then B
-    data = residuals.evaluate(rob, pin.integrate(rob.model, rob.q0, np.full(rob.model.nv, 0.05)))
+    q = pin.integrate(rob.model, rob.q0, np.full(rob.model.nv, 0.05))
+    data = residuals.evaluate(rob, q)
     p = np.array([data.oMf[f].translation for f in frames])
     got = residuals._loops_of(rob).jacobians(data, p)
     ref = np.array([pin.getFrameJacobian(rob.model, data, f, LWA) for f in frames])
-    np.testing.assert_allclose(got, ref, atol=1e-15, rtol=0)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=fk_floor(rob, q))
 
 
 def _revolute_reference(Ma, Mb, axis):
@@ -88,9 +103,14 @@ def test_revolute_rows_equal_the_table_and_differences(tilt):
     args = (Ma.rotation[None], Ma.translation[None], Mb.rotation[None], Mb.translation[None])
     r, state = plan.residual(*args)
     J = plan.jacobian(state, Ja, Jb)
-    # round-off of phi ~ 3 rad (measured <= 2.4e-15)
-    np.testing.assert_allclose(r, _revolute_reference(Ma, Mb, axis), atol=5e-15, rtol=0)
-    h, fd = 1e-6, np.zeros((5, 12))
+    # round-off: eps per entry of the lever arms (translation rows, <= size), and for the swing
+    # rows phi x / |x| with |x| = sin(phi): relative eps / sin(phi), i.e. eps (1 + g) absolute,
+    # g = phi / sin(phi) (75 at 3.1 rad)
+    g = tilt / np.sin(tilt) if tilt > 0 else 1.0
+    size = np.abs(Ma.translation).max() + np.abs(Mb.translation).max()
+    tol = FACTOR * EPS * max(1.0 + g, size)
+    np.testing.assert_allclose(r, _revolute_reference(Ma, Mb, axis), rtol=0, atol=tol)
+    h, fd = FD_H, np.zeros((5, 12))
     for i in range(12):  # LWA twist: translation in world, rotation about the frame origin
         dv = np.zeros(6)
         dv[i % 6] = h
@@ -104,8 +124,10 @@ def test_revolute_rows_equal_the_table_and_differences(tilt):
         fd[:, i] = (_revolute_reference(*moved[0], axis) - _revolute_reference(*moved[1], axis)) / (
             2 * h
         )
-    # truncation h^2 J''' grows with g = phi / sin(phi) (75 at 3.1 rad): measured 1.3e-9 relative
-    np.testing.assert_allclose(J, fd, atol=FD_ATOL, rtol=1e-8)
+    # central differences: the round-off tol of the rows over h, plus the truncation
+    # h^2 |r'''| / 6: the swing rows' derivatives carry 1 / sin(phi), each one more factor
+    # ~ g: |r'''| <= g^3 (measured 1.4e-8 at 3.1 rad, where the bound is 2.4e-7)
+    np.testing.assert_allclose(J, fd, rtol=0, atol=tol / h + h**2 * g**3 / 6)
     np.testing.assert_allclose(plan.rows(*args, Ja, Jb)[1], J, atol=0, rtol=0)
 
 
@@ -124,12 +146,14 @@ def test_split_evaluation_equals_rows_and_differences(tmp_path, type, free_flyer
         r = problem.residual(q)  # ... then the kept one: the Jacobian is at the last q
         J = problem.jacobian()
         rc, Jc = residuals.closure_rows(rob, residuals.evaluate(rob, q))
+        # residuals: the same rows on the same placements (bitwise); Jacobians: the same rows
+        # on joint Jacobians evaluated once more, to their round-off floor
         np.testing.assert_allclose(r[:nc], rc, atol=0, rtol=0)
-        np.testing.assert_allclose(J[:nc], Jc, atol=1e-15, rtol=0)
-        np.testing.assert_allclose(r[nc:], kin.task_residual(rob, q, np.zeros(6)), atol=0)
-        np.testing.assert_allclose(J[nc:], kin.task_jacobian(rob, q), atol=1e-15, rtol=0)
+        np.testing.assert_allclose(J[:nc], Jc, rtol=0, atol=fk_floor(rob, q))
+        np.testing.assert_allclose(r[nc:], kin.task_residual(rob, q, np.zeros(6)), atol=0, rtol=0)
+        np.testing.assert_allclose(J[nc:], kin.task_jacobian(rob, q), rtol=0, atol=fk_floor(rob, q))
         Jfd = fd_jacobian(lambda x: kin.closure_residual(rob, x), rob.model, q)
-        np.testing.assert_allclose(J[:nc], Jfd, atol=FD_ATOL, rtol=0)
+        np.testing.assert_allclose(J[:nc], Jfd, rtol=0, atol=fd_atol(rob, q))
 
 
 def _svd_step(J, r, mu):
@@ -148,16 +172,26 @@ def test_cholesky_step_equals_the_svd_step(cond):
     J = U @ np.diag(np.r_[4.0, np.geomspace(2.1, 4.0 / cond, 24)]) @ V.T
     r = rng.normal(size=39)
     step = damped_step.DampedStep(J, r)
-    assert step.svd is None  # the Cholesky path
-    assert step.smax2 == pytest.approx(16.0, rel=1e-14)
+    # the Cholesky path: the 1-norm estimate of rcond(J^T J) is within a factor 25 of
+    # 1 / cond^2 >= 1e-8, above CHOLESKY_RCOND = 1e-10
+    assert step.svd is None
+    # J = U S V^T and J^T J formed in floating point: |dA| <= (2 25 + 39) eps |A| (the
+    # products' gamma_n), Weyl moves s_max^2 by at most that; syevr adds FACTOR eps |A|
+    assert step.smax2 == pytest.approx(16.0, rel=(2 * 25 + 39 + FACTOR) * EPS, abs=0)
     for mu in (1e-4, 1e-8, 1e-14):
-        ref = _svd_step(J, r, mu)  # relative error <= eps cond^2 (measured <= 3e-10 at 1e4)
-        np.testing.assert_allclose(step(mu), ref, rtol=0, atol=1e-7 * np.abs(ref).max())
-    # the next iterate of the same solve: s_max^2 by power steps from the previous vector
+        ref = _svd_step(J, r, mu)
+        # Cholesky of A = J^T J + lam I: relative error FACTOR eps cond(A) (<= eps cond^2)
+        A = J.T @ J + mu * 16.0 * np.eye(25)
+        np.testing.assert_allclose(step(mu), ref, rtol=0, atol=roundoff(A) * np.linalg.norm(ref))
+    # the next iterate of the same solve: s_max^2 by power steps from the previous vector, a
+    # Rayleigh quotient below s_max^2 by <= (s_2 / s_1)^(4 POWER_STEPS) sin^2 of the start
+    # vector's angle to the top singular vector (damped_step), plus the round-off above
     J2 = J + 1e-3 * rng.normal(size=J.shape)
     warm = damped_step.DampedStep(J2, r, step.v)
-    s2 = np.linalg.svd(J2, compute_uv=False)[0] ** 2
-    assert warm.smax2 == pytest.approx(s2, rel=1e-9)
+    _, s, Vt = np.linalg.svd(J2)
+    sin2 = 1.0 - (Vt[0] @ step.v) ** 2
+    rel = (s[1] / s[0]) ** (4 * damped_step.POWER_STEPS) * sin2 + (2 * 25 + 39 + FACTOR) * EPS
+    assert warm.smax2 == pytest.approx(s[0] ** 2, rel=rel, abs=0)
 
 
 def test_rank_deficient_jacobian_takes_the_minimum_norm_svd_step():
@@ -167,11 +201,18 @@ def test_rank_deficient_jacobian_takes_the_minimum_norm_svd_step():
     J = rng.normal(size=(20, 6)) @ rng.normal(size=(6, 9))  # rank 6 of 9 columns
     r = rng.normal(size=20)
     step = damped_step.DampedStep(J, r)
-    assert step.svd is not None
-    null = np.linalg.svd(J)[2][6:]
-    dq = step(1e-14)
-    np.testing.assert_allclose(null @ dq, 0.0, atol=1e-12)
-    np.testing.assert_allclose(dq, -np.linalg.pinv(J, rcond=1e-12) @ r, atol=1e-9)
+    assert step.svd is not None  # J^T J singular: rcond ~ eps, far below CHOLESKY_RCOND
+    _, s, Vt = np.linalg.svd(J)
+    cond, null, mu = s[0] / s[5], Vt[6:], 1e-14
+    dq = step(mu)
+    # two SVDs of J: their rank-6 row spaces agree to FACTOR eps cond (gap s_6 to the zeros)
+    atol = FACTOR * EPS * cond * np.linalg.norm(dq)
+    np.testing.assert_allclose(null @ dq, 0.0, rtol=0, atol=atol)
+    # the damping mu s_1^2 changes each kept 1 / s_i by mu (s_1 / s_i)^2 <= mu cond^2 relative,
+    # plus the pseudo-inverse's round-off FACTOR eps cond
+    ref = -np.linalg.pinv(J, rcond=1e-12) @ r
+    atol = (mu * cond**2 + FACTOR * EPS * cond) * np.linalg.norm(ref)
+    np.testing.assert_allclose(dq, ref, rtol=0, atol=atol)
 
 
 @pytest.mark.parametrize("mu0", [solver.MU_START, solver.MU_NEIGHBOUR])
@@ -183,10 +224,10 @@ def test_continuation_damping_reaches_the_closed_form(mu0):
     for x in np.linspace(0.0, 0.12, 7):
         target = np.array([x, 0.35 - 0.3 * x])
         res = kin.solve_ik(rob, target, q0=q, mu0=mu0)
-        np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-14, rtol=0)
+        assert_same_root(rob, res.q, five_bar_ik(target), target)
         q = res.q
         its.append(res.iterations)
-    assert max(its) <= 12
+    assert max(its) <= 12  # measured <= 4: far from the edge
 
 
 @pytest.mark.parametrize("mu0", [0.0, -1e-5, float("nan")])
@@ -200,6 +241,7 @@ def test_initial_damping_is_checked(mu0):
 # The five-bar's reach boundary on its axis of symmetry: both arms stretched at the target
 # (0, Y_FOLD), |target - pivot| = L1 + L2; Newton converges linearly there (a double root).
 L1, L2 = 0.2, 0.3
+TOL = 1e-12  # solve_ik's default tol
 Y_FOLD = float(np.sqrt((L1 + L2) ** 2 - 0.1**2))
 
 
@@ -218,8 +260,8 @@ def test_lengthened_step_keeps_the_working_mode_near_the_fold(start, inside):
     rob = load_robot(LOOPS / "five_bar.urdf", geometry=False)
     target = np.array([0.0, Y_FOLD - inside])
     res = _from_neighbour(rob, target, start)
-    # simple roots here; measured <= 6e-11 (conditioning ~ 1 / elbow angle)
-    np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-9, rtol=0)
+    # simple roots here, conditioned ~ 1 / elbow angle (q_tol 1e-9 .. 5e-12)
+    assert_same_root(rob, res.q, five_bar_ik(target), target)
 
 
 def test_lengthened_step_converges_faster_on_a_double_root(monkeypatch):
@@ -230,10 +272,21 @@ def test_lengthened_step_converges_faster_on_a_double_root(monkeypatch):
     fast = _from_neighbour(rob, target)
     monkeypatch.setattr(solver, "LINEAR_RATIOS", (1.0, 0.0))  # never lengthened
     plain = _from_neighbour(rob, target)
+    # |r| ~ dq^2 at a double root: a stretched arm of elbow angle e falls short of its reach
+    # L1 + L2 by d = L1 L2 e^2 / (2 (L1 + L2)); both shortfalls are at most the 2-norms of the
+    # task and closure residuals (planar: 2 rows each, <= sqrt(2) TOL): d <= 2 sqrt(2) TOL, and
+    # the shoulders move by L2 e / (L1 + L2) < e. The closed form's arccos(1 - u) at u ~ FACTOR
+    # eps adds sqrt(2 FACTOR eps)
+    e_max = np.sqrt(2 * (L1 + L2) * 2 * np.sqrt(2) * TOL / (L1 * L2))
+    atol = e_max + np.sqrt(2 * FACTOR * EPS)
     for res in (fast, plain):
-        assert res.closure_residual <= 1e-12 and res.task_residual <= 1e-12
-        # |r| ~ dq^2 at a double root: tol 1e-12 gives q to ~ 1e-6 (measured 2e-6 both)
-        np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-5, rtol=0)
+        # the solver's stopping test (the polishing step is kept only if it lowers |r|)
+        assert res.closure_residual <= TOL and res.task_residual <= TOL
+        np.testing.assert_allclose(res.q, five_bar_ik(target), rtol=0, atol=atol)
+    # plain Newton quarters |r| per step: ~18 steps over the 11 decades from the neighbour's
+    # 5e-2 to TOL; a lengthened step (u -> 0.1 u, |r| x 0.01) and a plain one gain 2.6 decades in
+    # 2 iterations against 1.2: ~7 fewer. The |r|^2 ratios (1/16) sit well inside LINEAR_RATIOS
+    # (0.04, 0.1) and far above round-off: the counts do not depend on the BLAS kernel
     assert fast.iterations <= plain.iterations - 5
 
 
@@ -247,11 +300,19 @@ def test_no_polishing_step_at_round_off(monkeypatch):
     jacobian = solver._Problem.jacobian
     monkeypatch.setattr(solver._Problem, "jacobian", lambda self: calls.append(1) or jacobian(self))
     res = kin.solve_ik(rob, target, q0=exact)
-    assert max(res.closure_residual, res.task_residual) <= solver.ROUND_OFF
+    # the early return is decided by |r| <= ROUND_OFF: a case far from that edge (measured
+    # 1.1e-16), and the returned residual is the start's
+    assert max(res.closure_residual, res.task_residual) <= 0.25 * solver.ROUND_OFF
     assert res.iterations == 0 and not calls
-    near = kin.solve_ik(rob, target, q0=exact + 1e-13)  # residual ~ 1e-13: within tol
-    assert near.iterations == 1 and len(calls) == 1
-    assert max(near.closure_residual, near.task_residual) <= 1e-15
+    near_q = exact + 1e-13  # residual ~ 1e-13: within tol, far above ROUND_OFF
+    r0 = max(
+        np.abs(kin.closure_residual(rob, near_q)).max(),
+        np.abs(kin.task_residual(rob, near_q, target)).max(),
+    )
+    assert 10 * solver.ROUND_OFF <= r0 <= 0.5 * TOL
+    near = kin.solve_ik(rob, target, q0=near_q)
+    assert near.iterations == 1 and len(calls) == 1  # one polishing step, kept or not: returned
+    assert max(near.closure_residual, near.task_residual) <= ik_floor(rob, near.q)
 
 
 @pytest.mark.parametrize("cond", [1e3, 1e7])
@@ -263,9 +324,13 @@ def test_chord_step_equals_the_svd_step_of_its_residual(cond):
     V = np.linalg.qr(rng.normal(size=(25, 25)))[0]
     J = U @ np.diag(np.r_[4.0, np.geomspace(2.1, 4.0 / cond, 24)]) @ V.T
     step = damped_step.DampedStep(J, rng.normal(size=39))
+    # rcond(J^T J) ~ 1e-6 or 1e-14 (within a factor 25): decades from CHOLESKY_RCOND = 1e-10
     assert (step.svd is None) == (cond < 1e5)
     r2 = rng.normal(size=39)
     chord = step.with_residual(r2)
     for mu in (1e-4, 1e-10):
         ref = _svd_step(J, r2, mu)
-        np.testing.assert_allclose(chord(mu), ref, rtol=0, atol=1e-7 * np.abs(ref).max())
+        # Cholesky of J^T J + lam I: FACTOR eps cond(A); the SVD path: FACTOR eps cond(J)
+        A = J.T @ J + mu * 16.0 * np.eye(25)
+        rel = roundoff(A) if step.svd is None else FACTOR * EPS * cond
+        np.testing.assert_allclose(chord(mu), ref, rtol=0, atol=rel * np.linalg.norm(ref))

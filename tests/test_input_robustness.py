@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.analysis.workspace import home_target
@@ -90,8 +91,11 @@ def test_massless_directions_are_left_out_not_returned_as_nan(ur5):
     with pytest.warns(UserWarning, match="only 6 of the 10 requested modes"):
         modes = pp.compute_modes(model, 10)
     f = modes.frequencies_hz
-    assert f.size == 6 and np.all(np.isfinite(f)) and np.all(np.diff(f) > 0)
-    assert modes.check(1e-8) < 1e-8
+    assert f.size == 6 and np.all(np.isfinite(f)) and np.all(np.diff(f) > 0)  # >= 8 % apart
+    # residuals and M-orthonormality of a backward-stable solve: of the size of its backward
+    # error w2_roundoff (<= 2e-7 here; measured 1e-10)
+    bound = float(w2_roundoff(modes).max())
+    assert modes.check(bound) <= bound
 
 
 def test_a_model_without_degrees_of_freedom_is_refused(ur5):
@@ -357,7 +361,7 @@ def test_modes_and_static_flag_a_near_singular_pose_as_the_map_does(five_bar_lay
         q = pp.solve_ik(robot, [0.0, y], q0=q).q
     f1 = pp.compute_modes(pp.build_model(five_bar_layout, q), 1).frequencies_hz[0]
     flag, f_home = near_singular(five_bar_layout, f1)
-    assert flag and 0 < f1 < 0.05 * f_home
+    assert flag and 0 < f1 < 0.05 * f_home  # physics: 0.015 of f_home 3e-4 m from the fold
     qs = " ".join(repr(float(v)) for v in q)
     assert main(["modes", "five_bar", "--q", qs, "--count", "2", "--json"]) == 0
     out = capsys.readouterr()
@@ -436,6 +440,7 @@ def test_near_rigid_links_next_to_soft_springs_are_refused_not_reported_as_zeros
     with pytest.raises(pp.SpecError, match=r"stiffnesses span a ratio of 1\.\de\+12"):
         pp.compute_modes(hard, 8)
     modes = pp.compute_modes(pp.build_model(pp.build_layout(ur5, spec(7e10)), q), 8)
+    # physics: the 2e3 N m/rad springs with the arm's inertia put f1 at 4.8 Hz
     assert modes.n_zero == 0 and 4 < modes.frequencies_hz[0] < 6
 
 

@@ -6,6 +6,7 @@ connection point, ``v_P = v + w x (P - t_k)``; and P is the joint point in the w
 import numpy as np
 import pinocchio as pin
 import pytest
+from tolerances import EPS, FACTOR
 
 import pkm_pin as pp
 from pkm_pin.elastic.structure import place
@@ -22,9 +23,13 @@ def check_H(robot, lay, poses) -> int:
         data = model.createData()
         st = place(lay, q, data)
         pin.computeJointJacobians(model, data, q)
+        # the same placements and lever arms computed in another order: a few roundings of
+        # unit rotations and lever arms up to the robot's size R (m), columns per unit rate
+        R = max(1.0, max(float(np.linalg.norm(M.translation)) for M in data.oMi))
+        tol = FACTOR * EPS * R
         for i, c in enumerate(lay.connections):
             Rj, tj = data.oMi[c.point_joint].rotation, data.oMi[c.point_joint].translation
-            np.testing.assert_allclose(st.conn_P[i], Rj @ c.point_local + tj, atol=1e-14)
+            np.testing.assert_allclose(st.conn_P[i], Rj @ c.point_local + tj, rtol=0, atol=tol)
             if c.kind != "joint" or not c.ndof:
                 continue
             cols = []
@@ -35,7 +40,7 @@ def check_H(robot, lay, poses) -> int:
                 for a in idx:
                     v, w = J[:3, a], J[3:, a]
                     cols.append(np.concatenate([v + np.cross(w, d), w]))
-            np.testing.assert_allclose(st.conn_H[i], np.array(cols).T, atol=1e-13)
+            np.testing.assert_allclose(st.conn_H[i], np.array(cols).T, rtol=0, atol=tol)
             checked += 1
     return checked
 

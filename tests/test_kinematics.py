@@ -9,19 +9,109 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from fourbar import fourbar_urdf
+from tolerances import EPS, FACTOR, ik_floor
 
 from pkm_pin import kinematics as kin
 from pkm_pin.errors import KinematicsError, OptionError, PkmPinError, UrdfError
+from pkm_pin.kinematics import residuals
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loading import load_robot
 from pkm_pin.robot.loops import LoopJoint, add_loop_frames
 
 LOOPS = Path(__file__).resolve().parent / "data" / "loops"
-# IK and DK stop below tol = 1e-12 and then take one polishing step: residuals end at round-off
-# (measured <= 4.5e-16 on every robot here). Asserting <= 1e-12 would only repeat the solver's
-# own stopping test.
-ROUNDOFF = 1e-15
-FD_ATOL = 3e-9  # central differences, h = 1e-6: truncation + round-off (measured <= 4.8e-10)
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: central-difference step of :func:`fd_jacobian` (rad or m)
+FD_H = 1e-6
+
+
+def size(rob, q) -> float:
+    """The robot's size at q (m): the largest distance of one of its frames from the origin."""
+    data = rob.model.createData()
+    pin.framesForwardKinematics(rob.model, data, np.asarray(q, float))
+    return max(float(np.linalg.norm(M.translation)) for M in data.oMf)
+
+
+def fk_floor(rob, q) -> float:
+    """Round-off (max abs, m or rad) of evaluating a closure or task residual, a placement or a
+    Jacobian entry at a given q: FACTOR eps max(1 rad, size); a placement is a product of a few
+    joint transforms, each rounding to ~eps of the lever arms (<= size).
+
+    The residuals of IK and DK solutions are bounded by ``tolerances.ik_floor`` instead: the
+    solver stops below tol = 1e-12, then takes one polishing step (unless already at its
+    ROUND_OFF = 1e-15), and a Newton step from |r| <= 1e-12 leaves O(|r|^2) plus the round-off
+    of the residual and of the update q + dq. (Asserting <= 1e-12 would only repeat the
+    solver's own stopping test.)
+    """
+    return FACTOR * EPS * max(1.0, size(rob, q))
+
+
+def fd_atol(rob, q) -> float:
+    """Error bound of :func:`fd_jacobian` at q: the round-off floor of the two residuals over h,
+    plus the truncation h^2 |f'''| / 6, |f'''| <= max(1, size) (lever arms times unit rotation
+    rates; the angle rows are O(1))."""
+    return fk_floor(rob, q) / FD_H + FD_H**2 * max(1.0, size(rob, q)) / 6
+
+
+def q_tol(J, r) -> float:
+    """Distance bound (max abs, rad or m) between two configurations that solve the equations
+    with Jacobian J (rows, n; full column rank) to within r (max abs) per row: to first order
+    |J dq|_2 <= 2 sqrt(rows) r, so |dq| <= 2 sqrt(rows) r / s_min(J)."""
+    s = np.linalg.svd(J, compute_uv=False)
+    return 2.0 * np.sqrt(J.shape[0]) * r / s[J.shape[1] - 1]
+
+
+def assert_same_root(rob, q, q_ref, target=None, task=None, cols=None):
+    """q and q_ref solve the same closure (and task) equations for the columns ``cols`` (default
+    all), both to the IKP's round-off floor (``ik_floor``; q_ref, a closed form or the point a
+    residual was built at, is checked to it): they are within :func:`q_tol` of each other."""
+    r = ik_floor(rob, q_ref)
+    assert np.abs(kin.closure_residual(rob, q_ref)).max(initial=0.0) <= r
+    J = kin.closure_jacobian(rob, q_ref)
+    if target is not None:
+        assert np.abs(kin.task_residual(rob, q_ref, target, task=task)).max() <= r
+        J = np.vstack([J, kin.task_jacobian(rob, q_ref, task=task)])
+    J = J if cols is None else J[:, cols]
+    dq = pin.difference(rob.model, q_ref, q)
+    np.testing.assert_allclose(dq, 0.0, rtol=0, atol=q_tol(J, r))
+
+
+def passive(rob) -> np.ndarray:
+    """v indices of the joints that DK solves for (the actuated ones are held)."""
+    return np.setdiff1d(np.arange(rob.model.nv), kin.actuated_indices(rob)[1])
+
+
+def dk_task_atol(rob, q_ik) -> float:
+    """Task residual bound at the DK solution for the IK's actuated values: the IK's floor plus
+    the task Jacobian times the passive joints' distance (:func:`q_tol` of the closure)."""
+    cols, r = passive(rob), ik_floor(rob, q_ik)
+    Jt = kin.task_jacobian(rob, q_ik)[:, cols]
+    return r + np.linalg.norm(Jt, 2) * q_tol(kin.closure_jacobian(rob, q_ik)[:, cols], r)
+
+
+def assert_mobility(rob, q, expected, tol=1e-9):
+    """kin.mobility(rob, q) == expected, decided far from its rank threshold tol max(1, s_max):
+    the kept singular values of the closure Jacobian >= 1e3 times it, the dropped ones (the
+    round-off zeros of redundant rows, ~ eps s_max) <= 1e-3 times it."""
+    assert kin.mobility(rob, q, tol=tol) == expected
+    J = kin.closure_jacobian(rob, q)
+    if J.shape[0]:
+        s = np.linalg.svd(J, compute_uv=False)
+        rank, th = rob.model.nv - expected, tol * max(1.0, s[0])
+        assert s[:rank].min(initial=np.inf) >= 1e3 * th, s
+        assert s[rank:].max(initial=0.0) <= 1e-3 * th, s
+
+
+def twist_atol(rob, q) -> float:
+    """Round-off of a structurally zero row of platform_twist_basis: the SVD of T = J_frame N
+    (N the closure Jacobian's null space) is backward stable, so such a row of its orthonormal
+    columns gets at most ~ FACTOR eps cond(T)."""
+    data = residuals.evaluate(rob, q)
+    N = np.linalg.svd(kin.closure_jacobian(rob, q))[2][rob.model.nv - kin.mobility(rob, q) :].T
+    J6 = pin.getFrameJacobian(rob.model, data, rob.model.getFrameId(rob.task.frame), LWA)
+    s = np.linalg.svd(J6 @ N, compute_uv=False)
+    return FACTOR * EPS * s[0] / s[-1]
+
+
 L1, L2, PIVOTS = 0.2, 0.3, (np.array([-0.1, 0.0]), np.array([0.1, 0.0]))
 
 
@@ -96,7 +186,7 @@ def bench(tmp_path, type, free_flyer=False):
     return load_robot(path, geometry=False, free_flyer=free_flyer)
 
 
-def fd_jacobian(f, model, q, h=1e-6):
+def fd_jacobian(f, model, q, h=FD_H):
     cols = []
     for i in range(model.nv):
         dq = np.zeros(model.nv)
@@ -121,7 +211,7 @@ def test_closure_rows_and_jacobian_match_finite_differences(tmp_path, type, free
         J = kin.closure_jacobian(rob, q)
         assert r.shape == (ROWS[type],) and J.shape == (ROWS[type], rob.model.nv)
         Jfd = fd_jacobian(lambda x: kin.closure_residual(rob, x), rob.model, q)
-        np.testing.assert_allclose(J, Jfd, atol=FD_ATOL, rtol=0)
+        np.testing.assert_allclose(J, Jfd, atol=fd_atol(rob, q), rtol=0)
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -131,25 +221,28 @@ def test_closed_means_a_valid_joint(tmp_path, type, seed):
     motion only (no flipped revolute axis), and mobility = nv - rows."""
     rob = bench(tmp_path, type)
     res = kin.solve_ik(rob, None, q0=random_q(rob.model, 10 + seed))
-    assert res.closure_residual <= ROUNDOFF
+    r = ik_floor(rob, res.q)
+    assert res.closure_residual <= r
     data = rob.model.createData()
     pin.framesForwardKinematics(rob.model, data, res.q)
     oMa, oMb = data.oMf[rob.model.getFrameId("lj__a")], data.oMf[rob.model.getFrameId("lj__b")]
     d, e = oMb.translation - oMa.translation, oMa.rotation @ np.array([-0.2, 0.9, 0.4])
-    # the joint frames from pinocchio's FK, not from the residual (measured <= 3.4e-16)
+    # the joint frames from pinocchio's FK, not from the residual: the residual's rows (<= r,
+    # position rows and rotation angles) plus the frames' own round-off (fk_floor)
+    r += fk_floor(rob, res.q)
     if type == "prismatic":  # slides along its axis, no rotation
-        np.testing.assert_allclose(np.cross(d, e), 0.0, atol=2e-15)
+        np.testing.assert_allclose(np.cross(d, e), 0.0, rtol=0, atol=r)
     else:
-        np.testing.assert_allclose(d, 0.0, atol=2e-15)
+        np.testing.assert_allclose(d, 0.0, rtol=0, atol=r)
     if type in ("prismatic", "fixed"):
-        np.testing.assert_allclose(oMa.rotation, oMb.rotation, atol=2e-15)
+        np.testing.assert_allclose(oMa.rotation, oMb.rotation, rtol=0, atol=r)
     if type == "revolute":  # the axis is common
         e = np.array([0.3, 0.5, 0.8])
-        np.testing.assert_allclose(oMa.rotation @ e, oMb.rotation @ e, atol=2e-15)
+        np.testing.assert_allclose(oMa.rotation @ e, oMb.rotation @ e, rtol=0, atol=r)
     if type == "universal":  # the two axes stay at their angle
         e1, e2 = np.array([1, 0, 0]), np.array([0, 1, 0.2]) / np.sqrt(1.04)
-        assert (oMa.rotation @ e1) @ (oMb.rotation @ e2) == pytest.approx(e1 @ e2, abs=2e-15)
-    assert kin.mobility(rob, res.q) == rob.model.nv - ROWS[type]  # generic: rows independent
+        assert (oMa.rotation @ e1) @ (oMb.rotation @ e2) == pytest.approx(e1 @ e2, abs=r)
+    assert_mobility(rob, res.q, rob.model.nv - ROWS[type])  # generic: rows independent
 
 
 def test_fixed_loop_built_in_code(tmp_path):
@@ -164,13 +257,13 @@ def test_fixed_loop_built_in_code(tmp_path):
     Ma = pin.SE3(pin.rpy.rpyToMatrix(0.2, 0.1, -0.3), np.array([0.05, 0.0, 0.02]))
     weld = LoopJoint("weld", "a3", "b3", Ma, oM["b3"].actInv(oM["a3"] * Ma), "fixed")
     welded = dataclasses.replace(rob, loops=(weld,), model=add_loop_frames(bare, [weld]))
-    assert np.abs(kin.closure_residual(welded, q_star)).max() < 1e-14
-    assert kin.mobility(welded, q_star) == 0
+    r = fk_floor(welded, q_star)
+    assert np.abs(kin.closure_residual(welded, q_star)).max() <= r  # closed by construction
+    assert_mobility(welded, q_star, 0)
     q0 = pin.integrate(bare, q_star, np.full(bare.nv, 0.1))
     res = kin.solve_ik(welded, None, q0=q0)
-    assert res.closure_residual <= ROUNDOFF
-    # back to q_star (measured 9.4e-16)
-    np.testing.assert_allclose(pin.difference(bare, q_star, res.q), 0.0, atol=1e-14)
+    assert res.closure_residual <= ik_floor(welded, res.q)
+    assert_same_root(welded, res.q, q_star)  # back to q_star (6 rows, 6 unknowns)
 
 
 def test_task_jacobian_matches_finite_differences(tmp_path):
@@ -181,7 +274,7 @@ def test_task_jacobian_matches_finite_differences(tmp_path):
         # difference quotient of the wrapped residual, re-centred away from the +-pi cut
         f = lambda x, r0=r0: kin.task_residual(rob, x, np.r_[0, 0, 0, r0[3:]])  # noqa: E731
         np.testing.assert_allclose(
-            kin.task_jacobian(rob, q), fd_jacobian(f, rob.model, q), atol=FD_ATOL, rtol=0
+            kin.task_jacobian(rob, q), fd_jacobian(f, rob.model, q), atol=fd_atol(rob, q), rtol=0
         )
 
 
@@ -190,9 +283,11 @@ def test_task_residual_wraps_angles(five_bar):
     rz = kin.task_residual(five_bar, five_bar.q0, [0.0], task=task)[0]
     for k in (-2, 1, 3):
         r = kin.task_residual(five_bar, five_bar.q0, [-2 * np.pi * k], task=task)[0]
-        assert r == pytest.approx(rz, abs=1e-12) and -np.pi < r <= np.pi
+        # rz - target and the wrap round to ~eps of |target| + pi (each of a few operations)
+        tol = FACTOR * EPS * (2 * np.pi * abs(k) + np.pi)
+        assert r == pytest.approx(rz, abs=tol) and -np.pi < r <= np.pi
     se3 = pin.SE3(pin.rpy.rpyToMatrix(0, 0, 0.7), np.array([0.1, 0.2, 0.0]))
-    np.testing.assert_allclose(
+    np.testing.assert_array_equal(  # the same target values (x, y of the SE3): bitwise
         kin.task_residual(five_bar, five_bar.q0, se3),
         kin.task_residual(five_bar, five_bar.q0, {"y": 0.2, "x": 0.1}),
     )
@@ -204,11 +299,12 @@ def test_task_residual_wraps_angles(five_bar):
 
 
 def test_five_bar_home_is_closed(five_bar):
-    # closed on load (urdf/README.md: to ~1e-16)
-    np.testing.assert_allclose(five_bar.q0, five_bar_ik(np.array([0.0, 0.35])), atol=1e-14)
-    assert np.abs(kin.closure_residual(five_bar, five_bar.q0)).max() <= ROUNDOFF
+    # closed on load (urdf/README.md: to ~1e-16): the closed-form IK of its task target
+    assert_same_root(five_bar, five_bar.q0, five_bar_ik(np.array([0.0, 0.35])), [0.0, 0.35])
+    r = ik_floor(five_bar, five_bar.q0)
+    assert np.abs(kin.closure_residual(five_bar, five_bar.q0)).max() <= r
     left = five_bar.poses["left"]  # q only: closed by DK at its actuated values
-    assert np.abs(kin.closure_residual(five_bar, left)).max() <= ROUNDOFF
+    assert np.abs(kin.closure_residual(five_bar, left)).max() <= ik_floor(five_bar, left)
     np.testing.assert_array_equal(kin.actuated_values(five_bar, left), [2.5, 1.2])
 
 
@@ -222,21 +318,23 @@ TARGETS = [
 def test_five_bar_ik_matches_closed_form(five_bar, target):
     res = kin.solve_ik(five_bar, target)
     assert isinstance(res, kin.IKResult) and not res.q.flags.writeable
-    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
-    assert res.iterations < 30
-    np.testing.assert_allclose(res.q, five_bar_ik(target), atol=1e-14, rtol=0)  # measured 5.6e-16
-    # the reported residuals are the residuals of the returned q
+    r = ik_floor(five_bar, res.q)
+    assert res.closure_residual <= r and res.task_residual <= r
+    assert res.iterations < 30  # measured <= 6: far from the edge
+    assert_same_root(five_bar, res.q, five_bar_ik(target), target)
+    # the reported residuals are those of the returned q (the same rows on the same FK: bitwise)
     rc = np.abs(kin.closure_residual(five_bar, res.q)).max()
     rt = np.abs(kin.task_residual(five_bar, res.q, target)).max()
-    assert rc == pytest.approx(res.closure_residual, abs=1e-16)
-    assert rt == pytest.approx(res.task_residual, abs=1e-16)
+    assert rc == res.closure_residual and rt == res.task_residual
     # direct kinematics at the IK's actuated values gives the same q and tcp back
     dk = kin.solve_dk(five_bar, kin.actuated_values(five_bar, res.q))
-    assert dk.closure_residual <= ROUNDOFF and dk.task_residual == 0.0
-    np.testing.assert_allclose(dk.q, res.q, atol=1e-14, rtol=0)
-    np.testing.assert_allclose(kin.task_residual(five_bar, dk.q, target), 0.0, atol=ROUNDOFF)
+    assert dk.closure_residual <= ik_floor(five_bar, dk.q) and dk.task_residual == 0.0
+    assert_same_root(five_bar, dk.q, res.q, cols=passive(five_bar))
+    np.testing.assert_allclose(
+        kin.task_residual(five_bar, dk.q, target), 0.0, rtol=0, atol=dk_task_atol(five_bar, res.q)
+    )
     dk2 = kin.solve_dk(five_bar, dict(zip(five_bar.actuated, kin.actuated_values(five_bar, res.q))))
-    np.testing.assert_allclose(dk2.q, dk.q, atol=1e-12)
+    np.testing.assert_array_equal(dk2.q, dk.q)  # the same values by name: the same solve
 
 
 def test_out_of_reach_raises(five_bar):
@@ -255,37 +353,43 @@ def test_continuation_over_a_line(five_bar):
     assert len(out) == 14 and isinstance(out[6], KinematicsError)
     good = [o for o in out if isinstance(o, kin.IKResult)]
     for res, t in zip(good, [t for i, t in enumerate(targets) if i != 6]):
-        assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
-        np.testing.assert_allclose(res.q, five_bar_ik(t), rtol=0, atol=1e-14)
-    assert max(r.iterations for r in good) <= 10
+        r = ik_floor(five_bar, res.q)
+        assert res.closure_residual <= r and res.task_residual <= r
+        assert_same_root(five_bar, res.q, five_bar_ik(t), t)
+    assert max(r.iterations for r in good) <= 10  # measured <= 5: far from the edge
 
 
 def test_mobility_and_twists(five_bar, four_bar):
-    assert kin.mobility(five_bar, five_bar.q0) == 2
-    assert kin.mobility(four_bar, four_bar.q0) == 1
+    assert_mobility(five_bar, five_bar.q0, 2)
+    assert_mobility(four_bar, four_bar.q0, 1)
     T = kin.platform_twist_basis(five_bar, five_bar.q0)
     assert T.shape == (6, 2)
-    np.testing.assert_allclose(T[2:5], 0.0, atol=1e-12)  # planar: no z, rx, ry
-    assert np.linalg.matrix_rank(T[:2], tol=1e-9) == 2  # both tcp translations
+    atol = twist_atol(five_bar, five_bar.q0)
+    np.testing.assert_allclose(T[2:5], 0.0, rtol=0, atol=atol)  # planar: no z, rx, ry
+    # both tcp translations (singular values 1 and 0.29: far from the 1e-9 threshold)
+    assert np.linalg.matrix_rank(T[:2], tol=1e-9) == 2
     assert kin.platform_twist_basis(four_bar, four_bar.q0).shape == (6, 1)
 
 
 def test_four_bar_home_and_ik(four_bar, tmp_path):
     q = four_bar.q0
-    assert q[0] == 1.0 and np.abs(kin.closure_residual(four_bar, q)).max() <= ROUNDOFF
+    r = ik_floor(four_bar, q)
+    assert q[0] == 1.0 and np.abs(kin.closure_residual(four_bar, q)).max() <= r
     # the closed-form assembly (circle intersection, upper branch) of the same four-bar
     # (data/loops/four_bar.urdf: crank 0.3, coupler 0.8, rocker 0.6, pivots 0.7 apart)
-    np.testing.assert_allclose(q, fourbar_urdf(tmp_path / "fb.urdf")[1], rtol=0, atol=1e-14)
+    assert_same_root(four_bar, q, fourbar_urdf(tmp_path / "fb.urdf")[1], cols=passive(four_bar))
     rz = kin.task_residual(four_bar, q, [0.0])[0]
-    assert rz == pytest.approx(q[0] + q[1], abs=1e-15)  # task: the coupler's absolute angle
+    e = fk_floor(four_bar, q)  # the angle from the placement vs the sum q0 + q1
+    assert rz == pytest.approx(q[0] + q[1], abs=e)  # task: the coupler's absolute angle
     res = kin.solve_ik(four_bar, [rz + 0.05], q0=q)
-    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
-    assert res.q[0] + res.q[1] == pytest.approx(rz + 0.05, abs=1e-15)
+    r = ik_floor(four_bar, res.q)
+    assert res.closure_residual <= r and res.task_residual <= r
+    # the task residual (<= r) and the angle's own round-off (<= e)
+    assert res.q[0] + res.q[1] == pytest.approx(rz + 0.05, abs=r + e)
     assert abs(res.q[0] - 1.0) < 0.5
     # still on the upper branch: the closed form at the IK's crank angle
-    np.testing.assert_allclose(
-        res.q, fourbar_urdf(tmp_path / "fb.urdf", crank_angle=res.q[0])[1], rtol=0, atol=1e-14
-    )
+    q_ref = fourbar_urdf(tmp_path / "fb.urdf", crank_angle=res.q[0])[1]
+    assert_same_root(four_bar, res.q, q_ref, cols=passive(four_bar))
 
 
 def test_serial_robot_ik_with_task_override():
@@ -296,9 +400,9 @@ def test_serial_robot_ik_with_task_override():
     pin.framesForwardKinematics(ur5.model, data, q_goal)
     target = data.oMf[ur5.model.getFrameId("tool0")]
     res = kin.solve_ik(ur5, target, q0=q_goal + 0.2, task=task)
-    assert res.task_residual <= ROUNDOFF and res.closure_residual == 0.0
-    np.testing.assert_allclose(res.q, q_goal, rtol=0, atol=1e-14)  # the same elbow-up solution
-    assert kin.mobility(ur5, res.q) == 6
+    assert res.task_residual <= ik_floor(ur5, res.q) and res.closure_residual == 0.0
+    assert_same_root(ur5, res.q, q_goal, target, task)  # the same elbow-up solution
+    assert kin.mobility(ur5, res.q) == 6  # no loops: no rank decision
     assert kin.platform_twist_basis(ur5, res.q, frame="tool0").shape == (6, 6)
 
 
@@ -314,25 +418,28 @@ def test_errors(five_bar):
 
 def test_free_flyer_five_bar(tmp_path):
     rob = load_robot(LOOPS / "five_bar.urdf", geometry=False, free_flyer=True)
-    assert rob.model.nq == 11 and np.abs(kin.closure_residual(rob, rob.q0)).max() <= ROUNDOFF
-    assert kin.mobility(rob, rob.q0) == 8  # 6 of the floating base + 2
+    r = ik_floor(rob, rob.q0)
+    assert rob.model.nq == 11 and np.abs(kin.closure_residual(rob, rob.q0)).max() <= r
+    assert_mobility(rob, rob.q0, 8)  # 6 of the floating base + 2
     res = kin.solve_ik(rob, [0.05, 0.3])  # redundant: minimum-norm steps
-    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
+    assert max(res.closure_residual, res.task_residual) <= ik_floor(rob, res.q)
 
 
 def test_schoenflies_pair_has_x_y_z_rz_only():
     """Two SCARA legs welded to one platform (fixed loop, redundant rows): 3T1R."""
     rob = load_robot(LOOPS / "scara_pair.urdf", geometry=False)
-    assert np.abs(kin.closure_residual(rob, rob.q0)).max() <= ROUNDOFF
-    assert kin.mobility(rob, rob.q0) == 4
+    assert np.abs(kin.closure_residual(rob, rob.q0)).max() <= ik_floor(rob, rob.q0)
+    assert_mobility(rob, rob.q0, 4)
     T = kin.platform_twist_basis(rob, rob.q0)
     assert T.shape == (6, 4)
-    np.testing.assert_allclose(T[3:5], 0.0, atol=1e-12)  # no rx, ry component
+    np.testing.assert_allclose(T[3:5], 0.0, rtol=0, atol=twist_atol(rob, rob.q0))  # no rx, ry
     target = np.array([0.0, 0.25, 0.35, 0.3])
     res = kin.solve_ik(rob, target)
-    assert res.closure_residual <= ROUNDOFF and res.task_residual <= ROUNDOFF
+    assert max(res.closure_residual, res.task_residual) <= ik_floor(rob, res.q)
     dk = kin.solve_dk(rob, kin.actuated_values(rob, res.q))
-    np.testing.assert_allclose(kin.task_residual(rob, dk.q, target), 0.0, atol=ROUNDOFF)
+    np.testing.assert_allclose(
+        kin.task_residual(rob, dk.q, target), 0.0, rtol=0, atol=dk_task_atol(rob, res.q)
+    )
 
 
 def test_revolute_closure_is_smooth_at_joint_angle_pi(tmp_path, four_bar):
@@ -347,11 +454,12 @@ def test_revolute_closure_is_smooth_at_joint_angle_pi(tmp_path, four_bar):
     path = tmp_path / "four_bar_pi.urdf"
     path.write_text(text)
     rob = load_robot(path, geometry=False)
-    np.testing.assert_allclose(rob.q0, four_bar.q0, atol=1e-12)
+    assert_same_root(rob, rob.q0, four_bar.q0, cols=passive(rob))  # the same home pose
     for dq in (0.0, 1e-3, -1e-3):
         q = rob.q0 + np.array([0.0, dq, -dq])
         Jfd = fd_jacobian(lambda x: kin.closure_residual(rob, x), rob.model, q)
-        np.testing.assert_allclose(kin.closure_jacobian(rob, q), Jfd, atol=FD_ATOL, rtol=0)
+        np.testing.assert_allclose(kin.closure_jacobian(rob, q), Jfd, atol=fd_atol(rob, q), rtol=0)
     dk = kin.solve_dk(rob, [1.0], q0=rob.q0 + np.array([0.0, 0.05, -0.05]))
-    assert dk.closure_residual <= ROUNDOFF and dk.iterations <= 8
-    np.testing.assert_allclose(dk.q, four_bar.q0, rtol=0, atol=1e-14)
+    assert dk.closure_residual <= ik_floor(rob, dk.q)
+    assert dk.iterations <= 8  # measured 4: far from the edge
+    assert_same_root(rob, dk.q, four_bar.q0, cols=passive(rob))

@@ -7,6 +7,7 @@ directly at pose B: the answers must agree to round-off.
 import numpy as np
 import pinocchio as pin
 import pytest
+from tolerances import EPS, ik_floor, roundoff, w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.analysis.workspace import home_target
@@ -19,7 +20,8 @@ from pkm_pin.spec.sections import Tube
 
 def freq_and_compliance(layout, q, frame):
     m = pp.build_model(layout, q, condensation="none")
-    return pp.compute_modes(m, 8).frequencies_hz, pp.cartesian_compliance(m, frame)
+    md = pp.compute_modes(m, 8)
+    return md, pp.cartesian_compliance(m, frame)
 
 
 PLANS = ("local_geometry", "columns", "split")
@@ -30,13 +32,18 @@ def check_two_poses(robot, spec, qa, qb, frame):
     pp.build_model(lay, qa)  # plans decided here
     decided = {name: getattr(lay.plans, name) for name in PLANS}
     assert all(p is not None for p in decided.values()), decided
-    f, C = freq_and_compliance(lay, qb, frame)
+    md, C = freq_and_compliance(lay, qb, frame)
     # pose B really ran on the plans of pose A (not rebuilt)
     assert all(getattr(lay.plans, name) is p for name, p in decided.items())
-    f0, C0 = freq_and_compliance(pp.build_layout(robot, spec), qb, frame)
-    # to round-off (measured: bitwise equal in every case here)
-    np.testing.assert_allclose(f, f0, rtol=1e-12)
-    np.testing.assert_allclose(C, C0, rtol=0, atol=1e-12 * np.abs(C0).max())
+    md0, C0 = freq_and_compliance(pp.build_layout(robot, spec), qb, frame)
+    # to round-off (measured: bitwise equal in every case here): other plans may sum the same
+    # terms in another order, so K and M may differ by their assembly's rounding, a backward
+    # error like a solve's: both frequencies within half w2_roundoff, both compliances
+    # within 10 eps cond(K_s)
+    m0, f, f0 = md0.model, md.frequencies_hz, md0.frequencies_hz
+    b = w2_roundoff(md0)  # 0 on zero modes, exactly 0 on both sides
+    assert md.n_zero == md0.n_zero and np.all(np.abs(f - f0) <= b * f0), (f - f0) / f0
+    np.testing.assert_allclose(C, C0, rtol=0, atol=2 * roundoff(m0.K) * np.abs(C0).max())
 
 
 @pytest.mark.parametrize("order", ["zero_first", "random_first"])
@@ -102,7 +109,7 @@ def test_point_mass_on_a_massless_intermediate_link():
     with_pm = spec.add_masses(PointMass(frame, 0.5))
     st0 = pp.build_model(pp.build_layout(robot, spec), condensation="none").structure
     st1 = pp.build_model(pp.build_layout(robot, with_pm), condensation="none").structure
-    dM = []
+    dM, tol = [], 0.0
     for st in (st0, st1):
         _, M = raw_matrices(st)
         X = np.zeros((st.layout.n_raw, 6))
@@ -110,12 +117,17 @@ def test_point_mass_on_a_massless_intermediate_link():
         for k in range(st.layout.n_nodes):
             X[6 * k : 6 * k + 6] = G[k]
         dM.append(X.T @ M @ X)
+        # round-off of X^T M X: gamma_n |X|^T |M| |X| (the difference of the two cancels)
+        err = st.layout.n_raw * EPS * (np.abs(X).T @ np.asarray(abs(M) @ np.abs(X)))
+        tol = tol + err
     d = dM[1] - dM[0]
-    np.testing.assert_allclose(np.diag(d)[:3], 0.5, rtol=1e-12)
+    np.testing.assert_allclose(np.diag(d)[:3], 0.5, rtol=0, atol=np.diag(tol)[:3].max())
     c = -np.array([d[2, 4], d[0, 5], d[1, 3]]) / 0.5
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, robot.q0)
-    np.testing.assert_allclose(c, data.oMf[robot.frame_id(frame)].translation, atol=1e-12)
+    # the products' round-off over the mass, and that of the two forward kinematics
+    c_tol = max(tol[2, 4], tol[0, 5], tol[1, 3]) / 0.5 + ik_floor(robot, robot.q0)
+    np.testing.assert_allclose(c, data.oMf[robot.frame_id(frame)].translation, rtol=0, atol=c_tol)
 
 
 def test_no_duplicate_beam_chain():

@@ -3,16 +3,23 @@
 import math
 
 import pytest
+from tolerances import EPS, FACTOR
 
 from pkm_pin.errors import SpecError, UnknownNameError
 from pkm_pin.spec.materials import PRESETS, Material, get_material, material_from_dict
 
 
+def nu_approx(nu):
+    """approx for nu = E / (2 G) - 1 from a G that was rounded (a few eps relative): the
+    subtraction of 1 amplifies it by (1 + nu) / nu."""
+    return pytest.approx(nu, rel=FACTOR * EPS * (1 + nu) / abs(nu), abs=0)
+
+
 def test_nu_from_G_and_back():
     m = Material(E=2.1e11, G=2.1e11 / 2.6, rho=7850.0)
-    assert m.nu == pytest.approx(0.3, rel=1e-14)
+    assert m.nu == nu_approx(0.3)
     m2 = Material.from_nu(2.1e11, 0.3, 7850.0, name="s")
-    assert m2.G == pytest.approx(2.1e11 / 2.6, rel=1e-14)
+    assert m2.G == pytest.approx(2.1e11 / 2.6, rel=FACTOR * EPS, abs=0)  # a few roundings
     assert m2.name == "s"
 
 
@@ -22,7 +29,7 @@ def test_values_are_floats():
 
 
 def test_incompressible_limit_allowed():
-    assert Material.from_nu(3e9, 0.5, 1000.0).nu == pytest.approx(0.5)
+    assert Material.from_nu(3e9, 0.5, 1000.0).nu == nu_approx(0.5)
 
 
 def test_zero_density_allowed():
@@ -61,9 +68,9 @@ def test_spec_error_is_value_error():
 
 def test_presets():
     s = PRESETS["steel"]
-    assert (s.E, s.rho) == (2.1e11, 7850.0) and s.nu == pytest.approx(0.3)
+    assert (s.E, s.rho) == (2.1e11, 7850.0) and s.nu == nu_approx(0.3)
     a = get_material("aluminium")
-    assert (a.E, a.rho) == (7.0e10, 2700.0) and a.nu == pytest.approx(0.33)
+    assert (a.E, a.rho) == (7.0e10, 2700.0) and a.nu == nu_approx(0.33)
     assert get_material("aluminum") is a
     assert get_material("Steel") is s
     for name in ("titanium", "cfrp", "stainless_steel"):
@@ -84,7 +91,7 @@ def test_material_from_dict_nu_and_G():
     m = material_from_dict({"E": 2.1e11, "nu": 0.3, "rho": 7850.0}, name="steel")
     assert m == PRESETS["steel"]
     g = material_from_dict({"E": 2.0e11, "G": 8.0e10, "rho": 7800})
-    assert g.G == 8.0e10 and g.nu == pytest.approx(0.25) and g.name == ""
+    assert g.G == 8.0e10 and g.nu == nu_approx(0.25) and g.name == ""
 
 
 @pytest.mark.parametrize(

@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from lxml import etree
+from tolerances import EPS, FACTOR
 
 from pkm_pin.errors import PkmPinError, RobotFileError, UnknownNameError, UrdfError
 from pkm_pin.robot import registry as robot_mod
@@ -192,7 +193,8 @@ def test_panda_q0_is_srdf_default():
     assert joints
     for joint in joints:
         idx = rob.model.joints[rob.joint_id(joint.get("name"))].idx_q
-        assert rob.q0[idx] == pytest.approx(float(joint.get("value")))
+        # the same decimal string parsed by pinocchio's SRDF reader: to its last bit
+        assert rob.q0[idx] == pytest.approx(float(joint.get("value")), rel=EPS, abs=0)
     assert np.abs(rob.q0 - pin.neutral(rob.model)).max() > 1.0
     with pytest.raises(ValueError):
         rob.q0[0] = 1.0
@@ -235,7 +237,10 @@ def test_link_masses_sum_to_total(name: str):
     inertias = link_inertias(model)
     assert set(inertias) == {f.name for f in model.frames if f.type == pin.FrameType.BODY}
     total = pin.computeTotalMass(model) + model.inertias[0].mass
-    assert sum(i.mass for i in inertias.values()) == pytest.approx(total, rel=1e-12)
+    # sums of positive masses in two orders, after the fixed children's subtractions: one
+    # rounding per term of each (relative to the total)
+    rel = 2 * (len(inertias) + model.njoints) * EPS
+    assert sum(i.mass for i in inertias.values()) == pytest.approx(total, rel=rel, abs=0)
     # whole spatial inertia in world frame, at a random configuration
     data = model.createData()
     q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
@@ -247,7 +252,12 @@ def test_link_masses_sum_to_total(name: str):
     by_joints = sum(
         (data.oMi[j].act(model.inertias[j]) for j in range(model.njoints)), pin.Inertia.Zero()
     )
-    np.testing.assert_allclose(by_links.matrix(), by_joints.matrix(), atol=1e-10)
+    # two sums of the same spatial inertias (world frame, at a random q): each of the n terms
+    # rounded by its transform (~FACTOR eps) and the sums by n eps (Higham's gamma_n), relative
+    # to the sum of the terms' sizes (kg, kg m, kg m^2 entries)
+    terms = sum(np.abs(data.oMi[j].act(model.inertias[j]).matrix()) for j in range(model.njoints))
+    atol = (FACTOR + len(inertias) + model.njoints) * EPS * float(terms.max())
+    np.testing.assert_allclose(by_links.matrix(), by_joints.matrix(), rtol=0, atol=atol)
 
 
 @pytest.mark.parametrize("free_flyer", [False, True])
@@ -257,11 +267,16 @@ def test_link_inertias_match_urdf_exactly(test_urdf: Path, free_flyer: bool):
     expected = _urdf_inertias(test_urdf)
     assert set(got) == set(expected) | {"empty"}
     assert got["empty"].mass == 0.0
+    # each link's inertia is its joint's merged inertia minus the fixed children's: round-off
+    # of the merged ones (total mass m_t = 4.6 kg, lever arms <= 1 m), a few roundings each
+    m_t = sum(m for m, _, _ in expected.values())
     for link, (mass, com, rot) in expected.items():
         inertia = got[link]
-        assert inertia.mass == pytest.approx(mass, abs=1e-12), link
-        np.testing.assert_allclose(inertia.lever, com, rtol=0, atol=1e-12, err_msg=link)
-        np.testing.assert_allclose(inertia.inertia, rot, rtol=0, atol=1e-12, err_msg=link)
+        assert inertia.mass == pytest.approx(mass, rel=0, abs=FACTOR * EPS * m_t), link
+        atol = FACTOR * EPS * m_t / mass  # m: the first moment (<= m_t x 1 m) over the mass
+        np.testing.assert_allclose(inertia.lever, com, rtol=0, atol=atol, err_msg=link)
+        atol = FACTOR * EPS * m_t  # kg m^2: the parallel-axis terms (<= m_t x 1 m^2)
+        np.testing.assert_allclose(inertia.inertia, rot, rtol=0, atol=atol, err_msg=link)
 
 
 # ---------------------------------------------------------------- pkm: declarations

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import EPS, FACTOR
 
 import pkm_pin as pp
 from pkm_pin.cli import main
@@ -39,8 +40,9 @@ def test_xacro_argument_changes_the_link_length():
     assert short.name == long.name == "two_link"
     assert short.xacro_path == XACRO.resolve() and short.xacro_args == {"upper": "0.5"}
     elbow = short.joint_id("elbow_joint")
-    assert short.model.jointPlacements[elbow].translation[2] == pytest.approx(0.5)
-    assert long.model.jointPlacements[elbow].translation[2] == pytest.approx(0.9)
+    # the xacro argument's decimal string, parsed: exact
+    assert short.model.jointPlacements[elbow].translation[2] == 0.5
+    assert long.model.jointPlacements[elbow].translation[2] == 0.9
     # the generated URDF is a temporary file, not beside the xacro, and reloads (sweeps do)
     assert short.urdf_path.suffix == ".urdf" and short.urdf_path.is_file()
     assert DATA not in short.urdf_path.parents
@@ -55,11 +57,13 @@ def test_xacro_modes_differ_with_the_argument(capsys):
     a, err = _json(capsys, ["modes", str(XACRO), "--xacro-arg", "upper:=0.5", "--json"])
     b, _ = _json(capsys, ["modes", str(XACRO), "--xacro-arg", "upper:=0.9", "--json"])
     assert a["robot"] == "two_link" and "embedded default spec" in err
-    assert not np.allclose(a["frequencies_hz"], b["frequencies_hz"], rtol=1e-3)
+    # an upper arm 0.5 vs 0.9 m long: frequencies apart by tens of % (f ~ 1 / L^2 per link)
+    assert not np.allclose(a["frequencies_hz"], b["frequencies_hz"], rtol=1e-3, atol=0)
     api = pp.load_robot(XACRO, xacro_args={"upper": "0.9"})
     model = pp.build_model(pp.build_layout(api, pp.default_spec(api)))
     ref = pp.compute_modes(model, len(b["frequencies_hz"]))
-    np.testing.assert_allclose(b["frequencies_hz"], ref.frequencies_hz, rtol=1e-9)
+    # the same model built and solved by the same code (JSON floats round-trip): bitwise
+    np.testing.assert_array_equal(b["frequencies_hz"], ref.frequencies_hz)
 
 
 @needs_xacro
@@ -95,10 +99,9 @@ def test_missing_meshes_fall_back_to_inertia_sizing(capsys):
     spec = pp.default_spec(robot, from_inertia=True)
     # izz = 0.0024 kg m^2, m = 2 kg: D = 2 sqrt(izz / m / 0.82)
     D = spec.links["upper_arm"]["section"].outer_diameter
-    assert D == pytest.approx(2 * np.sqrt(0.0024 / 2.0 / 0.82))
-    assert pp.default_spec(robot).links["upper_arm"]["section"].outer_diameter == pytest.approx(
-        0.4 / 8
-    )
+    same = lambda x: pytest.approx(x, rel=FACTOR * EPS, abs=0)  # noqa: E731  a few roundings
+    assert D == same(2 * np.sqrt(0.0024 / 2.0 / 0.82))
+    assert pp.default_spec(robot).links["upper_arm"]["section"].outer_diameter == same(0.4 / 8)
 
 
 def test_package_dir_loads_the_meshes(capsys):
@@ -107,10 +110,14 @@ def test_package_dir_loads_the_meshes(capsys):
     data, err = _json(capsys, ["modes", str(MESH_ARM), "--package-dir", str(PKGS), "--json"])
     assert "missing" not in err and "collision geometry" in err
     spec = pp.default_spec(robot)  # 80% of the 60 mm box
-    assert spec.links["upper_arm"]["section"].outer_diameter == pytest.approx(0.048)
+    diameter = spec.links["upper_arm"]["section"].outer_diameter
+    # the box's vertices are single precision (the extent of two float32 coordinates at
+    # +-0.03 m: within 2^-23 relative; measured 2.2e-8)
+    assert diameter == pytest.approx(0.048, rel=float(np.finfo(np.float32).eps), abs=0)
     model = pp.build_model(pp.build_layout(robot, spec))
     ref = pp.compute_modes(model, len(data["frequencies_hz"]))
-    np.testing.assert_allclose(data["frequencies_hz"], ref.frequencies_hz, rtol=1e-9)
+    # the same model built and solved by the same code (JSON floats round-trip): bitwise
+    np.testing.assert_array_equal(data["frequencies_hz"], ref.frequencies_hz)
 
 
 # ---- configurations by name -------------------------------------------------------------------
@@ -121,8 +128,8 @@ def test_named_configurations_api():
     q = named_configuration(ur5, "shoulder_lift_joint=-1.2 elbow_joint=1.5")
     expected = np.array(ur5.q0)
     expected[[1, 2]] = -1.2, 1.5
-    np.testing.assert_allclose(q, expected)
-    assert joint_values(ur5, q)["elbow_joint"] == pytest.approx(1.5)
+    np.testing.assert_array_equal(q, expected)  # the parsed numbers, placed: exact
+    assert joint_values(ur5, q)["elbow_joint"] == 1.5
     with pytest.raises(UnknownNameError, match="shoulder_lift_joint"):
         named_configuration(ur5, "knee=1")
     with pytest.raises(OptionError, match="finite number"):
@@ -152,7 +159,7 @@ def test_q_by_joint_names_cli(capsys):
 def test_q_by_pose_name_cli(capsys):
     data, _ = _json(capsys, ["modes", "five_bar", "--q", "offset", "--json"])
     five = pp.load_robot("five_bar", geometry=False)
-    np.testing.assert_allclose(data["q"], five.poses["offset"])
+    np.testing.assert_array_equal(data["q"], five.poses["offset"])  # JSON round-trip: exact
     assert set(data["joints"]) == set(five.movable_joint_names())
 
 

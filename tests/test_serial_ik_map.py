@@ -4,6 +4,8 @@ import json
 
 import numpy as np
 import pytest
+from test_kinematics import assert_same_root
+from tolerances import EPS, ik_floor, w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.analysis.grid import path_seed
@@ -49,12 +51,14 @@ def test_ik_of_the_fk_of_a_known_q_reaches_it(capsys, ur5, dofs):
     assert code == 0
     d = json.loads(out)
     assert d["task"] == {"frame": "tool0", "dofs": list(dofs)}
-    assert d["task_residual"] <= 1e-12 and d["closure_residual"] == 0.0
+    # polished to the IKP's round-off floor (tolerances.ik_floor), not just within tol = 1e-12
+    r = ik_floor(ur5, d["q"])
+    assert d["task_residual"] <= r and d["closure_residual"] == 0.0
     assert d["iterations"] >= 1 and len(d["q"]) == 6
-    # the printed q itself puts tool0 on the pose
-    assert np.abs(task_residual(ur5, d["q"], pose, task=task)).max() <= 1e-12
+    # the printed q itself puts tool0 on the pose (JSON floats round-trip: the same residual)
+    assert np.abs(task_residual(ur5, d["q"], pose, task=task)).max() == d["task_residual"]
     if len(dofs) == 6:  # 6 dofs from this start: the known q itself
-        np.testing.assert_allclose(d["q"], Q, rtol=0, atol=1e-9)
+        assert_same_root(ur5, np.array(d["q"]), Q, pose, task)
     code, out, _ = run(capsys, "ik", "ur5", "--frame", "tool0", "--pose", _pose(pose))
     assert code == 0 and "no loops, task to" in out and "iterations" in out
 
@@ -78,7 +82,8 @@ def test_frame_overrides_the_task_of_a_pkm(capsys):
     code, out, _ = run(capsys, *argv)
     d = json.loads(out)
     assert code == 0 and d["task"] == {"frame": "platform", "dofs": ["x", "y", "z"]}
-    assert d["closure_residual"] <= 1e-12 and d["task_residual"] <= 1e-12
+    r = ik_floor(robot, d["q"])  # polished to the IKP's round-off floor
+    assert d["closure_residual"] <= r and d["task_residual"] <= r
 
 
 def test_map_cells_are_the_modes_at_the_ik_solution(capsys, tmp_path, ur5, layout):
@@ -95,14 +100,19 @@ def test_map_cells_are_the_modes_at_the_ik_solution(capsys, tmp_path, ur5, layou
     targets, f = z["targets"], z["frequencies"]
     assert np.all(targets[:, 3:] == home[3:])  # constant orientation: the home pose's
     reach = np.flatnonzero(z["reachable"])
-    assert np.all(z["task_residual"][reach] <= 1e-12)
     for i in reach:  # each cell: IKP from home along the straight path, model, modes
         q = path_seed(ur5, targets[i], ur5.q0, 0.2, 1e-12, TOOL)
         ik = pp.solve_ik(ur5, targets[i], q0=q, task=TOOL)
-        assert np.abs(task_residual(ur5, ik.q, targets[i], task=TOOL)).max() <= 1e-12
-        ref = pp.compute_modes(pp.build_model(layout, ik.q), 3).frequencies_hz
-        np.testing.assert_allclose(f[i], ref, rtol=1e-9)
-    assert d["omega1_hz"] == pytest.approx(np.mean(f[reach, 0]), rel=1e-14)
+        # both polished to the IKP's round-off floor (the same solve, its last bits aside)
+        r = ik_floor(ur5, ik.q)
+        assert z["task_residual"][i] <= r and ik.task_residual <= r
+        md = pp.compute_modes(pp.build_model(layout, ik.q), 3)
+        # the same cell solved again: the eigen round-off of both (half w2_roundoff each)
+        b = w2_roundoff(md) * md.frequencies_hz
+        np.testing.assert_array_less(np.abs(f[i] - md.frequencies_hz), b)
+    # the mean of the same numbers in another order: <= n eps relative (positive terms)
+    rel = reach.size * EPS
+    assert d["omega1_hz"] == pytest.approx(np.mean(f[reach, 0]), rel=rel, abs=0)
     code, out, _ = run(capsys, *argv, "--no-progress")
     assert code == 0 and "map of tool0" in out and "Omega_1" in out
 
@@ -189,8 +199,10 @@ def test_map_and_modes_use_the_same_embedded_defaults(capsys):
     d = json.loads(out)
     t = np.array(d["targets"])
     i = int(np.argmin(np.abs(t[:, :3] - home[:3]).max(axis=1)))
-    assert np.abs(t[i, :3] - home[:3]).max() < 1e-9
+    # the grid's centre is home, to the 6 decimals the bounds are written with (5e-7 m)
+    assert np.abs(t[i, :3] - home[:3]).max() <= 5e-7
     code, out, _ = run(capsys, "modes", "ur5", "--count", "1", "--json")
     f_home = json.loads(out)["frequencies_hz"][0]
     assert f_home > 50  # the mesh-sized tubes (56.2 Hz), not the L/8 fallback
-    assert d["f1_hz"][i] == pytest.approx(f_home, rel=1e-3)
+    # a threshold between the self-motion's 5e-5 and the factor 15 of the wrong model
+    assert d["f1_hz"][i] == pytest.approx(f_home, rel=1e-3, abs=0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from tolerances import EPS
 
 import pkm_pin as pp
 from pkm_pin import sparse_kernels
@@ -114,9 +115,11 @@ def test_project_pair_takes_any_sparse_format():
     K = _random(8, 8, 0.5, 17)
     K = K + K.T  # symmetric, as raw stiffness matrices are
     ref = (T.T @ K @ T).toarray()
+    # the same products, perhaps in another order: within 2 gamma_8 |T|^T |K| |T| of ref
+    tol = 2 * 8 * EPS * (abs(T).T @ abs(K) @ abs(T)).toarray()
     for fmt in ("csr", "csc", "coo"):
         P, _ = project_pair(T.asformat(fmt), K.asformat(fmt), K.asformat(fmt))
-        np.testing.assert_allclose(P.toarray(), ref, rtol=1e-14, atol=1e-14)
+        assert np.all(np.abs(P.toarray() - ref) <= tol)
 
 
 def test_fallbacks_give_the_same_bits(monkeypatch):

@@ -5,6 +5,7 @@ import threading
 
 import numpy as np
 import pytest
+from tolerances import w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin import _blas as blas
@@ -166,8 +167,12 @@ def test_a_sparse_path_map_with_row_seeds_is_bitwise_the_same_on_processes():
         assert np.array_equal(getattr(serial, name), getattr(pool, name), equal_nan=True), name
     for i in (0, 17, 35):  # corners and a middle cell, solved independently
         q = pp.solve_ik(robot, serial.targets[i], q0=robot.q0).q
-        f = pp.compute_modes(pp.build_model(layout, q), 3).frequencies_hz
-        np.testing.assert_allclose(serial.frequencies[i], f, rtol=1e-9)
+        md = pp.compute_modes(pp.build_model(layout, q), 3)
+        # the same q to the IKP's round-off floor (~1e-14 rad, which moves f by ~1e-14), so
+        # the same frequencies to both sparse solves' w2_roundoff halves (the stopping test
+        # 1e-10 and the 3T1R's round-off, ~3e-8)
+        f, tol = md.frequencies_hz, w2_roundoff(md)
+        assert np.all(np.abs(serial.frequencies[i] - f) <= tol * f), (serial.frequencies[i] - f) / f
 
 
 def test_pool_workers_run_one_blas_thread(five_bar, monkeypatch):

@@ -38,11 +38,16 @@ def serial(five_bar_serial_map):
     return five_bar_serial_map
 
 
+#: a row is recognised by its x: the grid's x values are 0.05 m apart and computed to ~1e-17 m,
+#: so any threshold between those picks exactly one row
+ROW_MATCH = 1e-9
+
+
 def die_once(marker, row_x, layout, targets, q_home, step, options):
     """Test support (a ``row_task``): kill this worker process (``os._exit``, as a segfault
     would) the first time the row at ``x = row_x`` is solved; ``marker`` is the file that
     records that first time (created exclusively, so one worker only dies)."""
-    if abs(targets[0, 0] - row_x) < 1e-9:
+    if abs(targets[0, 0] - row_x) < ROW_MATCH:
         try:
             open(marker, "x").close()
         except FileExistsError:
@@ -54,14 +59,14 @@ def die_once(marker, row_x, layout, targets, q_home, step, options):
 
 def die_always(row_x, layout, targets, q_home, step, options):
     """Test support (a ``row_task``): the row at ``x = row_x`` kills its worker every time."""
-    if abs(targets[0, 0] - row_x) < 1e-9:
+    if abs(targets[0, 0] - row_x) < ROW_MATCH:
         os._exit(1)
     return solve_row(layout, targets, q_home, step, options)
 
 
 def interrupt_at(row_x, layout, targets, q_home, step, options):
     """Test support (a ``row_task``): the row at ``x = row_x`` is stopped by a Ctrl-C."""
-    if abs(targets[0, 0] - row_x) < 1e-9:
+    if abs(targets[0, 0] - row_x) < ROW_MATCH:
         raise KeyboardInterrupt
     return solve_row(layout, targets, q_home, step, options)
 

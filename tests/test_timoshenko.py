@@ -39,6 +39,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 from scipy.optimize import brentq
+from test_closed_form_cantilever import _cantilever_roots, assert_within, static_atol
+from tolerances import EPS, FACTOR, cond, roundoff, w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.elastic import beam as bm
@@ -70,6 +72,16 @@ def huang(w, L, A, I, k):
     return 2 + (b * b * (r2 - s2) ** 2 + 2) * ca - g * sa
 
 
+def huang_scale(w, L, A, I, k):
+    """The size of huang's terms at w: its round-off is ~ eps times this."""
+    b = math.sqrt(RHO * A * L**4 * w * w / (E * I))
+    r2, s2 = I / (A * L * L), E * I / (k * A * G * L * L)
+    root = math.sqrt((r2 - s2) ** 2 + 4.0 / b**2)
+    a = math.sqrt((root - r2 - s2) / 2.0)
+    g = b * (r2 + s2) / math.sqrt(1.0 - b * b * r2 * s2)
+    return 2 + (b * b * (r2 - s2) ** 2 + 2 + g) * math.cosh(b * a)
+
+
 def transfer(w, L, A, I, k):
     """The same condition from the transfer matrix of the ODEs, state ``[w, w', psi, psi']``."""
     kga, ei = k * G * A, E * I
@@ -79,6 +91,27 @@ def transfer(w, L, A, I, k):
     )
     P = sla.expm(S * L)  # root (w', psi') free; tip psi' = 0 and w' - psi = 0
     return P[3, 1] * (P[1, 3] - P[2, 3]) - P[3, 3] * (P[1, 1] - P[2, 1])
+
+
+def transfer_scale(w, L, A, I, k):
+    """The size of transfer's terms at w (products of two entries of P): its round-off is ~
+    eps times this (expm itself is accurate to ~ eps |P|)."""
+    kga, ei = k * G * A, E * I
+    S = np.array(
+        [[0, 1, 0, 0], [-RHO * A * w * w / kga, 0, 0, 1], [0, 0, 0, 1]]
+        + [[0, -kga / ei, kga / ei - RHO * w * w / E, 0]]
+    )
+    return 4 * float(np.abs(sla.expm(S * L)).max()) ** 2
+
+
+def root_rtol(fn, scale, w, sec, L=1.0):
+    """Relative round-off bound of a root w of fn: FACTOR eps scale / |w fn'(w)| (the noise of
+    fn over its slope; fn' by a central difference, relative step 1e-6), plus brentq's
+    4 eps."""
+    k = 6 * (1 + NU) / (7 + 6 * NU)
+    args = (L, sec.A, sec.Iy, k)
+    slope = (fn(w * (1 + 1e-6), *args) - fn(w * (1 - 1e-6), *args)) / 2e-6
+    return FACTOR * EPS * scale(w, *args) / abs(slope) + 4 * EPS
 
 
 def euler_f1(sec, L=1.0):
@@ -93,6 +126,7 @@ def closed_form_hz(fn, sec, n=3, L=1.0):
     args = (L, sec.A, sec.Iy, k)
     v = np.sign([fn(w, *args) for w in ws])
     cross = np.flatnonzero(v[:-1] != v[1:])[:n]
+    # xtol: 1e-13 rad/s, below brentq's own 4 eps relative at these w (>= 1e2 rad/s)
     w = [brentq(fn, ws[i], ws[i + 1], args=args, xtol=1e-13) for i in cross]
     return np.array(w) / (2 * math.pi)
 
@@ -103,15 +137,19 @@ def static_shapes(x, L, EI, kGA):
     ``Q = kGA (w' - psi) = -EI psi'' = -2 EI b2``, so ``w = c0 + b0 x + b1 x^2/2 + b2 (x^3/3 -
     2 EI x / kGA)``; the coefficients ``(c0, b0, b1, b2)`` follow from the end values."""
 
-    def basis(x):
-        e = 2 * EI / kGA
-        return np.array(
-            [[1, x, x * x / 2, x**3 / 3 - e * x], [0, 1, x, x * x - e]]
-            + [[0, 1, x, x * x], [0, 0, 1, 2 * x]]
-        )
+    e = 2 * EI / kGA
+    b0, bL = static_basis(0.0, e), static_basis(L, e)
+    C = np.array([b0[0], b0[2], bL[0], bL[2]])
+    return static_basis(x, e) @ np.linalg.inv(C)
 
-    C = np.array([basis(0.0)[0], basis(0.0)[2], basis(L)[0], basis(L)[2]])
-    return basis(x) @ np.linalg.inv(C)
+
+def static_basis(x, e):
+    """Rows w, w', psi, psi' of the static solutions' coefficients (c0, b0, b1, b2) at x,
+    ``e = 2 EI / kGA`` (:func:`static_shapes`)."""
+    return np.array(
+        [[1, x, x * x / 2, x**3 / 3 - e * x], [0, 1, x, x * x - e]]
+        + [[0, 1, x, x * x], [0, 0, 1, 2 * x]]
+    )
 
 
 # --------------------------------------------------------------------------- pipeline
@@ -132,9 +170,13 @@ def bending_hz(sec, elements, beam="timoshenko", mass="consistent"):
     Tf = np.asarray(m.elimination.T @ m.condensation.Ts)[: 6 * m.layout.n_nodes]
     on = np.isin(np.argmax(np.abs(Tf), axis=0) % 6, [1, 2, 4, 5])
     share = [(md.shapes[:, k] * on) @ m.M @ (md.shapes[:, k] * on) for k in range(md.count)]
-    f = md.frequencies_hz[np.array(share) > 1 - 1e-9]
-    f = f[: len(f) // 2 * 2]
-    np.testing.assert_allclose(f[1::2], f[0::2], rtol=1e-9)  # two planes, Iy = Iz
+    # the families are decoupled (beam on world x): round-off leaves 1 - share ~ eps, far
+    # from the 1e-9 threshold (test_closed_form_cantilever.spectrum)
+    keep = np.array(share) > 1 - 1e-9
+    f, tol = md.frequencies_hz[keep], 0.5 * w2_roundoff(md)[keep]
+    f, tol = f[: len(f) // 2 * 2], tol[: len(f) // 2 * 2]
+    # two planes, Iy = Iz: equal to the round-off of both (half w2_roundoff each)
+    assert_within(f[1::2], f[0::2], (tol[0::2] + tol[1::2]) * f[0::2])
     return f[0::2]
 
 
@@ -142,25 +184,58 @@ def tip(m, load):
     return pp.static_deflection(m, [("tip_frame", load)]).displacement("tip_frame")
 
 
+def tip_compliance(sec, L):
+    """6x6 tip compliance ``[u; r] = C [F; M]`` of the clamped Timoshenko beam, local axes:
+    Euler-Bernoulli's plus ``L / (k G A)`` in each transverse direction (the section rotation
+    has no shear part)."""
+    ky, kz = sec.shear_coefficients(NU)
+    C = np.diag([L / (E * sec.A), 0, 0, L / (G * sec.J), L / (E * sec.Iy), L / (E * sec.Iz)])
+    C[1, 1] = L**3 / (3 * E * sec.Iz) + L / (ky * G * sec.A)
+    C[2, 2] = L**3 / (3 * E * sec.Iy) + L / (kz * G * sec.A)
+    C[1, 5] = C[5, 1] = L**2 / (2 * E * sec.Iz)
+    C[2, 4] = C[4, 2] = -(L**2) / (2 * E * sec.Iy)  # r_y = -dw/dx
+    return C
+
+
+def raw_eig_roundoff(m, md):
+    """Relative round-off of eigenvalues from a solver on (K, M) in raw units (OpenSees'
+    fullGenLapack QZ, no scaling): eig_roundoff's bound with the unscaled norms."""
+    K, M = (np.asarray(A.toarray() if hasattr(A, "toarray") else A) for A in (m.K, m.M))
+    norms = np.linalg.norm(K, 2) / md.eigenvalues + np.linalg.norm(M, 2)
+    return FACTOR * EPS * norms * np.sum(md.shapes**2, axis=0)
+
+
 # --------------------------------------------------------------------------- sections
 def test_cowper_shear_coefficients():
+    same = lambda x: pytest.approx(x, rel=FACTOR * EPS, abs=0)  # noqa: E731  a few roundings
     circle, rect = 6 * (1 + NU) / (7 + 6 * NU), 10 * (1 + NU) / (12 + 11 * NU)
-    assert Circle(0.1).shear_coefficients(NU) == pytest.approx((circle, circle), rel=1e-15)
-    assert (circle, rect) == pytest.approx((0.886364, 0.849673), abs=1e-6)
-    assert Circle(0.1).shear_coefficients(0.0)[0] == pytest.approx(6 / 7, rel=1e-15)
-    assert Rectangle(0.1, 0.03).shear_coefficients(NU) == pytest.approx((rect, rect), rel=1e-15)
+    assert Circle(0.1).shear_coefficients(NU) == same((circle, circle))
+    # Cowper's table to its 6 decimals: half a unit of the last one
+    assert (circle, rect) == pytest.approx((0.886364, 0.849673), rel=0, abs=5e-7)
+    assert Circle(0.1).shear_coefficients(0.0)[0] == same(6 / 7)
+    assert Rectangle(0.1, 0.03).shear_coefficients(NU) == same((rect, rect))
     m2 = (0.052 / 0.06) ** 2  # hollow circle, m = d / D
     hollow = 6 * (1 + NU) * (1 + m2) ** 2 / ((7 + 6 * NU) * (1 + m2) ** 2 + (20 + 12 * NU) * m2)
-    assert Tube(0.06, 0.004).shear_coefficients(NU)[0] == pytest.approx(hollow, rel=1e-14)
-    assert Tube(0.1, 0.05 * (1 - 1e-9)).shear_coefficients(NU)[0] == pytest.approx(circle, 1e-9)
-    thin = 2 * (1 + NU) / (4 + 3 * NU)  # thin tube
-    assert Tube(0.1, 1e-7).shear_coefficients(NU)[0] == pytest.approx(thin, rel=1e-5)
-    sq = 20 * (1 + NU) / (48 + 39 * NU)  # thin square box
-    assert RectTube(0.1, 0.1, 1e-6).shear_coefficients(NU) == pytest.approx((sq, sq), rel=1e-12)
+    assert Tube(0.06, 0.004).shear_coefficients(NU)[0] == same(hollow)
+    # nearly solid, m = 1e-9: the circle to O(m^2) = 1e-18, below the round-off
+    assert Tube(0.1, 0.05 * (1 - 1e-9)).shear_coefficients(NU)[0] == same(circle)
+    # the thin tube, m^2 = 1 - 4e-6: k is stationary in m^2 at the thin limit, so it is off by
+    # (1/2) |d^2 ln k / d(m^2)^2| (1 - m^2)^2 = 0.10 (1 - m^2)^2 < (1 - m^2)^2
+    thin = 2 * (1 + NU) / (4 + 3 * NU)
+    m2 = ((0.1 - 2e-7) / 0.1) ** 2
+    assert Tube(0.1, 1e-7).shear_coefficients(NU)[0] == pytest.approx(
+        thin, rel=(1 - m2) ** 2 + FACTOR * EPS, abs=0
+    )
+    sq = 20 * (1 + NU) / (48 + 39 * NU)  # thin square box: the formula at m = n = 1, exactly
+    assert RectTube(0.1, 0.1, 1e-6).shear_coefficients(NU) == same((sq, sq))
     ky, kz = RectTube(0.1, 0.05, 0.002).shear_coefficients(NU)
     assert 0 < kz < ky < 1  # a wide box shears more easily along its short (z) webs
     flat = RectTube(0.1, 1e3, 1e-3).shear_coefficients(NU)[1]  # flanges -> 0: two webs
-    assert flat == pytest.approx(rect, rel=1e-3)
+    # the rectangle's k to O(m^2), m = bf / hw = 9.9e-5 (the O(m) terms cancel): the flanges
+    # enter as (9 - (150 + 135 nu) / (12 + 11 nu)) m^2 (the next terms O(m) relative to it)
+    m = (0.1 - 1e-3) / (1e3 - 1e-3)
+    lead = (9 - (150 + 135 * NU) / (12 + 11 * NU)) * m**2
+    assert flat / rect - 1 == pytest.approx(lead, rel=0.01, abs=0)
 
 
 def test_element_matrices_are_the_energies_of_the_exact_static_solutions():
@@ -180,8 +255,15 @@ def test_element_matrices_are_the_energies_of_the_exact_static_solutions():
             Mq += w * (RHO * A * np.outer(Nw, Nw) + RHO * I * np.outer(Np, Np))
         s = np.array([1, sign, 1, sign])  # x-z plane: ry = -dw/dx
         blk = np.ix_(dofs, dofs)
-        np.testing.assert_allclose(K[blk], np.outer(s, s) * Kq, rtol=0, atol=1e-13 * Kq.max())
-        np.testing.assert_allclose(M[blk], np.outer(s, s) * Mq, rtol=0, atol=1e-13 * Mq.max())
+        # 8-point Gauss is exact for these polynomials (degree <= 6): round-off only, of the
+        # shape functions through inv(C) (Jacobi-scaled cond ~ 300), entry by entry in units
+        # of sqrt(K_ii K_jj) (mixed N/m and N m/rad)
+        e = 2 * E * I / (k * G * A)
+        b0, bL = static_basis(0.0, e), static_basis(L, e)
+        r = FACTOR * EPS * cond(np.array([b0[0], b0[2], bL[0], bL[2]]))
+        for X, Xq in ((K, Kq), (M, Mq)):
+            d = np.sqrt(np.diag(Xq))
+            assert_within(X[blk], np.outer(s, s) * Xq, r * np.outer(d, d))
     # no shear flexibility (k -> inf): the Euler-Bernoulli stiffness and the consistent mass
     # with rotary inertia
     args = (E, G, A, Iy, Iz, J, L)
@@ -190,7 +272,9 @@ def test_element_matrices_are_the_energies_of_the_exact_static_solutions():
     )
     M0 = bm.timoshenko_mass_local(RHO, E, G, A, Iy, Iz, Ip, L, np.inf, np.inf)
     Mr = bm.consistent_mass_local(RHO, A, Iy, Iz, Ip, L, rotary_inertia=True)
-    np.testing.assert_allclose(M0, Mr, rtol=0, atol=1e-16 * np.abs(M).max())
+    # the same entries through the phi = 0 forms: a few roundings each (units of sqrt(M_ii M_jj))
+    d = np.sqrt(np.abs(np.diag(Mr[0])))
+    assert_within(M0, Mr, FACTOR * EPS * np.outer(d, d))
     assert np.linalg.eigvalsh(M).min() > 0
 
 
@@ -218,6 +302,8 @@ def test_euler_path_is_bitwise_the_euler_functions(mass):
     t = pm["timoshenko"]
     assert t.sum() == 4 and np.isfinite(pm["ky"][t]).all()
     assert Km[~t].tobytes() == Ke[~t].tobytes() and Mm[~t].tobytes() == Me[~t].tobytes()
+    # phi = 12 E I / (k G A L^2) = 1.9 on these short elements: the bending terms change by
+    # O(phi / (1 + phi)) (measured 28 % of max |K|, 5.7 % of max |M|), far above the thresholds
     assert np.abs(Km[t] - Ke[t]).max() > 1e-3 * np.abs(Ke[t]).max()
     assert np.abs(Mm[t] - Me[t]).max() > 1e-4 * np.abs(Me[t]).max()
 
@@ -228,21 +314,22 @@ def test_tip_compliance_exact(elements):
     """Beam along no world axis, box section: the 6x6 tip compliance is the closed form, tip
     deflection ``P L^3 / (3 E I) + P L / (k G A)`` in each plane, with any number of elements."""
     m = model(BOX, elements, name="cantilever_rotated")
-    L, (ky, kz), R = 0.8, BOX.shear_coefficients(NU), m.structure.el_R[0]
-    C = np.diag([L / (E * BOX.A), 0, 0, L / (G * BOX.J), L / (E * BOX.Iy), L / (E * BOX.Iz)])
-    C[1, 1] = L**3 / (3 * E * BOX.Iz) + L / (ky * G * BOX.A)  # local axes, [u; r] = C [F; M]
-    C[2, 2] = L**3 / (3 * E * BOX.Iy) + L / (kz * G * BOX.A)
+    L, (_, kz), R = 0.8, BOX.shear_coefficients(NU), m.structure.el_R[0]
+    C = tip_compliance(BOX, L)  # local axes, [u; r] = C [F; M]
     assert L / (kz * G * BOX.A) > 0.15 * C[2, 2]  # a thick box: shear is 19 % of it (z)
-    C[1, 5] = C[5, 1] = L**2 / (2 * E * BOX.Iz)  # the section rotation has no shear part
-    C[2, 4] = C[4, 2] = -(L**2) / (2 * E * BOX.Iy)  # r_y = -dw/dx
     B = sla.block_diag(R, R)
     got = pp.cartesian_compliance(m, "tip_frame")
-    np.testing.assert_allclose(got, B @ C @ B.T, rtol=0, atol=1e-12 * C.max())
-    np.testing.assert_allclose(np.diag(B.T @ got @ B)[1:3], np.diag(C)[1:3], rtol=1e-10)
+    # exact for any element count: round-off of the solve with K, entry by entry
+    # (test_closed_form_cantilever.static_atol: roundoff(K) sqrt(C_ii C_jj))
+    assert_within(got, B @ C @ B.T, static_atol(m, B @ C @ B.T))
+    # the transverse compliances in local axes (B^T got B), to roundoff(K) C_ii
+    local = np.diag(B.T @ got @ B)[1:3]
+    assert_within(local, np.diag(C)[1:3], roundoff(m.K) * np.diag(C)[1:3])
 
 
 # --------------------------------------------------------------------------- frequencies
-# f1..f3 errors at 8 and 16 elements (the module table), checked to 3 %
+# f1..f3 errors at 8 and 16 elements (the module table): deterministic discretisation errors,
+# checked to the table's 4 digits (half a unit of the last; their round-off is ~1e-12 / 1e-5)
 MEASURED = {
     3: ([1.444e-4, 3.167e-3, 1.546e-2], [3.588e-5, 7.936e-4, 3.897e-3]),
     4: ([8.671e-5, 2.309e-3, 1.239e-2], [2.140e-5, 5.756e-4, 3.112e-3]),
@@ -251,17 +338,29 @@ MEASURED = {
 }
 
 
+def half_unit(table, digits=4):
+    """Half a unit of the last of ``digits`` significant digits of printed values."""
+    table = np.abs(np.asarray(table, float))
+    return 0.5 * 10.0 ** (np.floor(np.log10(table)) - (digits - 1))
+
+
 @pytest.mark.parametrize("ratio", [3, 4, 5, 6])
 def test_thick_cantilever_frequencies_converge(ratio):
     sec = Circle(1.0 / ratio)
     ref = closed_form_hz(huang, sec)
-    assert np.allclose(closed_form_hz(transfer, sec), ref, rtol=1e-12, atol=0)  # 9e-14
+    # the two frequency equations agree to the round-off of their roots (measured <= 4.4e-14)
+    w = 2 * math.pi * ref
+    tol = [
+        root_rtol(huang, huang_scale, x, sec) + root_rtol(transfer, transfer_scale, x, sec)
+        for x in w
+    ]
+    assert_within(closed_form_hz(transfer, sec), ref, np.array(tol) * ref)
     e8, e16, e32 = (bending_hz(sec, n)[:3] / ref - 1 for n in (8, 16, 32))
     assert np.all((e8 > 0) & (e16 > 0) & (e32 > 0)), (e8, e16, e32)  # from above
-    np.testing.assert_allclose(e8, MEASURED[ratio][0], rtol=0.03)
-    np.testing.assert_allclose(e16, MEASURED[ratio][1], rtol=0.03)
+    for e, table in zip((e8, e16), MEASURED[ratio]):
+        assert_within(e, table, half_unit(table))
     orders = np.log2(np.array([e8 / e16, e16 / e32]))
-    assert np.all((orders > 1.9) & (orders < 2.1)), orders  # h^2
+    assert np.all((orders > 1.9) & (orders < 2.1)), orders  # h^2: p - 2 = O(h^2)
 
 
 def test_lumped_mass_converges_from_below():
@@ -269,24 +368,31 @@ def test_lumped_mass_converges_from_below():
     ref = closed_form_hz(huang, sec)
     e16, e32 = (bending_hz(sec, n, mass="lumped")[:3] / ref - 1 for n in (16, 32))
     assert np.all(e16 < 0) and np.all(e32 < 0), (e16, e32)
-    np.testing.assert_allclose(e16[0], -2.347e-3, rtol=0.03)
+    assert_within(e16[0], -2.347e-3, half_unit(2.347e-3))  # the module doc's 4 digits
     assert np.all((np.log2(e16 / e32) > 1.9) & (np.log2(e16 / e32) < 2.1)), (e16, e32)
 
 
 def test_shear_correction_at_L_over_d_4():
     sec = Circle(0.25)
     corr = closed_form_hz(huang, sec, 1)[0] / euler_f1(sec) - 1
-    assert -0.0340 < corr < -0.0330, corr  # measured -3.358 %
+    assert_within(corr, -0.0336, half_unit(0.0336, 3))  # the module doc's 3.36 %
     fe = bending_hz(sec, 16)[0] / bending_hz(sec, 16, "euler")[0] - 1
-    assert abs(fe - corr) < 1e-4, (fe, corr)
+    # fe - corr = the FE errors e_T - e_E at 16 elements (both from above, e_E ~ 1e-7), and
+    # e_T(16) < e_T(8) (monotone from above: the module table's 8.671e-5)
+    assert abs(fe - corr) < MEASURED[4][0][0], (fe, corr)
 
 
 def test_slender_beam_tends_to_euler():
     d = {r: bending_hz(Circle(1 / r), 16)[:4] / bending_hz(Circle(1 / r), 16, "euler")[:4] - 1
          for r in (100, 200)}  # fmt: skip
-    assert np.all(d[100] < 0) and abs(d[100][0]) < 1e-4, d  # measured -5.7e-5 (f2: -4.0e-4)
-    np.testing.assert_allclose(d[100] / d[200], 4.0, rtol=0.01)  # the gap falls as (d/L)^2
+    assert np.all(d[100] < 0), d  # measured -5.7e-5 (f2: -4.0e-4)
+    # the gap falls as (d/L)^2, to within its next term: O((beta_n d / L)^2) relative
+    beta = _cantilever_roots(4)
+    assert_within(d[100] / d[200], 4.0, 4.0 * (beta / 100) ** 2)
     corr = closed_form_hz(huang, Circle(0.01), 1)[0] / euler_f1(Circle(0.01)) - 1
+    assert_within(corr, -5.7e-5, half_unit(5.7e-5, 2))  # the module doc's 5.7e-5
+    # the FE ratio is off by the Timoshenko element's shear error, O(h^2 (d/L)^2): 3.6e-4
+    # (d/L)^2 at 16 elements (the module table's e16 (L/d)^2 at L/d = 6: 3.6e-8 here)
     assert abs(d[100][0] - corr) < 1e-7, (d[100][0], corr)
 
 
@@ -363,10 +469,14 @@ def os_chain(ops, segments, elements, sec, load=None, n_modes=10):
 @pytest.mark.parametrize("sec", [Circle(0.25), BOX], ids=["circle", "box"])
 def test_opensees_statics_exact(ops, sec):
     load = [0.0, 1e4, -2e4, 0.0, 300.0, 500.0]
+    C = tip_compliance(sec, 1.0)  # the beam lies on world x: local axes = world axes
     for n in (1, 4):
         u_os = os_chain(ops, [(np.zeros(3), [1.0, 0, 0])], n, sec, load=load)
-        u = tip(model(sec, n), load)
-        np.testing.assert_allclose(u_os, u, rtol=0, atol=1e-12 * np.abs(u).max())  # 2e-14
+        m = model(sec, n)
+        u = tip(m, load)
+        # two solves of the same K (OpenSees' LU, pkm_pin's Cholesky): the round-off of each
+        # (test_closed_form_cantilever.static_atol; measured 2e-14 of max |u|)
+        assert_within(u_os, u, 2 * static_atol(m, C, load))
 
 
 def test_opensees_cantilever_frequencies(ops):
@@ -374,8 +484,11 @@ def test_opensees_cantilever_frequencies(ops):
     circle, not for a box): the frequencies agree to round-off (measured 2.7e-13)."""
     sec = Circle(0.25)
     f_os = os_chain(ops, [(np.zeros(3), [1.0, 0, 0])], 8, sec, n_modes=12)
-    f = pp.compute_modes(model(sec, 8), 12).frequencies_hz
-    np.testing.assert_allclose(f_os, f, rtol=1e-10)
+    md = pp.compute_modes(model(sec, 8), 12)
+    f = md.frequencies_hz
+    # pkm_pin's half w2_roundoff, and OpenSees' QZ in raw units (half its eig_roundoff)
+    b = 0.5 * w2_roundoff(md) + 0.5 * raw_eig_roundoff(md.model, md)
+    assert_within(f_os, f, b * f)
 
 
 def test_opensees_ur5_timoshenko(ops):
@@ -387,12 +500,14 @@ def test_opensees_ur5_timoshenko(ops):
     q = np.array([0.3, -1.2, 1.5, -0.4, 0.7, 0.2])
     euler = pkm_pin_layout(elements=4, D=0.06, t=0.004)
     timo = pp.build_layout(euler.robot, euler.spec.replace_defaults(beam="timoshenko"))
-    f_e, f_t = (
-        pp.compute_modes(pp.build_model(lay, q, condensation="none"), 10).frequencies_hz
-        for lay in (euler, timo)
+    md_e, md_t = (
+        pp.compute_modes(pp.build_model(lay, q, condensation="none"), 10) for lay in (euler, timo)
     )
+    f_e, f_t = md_e.frequencies_hz, md_t.frequencies_hz
     f_os = os_chain(ops, [(a, b) for _, a, b in ur5_link_paths(q)], 4, Tube(0.06, 0.004))
-    rel = np.abs(f_os / f_t - 1)
-    assert rel.max() < 2e-10, rel  # the round-off bound of the Euler comparison
-    shift = 1 - f_t / f_e
-    assert shift.min() > 4e-3 and shift.max() > 0.1, shift
+    # the round-off of both solves (as in test_opensees_ur5: pkm_pin's half w2_roundoff,
+    # OpenSees' QZ in raw units)
+    b = 0.5 * w2_roundoff(md_t) + 0.5 * raw_eig_roundoff(md_t.model, md_t)
+    assert_within(f_os, f_t, b * f_t)
+    shift = 1 - f_t / f_e  # the docstring's 0.49 % and 14.9 %, to their digits
+    assert_within([shift.min(), shift.max()], [0.0049, 0.149], half_unit([0.0049, 0.149], 2))

@@ -5,6 +5,7 @@ nodes do not move, and each coordinate of ``z`` is one raw DOF of ``x``."""
 
 import numpy as np
 import pytest
+from tolerances import EPS
 
 import pkm_pin as pp
 from pkm_pin.elastic.elimination import eliminate
@@ -32,18 +33,23 @@ def test_T_satisfies_every_joint_equation(name):
         st = place(lay, q, lay.plans.data(robot.model))
         el = eliminate(st)
         z = rng.standard_normal((el.n, 3))
+        # x = T z rounds each entry over the <= nnz terms of its row of T; a joint equation's
+        # row sums 3 + 3 + ndof more products: each residual row is within (nnz + 6 + ndof + 2)
+        # eps of the size of its terms (Higham's gamma_n; measured <= 4.8 eps)
+        nnz = int(np.diff(el.T.tocsr().indptr).max())
         for x in (el.apply(z), el.T @ z):
-            scale = np.abs(x).max()
             u = x[: 6 * lay.n_nodes].reshape(lay.n_nodes, 6, -1)
             assert np.abs(u[lay.clamped]).max(initial=0.0) == 0.0
             worst = 0.0
             for i, c in enumerate(lay.connections):
                 P = st.conn_P[i]
-                ub = G(P - st.nodes[c.node_b]) @ u[c.node_b]
-                ua = G(P - st.nodes[c.node_a]) @ u[c.node_a]
-                r = ub - ua - st.conn_H[i] @ x[c.theta]
-                worst = max(worst, float(np.abs(r).max()))
-            assert worst <= 1e-12 * scale, (name, worst / scale)
+                Gb, Ga, H = G(P - st.nodes[c.node_b]), G(P - st.nodes[c.node_a]), st.conn_H[i]
+                r = Gb @ u[c.node_b] - Ga @ u[c.node_a] - H @ x[c.theta]
+                terms = np.abs(Gb) @ np.abs(u[c.node_b]) + np.abs(Ga) @ np.abs(u[c.node_a])
+                terms += np.abs(H) @ np.abs(x[c.theta])
+                bound = (nnz + 8 + H.shape[1]) * EPS * terms
+                worst = max(worst, float(np.max(np.abs(r) / np.maximum(bound, 1e-300))))
+            assert worst <= 1.0, (name, worst)
         # every z coordinate is a raw DOF that stayed independent: x there equals z
         ok = el.z_of_raw >= 0
         np.testing.assert_array_equal(el.apply(z)[ok], z[el.z_of_raw[ok]])
@@ -62,4 +68,7 @@ def test_slave_rows_are_evaluated_only_when_a_projection_needs_them():
     z = np.random.default_rng(0).standard_normal(el.n)
     x = el.apply(z)  # evaluates Ts
     assert "Ts" in el.__dict__
-    np.testing.assert_allclose(x, el.T @ z, rtol=0, atol=1e-14 * np.abs(x).max())
+    # the same products summed in another order: within nnz eps |T| |z| per entry (gamma_n)
+    nnz = int(np.diff(el.T.tocsr().indptr).max())
+    atol = nnz * EPS * float((abs(el.T) @ np.abs(z)).max())
+    np.testing.assert_allclose(x, el.T @ z, rtol=0, atol=atol)

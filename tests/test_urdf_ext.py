@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from tolerances import EPS, FACTOR
 
 from pkm_pin.errors import PkmPinError, UnknownNameError, UrdfError
 from pkm_pin.kinematics.task import Task
@@ -47,8 +48,9 @@ def test_five_bar_declarations():
     (lj,) = d.loops
     assert isinstance(lj, LoopJoint) and lj.name == "c_joint" and lj.type == "revolute"
     assert (lj.link_a, lj.link_b) == ("left_distal", "right_distal")
-    np.testing.assert_allclose(lj.placement_a.translation, [0.3, 0, 0])
-    np.testing.assert_allclose(
+    # the parsed numbers themselves (rpy 0 0 0: cos 0 = 1, sin 0 = 0 exactly)
+    np.testing.assert_array_equal(lj.placement_a.translation, [0.3, 0, 0])
+    np.testing.assert_array_equal(
         lj.placement_b.homogeneous, pin.SE3(np.eye(3), np.array([0.3, 0, 0])).homogeneous
     )
     assert lj.axis == (0.0, 0.0, 1.0)
@@ -70,7 +72,8 @@ def test_robot_without_extension_is_empty():
 def test_origin_rpy_and_axis_normalised(tmp_path):
     d = parse_pkm(p := _with(tmp_path, _loop()), _model(p))
     R = pin.rpy.rpyToMatrix(0.1, 0.2, 0.3)
-    np.testing.assert_allclose(d.loops[0].placement_a.rotation, R, atol=1e-15)
+    # pin.rpy.rpyToMatrix of the same parsed numbers: bitwise
+    np.testing.assert_array_equal(d.loops[0].placement_a.rotation, R)
     assert d.loops[0].axis == (0.0, 0.0, 1.0)
 
 
@@ -190,8 +193,13 @@ def test_add_loop_frames_copies_the_model():
         f = out.frames[out.getFrameId(name)]
         assert f.type == pin.FrameType.OP_FRAME and out.frames[f.parentFrame].name == link
         expected = data.oMf[out.getFrameId(link, pin.FrameType.BODY)] * M
+        # the same three placements composed in another order: a few roundings of unit
+        # rotations and lever arms (<= 1 m)
         np.testing.assert_allclose(
-            data.oMf[out.getFrameId(name)].homogeneous, expected.homogeneous, atol=1e-15
+            data.oMf[out.getFrameId(name)].homogeneous,
+            expected.homogeneous,
+            rtol=0,
+            atol=FACTOR * EPS,
         )
     with pytest.raises(UrdfError, match="already exists"):
         add_loop_frames(out, loops)

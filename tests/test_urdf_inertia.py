@@ -14,6 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import scipy.linalg as sl
+from tolerances import EPS, FACTOR, w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.elastic.assembly import raw_matrices
@@ -94,18 +95,23 @@ def crba(model, q):
 
 
 def kinetic_error(lay, q, mass="consistent"):
-    """max |E_elastic - E_crba| / max |E_crba| over the rigid motions (closed: q' = N v)."""
+    """max |E_elastic - E_crba| / max |E_crba| over the rigid motions (closed: q' = N v), and
+    its round-off bound: the correction of with_urdf_inertia is exact up to round-off, so both
+    sides are sums of the same terms, off by FACTOR eps max(|X|^T |M| |X|) / max |E_crba| (the
+    size of the products' terms; measured <= 2.6 eps of it)."""
     robot = lay.robot
     st = place(lay, q)
     Mr = raw_matrices(st, mass)[1]
     Mr = Mr.toarray() if hasattr(Mr, "toarray") else Mr
     X = nodal_map(lay, q)
     E, Ec = X.T @ Mr @ X, crba(robot.model, q)
+    S = np.abs(X).T @ np.abs(Mr) @ np.abs(X)
     if getattr(robot, "loops", ()):
         N = sl.null_space(closure_jacobian(robot, q))
         assert N.shape[1] >= 1
-        E, Ec = N.T @ E @ N, N.T @ Ec @ N
-    return np.abs(E - Ec).max() / np.abs(Ec).max()
+        E, Ec, S = N.T @ E @ N, N.T @ Ec @ N, np.abs(N).T @ S @ np.abs(N)
+    scale = np.abs(Ec).max()
+    return np.abs(E - Ec).max() / scale, FACTOR * EPS * S.max() / scale
 
 
 @pytest.fixture(scope="module", params=SERIAL + PKMS)
@@ -118,7 +124,8 @@ def test_rigid_motions_carry_the_crba_inertia(robot_spec):
     lay = layout(robot, spec)
     for i, q in enumerate(random_poses(robot, 12)):
         for mass in ("consistent", "lumped"):
-            assert kinetic_error(lay, q, mass) <= 1e-10, (robot.name, i, mass)
+            err, bound = kinetic_error(lay, q, mass)
+            assert err <= bound, (robot.name, i, mass, err / bound)
 
 
 @pytest.mark.parametrize("name", SERIAL)
@@ -126,7 +133,7 @@ def test_uniform_urdf_beams_miss_the_crba_inertia(name):
     """The check can fail: uniform beams with the URDF mass (mass = "urdf") are far off."""
     robot, spec = load(name)
     lay = layout(robot, spec, mode="urdf")
-    assert kinetic_error(lay, random_poses(robot, 12)[0]) > 1e-2
+    assert kinetic_error(lay, random_poses(robot, 12)[0])[0] > 1e-2  # 1e13 x the round-off
 
 
 def test_total_mass_com_and_weight_equal_pinocchio(robot_spec):
@@ -141,13 +148,25 @@ def test_total_mass_com_and_weight_equal_pinocchio(robot_spec):
     Mrig = Phi.T @ Mr @ Phi
     total = pin.computeTotalMass(model)  # moving links (the clamped base is left out)
     com = pin.centerOfMass(model, model.createData(), q)
-    np.testing.assert_allclose(Mrig[:3, :3], total * np.eye(3), rtol=0, atol=1e-12 * total)
-    np.testing.assert_allclose(Mrig[3:, :3], total * pin.skew(com), rtol=0, atol=1e-12 * total)
-    # the self-weight sees the URDF centre of mass: resultant m g, moment c x m g
+    # sums of the same masses and first moments (the correction is exact to round-off): off
+    # by FACTOR eps times the size of the terms, |Phi|^T |M| |Phi| (kg, kg m)
+    S = np.abs(Phi).T @ np.abs(Mr) @ np.abs(Phi)
+    np.testing.assert_allclose(
+        Mrig[:3, :3], total * np.eye(3), rtol=0, atol=FACTOR * EPS * S[:3, :3].max()
+    )
+    np.testing.assert_allclose(
+        Mrig[3:, :3], total * pin.skew(com), rtol=0, atol=FACTOR * EPS * S[3:, :3].max()
+    )
+    # the self-weight sees the URDF centre of mass: resultant m g, moment c x m g (N, N m),
+    # the same sums times g
     g = np.array(model.gravity.linear)
-    w = Phi.T @ gravity_loads(m)
-    np.testing.assert_allclose(w[:3], total * g, rtol=0, atol=1e-10 * total * 9.81)
-    np.testing.assert_allclose(w[3:], np.cross(com, total * g), rtol=0, atol=1e-10 * total * 9.81)
+    f = gravity_loads(m)
+    w = Phi.T @ f
+    S = np.abs(Phi).T @ np.abs(f)
+    np.testing.assert_allclose(w[:3], total * g, rtol=0, atol=FACTOR * EPS * S[:3].max())
+    np.testing.assert_allclose(
+        w[3:], np.cross(com, total * g), rtol=0, atol=FACTOR * EPS * S[3:].max()
+    )
 
 
 def test_mass_matrix_stays_positive_definite(robot_spec):
@@ -157,8 +176,11 @@ def test_mass_matrix_stays_positive_definite(robot_spec):
         for cond in ("none", "cammarata"):
             m = pp.build_model(lay, condensation=cond, mass=mass)
             ev = np.linalg.eigvalsh(m.M.toarray() if hasattr(m.M, "toarray") else m.M)
+            # positive definite beyond doubt: eigvalsh is off by ~ n eps ev[-1] (< 1e-12 of
+            # it here), and ev[0] / ev[-1] >= 9.9e-7 (measured, the delta): far from 1e-9
             assert ev[0] > 1e-9 * ev[-1], (mass, cond, ev[0] / ev[-1])
-        pp.compute_modes(m, 6).check(1e-8)
+        md = pp.compute_modes(m, 6)
+        md.check(float(w2_roundoff(md).max()))  # residuals within the eigenvalues' round-off
 
 
 def test_indefinite_link_is_refused_naming_it():

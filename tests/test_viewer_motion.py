@@ -8,13 +8,17 @@ there. For keyframe ``f`` (sample ``i`` of the response, keyframe time ``t_i`` s
 ``q_i`` (``oMi``, ``oMg``; nothing of the viewer's code):
 
 * node marker: position ``= oMi[j](node_local[k]) + a u_ik``, rotation
-  ``= exp([a r_ik]x) R_j(q_i) R_j(q_ref)^T`` (Rodrigues' formula), to 1e-12;
+  ``= exp([a r_ik]x) R_j(q_i) R_j(q_ref)^T`` (Rodrigues' formula), to round-off;
 * mesh piece following node ``k``: each of its vertices, placed by the keyframe, equals the
   vertex carried rigidly by pinocchio's geometry placement (``oMg(q_i) oMg(q_ref)^-1``) then
-  moved by the nodal deviation about ``c_k(q_i)``, to 1e-12;
+  moved by the nodal deviation about ``c_k(q_i)``, to round-off;
 * beams join their displaced nodes (midpoint, chord, scale);
 * the rigid ghost: each whole mesh placed by the keyframe equals pinocchio's ``oMg(q_i)`` applied
-  to the geometry's own triangles, to 1e-12, and its beams join the undeformed FK nodes;
+  to the geometry's own triangles, to round-off, and its beams join the undeformed FK nodes;
+
+Round-off (tests/tolerances.py): a placed point (m) is within :func:`point_tol`, two forward
+kinematics' floors (``ik_floor``) and the rounding of the magnified deviation and of the
+rotated offsets; a rotation's entries (<= 1) within :data:`ROT_TOL`. Measured <= 4.4e-16.
 * the paths: the page's line vertices are the response's rigid / elastic positions (float32, as
   meshcat sends them), the magnified one ``rigid + a deviation``.
 
@@ -41,6 +45,7 @@ import pytest
 import umsgpack
 from headless_chromium import HeadlessPage, page_animation, page_commands
 from test_viewer import clips, quat_matrix, rodrigues
+from tolerances import EPS, FACTOR, ik_floor
 
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import elastic_response
@@ -53,7 +58,10 @@ from pkm_pin.viewer.motion_view import MAX_KEYFRAMES, keyframe_samples
 from pkm_pin.viewer.page import meshcat_commands
 from pkm_pin.viewer.triangles import geometry_triangles
 
-TOL = 1e-12
+#: round-off of a rotation matrix's entries (<= 1) placed two ways: the nq joint rotations
+#: composed, Rodrigues' formula, a quaternion conversion and the products of the check (~6),
+#: each a few eps per entry
+ROT_TOL = FACTOR * EPS * (6 + 6)
 CHROMIUM = "/usr/bin/chromium"  # as tests/test_viewer_browser.py
 Q_FROM, Q_TO = [0, -1.2, 1.5, 0, 0.7, 0], [0.5, -1.0, 1.3, 0.3, 0.9, 0.2]
 DYNAMICS = "dynamics ur5 --duration 0.1 --settle 0.05 --dt 0.005 --frame tool0 --json".split() + [
@@ -88,6 +96,19 @@ def viewer(motion):
 @pytest.fixture(scope="module")
 def page(viewer, tmp_path_factory):
     return viewer.save_html(tmp_path_factory.mktemp("motion") / "motion.html")
+
+
+def point_tol(robot, r, a) -> float:
+    """Round-off (m) of a point placed by the viewer and by pinocchio over the motion r, its
+    deviation magnified by a: both forward kinematics within ik_floor (the worst sample),
+    a u rounded by eps |a u|, offsets (<= the reach R) rotated within ROT_TOL."""
+    floor, reach = 0.0, 0.0
+    for q in r.q:
+        floor = max(floor, ik_floor(robot, q))
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, np.asarray(q))
+        reach = max(reach, max(float(np.linalg.norm(f.translation)) for f in data.oMf))
+    return 2 * floor + FACTOR * EPS * a * np.abs(r.nodal).max() + ROT_TOL * reach
 
 
 def fk(robot, q):
@@ -131,9 +152,8 @@ def test_keyframes_are_samples_at_real_time(viewer, motion):
         assert clip.fps == 1.0  # frame numbers are times in s
         for track in clip.tracks.values():
             assert track.frames == list(r.t[view.samples])  # the response's times, exactly
-    assert view.factor * shape_extent(r.nodal.reshape(-1, 6))[0] == pytest.approx(
-        view.peak_translation, rel=1e-12
-    )
+    # exact: peak_translation is this same product of the view's shape (the nodal samples)
+    assert view.factor * shape_extent(r.nodal.reshape(-1, 6))[0] == view.peak_translation
 
 
 def test_default_keyframes():
@@ -151,6 +171,7 @@ def test_nodes_follow_rigid_fk_plus_deviation(viewer, motion):
     robot, view = layout.robot, view_of(viewer)
     a = view.factor
     c = clips(viewer.animation())
+    tol = point_tol(robot, r, a)
     ref_oMi, _ = fk(robot, r.q[REF])
     kinds = {layout.bodies[layout.node_body[k]].kind for k in range(layout.n_nodes)}
     assert kinds == {"ground", "flexible", "rigid"}
@@ -165,9 +186,9 @@ def test_nodes_follow_rigid_fk_plus_deviation(viewer, motion):
             tr = c[f"/meshcat/{view.folder}/skeleton/{sub}/{k}"]
             c_k = oMi[j].rotation @ layout.node_local[k] + oMi[j].translation
             u, rot = r.nodal[i, k, :3], r.nodal[i, k, 3:]
-            assert np.abs(tr["position"][1][f] - (c_k + a * u)).max() < TOL
+            assert np.abs(tr["position"][1][f] - (c_k + a * u)).max() <= tol
             want = rodrigues(a * rot) @ oMi[j].rotation @ ref_oMi[j].rotation.T
-            assert np.abs(quat_matrix(tr["quaternion"][1][f]) - want).max() < TOL
+            assert np.abs(quat_matrix(tr["quaternion"][1][f]) - want).max() <= ROT_TOL
             checked += 1
     assert checked == len(view.samples) * (layout.n_nodes - 1)
     assert np.abs(r.nodal[view.samples]).max() * a > 1e-3  # a visible deviation was checked
@@ -178,6 +199,7 @@ def test_mesh_pieces_follow_geometry_placement_plus_deviation(viewer, motion):
     robot, view = layout.robot, view_of(viewer)
     a, vm = view.factor, robot.visual_model
     c = clips(viewer.animation())
+    tol = point_tol(robot, r, a)
     _, ref_oMg = fk(robot, r.q[REF])
     pieces = [p for p in viewer.scene.moving if p.shape == "mesh"]
     assert len(pieces) > len(vm.geometryObjects)  # flexible links' meshes are cut per node
@@ -192,7 +214,7 @@ def test_mesh_pieces_follow_geometry_placement_plus_deviation(viewer, motion):
             u, rot = r.nodal[i, k, :3], r.nodal[i, k, 3:]
             want = c_k + a * u + (x - c_k) @ rodrigues(a * rot).T
             got = placed(c[f"/meshcat/{view.folder}/{p.name}"], f, p.vertices)
-            assert np.abs(got - want).max() < TOL
+            assert np.abs(got - want).max() <= tol
 
 
 def test_beams_join_their_displaced_nodes(viewer, motion):
@@ -204,13 +226,16 @@ def test_beams_join_their_displaced_nodes(viewer, motion):
     i = view.samples[f]
     oMi, _ = fk(layout.robot, r.q[i])
     nodes = fk_nodes(layout, oMi)
+    tol = point_tol(layout.robot, r, a)
     for e, (m, n) in enumerate(layout.elements):
         tr = c[f"/meshcat/{view.folder}/skeleton/beams/{e}"]
         Pm, Pn = nodes[m] + a * r.nodal[i, m, :3], nodes[n] + a * r.nodal[i, n, :3]
         L, L0 = np.linalg.norm(Pn - Pm), np.linalg.norm(nodes[n] - nodes[m])
-        assert np.abs(tr["position"][1][f] - 0.5 * (Pm + Pn)).max() < TOL
-        assert np.abs(quat_matrix(tr["quaternion"][1][f])[:, 1] - (Pn - Pm) / L).max() < 1e-10
-        assert abs(tr["scale"][1][f][1] * L0 - L) < 1e-12
+        assert np.abs(tr["position"][1][f] - 0.5 * (Pm + Pn)).max() <= tol
+        # the chord's direction: both ends' round-off over its length (>= 2 cm), rotated
+        axis_tol = 2 * tol / L + ROT_TOL
+        assert np.abs(quat_matrix(tr["quaternion"][1][f])[:, 1] - (Pn - Pm) / L).max() <= axis_tol
+        assert abs(tr["scale"][1][f][1] * L0 - L) <= 4 * tol
 
 
 def test_ghost_follows_the_rigid_motion(viewer, motion):
@@ -222,6 +247,7 @@ def test_ghost_follows_the_rigid_motion(viewer, motion):
     moving = {g.name for g in robot.visual_model.geometryObjects if g.parentJoint > 0}
     assert {p.name.split("/")[-1] for p in meshes} == moving  # every moving mesh, whole
     assert all(p.opacity < 0.5 for p in meshes)
+    tol = point_tol(robot, r, 0.0)  # rigid: no deviation
     for f, i in enumerate(view.samples):
         oMi, oMg = fk(robot, r.q[i])
         for p in meshes:
@@ -230,14 +256,16 @@ def test_ghost_follows_the_rigid_motion(viewer, motion):
             M = oMg[gid]
             want = V @ M.rotation.T + M.translation  # pinocchio's placement of the mesh at q_i
             got = placed(c[f"/meshcat/{view.folder}/{p.name}"], f, p.vertices)
-            assert np.abs(got - want).max() < TOL
+            assert np.abs(got - want).max() <= tol
         nodes = fk_nodes(layout, oMi)
         for e, (m, n) in enumerate(layout.elements):
             tr = c[f"/meshcat/{view.folder}/ghost/skeleton/beams/{e}"]
             assert "scale" not in tr  # rigid: never stretched
-            assert np.abs(tr["position"][1][f] - 0.5 * (nodes[m] + nodes[n])).max() < TOL
-            axis = (nodes[n] - nodes[m]) / np.linalg.norm(nodes[n] - nodes[m])
-            assert np.abs(quat_matrix(tr["quaternion"][1][f])[:, 1] - axis).max() < 1e-10
+            assert np.abs(tr["position"][1][f] - 0.5 * (nodes[m] + nodes[n])).max() <= tol
+            L = np.linalg.norm(nodes[n] - nodes[m])
+            axis = (nodes[n] - nodes[m]) / L
+            axis_tol = 2 * tol / L + ROT_TOL  # both ends' round-off over the length
+            assert np.abs(quat_matrix(tr["quaternion"][1][f])[:, 1] - axis).max() <= axis_tol
 
 
 # ------------------------------------------------------------------------ paths, page
@@ -262,7 +290,8 @@ def test_set_amplitude_redraws_the_magnified_path(motion):
     layout, r = motion
     with Viewer(build_model(layout, r.q[0]), meshes=False) as v:
         folder = v.add_motion(r, amplitude=0.05)
-        assert v.views[folder].peak_translation == pytest.approx(0.05, rel=1e-12)
+        # the factor is 0.05 / extent: the product gives 0.05 back to two roundings
+        assert v.views[folder].peak_translation == pytest.approx(0.05, rel=4 * EPS, abs=0)
         ghost_before = clips(v.animation())[f"/meshcat/{folder}/ghost/skeleton/beams/3"]
         v.set_amplitude(factor=7.0)
         html = v.html()
@@ -275,7 +304,9 @@ def test_set_amplitude_redraws_the_magnified_path(motion):
         k = layout.elements[5, 0]
         pos = c[f"/meshcat/{folder}/skeleton/nodes/{k}"]["position"][1][-1]  # the last sample
         rigid = fk_nodes(layout, fk(layout.robot, r.q[-1])[0])[k]
-        assert np.abs(pos - (rigid + 7.0 * r.nodal[-1, k, :3])).max() < TOL
+        assert np.abs(pos - (rigid + 7.0 * r.nodal[-1, k, :3])).max() <= point_tol(
+            layout.robot, r, 7.0
+        )
         sent = {a["path"]: a["clip"] for a in page_animation(html)["animations"]}
         assert sent == {a["path"]: a["clip"] for a in v.animation().lower()}
 
@@ -420,18 +451,23 @@ def test_motion_page_renders_and_plays_in_real_time(replay):
         assert browser.eval("location.protocol") == "file:"
         assert browser.wait_for_animation() == n
         state = browser.animation_state()
-        assert state["playing"] and state["duration"] == pytest.approx(t[-1], rel=1e-6)
+        # three.js keeps keyframe times in a Float32Array: one float32 rounding (2^-24)
+        assert state["playing"] and state["duration"] == pytest.approx(t[-1], rel=2**-23, abs=0)
         # the mixer advances by the wall time between two of its updates (performance.now, ms)
         stamp = "[viewer.animator.mixer.time, viewer.animator.clock.oldTime]"
         c0, w0 = browser.eval(stamp)
         time.sleep(1.0)
         c1, w1 = browser.eval(stamp)
-        assert w1 - w0 > 500 and c1 - c0 == pytest.approx((w1 - w0) / 1000, rel=1e-9)
+        # the sum of the frames' clock steps (w_i - w_i-1) / 1000: each rounded by ~eps |w| (ms
+        # since the page opened), relative to the 1 s: up to 1e3 frames (60 Hz is drawn)
+        tick_tol = 1e3 * 4 * EPS * max(abs(w1), 1.0) / (w1 - w0)
+        assert w1 - w0 > 500 and c1 - c0 == pytest.approx((w1 - w0) / 1000, rel=tick_tol, abs=0)
 
         browser.seek(0.0)  # the start pose
         start = pixels(browser.screenshot())
         browser.seek(t_stop)  # the end of the motion
-        assert browser.animation_state()["time"] == pytest.approx(t_stop)
+        # seeking sets the time itself; the clip's times are float32 (2^-24)
+        assert browser.animation_state()["time"] == pytest.approx(t_stop, rel=2**-23, abs=0)
         end = pixels(browser.screenshot())
         browser.seek(0.0)
         again = pixels(browser.screenshot())

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from conftest import FIVE_BAR_BOUNDS
+from tolerances import EPS, ik_floor, w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.analysis.sweep import frequency_map
@@ -24,16 +25,20 @@ def serial(five_bar_serial_map):
 
 def test_grid_cells_are_cube_centres(layout):
     axes, fixed, targets = make_grid(layout.robot, 0.05, BOUNDS)
-    np.testing.assert_allclose(axes["x"], -0.175 + 0.05 * np.arange(8))
-    np.testing.assert_allclose(axes["y"], 0.125 + 0.05 * np.arange(7))
+    # lo + step (i + 1/2) against its own sum: a few roundings of numbers <= 0.45 m
+    tol = 4 * EPS * 0.45
+    np.testing.assert_allclose(axes["x"], -0.175 + 0.05 * np.arange(8), rtol=0, atol=tol)
+    np.testing.assert_allclose(axes["y"], 0.125 + 0.05 * np.arange(7), rtol=0, atol=tol)
     assert targets.shape == (56, 2) and fixed == {}
 
 
 def test_every_reachable_cell_is_closed_and_on_target(layout, serial):
     assert 0 < serial.reachable.sum() < serial.reachable.size  # some cells are out of reach
-    # the IKP of each cell ends at round-off (its stopping test is 1e-12; measured <= 1.7e-16)
-    assert np.all(serial.loop_residual[serial.reachable] <= 1e-15)
-    assert np.all(serial.task_residual[serial.reachable] <= 1e-15)
+    # the IKP of each cell ends at round-off (its stopping test is 1e-12, then a polishing
+    # step): ik_floor, 9e-15 at the home pose's scale (measured <= 1e-15 over the cells)
+    floor = ik_floor(layout.robot, layout.robot.q0)
+    assert np.all(serial.loop_residual[serial.reachable] <= floor)
+    assert np.all(serial.task_residual[serial.reachable] <= floor)
     assert np.all(np.isnan(serial.f1[~serial.reachable]))
     assert np.all(serial.f1[serial.reachable] > 0)
 
@@ -42,18 +47,24 @@ def test_cell_frequencies_equal_a_direct_computation(layout, serial):
     """Recompute one reachable cell from scratch: IKP, model, modes."""
     i = int(np.flatnonzero(serial.reachable)[len(np.flatnonzero(serial.reachable)) // 2])
     ik = pp.solve_ik(layout.robot, serial.targets[i])
-    assert np.abs(closure_residual(layout.robot, ik.q)).max() < 1e-15
-    assert np.abs(task_residual(layout.robot, ik.q, serial.targets[i])).max() < 1e-15
-    f = pp.compute_modes(pp.build_model(layout, ik.q), 3).frequencies_hz
-    # the sweep's IKP starts from a neighbour, this one from home: the same q to round-off, so
-    # the same frequencies to round-off (measured 1.6e-14 here, <= 1.6e-13 over all cells)
-    np.testing.assert_allclose(serial.frequencies[i], f, rtol=1e-12)
+    floor = ik_floor(layout.robot, ik.q)
+    assert np.abs(closure_residual(layout.robot, ik.q)).max() <= floor
+    assert np.abs(task_residual(layout.robot, ik.q, serial.targets[i])).max() <= floor
+    md = pp.compute_modes(pp.build_model(layout, ik.q), 3)
+    # the sweep's IKP starts from a neighbour, this one from home: the same q to round-off
+    # (|J^-1| x the floors, ~1e-15 rad, which moves f by ~1e-15: |d ln f / dx| ~ 3 per m),
+    # so the same frequencies to both eigensolves' round-off, half w2_roundoff each (~1e-10)
+    b = 0.5 * w2_roundoff(md)
+    f = md.frequencies_hz
+    assert np.all(np.abs(serial.frequencies[i] - f) <= 2 * b * f), (serial.frequencies[i] - f) / f
 
 
 def test_omega1_is_the_mean_over_reachable_cells(serial):
     """seed eq. 51 with equal cubes W_i."""
     f = serial.f1[serial.reachable]
-    assert serial.omega1 == pytest.approx(np.sum(f * 0.05**2) / (f.size * 0.05**2), rel=1e-14)
+    # np.mean against the weighted sum: the round-off of two sums of n positive terms
+    ref = np.sum(f * 0.05**2) / (f.size * 0.05**2)
+    assert serial.omega1 == pytest.approx(ref, rel=2 * (f.size + 2) * EPS, abs=0)
 
 
 def test_process_and_dask_sweeps_equal_the_serial_sweep(layout, serial):

@@ -86,3 +86,105 @@ def eig_roundoff(K, M, lam, phi, *, factor: float = FACTOR) -> np.ndarray:
     return factor * EPS * (np.linalg.norm(Ks, 2) / lam + np.linalg.norm(Ms, 2)) * np.sum(
         phis**2, axis=0
     )
+
+
+def ik_floor(robot, q, *, factor: float = FACTOR) -> float:
+    """Round-off floor (m, rad) of the IKP residuals (max abs) of a robot at ``q``.
+
+    The IKP polishes once within its ``tol`` (1e-12): from there Newton's step (quadratic)
+    leaves only the round-off of evaluating the residual and of the update ``q + dq``. Each of
+    the ``nq`` joint transforms rounds the positions by ~``eps R`` (``R`` the farthest frame
+    from the origin, m) and the update by ``eps |q|`` (rad, times the lever ``R``), so the
+    floor is ``factor * eps * nq * R * (1 + |q|_max)``.
+    """
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, np.asarray(q, dtype=float))
+    R = max(float(np.linalg.norm(f.translation)) for f in data.oMf)
+    return factor * EPS * robot.model.nq * R * (1.0 + float(np.abs(q).max()))
+
+
+def modes_roundoff(K, M, lam, phi, *, factor: float = FACTOR) -> np.ndarray:
+    """Relative round-off bound of eigenvalues from pkm_pin's dense eigensolver, per mode.
+
+    The dense solver (``pkm_pin.analysis.modal``) is a shift-invert: it solves
+    ``M phi = mu (K + sigma M) phi`` for the largest ``mu = 1 / (lambda + sigma)``. LAPACK's
+    tridiagonal eigensolve is normwise backward stable, so every ``mu`` is off by up to
+    ``~eps mu_max``, ``mu_max = 1 / (lambda_1 + sigma)`` of the lowest mode: ``lambda_k``
+    relatively by ``eps (lambda_k + sigma)^2 / (lambda_k (lambda_1 + sigma))``, which grows
+    with the mode. :func:`eig_roundoff` assumes a backward error ``|F| <= eps |M|`` that this
+    reduction does not keep (measured: high torsion modes of a beam 300 times above it), so
+    the bound is the sum of both.
+
+    Args:
+        K, M: stiffness and mass matrices, (n, n).
+        lam: eigenvalues ``w^2`` (rad^2/s^2), (k,), all > 0, the lowest mode among them.
+        phi: their M-normalised shapes, (n, k).
+        factor: the constant of the backward error.
+
+    Returns:
+        ``eig_roundoff + factor * eps * (lambda + sigma)^2 / (lambda (lambda_1 + sigma))``,
+        (k,); ``sigma`` as the solver takes it (``SHIFT_RTOL * max(diag K / diag M)`` over the
+        coordinates with mass).
+    """
+    from pkm_pin.analysis.modal import SHIFT_RTOL
+
+    dK, dM = np.abs(np.diag(_dense(K))), np.abs(np.diag(_dense(M)))
+    massive = dM > 1e-12 * dM.max()
+    sigma = SHIFT_RTOL * float(np.max(dK[massive] / dM[massive]))
+    lam = np.atleast_1d(np.asarray(lam, dtype=float))
+    lam1 = max(float(lam.min()), 0.0)
+    shift = factor * EPS * (lam + sigma) ** 2 / (lam * (lam1 + sigma))
+    return eig_roundoff(K, M, lam, phi, factor=factor) + shift
+
+
+def solver_rtol(modes) -> np.ndarray:
+    """(k,) relative bound on the computed ``w^2`` from the eigensolver's stopping test.
+
+    The dense LAPACK solve runs to round-off (:func:`eig_roundoff`): 0. The sparse block Krylov
+    solver (:mod:`pkm_pin.analysis.krylov`) stops at ``|S phi - mu phi|_M <= max(KRYLOV_TOL mu,
+    KRYLOV_FLOOR mu_1)`` with ``mu = 1 / (w^2 + sigma)`` (sigma the package's shift): a Ritz
+    value of that residual is within it of an eigenvalue of the self-adjoint ``S``, so ``w^2``
+    is within ``(w^2 + sigma) max(KRYLOV_TOL, KRYLOV_FLOOR mu_1 / mu)``. (ARPACK, its fallback,
+    runs to machine precision.) The same bound over the relative gap bounds the shape's angle.
+    """
+    from pkm_pin.analysis.krylov import KRYLOV_FLOOR, KRYLOV_TOL
+    from pkm_pin.analysis.modal import SHIFT_RTOL
+
+    w2 = np.asarray(modes.eigenvalues, dtype=float)
+    if modes.solver != "sparse":
+        return np.zeros_like(w2)
+    K, M = modes.model.K, modes.model.M
+    dK, dM = np.abs(K.diagonal()), np.abs(M.diagonal())
+    massive = dM > 1e-12 * dM.max()
+    scale = float(np.max(dK[massive] / dM[massive]))
+    sigma = SHIFT_RTOL * scale if scale > 0 else 1.0
+    mu = 1.0 / (w2 + sigma)
+    rel_mu = np.maximum(KRYLOV_TOL, KRYLOV_FLOOR * mu.max() / mu)
+    with np.errstate(divide="ignore"):
+        return np.where(w2 > 0, rel_mu * (w2 + sigma) / w2, np.inf)
+
+
+def w2_roundoff(modes) -> np.ndarray:
+    """(k,) relative bound on the computed ``w^2`` of a :class:`pkm_pin.Modes`, per mode: the
+    dense or sparse shift-invert's round-off (:func:`modes_roundoff`) plus the sparse solver's
+    stopping test (:func:`solver_rtol`); 0 for the zero modes (reported as exactly 0).
+
+    With zero modes the largest ``mu`` is ``1 / sigma`` (not ``1 / (lambda_1 + sigma)``): the
+    shift term is added again with ``lambda_1 = 0``. Half of it bounds a frequency.
+    """
+    from pkm_pin.analysis.modal import SHIFT_RTOL
+
+    m, nz = modes.model, modes.n_zero
+    lam, phi = modes.eigenvalues[nz:], modes.shapes[:, nz:]
+    b = np.zeros(modes.count)
+    if lam.size == 0:
+        return b
+    b[nz:] = modes_roundoff(m.K, m.M, lam, phi) + solver_rtol(modes)[nz:]
+    if nz:
+        dK, dM = np.abs(np.diag(_dense(m.K))), np.abs(np.diag(_dense(m.M)))
+        massive = dM > 1e-12 * dM.max()
+        sigma = SHIFT_RTOL * float(np.max(dK[massive] / dM[massive]))
+        b[nz:] += FACTOR * EPS * (lam + sigma) ** 2 / (lam * sigma)
+    return b
