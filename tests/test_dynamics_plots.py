@@ -5,6 +5,7 @@ import warnings
 
 import numpy as np
 import pytest
+from tolerances import EPS
 
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import elastic_response
@@ -69,9 +70,10 @@ def test_plot_frf(tmp_path):
     (mag,) = data_lines(am)
     (phase,) = data_lines(ap)
     np.testing.assert_array_equal(mag.get_ydata(), r.magnitude)
-    np.testing.assert_allclose(phase.get_ydata(), r.phase_deg)
+    np.testing.assert_array_equal(phase.get_ydata(), r.phase_deg)  # the same degrees(angle(h))
     marks = [ln.get_xdata()[0] for ln in am.get_lines() if ln not in (mag,)]
-    np.testing.assert_allclose(marks, r.natural_frequencies_hz)  # all 8 inside the default grid
+    # the frequencies themselves; all 8 inside the default grid
+    np.testing.assert_array_equal(marks, r.natural_frequencies_hz)
     assert len(ap.get_lines()) == 1 + r.modes_used
     with pytest.raises(pp.OptionError, match="> 0 Hz"):
         plot_frf(frf(m, input_frame="tool0", count=8, frequencies_hz=[0.0]))
@@ -84,23 +86,26 @@ def test_plot_deviation(response, tmp_path):
     assert len(fig.axes) == 2
     comps = data_lines(a1)
     assert [ln.get_label() for ln in comps] == ["ux", "uy", "uz"]
-    np.testing.assert_allclose(comps[2].get_ydata(), 1e3 * response.deviation[:, 2])
+    np.testing.assert_array_equal(comps[2].get_ydata(), 1e3 * response.deviation[:, 2])
     assert len(a1.get_lines()) == 6  # three components and their static values (dashed)
     norm, residual = data_lines(a2)
-    np.testing.assert_allclose(
-        norm.get_ydata(), 1e3 * np.linalg.norm(response.deviation[:, :3], axis=1)
-    )
+    # the norm of the scaled vector against the scaled norm: a few roundings
+    ref = 1e3 * np.linalg.norm(response.deviation[:, :3], axis=1)
+    np.testing.assert_allclose(norm.get_ydata(), ref, rtol=8 * EPS, atol=0)
     assert len(residual.get_xdata()) == int((~response.moving).sum())
     # motion phase shaded in both panels, settling band in the lower one
     assert len(a1.patches) == 1 and len(a2.patches) == 2
     patch = a2.patches[1]
     band = patch.get_patch_transform().transform(patch.get_path().vertices)[:, 1]
-    np.testing.assert_allclose(band.max(), 1e3 * 0.05 * response.peak_deviation_m)
+    # through matplotlib's affine transform of the unit patch: a few roundings
+    ref = 1e3 * 0.05 * response.peak_deviation_m
+    np.testing.assert_allclose(band.max(), ref, rtol=8 * EPS, atol=0)
     assert response.settling_time_s is None  # the record ends before the band: no marker
     assert len(a2.get_lines()) == 2
     settled = dataclasses.replace(response, settling_time_s=0.02)
     lines = plot_deviation(settled).axes[1].get_lines()
-    assert len(lines) == 3 and lines[2].get_xdata()[0] == pytest.approx(0.12)
+    # t_stop + 0.02 s: one rounding
+    assert len(lines) == 3 and lines[2].get_xdata()[0] == pytest.approx(0.12, rel=2 * EPS, abs=0)
 
 
 def test_plot_torques(response, tmp_path):
@@ -123,6 +128,7 @@ def test_plot_tool_path(response, tmp_path):
     rigid = response.rigid_position
     dev = response.deviation[:, :3]
     # default factor: the magnified peak deviation is 0.4 .. 1 x the share of the path extent
+    # (the factor read back to 9 digits from the drawn path: its rounding, not its choice)
     elastic = data_lines(fig.axes[0])[1]
     factor = float(f"{(elastic.get_xdata()[-1] - rigid[-1, 0]) / dev[-1, 0]:.9g}")
     share = factor * np.linalg.norm(dev, axis=1).max() / np.ptp(rigid, axis=0).max()
@@ -133,6 +139,6 @@ def test_plot_tool_path(response, tmp_path):
     for ax, (i, j) in zip(fig.axes, ((0, 1), (0, 2), (1, 2))):
         r, e = data_lines(ax)
         np.testing.assert_array_equal(r.get_xydata(), rigid[:, [i, j]])
-        np.testing.assert_allclose(e.get_xydata(), (rigid + 100 * dev)[:, [i, j]], rtol=1e-14)
+        np.testing.assert_array_equal(e.get_xydata(), (rigid + 100 * dev)[:, [i, j]])  # that sum
     with pytest.raises(pp.OptionError, match="magnify"):
         plot_tool_path(response, magnify=-1.0)

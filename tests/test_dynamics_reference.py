@@ -31,6 +31,11 @@ Measured (T = 0.5 s motion + 0.1 s settle, 0.3 rad on 6 / 7 joints):
   0.96 %, 0.063 %, 0.051 % (at k = 1e6 Newmark's dt^2 error is about half of it);
 * the spring torque of the elastic joints (``elastic_torque``) matches ``K (q_m - q)`` to
   1.27 % (UR5) and 2.11 % (panda) of its peak (49 N m, 39 N m) (it had the wrong sign: fixed).
+
+Bounds: the left-out terms against the spring's, ``(|d rnea / dv| w1 + |dg/dq|) / k`` (2-norms,
+the largest along the motion; theta' ~ w1 theta in the vibration), is the linearisation's
+relative error to first order (:func:`linearisation_bound`: 2.2 % UR5, 5.1 % panda at k = 1e4),
+plus :data:`NEWMARK_RTOL` for the package's own integration (its dt^2 convergence is checked).
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from scipy.integrate import solve_ivp
+from tolerances import EPS, FACTOR
 
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import DynamicsOptions, elastic_response
@@ -60,6 +66,9 @@ UR5_START = np.array([0.3, -1.2, 1.5, -0.4, 0.7, 0.2])
 ZETA = 0.05
 #: stiffness (N m/rad) -> time step (s) of the stiffness sweep
 SWEEP = {1e4: 1e-3, 1e5: 5e-4, 1e6: 2.5e-4}
+#: the package against its own linear model at dt = 1e-3 (Newmark, average acceleration): the
+#: accuracy required of it, whose dt^2 convergence test_package_converges_... checks
+NEWMARK_RTOL = 5e-3
 
 
 @functools.cache
@@ -106,7 +115,10 @@ def equilibrium(model, data, qm, K):
         th += step
         if np.abs(step).max() < 1e-16:
             break
-    assert np.abs(pin.computeGeneralizedGravity(model, data, qm + th) + K * th).max() < 1e-9
+    # Newton converges quadratically to the rounding of the residual's terms (g ~ K theta)
+    g = pin.computeGeneralizedGravity(model, data, qm + th)
+    tol = FACTOR * model.nv * EPS * np.abs(g).max()
+    assert np.abs(g + K * th).max() <= tol
     return th
 
 
@@ -215,6 +227,25 @@ def package(name, k, zeta, dt, settle=T_SETTLE):
         ), beta
 
 
+@functools.cache
+def linearisation_bound(name, k):
+    """First-order relative error of the package's linearisation (module doc)."""
+    model = robot(name).model
+    data = model.createData()
+    w1 = (
+        2
+        * np.pi
+        * pp.compute_modes(pp.build_model(layout(name, k), start(name)), 1).frequencies_hz[0]
+    )
+    worst = 0.0
+    for t in np.linspace(0.0, T_MOVE, 26):
+        qm, vm, am = motor(name, t)
+        dv = pin.computeRNEADerivatives(model, data, qm, vm, am)[1]
+        dg = pin.computeGeneralizedGravityDerivatives(model, data, qm)
+        worst = max(worst, np.linalg.norm(dv, 2) * w1 + np.linalg.norm(dg, 2))
+    return worst / k
+
+
 def relative_error(a, b):
     """max |a - b| / max |b| over the samples (Euclidean norm of the translation rows)."""
     return float(np.linalg.norm(a - b, axis=1).max() / np.linalg.norm(b, axis=1).max())
@@ -232,19 +263,23 @@ def test_model_is_the_joint_spring_model():
         assert m.labels() == [f"joint {model.names[j]} theta[0]" for j in range(1, model.njoints)]
         Mp = pin.crba(model, model.createData(), q)
         Mp = np.triu(Mp) + np.triu(Mp, 1).T
-        assert np.abs(m.M - Mp).max() <= 1e-12 * np.abs(Mp).max()
-        np.testing.assert_allclose(m.K, 1e4 * np.eye(model.nv), rtol=0, atol=1e-9)
+        # the rigid bodies' dyads summed through T^T M_raw T (n_raw terms) against crba
+        n = m.layout.n_raw
+        assert np.abs(m.M - Mp).max() <= FACTOR * n * EPS * np.abs(Mp).max()
+        np.testing.assert_allclose(m.K, 1e4 * np.eye(model.nv), rtol=0, atol=n * EPS * 1e4)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_undamped_deviation_matches_nonlinear_simulation(name):
-    """k = 1e4, no damping: tool deviation within 3 % of its peak (measured 1.09 % UR5,
-    2.46 % panda), through the motion and the free vibration after the stop (peak-to-peak
-    after the stop 19 % (UR5), 59 % (panda) of the peak)."""
+    """k = 1e4, no damping: tool deviation within the linearisation bound plus NEWMARK_RTOL
+    (2.7 % UR5, 5.6 % panda; measured 1.09 %, 2.46 %), through the motion and the free
+    vibration after the stop (peak-to-peak after the stop 19 % (UR5), 59 % (panda) of the
+    peak)."""
     resp, _ = package(name, 1e4, 0.0, 1e-3)
     ref, _ = nonlinear(name, 1e4, 0.0, 1e-3)
     assert np.linalg.norm(ref, axis=1).max() > 1e-3  # a millimetre-scale deviation
-    assert relative_error(resp.deviation[:, :3], ref) <= 0.03
+    bound = linearisation_bound(name, 1e4) + NEWMARK_RTOL
+    assert relative_error(resp.deviation[:, :3], ref) <= bound
     # the vibration after the stop is part of it (not only the quasi-static sag)
     after = ~resp.moving
     swing = np.ptp(ref[after], axis=0).max()
@@ -253,14 +288,15 @@ def test_undamped_deviation_matches_nonlinear_simulation(name):
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_package_converges_to_its_linear_model_as_dt_squared(name):
-    """Against the package's own linear model (independently integrated): error <= 0.5 % of the
-    peak at dt = 1e-3 (measured 0.15 % UR5, 0.29 % panda), 4x larger at 2 dt (measured ratios
-    3.94, 3.98)."""
+    """Against the package's own linear model (independently integrated): error <=
+    NEWMARK_RTOL of the peak at dt = 1e-3 (measured 0.15 % UR5, 0.29 % panda), 4x larger at
+    2 dt (measured ratios 3.94, 3.98: Newmark's dt^2; the reference's rtol 1e-10 is far
+    below)."""
     errs = []
     for dt in (1e-3, 2e-3):
         resp, _ = package(name, 1e4, 0.0, dt)
         errs.append(relative_error(resp.deviation[:, :3], linear(name, 1e4, 0.0, dt)))
-    assert errs[0] <= 5e-3
+    assert errs[0] <= NEWMARK_RTOL
     assert 3.0 <= errs[1] / errs[0] <= 5.0, errs
 
 
@@ -269,14 +305,17 @@ def test_error_falls_as_stiffness_rises(name):
     """zeta_1 = 5 % Rayleigh damping in both: the linearisation error falls with k.
 
     Measured error / peak (k = 1e4, 1e5, 1e6): UR5 0.354 %, 0.042 %, 0.017 %;
-    panda 0.96 %, 0.063 %, 0.051 %.
+    panda 0.96 %, 0.063 %, 0.051 %. The damped response follows the motion (theta' ~ theta /
+    T, not w1 theta): the left-out terms fall as 1/k, the error by 8.4 and 15 per decade
+    from 1e4 (asserted: 5); at 1e6 Newmark's dt^2 error is about half of it (asserted: it
+    still falls). Errors of 1e-4 .. 1e-2: no round-off near these comparisons.
     """
     errs = {}
     for k, dt in SWEEP.items():
         resp, beta = package(name, k, ZETA, dt, SWEEP_SETTLE)
         ref, _ = nonlinear(name, k, beta, dt, SWEEP_SETTLE)
         errs[k] = relative_error(resp.deviation[:, :3], ref)
-    assert errs[1e4] <= 0.03, errs
+    assert errs[1e4] <= linearisation_bound(name, 1e4) + NEWMARK_RTOL, errs
     assert errs[1e5] <= errs[1e4] / 5, errs
     assert errs[1e6] < errs[1e5], errs
 
@@ -284,14 +323,15 @@ def test_error_falls_as_stiffness_rises(name):
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_elastic_joint_torque_is_the_spring_torque(name):
     """Elastic torque of an elastic joint = the spring torque the motor delivers, K (q_m - q),
-    within 3 % of its peak (the same bound as the deviation); it must also stay close to the
+    within the deviation's bound (the torque is K theta); it must also stay close to the
     rigid torque (same sign). Measured: 1.27 % (UR5), 2.11 % (panda) of the peak (200 % when
     the sign was wrong)."""
     resp, _ = package(name, 1e4, 0.0, 1e-3)
     _, ref = nonlinear(name, 1e4, 0.0, 1e-3)
     err = np.abs(resp.elastic_torque - ref).max() / np.abs(ref).max()
-    assert err <= 0.03
-    # at rest (t = 0) the spring holds gravity: elastic = rigid = g(q_m(0)) to the sag's order
-    np.testing.assert_allclose(
-        resp.elastic_torque[0], resp.rigid_torque[0], atol=0.01 * np.abs(resp.rigid_torque[0]).max()
-    )
+    assert err <= linearisation_bound(name, 1e4) + NEWMARK_RTOL
+    # at rest (t = 0) the spring holds gravity: the package's static start (no gravity
+    # stiffness) solves K theta = -g(q_m(0)), K = k I: elastic = rigid to the rounding
+    g0 = np.abs(resp.rigid_torque[0]).max()
+    tol = FACTOR * robot(name).model.nv * EPS * g0
+    np.testing.assert_allclose(resp.elastic_torque[0], resp.rigid_torque[0], rtol=0, atol=tol)

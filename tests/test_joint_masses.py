@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from scipy.optimize import brentq
+from tolerances import EPS, modes_roundoff, roundoff
 
 import pkm_pin as pp
 from pkm_pin.elastic.assembly import raw_matrices
@@ -77,6 +78,17 @@ def rigid_motions(st):
     return X
 
 
+def f_roundoff(model, modes):
+    """Relative round-off bound of each computed frequency: half its eigenvalue's."""
+    return 0.5 * modes_roundoff(model.K, model.M, modes.eigenvalues, modes.vectors)
+
+
+def mass_tol(*models):
+    """Round-off of differences of rigid_mass: X^T M X sums n_raw terms (masses, m c, m c c^T
+    + I), each within n_raw eps of the largest entry."""
+    return max(m.layout.n_raw * EPS * np.abs(rigid_mass(m)).max() for m in models)
+
+
 def rigid_mass(model):
     """6x6 kinetic-energy matrix of the rigid motions from the raw mass matrix."""
     _, Mr = raw_matrices(model.structure)
@@ -101,43 +113,55 @@ def test_cantilever_with_tip_joint_mass_matches_the_frequency_equation(mu):
     m_tip = mu * STEEL.rho * ROD.A * L
     ref = tip_mass_hz(mu)
     assert tip_mass_root(mu) < 1.8751040687  # a tip mass lowers the bare cantilever's root
-    errors = []
-    for n in (2, 4, 8, 16):
+    errors, floor = [], []
+    for n in (2, 4, 8):
         model = cantilever_model(n, {"tip_joint": JointSpec(mass=m_tip)})
-        f1 = pp.compute_modes(model, 1).frequencies_hz[0]
-        errors.append(f1 / ref - 1.0)
-    errors = np.array(errors)
-    # consistent mass, cubic Hermite: from above (Rayleigh-Ritz), converging
-    assert np.all(errors > -1e-9)
-    assert abs(errors[-1]) < 1e-7  # measured 3.2e-8 (mu = 0.25), 4.9e-9 (mu = 1)
-    # h^4 (measured orders 3.9-4.0)
-    assert np.all(np.log2(errors[:-1] / errors[1:]) > 3.8)
+        modes = pp.compute_modes(model, 1)
+        errors.append(modes.frequencies_hz[0] / ref - 1.0)
+        floor.append(f_roundoff(model, modes)[0])
+    errors, floor = np.array(errors), np.array(floor)
+    # consistent mass, cubic Hermite: from above (Rayleigh-Ritz), to f1's round-off (which
+    # at 16 elements, 2.6e-8, would exceed the error there, 4.9e-9: stopped at 8)
+    assert np.all(errors > -floor)
+    # h^4: measured orders 3.87, 3.97 (pre-asymptotic at 2 elements); the round-off moves
+    # them by log2(1 + 2 floor / error) < 0.01
+    assert np.all(np.log2(errors[:-1] / errors[1:]) > 3.8), np.log2(errors[:-1] / errors[1:])
 
 
 def test_tip_mass_root_reduces_to_the_bare_cantilever():
-    assert tip_mass_root(0.0) == pytest.approx(1.8751040687, abs=1e-9)
-    # a heavy tip: the massless-beam spring-mass limit x^4 = 3 / mu
-    assert tip_mass_root(1e4) ** 4 == pytest.approx(3 / 1e4, rel=1e-3)
+    # the tabulated root to its 10 decimals (brentq: 1e-15)
+    assert tip_mass_root(0.0) == pytest.approx(1.8751040687, rel=0, abs=5e-11)
+    # a heavy tip: the spring-mass limit x^4 = 3 / (mu + 33/140), Rayleigh's quotient with the
+    # static shape (the beam's effective mass 33/140 rho A L; 2.4e-5 here), next order mu^-2
+    mu = 1e4
+    assert tip_mass_root(mu) ** 4 == pytest.approx(3 / (mu + 33 / 140), rel=mu**-2, abs=0)
 
 
 @pytest.mark.parametrize("side", ["both", "parent", "child", 0.3])
 def test_split_of_a_joint_inside_a_body_does_not_matter(side):
     m_tip = 0.5 * STEEL.rho * ROD.A * L
-    f = pp.compute_modes(cantilever_model(4, {"tip_joint": JointSpec(mass=m_tip, side=side)}), 3)
+    model = cantilever_model(4, {"tip_joint": JointSpec(mass=m_tip, side=side)})
+    f = pp.compute_modes(model, 3)
     ref = pp.compute_modes(cantilever_model(4, {"tip_joint": JointSpec(mass=m_tip)}), 3)
-    np.testing.assert_allclose(f.frequencies_hz, ref.frequencies_hz, rtol=1e-12)
+    # the same node's mass split in parts (a rounding of m at most): two solves' round-off
+    rtol = 2 * f_roundoff(model, f).max()
+    np.testing.assert_allclose(f.frequencies_hz, ref.frequencies_hz, rtol=rtol, atol=0)
 
 
 # ------------------------------------------------------------------- (b) mass and inertia
 def test_tip_joint_mass_adds_its_mass_and_inertia():
     m, inertia = 0.7, (1e-3, 2e-3, 2.5e-3)
-    bare = rigid_mass(cantilever_model(4))
-    loaded = rigid_mass(cantilever_model(4, {"tip_joint": JointSpec(mass=m, inertia=inertia)}))
+    models = (
+        cantilever_model(4),
+        cantilever_model(4, {"tip_joint": JointSpec(mass=m, inertia=inertia)}),
+    )
+    bare, loaded = (rigid_mass(md) for md in models)
     dM = loaded - bare
-    np.testing.assert_allclose(dM[:3, :3], m * np.eye(3), rtol=0, atol=1e-12)
+    tol = dict(rtol=0, atol=mass_tol(*models))
+    np.testing.assert_allclose(dM[:3, :3], m * np.eye(3), **tol)
     # about the world z axis through the root: I_zz + m L^2
-    assert dM[5, 5] == pytest.approx(inertia[2] + m * L**2, rel=1e-12)
-    np.testing.assert_allclose(dM, dyad_about_origin(m, [L, 0, 0], np.diag(inertia)), atol=1e-12)
+    assert dM[5, 5] == pytest.approx(inertia[2] + m * L**2, rel=0, abs=tol["atol"])
+    np.testing.assert_allclose(dM, dyad_about_origin(m, [L, 0, 0], np.diag(inertia)), **tol)
 
 
 @pytest.fixture(scope="module")
@@ -160,27 +184,29 @@ def ur5_model(ur5, joints=()):
 def test_ur5_joint_mass_is_a_rigid_body_at_the_joint_frame(ur5, side):
     m, inertia = 1.3, (2e-3, 3e-3, 4e-3)
     js = JointSpec(mass=m, inertia=inertia, side=side)
-    model = ur5_model(ur5, {"elbow_joint": js})
-    dM = rigid_mass(model) - rigid_mass(ur5_model(ur5))
+    model, bare = ur5_model(ur5, {"elbow_joint": js}), ur5_model(ur5)
+    dM = rigid_mass(model) - rigid_mass(bare)
     data = ur5.model.createData()
     pin.forwardKinematics(ur5.model, data, Q_UR5)
     oM = data.oMi[ur5.model.getJointId("elbow_joint")]
     R = np.array(oM.rotation)
     ref = dyad_about_origin(m, oM.translation, R @ np.diag(inertia) @ R.T)
-    np.testing.assert_allclose(dM, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
-    # the parts sit on the joint's two nodes, in the chapter's split
+    np.testing.assert_allclose(dM, ref, rtol=0, atol=mass_tol(model, bare))
+    # the parts sit on the joint's two nodes, in the chapter's split (f m, (1 - f) m: an ulp)
     conn = next(c for c in model.layout.connections if c.name == "elbow_joint")
     parts = {n: pm for n, _, _, pm, _ in model.layout.point_masses}
     f = {"both": 0.5, "parent": 1.0, "child": 0.0}.get(side, side)
     expected = {conn.node_a: f * m, conn.node_b: (1 - f) * m}
-    assert parts == pytest.approx({k: v for k, v in expected.items() if v > 0})
+    assert parts == pytest.approx({k: v for k, v in expected.items() if v > 0}, rel=2 * EPS, abs=0)
 
 
 def test_ur5_joint_mass_lowers_the_frequencies(ur5):
-    f0 = pp.compute_modes(ur5_model(ur5), 4).frequencies_hz
-    f1 = pp.compute_modes(ur5_model(ur5, {"elbow_joint": JointSpec(mass=3.0)}), 4)
-    assert np.all(f1.frequencies_hz <= f0 * (1 + 1e-12))
-    assert f1.frequencies_hz[0] < f0[0] * (1 - 1e-3)
+    m0, m1 = ur5_model(ur5), ur5_model(ur5, {"elbow_joint": JointSpec(mass=3.0)})
+    modes0, modes1 = pp.compute_modes(m0, 4), pp.compute_modes(m1, 4)
+    f0, f1 = modes0.frequencies_hz, modes1.frequencies_hz
+    # more mass, never higher (Rayleigh), to both frequencies' round-off (they drop 8-33 %)
+    assert np.all(f1 <= f0 * (1 + f_roundoff(m0, modes0) + f_roundoff(m1, modes1)))
+    assert f1[0] < f0[0] * (1 - 1e-3)
 
 
 # ------------------------------------------------------------------- (c) spec and TOML
@@ -259,34 +285,46 @@ def test_loop_joint_mass_is_a_rigid_body_at_the_loop_point(tmp_path):
         lay = pp.build_layout(robot, spec, loops=[loop])
         return pp.build_model(lay, q, condensation="none")
 
-    loaded = build(JointSpec("passive", mass=m, inertia=inertia, side=0.4))
-    dM = rigid_mass(loaded) - rigid_mass(build(JointSpec("passive")))
+    loaded, bare = (
+        build(JointSpec("passive", mass=m, inertia=inertia, side=0.4)),
+        build(JointSpec("passive")),
+    )
+    dM = rigid_mass(loaded) - rigid_mass(bare)
     ref = dyad_about_origin(m, [0.7, 0.0, 0.0], np.diag(inertia))
-    np.testing.assert_allclose(dM, ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(dM, ref, rtol=0, atol=mass_tol(loaded, bare))
     conn = next(c for c in loaded.layout.connections if c.kind == "loop")
     parts = {n: pm for n, _, _, pm, _ in loaded.layout.point_masses}
-    assert parts == pytest.approx({conn.node_a: 0.4 * m, conn.node_b: 0.6 * m})
+    # 0.4 m and (1 - 0.4) m: an ulp
+    assert parts == pytest.approx({conn.node_a: 0.4 * m, conn.node_b: 0.6 * m}, rel=2 * EPS, abs=0)
 
 
 # ------------------------------------------------------------------- seed eq. 46b
 def seed_joint_mass_b(ref, M_L, M_R):
     """Seed eq. 46b: M_b = X^T M_L X + G^T M_R G on (u_1^1, u_2^2), with u_1^2 = X u (eq. 26)
     and u_2^1 = G u (eq. 21), through eqs. 18-26 (eq. 22 re-derived, as in
-    tests/test_chapter_joint_cases.py)."""
+    tests/test_chapter_joint_cases.py).
+
+    Returns:
+        M_b, the magnitude ``|X|^T |M_L| |X| + |G|^T |M_R| |G|`` of its products, and the
+        round-off of its two inverses (10 eps cond each, tests/tolerances.py).
+    """
     from test_chapter_joint_cases import blocks
 
     K11a, K12a, K21a, K22a = blocks(ref["K1"])
     K11b, K12b, K21b, K22b = blocks(ref["K2"])
     H = ref["H"]
-    S = np.linalg.inv(H.T @ K22a @ H)
+    S_inv = H.T @ K22a @ H
+    S = np.linalg.inv(S_inv)
     F1, F2 = -S @ H.T @ K21a, -S @ H.T @ K22a  # eq. 19
-    Z = np.linalg.inv(K22a + K11b + K22a @ H @ F2 + F2.T @ H.T @ K22a + F2.T @ H.T @ K22a @ H @ F2)
+    Z_inv = K22a + K11b + K22a @ H @ F2 + F2.T @ H.T @ K22a + F2.T @ H.T @ K22a @ H @ F2
+    Z = np.linalg.inv(Z_inv)
     G1 = -Z @ (K21a + K22a @ H @ F1 + F2.T @ H.T @ K21a + F2.T @ H.T @ K22a @ H @ F1)
     G2 = -Z @ K12b
     Y1, Y2 = F1 + F2 @ G1, F2 @ G2  # eq. 24
     X = np.hstack([G1 + H @ Y1, G2 + H @ Y2])  # eq. 26
     G = np.hstack([G1, G2])  # eq. 21
-    return X.T @ M_L @ X + G.T @ M_R @ G
+    mag = np.abs(X).T @ np.abs(M_L) @ np.abs(X) + np.abs(G).T @ np.abs(M_R) @ np.abs(G)
+    return X.T @ M_L @ X + G.T @ M_R @ G, mag, roundoff(S_inv) + roundoff(Z_inv)
 
 
 @pytest.mark.parametrize("side", ["both", 0.3])
@@ -315,8 +353,19 @@ def test_case_b_joint_mass_is_the_seed_eq_46b(generic, side):
     R = pose["beam2"][0]  # the joint frame of jp at the pose (child link frame)
     J = R @ np.diag(inertia) @ R.T
     f = {"both": 0.5}.get(side, side)
-    M_J = seed_joint_mass_b(ref, ch.dyad(f * m, f * J), ch.dyad((1 - f) * m, (1 - f) * J))
+    M_J, mag, solve = seed_joint_mass_b(
+        ref, ch.dyad(f * m, f * J), ch.dyad((1 - f) * m, (1 - f) * J)
+    )
     lay = loaded.layout
     Tm = ch.seed_map(loaded, lay.body("beam1").nodes[0], lay.body("beam2").nodes[-1])
-    assert ch.rel_err(loaded.M - bare.M, Tm.T @ M_J @ Tm) < ch.RTOL_B  # measured 4.2e-14
+    ref_J = Tm.T @ M_J @ Tm
+    # round-off: each side sums products of its factors in its own grouping (gamma_m of their
+    # magnitude, m the inner dimensions), and the condensations' solves (the pipeline's: 10
+    # eps cond of the condensed 7x7 block, ref["solve"]; the seed route's two inverses). The
+    # pipeline's is the difference of two mass matrices: the beams' magnitude counts twice
+    W, Mw, At = ref["W"], ref["Mw"], np.abs(Tm)
+    pipe = At.T @ np.abs(W).T @ np.abs(Mw) @ np.abs(W) @ At
+    inner = 2 * Tm.shape[0] + 2 * W.shape[0] + 24
+    tol = 2 * (inner * EPS + ref["solve"] + solve) * (2 * pipe.max() + (At.T @ mag @ At).max())
+    assert ch.rel_err(loaded.M - bare.M, ref_J) <= tol / np.abs(ref_J).max()
     np.testing.assert_array_equal(loaded.K, bare.K)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.optimize import brentq
+from tolerances import EPS, modes_roundoff, roundoff
 
 import pkm_pin as pp
 from pkm_pin.spec import defaults as embedded
@@ -59,6 +60,11 @@ def _urdf(tmp_path, name, parts):
     return pp.load_robot(path, geometry=False)
 
 
+def _modes_roundoff(model, modes):
+    """Relative round-off bound of each computed eigenvalue (tests/tolerances.py)."""
+    return modes_roundoff(model.K, model.M, modes.eigenvalues, modes.vectors)
+
+
 def _steel(**kw):
     base = dict(material=STEEL, section=Circle(0.02), elements=4, mass="material")
     return LinkSpec(**{**base, **kw})
@@ -92,7 +98,8 @@ def test_terminal_link_without_tip_is_rigid(tmp_path):
     # the rigid body is one node at the URDF centre of mass (0.4 + 0.1, 0.02, 0) with its mass
     node = lay.body("fore").nodes[0]
     model = pp.build_model(lay, np.zeros(2))
-    np.testing.assert_allclose(model.structure.nodes[node], [0.5, 0.02, 0.0], atol=1e-15)
+    # sums of URDF offsets at q = 0 (identity rotations): a few ulps of 0.5 m
+    np.testing.assert_allclose(model.structure.nodes[node], [0.5, 0.02, 0.0], rtol=0, atol=4 * EPS)
     assert lay.rigid_mass[list(lay.rigid_nodes).index(node)] == 1.5
     # with a tip it is a beam to that frame: 4 elements from j2's origin to the tool (0.3 m)
     lay = pp.build_layout(arm, ElasticSpec(defaults=_steel(), links={"fore": {"tip": "tool"}}))
@@ -113,12 +120,14 @@ def test_fixed_joint_children_are_rigid_bodies_under_flexible_defaults(tmp_path)
     i = list(lay.rigid_nodes).index(flange.nodes[0])
     assert lay.rigid_mass[i] == 0.5  # its own URDF mass, not merged into fore
     model = pp.build_model(lay, np.zeros(2))
-    np.testing.assert_allclose(model.structure.nodes[flange.nodes[0]], [0.65, 0, 0.01], atol=1e-15)
+    # sums of URDF offsets at q = 0 (identity rotations): a few ulps of 0.65 m
+    nodes = model.structure.nodes
+    np.testing.assert_allclose(nodes[flange.nodes[0]], [0.65, 0, 0.01], rtol=0, atol=4 * EPS)
     # the massless tool is a frame on its parent body, not a body
     assert "tool" in lay.body("fore").links and lay.body("tool").name == "fore"
     fore = lay.body("fore")  # a beam of 4 elements from j2 to the flange's joint, 0.2 m
     assert fore.kind == "flexible" and len(fore.nodes) == 1 + 4
-    np.testing.assert_allclose(model.structure.nodes[fore.nodes[-1]], [0.6, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(nodes[fore.nodes[-1]], [0.6, 0, 0], rtol=0, atol=4 * EPS)
     # made flexible explicitly, a fixed-joint child is a beam on its parent's joint
     spec = ElasticSpec(defaults=_steel(), links={"flange": {"flexible": True, "tip": "tool"}})
     assert pp.build_layout(arm, spec).body("flange").kind == "flexible"
@@ -143,8 +152,11 @@ def test_loop_joint_points_are_beam_ends(tmp_path):
     pin.framesForwardKinematics(robot.model, data, q)
     M = data.oMi[robot.model.getJointId("j3")]
     end = M.act(np.array([0.6, 0.0, 0.0]))
-    np.testing.assert_allclose(model.structure.nodes[rocker.nodes[-1]], end, atol=1e-12)
-    np.testing.assert_allclose(end[:2], [0.7, 0.0], atol=1e-9)  # the ground pivot (d, 0)
+    # one placement two ways, and the closed-form closing angles (a well-conditioned circle
+    # intersection, h / b = 0.75): three SE3 products of links < 1 m, a few eps each
+    close = dict(rtol=0, atol=20 * EPS)
+    np.testing.assert_allclose(model.structure.nodes[rocker.nodes[-1]], end, **close)
+    np.testing.assert_allclose(end[:2], [0.7, 0.0], **close)  # the ground pivot (d, 0)
     conn = next(c for c in lay.connections if c.kind == "loop")
     assert rocker.nodes[-1] in (conn.node_a, conn.node_b)
 
@@ -206,9 +218,12 @@ def test_massless_links_between_movable_joints_merge_into_a_composite_joint(tmp_
     assert [b.name for b in lay.bodies] == ["ground", "body"]  # m1, m2 are no bodies
     (conn,) = lay.connections
     assert conn.ndof == 3 and len(conn.chain) == 3
-    modes = pp.compute_modes(pp.build_model(lay, np.zeros(3)), 3)
+    model = pp.build_model(lay, np.zeros(3))
+    modes = pp.compute_modes(model, 3)
     ref = np.sort(np.sqrt(k / np.array(I)) / (2 * np.pi))
-    np.testing.assert_allclose(modes.frequencies_hz, ref, rtol=1e-10)
+    # f errs by half its eigenvalue's round-off (tests/tolerances.py)
+    rtol = 0.5 * _modes_roundoff(model, modes).max()
+    np.testing.assert_allclose(modes.frequencies_hz, ref, rtol=rtol, atol=0)
     # the shipped Delta: its ball links are such chains (counted from the URDF text)
     delta = pp.load_robot("delta", geometry=False)
     chains, inner_links = _massless_chains(delta.urdf_path)
@@ -246,13 +261,17 @@ def test_point_mass_attaches_by_a_rigid_offset_to_the_nearest_node(tmp_path):
         defaults=_steel(material=massless, section=sec, tip="tip"),
         masses=(PointMass("mid", m),),
     )
-    modes = pp.compute_modes(pp.build_model(pp.build_layout(beam, spec), np.zeros(1)), 3)
+    model = pp.build_model(pp.build_layout(beam, spec), np.zeros(1))
+    modes = pp.compute_modes(model, 3)
     a, e = 0.5, -0.1
     EI = STEEL.E * sec.Iy
     k_bend = EI / (a**3 / 3 + a**2 * e + a * e**2)
     k_axial = STEEL.E * sec.A / a
     ref = np.sqrt(np.array([k_bend, k_bend, k_axial]) / m) / (2 * np.pi)
-    np.testing.assert_allclose(modes.frequencies_hz, ref, rtol=1e-9)
+    # cubic elements are exact under end loads: round-off only, the eigenvalue's (half of it
+    # in f) and the massless beam's stiffness at the mass, a solve with K (10 eps cond)
+    tol = (0.5 * _modes_roundoff(model, modes) + roundoff(model.K)) * ref
+    assert np.all(np.abs(modes.frequencies_hz - ref) <= tol), modes.frequencies_hz / ref - 1
     exact_position = np.sqrt(EI / (0.4**3 / 3) / m) / (2 * np.pi)
     assert abs(modes.frequencies_hz[0] / exact_position - 1) > 5e-3  # the rule is visible
 
@@ -281,6 +300,7 @@ def _bending_by_direction(modes, n=2):
     for k in range(modes.count):
         t = modes.nodal[k][-1, :3]
         axis = int(np.argmax(np.abs(t)))
+        # decoupled planes: the others at the shapes' round-off (< 1e-10), far below 1e-6
         if np.abs(t[axis]) > 1e6 * np.delete(np.abs(t), axis).max(initial=0):
             out.setdefault(axis, modes.frequencies_hz[k])
     return out
@@ -299,21 +319,28 @@ def test_rectangle_width_lies_along_local_y_and_rotating_it_swaps_the_bending_pa
     robot = _cantilever(tmp_path, along)
     w, h, L = 0.03, 0.012, 1.0
     other = ({0, 1, 2} - {width_axis, "xyz".index(along)}).pop()
-    got = {}
+    # 16 Hermite cubics with consistent mass: f1 errs from above by (beta1 h)^4 / 1440 to
+    # leading order (1.3e-7; the next order is -0.15 % of it), plus f1's round-off
+    lead = (BETA1 / 16) ** 4 / 1440
+    got, er = {}, 0.0
     for sec in (Rectangle(w, h), Rectangle(h, w)):
         spec = ElasticSpec(defaults=_steel(section=sec, elements=16, tip="tip"))
-        modes = pp.compute_modes(pp.build_model(pp.build_layout(robot, spec), np.zeros(1)), 4)
+        model = pp.build_model(pp.build_layout(robot, spec), np.zeros(1))
+        modes = pp.compute_modes(model, 4)
         f = _bending_by_direction(modes)
+        er = max(er, _modes_roundoff(model, modes).max())
         sw, sh = sec.width, sec.height  # width along local y
         A = sw * sh
         for axis, I in ((width_axis, sh * sw**3 / 12), (other, sw * sh**3 / 12)):
             ref = BETA1**2 / (2 * np.pi) * np.sqrt(STEEL.E * I / (STEEL.rho * A * L**4))
             err = f[axis] / ref - 1
-            assert 0 < err < 2e-7, (sec, axis, err)  # 16 elements: h^4 error, from above
+            assert abs(err - lead) <= 0.05 * lead + 0.5 * er, (sec, axis, err / lead)
         got[sec.width] = (f[width_axis], f[other])
-    # swapped to the eigensolver's round-off (measured 2.6e-12)
-    np.testing.assert_allclose(got[w], got[h][::-1], rtol=1e-10)
-    assert got[w][0] / got[w][1] == pytest.approx(w / h, rel=1e-6)  # the pair really differs
+    # swapped to the eigensolver's round-off: half an eigenvalue's in each of the two models
+    np.testing.assert_allclose(got[w], got[h][::-1], rtol=er, atol=0)
+    # the pair really differs: the FE errors of both are the same function of beta h, so
+    # the ratio is sqrt(Iz / Iy) = w / h to round-off
+    assert got[w][0] / got[w][1] == pytest.approx(w / h, rel=er, abs=0)
 
 
 def test_torsional_inertia_uses_the_polar_moment_Iy_plus_Iz(tmp_path):
@@ -326,17 +353,22 @@ def test_torsional_inertia_uses_the_polar_moment_Iy_plus_Iz(tmp_path):
     spec = ElasticSpec(defaults=_steel(section=sec, elements=N, tip="tip"))
     model = pp.build_model(pp.build_layout(robot, spec), np.zeros(1), condensation="none")
     modes = pp.compute_modes(model, model.n_dofs)
-    torsion = [
-        modes.frequencies_hz[k]
+    # torsion decouples: the other components at the shapes' round-off (< 1e-10)
+    idx = [
+        k
         for k in range(modes.count)
         if np.abs(modes.nodal[k][:, 3]).max() > 1e6 * np.abs(np.delete(modes.nodal[k], 3, 1)).max()
     ]
+    torsion = modes.frequencies_hz[idx]
     Ip = w * hgt * (w**2 + hgt**2) / 12
     assert abs(sec.J / Ip - 1) > 0.2
     c = np.sqrt(STEEL.G * sec.J / (STEEL.rho * Ip))
     t = (2 * np.arange(1, N + 1) - 1) * np.pi / (2 * N)
     ref = np.sqrt(6 * c**2 / (L / N) ** 2 * (1 - np.cos(t)) / (2 + np.cos(t))) / (2 * np.pi)
-    np.testing.assert_allclose(torsion, ref, rtol=1e-9)
+    # exact discrete frequencies: round-off only, half the eigenvalue's per mode (these high
+    # modes of the shift-invert solve: up to 2e-10, tests/tolerances.modes_roundoff)
+    tol = 0.5 * _modes_roundoff(model, modes)[idx] * ref
+    assert np.all(np.abs(torsion - ref) <= tol), torsion / ref - 1
 
 
 # ------------------------------------------------------------------ stars and urdf mass
@@ -378,11 +410,13 @@ def test_elements_count_per_branch_of_a_star_and_urdf_mass_is_one_density(tmp_pa
     total = 0.3 + 0.5
     for end, (name, p) in zip((0.3, 0.5), branches.items()):
         d = np.asarray(p) / np.linalg.norm(p)
-        on = np.abs(nodes[els[:, 1]] @ d) > 1e-9
+        on = np.abs(nodes[els[:, 1]] @ d) > 1e-9  # >= 0.1 m on the branch, ~0 off it
         assert on.sum() == n_el, name
-        np.testing.assert_allclose(lengths[on], end / n_el, rtol=1e-12)
+        # node coordinates up to 0.5 m differenced over 0.1 .. 0.17 m: a few ulps lost to the
+        # cancellation; the masses are products and a sum of 3 more
+        np.testing.assert_allclose(lengths[on], end / n_el, rtol=20 * EPS, atol=0)
         # one density over the total length: branch mass = m L_i / sum L
-        np.testing.assert_allclose(masses[on].sum(), 4.0 * end / total, rtol=1e-12)
+        np.testing.assert_allclose(masses[on].sum(), 4.0 * end / total, rtol=20 * EPS, atol=0)
 
 
 # ------------------------------------------------------------------ the doc's tables
@@ -435,22 +469,26 @@ def test_doc_tables_equal_the_code():
     assert spec.defaults.mass == "urdf" and spec.defaults.elements == embedded.DEFAULT_ELEMENTS
     assert spec.defaults.material == PRESETS[embedded.DEFAULT_MATERIAL]
     tube = spec.links["upper_arm_link"]["section"]
-    assert tube.thickness == pytest.approx(tube.outer_diameter / embedded.DIAMETER_PER_WALL)
+    assert tube.thickness == tube.outer_diameter / embedded.DIAMETER_PER_WALL  # that expression
     presets = {r[0]: [float(v) for v in r[1:]] for r in _table("**Material presets**")}
     assert set(presets) == set(PRESETS) - {"aluminum"}
     assert PRESETS["aluminum"] is PRESETS["aluminium"]
     for name, (E, nu, G, rho) in presets.items():
         m = PRESETS[name]
         assert (E, rho) == (m.E, m.rho), name
-        # nu and G printed to 6 significant digits
-        assert nu == pytest.approx(m.nu, rel=5e-6) and G == pytest.approx(m.G, rel=5e-6), name
+        # nu and G printed to 6 significant digits: off by half a unit of the 6th, <= 5e-6
+        printed = dict(rel=5e-6, abs=0)
+        assert nu == pytest.approx(m.nu, **printed) and G == pytest.approx(m.G, **printed), name
     from pkm_pin.spec.joint_stiffness import CATALOGUE, POWER_LAW
 
     cat = [tuple(float(v) for v in r) for r in _table("**Catalogue data.**")]
     assert cat == [tuple(float(v) for v in row) for row in CATALOGUE]
     text = DOC.read_text()
     a, b = (float(v) for v in re.search(r"a = ([\d.]+), b = ([\d.]+)", text).groups())
-    assert a == pytest.approx(POWER_LAW[0], rel=5e-6) and b == pytest.approx(POWER_LAW[1], rel=5e-6)
+    printed = dict(rel=5e-6, abs=0)  # 6 significant digits
+    assert a == pytest.approx(POWER_LAW[0], **printed) and b == pytest.approx(
+        POWER_LAW[1], **printed
+    )
 
 
 # ------------------------------------------------------------------ joint compliance (item 5)
@@ -464,6 +502,19 @@ def _law():
     T, k = np.log(np.array(CSF, float)).T
     (log_a, b), *_ = np.linalg.lstsq(np.column_stack([np.ones_like(T), T]), k, rcond=None)
     return lambda effort: math.exp(log_a) * effort**b
+
+
+def _law_rtol():
+    """Relative round-off bound of two least-squares fits of the law (here and the package's
+    np.polyfit): a backward-stable solve of ``A x ~ y`` (A = [1, log T], 6 x 2) moves x by
+    ``10 eps (cond |x| + cond^2 |r| / |A|)``, ``log k`` by that times ``1 + log T`` (2e-12
+    each; cond(A) = 24, residual 0.08)."""
+    T, k = np.log(np.array(CSF, float)).T
+    A = np.column_stack([np.ones_like(T), T])
+    x, *_ = np.linalg.lstsq(A, k, rcond=None)
+    c, r = np.linalg.cond(A), np.linalg.norm(k - A @ x)
+    dx = 10 * EPS * (c * np.linalg.norm(x) + c**2 * r / np.linalg.norm(A, 2))
+    return 2 * dx * (1 + math.log(max(t for t, _ in CSF) * 10))
 
 
 def _efforts(urdf: Path) -> dict[str, float]:
@@ -487,8 +538,9 @@ def test_limit_stiffness_is_the_power_law_of_the_catalogue(ur5):
     assert set(spec.joints) == set(efforts) and len(efforts) == 6
     for name, T in efforts.items():
         js = spec.joints[name]
-        assert js.state == "elastic" and js.stiffness == pytest.approx((law(T),), rel=1e-12)
-    # the law goes through the catalogue within the doc's 5.3 % (measured 5.21 %)
+        stiffness = pytest.approx((law(T),), rel=_law_rtol(), abs=0)
+        assert js.state == "elastic" and js.stiffness == stiffness
+    # the law goes through the catalogue within the doc's 5.3 % (5.21 %, fits to ~1e-12)
     assert max(abs(law(T) / k - 1) for T, k in CSF) < 0.053
     # everything else is the locked default spec
     locked = pp.default_spec(ur5)
@@ -504,6 +556,7 @@ def test_elastic_joints_lower_every_frequency(ur5):
         layout = pp.build_layout(ur5, pp.default_spec(ur5, joints=joints))
         model = pp.build_model(layout, ur5.q0, condensation="none")
         lowest[joints] = pp.compute_modes(model, 8).frequencies_hz
+    # every mode 44 % or more lower: far from the round-off
     assert np.all(lowest["elastic-from-limits"] < lowest["locked"])
     assert lowest["elastic-from-limits"][0] < 0.5 * lowest["locked"][0]  # gears dominate
 
@@ -524,10 +577,13 @@ def test_pendulum_on_an_elastic_joint(tmp_path):
     spec = pp.default_spec(robot, joints="elastic-from-limits")
     lay = pp.build_layout(robot, spec)
     assert lay.body("arm").kind == "rigid"  # terminal, no tip frame: a rigid link
-    modes = pp.compute_modes(pp.build_model(lay, np.zeros(1)), 1)
+    model = pp.build_model(lay, np.zeros(1))
+    modes = pp.compute_modes(model, 1)
     J = Izz + m * r**2
+    # f = sqrt(k / J): half the law's round-off and half the eigenvalue's (J to a few eps)
+    rtol = 0.5 * (_law_rtol() + _modes_roundoff(model, modes)[0]) + 4 * EPS
     assert modes.frequencies_hz[0] == pytest.approx(
-        math.sqrt(_law()(T) / J) / (2 * math.pi), rel=1e-10
+        math.sqrt(_law()(T) / J) / (2 * math.pi), rel=rtol, abs=0
     )
 
 

@@ -15,6 +15,10 @@ run with gravity in its plane. Measured (dt = 1e-3): power vs energy_rate ~2e-15
 power; vs the finite difference 1.3e-7 (five-bar), 3.6e-8 (five-bar, gravity in the plane),
 3.7e-8 (3T1R) -- the difference's dt^4 truncation (2.0e-6, 1.3e-7, 8.5e-9 at dt = 2e-3, 1e-3,
 5e-4 on the five-bar); virtual work ~1e-15 of the peak torque.
+
+Tolerances: two evaluations of one dynamics (sums of nv products) agree to ``10 nv eps`` of
+their scale; a solve for admissible rates to ``10 eps cond``; the finite difference to three
+times its Richardson estimate (:func:`fd4_bound`).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import functools
 import numpy as np
 import pinocchio as pin
 import pytest
+from tolerances import EPS, FACTOR
 
 import pkm_pin as pp
 from pkm_pin.analysis.workspace import home_target
@@ -66,8 +71,33 @@ def dynamics(name, gravity=None):
     return inverse_dynamics(robot(name, gravity), motion(name))
 
 
+def sums_tol(model, scale):
+    """Round-off of two evaluations of one rigid-body quantity of magnitude ``scale``: sums of
+    nv products, a few eps each."""
+    return FACTOR * model.nv * EPS * scale
+
+
+def weight_scale(model, q):
+    """Magnitude of the gravity terms (N m, J): total mass x |g| x the farthest joint origin."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    R = max(float(np.linalg.norm(M.translation)) for M in data.oMi)
+    return sum(Y.mass for Y in model.inertias) * float(np.linalg.norm(model.gravity.linear)) * R
+
+
+def fd4_bound(y, dt):
+    """Bound of :func:`fd4`'s error: its truncation ``dt^4 / 30 y^(5)`` estimated by Richardson
+    from the same stencil at 2 dt (``|D_2dt - D_dt| / 15``; 0.94 of the error here, the
+    dt^6 terms), three times, plus the samples' rounding (``10 eps |y|`` each, over dt)."""
+    d1 = fd4(y, dt)
+    d2 = (y[:-8] - 8 * y[2:-6] + 8 * y[6:-2] - y[8:]) / (24 * dt)
+    est = np.abs(d2 - d1[2:-2]).max() / 15
+    return 3 * est + 3 * FACTOR * EPS * np.abs(y).max() / dt
+
+
 def admissible_rates(r, data, vi):
-    """(nv, n_a) joint velocities of unit actuator rates that keep every loop closed."""
+    """(nv, n_a) joint velocities of unit actuator rates that keep every loop closed, and the
+    effective condition number of the system solved (its non-zero singular values)."""
     model = r.model
     rows = []
     for lj in r.loops:
@@ -80,8 +110,13 @@ def admissible_rates(r, data, vi):
     A = np.vstack(rows + [np.eye(model.nv)[vi]])
     rhs = np.vstack([np.zeros((A.shape[0] - vi.size, vi.size)), np.eye(vi.size)])
     N, *_ = np.linalg.lstsq(A, rhs, rcond=None)
-    assert np.abs(A @ N - rhs).max() < 1e-9  # consistent: the closed mechanism has dof n_a
-    return N
+    # consistent (the closed mechanism has dof n_a): the residual of a backward-stable least
+    # squares, m n eps |A| |N| (10 times)
+    tol = FACTOR * A.size * EPS * (np.abs(A) @ np.abs(N)).max()
+    assert np.abs(A @ N - rhs).max() <= tol
+    s = np.linalg.svd(A, compute_uv=False)
+    s = s[s > s[0] * EPS * max(A.shape)]  # lstsq's cut: the redundant loop rows
+    return N, float(s[0] / s[-1])
 
 
 def virtual_work_torques(r, q, v, a):
@@ -92,7 +127,7 @@ def virtual_work_torques(r, q, v, a):
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
     vi = np.array([model.joints[model.getJointId(n)].idx_v for n in r.actuated])
-    N = admissible_rates(r, data, vi)
+    N, cond = admissible_rates(r, data, vi)
     g = model.gravity.linear
     tau = np.zeros(vi.size)
     for j in range(1, model.njoints):
@@ -100,7 +135,7 @@ def virtual_work_torques(r, q, v, a):
         weight = Y * pin.Motion(data.oMi[j].rotation.T @ g, np.zeros(3))  # [m g; c x m g]
         f = Y * aj + vj.cross(Y * vj) - weight  # wrench the joints must apply (local axes)
         tau += (pin.getJointJacobian(model, data, j, pin.ReferenceFrame.LOCAL) @ N).T @ f.vector
-    return tau
+    return tau, cond
 
 
 def fd4(y, dt):
@@ -114,16 +149,17 @@ def test_power_balance(name, gravity):
     tr, rd = motion(name), dynamics(name, gravity)
     scale = np.abs(rd.power).max()
     assert scale > 1e-3
-    assert np.abs(rd.power - rd.energy_rate).max() <= 1e-6 * scale
-    # independent energies from pinocchio, then a 4th-order difference along the samples
     model = robot(name, gravity).model
+    assert np.abs(rd.power - rd.energy_rate).max() <= sums_tol(model, scale)
+    # independent energies from pinocchio, then a 4th-order difference along the samples
     data = model.createData()
     T = np.array([pin.computeKineticEnergy(model, data, q, v) for q, v in zip(tr.q, tr.v)])
     V = np.array([pin.computePotentialEnergy(model, data, q) for q in tr.q])
-    np.testing.assert_allclose(rd.kinetic, T, rtol=0, atol=1e-12 * np.abs(T).max())
-    np.testing.assert_allclose(rd.potential, V, rtol=0, atol=1e-12 * max(np.abs(V).max(), 1))
+    np.testing.assert_allclose(rd.kinetic, T, rtol=0, atol=sums_tol(model, np.abs(T).max()))
+    vtol = sums_tol(model, max(weight_scale(model, q) for q in tr.q[:: tr.t.size // 4]))
+    np.testing.assert_allclose(rd.potential, V, rtol=0, atol=vtol)
     inner = slice(2, tr.t.size - 2)
-    assert np.abs(fd4(T + V, tr.dt) - rd.power[inner]).max() <= 1e-6 * scale
+    assert np.abs(fd4(T + V, tr.dt) - rd.power[inner]).max() <= fd4_bound(T + V, tr.dt)
 
 
 def test_gravity_in_the_plane_changes_the_five_bar_torques():
@@ -131,7 +167,10 @@ def test_gravity_in_the_plane_changes_the_five_bar_torques():
     five-bar: its torques are those without gravity)."""
     tr = motion("five_bar")
     flat = inverse_dynamics(robot("five_bar"), tr, gravity=False).torque
-    np.testing.assert_allclose(dynamics("five_bar").torque, flat, atol=1e-12)
+    # -z gravity: moments about the z axes vanish but for the rounding of the weight terms
+    model = robot("five_bar").model
+    tol = sums_tol(model, max(weight_scale(model, q) for q in tr.q[:: tr.t.size // 4]))
+    np.testing.assert_allclose(dynamics("five_bar").torque, flat, rtol=0, atol=tol)
     assert np.abs(dynamics("five_bar", (0.0, -9.81, 0.0)).torque - flat).max() > 0.1
 
 
@@ -141,10 +180,14 @@ def test_actuated_torques_equal_virtual_work(name, gravity):
     r = robot(name, gravity)
     assert rd.joints == tuple(r.actuated)
     idx = range(0, tr.t.size, 15)
-    ref = np.array([virtual_work_torques(r, tr.q[k], tr.v[k], tr.a[k]) for k in idx])
+    out = [virtual_work_torques(r, tr.q[k], tr.v[k], tr.a[k]) for k in idx]
+    ref, cond = np.array([o[0] for o in out]), max(o[1] for o in out)
     scale = np.abs(ref).max()
     assert scale > 1e-3
-    assert np.abs(rd.torque[list(idx)] - ref).max() <= 1e-9 * scale
+    # both solve for the loops' admissible motions (10 eps cond each; cond 5.4 five-bar, 164
+    # 3T1R) and sum the bodies' wrenches
+    tol = 2 * FACTOR * EPS * cond * scale + sums_tol(r.model, scale)
+    assert np.abs(rd.torque[list(idx)] - ref).max() <= tol
 
 
 @pytest.mark.parametrize(("name", "gravity"), CASES, ids=IDS)
@@ -157,12 +200,16 @@ def test_loop_reactions_balance_the_tree(name, gravity):
     data = r.model.createData()
     for k in range(0, tr.t.size, 30):
         gen = pin.rnea(r.model, data, tr.q[k], tr.v[k], tr.a[k])
-        np.testing.assert_allclose(rd.generalized[k], gen, atol=1e-12 * np.abs(gen).max())
-        bal = (
-            np.eye(r.model.nv)[vi].T @ rd.torque[k]
-            + closure_jacobian(r, tr.q[k]).T @ rd.reactions[k]
-        )
-        assert np.abs(bal - gen).max() <= 1e-9 * np.abs(gen).max()
+        tol = sums_tol(r.model, np.abs(gen).max())
+        np.testing.assert_allclose(rd.generalized[k], gen, rtol=0, atol=tol)
+        Jc = closure_jacobian(r, tr.q[k])
+        S = np.eye(r.model.nv)[vi].T
+        bal = S @ rd.torque[k] + Jc.T @ rd.reactions[k]
+        # the residual of a backward-stable solve for (tau, lambda): the rounding of the
+        # products, n eps of their magnitude (the loop rows are redundant: no cond here)
+        mag = np.abs(S) @ np.abs(rd.torque[k]) + np.abs(Jc.T) @ np.abs(rd.reactions[k])
+        n = vi.size + Jc.shape[0]
+        assert np.abs(bal - gen).max() <= FACTOR * n * EPS * max(mag.max(), np.abs(gen).max())
 
 
 # --------------------------------------------------------------------------- serial
@@ -177,14 +224,15 @@ def test_serial_torque_is_rnea(gravity):
         model.gravity = pin.Motion.Zero()
     data = model.createData()
     ref = np.array([pin.rnea(model, data, q, v, a) for q, v, a in zip(tr.q, tr.v, tr.a)])
-    np.testing.assert_allclose(rd.torque, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    np.testing.assert_allclose(rd.torque, ref, rtol=0, atol=sums_tol(model, np.abs(ref).max()))
     assert rd.joints == tuple(r.model.names[1:])
     assert rd.reactions.shape == (tr.t.size, 0)
     # the jerk jumps at the stop: keep the stencils on one side of it
     stop = int(np.flatnonzero(tr.moving)[-1])
     E = (rd.kinetic + rd.potential)[: stop + 1]
     err = fd4(E, tr.dt) - rd.power[2 : stop - 1]
-    assert np.abs(err).max() <= 1e-6 * np.abs(rd.power).max()
+    assert np.abs(err).max() <= fd4_bound(E, tr.dt)
     # at rest after the stop: the torque is the holding torque g(q)
     g = pin.computeGeneralizedGravity(model, data, tr.q[-1])
-    np.testing.assert_allclose(rd.torque[-1], g, atol=1e-12 * max(np.abs(g).max(), 1.0))
+    gtol = sums_tol(model, weight_scale(r.model, tr.q[-1]))
+    np.testing.assert_allclose(rd.torque[-1], g, rtol=0, atol=gtol)

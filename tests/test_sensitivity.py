@@ -2,15 +2,25 @@
 
 * Central finite differences: every parameter is set in the spec to ``p +/- h`` and the whole
   model rebuilt (layout, model, modes, compliance); three step levels ``h, h/2, h/4`` with
-  ``h = 2 %`` of p, Richardson-extrapolated twice (truncation ~ h^6: below 1e-9 here; measured
-  agreement 1e-9 .. 1.2e-7 on the UR5, better on the 3T1R). Tolerance 1e-6 of the largest
-  derivative of each parameter's column (entries far below it are round-off in the FD).
+  ``h = 2 %`` of p, Richardson-extrapolated twice (:func:`central_fd`). Each entry is checked
+  against the difference's own error bound, from the problem: its truncation (estimated by the
+  h^4 level's distance to the h^6 result) plus the round-off of the values differenced,
+  amplified by ``6.6 / h``. The round-off of a value is bounded by ``10 eps cond``
+  (tests/tolerances.py): :func:`~tolerances.w2_roundoff` for a frequency, ``roundoff(K)``
+  for a deflection or a compliance. A parameter that barely moves the result (the forearm's G: 6 %
+  of the gravity sag) therefore gets a looser bound than one that moves it (a diameter). The
+  analytic derivative's own round-off is the values' round-off divided by p, ``h / 6.6 ~ 3e-3``
+  of the difference's: inside the bound.
 * Closed forms: an Euler-Bernoulli cantilever's bending frequencies scale exactly as
   ``sqrt(E I / (rho A))`` (continuum and finite elements alike), so for a tube
   ``df/dD = f (D + d) / (D^2 + d^2)`` (``d = D - 2 t``, t held) and 0 for the axial and
   torsion modes (``sqrt(E/rho)``, ``sqrt(G J / (rho Ip)) = sqrt(G/rho)``); a square w x w
   section has two equal bending frequencies per order, whose derivatives w.r.t. the width are
-  ``f / w`` (the plane bending with ``Iz = h w^3 / 12``) and 0 (``Iy = w h^3 / 12``).
+  ``f / w`` (the plane bending with ``Iz = h w^3 / 12``) and 0 (``Iy = w h^3 / 12``). The
+  analytic derivative ``(phi^T dK phi - lambda phi^T dM phi) / (8 pi^2 f)`` then differs from
+  them by round-off only: each of its two forms is off by at most the eigenvalue's relative
+  round-off (:func:`~tolerances.w2_roundoff`; the forms ``dK = K_b d ln I`` and
+  ``dM = M d ln A`` of one family of modes see no first-order error of the shapes).
 """
 
 from __future__ import annotations
@@ -21,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import roundoff, w2_roundoff
 from ur5_frame import steel_frame_spec
 
 import pkm_pin as pp
@@ -44,7 +55,6 @@ from pkm_pin.spec.toml_io import dump_spec, load_spec, spec_from_toml_string, sp
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"
-FD_RTOL = 1e-6
 Q_UR5 = np.array([0.3, -1.2, 1.5, -0.4, 0.7, 0.2])
 UR5_PARAMS = [
     "links.upper_arm_link.section.outer_diameter",
@@ -88,8 +98,20 @@ def pkm_layout():
     return pp.build_layout(pp.load_robot("schoenflies_3t1r", geometry=False), spec)
 
 
-def central_fd(layout, q, path, fn, condensation="cammarata", rel=2e-2):
-    """Richardson-extrapolated central differences of ``fn(model)`` (module docstring)."""
+def central_fd(layout, q, path, fn, noise, condensation="cammarata", rel=2e-2):
+    """Richardson-extrapolated central differences of ``fn(model)`` and a bound of their error.
+
+    ``D_s = (fn(p + h_s) - fn(p - h_s)) / (2 h_s)``, ``h_s = rel |p| / s`` (s = 1, 2, 4),
+    extrapolated twice: ``D = (64 D_4 - 20 D_2 + D_1) / 45`` (truncation ~ h^6). The bound is
+    * truncation: ``|D - D'|`` of the h^4 level ``D' = (4 D_4 - D_2) / 3``, which errs by more
+      than D in the asymptotic range;
+    * round-off: every value of fn is off by at most ``noise`` (a bound of its round-off, the
+      shape of fn's value, at p), so each ``D_s`` by ``noise / h_s`` and D by
+      ``(64 * 4 + 20 * 2 + 1) / 45 * noise / h = 6.6 noise / h``.
+
+    Returns:
+        (D, bound), both the shape of fn's value.
+    """
     p = parse_path(path)
     js = resolved_joint(layout, p.name) if p.table == "joints" else None
     v = parameter_value(layout.spec, path, js)
@@ -103,22 +125,57 @@ def central_fd(layout, q, path, fn, condensation="cammarata", rel=2e-2):
         h = rel * abs(v) / s
         D.append((at(v + h) - at(v - h)) / (2 * h))
     D1 = [(4 * D[1] - D[0]) / 3, (4 * D[2] - D[1]) / 3]
-    return (16 * D1[1] - D1[0]) / 15
+    ref = (16 * D1[1] - D1[0]) / 15
+    return ref, np.abs(ref - D1[1]) + 297 / 45 * np.asarray(noise) / (rel * abs(v))
 
 
-def assert_fd(analytic, ref, what):
-    scale = np.abs(ref).max()
-    if scale == 0:
-        assert np.abs(analytic).max() == 0, what
+def frequency_noise(model, count):
+    """Round-off bound of the ``count`` lowest frequencies (Hz): ``f = sqrt(lambda) / (2 pi)``
+    errs by half the eigenvalue's relative round-off."""
+    modes = compute_modes(model, count)
+    return 0.5 * modes.frequencies_hz * w2_roundoff(modes)
+
+
+def compliance_noise(model, frame):
+    """Round-off bound of a compliance ``C = B^T K^-1 B`` (6, 6): a backward error E of K
+    (``|E_s| <= eps |K_s|``, Jacobi-scaled) moves ``C_ij`` by ``z_i^T E z_j``, at most
+    ``eps cond(K_s) sqrt(C_ii C_jj)`` (``z^T D z <= z^T K z / lambda_min(K_s)``)."""
+    d = np.sqrt(np.abs(np.diag(compliance(model, frame))))
+    return roundoff(model.K) * np.outer(d, d)
+
+
+def deflection_noise(model, x):
+    """Round-off bound of a deflection x: ``roundoff(K) max |x|`` (the normwise bound)."""
+    return np.full(np.shape(x), roundoff(model.K) * np.abs(x).max())
+
+
+def form_roundoff(model, modes):
+    """Relative round-off bound of a form ``phi^T dK phi`` or ``phi^T dM phi`` of each mode:
+    its eigenvalue's (:func:`~tolerances.w2_roundoff`, module doc)."""
+    return w2_roundoff(modes)
+
+
+def assert_fd(analytic, ref, bound, what):
+    """Every entry of the analytic derivative within the difference's error bound."""
+    if not np.any(ref):  # the parameter leaves every value bitwise unchanged
+        assert not np.any(analytic), what
         return
-    err = np.abs(np.asarray(analytic) - ref).max() / scale
-    assert err <= FD_RTOL, f"{what}: {err:.2e}"
+    err = np.abs(np.asarray(analytic) - ref)
+    worst = int(np.argmax(err / bound))
+    assert np.all(err <= bound), (
+        f"{what}: entry {worst} off by {err[worst]:.2e}, bound {bound[worst]:.2e} "
+        f"(derivative {ref[worst]:.4e})"
+    )
 
 
 def _freqs_and_compliance(frame):
     return lambda m: np.concatenate(
         [compute_modes(m, 10).frequencies_hz, compliance(m, frame).ravel()]
     )
+
+
+def _freqs_and_compliance_noise(m, frame):
+    return np.concatenate([frequency_noise(m, 10), compliance_noise(m, frame).ravel()])
 
 
 @pytest.mark.parametrize("condensation", ["cammarata", "none"])
@@ -128,11 +185,13 @@ def test_ur5_frequency_and_compliance_derivatives_match_fd(condensation):
     s = frequency_sensitivity(m, UR5_PARAMS, 10)
     cs = compliance_sensitivity(m, "tool0", UR5_PARAMS)
     assert s.d_frequencies_hz.shape == (10, len(UR5_PARAMS)) and not s.clusters
+    noise = _freqs_and_compliance_noise(m, "tool0")
     for j, path in enumerate(UR5_PARAMS):
-        ref = central_fd(lay, Q_UR5, path, _freqs_and_compliance("tool0"), condensation)
-        assert_fd(s.d_frequencies_hz[:, j], ref[:10], f"df/dp {path}")
+        fn = _freqs_and_compliance("tool0")
+        ref, bound = central_fd(lay, Q_UR5, path, fn, noise, condensation)
+        assert_fd(s.d_frequencies_hz[:, j], ref[:10], bound[:10], f"df/dp {path}")
         if condensation == "cammarata":
-            assert_fd(cs.d_compliance[j].ravel(), ref[10:], f"dC/dp {path}")
+            assert_fd(cs.d_compliance[j].ravel(), ref[10:], bound[10:], f"dC/dp {path}")
 
 
 def test_pkm_frequency_and_compliance_derivatives_match_fd():
@@ -143,10 +202,11 @@ def test_pkm_frequency_and_compliance_derivatives_match_fd():
     assert m.condensation.cond.size > 0
     s = frequency_sensitivity(m, PKM_PARAMS, 10)
     cs = compliance_sensitivity(m, "platform", PKM_PARAMS)
+    noise = _freqs_and_compliance_noise(m, "platform")
     for j, path in enumerate(PKM_PARAMS):
-        ref = central_fd(lay, q, path, _freqs_and_compliance("platform"))
-        assert_fd(s.d_frequencies_hz[:, j], ref[:10], f"df/dp {path}")
-        assert_fd(cs.d_compliance[j].ravel(), ref[10:], f"dC/dp {path}")
+        ref, bound = central_fd(lay, q, path, _freqs_and_compliance("platform"), noise)
+        assert_fd(s.d_frequencies_hz[:, j], ref[:10], bound[:10], f"df/dp {path}")
+        assert_fd(cs.d_compliance[j].ravel(), ref[10:], bound[10:], f"dC/dp {path}")
 
 
 def test_condensation_term_is_needed():
@@ -163,9 +223,11 @@ def test_condensation_term_is_needed():
     x, w2 = m.expand(s.modes.shapes), s.modes.eigenvalues
     SK, SM = parameter_forms(m, [raw_derivative(lay, path)], x, x, mass=True)
     naive = (np.diag(SK[0]) - w2 * np.diag(SM[0])) / (8 * np.pi**2 * s.frequencies_hz)
-    ref = central_fd(lay, Q_UR5, path, lambda md: compute_modes(md, 10).frequencies_hz)
-    assert np.abs(naive - ref).max() > 1e4 * FD_RTOL * np.abs(ref).max()
-    assert_fd(s.d_frequencies_hz[:, 0], ref, path)
+    fn = lambda md: compute_modes(md, 10).frequencies_hz  # noqa: E731
+    ref, bound = central_fd(lay, Q_UR5, path, fn, frequency_noise(m, 10))
+    # 4 % off: far outside the difference's error bound
+    assert np.abs(naive - ref).max() > max(1e-2 * np.abs(ref).max(), 100 * bound.max())
+    assert_fd(s.d_frequencies_hz[:, 0], ref, bound, path)
 
 
 @pytest.mark.parametrize("mass", ["consistent", "lumped"])
@@ -182,9 +244,10 @@ def test_rotary_inertia_and_lumped_mass_match_fd(mass):
 
     # the lumped model's modes 8 and 9 lie 2 % apart: their curvature in p needs a finer step
     # (2 % gives 1.4e-5 from truncation, 0.5 % 4e-9)
+    noise = frequency_noise(m, 10)
     for j, path in enumerate(params):
-        ref = central_fd(lay, Q_UR5, path, freqs, rel=5e-3)
-        assert_fd(s.d_frequencies_hz[:, j], ref, path)
+        ref, bound = central_fd(lay, Q_UR5, path, freqs, noise, rel=5e-3)
+        assert_fd(s.d_frequencies_hz[:, j], ref, bound, path)
 
 
 def test_urdf_mass_mode_matches_fd():
@@ -198,10 +261,12 @@ def test_urdf_mass_mode_matches_fd():
     ]
     m = build_model(lay, Q_UR5)
     s = frequency_sensitivity(m, params, 10)
+    fn = lambda md: compute_modes(md, 10).frequencies_hz  # noqa: E731
+    noise = frequency_noise(m, 10)
     for j, path in enumerate(params):
-        ref = central_fd(lay, Q_UR5, path, lambda md: compute_modes(md, 10).frequencies_hz)
-        assert_fd(s.d_frequencies_hz[:, j], ref, path)
-    assert not s.d_frequencies_hz[:, 2].any()
+        ref, bound = central_fd(lay, Q_UR5, path, fn, noise)
+        assert_fd(s.d_frequencies_hz[:, j], ref, bound, path)
+    assert not s.d_frequencies_hz[:, 2].any()  # exactly: rho enters no form
 
 
 def test_ur5_deflection_derivatives_match_fd():
@@ -209,11 +274,13 @@ def test_ur5_deflection_derivatives_match_fd():
     m = build_model(lay, Q_UR5)
     loads = [("tool0", [10.0, -20.0, 30.0, 1.0, 2.0, 3.0]), ("forearm_link", [0, 0, -50, 0, 0, 0])]
     ds = deflection_sensitivity(m, loads, UR5_PARAMS)
+    noise = deflection_noise(m, ds.deflection.x)
     for j, path in enumerate(UR5_PARAMS):
-        ref = central_fd(lay, Q_UR5, path, lambda md: static_deflection(md, loads).x)
-        assert_fd(ds.dx[j], ref, f"dx/dp {path}")
+        fn = lambda md: static_deflection(md, loads).x  # noqa: E731
+        ref, bound = central_fd(lay, Q_UR5, path, fn, noise)
+        assert_fd(ds.dx[j], ref, bound, f"dx/dp {path}")
     frame = m.frame_map("tool0") @ ds.dx.T
-    assert np.allclose(ds.displacement("tool0"), frame.T)
+    np.testing.assert_array_equal(ds.displacement("tool0"), frame.T)  # the same product
 
 
 def test_gravity_sag_derivatives_match_fd():
@@ -222,9 +289,11 @@ def test_gravity_sag_derivatives_match_fd():
         m = build_model(lay, q)
         params = UR5_PARAMS if lay is ur5_layout() else PKM_PARAMS
         ds = deflection_sensitivity(m, [], params, gravity=True)
+        noise = deflection_noise(m, ds.deflection.x)
         for j, path in enumerate(params):
-            ref = central_fd(lay, q, path, lambda md: static_deflection(md, gravity=True).x)
-            assert_fd(ds.dx[j], ref, f"gravity dx/dp {path}")
+            fn = lambda md: static_deflection(md, gravity=True).x  # noqa: E731
+            ref, bound = central_fd(lay, q, path, fn, noise)
+            assert_fd(ds.dx[j], ref, bound, f"gravity dx/dp {path}")
 
 
 # ------------------------------------------------------------------------- closed forms
@@ -257,12 +326,21 @@ def test_tube_cantilever_df_dD_closed_form():
     f = s.frequencies_hz
     expect = np.where(bend, f * (D + d) / (D**2 + d**2), 0.0)
     assert bend.sum() >= 6 and (~bend).sum() >= 2
-    np.testing.assert_allclose(s.d_frequencies_hz[:, 0], expect, rtol=0, atol=1e-9 * f.max())
-    # the first bending pair against the continuum beam (f1 = 3.516 / (2 pi L^2) sqrt(EI/rhoA))
+    # round-off (module doc): each form of mode k, at most f_k / 2 (d ln I + d ln A) / dD in
+    # bending, f_k d ln I / dD in torsion, f_k d ln A / dD axially, is off by form_roundoff
+    dlnI, dlnA = 4 * (D**3 - d**3) / (D**4 - d**4), 2 / (D + d)
+    bound = form_roundoff(m, s.modes) * f * (dlnI + dlnA)
+    err = np.abs(s.d_frequencies_hz[:, 0] - expect)
+    assert np.all(err <= bound)
+    # the first bending pair against the continuum beam (f1 = 3.516 / (2 pi L^2) sqrt(EI/rhoA)):
+    # df1 / f1 is exact, so df1 errs as f1, by the Hermite cubics' (beta1 h)^4 / 1440 = 2.1e-6
+    # to leading order (h = L / 8; consistent mass), a factor 4 left for the higher orders
     sec = Tube(D, t)
-    f1 = 1.875104068711961**2 / (2 * np.pi) * np.sqrt(2.1e11 * sec.Iy / (7850.0 * sec.A))
+    beta1 = 1.875104068711961
+    f1 = beta1**2 / (2 * np.pi) * np.sqrt(2.1e11 * sec.Iy / (7850.0 * sec.A))
     df1 = f1 * (D + d) / (D**2 + d**2)
-    np.testing.assert_allclose(s.d_frequencies_hz[:2, 0], df1, rtol=1e-5)  # FE error ~ h^4
+    fe = (beta1 / 8) ** 4 / 1440
+    np.testing.assert_allclose(s.d_frequencies_hz[:2, 0], df1, rtol=4 * fe, atol=0)
 
 
 def test_square_section_repeated_eigenvalues():
@@ -274,18 +352,23 @@ def test_square_section_repeated_eigenvalues():
     pairs = [c for c in s.clusters if bend[list(c)].all()]
     assert len(pairs) >= 2 and all(len(c) == 2 for c in pairs)
     f = s.frequencies_hz
+    # round-off (module doc): the pair's 2 x 2 forms, entries at most f / 2 (d ln Iz + d ln A)
+    # = 2 f / w, each off by form_roundoff; their eigenvalues by at most twice that (Weyl)
+    er = form_roundoff(m, s.modes)
     for c in pairs:
+        atol = 2 * er[list(c)].max() * 2 * f[c[0]] / w
         for j in (0, 1):
             got = s.d_frequencies_hz[list(c), j]
-            np.testing.assert_allclose(got, [0.0, f[c[0]] / w], rtol=0, atol=1e-9 * f[c[0]] / w)
+            np.testing.assert_allclose(got, [0.0, f[c[0]] / w], rtol=0, atol=atol)
     # one-sided differences of the sorted frequencies agree (the cluster's derivative for an
-    # increasing width); central ones would average the split pair
-    h = 1e-7 * w
+    # increasing width); central ones would average the split pair. The pair's frequencies are
+    # exactly f (w + h) / w and f (exact scaling): no truncation, only the values' round-off,
+    # 2 noise / h; the step keeps the pair's order
+    h = 1e-3 * w
     up = compute_modes(cantilever(Rectangle(w + h, w)), 8).frequencies_hz
     c = list(pairs[0])
-    np.testing.assert_allclose(
-        (up[c] - f[c]) / h, s.d_frequencies_hz[c, 0], atol=1e-5 * f[c[0]] / w
-    )
+    bound = 2 * frequency_noise(m, 8)[c].max() / h + 2 * er[c].max() * 2 * f[c[0]] / w
+    np.testing.assert_allclose((up[c] - f[c]) / h, s.d_frequencies_hz[c, 0], rtol=0, atol=bound)
 
 
 def test_delta_repeated_eigenvalues_one_sided_fd():
@@ -303,15 +386,19 @@ def test_delta_repeated_eigenvalues_one_sided_fd():
     def f(x):
         return compute_modes(build_model(pp.build_layout(robot, with_parameter(spec, path, x))), 10)
 
+    # one-sided differences U_d at d = h, h/2 and their extrapolation F = 2 U_h/2 - U_h
+    # (truncation ~ h^2); bound: |F - U_h/2| (the h level's error) plus the round-off of the
+    # values, 2 noise / d per difference: (2 * 2 * 2 + 2) noise / h for F
     h = 1e-4 * v
+    noise = frequency_noise(s.modes.model, 10)
     up = [(f(v + d).frequencies_hz - f0) / d for d in (h, h / 2)]
     down = [(f0 - f(v - d).frequencies_hz) / d for d in (h, h / 2)]
     fwd, bwd = 2 * up[1] - up[0], 2 * down[1] - down[0]
-    assert_fd(s.d_frequencies_hz[:, 0], fwd, "forward")
+    assert_fd(s.d_frequencies_hz[:, 0], fwd, np.abs(fwd - up[1]) + 10 * noise / h, "forward")
     swapped = s.d_frequencies_hz[:, 0].copy()
     for c in s.clusters:
         swapped[list(c)] = swapped[list(c)][::-1]
-    assert_fd(swapped, bwd, "backward")
+    assert_fd(swapped, bwd, np.abs(bwd - down[1]) + 10 * noise / h, "backward")
     assert np.abs(swapped - s.d_frequencies_hz[:, 0]).max() > 0.1 * np.abs(fwd).max()
 
 
@@ -370,8 +457,9 @@ def test_cli_sensitivity_json(tmp_path, capsys):
         6,
     )
     s = frequency_sensitivity(build_model(ur5_layout(), Q_UR5), params, 6)
-    np.testing.assert_allclose(out["d_frequencies_hz"], s.d_frequencies_hz, rtol=1e-12)
-    np.testing.assert_allclose(out["frequencies_hz"], s.frequencies_hz, rtol=1e-12)
+    # the same functions on an equal spec and q (TOML and JSON carry floats exactly)
+    np.testing.assert_array_equal(out["d_frequencies_hz"], s.d_frequencies_hz)
+    np.testing.assert_array_equal(out["frequencies_hz"], s.frequencies_hz)
     assert main(["sensitivity", "ur5", "--spec", str(spec), "--param", "links.x.section.t"]) == 2
     assert "valid parameter names" in capsys.readouterr().err
 
@@ -386,5 +474,8 @@ def test_a_cluster_cut_by_the_count_is_differentiated_whole():
     one, two = (frequency_sensitivity(model, path, count=c) for c in (1, 2))
     assert two.clusters == ((0, 1),) and one.clusters == ()
     assert one.d_frequencies_hz.shape == (1, 1)
-    assert one.d_frequencies_hz[0, 0] == pytest.approx(two.d_frequencies_hz[0, 0], rel=1e-9)
+    # both from the pair's form (its eigenvalues are the two derivatives, norm max |d|), each
+    # computed with the pair's relative round-off (module doc): far below the split (131 vs 621)
+    tol = 2 * form_roundoff(model, two.modes).max() * np.abs(two.d_frequencies_hz).max()
+    assert one.d_frequencies_hz[0, 0] == pytest.approx(two.d_frequencies_hz[0, 0], rel=0, abs=tol)
     assert two.d_frequencies_hz[0, 0] < two.d_frequencies_hz[1, 0]  # a split pair

@@ -2,7 +2,9 @@
 
 * ``quintic`` (UR5) and ``quintic_task`` (five-bar, 3T1R): v and a against central differences
   of the sampled q (``pin.difference``) and v, the error falling as dt^2 (measured ratios
-  3.92-3.97 from dt = 2e-3 to 1e-3, errors 6e-5 (v) and 1.2e-4 (a) of the peak at 1e-3);
+  3.92-3.97 from dt = 2e-3 to 1e-3, errors 6e-5 (v) and 1.2e-4 (a) of the peak at 1e-3),
+  within Taylor's remainder ``dt^2 / 6 max |q'''|`` (``q''''`` for a), which is sharp here
+  (the errors are 0.96-0.99 of it: the largest derivative sits at the ends);
   loops closed along the path, the task on the quintic, rest at both ends;
 * bad input: trajectory CSV with the wrong column count, non-monotone times, a move the IKP
   cannot follow (the error names the first sample out of reach), unknown frame, a trajectory of
@@ -19,6 +21,7 @@ import warnings
 import numpy as np
 import pinocchio as pin
 import pytest
+from tolerances import EPS, FACTOR, ik_floor
 
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import DynamicsOptions, elastic_response
@@ -60,6 +63,17 @@ def s_of(t, T):
     return tau**3 * (10 - 15 * tau + 6 * tau**2)
 
 
+def difference_bounds(tr, q3, q4):
+    """Bounds of :func:`difference_errors` from max |q'''| (q3) and max |q''''| (q4): Taylor's
+    remainder ``dt^2 / 6 max |f'''|`` of a central difference of f, plus the rounding of the
+    samples (``2 eps |f| / (2 dt)``), relative to the peaks of v and a."""
+    q, v, a, dt = tr.q, tr.v, tr.a, tr.dt
+    vmax, amax = np.abs(v).max(), np.abs(a).max()
+    ev = (dt**2 / 6 * q3 + 2 * EPS * np.abs(q).max() / dt) / vmax
+    ea = (dt**2 / 6 * q4 + 2 * EPS * vmax / dt) / amax
+    return ev, ea
+
+
 def difference_errors(model, tr):
     """Max errors of v vs the central difference of q and of a vs that of v, relative to the
     peaks of v and a, over the stencils that stay on one side of the stop."""
@@ -75,52 +89,78 @@ def difference_errors(model, tr):
 def test_joint_quintic_rates_converge_as_dt_squared():
     r = robot("ur5")
     errs = []
+    # q = q0 + s(t) dq: max |s'''| = 60 / T^3, max |s''''| = 360 / T^4 (at the ends)
+    dq = np.abs(UR5_MOVE).max()
     for dt in (2e-3, 1e-3):
         tr = quintic(r, UR5_Q0, UR5_Q0 + UR5_MOVE, T_MOVE, dt=dt, settle=0.05)
         errs.append(difference_errors(r.model, tr))
+        bound = difference_bounds(tr, 60 / T_MOVE**3 * dq, 360 / T_MOVE**4 * dq)
+        assert np.all(np.array(errs[-1]) <= bound), (errs[-1], bound)
     ev, ea = np.array(errs).T
-    assert ev[1] <= 1e-4 and ea[1] <= 2e-4, errs
+    # dt^2 (the next order, dt / T, moves the ratio by a few per cent)
     assert 3.5 <= ev[0] / ev[1] <= 4.5 and 3.5 <= ea[0] / ea[1] <= 4.5, errs
     # rest to rest, on the quintic in between
     stop = int(np.flatnonzero(tr.moving)[-1])
-    assert tr.t_stop == T_MOVE and abs(tr.t[stop] - T_MOVE) < 1e-12
-    np.testing.assert_allclose(
-        tr.q[stop:], np.tile(UR5_Q0 + UR5_MOVE, (tr.t.size - stop, 1)), atol=1e-14
-    )
-    np.testing.assert_allclose(tr.v[[0, stop, -1]], 0.0, atol=1e-14)
-    np.testing.assert_allclose(tr.a[[0, stop, -1]], 0.0, atol=1e-12)
-    np.testing.assert_allclose(tr.q, UR5_Q0 + s_of(tr.t, T_MOVE)[:, None] * UR5_MOVE, atol=1e-14)
+    assert tr.t_stop == T_MOVE and abs(tr.t[stop] - T_MOVE) <= 2 * EPS * T_MOVE  # k dt
+    # q0 + s dq against its own sum: the quintic's two forms (31 eps |dq|) and the additions
+    qtol = dict(rtol=0, atol=EPS * (4 * np.abs(tr.q).max() + 31 * dq))
+    q_end = np.tile(UR5_Q0 + UR5_MOVE, (tr.t.size - stop, 1))
+    np.testing.assert_allclose(tr.q[stop:], q_end, **qtol)
+    # s' and s'' vanish at tau = 0, 1 (tau clipped there; a rounding of tau at the stop
+    # leaves eps^2 in s', 60 eps / T^2 in s'' = 10.4 eps of its peak)
+    vtol, atol = EPS * np.abs(tr.v).max(), 11 * EPS * np.abs(tr.a).max()
+    np.testing.assert_allclose(tr.v[[0, stop, -1]], 0.0, rtol=0, atol=vtol)
+    np.testing.assert_allclose(tr.a[[0, stop, -1]], 0.0, rtol=0, atol=atol)
+    np.testing.assert_allclose(tr.q, UR5_Q0 + s_of(tr.t, T_MOVE)[:, None] * UR5_MOVE, **qtol)
 
 
 @pytest.mark.parametrize("name", sorted(MOVES))
 def test_task_quintic_rates_converge_as_dt_squared(name):
     model = robot(name).model
-    errs = np.array([difference_errors(model, task_motion(name, dt)) for dt in (2e-3, 1e-3)])
-    ev, ea = errs.T
-    assert ev[1] <= 1e-4 and ea[1] <= 2e-4, errs
+    errs = []
+    for dt in (2e-3, 1e-3):
+        tr = task_motion(name, dt)
+        errs.append(difference_errors(model, tr))
+        # q''' and q'''' from differences of the (exact) accelerations before the stop: their
+        # sampling misses the largest by O(dt / T) (< 2 %): 10 % more
+        a = tr.a[: int(np.flatnonzero(tr.moving)[-1]) + 1]
+        q3 = 1.1 * np.abs(np.diff(a, axis=0)).max() / dt
+        q4 = 1.1 * np.abs(np.diff(a, 2, axis=0)).max() / dt**2
+        bound = difference_bounds(tr, q3, q4)
+        assert np.all(np.array(errs[-1]) <= bound), (errs[-1], bound)
+    ev, ea = np.array(errs).T
     assert 3.5 <= ev[0] / ev[1] <= 4.5 and 3.5 <= ea[0] / ea[1] <= 4.5, errs
 
 
 @pytest.mark.parametrize("name", sorted(MOVES))
 def test_task_quintic_closes_the_loops_and_follows_the_task(name):
-    """Loops closed (1e-10 m/rad) and the task on the quintic x0 + s(t) dx at every sample;
-    the rates are exact: J_c v = 0 and J_t v = s'(t) dx; rest at both ends."""
+    """Loops closed and the task on the quintic x0 + s(t) dx at every sample, to the IKP's
+    round-off floor (tests/tolerances.ik_floor); the rates are exact: J_c v = 0 and
+    J_t v = s'(t) dx, to a backward-stable solve's residual; rest at both ends."""
     r, tr = robot(name), task_motion(name, 1e-3)
     x0, dx = home_target(r), MOVES[name]
     tau = tr.t / T_MOVE
     x = x0 + s_of(tr.t, T_MOVE)[:, None] * dx
     xd = (30 * tau**2 * (1 - tau) ** 2 / T_MOVE)[:, None] * dx
     assert tr.dofs == tuple(task_of(r).dofs)
-    np.testing.assert_allclose(tr.task, x, atol=1e-14)
-    vmax = np.abs(tr.v).max()
+    # x0 + s dx two ways: the quintic's two forms (31 eps |dx|) and the sums
+    xtol = EPS * (4 * np.abs(x).max() + 31 * np.abs(dx).max())
+    np.testing.assert_allclose(tr.task, x, rtol=0, atol=xtol)
     for k in range(0, tr.t.size, 10):
         q, v = tr.q[k], tr.v[k]
-        assert np.abs(closure_residual(r, q)).max() <= 1e-10
-        np.testing.assert_allclose(task_values(r, q), x[k], atol=1e-10)
-        assert np.abs(closure_jacobian(r, q) @ v).max() <= 1e-10 * vmax
-        np.testing.assert_allclose(task_jacobian(r, q) @ v, xd[k], atol=1e-10 * vmax)
-    np.testing.assert_allclose(tr.v[[0, -1]], 0.0, atol=1e-12)
-    np.testing.assert_allclose(tr.a[[0, -1]], 0.0, atol=1e-9 * np.abs(tr.a).max())
+        floor = ik_floor(r, q)
+        assert np.abs(closure_residual(r, q)).max() <= floor
+        np.testing.assert_allclose(task_values(r, q), x[k], rtol=0, atol=floor + xtol)
+        # (J_c; J_t) v = (0; x'): the residual of a backward-stable solve, 10 n eps |J| |v|
+        Jc, Jt = closure_jacobian(r, q), task_jacobian(r, q)
+        n = Jc.shape[0] + Jt.shape[0]
+        scale = max((np.abs(Jc) @ np.abs(v)).max(), (np.abs(Jt) @ np.abs(v)).max())
+        tol = FACTOR * n * EPS * max(scale, np.abs(xd[k]).max())
+        assert np.abs(Jc @ v).max() <= tol
+        np.testing.assert_allclose(Jt @ v, xd[k], rtol=0, atol=tol)
+    # at rest the rates solve for x' = x'' = 0 (tau = 0, 1 exactly): exactly zero
+    np.testing.assert_array_equal(tr.v[[0, -1]], 0.0)
+    np.testing.assert_array_equal(tr.a[[0, -1]], 0.0)
 
 
 # --------------------------------------------------------------------------- bad input
@@ -183,8 +223,10 @@ def test_a_move_the_ikp_cannot_follow_names_the_time():
     t = np.arange(int(round(T_MOVE / dt)) + 1) * dt
     first = _reach_violation(r, x0 + s_of(t, T_MOVE)[:, None] * (x1 - x0))
     assert first is not None
-    # the IKP fails at the first sample out of reach (or just before it, at the singularity)
-    assert t[first] - dt - 1e-9 <= _reported_time(info.value) <= t[first] + 1e-9
+    # the IKP fails at the first sample out of reach (or just before it, at the singularity);
+    # the time is k dt printed with 6 digits: exact for these multiples of dt, to an ulp
+    slack = 4 * EPS * t[-1]
+    assert t[first] - dt - slack <= _reported_time(info.value) <= t[first] + slack
     assert f"sample {int(round(_reported_time(info.value) / dt))}" in str(info.value)
 
 
@@ -201,7 +243,8 @@ def test_a_jump_in_csv_samples_the_ikp_cannot_follow(tmp_path):
     ts = np.arange(int(round(data[-1, 0] / dt)) + 1) * dt
     x = CubicSpline(data[:, 0], data[:, 1:], bc_type="natural")(ts)
     first = _reach_violation(r, x)
-    assert ts[first] - dt - 1e-9 <= _reported_time(info.value) <= ts[first] + 1e-9
+    slack = 4 * EPS * ts[-1]  # k dt printed with 6 digits (as above)
+    assert ts[first] - dt - slack <= _reported_time(info.value) <= ts[first] + slack
 
 
 @functools.cache
@@ -252,7 +295,7 @@ def first_frequencies():
 @pytest.mark.parametrize("dt", [2e-3, 2e-2])
 def test_a_coarse_dt_warns_naming_the_modes_it_resolves(dt):
     f = first_frequencies()  # 8.9, 11.6, 21.9, 34.5, 40.9, 124.4 Hz
-    resolved = int(np.sum(f <= 1.0 / (10 * dt)))
+    resolved = int(np.sum(f <= 1.0 / (10 * dt)))  # 50 Hz, 5 Hz: far from every f
     assert resolved < f.size
     with pytest.warns(UserWarning) as rec:
         elastic_response(ur5_layout(), short_move(dt), frame="tool0")
@@ -265,8 +308,11 @@ def test_a_coarse_dt_warns_naming_the_modes_it_resolves(dt):
     m = re.search(rf"mode {resolved + 1} is at ([0-9.]+) Hz: use dt <= ([0-9.e-]+) s", msg)
     assert m, msg
     f_named = float(m.group(1))
-    assert f[resolved] * (1 - 1e-3) <= f_named <= 1.05 * f[resolved]
-    assert float(m.group(2)) == pytest.approx(1.0 / (10 * f_named), rel=2e-3)
+    # printed with 4 digits (off by 5e-4 at most), at least the start's (the small move
+    # raises it by less than 5 %)
+    assert f[resolved] * (1 - 5e-4) <= f_named <= 1.05 * f[resolved]
+    # dt printed with 3 digits (5e-3) from the unrounded f (5e-4 from f_named)
+    assert float(m.group(2)) == pytest.approx(1.0 / (10 * f_named), rel=5.5e-3, abs=0)
     # the warning points at the caller, not into the package
     assert any(w.filename == __file__ for w in rec if "resolves" in str(w.message))
 

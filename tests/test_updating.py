@@ -2,12 +2,18 @@
 
 * Recovery: a model's parameters are perturbed by 10-20 %, its frequencies (and deflections)
   computed by the plain forward pipeline are the "measurements"; the fit starts from the
-  unperturbed spec and must land on the perturbed values to 1e-6 relative.
+  unperturbed spec and must land on the perturbed values (within the bound below: ~1e-5).
 * Noise: seeded relative noise of known standard deviation; the fitted values lie within 3
   reported standard deviations of the truth, and the z-scores over several seeds have an RMS
   near 1 (a standard deviation off by a factor 1.6 either way fails).
 * The covariance is checked against one built from a central finite-difference Jacobian
   (spec rebuilt at p +- h), which also checks the scaling of tied paths.
+
+Tolerances: a fit to the model's own frequencies (zero residual at the truth) lands within
+``|noise| / sigma_min(J diag(p0))`` of it (the fixed point of Gauss-Newton, to first order;
+plus the stop, xtol), the noise of a residual being the round-off bound of the measured and of
+the computed value (tests/tolerances.py); finite differences within their truncation plus
+round-off bound (:func:`central_fd`).
 * Unidentifiable parameters (exactly equal effects: mirror-image legs of the symmetric 3T1R,
   two point masses at one frame) are refused, naming them.
 """
@@ -20,11 +26,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import EPS, roundoff, w2_roundoff
 from ur5_frame import steel_frame_spec
 
 import pkm_pin as pp
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.analysis.updating import fit_parameters
+from pkm_pin.analysis.updating import AT_BOUND_RTOL, LSQ_OPTIONS, fit_parameters
 from pkm_pin.cli import main
 from pkm_pin.elastic.model import build_model
 from pkm_pin.errors import OptionError, UnidentifiableError
@@ -69,6 +76,22 @@ def frequencies(robot, spec, q=None, count=10):
     return compute_modes(build_model(pp.build_layout(robot, spec), q), count).frequencies_hz
 
 
+def frequency_noise(robot, spec, q=None, count=10):
+    """Relative round-off bound of the computed frequencies: half their eigenvalues'."""
+    modes = compute_modes(build_model(pp.build_layout(robot, spec), q), count)
+    return 0.5 * w2_roundoff(modes)
+
+
+def assert_fit(r, truth, noise):
+    """Fitted values within ``|noise| / sigma_min(J diag(p0)) + xtol`` (scaled x = p / p0) of
+    the truth (module doc); ``noise`` (m + k,) bounds each residual's round-off at the truth."""
+    s = np.linalg.svd(r.jacobian * r.initial, compute_uv=False)
+    dx = np.linalg.norm(noise) / s[-1] + LSQ_OPTIONS["xtol"]
+    err = np.abs(r.values / np.asarray(truth) - 1)
+    bound = dx * r.initial / np.asarray(truth)
+    assert np.all(err <= bound), (err, bound)
+
+
 @functools.cache
 def ur5_truth():
     robot, spec = ur5()
@@ -77,14 +100,31 @@ def ur5_truth():
     return true, values, frequencies(robot, true, Q_UR5)
 
 
+def central_fd(fn, v, noise, rel=2e-2):
+    """Richardson-extrapolated central differences of fn (vector) at the scalar v and a bound
+    of their error: steps ``h, h/2, h/4`` (h = 2 % of v), extrapolated twice (truncation ~
+    h^6); bound: the h^4 level's distance to it plus the values' round-off, ``noise`` each,
+    amplified by ``(64 * 4 + 20 * 2 + 1) / 45 / h``."""
+    D = []
+    for s in (1, 2, 4):
+        h = rel * abs(v) / s
+        D.append((fn(v + h) - fn(v - h)) / (2 * h))
+    D1 = [(4 * D[1] - D[0]) / 3, (4 * D[2] - D[1]) / 3]
+    ref = (16 * D1[1] - D1[0]) / 15
+    return ref, np.abs(ref - D1[1]) + 297 / 45 * np.asarray(noise) / (rel * abs(v))
+
+
 def test_recovers_perturbed_ur5_parameters():
     robot, spec = ur5()
     _, values, measured = ur5_truth()
     r = fit_parameters(robot, spec, UR5_PARAMS, measured, q=Q_UR5)
     assert np.abs(r.initial_hz / measured - 1).max() > 0.05  # the start is far off
-    np.testing.assert_allclose(r.values, values, rtol=1e-6)
-    assert r.converged and np.abs(r.residuals_percent).max() < 1e-6
-    np.testing.assert_allclose(r.residuals_hz, r.model_hz - measured)
+    # each residual: the measured and the fitted frequency, half an eigenvalue's round-off each
+    noise = 2 * frequency_noise(robot, ur5_truth()[0], Q_UR5)
+    assert_fit(r, values, noise)
+    # the least-squares fit leaves at most the residual norm at the truth
+    assert r.converged and np.abs(r.residuals_percent / 100).max() <= np.linalg.norm(noise)
+    np.testing.assert_array_equal(r.residuals_hz, r.model_hz - measured)  # that difference
     np.testing.assert_array_equal(r.modes, np.arange(1, 11))
     for p, v in zip(UR5_PARAMS, r.values):
         assert parameter_value(r.spec, p) == v
@@ -103,6 +143,7 @@ def test_noisy_measurements_lie_within_reported_std():
         assert r.converged
         z.append((r.values - values) / r.std)
     z = np.array(z)
+    # statistics of 24 seeded draws (the noise, 2e-3, dwarfs the round-off: z are fixed)
     assert np.abs(z).max() < 3.0, z
     assert 1 / 1.6 < np.sqrt(np.mean(z**2)) < 1.6, z
     # the a posteriori sigma (default) estimates the noise level
@@ -121,26 +162,33 @@ def test_covariance_matches_finite_difference_jacobian():
     r = fit_parameters(robot, spec, params, meas, q=Q_UR5)
     G_over_E = spec.defaults.material.G / spec.defaults.material.E
     fitted = r.spec
-    assert fitted.defaults.material.G == pytest.approx(G_over_E * r.values[0], rel=1e-14)
-    cols = []
-    for j, v in enumerate(r.values):
-        h = 1e-4 * v
-        f = []
-        for x in (v + h, v - h):
-            s = with_parameter(fitted, params[1], x) if j == 1 else fitted
-            if j == 0:
-                s = with_parameter(s, "defaults.material.E", x)
-                s = with_parameter(s, "defaults.material.G", G_over_E * x)
-            f.append(frequencies(robot, s, Q_UR5) / meas)
-        cols.append((f[0] - f[1]) / (2 * h))
-    J = np.array(cols).T
-    np.testing.assert_allclose(r.jacobian, J, rtol=1e-5, atol=1e-7 * np.abs(J).max())
+    # G = G0 (E / E0) against (G0 / E0) E: a few roundings
+    assert fitted.defaults.material.G == pytest.approx(G_over_E * r.values[0], rel=4 * EPS, abs=0)
+
+    def ratios(j, x):
+        s = with_parameter(fitted, params[1], x) if j == 1 else fitted
+        if j == 0:
+            s = with_parameter(s, "defaults.material.E", x)
+            s = with_parameter(s, "defaults.material.G", G_over_E * x)
+        return frequencies(robot, s, Q_UR5) / meas
+
+    noise = frequency_noise(robot, fitted, Q_UR5) * r.model_hz / meas
+    J, bound = np.array(
+        [central_fd(lambda x, j=j: ratios(j, x), v, noise) for j, v in enumerate(r.values)]
+    ).transpose(1, 2, 0)
+    assert np.all(np.abs(r.jacobian - J) <= bound)
     res = r.model_hz / meas - 1
     sigma = np.sqrt(res @ res / (10 - 2))
-    cov = sigma**2 * np.linalg.inv(J.T @ J)
-    np.testing.assert_allclose(r.covariance, cov, rtol=1e-4)
-    np.testing.assert_allclose(r.std, np.sqrt(np.diag(cov)), rtol=1e-4)
-    assert r.correlation[0, 1] == pytest.approx(cov[0, 1] / np.sqrt(cov[0, 0] * cov[1, 1]))
+    C = np.linalg.inv(J.T @ J)
+    cov = sigma**2 * C
+    # first order: (J^T J)^-1 moves by C (dJ^T J + J^T dJ) C, |dJ| <= bound
+    dcov = sigma**2 * np.abs(C) @ (bound.T @ np.abs(J) + np.abs(J).T @ bound) @ np.abs(C)
+    assert np.all(np.abs(r.covariance - cov) <= dcov)
+    dstd = 0.5 * np.sqrt(np.diag(cov)) * np.diag(dcov) / np.diag(cov)
+    assert np.all(np.abs(r.std - np.sqrt(np.diag(cov))) <= dstd)
+    rho = cov[0, 1] / np.sqrt(cov[0, 0] * cov[1, 1])
+    drho = abs(rho) * (dcov[0, 1] / abs(cov[0, 1]) + dstd[0] / r.std[0] + dstd[1] / r.std[1])
+    assert r.correlation[0, 1] == pytest.approx(rho, rel=0, abs=drho)
 
 
 def test_deflections_add_what_three_frequencies_cannot_identify():
@@ -157,8 +205,14 @@ def test_deflections_add_what_three_frequencies_cannot_identify():
         robot, spec, params, measured[:3], q=Q_UR5, deflections=[("tool0", loads, u)]
     )
     expect = [parameter_value(true, p) for p in params]
-    np.testing.assert_allclose(r.values, expect, rtol=1e-6)
-    assert r.deflection_residuals.shape == (3,) and np.abs(r.deflection_residuals).max() < 1e-8
+    # residual noise: frequencies as above; a deflection component (u - u_meas) / s, each u
+    # off by roundoff(K) |u| (a solve with K), s = |u| of the translations
+    model = build_model(pp.build_layout(robot, true), Q_UR5)
+    defl = 2 * roundoff(model.K) * np.abs(u[:3]).max() / np.linalg.norm(u[:3]) * np.ones(3)
+    noise = np.concatenate([2 * frequency_noise(robot, true, Q_UR5, 3), defl])
+    assert_fit(r, expect, noise)
+    assert r.deflection_residuals.shape == (3,)
+    assert np.abs(r.deflection_residuals).max() <= np.linalg.norm(noise)
 
 
 def test_mirror_legs_are_refused_and_tied_legs_recovered():
@@ -173,7 +227,7 @@ def test_mirror_legs_are_refused_and_tied_legs_recovered():
     f = frequencies(robot, true)
     keep = [0, 2, 3, 4, 5, 6]  # mode 2 not measured: paired by --modes
     r = fit_parameters(robot, spec, params, f[keep], modes=np.array(keep) + 1)
-    np.testing.assert_allclose(r.values, [0.044, 0.0225], rtol=1e-6)
+    assert_fit(r, [0.044, 0.0225], 2 * frequency_noise(robot, true)[keep])
     assert {parameter_value(r.spec, p) for p in legs} == {r.values[0]}
 
 
@@ -218,7 +272,8 @@ def test_a_fit_stopped_by_its_bound_says_so():
             robot, spec, UR5_PARAMS[:1], f, q=Q_UR5, bounds=[(0.5 * start, 1.05 * start)]
         )
     assert r.at_bound == (True,) and np.isnan(r.std[0])
-    assert r.values[0] == pytest.approx(1.05 * start, rel=1e-6)
+    # on the bound as the package decides it
+    assert r.values[0] == pytest.approx(1.05 * start, rel=AT_BOUND_RTOL, abs=0)
 
 
 def test_exactly_determined_fit_has_no_std():
@@ -229,7 +284,8 @@ def test_exactly_determined_fit_has_no_std():
     true = with_parameter(spec, UR5_PARAMS[0], values[0])
     f1 = frequencies(robot, true, Q_UR5, 1)
     r = fit_parameters(robot, spec, UR5_PARAMS[:1], f1, q=Q_UR5)
-    assert r.values[0] == pytest.approx(values[0], rel=1e-9) and np.isnan(r.std[0])
+    assert_fit(r, values[:1], 2 * frequency_noise(robot, true, Q_UR5, 1))
+    assert np.isnan(r.std[0])
     assert json.loads(json.dumps(r.to_dict()))["std"] == [None]
     assert np.isfinite(fit_parameters(robot, spec, UR5_PARAMS[:1], f1, q=Q_UR5, sigma=0.01).std[0])
 
@@ -244,10 +300,13 @@ def test_cli_update_json_and_fitted_spec(tmp_path, capsys):
     argv += ["--measured", " ".join(f"{v:.17g}" for v in measured), "--out", str(out)]
     assert main(argv + ["--json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    np.testing.assert_allclose(info["values"], values, rtol=1e-6)
+    # the fit of test_recovers_perturbed_ur5_parameters (the measurements printed exactly)
+    r = fit_parameters(robot, spec, UR5_PARAMS, measured, q=Q_UR5)
+    np.testing.assert_array_equal(info["values"], r.values)
+    assert_fit(r, values, 2 * frequency_noise(robot, ur5_truth()[0], Q_UR5))
     assert info["parameters"] == UR5_PARAMS and info["converged"] and info["out"] == str(out)
     fitted = load_spec(out)
-    np.testing.assert_allclose([parameter_value(fitted, p) for p in UR5_PARAMS], values, rtol=1e-6)
+    np.testing.assert_array_equal([parameter_value(fitted, p) for p in UR5_PARAMS], r.values)
     assert main(argv) == 0
     assert "rms" in capsys.readouterr().out
     # an upper bound below the truth: the fit stops on it and says so
@@ -255,7 +314,7 @@ def test_cli_update_json_and_fitted_spec(tmp_path, capsys):
     assert main(argv + ["--bound", cap, "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     assert info["at_bound"] == [True, False, False]
-    assert info["values"][0] == pytest.approx(0.065, rel=1e-12)
+    assert info["values"][0] == pytest.approx(0.065, rel=AT_BOUND_RTOL, abs=0)
     assert main(argv + ["--bound", "x=2..1"]) == 2
     bad = ["update", "ur5", "--spec", str(path), "--measured", "40 50"]
     assert main(bad + ["--param", "masses.0.mass,x.y"]) == 2

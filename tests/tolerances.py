@@ -83,8 +83,11 @@ def eig_roundoff(K, M, lam, phi, *, factor: float = FACTOR) -> np.ndarray:
     Ms = Md / s[:, None] / s[None, :]
     phis = np.asarray(phi, dtype=float).reshape(len(d), -1) * s[:, None]
     lam = np.atleast_1d(np.asarray(lam, dtype=float))
-    return factor * EPS * (np.linalg.norm(Ks, 2) / lam + np.linalg.norm(Ms, 2)) * np.sum(
-        phis**2, axis=0
+    return (
+        factor
+        * EPS
+        * (np.linalg.norm(Ks, 2) / lam + np.linalg.norm(Ms, 2))
+        * np.sum(phis**2, axis=0)
     )
 
 
