@@ -23,11 +23,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pkm_pin as pp  # noqa: E402
-from pkm_pin.analysis.workspace import home_target  # noqa: E402
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
 from pkm_pin.spec.materials import PRESETS  # noqa: E402
 from pkm_pin.spec.resolve import resolve_spec  # noqa: E402
 from pkm_pin.spec.sections import Tube  # noqa: E402
+from pkm_pin.sweep.workspace import home_target  # noqa: E402
 
 
 def ur5_case():

@@ -27,7 +27,7 @@ from pkm_pin.elastic.condensation import condense, condense_sparse  # noqa: E402
 from pkm_pin.elastic.elimination import eliminate  # noqa: E402
 from pkm_pin.elastic.model import condensed_coordinates  # noqa: E402
 from pkm_pin.elastic.structure import place  # noqa: E402
-from pkm_pin.linalg import dense  # noqa: E402
+from pkm_pin.linalg.decisions import dense  # noqa: E402
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
 from pkm_pin.spec.sections import Tube  # noqa: E402
 

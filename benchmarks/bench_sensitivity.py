@@ -3,7 +3,7 @@
 Run: ``python benchmarks/bench_sensitivity.py [--repeat N] [--json]`` (best under
 ``taskset -c 0`` with ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1``). For the UR5 steel frame
 and the shipped 3T1R, 20 parameters each (section dimensions, E, rho, a joint stiffness), the
-derivatives of the 10 lowest frequencies (:func:`pkm_pin.analysis.sensitivity.
+derivatives of the 10 lowest frequencies (:func:`pkm_pin.design.sensitivity.
 frequency_sensitivity` given the modes) are timed alternately with one modes solve at the same
 pose (``build_model`` + ``compute_modes(10)``, what ``pkm-pin modes`` does per pose) and with
 the eigensolve alone; medians over N rounds, ratios from this run. Target: derivatives <= 3x
@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 import pkm_pin as pp  # noqa: E402
 from pkm_pin.analysis.modal import compute_modes  # noqa: E402
-from pkm_pin.analysis.sensitivity import frequency_sensitivity  # noqa: E402
+from pkm_pin.design.sensitivity import frequency_sensitivity  # noqa: E402
 from pkm_pin.elastic.model import build_model  # noqa: E402
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec  # noqa: E402
 from pkm_pin.spec.sections import Tube  # noqa: E402

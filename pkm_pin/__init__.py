@@ -14,9 +14,11 @@ Two levels of API:
 
 The subpackages follow the data flow (``docs/architecture.md``): :mod:`~pkm_pin.robot` ->
 :mod:`~pkm_pin.kinematics` / :mod:`~pkm_pin.spec` -> :mod:`~pkm_pin.elastic` ->
-:mod:`~pkm_pin.analysis` -> :mod:`~pkm_pin.viewer`, :mod:`~pkm_pin.cli`. Every public name here
-is imported on first use (PEP 562 ``__getattr__``; ``__all__`` and ``dir()`` list them all):
-``import pkm_pin`` loads no numerical stack.
+:mod:`~pkm_pin.analysis` (one model) -> :mod:`~pkm_pin.sweep` (workspace maps),
+:mod:`~pkm_pin.design` (sensitivities, optimisation, updating) -> :mod:`~pkm_pin.output`,
+:mod:`~pkm_pin.viewer`, :mod:`~pkm_pin.cli`; :mod:`~pkm_pin.linalg` below them all. Every
+public name here is imported on first use (PEP 562 ``__getattr__``; ``__all__`` and ``dir()``
+list them all): ``import pkm_pin`` loads no numerical stack.
 
 >>> import pkm_pin as pp
 >>> m = pp.modes("ur5", count=3)
@@ -61,9 +63,9 @@ _LAZY = {
     "Deflection": ("pkm_pin.analysis.statics", "Deflection"),
     "static_deflection": ("pkm_pin.analysis.statics", "static_deflection"),
     "cartesian_compliance": ("pkm_pin.analysis.statics", "compliance"),
-    "frequency_map": ("pkm_pin.analysis.sweep", "frequency_map"),
-    "FrequencyMap": ("pkm_pin.analysis.workspace", "FrequencyMap"),
-    "MapOptions": ("pkm_pin.analysis.workspace", "MapOptions"),
+    "frequency_map": ("pkm_pin.sweep.run", "frequency_map"),
+    "FrequencyMap": ("pkm_pin.sweep.workspace", "FrequencyMap"),
+    "MapOptions": ("pkm_pin.sweep.workspace", "MapOptions"),
     "Layout": ("pkm_pin.elastic.layout", "Layout"),
     "build_layout": ("pkm_pin.elastic.layout", "build_layout"),
     "ElasticModel": ("pkm_pin.elastic.model", "ElasticModel"),
@@ -96,7 +98,19 @@ _LAZY = {
 
 
 #: the subpackages, reachable as attributes after ``import pkm_pin`` as when it imported them
-_SUBPACKAGES = ("analysis", "cli", "elastic", "kinematics", "robot", "spec", "viewer")
+_SUBPACKAGES = (
+    "analysis",
+    "cli",
+    "design",
+    "elastic",
+    "kinematics",
+    "linalg",
+    "output",
+    "robot",
+    "spec",
+    "sweep",
+    "viewer",
+)
 
 
 def __getattr__(name: str):

@@ -112,7 +112,7 @@ class SweepError(PkmPinError, RuntimeError):
 
     Attributes:
         rows: indices of the rows lost (rows along the map's last swept axis, C order).
-        partial_map: the :class:`~pkm_pin.analysis.workspace.FrequencyMap` of the rows done.
+        partial_map: the :class:`~pkm_pin.sweep.workspace.FrequencyMap` of the rows done.
     """
 
     def __init__(self, message: str, rows, partial_map):

@@ -25,6 +25,6 @@ FIVE_BAR_BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}
 @pytest.fixture(scope="session")
 def five_bar_serial_map(five_bar_layout):
     """The serial reference map of the five-bar over :data:`FIVE_BAR_BOUNDS` (computed once)."""
-    from pkm_pin.analysis.sweep import frequency_map
+    from pkm_pin.sweep.run import frequency_map
 
     return frequency_map(five_bar_layout, step=0.05, bounds=FIVE_BAR_BOUNDS, progress=False)

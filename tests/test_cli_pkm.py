@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.sweep import frequency_map
 from pkm_pin.cli import main
 from pkm_pin.kinematics.residuals import closure_residual, task_residual
 from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.sweep.run import frequency_map
 
 
 def run(capsys, *argv):

@@ -1,4 +1,4 @@
-"""Plots of a receptance and of an elastic response along a motion (pkm_pin.analysis.plots)."""
+"""Plots of a receptance and of an elastic response along a motion (pkm_pin.output.plots)."""
 
 import dataclasses
 import warnings
@@ -9,14 +9,14 @@ import pytest
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import elastic_response
 from pkm_pin.analysis.frf import frf
-from pkm_pin.analysis.plots import (
+from pkm_pin.kinematics.trajectory import quintic
+from pkm_pin.output.plots import (
     PATH_DEVIATION_SHARE,
     plot_deviation,
     plot_frf,
     plot_tool_path,
     plot_torques,
 )
-from pkm_pin.kinematics.trajectory import quintic
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 from pkm_pin.spec.sections import Tube
 

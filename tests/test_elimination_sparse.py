@@ -16,7 +16,7 @@ import scipy.sparse as sp
 
 import pkm_pin as pp
 from pkm_pin.elastic import assembly, model
-from pkm_pin.linalg import dense
+from pkm_pin.linalg.decisions import dense
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 from pkm_pin.spec.resolve import resolve_spec
 from pkm_pin.spec.sections import Tube

@@ -10,9 +10,9 @@ import pytest
 import scipy.io as sio
 
 import pkm_pin as pp
-from pkm_pin.analysis.export import coordinate_labels, model_arrays, save_model, save_modes
 from pkm_pin.analysis.modal_quantities import influence_vectors, modal_quantities
 from pkm_pin.cli import main
+from pkm_pin.output.export import coordinate_labels, model_arrays, save_model, save_modes
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
 from pkm_pin.spec.sections import Tube
 
@@ -163,7 +163,7 @@ def test_save_modes(all_modes, tmp_path):
 
 def test_plot_mode_shapes(all_modes, tmp_path):
     pytest.importorskip("matplotlib")
-    from pkm_pin.analysis.mode_plots import plot_mode_shapes
+    from pkm_pin.output.mode_plots import plot_mode_shapes
 
     path = tmp_path / "modes.png"
     fig = plot_mode_shapes(all_modes, path, count=2)

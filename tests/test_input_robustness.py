@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.workspace import home_target
 from pkm_pin.elastic.connections import joint_spec
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.materials import Material
 from pkm_pin.spec.sections import Tube
 from pkm_pin.spec.toml_io import spec_from_toml_string, spec_to_toml_string
+from pkm_pin.sweep.workspace import home_target
 
 MASSLESS = Material(E=7e10, G=2.6e10, rho=0.0)
 
@@ -45,7 +45,7 @@ def test_open_loops_are_refused_naming_the_loop_joint(five_bar):
 
 def test_map_cells_skip_the_closure_check_only_after_the_ikp_closed_them(monkeypatch):
     """The map's cells do not check the closure twice, and its result is unchanged."""
-    from pkm_pin.analysis import workspace
+    from pkm_pin.sweep import workspace
 
     robot = pp.load_robot("five_bar", geometry=False)
     layout = pp.build_layout(robot, pp.resolve_spec(robot))
@@ -168,14 +168,14 @@ def test_map_start_configuration_is_checked(five_bar_layout):
 
 
 def test_cut_map_bounds_are_said(five_bar):
-    from pkm_pin.analysis.workspace import estimate_bounds
+    from pkm_pin.sweep.workspace import estimate_bounds
 
     with pytest.warns(UserWarning, match=r"cut at 2 cells"):
         estimate_bounds(five_bar, 0.01, max_cells=2)
 
 
 def test_map_plot_draws_every_layer_or_says_which_not(tmp_path):
-    from pkm_pin.analysis.plots import plot_frequency_map
+    from pkm_pin.output.plots import plot_frequency_map
 
     robot = pp.load_robot("delta", geometry=False)
     layout = pp.build_layout(robot, pp.resolve_spec(robot))
@@ -349,8 +349,8 @@ def test_modes_and_static_flag_a_near_singular_pose_as_the_map_does(five_bar_lay
     against 140 Hz at home, the map's near-singular criterion; modes and static say so."""
     import json
 
-    from pkm_pin.analysis.workspace import near_singular
     from pkm_pin.cli import main
+    from pkm_pin.sweep.workspace import near_singular
 
     robot, q = five_bar_layout.robot, five_bar_layout.robot.q0
     for y in (0.2, 0.1, 0.03, 0.01, 0.003, 0.001, 3e-4):  # continuation towards the fold

@@ -1,4 +1,4 @@
-"""The block shift-invert Krylov eigensolver (pkm_pin.analysis.krylov) against closed forms,
+"""The block shift-invert Krylov eigensolver (pkm_pin.linalg.krylov) against closed forms,
 the dense LAPACK solve and ARPACK, and its fallbacks."""
 
 import numpy as np
@@ -6,10 +6,11 @@ import pytest
 import scipy.sparse as sp
 
 import pkm_pin as pp
-from pkm_pin.analysis import krylov, modal
-from pkm_pin.analysis.workspace import home_target
-from pkm_pin.linalg import dense
+from pkm_pin.analysis import modal
+from pkm_pin.linalg import krylov
+from pkm_pin.linalg.decisions import dense
 from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.sweep.workspace import home_target
 
 
 def spring_chain(n, k=2.0e5, m=1.5, free=True):
@@ -140,7 +141,7 @@ def test_modes_fall_back_on_arpack(models, monkeypatch):
 
 def test_shape_signs_break_ties_by_position():
     """Mirror-equal components tie: the first decides, whatever round-off says is larger."""
-    from pkm_pin.linalg import shape_signs
+    from pkm_pin.linalg.decisions import shape_signs
 
     flat = np.array([[0.3, -0.5, 0.5 * (1 - 1e-12)], [0.3, 0.5 * (1 - 1e-12), -0.5], [0, 0, 0]])
     np.testing.assert_array_equal(shape_signs(flat), [-1.0, 1.0, 1.0])

@@ -9,12 +9,12 @@ import pinocchio as pin
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.workspace import home_target
 from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.geometry import G_batch
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.resolve import resolve_spec
 from pkm_pin.spec.sections import Tube
+from pkm_pin.sweep.workspace import home_target
 
 
 def freq_and_compliance(layout, q, frame):

@@ -21,11 +21,11 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.design import mass_gradient, model_mass
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.analysis.optimize import optimize
 from pkm_pin.analysis.statics import compliance
 from pkm_pin.cli import main
+from pkm_pin.design.optimize import optimize
+from pkm_pin.design.problem import mass_gradient, model_mass
 from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.model import build_model

@@ -27,9 +27,9 @@ import pinocchio as pin
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.workspace import home_target
 from pkm_pin.kinematics.rigid_dynamics import inverse_dynamics
 from pkm_pin.kinematics.trajectory import quintic, quintic_task
+from pkm_pin.sweep.workspace import home_target
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 DT, T_MOVE = 1e-3, 0.3

@@ -25,13 +25,13 @@ from ur5_frame import steel_frame_spec
 
 import pkm_pin as pp
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.analysis.sensitivity import (
+from pkm_pin.analysis.statics import compliance, static_deflection
+from pkm_pin.cli import main
+from pkm_pin.design.sensitivity import (
     compliance_sensitivity,
     deflection_sensitivity,
     frequency_sensitivity,
 )
-from pkm_pin.analysis.statics import compliance, static_deflection
-from pkm_pin.cli import main
 from pkm_pin.elastic.derivatives import parameter_paths, resolved_joint
 from pkm_pin.elastic.model import build_model
 from pkm_pin.errors import SpecError, UnknownNameError
@@ -153,7 +153,7 @@ def test_condensation_term_is_needed():
     """The dT_s term matters where a condensed coordinate couples several stiffnesses (the UR5's
     elastic elbow between two beams, seed case b): without it, 4 % off the FD. (On the 3T1R's
     passive pins it vanishes: each pin's condensed row holds one beam's stiffness only.)"""
-    from pkm_pin.analysis.sensitivity import parameter_forms
+    from pkm_pin.design.sensitivity import parameter_forms
     from pkm_pin.elastic.derivatives import raw_derivative
 
     lay = ur5_layout()

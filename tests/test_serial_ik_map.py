@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.grid import path_seed
-from pkm_pin.analysis.sweep import frequency_map
-from pkm_pin.analysis.workspace import MapOptions
 from pkm_pin.cli import main
 from pkm_pin.kinematics.residuals import task_residual
 from pkm_pin.kinematics.task import TASK_DOFS, Task, task_values
 from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.sweep.grid import path_seed
+from pkm_pin.sweep.run import frequency_map
+from pkm_pin.sweep.workspace import MapOptions
 
 TOOL = Task("tool0", TASK_DOFS)
 Q = np.array([0.3, -1.0, 1.2, -0.5, 0.8, 0.2])
@@ -158,8 +158,8 @@ def test_serial_arm_rows_keep_the_straight_paths_from_home():
     """A 6R arm's IKP has several branches: continuation over the plane through home would
     reach cells on other branches than the straight paths do, so serial arms get no row seeds
     (every row starts from home) while a closed mechanism does."""
-    from pkm_pin.analysis.grid import make_grid, rows_of
-    from pkm_pin.analysis.row_seeds import map_row_starts
+    from pkm_pin.sweep.grid import make_grid, rows_of
+    from pkm_pin.sweep.row_starts import map_row_starts
 
     ur5 = pp.load_robot("ur5", geometry=False)
     bounds = {"x": (0.2, 0.8), "y": (-0.4, 0.4), "z": (-0.2, 0.4)}

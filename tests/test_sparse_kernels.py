@@ -7,12 +7,12 @@ import pytest
 import scipy.sparse as sp
 
 import pkm_pin as pp
-from pkm_pin import sparse_kernels
 from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.elastic.condensation import condense_sparse
 from pkm_pin.elastic.model import condensed_coordinates
 from pkm_pin.elastic.projection import project_pair
-from pkm_pin.sparse_kernels import (
+from pkm_pin.linalg import sparse_kernels
+from pkm_pin.linalg.sparse_kernels import (
     FAST_WRAP,
     KERNELS,
     csc,

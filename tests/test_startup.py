@@ -33,7 +33,7 @@ HEAVY = (
     "multiprocessing",
     "concurrent.futures.process",
     "scipy.io",
-    "pkm_pin.analysis.sweep",
+    "pkm_pin.sweep.run",
     "pkm_pin.analysis.dynamics",
 )
 #: a command's numerical stack: loaded when it runs, not to build the parser or ``--help``
@@ -96,11 +96,11 @@ def test_import_pkm_pin_is_light_and_every_public_name_resolves():
 
 
 def test_cli_choices_are_the_library_choices():
-    from pkm_pin.analysis.sweep import EXECUTORS
     from pkm_pin.cli.options import CONDENSATION_CHOICES, MASS_CHOICES
     from pkm_pin.cli.pkm import EXECUTOR_CHOICES
     from pkm_pin.elastic.assembly import MASS_MODELS
     from pkm_pin.elastic.condensation import CONDENSATIONS
+    from pkm_pin.sweep.run import EXECUTORS
 
     assert MASS_CHOICES == tuple(MASS_MODELS) and CONDENSATION_CHOICES == tuple(CONDENSATIONS)
     assert EXECUTOR_CHOICES == tuple(EXECUTORS)

@@ -9,9 +9,9 @@ import pytest
 import pkm_pin as pp
 from pkm_pin import _blas as blas
 from pkm_pin._blas import BLAS_THREADS, _blas_libs, limited_blas
-from pkm_pin.analysis.workspace import MapOptions, make_grid
 from pkm_pin.cli import main
 from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.sweep.workspace import MapOptions, make_grid
 
 
 @pytest.fixture(scope="module")
@@ -178,7 +178,7 @@ def test_pool_workers_run_one_blas_thread(five_bar, monkeypatch):
 
     import threadpoolctl
 
-    from pkm_pin.analysis import executors
+    from pkm_pin.sweep import executors
 
     if len(os.sched_getaffinity(0)) < 2:  # OpenBLAS caps its threads at the CPUs it may use
         pytest.skip("needs two CPUs to see more than one BLAS thread")
@@ -201,7 +201,7 @@ def test_a_fork_server_started_by_other_code_is_not_used(monkeypatch):
     unknown environment: workers are spawned instead."""
     from multiprocessing import forkserver
 
-    from pkm_pin.analysis import workers
+    from pkm_pin.sweep import workers
 
     if workers.START_METHOD != "forkserver":
         pytest.skip("no fork server on this platform")

@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.analysis.dask_cluster import dask_rows
-from pkm_pin.analysis.executors import RowRunner, chunk_rows, process_rows
-from pkm_pin.analysis.sweep import frequency_map
-from pkm_pin.analysis.workspace import MapOptions
+from pkm_pin.sweep.dask_cluster import dask_rows
+from pkm_pin.sweep.executors import RowRunner, chunk_rows, process_rows
+from pkm_pin.sweep.run import frequency_map
+from pkm_pin.sweep.workspace import MapOptions
 
 distributed = pytest.importorskip(
     "distributed", reason="dask.distributed is not installed (pip install 'pkm_pin[sweep]')"
@@ -205,7 +205,7 @@ def test_dask_sizes_a_chunk_by_its_arrays_without_walking_them():
     """A chunk's rows go back as one ChunkRows, which Dask sizes through __sizeof__."""
     from dask.sizeof import sizeof
 
-    from pkm_pin.analysis.dask_cluster import ChunkRows
+    from pkm_pin.sweep.dask_cluster import ChunkRows
 
     rows = [{"reachable": np.ones(7, bool), "frequencies": np.zeros((7, 3))} for _ in range(4)]
     chunk, nbytes = ChunkRows(rows), 4 * (7 + 7 * 3 * 8)

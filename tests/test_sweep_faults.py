@@ -18,9 +18,9 @@ import pytest
 from conftest import FIVE_BAR_BOUNDS
 
 import pkm_pin as pp
-from pkm_pin.analysis.sweep import POOL_RETRIES, frequency_map
-from pkm_pin.analysis.workspace import solve_row
 from pkm_pin.errors import SweepError
+from pkm_pin.sweep.run import POOL_RETRIES, frequency_map
+from pkm_pin.sweep.workspace import solve_row
 
 BOUNDS = FIVE_BAR_BOUNDS
 ROW_X = -0.175 + 0.05 * np.arange(8)  # x of each row's cells

@@ -22,7 +22,6 @@ import pytest
 
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import DynamicsOptions, elastic_response
-from pkm_pin.analysis.workspace import home_target
 from pkm_pin.errors import KinematicsError, OptionError, PkmPinError, UnknownNameError
 from pkm_pin.kinematics import (
     closure_jacobian,
@@ -33,6 +32,7 @@ from pkm_pin.kinematics import (
 )
 from pkm_pin.kinematics.trajectory import from_samples, load_csv, quintic, quintic_task
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
+from pkm_pin.sweep.workspace import home_target
 
 T_MOVE = 0.3
 MOVES = {

@@ -24,8 +24,8 @@ from ur5_frame import steel_frame_spec
 
 import pkm_pin as pp
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.analysis.updating import fit_parameters
 from pkm_pin.cli import main
+from pkm_pin.design.updating import fit_parameters
 from pkm_pin.elastic.model import build_model
 from pkm_pin.errors import OptionError, UnidentifiableError
 from pkm_pin.spec.elastic import PointMass

@@ -5,9 +5,9 @@ import pytest
 from conftest import FIVE_BAR_BOUNDS
 
 import pkm_pin as pp
-from pkm_pin.analysis.sweep import frequency_map
-from pkm_pin.analysis.workspace import make_grid
 from pkm_pin.kinematics.residuals import closure_residual, task_residual
+from pkm_pin.sweep.run import frequency_map
+from pkm_pin.sweep.workspace import make_grid
 
 BOUNDS = FIVE_BAR_BOUNDS
 
@@ -76,7 +76,7 @@ def test_outputs(serial, tmp_path):
     z = np.load(tmp_path / "m.npz")
     assert np.array_equal(z["frequencies"], serial.frequencies, equal_nan=True)
     pytest.importorskip("matplotlib")
-    from pkm_pin.analysis.plots import plot_frequency_map
+    from pkm_pin.output.plots import plot_frequency_map
 
     plot_frequency_map(serial, tmp_path / "m.png")
     assert (tmp_path / "m.png").stat().st_size > 10_000

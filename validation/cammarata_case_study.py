@@ -23,10 +23,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import pkm_pin as pp  # noqa: E402
-from pkm_pin.analysis.plots import plot_frequency_map, plot_spectrum  # noqa: E402
-from pkm_pin.analysis.sweep import frequency_map  # noqa: E402
-from pkm_pin.analysis.workspace import MapOptions  # noqa: E402
+from pkm_pin.output.plots import plot_frequency_map, plot_spectrum  # noqa: E402
 from pkm_pin.spec.resolve import resolve_spec  # noqa: E402
+from pkm_pin.sweep.run import frequency_map  # noqa: E402
+from pkm_pin.sweep.workspace import MapOptions  # noqa: E402
 
 OUT = ROOT / "validation" / "report"
 #: the chapter's published numbers (Table 1: mm? the chapter gives no unit; Table 2: Hz)

@@ -1,6 +1,9 @@
-"""What comes out of an elastic model: modes, static deflections and compliance, frequency
-responses, the elastic response along a motion, maps of the first frequency over the workspace
-(serial, multi-process or Dask sweeps), and plots."""
+"""Analyses of one elastic model: modes, static deflections and compliance, frequency
+responses, the elastic response along a motion, and where the energy lives.
+
+Maps over the workspace are :mod:`pkm_pin.sweep`, design sensitivities, optimisation and
+model updating :mod:`pkm_pin.design`, plots and exports :mod:`pkm_pin.output`; their public
+names stay reachable here too."""
 
 import importlib
 
@@ -9,28 +12,28 @@ from pkm_pin.analysis.frf import FRF, cross_compliance, frf
 from pkm_pin.analysis.modal import Modes, compute_modes
 from pkm_pin.analysis.statics import Deflection, compliance, static_deflection
 
-#: the other public names, imported on first access (PEP 562): the sweep machinery
-#: (processes, Dask), the dynamics and the sensitivities load only where they are used
+#: the other public names -> their module, imported on first access (PEP 562): the sweep
+#: machinery (processes, Dask), the dynamics and the sensitivities load only where they are used
 _LAZY = {
-    "DynamicsOptions": "dynamics",
-    "elastic_response": "dynamics",
-    "Response": "response",
-    "compliance_sensitivity": "sensitivity",
-    "deflection_sensitivity": "sensitivity",
-    "frequency_sensitivity": "sensitivity",
-    "compliance_sources": "energy",
-    "deflection_energy": "energy",
-    "mode_energy": "energy",
-    "frequency_map": "sweep",
-    "FrequencyMap": "workspace",
-    "MapOptions": "workspace",
+    "DynamicsOptions": "pkm_pin.analysis.dynamics",
+    "elastic_response": "pkm_pin.analysis.dynamics",
+    "Response": "pkm_pin.analysis.response",
+    "compliance_sensitivity": "pkm_pin.design.sensitivity",
+    "deflection_sensitivity": "pkm_pin.design.sensitivity",
+    "frequency_sensitivity": "pkm_pin.design.sensitivity",
+    "compliance_sources": "pkm_pin.analysis.energy",
+    "deflection_energy": "pkm_pin.analysis.energy",
+    "mode_energy": "pkm_pin.analysis.energy",
+    "frequency_map": "pkm_pin.sweep.run",
+    "FrequencyMap": "pkm_pin.sweep.workspace",
+    "MapOptions": "pkm_pin.sweep.workspace",
 }
 
 
 def __getattr__(name: str):
     if name not in _LAZY:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    value = getattr(importlib.import_module(_LAZY[name]), name)
     globals()[name] = value
     return value
 

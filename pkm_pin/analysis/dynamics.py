@@ -47,7 +47,7 @@ from pkm_pin.errors import MechanismError, OptionError
 from pkm_pin.geometry import G_batch
 from pkm_pin.kinematics.residuals import LWA, closure_rows, evaluate
 from pkm_pin.kinematics.rigid_dynamics import actuated_joints, inverse_dynamics
-from pkm_pin.linalg import dense, m_normalise
+from pkm_pin.linalg.decisions import dense, m_normalise
 from pkm_pin.options import check_choice, check_count, check_ratio
 
 __all__ = ["DynamicsOptions", "elastic_response"]

@@ -3,7 +3,7 @@
 The eigensolver is chosen by size: dense LAPACK (``dsygvx`` on ``M phi = mu (K + sigma M) phi``,
 only the wanted eigenpairs) below :data:`DENSE_LIMIT` coordinates, sparse shift-invert around a
 small negative shift (so mechanisms with ``K`` singular still factorise) above: the block
-Krylov solver of :mod:`~pkm_pin.analysis.krylov`, ARPACK's Lanczos (``eigsh``) when that one
+Krylov solver of :mod:`~pkm_pin.linalg.krylov`, ARPACK's Lanczos (``eigsh``) when that one
 cannot be used or does not converge. ``K`` and ``M`` may be dense arrays or scipy sparse
 matrices (large models). Shapes
 are M-orthonormal (``phi^T M phi = I``) with a deterministic sign (the largest nodal component
@@ -22,15 +22,15 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from pkm_pin._blas import limited_blas
-from pkm_pin.analysis.krylov import NotConverged, basis_shape, block_krylov_pairs
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import PkmPinError, SpecError, require
-from pkm_pin.linalg import ZERO_MODE_RTOL, dense, m_normalise, shape_signs, zero_modes
+from pkm_pin.linalg.decisions import ZERO_MODE_RTOL, dense, m_normalise, shape_signs, zero_modes
+from pkm_pin.linalg.krylov import NotConverged, basis_shape, block_krylov_pairs
 from pkm_pin.options import check_choice, check_count
 
 #: dense eigensolver up to this many coordinates (measured crossover, see benchmarks/)
 DENSE_LIMIT = 250
-#: zero (mechanism / rigid-body) modes: :func:`pkm_pin.linalg.zero_modes`
+#: zero (mechanism / rigid-body) modes: :func:`pkm_pin.linalg.decisions.zero_modes`
 ZERO_RTOL = ZERO_MODE_RTOL
 SOLVERS = ("auto", "dense", "sparse")
 
@@ -80,7 +80,7 @@ class Modes:
     @property
     def shapes(self) -> np.ndarray:
         """(n, k) M-orthonormal shapes in the model's independent coordinates, each with its
-        largest nodal component positive (:func:`~pkm_pin.linalg.shape_signs`)."""
+        largest nodal component positive (:func:`~pkm_pin.linalg.decisions.shape_signs`)."""
         return self._signed[0]
 
     @property
@@ -148,7 +148,7 @@ def lowest_eigenpairs(K, M, k: int, solver: str = "auto", start=None):
         k: number of eigenpairs, 1 <= k <= n.
         solver: ``"auto"``, ``"dense"`` or ``"sparse"``.
         start: optional (n, j) vectors near the wanted shapes, for the sparse solver's start
-            block (:func:`~pkm_pin.analysis.krylov.block_krylov_pairs`); the dense one ignores it.
+            block (:func:`~pkm_pin.linalg.krylov.block_krylov_pairs`); the dense one ignores it.
 
     Returns:
         (w2 (k,) ascending in rad^2/s^2, M-normalised V (n, k), solver used, shift sigma).
@@ -231,7 +231,7 @@ def _dense_pairs(K, M, k, sigma):
 
 def _sparse_pairs(K, M, k, sigma, start=None):
     """Sparse shift-invert around ``-sigma`` (K singular still factorises): the block Krylov
-    solver (:mod:`~pkm_pin.analysis.krylov`), ARPACK's Lanczos when it cannot be used
+    solver (:mod:`~pkm_pin.linalg.krylov`), ARPACK's Lanczos when it cannot be used
     (``K + sigma M`` indefinite, a basis as large as the model) or does not converge."""
     Ks, Ms = (A if sp.issparse(A) and A.format == "csc" else sp.csc_matrix(A) for A in (K, M))
     keep, block, depth = basis_shape(k)

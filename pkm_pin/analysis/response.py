@@ -24,7 +24,7 @@ import numpy as np
 
 from pkm_pin.analysis.modal import lowest_eigenpairs
 from pkm_pin.elastic.loads import motion_loads
-from pkm_pin.linalg import dense
+from pkm_pin.linalg.decisions import dense
 
 __all__ = ["Response", "summarize"]
 

@@ -18,7 +18,7 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import MechanismError, OptionError, SpecError, require
-from pkm_pin.linalg import dense, stiffness_null_space, zero_stiffness
+from pkm_pin.linalg.decisions import dense, stiffness_null_space, zero_stiffness
 
 
 @dataclass(frozen=True)

@@ -209,7 +209,7 @@ def cmd_dynamics(args) -> int:
     if csv_path is not None:
         written.append(str(write_safely(csv_path, r.save_csv, "--csv")))
     if plot is not None:
-        from pkm_pin.analysis.plots import plot_deviation, plot_tool_path, plot_torques
+        from pkm_pin.output.plots import plot_deviation, plot_tool_path, plot_torques
 
         for fn, suffix in (
             (plot_deviation, ""),
@@ -261,7 +261,7 @@ def cmd_frf(args) -> int:
         count=args.count,
     )
     if plot is not None:
-        from pkm_pin.analysis.plots import plot_frf
+        from pkm_pin.output.plots import plot_frf
 
         plot_frf(h, plot)
     info.update(h.to_dict())

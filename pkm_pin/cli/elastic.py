@@ -133,11 +133,11 @@ def cmd_modes(args: argparse.Namespace) -> int:
 
         mq = modal_quantities(modes)
     if npz is not None:
-        from pkm_pin.analysis.export import save_modes
+        from pkm_pin.output.export import save_modes
 
         info["npz"] = str(write_safely(npz, lambda p: save_modes(modes, p, mq), "modes file"))
     if png is not None:
-        from pkm_pin.analysis.mode_plots import plot_mode_shapes
+        from pkm_pin.output.mode_plots import plot_mode_shapes
 
         info["plot"] = str(write_safely(png, lambda p: plot_mode_shapes(modes, p), "plot"))
     if args.participation:
@@ -186,7 +186,7 @@ def _flag_singularity(model, info: dict, f1: float | None = None) -> None:
     if not model.layout.robot.loops:
         return
     from pkm_pin.analysis.modal import compute_modes
-    from pkm_pin.analysis.workspace import SINGULAR_RATIO, near_singular
+    from pkm_pin.sweep.workspace import SINGULAR_RATIO, near_singular
 
     if f1 is None:
         f1 = float(compute_modes(model, 1).frequencies_hz[0])

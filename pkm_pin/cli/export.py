@@ -38,7 +38,7 @@ def register(sub, add) -> None:
 
 def cmd_export(args: argparse.Namespace) -> int:
     """``pkm-pin export``: write the model's arrays."""
-    from pkm_pin.analysis.export import MODEL_SUFFIXES, save_model  # imported when run
+    from pkm_pin.output.export import MODEL_SUFFIXES, save_model  # imported when run
 
     path = output_path(args.out, MODEL_SUFFIXES, "export file")
     model, info = load_model(args)

@@ -1,5 +1,5 @@
 """``pkm-pin optimize``: design optimisation of spec parameters with the analytic gradients
-(:func:`pkm_pin.analysis.optimize.optimize`).
+(:func:`pkm_pin.design.optimize.optimize`).
 
 Examples::
 
@@ -26,7 +26,7 @@ from pathlib import Path
 from pkm_pin.cli.options import PROG, emit, load_layout, output_path, write_safely
 from pkm_pin.errors import OptionError
 
-METHODS = ("SLSQP", "trust-constr")  # pkm_pin.analysis.optimize.METHODS (no scipy at start-up)
+METHODS = ("SLSQP", "trust-constr")  # pkm_pin.design.optimize.METHODS (no scipy at start-up)
 
 
 def register(sub, add) -> None:
@@ -117,7 +117,7 @@ def read_poses(path: str) -> list:
 
 def cmd_optimize(args: argparse.Namespace) -> int:
     """``pkm-pin optimize``: the optimised design, its responses and files."""
-    from pkm_pin.analysis.optimize import optimize
+    from pkm_pin.design.optimize import optimize
     from pkm_pin.spec.toml_io import dump_spec
 
     out = output_path(args.out, (".toml",), "--out")

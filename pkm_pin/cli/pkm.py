@@ -39,7 +39,7 @@ from pkm_pin.errors import OptionError, SweepError
 from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import TASK_DOFS, Task, task_of
 
-#: ``pkm_pin.analysis.sweep.EXECUTORS`` (kept equal by tests/test_startup.py), spelled here so
+#: ``pkm_pin.sweep.run.EXECUTORS`` (kept equal by tests/test_startup.py), spelled here so
 #: that building the parser does not import the sweep machinery (processes, Dask)
 EXECUTOR_CHOICES = ("serial", "processes", "dask")
 
@@ -187,8 +187,8 @@ def cmd_ik(args) -> int:
 
 def cmd_map(args) -> int:
     """``pkm-pin map``: the first-frequency map and Omega_1."""
-    from pkm_pin.analysis.sweep import frequency_map  # each command imports its own stack
-    from pkm_pin.analysis.workspace import MapOptions
+    from pkm_pin.sweep.run import frequency_map  # each command imports its own stack
+    from pkm_pin.sweep.workspace import MapOptions
 
     out = output_path(args.out, (".png",), "--out")
     npz = output_path(args.npz, (".npz",), "--npz")
@@ -257,7 +257,7 @@ def _write(fmap, out, npz) -> bool:
         print(f"{PROG}: warning: no reachable cell computed yet: no plot written", file=sys.stderr)
         return False
     if out:
-        from pkm_pin.analysis.plots import plot_frequency_map
+        from pkm_pin.output.plots import plot_frequency_map
 
         write_safely(out, lambda p: plot_frequency_map(fmap, p), "--out")
     return bool(out)

@@ -50,7 +50,7 @@ def register(sub, add) -> None:
 
 def cmd_sensitivity(args: argparse.Namespace) -> int:
     """``pkm-pin sensitivity``: df/dp per mode and parameter."""
-    from pkm_pin.analysis.sensitivity import compliance_sensitivity, frequency_sensitivity
+    from pkm_pin.design.sensitivity import compliance_sensitivity, frequency_sensitivity
 
     model, info = load_model(args)
     s = frequency_sensitivity(model, args.params, args.count)

@@ -84,7 +84,7 @@ def cmd_update(args: argparse.Namespace) -> int:
     """``pkm-pin update``: the fit, a table or JSON, optionally the fitted spec."""
     out = output_path(args.out, (".toml",), "--out")
     robot, spec, layout = load_layout(args)
-    from pkm_pin.analysis.updating import fit_parameters
+    from pkm_pin.design.updating import fit_parameters
     from pkm_pin.errors import OptionError
     from pkm_pin.spec.toml_io import dump_spec
 

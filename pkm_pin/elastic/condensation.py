@@ -16,8 +16,8 @@ import scipy.sparse as sp
 
 from pkm_pin.elastic.projection import identity_plus_rows, project_pair
 from pkm_pin.errors import MechanismError
-from pkm_pin.linalg import complement, lu_solve, zero_stiffness
-from pkm_pin.sparse_kernels import csr_columns, matmat, transpose
+from pkm_pin.linalg.decisions import complement, lu_solve, zero_stiffness
+from pkm_pin.linalg.sparse_kernels import csr_columns, matmat, transpose
 
 CONDENSATIONS = ("cammarata", "none")
 

@@ -11,7 +11,7 @@ without rotary inertia). So ``dK_e/dp = sum_c d(c)/dp B_c`` exactly, with ``d(EA
 (section keys, :func:`pkm_pin.spec.params.section_derivative`) or ``A`` (``E``), and likewise
 for the others. Joint springs add ``dk/dp = 1`` on their coordinates; point and joint masses add
 ``G(d)^T diag(1, 1, 1, 0, 0, 0) G(d)`` (their inertia held). The raw derivatives go through the
-same elimination and condensation as K and M (:mod:`pkm_pin.analysis.sensitivity`). Nothing here
+same elimination and condensation as K and M (:mod:`pkm_pin.design.sensitivity`). Nothing here
 depends on the pose but the rotation of the elements and the offsets of the point masses; the
 per-pose products with displacements are in :mod:`pkm_pin.elastic.derivative_forms`.
 

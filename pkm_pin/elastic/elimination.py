@@ -21,7 +21,7 @@ from pkm_pin.elastic.loop_map import loop_map
 from pkm_pin.elastic.projection import sparse_T, t0_pattern
 from pkm_pin.elastic.structure import Structure
 from pkm_pin.elastic.tree_terms import RowPlan, TreeTerms, row_plan, rows_at, tree_terms
-from pkm_pin.sparse_kernels import matvecs
+from pkm_pin.linalg.sparse_kernels import matvecs
 
 
 @dataclass(frozen=True)

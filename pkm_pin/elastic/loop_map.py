@@ -16,7 +16,7 @@ import scipy.linalg as sla
 
 from pkm_pin.elastic.projection import identity_plus_rows
 from pkm_pin.elastic.tree_terms import rows_at
-from pkm_pin.linalg import complement
+from pkm_pin.linalg.decisions import complement
 
 __all__ = ["RANK_RTOL", "loop_map"]
 

@@ -38,7 +38,7 @@ class ElasticModel:
         condensation: the condensation ``z = T_s y``.
         K: (n, n) symmetric positive semi-definite stiffness (SI units): a dense array up to
             :data:`~pkm_pin.elastic.assembly.DENSE_ASSEMBLY` raw DOFs, a scipy CSC matrix
-            above (``pkm_pin.linalg.dense`` gives an array either way).
+            above (``pkm_pin.linalg.decisions.dense`` gives an array either way).
         M: (n, n) symmetric positive definite mass, dense or CSC like ``K``.
         mass: beam mass model used (``consistent`` or ``lumped``).
         method: condensation used (``cammarata`` or ``none``).

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from pkm_pin.sparse_kernels import csr, matmat, to_csc, transpose
+from pkm_pin.linalg.sparse_kernels import csr, matmat, to_csc, transpose
 
 __all__ = ["identity_plus_rows", "project_pair", "sparse_T", "t0_pattern"]
 
@@ -51,7 +51,7 @@ def project_pair(T: sp.csr_matrix, K, M) -> tuple[sp.csc_matrix, sp.csc_matrix]:
     """``(T^T K T, T^T M T)`` of two sparse symmetric raw matrices (CSR), CSC.
 
     ``T^T`` is formed once (CSR) for both and all products are CSR times CSR (no format
-    conversions inside them), through :mod:`pkm_pin.sparse_kernels`. (Reading a result's CSR
+    conversions inside them), through :mod:`pkm_pin.linalg.sparse_kernels`. (Reading a result's CSR
     arrays as CSC, its transpose, would save the conversion, but the lowest frequencies of a
     stiff model see which triangle carries the round-off: the 3T1R's first frequency moved by
     1e-8.)

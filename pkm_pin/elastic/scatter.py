@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pkm_pin.sparse_kernels import csr
+from pkm_pin.linalg.sparse_kernels import csr
 
 __all__ = ["ScatterPlan", "scatter", "scatter_plan"]
 

@@ -10,12 +10,12 @@ lowest modes; unreachable cells are left out and marked, near-singular ones flag
 A sweep is cut into *rows* (cells sharing every coordinate but the last swept one). Each row is
 solved on its own, by continuation along the row from a canonical seed (a straight path from the
 home pose), so a row's result does not depend on which process or Dask worker computed it: the
-serial, multi-process and Dask sweeps give bitwise the same map (:mod:`pkm_pin.analysis.sweep`).
+serial, multi-process and Dask sweeps give bitwise the same map (:mod:`pkm_pin.sweep.run`).
 
 The task is the robot's declared one (a PKM), or ``MapOptions.task`` (a serial arm: e.g. the
 6-dof task of ``tool0``, swept in position at the home orientation); it travels with the
 options of every row, so the process and Dask workers solve the same task. Grids:
-:mod:`pkm_pin.analysis.grid` (re-exported here).
+:mod:`pkm_pin.sweep.grid` (re-exported here).
 """
 
 from __future__ import annotations
@@ -24,16 +24,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from pkm_pin.analysis.grid import (
-    PATH_SUBSTEPS,
-    POSITION_DOFS,
-    check_step,
-    estimate_bounds,
-    home_target,
-    make_grid,
-    path_seed,
-    rows_of,
-)
 from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.elastic.assembly import MASS_MODELS
 from pkm_pin.elastic.condensation import CONDENSATIONS
@@ -44,6 +34,16 @@ from pkm_pin.kinematics.mobility import mobility
 from pkm_pin.kinematics.solver import MU_NEIGHBOUR, solve_ik
 from pkm_pin.kinematics.task import Task, task_of
 from pkm_pin.options import check_choice, check_count, check_positive, check_ratio
+from pkm_pin.sweep.grid import (
+    PATH_SUBSTEPS,
+    POSITION_DOFS,
+    check_step,
+    estimate_bounds,
+    home_target,
+    make_grid,
+    path_seed,
+    rows_of,
+)
 
 __all__ = [
     "PATH_SUBSTEPS",
@@ -261,7 +261,7 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     """Solve one row of cells (continuation along the row); deterministic given its inputs.
 
     ``q_home`` is the configuration the row starts from: the home pose, or a row seed
-    (:mod:`~pkm_pin.analysis.row_seeds`) at one of the row's cells. When a cell's target is
+    (:mod:`~pkm_pin.sweep.row_starts`) at one of the row's cells. When a cell's target is
     ``q_home``'s own, the row is solved outward from that cell in both directions, else from
     its first cell. Each cell's IKP starts from the previous cell's solution and its sparse
     eigensolver from the previous cell's shapes (frequencies as from a cold start to the

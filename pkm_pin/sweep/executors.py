@@ -1,5 +1,5 @@
 """Where the rows of a frequency map are solved: local process pools (Dask clusters:
-:mod:`~pkm_pin.analysis.dask_cluster`).
+:mod:`~pkm_pin.sweep.dask_cluster`).
 
 The unit of work sent to a worker is a *chunk*: a few consecutive rows (:func:`chunk_rows`),
 each still solved on its own by the row function, so a chunk's results are bitwise those of
@@ -12,7 +12,7 @@ chunk travels once, not once per cell:
 - a chunk carries the row function, the home pose, the step, the options and the targets of
   its rows; it returns one small dict of arrays per row;
 - local worker processes (a pool's, a local Dask cluster's) start as
-  :mod:`~pkm_pin.analysis.workers` says: on Linux forks of a fork server that imported the
+  :mod:`~pkm_pin.sweep.workers` says: on Linux forks of a fork server that imported the
   pipeline once (it starts importing while the map is planned); a pool's workers start while
   this process makes the row seeds (:func:`start_pool`);
 - each worker process runs one BLAS thread, set through the environment before numpy loads
@@ -37,9 +37,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
 from pkm_pin._blas import blas_environment, limited_blas
-from pkm_pin.analysis.workers import mp_context
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.robot.loading import load_robot
+from pkm_pin.sweep.workers import mp_context
 
 #: fresh process pools tried for the rows lost with a worker process that died
 POOL_RETRIES = 2
@@ -90,7 +90,7 @@ def worker_layout(source, spec):
 def solve_chunk(layout, row_task, q_home, step, options, targets, starts=None) -> list[dict]:
     """The rows ``targets`` (a list of (n, dofs) arrays), each solved on its own by
     ``row_task``, under one BLAS limit, from ``q_home`` or its own start configuration
-    (``starts``: one per row, None for ``q_home``; :mod:`~pkm_pin.analysis.row_seeds`)."""
+    (``starts``: one per row, None for ``q_home``; :mod:`~pkm_pin.sweep.row_starts`)."""
     starts = starts or [None] * len(targets)
     return [
         row_task(layout, t, q_home if q is None else q, step, options)

@@ -29,7 +29,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from pkm_pin.sparse_kernels import csr, matvecs, transpose
+from pkm_pin.linalg.sparse_kernels import csr, matvecs, transpose
 
 #: converged when ``|S phi_i - mu_i phi_i|_M <= KRYLOV_TOL * mu_i`` for every wanted pair
 KRYLOV_TOL = 1e-10

@@ -31,7 +31,7 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     Cells out of reach are blank (grey hatch), near-singular cells are marked with ``x``.
 
     Args:
-        fmap: a :class:`~pkm_pin.analysis.workspace.FrequencyMap`.
+        fmap: a :class:`~pkm_pin.sweep.workspace.FrequencyMap`.
         path: write a PNG there (else only return the figure).
         title: figure title (default: robot coordinates and ``Omega_1``).
         max_layers: at most this many layers are drawn (evenly picked; the title then says

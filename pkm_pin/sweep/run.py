@@ -1,9 +1,9 @@
 """Running a frequency map: serially, on local processes, or on a Dask cluster.
 
-Rows of the grid (see :mod:`pkm_pin.analysis.workspace`) are independent units of work. Process
+Rows of the grid (see :mod:`pkm_pin.sweep.workspace`) are independent units of work. Process
 and Dask workers get them in chunks of rows, rebuild the robot and layout once per worker process
 from the robot's URDF path and the spec, and run one BLAS thread each
-(:mod:`pkm_pin.analysis.executors`), so only small arguments travel. Results are bitwise those
+(:mod:`pkm_pin.sweep.executors`), so only small arguments travel. Results are bitwise those
 of the serial sweep.
 
 Faults: rows lost with a worker process that died are solved again in fresh pools (bounded),
@@ -21,10 +21,15 @@ import warnings
 import numpy as np
 
 from pkm_pin._blas import limited_blas
-from pkm_pin.analysis.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows, is_local
-from pkm_pin.analysis.executors import POOL_RETRIES, RowRunner, mp_context, process_rows
-from pkm_pin.analysis.row_seeds import map_row_starts
-from pkm_pin.analysis.workspace import (
+from pkm_pin.errors import OptionError, SweepError
+from pkm_pin.kinematics.task import task_of
+from pkm_pin.options import check_choice, check_count
+from pkm_pin.progress import progress_bar
+from pkm_pin.robot.loading import load_robot
+from pkm_pin.sweep.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows, is_local
+from pkm_pin.sweep.executors import POOL_RETRIES, RowRunner, mp_context, process_rows
+from pkm_pin.sweep.row_starts import map_row_starts
+from pkm_pin.sweep.workspace import (
     MapOptions,
     assemble_map,
     check_step,
@@ -33,11 +38,6 @@ from pkm_pin.analysis.workspace import (
     rows_of,
     solve_row,
 )
-from pkm_pin.errors import OptionError, SweepError
-from pkm_pin.kinematics.task import task_of
-from pkm_pin.options import check_choice, check_count
-from pkm_pin.progress import progress_bar
-from pkm_pin.robot.loading import load_robot
 
 __all__ = ["CONNECT_TIMEOUT", "EXECUTORS", "POOL_RETRIES", "frequency_map"]
 
@@ -125,7 +125,7 @@ def frequency_map(
         bounds: position coordinate -> (low, high) (m); default a box reaching as far as the
             IKP converges from the home pose along each axis.
         fixed: values of the non-swept task coordinates (default the home pose's).
-        options: numerical choices (:class:`~pkm_pin.analysis.workspace.MapOptions`).
+        options: numerical choices (:class:`~pkm_pin.sweep.workspace.MapOptions`).
         executor: ``serial``, ``processes`` (local process pool) or ``dask``.
         workers: number of processes / local Dask workers (default: CPU count).
         scheduler: Dask scheduler address (``tcp://host:8786``), or ``"local"`` (default) for
@@ -137,12 +137,12 @@ def frequency_map(
             serial arm: ``Task("tool0", ("x", "y", "z", "rx", "ry", "rz"))`` sweeps x y z at
             the home orientation); carried to every row in ``options.task``.
         row_task: the function solving one row, ``row_task(layout, targets, q_home, step,
-            options) -> dict`` (default :func:`~pkm_pin.analysis.workspace.solve_row`), a hook
+            options) -> dict`` (default :func:`~pkm_pin.sweep.workspace.solve_row`), a hook
             for instrumentation and fault tests; process and Dask maps pickle it: a
             module-level function (or a ``functools.partial`` of one).
 
     Returns:
-        The :class:`~pkm_pin.analysis.workspace.FrequencyMap` (partial if interrupted).
+        The :class:`~pkm_pin.sweep.workspace.FrequencyMap` (partial if interrupted).
 
     Raises:
         SweepError: rows still lost after the retries (it carries the partial map).

@@ -1,6 +1,6 @@
 """A design problem on an elastic spec: varied parameters, objective and constraints, and the
 responses with their analytic gradients at one design (the inside of
-:func:`pkm_pin.analysis.optimize.optimize`).
+:func:`pkm_pin.design.optimize.optimize`).
 
 Texts (the CLI's, accepted by the API too)::
 
@@ -318,7 +318,7 @@ def evaluate(
         count: number of modes per pose (0: none). frames: frames whose compliance is needed.
         mass, condensation: as :func:`~pkm_pin.elastic.model.build_model`.
     """
-    from pkm_pin.analysis.sensitivity import compliance_sensitivity, frequency_sensitivity
+    from pkm_pin.design.sensitivity import compliance_sensitivity, frequency_sensitivity
     from pkm_pin.elastic.layout import build_layout
     from pkm_pin.elastic.model import build_model, layout_loops
 

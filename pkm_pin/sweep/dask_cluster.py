@@ -1,11 +1,11 @@
 """The rows of a frequency map on a Dask cluster: a local one started for the map, or one at
 a scheduler's address (``frequency_map(..., executor="dask", scheduler=...)``).
 
-The chunks are those of the process pools (:func:`~pkm_pin.analysis.executors.chunk_rows`),
+The chunks are those of the process pools (:func:`~pkm_pin.sweep.executors.chunk_rows`),
 each solved on a worker by the same row function on the layout the worker rebuilt once
-(:func:`~pkm_pin.analysis.executors.worker_layout`): the map is bitwise the serial one. The
+(:func:`~pkm_pin.sweep.executors.worker_layout`): the map is bitwise the serial one. The
 chunks go to the scheduler as one graph. A local cluster's workers are forks of this
-package's fork server (:mod:`~pkm_pin.analysis.workers`), with ``distributed`` imported when
+package's fork server (:mod:`~pkm_pin.sweep.workers`), with ``distributed`` imported when
 a Dask map started the server (:data:`LOCAL_PRELOAD`; the map starts it while it plans the
 rows; a server a process pool started first has the pipeline only, and each worker imports
 distributed itself), one thread and one BLAS thread each, and run with the settings of
@@ -21,9 +21,9 @@ import re
 import sys
 
 from pkm_pin._blas import blas_environment, blas_thread_env
-from pkm_pin.analysis.executors import RowRunner, chunk_rows, solve_chunk, worker_layout
-from pkm_pin.analysis.workers import mp_context
 from pkm_pin.errors import OptionError, require
+from pkm_pin.sweep.executors import RowRunner, chunk_rows, solve_chunk, worker_layout
+from pkm_pin.sweep.workers import mp_context
 
 __all__ = [
     "CONNECT_TIMEOUT",
@@ -61,7 +61,7 @@ LOCAL_DASK_CONFIG = {
 }
 
 #: modules the fork server imports besides the pipeline when a local cluster's map starts it
-#: (:func:`~pkm_pin.analysis.workers.mp_context`): each worker is then a fork with them loaded
+#: (:func:`~pkm_pin.sweep.workers.mp_context`): each worker is then a fork with them loaded
 LOCAL_PRELOAD = ("distributed", __name__)
 
 

@@ -24,7 +24,7 @@ __all__ = ["PRELOAD", "START_METHOD", "mp_context"]
 #: (:func:`mp_context`) on Linux, spawned afresh elsewhere (macOS, Windows)
 START_METHOD = "forkserver" if sys.platform.startswith("linux") else "spawn"
 #: modules a fork server imports for its workers (the row function's and the executors')
-PRELOAD = ("pkm_pin.analysis.executors", "pkm_pin.analysis.workspace")
+PRELOAD = ("pkm_pin.sweep.executors", "pkm_pin.sweep.workspace")
 
 _LOCK = threading.Lock()
 _SERVER: dict = {}  # "pid": the fork server this module started

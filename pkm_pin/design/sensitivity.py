@@ -48,7 +48,7 @@ from pkm_pin.elastic.derivative_forms import (
 from pkm_pin.elastic.derivatives import RawDerivative, raw_derivative
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import OptionError
-from pkm_pin.linalg import lu_solve
+from pkm_pin.linalg.decisions import lu_solve
 from pkm_pin.options import check_count
 
 #: relative gap ``|w_i^2 - w_j^2| / w_j^2`` below which eigenvalues form a cluster

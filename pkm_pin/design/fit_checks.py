@@ -1,12 +1,12 @@
 """Checks of a least-squares fit before it runs: its bounds, and whether the measurements can
-identify its parameters (:mod:`pkm_pin.analysis.updating`)."""
+identify its parameters (:mod:`pkm_pin.design.updating`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from pkm_pin.errors import OptionError, UnidentifiableError
-from pkm_pin.linalg import shape_signs
+from pkm_pin.linalg.decisions import shape_signs
 
 __all__ = ["check_bounds", "check_identifiable"]
 

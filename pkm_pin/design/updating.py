@@ -9,7 +9,7 @@ ratio; Jacobian column ``dr/da + (b0/a0) dr/db``). The fit minimises relative re
 
 by scipy's trust-region reflective least squares (Levenberg-Marquardt-like steps inside the
 bounds) with the analytic Jacobian ``J_ij = (df_i/dp_j) / f_i^meas``
-(:func:`~pkm_pin.analysis.sensitivity.frequency_sensitivity`), in the scaled unknowns
+(:func:`~pkm_pin.design.sensitivity.frequency_sensitivity`), in the scaled unknowns
 ``x_j = p_j / p_j^0``. Each evaluation rebuilds layout and model (element count held); a trial
 step the spec refuses (a tube thicker than its radius, nu out of range, a beam turned into a
 rigid offset) counts as infinite residuals (the trust region shrinks).
@@ -40,8 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pkm_pin.analysis.fit_checks import check_bounds, check_identifiable
-from pkm_pin.analysis.sensitivity import deflection_sensitivity, frequency_sensitivity
+from pkm_pin.design.fit_checks import check_bounds, check_identifiable
+from pkm_pin.design.sensitivity import deflection_sensitivity, frequency_sensitivity
 from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.layout import Layout, build_layout
 from pkm_pin.elastic.model import build_model, layout_loops

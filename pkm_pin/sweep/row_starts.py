@@ -1,12 +1,12 @@
 """Seeds of the rows of a frequency map, by continuation over the plane of cells through home.
 
-Each row of a map is solved on its own (:func:`~pkm_pin.analysis.workspace.solve_row`).
+Each row of a map is solved on its own (:func:`~pkm_pin.sweep.workspace.solve_row`).
 Reaching each row by its own straight path from the home pose costs one IKP per half grid
 step of that path: on the 3T1R at 5 cm, ~10 points (~27 ms) per row, a fifth of the whole map.
 Instead, every row gets a seed at its cell in the plane through home (the cells whose
 coordinate along the rows is home's), computed once before the rows are handed out by a
 breadth-first continuation over that plane: home's own cell from home, every other one from
-an already seeded neighbour one grid step away (in :data:`~pkm_pin.analysis.grid.PATH_SUBSTEPS`
+an already seeded neighbour one grid step away (in :data:`~pkm_pin.sweep.grid.PATH_SUBSTEPS`
 points). The row is then solved outward from its seeded cell. The order is fixed by the grid,
 so the seeds, and with them the map, do not depend on the executor.
 
@@ -29,10 +29,10 @@ from collections import deque
 
 import numpy as np
 
-from pkm_pin.analysis.grid import PATH_SUBSTEPS, home_target, path_seed
-from pkm_pin.analysis.workspace import SEED_TOL, unique_solution
 from pkm_pin.errors import KinematicsError
 from pkm_pin.kinematics.solver import solve_ik
+from pkm_pin.sweep.grid import PATH_SUBSTEPS, home_target, path_seed
+from pkm_pin.sweep.workspace import SEED_TOL, unique_solution
 
 __all__ = ["map_row_starts", "row_seeds"]
 

@@ -28,7 +28,7 @@ import scipy.io as sio
 import scipy.sparse as sp
 
 from pkm_pin.errors import OptionError
-from pkm_pin.linalg import dense
+from pkm_pin.linalg.decisions import dense
 
 #: file types :func:`save_model` writes
 MODEL_SUFFIXES = (".npz", ".mtx")

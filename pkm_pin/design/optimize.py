@@ -1,6 +1,6 @@
 """Design optimisation of an elastic spec with the analytic gradients (issue 13, item 3).
 
-The problem (texts of :mod:`pkm_pin.analysis.design`)::
+The problem (texts of :mod:`pkm_pin.design.problem`)::
 
     minimise   s_o * J(p) / |J(p0)|                 J = mass, -fK or a compliance entry
     subject to g_c,i(p) = +-(r_c(p, q_i) - b_c) / |b_c| >= 0    every constraint c, pose q_i
@@ -8,8 +8,8 @@ The problem (texts of :mod:`pkm_pin.analysis.design`)::
 
 The optimiser works on the scaled ``x`` (every parameter in [0, 1]) with the objective scaled
 to 1 at the start and each constraint to its bound, so that one tolerance suits them all.
-Gradients are analytic (:mod:`pkm_pin.analysis.sensitivity`, the mass's from
-:func:`~pkm_pin.analysis.design.mass_gradient`) through ``dJ/dx = dJ/dp (hi - lo)``. Each new
+Gradients are analytic (:mod:`pkm_pin.design.sensitivity`, the mass's from
+:func:`~pkm_pin.design.problem.mass_gradient`) through ``dJ/dx = dJ/dp (hi - lo)``. Each new
 design rebuilds the layout (its sections change), one model per pose.
 
 Methods: scipy's ``SLSQP`` (default; active constraints hold to round-off at its optimum) or
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pkm_pin.analysis.design import (
+from pkm_pin.design.problem import (
     Progress,
     check_parameters,
     configurations,
@@ -226,7 +226,7 @@ def optimize(
     Args:
         layout: the starting design (robot and spec, :func:`~pkm_pin.build_layout`); the
             start point is each parameter's spec value, clipped into its range.
-        vary: ``"PATH=LOW..HIGH"`` texts, :class:`~pkm_pin.analysis.design.Vary` or
+        vary: ``"PATH=LOW..HIGH"`` texts, :class:`~pkm_pin.design.problem.Vary` or
             ``(path, low, high)`` (SI units of each parameter).
         minimize: ``"mass"`` (kg), ``"-fK"`` (maximise the K-th frequency, Hz) or
             ``"compliance(FRAME).C"`` (one pose only for the last two).

@@ -1,0 +1,7 @@
+"""Design on top of the analyses: analytic sensitivities, optimisation and model updating.
+
+:mod:`~pkm_pin.design.sensitivity` (derivatives of frequencies, deflections, compliance with
+respect to spec parameters) -> :mod:`~pkm_pin.design.problem` (varied parameters, objective,
+constraints) -> :mod:`~pkm_pin.design.optimize`; :mod:`~pkm_pin.design.updating` fits
+parameters to measured frequencies, after the checks of :mod:`~pkm_pin.design.fit_checks`.
+"""
