@@ -1,7 +1,7 @@
 """Time of an elastic response along a motion, with a per-stage breakdown.
 
-Run: ``python benchmarks/bench_dynamics.py [--repeat N] [--json]``. Cases (the dynamics issue's
-targets): the UR5 steel frame (tubes 60 x 4 mm, 4 elements per link, joints locked), a 0.6 s
+Run: ``python benchmarks/bench_dynamics.py [--repeat N] [--json]``. Cases (the targets
+the speed work set): the UR5 steel frame (tubes 60 x 4 mm, 4 elements per link, joints locked), a 0.6 s
 joint-space quintic plus 0.4 s of settling at dt = 1 ms (target <= 3 s on one core), and the
 shipped Schoenflies 3T1R, a 0.3 s task-space quintic at dt = 1 ms (target <= 15 s). Times are
 medians over N runs, with one BLAS thread; the breakdown is the response's own timing (model

@@ -1,4 +1,4 @@
-"""Cost of the analytic design sensitivities against one modes solve (issue 13, item 5).
+"""Cost of the analytic design sensitivities against one modes solve.
 
 Run: ``python benchmarks/bench_sensitivity.py [--repeat N] [--json]`` (best under
 ``taskset -c 0`` with ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1``). For the UR5 steel frame

@@ -39,10 +39,29 @@ def test_package_modules_are_small_and_import_no_private_names():
 
 
 def test_no_import_cycles():
-    tool = ROOT.parent / "shared" / "tools" / "import_graph.py"
-    if not tool.is_file():
-        pytest.skip("the import-graph tool is not beside the checkout")
     run = subprocess.run(
-        [sys.executable, str(tool), "pkm_pin"], cwd=ROOT, capture_output=True, text=True
+        [sys.executable, str(ROOT / "tools" / "import_graph.py"), "pkm_pin"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
     )
-    assert "cycles 0, private imports 0" in run.stdout, run.stdout
+    assert run.returncode == 0 and "cycles 0, private imports 0, long 0" in run.stdout, run.stdout
+
+
+def test_the_import_graph_sees_a_cycle_and_a_private_import(tmp_path):
+    """tools/import_graph.py is no check that cannot fail: a function-level import cycle and a
+    private name imported across modules are both reported."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import import_graph
+    finally:
+        sys.path.remove(str(ROOT / "tools"))
+    pkg = tmp_path / "toy"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from toy.sub.b import f\n")
+    (pkg / "sub" / "b.py").write_text("def f():\n    from toy.a import _g\n")
+    findings, summary = import_graph.check(pkg)
+    assert "cycles 1, private imports 1, long 0" in summary, findings
+    assert "cycle: toy.a <-> toy.sub.b" in findings and "toy.sub.b imports toy.a._g" in findings

@@ -1,4 +1,4 @@
-"""Model updating demo: the shipped 3T1R fitted to the chapter's Table 2 (issue 13 item 4).
+"""Model updating demo: the shipped 3T1R fitted to the chapter's Table 2.
 
 Fits free section and material parameters of ``urdf/schoenflies_3t1r.toml`` to the ten natural
 frequencies of the chapter's Table 2 (its algorithm's column; the Ansys column is shown for

@@ -1,4 +1,4 @@
-"""Design optimisation of an elastic spec with the analytic gradients (issue 13, item 3).
+"""Design optimisation of an elastic spec with the analytic gradients.
 
 The problem (texts of :mod:`pkm_pin.design.problem`)::
 

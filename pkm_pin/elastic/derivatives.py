@@ -1,4 +1,4 @@
-"""Derivatives of the raw stiffness and mass w.r.t. a design parameter (issue 13).
+"""Derivatives of the raw stiffness and mass w.r.t. a design parameter.
 
 The Euler-Bernoulli element matrices (:mod:`pkm_pin.elastic.beam`) are linear in the section
 rigidities and inertias::
