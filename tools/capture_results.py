@@ -111,7 +111,7 @@ def main(argv=None) -> int:
             if k not in now
             or k not in before.files
             or before[k].shape != np.shape(now[k])
-            or not np.array_equal(before[k], now[k])
+            or not np.array_equal(before[k], now[k], equal_nan=before[k].dtype.kind in "fc")
         )
     print(
         "\n".join([*(f"differs: {k}" for k in bad), f"{len(keys) - len(bad)} of {len(keys)} same"])
