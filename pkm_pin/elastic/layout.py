@@ -22,7 +22,7 @@ from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import SpecError, UnknownNameError, UrdfError
 from pkm_pin.geometry import joint_placements, to_world
 from pkm_pin.resources import DOF_BYTES, check_memory
-from pkm_pin.robot.inertia import inertia_problem, link_inertias, nearest_physical
+from pkm_pin.robot.inertia import inertia_problem, is_massless, link_inertias, nearest_physical
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.loops import check_distinct
 from pkm_pin.robot.tree import LinkTree
@@ -31,9 +31,6 @@ from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 #: a link lighter than this fraction of the robot's mass is negligible: an unphysical URDF
 #: inertia there is corrected with a warning instead of refused
 NEGLIGIBLE_MASS = 1e-4
-#: links of exactly this mass (kg) carry no inertia: they are frames, not bodies (any other mass,
-#: however small, makes a body; negative and NaN masses are refused with the URDF)
-MASSLESS = 0.0
 
 
 @dataclass(frozen=True)
@@ -190,7 +187,7 @@ class _Builder:
         tree = self.tree
         if tree.joint_of(link) == 0 or not tree.on_movable_joint(link):
             return False
-        if "flexible" in self.spec.overrides(link) or self.inertias[link].mass > MASSLESS:
+        if "flexible" in self.spec.overrides(link) or not is_massless(self.inertias[link]):
             return False
         if any(l == link for l, _ in self.loop_points()):
             return False
@@ -208,7 +205,7 @@ class _Builder:
             return False
         if self.tree.on_movable_joint(link):
             return True
-        return self.inertias[link].mass > MASSLESS
+        return not is_massless(self.inertias[link])
 
     def build(self) -> Layout:
         tree = self.tree

@@ -5,10 +5,26 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["INERTIA_RTOL", "inertia_problem", "link_inertias", "nearest_physical"]
+__all__ = [
+    "INERTIA_RTOL",
+    "MASSLESS_KG",
+    "inertia_problem",
+    "is_massless",
+    "link_inertias",
+    "nearest_physical",
+]
 
 #: relative tolerance of the physical checks of a rotational inertia (round-off of URDF data)
 INERTIA_RTOL = 1e-6
+#: a link of at most this mass (kg) is a frame, not a body (URDFs write 0 or 1e-9 kg for tool
+#: flanges and mounts that some tools refuse without an ``<inertial>``); the one rule of the
+#: default spec and the layout
+MASSLESS_KG = 1e-9
+
+
+def is_massless(inertia: pin.Inertia) -> bool:
+    """Whether a link's inertia makes it a frame rather than a body (mass <= MASSLESS_KG)."""
+    return inertia.mass <= MASSLESS_KG
 
 
 def _from_parameters(params: np.ndarray, tol: float) -> pin.Inertia:

@@ -21,7 +21,7 @@ import numpy as np
 
 from pkm_pin.geometry import perpendicular
 from pkm_pin.options import check_choice
-from pkm_pin.robot.inertia import link_inertias
+from pkm_pin.robot.inertia import is_massless, link_inertias
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.tree import LinkTree
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
@@ -76,7 +76,7 @@ def inertia_diameter(tree: LinkTree, link: str, inertia, axis: np.ndarray):
     r^2 = (R^2 + (0.8 R)^2) / 2 = 0.82 R^2; its length does not enter. ``axis`` is in the
     frame of the link's joint, the inertia in the link frame.
     """
-    if inertia.mass <= 1e-9:
+    if is_massless(inertia):
         return None
     R = np.array(tree.link_in_joint(link).rotation)
     a = R.T @ (axis / np.linalg.norm(axis))
@@ -110,13 +110,15 @@ def default_spec(
     for link in tree.links:
         if tree.joint_of(link) == 0 or not tree.on_movable_joint(link):
             continue
-        if inertias[link].mass <= 1e-9:
+        if is_massless(inertias[link]):
             links[link] = {"flexible": False}
             continue
         origin = tree.link_origin(link)
         over = {}
         kids = [
-            c for c in tree.child_links(link) if tree.on_movable_joint(c) or inertias[c].mass > 1e-9
+            c
+            for c in tree.child_links(link)
+            if tree.on_movable_joint(c) or not is_massless(inertias[c])
         ]
         ends = [tree.origin_in_parent_joint(c) for c in kids]
         if not kids:
@@ -165,7 +167,7 @@ def default_spec(
 def _massless_descendants(tree: LinkTree, link: str, inertias):
     out = []
     for c in tree.child_links(link):
-        if not tree.on_movable_joint(c) and inertias[c].mass <= 1e-9:
+        if not tree.on_movable_joint(c) and is_massless(inertias[c]):
             out.append(c)
             out.extend(_massless_descendants(tree, c, inertias))
     return out
