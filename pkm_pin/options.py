@@ -13,7 +13,7 @@ from collections.abc import Collection
 
 from pkm_pin.errors import OptionError
 
-__all__ = ["check_choice", "check_count", "check_positive", "check_ratio"]
+__all__ = ["check_choice", "check_configuration", "check_count", "check_positive", "check_ratio"]
 
 
 def check_choice(what: str, value, choices: Collection[str]) -> str:
@@ -63,3 +63,27 @@ def check_ratio(what: str, value) -> float:
     if not (ok and math.isfinite(value) and 0 <= value < 1):
         raise OptionError(f"{what} must be in [0, 1), got {value!r}")
     return float(value)
+
+
+def check_configuration(what: str, q, model, robot: str | None = None):
+    """``q`` as a float (nq,) array if it is ``model.nq`` finite numbers (rad, m).
+
+    Args:
+        what: the argument's name in the message (``"q"``, ``"q0"``, ``"the start pose"``).
+        q: the configuration, any array-like.
+        model: the robot's pinocchio model (``nq``, the joint ``names``).
+        robot: the robot's name, for the message.
+
+    Raises:
+        OptionError: Naming ``what``, the robot, its joints and the size given.
+    """
+    import numpy as np
+
+    q = np.array(q, dtype=float).ravel()
+    if q.shape != (model.nq,) or not math.isfinite(q.sum()):  # a nan or an inf sums to one
+        joints = ", ".join(list(model.names)[1:])
+        of = f" for {robot}" if robot else ""
+        raise OptionError(
+            f"{what} must be {model.nq} finite numbers{of} (joints: {joints}), got {q.size}"
+        )
+    return q

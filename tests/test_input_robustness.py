@@ -304,15 +304,21 @@ def test_short_segments_are_rigid_offsets_or_refused_when_explicit(tmp_path):
         pp.build_layout(robot, explicit)
 
 
-def test_a_tiny_mass_is_a_body_not_a_frame(tmp_path):
-    """A 1e-12 kg link between two movable joints is a body (here a beam), not a massless
-    intermediate that would merge its two joints."""
-    path = _short_beam_urdf(tmp_path, stub=0.2, arm_mass=1e-12)
+@pytest.mark.parametrize("arm_mass", [1e-3, 1e-12])
+def test_a_small_mass_is_a_body_a_placeholder_mass_a_frame(tmp_path, arm_mass):
+    """A 1 g link between two movable joints is a body (here a beam); a placeholder mass
+    (<= MASSLESS_KG, 1e-9 kg: URDFs write 1e-9 or 1e-12 kg for massless links) makes it a
+    massless intermediate whose two joints merge, as the default spec treats it too."""
+    path = _short_beam_urdf(tmp_path, stub=0.2, arm_mass=arm_mass)
     robot = pp.load_robot(path, geometry=False)
     spec = ElasticSpec(defaults=LinkSpec(section=Tube(0.04, 0.004)), links={"hand": {"tip": "tip"}})
     layout = pp.build_layout(robot, spec)
-    assert layout.body("arm").name == "arm" and layout.body("arm").kind == "flexible"
-    assert {c.name for c in layout.connections} >= {"j1", "j2"}  # not one composite j1+j2
+    names = {c.name for c in layout.connections}
+    if arm_mass > 1e-9:
+        assert layout.body("arm").name == "arm" and layout.body("arm").kind == "flexible"
+        assert names >= {"j1", "j2"}  # not one composite j1+j2
+    else:
+        assert "arm" not in {b.name for b in layout.bodies} and "j1+j2" in names
 
 
 def test_floating_base_is_the_same_by_name_and_by_path_and_can_be_chosen():

@@ -7,7 +7,6 @@ from the constant local data of the :class:`~pkm_pin.elastic.layout.Layout`.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,8 +16,9 @@ from pkm_pin.elastic.beam import element_frames
 from pkm_pin.elastic.joint_twists import joint_twists, twist_plan
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.paths import MIN_LENGTH
-from pkm_pin.errors import GeometryError, OptionError
+from pkm_pin.errors import GeometryError
 from pkm_pin.geometry import joint_placements, to_world
+from pkm_pin.options import check_configuration
 
 
 @dataclass(frozen=True)
@@ -124,12 +124,7 @@ def place(layout: Layout, q=None, data: pin.Data | None = None) -> Structure:
     """
     robot = layout.robot
     model = robot.model
-    q = np.array(robot.q0 if q is None else q, dtype=float).ravel()
-    if q.shape != (model.nq,) or not math.isfinite(q.sum()):  # a nan or inf sums to one
-        raise OptionError(
-            f"q must be {model.nq} finite numbers for {robot.name} "
-            f"(joints: {', '.join(robot.movable_joint_names())}), got {q.size}"
-        )
+    q = check_configuration("q", robot.q0 if q is None else q, model, robot.name)
     data = model.createData() if data is None else data
     pin.forwardKinematics(model, data, q)
     R, t = joint_placements(data)

@@ -22,7 +22,7 @@ from pkm_pin.kinematics.residuals import (
     scratch_data,
 )
 from pkm_pin.kinematics.task import Task, task_of
-from pkm_pin.options import check_positive
+from pkm_pin.options import check_configuration, check_positive
 
 __all__ = [
     "MU_NEIGHBOUR",
@@ -101,12 +101,12 @@ def _lm(robot, q0, problem, cols, tol, max_iter, what, polish=True, mu0=MU_START
     messages (None: :func:`solve_ik` with its target).
     """
     model = robot.model
-    q = np.array(q0, dtype=float).ravel()
-    if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
-        raise OptionError(
-            f"{_name(what, problem)}: the initial configuration must be {model.nq} finite "
-            f"numbers, got {q.size}"
-        )
+    q = check_configuration(
+        f"{_name(what, problem)}: the initial configuration",
+        q0,
+        model,
+        getattr(robot, "name", None),
+    )
     q = pin.normalize(model, q)
     nc = problem.n_closure
     r = problem.residual(q)

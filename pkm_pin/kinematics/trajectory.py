@@ -28,7 +28,7 @@ from pkm_pin.errors import KinematicsError, OptionError
 from pkm_pin.kinematics.residuals import closure_rows, evaluate, frame_id, task_rows
 from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import Task, task_of
-from pkm_pin.options import check_positive
+from pkm_pin.options import check_configuration, check_positive
 
 __all__ = ["Trajectory", "from_samples", "load_csv", "quintic", "quintic_profile", "quintic_task"]
 
@@ -100,14 +100,7 @@ def _times(duration: float, settle: float, dt: float) -> np.ndarray:
 
 
 def _configuration(robot, q, what: str) -> np.ndarray:
-    q = np.asarray(q, float).ravel()
-    nq = robot.model.nq
-    if q.shape != (nq,) or not np.all(np.isfinite(q)):
-        raise OptionError(
-            f"{what} must be {nq} finite numbers (joints: "
-            f"{', '.join(robot.model.names[1:])}), got {q.size}"
-        )
-    return pin.normalize(robot.model, q)
+    return pin.normalize(robot.model, check_configuration(what, q, robot.model, robot.name))
 
 
 def quintic(robot, q_from, q_to, duration: float, *, dt: float, settle: float = 0.0) -> Trajectory:

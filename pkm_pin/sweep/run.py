@@ -23,7 +23,7 @@ import numpy as np
 from pkm_pin._blas import limited_blas
 from pkm_pin.errors import OptionError, SweepError
 from pkm_pin.kinematics.task import task_of
-from pkm_pin.options import check_choice, check_count
+from pkm_pin.options import check_choice, check_configuration, check_count
 from pkm_pin.progress import progress_bar
 from pkm_pin.robot.loading import load_robot
 from pkm_pin.sweep.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows, is_local
@@ -236,8 +236,4 @@ def _lost_message(executor, lost, row_targets, dofs, axes) -> str:
 
 def _home(robot, q0) -> np.ndarray:
     """The sweep's start configuration, checked (closed loops, right size)."""
-    q = np.array(robot.q0 if q0 is None else q0, float).ravel()
-    nq = robot.model.nq
-    if q.shape != (nq,) or not np.all(np.isfinite(q)):
-        raise OptionError(f"q0 must be {nq} finite numbers for {robot.name}, got {q.size}")
-    return q
+    return check_configuration("q0", robot.q0 if q0 is None else q0, robot.model, robot.name)
