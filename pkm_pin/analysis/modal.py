@@ -310,12 +310,7 @@ def compute_modes(
         The :class:`Modes`.
     """
     check_choice("solver", solver, SOLVERS)
-    n = model.n_dofs
-    if n == 0:
-        raise SpecError(
-            "the model has no degrees of freedom (every link rigid and every joint locked, or "
-            "everything clamped): make a link flexible or a joint elastic"
-        )
+    n = model.require_dofs("it has no natural modes")
     k = min(check_count("count", count), n)
     K, M = model.K, model.M
     kmax = float(K.diagonal().max())  # read while K is in cache, before the solve

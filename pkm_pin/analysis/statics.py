@@ -17,7 +17,7 @@ import scipy.linalg as sla
 from pkm_pin._blas import limited_blas
 from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
-from pkm_pin.errors import MechanismError, OptionError, SpecError, require
+from pkm_pin.errors import MechanismError, OptionError, require
 from pkm_pin.linalg.decisions import dense, stiffness_null_space, zero_stiffness
 
 
@@ -69,12 +69,7 @@ def _wrench(w):
 
 def _solve(model: ElasticModel, fz):
     """Solve ``K_z z = f_z`` through the condensed system; raises MechanismError if singular."""
-    if model.n_dofs == 0:
-        raise SpecError(
-            "the model has no degrees of freedom (every link rigid and every joint "
-            "locked, or everything clamped): nothing deflects; make a link flexible "
-            "or a joint elastic"
-        )
+    model.require_dofs("nothing deflects")
     c = model.condensation
     cf = factor_stiffness(model)
     return c.recover(sla.cho_solve(cf, c.reduce_load(fz)), fz)

@@ -19,7 +19,7 @@ from pkm_pin.elastic.condensation import CONDENSATIONS, Condensation, condense, 
 from pkm_pin.elastic.elimination import Elimination, eliminate
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.structure import Structure, place
-from pkm_pin.errors import KinematicsError
+from pkm_pin.errors import KinematicsError, SpecError
 from pkm_pin.geometry import G
 from pkm_pin.kinematics.closure import CLOSURE_ROWS
 from pkm_pin.kinematics.residuals import closure_residual
@@ -58,6 +58,20 @@ class ElasticModel:
 
     @property
     def n_dofs(self) -> int:
+        return self.K.shape[0]
+
+    def require_dofs(self, consequence: str) -> int:
+        """:attr:`n_dofs`, if there is any.
+
+        Raises:
+            SpecError: No degree of freedom (every link rigid and every joint locked, or
+                everything clamped), saying the ``consequence`` for the analysis asked for.
+        """
+        if self.K.shape[0] == 0:
+            raise SpecError(
+                "the model has no degrees of freedom (every link rigid and every joint locked, "
+                f"or everything clamped): {consequence}; make a link flexible or a joint elastic"
+            )
         return self.K.shape[0]
 
     @property
