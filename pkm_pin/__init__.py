@@ -127,7 +127,8 @@ def __getattr__(name: str):
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    """The public names and the subpackages (not the module's own imports)."""
+    return sorted({*__all__, *_SUBPACKAGES})
 
 
 __all__ = [

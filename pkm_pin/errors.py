@@ -70,7 +70,18 @@ class RobotFileError(PkmPinError, FileNotFoundError):
 
 class OptionError(PkmPinError, ValueError):
     """A numerical option or argument out of range: an unknown mass model, condensation or
-    solver, a mode count < 1, a grid step <= 0, a configuration of the wrong size, ..."""
+    solver, a mode count < 1, a grid step <= 0, a configuration of the wrong size, ...
+
+    Attributes:
+        argument: the keyword argument of the library call the error is about (``"vary"``,
+            ``"subject_to"``), or None; the message then starts with it, and the command
+            line shows the matching option instead (``--vary``, ``--subject-to``).
+        detail: the message without the argument's name.
+    """
+
+    def __init__(self, message: str = "", *, argument: str | None = None):
+        super().__init__(message if argument is None else f"{argument} {message}")
+        self.argument, self.detail = argument, message
 
 
 class UnidentifiableError(OptionError):

@@ -65,6 +65,15 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"{PROG}: warning: {message}", file=sys.stderr)
 
 
+def _cli_message(exc: PkmPinError) -> str:
+    """The error as the command line says it: a library argument (``subject_to``) becomes the
+    option that gave it (``--subject-to``)."""
+    argument = getattr(exc, "argument", None)
+    if argument is None:
+        return str(exc)
+    return f"--{argument.replace('_', '-')} {exc.detail}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``pkm-pin`` with ``argv`` (default ``sys.argv[1:]``).
 
@@ -86,7 +95,10 @@ def main(argv: list[str] | None = None) -> int:
             return args.func(args)
     except PkmPinError as exc:
         notes = "; ".join(getattr(exc, "__notes__", ()))
-        print(f"{PROG}: error: {exc}" + (f" ({notes})" if notes else ""), file=sys.stderr)
+        print(
+            f"{PROG}: error: {_cli_message(exc)}" + (f" ({notes})" if notes else ""),
+            file=sys.stderr,
+        )
         return 2
     except BrokenPipeError:  # e.g. piped into head
         sys.stderr.close()

@@ -263,8 +263,9 @@ def optimize(
     poses = configurations(poses)
     if objective[0].kind != "mass" and len(poses) > 1:
         raise OptionError(
-            f"--minimize {minimize}: a frequency or compliance objective takes one pose; with "
-            "several poses minimise mass subject to constraints at every pose"
+            f"{minimize}: a frequency or compliance objective takes one pose; with "
+            "several poses minimise mass subject to constraints at every pose",
+            argument="minimize",
         )
     check_parameters(layout, vary)
     opts = {"mass": mass, "condensation": condensation}
@@ -274,10 +275,11 @@ def optimize(
     start = prob.point(x0)
     if objective[0].kind == "mass" and not np.any(start.gradient(prob.obj)):
         raise OptionError(
-            f"--minimize mass: the mass does not depend on {[v.path for v in vary]} (a "
+            f"mass: the mass does not depend on {[v.path for v in vary]} (a "
             'stiffness never changes it; links with mass = "urdf" keep their URDF mass '
             'whatever their section): vary sections of links with mass = "material", or '
-            "minimise something else"
+            "minimise something else",
+            argument="minimize",
         )
     j0 = start.value(prob.obj)
     prob.scale = abs(j0) if j0 != 0 else 1.0
@@ -338,7 +340,7 @@ def _result(prob, x, res, start, history, method, minimize) -> OptimizationResul
                     at = f" at pose {i + 1}" if n > 1 else ""
                     bad.append(f"{c.text}{at} is {d.value(c.quantity, i):.6g} {c.quantity.unit}")
         message = (
-            "no feasible design found in the --vary ranges: "
+            "no feasible design found in the varied ranges: "
             + "; ".join(bad)
             + f" at the final design ({method}: {res.message})"
         )

@@ -135,14 +135,16 @@ def parse_vary(text) -> Vary:
         m = _VARY.match(text) if isinstance(text, str) else None
         if m is None:
             raise OptionError(
-                f"--vary {text!r}: expected PATH=LOW..HIGH, e.g. "
-                "links.upper_arm_link.section.outer_diameter=0.04..0.12"
+                f"{text!r}: expected PATH=LOW..HIGH, e.g. "
+                "links.upper_arm_link.section.outer_diameter=0.04..0.12",
+                argument="vary",
             )
         v = Vary(m.group(1), float(m.group(2)), float(m.group(3)))
     if not (math.isfinite(v.lower) and math.isfinite(v.upper)) or not v.lower < v.upper:
         raise OptionError(
-            f"--vary {v.path}: the range {v.lower:g}..{v.upper:g} is empty or inverted "
-            "(LOW must be below HIGH, both finite)"
+            f"{v.path}: the range {v.lower:g}..{v.upper:g} is empty or inverted "
+            "(LOW must be below HIGH, both finite)",
+            argument="vary",
         )
     return v
 
@@ -157,10 +159,12 @@ def parse_constraint(text) -> Constraint:
         return text
     m = _CONSTRAINT.match(text) if isinstance(text, str) else None
     if m is None:
-        raise OptionError(f"--subject-to {text!r}: expected one of {CONSTRAINT_FORMS}")
+        raise OptionError(f"{text!r}: expected one of {CONSTRAINT_FORMS}", argument="subject_to")
     q = _quantity(m, 0, text.split("<")[0].split(">")[0].strip())
     if q.kind == "mass" and m.group(7) != "<=":
-        raise OptionError(f"--subject-to {text!r}: a mass constraint is an upper bound, mass<=V")
+        raise OptionError(
+            f"{text!r}: a mass constraint is an upper bound, mass<=V", argument="subject_to"
+        )
     return Constraint(q, m.group(7), float(m.group(8)), re.sub(r"\s+", "", text))
 
 
@@ -174,14 +178,16 @@ def parse_objective(text) -> tuple[Quantity, float]:
     m = _OBJECTIVE.match(text) if isinstance(text, str) else None
     if m is None:
         raise OptionError(
-            f"--minimize {text!r}: expected mass, -fK (maximise the K-th frequency) or "
-            "compliance(FRAME).x|y|z|rx|ry|rz"
+            f"{text!r}: expected mass, -fK (maximise the K-th frequency) or "
+            "compliance(FRAME).x|y|z|rx|ry|rz",
+            argument="minimize",
         )
     q = _quantity(m, 1, text.strip().lstrip("-").strip())
     sign = -1.0 if m.group(1) else 1.0
     if (q.kind == "frequency") != (sign < 0):
         raise OptionError(
-            f"--minimize {text!r}: minimise mass or a compliance, maximise a frequency (-fK)"
+            f"{text!r}: minimise mass or a compliance, maximise a frequency (-fK)",
+            argument="minimize",
         )
     return q, sign
 
@@ -196,7 +202,7 @@ def check_parameters(layout, vary) -> None:
     """
     paths = [v.path for v in vary]
     if not paths:
-        raise OptionError("give at least one --vary PATH=LOW..HIGH")
+        raise OptionError("is empty: give at least one PATH=LOW..HIGH", argument="vary")
     if len(set(paths)) != len(paths):
         raise OptionError(f"parameter paths given twice: {paths}")
     valid = parameter_paths(layout)
@@ -211,7 +217,7 @@ def check_parameters(layout, vary) -> None:
                 spec_at(layout, dict(zip(paths, corner)))
             except SpecError as exc:
                 at = ", ".join(f"{p}={x:g}" for p, x in zip(paths, corner))
-                raise SpecError(f"the --vary ranges reach an invalid design ({at}): {exc}") from exc
+                raise SpecError(f"the varied ranges reach an invalid design ({at}): {exc}") from exc
     else:
         for v in vary:
             for bound in (v.lower, v.upper):

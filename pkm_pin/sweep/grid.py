@@ -127,7 +127,7 @@ def estimate_bounds(
                 warnings.warn(
                     f"the map's box along {'+' if sgn > 0 else '-'}{d} is cut at {max_cells} "
                     f"cells ({max_cells * step:g} m from home) although the IKP still converges "
-                    "there: give bounds (--bounds) or a larger step to map further",
+                    "there: give the map's bounds or a larger step to map further",
                     stacklevel=3,
                 )
             ext.append(reach)
