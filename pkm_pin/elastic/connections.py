@@ -257,7 +257,7 @@ def loop_connections(builder, owner: dict, attach, dof0: int, slaved: set):
         node_b = attach(lj.link_b, np.array(Mb.translation))
         S = lj.motion_subspace()
         # columns in the joint frame of side a; a universal's second axis moves with side b
-        nb = 1 if lj.type == "universal" else 0
+        nb = lj.side_b_columns
         H = rotate_twists(np.asarray(Ma.rotation), S[:, : S.shape[1] - nb])
         Hb = rotate_twists(np.asarray(Mb.rotation), S[:, S.shape[1] - nb :]) if nb else None
         state, stiff = joint_state(

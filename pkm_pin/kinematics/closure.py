@@ -28,12 +28,26 @@ attributes, such as :class:`pkm_pin.robot.loops.LoopJoint`.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from pkm_pin.errors import GeometryError, UrdfError
-from pkm_pin.geometry import cross, dot, perpendicular, skew
+from pkm_pin.geometry import cross, dot, perpendicular
+from pkm_pin.kinematics.closure_rows import (
+    SERIES_SINE,
+    rotation_jacobian,
+    rotation_residual,
+    swing_jacobian,
+    swing_residual,
+)
 
-__all__ = ["CLOSURE_ROWS", "CLOSURE_TYPES", "LOOP_TYPES", "ClosurePlan", "ClosureType", "unit_axes"]
+__all__ = [
+    "CLOSURE_ROWS",
+    "CLOSURE_TYPES",
+    "LOOP_TYPES",
+    "SERIES_SINE",
+    "ClosurePlan",
+    "ClosureType",
+    "unit_axes",
+]
 
 
 def unit_axes(lj) -> np.ndarray:
@@ -60,6 +74,12 @@ class ClosureType:
 
     name: str = ""
     n_rows: int = 0
+    #: columns of :meth:`motion_subspace` that move with side B (the rest with side A)
+    side_b_columns: int = 0
+
+    def motion_subspace(self, lj) -> np.ndarray:
+        """(6, 6 - n_rows) joint matrix ``H`` in the joint frame (seed eq. 1-3)."""
+        raise NotImplementedError(f"{type(self).__name__} gives no motion subspace")
 
     def constants(self, loops) -> object:
         """Per-group constants of these loop joints (unit axes and perpendiculars), or None."""
@@ -111,11 +131,19 @@ class Spherical(_Point):
 
     name, n_rows = "spherical", 3
 
+    def motion_subspace(self, lj) -> np.ndarray:
+        """``[0; I]``: three rotations."""
+        return np.vstack([np.zeros((3, 3)), np.eye(3)])
+
 
 class Revolute(_Point):
     """``p_B - p_A`` and the two swing rows ``u_i . t`` (5 rows, module table)."""
 
     name, n_rows = "revolute", 5
+
+    def motion_subspace(self, lj) -> np.ndarray:
+        """``[0; e]``: the rotation about the axis."""
+        return np.vstack([np.zeros((3, 1)), unit_axes(lj)[:1].T])
 
     def constants(self, loops):
         # columns e, n1, n2 of each joint (frame A): one batched product R_A B
@@ -125,26 +153,36 @@ class Revolute(_Point):
 
     def residual(self, const, Ra, Rb, d, r) -> object:
         super().residual(const, Ra, Rb, d, r)
-        return _swing_residual(Ra @ const, Rb @ const[:, :, :1], r[:, 3:])
+        return swing_residual(Ra @ const, Rb @ const[:, :, :1], r[:, 3:])
 
     def jacobian(self, const, aux, Ra, Rb, d, Ja, Jb, dJ, J) -> None:
         super().jacobian(const, aux, Ra, Rb, d, Ja, Jb, dJ, J)
-        _swing_jacobian(aux, dJ[:, 3:], J[:, 3:])
+        swing_jacobian(aux, dJ[:, 3:], J[:, 3:])
 
 
 class Universal(_Point):
     """``p_B - p_A`` and ``(R_A e1) . (R_B e2) - e1 . e2`` (4 rows)."""
 
     name, n_rows = "universal", 4
+    side_b_columns = 1  # the second axis turns with side B
+
+    @staticmethod
+    def axes(lj) -> np.ndarray:
+        """(2, 3) unit axes: e1 in frame A, e2 in frame B.
+
+        Raises:
+            UrdfError: Not two axes.
+        """
+        if np.shape(lj.axis) != (2, 3):
+            raise UrdfError(f"universal loop joint {lj.name!r} needs two axes, got {lj.axis}")
+        return unit_axes(lj)
+
+    def motion_subspace(self, lj) -> np.ndarray:
+        """Two revolute columns ``[0; e1]``, ``[0; e2]``."""
+        return np.vstack([np.zeros((3, 2)), self.axes(lj).T])
 
     def constants(self, loops):
-        e12 = []
-        for lj in loops:
-            axes = unit_axes(lj)
-            if axes.shape != (2, 3):
-                raise UrdfError(f"universal loop joint {lj.name!r} needs two axes, got {lj.axis}")
-            e12.append(axes)
-        e12 = np.array(e12)
+        e12 = np.array([self.axes(lj) for lj in loops])
         return e12[:, 0, :, None], e12[:, 1, :, None], np.array([a @ b for a, b in e12])
 
     def residual(self, const, Ra, Rb, d, r) -> object:
@@ -166,16 +204,20 @@ class Prismatic(ClosureType):
     name, n_rows = "prismatic", 5
     constants = Revolute.constants
 
+    def motion_subspace(self, lj) -> np.ndarray:
+        """``[e; 0]``: the translation along the axis."""
+        return np.vstack([unit_axes(lj)[:1].T, np.zeros((3, 1))])
+
     def residual(self, const, Ra, Rb, d, r) -> object:
         U = np.swapaxes(Ra @ const[:, :, 1:], 1, 2)  # (k, 2, 3): u_1, u_2
         r[:, :2] = np.sum(U * d[:, None, :], axis=-1)
-        return U, _rotation_residual(Ra, Rb, r)
+        return U, rotation_residual(Ra, Rb, r)
 
     def jacobian(self, const, aux, Ra, Rb, d, Ja, Jb, dJ, J) -> None:
         # d(u_i . d) = u_i . (v_B - v_A) + (u_i x d) . w_A
         U, rot = aux
         J[:, :2] = U @ dJ[:, :3] + cross(U, d[:, None, :]) @ Ja[:, 3:]
-        _rotation_jacobian(rot, Ra, Rb, Ja, Jb, J)
+        rotation_jacobian(rot, Ra, Rb, Ja, Jb, J)
 
 
 class Fixed(_Point):
@@ -183,13 +225,17 @@ class Fixed(_Point):
 
     name, n_rows = "fixed", 6
 
+    def motion_subspace(self, lj) -> np.ndarray:
+        """No column."""
+        return np.zeros((6, 0))
+
     def residual(self, const, Ra, Rb, d, r) -> object:
         super().residual(const, Ra, Rb, d, r)
-        return _rotation_residual(Ra, Rb, r)
+        return rotation_residual(Ra, Rb, r)
 
     def jacobian(self, const, aux, Ra, Rb, d, Ja, Jb, dJ, J) -> None:
         super().jacobian(const, aux, Ra, Rb, d, Ja, Jb, dJ, J)
-        _rotation_jacobian(aux, Ra, Rb, Ja, Jb, J)
+        rotation_jacobian(aux, Ra, Rb, Ja, Jb, J)
 
 
 #: Loop-joint types, in the order their rows are computed.
@@ -294,90 +340,3 @@ class ClosurePlan:
         """
         r, state = self.residual(Ra, pa, Rb, pb)
         return r, self.jacobian(state, Ja, Jb)
-
-
-#: below this |a x b| the swing rows use the series of g = phi / sin(phi) at phi = 0
-SERIES_SINE = 1e-4
-# the columns (a, u_1, u_2) of B are right-handed: in their coordinates D = B^T b,
-# w_i = u_i x a = (-u_2, u_1), b x w_i = (-D1, D0, 0), (-D2, 0, D0), b x a = (0, D2, -D1)
-_BW_IDX, _BW_SIGN = np.array([[1, 0, 0], [2, 0, 0]]), np.array([[-1.0, 1.0, 0.0], [-1.0, 0.0, 1.0]])
-_BA_IDX, _BA_SIGN = np.array([0, 2, 1]), np.array([0.0, 1.0, -1.0])
-_WB_IDX, _WB_SIGN = np.array([2, 1]), np.array([-1.0, 1.0])
-
-
-def _swing_residual(B, b, r):
-    """Swing rows of k revolute joints into r (k, 2); returns what :func:`_swing_jacobian`
-    needs.
-
-    B (k, 3, 3): columns a = R_A e, u_1, u_2 (u_i = R_A n_i); b = R_B e (k, 3, 1).
-    With D = B^T b (b in the joint's frame: D0 = c = a . b = cos(phi), |a x b| = s = |D1, D2|)
-    and w_i = u_i x a: r_i = u_i . t = g w_i . b, t = g(c) (a x b), g = phi / sin(phi).
-    """
-    D = (np.swapaxes(b, 1, 2) @ B)[:, 0]
-    c = D[:, 0]
-    s = np.hypot(D[:, 1], D[:, 2])
-    wb = D[:, _WB_IDX] * _WB_SIGN  # (k, 2): w_i . b
-    flip = None
-    if s.min() > SERIES_SINE:  # every joint tilted
-        g = np.arctan2(s, c) / s
-        dg = (c * g - 1.0) / (s * s)
-    elif s.max() <= SERIES_SINE:  # none (the closed loops of a map): the series only
-        # series at phi = 0: g = 1 + s^2/6 + ..., g' = -1/3 - 2 s^2/15 + ...
-        g = np.arctan2(s, c) / s if s.min() > 0 else _g_series(s, c, s > 0)
-        dg = -1.0 / 3.0 - 2.0 * s**2 / 15.0
-        if not c.min() > 0:
-            flip = ~(c > 0)  # axis flipped (phi ~ pi): t undefined, push back along the tilt
-    else:
-        big = s > SERIES_SINE  # some tilted: the series where not
-        pos = s > 0
-        g = np.arctan2(s, c) / s if pos.all() else _g_series(s, c, pos)
-        dg = -1.0 / 3.0 - 2.0 * s**2 / 15.0
-        dg = np.where(big, (c * g - 1.0) / np.where(big, s, 1.0) ** 2, dg)
-        if not (big | (c > 0)).all():
-            flip = ~big & ~(c > 0)  # axis flipped (phi ~ pi): t undefined, push back along the tilt
-    np.multiply(g[:, None], wb, out=r)
-    if flip is not None:
-        r[flip] = (np.pi, 0.0)
-    return B, D, wb, g, dg, flip
-
-
-def _g_series(s, c, pos):
-    """g = phi / sin(phi) where s > 0, its limit 1 where s = 0."""
-    return np.where(pos, np.arctan2(s, c) / np.where(pos, s, 1.0), 1.0)
-
-
-def _swing_jacobian(aux, dw, J) -> None:
-    """Swing rows' Jacobian into J (k, 2, nv); ``dw = w_B - w_A`` (k, 3, nv) (rad/s per joint
-    rate), ``aux`` from :func:`_swing_residual`.
-
-    dr_i = [g'(c) (w_i . b) (b x a) + g (b x w_i)] . dw, the bracket written in the joint's
-    frame (B^T) and turned to world by B: one (2, 3) @ (3, 3) @ (3, nv) product per joint.
-    """
-    B, D, wb, g, dg, flip = aux
-    bW = D[:, _BW_IDX] * _BW_SIGN  # (k, 2, 3): b x w_i
-    coef = (
-        g[:, None, None] * bW
-        + (dg[:, None] * wb)[:, :, None] * (D[:, _BA_IDX] * _BA_SIGN)[:, None, :]
-    )
-    if flip is not None:
-        coef[flip] = bW[flip]
-    np.matmul(coef @ np.swapaxes(B, 1, 2), dw, out=J)
-
-
-def _rotation_residual(Ra, Rb, r):
-    """rho = R_A log3(R_A^T R_B) into the last 3 columns of r (k, rows); returns R_A^T R_B and
-    rho per joint."""
-    out = []
-    for k in range(len(Ra)):
-        Rrel = Ra[k].T @ Rb[k]
-        rho = Ra[k] @ pin.log3(Rrel)
-        r[k, -3:] = rho
-        out.append((Rrel, rho))
-    return out
-
-
-def _rotation_jacobian(rot, Ra, Rb, Ja, Jb, J) -> None:
-    """d rho = -[rho]x w_A + R_A Jlog3 R_B^T (w_B - w_A) into the last 3 rows of J."""
-    for k, (Rrel, rho) in enumerate(rot):
-        wa, wb = Ja[k, 3:], Jb[k, 3:]
-        J[k, -3:] = -skew(rho) @ wa + Ra[k] @ pin.Jlog3(Rrel) @ Rb[k].T @ (wb - wa)

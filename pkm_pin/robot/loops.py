@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import UnknownNameError, UrdfError
-from pkm_pin.kinematics.closure import CLOSURE_ROWS, LOOP_TYPES, ClosurePlan, unit_axes
+from pkm_pin.kinematics.closure import CLOSURE_ROWS, CLOSURE_TYPES, LOOP_TYPES, ClosurePlan
 
 __all__ = ["LoopJoint", "add_loop_frames", "check_distinct", "loop_frame_names"]
 
@@ -52,20 +52,15 @@ class LoopJoint:
 
     def motion_subspace(self) -> np.ndarray:
         """(6, m) joint matrix in the joint frame: ``[0; e]`` revolute, ``[e; 0]`` prismatic,
-        ``[0; I]`` spherical, two revolute columns universal, none fixed (seed eq. 1-3)."""
-        if self.type == "fixed":
-            return np.zeros((6, 0))
-        if self.type == "spherical":
-            return np.vstack([np.zeros((3, 3)), np.eye(3)])
-        if self.type == "universal" and np.shape(self.axis) != (2, 3):
-            raise UrdfError(f"universal loop joint {self.name!r} needs two axes, got {self.axis}")
-        axes = unit_axes(self) if self.type == "universal" else unit_axes(self)[:1]
-        H = np.zeros((6, len(axes)))
-        if self.type == "prismatic":
-            H[:3] = axes.T
-        else:
-            H[3:] = axes.T
-        return H
+        ``[0; I]`` spherical, two revolute columns universal, none fixed (seed eq. 1-3): its
+        type's (:class:`~pkm_pin.kinematics.closure.ClosureType`)."""
+        return CLOSURE_TYPES[self.type].motion_subspace(self)
+
+    @property
+    def side_b_columns(self) -> int:
+        """Columns of :meth:`motion_subspace` that move with ``link_b`` (a universal's second
+        axis); the others move with ``link_a``."""
+        return CLOSURE_TYPES[self.type].side_b_columns
 
     @property
     def frame_names(self) -> tuple[str, str]:

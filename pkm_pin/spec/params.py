@@ -198,59 +198,12 @@ def with_parameter(
 
 
 def section_derivative(section, key: str) -> tuple[float, float, float, float]:
-    """Derivatives ``(dA, dIy, dIz, dJ)`` of a section's properties w.r.t. one of its keys.
-
-    Exact derivatives of the formulas of :mod:`pkm_pin.spec.sections` (units m, m^2/m ... per
-    m): circle ``dA/dd = pi d / 2``, ``dI/dd = pi d^3 / 16``; tube (``d = D - 2 t``)
-    ``dA/dD = pi (D - d) / 2``, ``dA/dt = pi d``, ``dI/dD = pi (D^3 - d^3) / 16``,
-    ``dI/dt = pi d^3 / 8``, ``J = 2 I``; rectangle ``A = w h``, ``Iy = w h^3 / 12``,
-    ``Iz = h w^3 / 12`` and Roark's ``J = a b^3 / 3 - 0.21 b^4 + 0.0175 b^8 / a^4``
-    (``a = max(w, h)``, ``b = min``; at ``w = h`` the key being raised is taken as ``a``:
-    the derivative for an increase); box: the inner rectangle ``(w - 2 t) x (h - 2 t)``
-    subtracted, Bredt's ``J = 2 (wm hm)^2 t / (wm + hm)``, ``wm = w - t``, ``hm = h - t``.
+    """Derivatives ``(dA, dIy, dIz, dJ)`` of a section's properties w.r.t. one of its keys
+    (m, m^3, m^3, m^3 per m): each shape's own :meth:`~pkm_pin.spec.sections.Section.derivative`,
+    the exact derivatives of its formulas.
 
     Raises:
         SpecError: For a key the section does not have.
     """
-    shape = section.shape
-    _section_key(section, ParamPath(f"{shape}.{key}", "", "", "section", key))
-    pi = 3.141592653589793
-    if shape == "circle":
-        d = section.diameter
-        dI = pi * d**3 / 16.0
-        return pi * d / 2.0, dI, dI, 2.0 * dI
-    if shape == "tube":
-        D, d = section.outer_diameter, section.inner_diameter
-        if key == "outer_diameter":
-            dA, dI = pi * (D - d) / 2.0, pi * (D**3 - d**3) / 16.0
-        else:
-            dA, dI = pi * d, pi * d**3 / 8.0
-        return dA, dI, dI, 2.0 * dI
-    w, h = section.width, section.height
-    if shape == "rectangle":
-        if key == "width":
-            dA, dIy, dIz = h, h**3 / 12.0, h * w**2 / 4.0
-        else:
-            dA, dIy, dIz = w, w * h**2 / 4.0, w**3 / 12.0
-        mine, other = (w, h) if key == "width" else (h, w)
-        if mine >= other:  # this key is the long side a
-            a, b = mine, other
-            dJ = b**3 / 3.0 - 0.07 * b**8 / a**5
-        else:
-            a, b = other, mine
-            dJ = a * b**2 - 0.84 * b**3 + 0.14 * b**7 / a**4
-        return dA, dIy, dIz, dJ
-    t = section.thickness
-    wi, hi = w - 2.0 * t, h - 2.0 * t
-    wm, hm = w - t, h - t
-    P, S = wm * hm, wm + hm
-    dJ_dwm = 2.0 * t * (2.0 * P * hm * S - P * P) / S**2
-    dJ_dhm = 2.0 * t * (2.0 * P * wm * S - P * P) / S**2
-    if key == "width":
-        return h - hi, (h**3 - hi**3) / 12.0, (h * w**2 - hi * wi**2) / 4.0, dJ_dwm
-    if key == "height":
-        return w - wi, (w * h**2 - wi * hi**2) / 4.0, (w**3 - wi**3) / 12.0, dJ_dhm
-    dA = 2.0 * (wi + hi)
-    dIy = (2.0 * hi**3 + 6.0 * wi * hi**2) / 12.0
-    dIz = (2.0 * wi**3 + 6.0 * hi * wi**2) / 12.0
-    return dA, dIy, dIz, 2.0 * P * P / S - dJ_dwm - dJ_dhm
+    _section_key(section, ParamPath(f"{section.shape}.{key}", "", "", "section", key))
+    return section.derivative(key)
