@@ -13,7 +13,7 @@ import numpy as np
 
 from pkm_pin.elastic.assembly import point_mass_dyads as assembly_point_mass_dyads
 from pkm_pin.elastic.beam import consistent_mass_local, lumped_mass_local, stiffness_local
-from pkm_pin.elastic.derivatives import RawDerivative, layout_cache
+from pkm_pin.elastic.derivatives import RawDerivative
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.structure import Structure
 
@@ -21,11 +21,7 @@ from pkm_pin.elastic.structure import Structure
 def element_bases(st: Structure, mass: str):
     """Local bases ``(BK, BM)``, each (4, n_el, 12, 12), of the element matrices (module doc),
     computed once per layout and mass model."""
-    cache = layout_cache(st.layout)
-    bases = cache.get(("bases", mass))
-    if bases is None:
-        bases = cache[("bases", mass)] = _bases(st, mass)
-    return bases
+    return st.layout.plans.once_keyed("bases", mass, lambda: _bases(st, mass))
 
 
 def _bases(st: Structure, mass: str):

@@ -24,7 +24,6 @@ section). A ``urdf`` link's density ``rho = m_urdf / (A L_total)`` follows its a
 from __future__ import annotations
 
 import dataclasses
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,20 +40,6 @@ K_BASES = ("EA", "GJ", "EIy", "EIz")
 M_BASES = ("rhoA", "rhoIp", "rhoIy", "rhoIz")
 #: link mass modes whose section keys are parameters (``urdf``: ``rho = m_urdf / (A L)``)
 SECTION_MASS_MODES = ("material", "urdf")
-
-#: per-layout results (raw derivatives per path, element bases per mass model), dropped with
-#: the layout: both depend on the layout only (element lengths are fixed in their link frames)
-_PER_LAYOUT: dict[int, dict] = {}
-
-
-def layout_cache(layout: Layout) -> dict:
-    """The dict of per-layout results of this module and :mod:`.derivative_forms`."""
-    key = id(layout)
-    entry = _PER_LAYOUT.get(key)
-    if entry is None or entry["layout"]() is not layout:
-        entry = _PER_LAYOUT[key] = {"layout": weakref.ref(layout)}
-        weakref.finalize(layout, _PER_LAYOUT.pop, key, None)
-    return entry
 
 
 @dataclass(frozen=True)
@@ -184,12 +169,13 @@ def raw_derivative(layout: Layout, path: str) -> RawDerivative:
             mass, listing the valid paths.
         SpecError: For a malformed path, a Timoshenko link, a section of a ``urdf-exact`` link.
     """
-    cache = layout_cache(layout)
-    d = cache.get(("path", path))
-    if d is None:
-        d = cache[("path", path)] = _derivative(layout, path)
-        for a in (d.dk, d.dm, d.springs):
-            a.setflags(write=False)
+    return layout.plans.once_keyed("derivatives", path, lambda: _frozen(_derivative(layout, path)))
+
+
+def _frozen(d: RawDerivative) -> RawDerivative:
+    """``d`` with its arrays read-only (shared by every pose of the layout)."""
+    for a in (d.dk, d.dm, d.springs):
+        a.setflags(write=False)
     return d
 
 

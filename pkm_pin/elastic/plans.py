@@ -17,6 +17,10 @@ field              what                                         built by
 ``twists``         where each column of the joint matrices H     ``elastic/joint_twists.py``
                    comes from
 ``condensed``      raw DOFs the cammarata condensation takes     :mod:`~pkm_pin.elastic.model`
+``derivatives``    ``dK/dp``, ``dM/dp`` element by element, per  :mod:`~pkm_pin.elastic.derivatives`
+                   parameter path
+``bases``          local element bases of the derivative forms,  ``elastic/derivative_forms.py``
+                   per mass model
 ================== ============================================ ===============================
 
 Each field is built by its owner on first use, under a lock, so that several threads
@@ -46,6 +50,8 @@ class LayoutPlans:
         split: the :class:`~pkm_pin.elastic.elimination.SplitPlan`, or None until built.
         twists: the :class:`~pkm_pin.elastic.joint_twists.TwistPlan`, or None until built.
         condensed: raw DOFs of the coordinates the cammarata condensation takes, or None.
+        derivatives: parameter path -> :class:`~pkm_pin.elastic.derivatives.RawDerivative`.
+        bases: mass model -> local ``(BK, BM)`` bases of the derivative forms.
     """
 
     __slots__ = (
@@ -56,6 +62,8 @@ class LayoutPlans:
         "split",
         "twists",
         "condensed",
+        "derivatives",
+        "bases",
         "_lock",
         "_local",
     )
@@ -68,6 +76,8 @@ class LayoutPlans:
         self.split = None
         self.twists = None
         self.condensed = None
+        self.derivatives: dict[str, Any] = {}
+        self.bases: dict[str, Any] = {}
         self._lock = threading.Lock()
         self._local = threading.local()
 
@@ -106,4 +116,6 @@ class LayoutPlans:
         built = [n for n in names if getattr(self, n) is not None]
         built += [f"local_matrices[{k}]" for k in self.local_matrices]
         built += [f"scatter x{len(self.scatter)}"] if self.scatter else []
+        built += [f"derivatives x{len(self.derivatives)}"] if self.derivatives else []
+        built += [f"bases[{k}]" for k in self.bases]
         return f"LayoutPlans({', '.join(built) or 'nothing built yet'})"
