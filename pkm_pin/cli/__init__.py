@@ -19,7 +19,11 @@ Building the parser imports no numerical stack (no scipy, no analysis, viewer or
 modules: ``tests/test_startup.py``); each command imports what it runs when it runs.
 Command groups: :mod:`~pkm_pin.cli.elastic` (modes, static, compliance, robots),
 :mod:`~pkm_pin.cli.pkm` (ik, map), :mod:`~pkm_pin.cli.dynamics` (dynamics, frf),
-:mod:`~pkm_pin.cli.animate` (animate); shared options and output: :mod:`~pkm_pin.cli.options`.
+:mod:`~pkm_pin.cli.export` (export),
+:mod:`~pkm_pin.cli.sensitivity` (sensitivity), :mod:`~pkm_pin.cli.optimize` (optimize),
+:mod:`~pkm_pin.cli.update` (update), :mod:`~pkm_pin.cli.animate` (animate); shared options and
+output: :mod:`~pkm_pin.cli.options`, with the ``--energy`` options of modes and static
+(:mod:`~pkm_pin.cli.energy`) and the ``--joints`` option (:mod:`~pkm_pin.cli.joint_options`).
 """
 
 from __future__ import annotations

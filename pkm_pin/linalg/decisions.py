@@ -20,12 +20,14 @@ import numpy as np
 import scipy.linalg as sla
 
 __all__ = [
+    "SIGN_TIE_RTOL",
     "ZERO_MODE_RTOL",
     "ZERO_STIFFNESS_RTOL",
     "complement",
     "dense",
-    "shape_signs",
+    "lu_solve",
     "m_normalise",
+    "shape_signs",
     "stiffness_null_space",
     "zero_modes",
     "zero_stiffness",

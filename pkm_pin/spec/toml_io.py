@@ -11,7 +11,7 @@ The keys are a contract (they may be extended, never renamed)::
     material = "steel"         # a name ([materials.X] first, then presets) or {E=, nu=|G=, rho=}
     section = { shape = "tube", outer_diameter = 0.06, thickness = 0.004 }   # m
     elements = 4
-    mass = "material"          # or "urdf"
+    mass = "material"          # or "urdf" (URDF mass), "urdf-exact" (URDF mass and inertia)
     rotary_inertia = false
     beam = "euler"             # or "timoshenko" (shear, Cowper's coefficients, rotary inertia)
     [links.wrist_3_link]       # partial override: only the keys given, same keys as [defaults]

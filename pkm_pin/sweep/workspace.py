@@ -8,9 +8,11 @@ lowest modes; unreachable cells are left out and marked, near-singular ones flag
 ``Omega_1 = sum(W_i f1_i) / sum(W_i)`` over the reachable cells (equal cubes: the mean).
 
 A sweep is cut into *rows* (cells sharing every coordinate but the last swept one). Each row is
-solved on its own, by continuation along the row from a canonical seed (a straight path from the
-home pose), so a row's result does not depend on which process or Dask worker computed it: the
-serial, multi-process and Dask sweeps give bitwise the same map (:mod:`pkm_pin.sweep.run`).
+solved on its own, by continuation along the row from its *row start* (a configuration at one
+of its cells, reached by continuation over the plane of cells through home, or the home pose:
+:mod:`pkm_pin.sweep.row_starts`), so a row's result does not depend on which process or Dask
+worker computed it: the serial, multi-process and Dask sweeps give bitwise the same map
+(:mod:`pkm_pin.sweep.run`).
 
 The task is the robot's declared one (a PKM), or ``MapOptions.task`` (a serial arm: e.g. the
 6-dof task of ``tool0``, swept in position at the home orientation); it travels with the
@@ -215,8 +217,9 @@ def near_singular(
     condensation: str = "cammarata",
     ratio: float = SINGULAR_RATIO,
 ):
-    """Whether a pose of a closed mechanism is near-singular, by the map's own criterion:
-    its first frequency ``f1`` (Hz) below ``ratio`` times the first frequency at the home pose.
+    """Whether a pose of a closed mechanism is near-singular: its first frequency ``f1`` (Hz)
+    below ``ratio`` times the first frequency at the home pose (a map compares with its cells'
+    median instead, :class:`MapOptions`).
 
     Returns:
         (flag, f1 at home in Hz); (False, None) for robots without loops (no singularity of
