@@ -1,9 +1,10 @@
 """Time of an elastic response along a motion, with a per-stage breakdown.
 
-Run: ``python benchmarks/bench_dynamics.py [--repeat N] [--json]``. Cases (the dynamics issue's
-targets): the UR5 steel frame (tubes 60 x 4 mm, 4 elements per link, joints locked), a 0.6 s
-joint-space quintic plus 0.4 s of settling at dt = 1 ms (target <= 3 s on one core), and the
-shipped Schoenflies 3T1R, a 0.3 s task-space quintic at dt = 1 ms (target <= 15 s). Times are
+Run: ``python benchmarks/bench_dynamics.py [--repeat N] [--json]``. Cases (the
+speed work's targets): the UR5 steel frame (tubes 60 x 4 mm, 4 elements per link, joints
+locked), a 0.6 s joint-space quintic plus 0.4 s of settling at dt = 1 ms (target <= 3 s on one
+core), and the shipped Schoenflies 3T1R, a 0.3 s task-space quintic at dt = 1 ms (target <= 15
+s). Times are
 medians over N runs, with one BLAS thread; the breakdown is the response's own timing (model
 rebuild, loads, integration with the damping modes, outputs) plus the trajectory (IKP) and the
 rigid inverse dynamics.
@@ -23,11 +24,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pkm_pin as pp  # noqa: E402
-from pkm_pin.analysis.workspace import home_target  # noqa: E402
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
 from pkm_pin.spec.materials import PRESETS  # noqa: E402
 from pkm_pin.spec.resolve import resolve_spec  # noqa: E402
 from pkm_pin.spec.sections import Tube  # noqa: E402
+from pkm_pin.sweep.workspace import home_target  # noqa: E402
 
 
 def ur5_case():

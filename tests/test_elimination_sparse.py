@@ -23,7 +23,7 @@ from tolerances import EPS, roundoff, w2_roundoff
 import pkm_pin as pp
 from pkm_pin.elastic import assembly, model
 from pkm_pin.elastic.assembly import raw_matrices
-from pkm_pin.linalg import dense
+from pkm_pin.linalg.decisions import dense
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 from pkm_pin.spec.resolve import resolve_spec
 from pkm_pin.spec.sections import Tube

@@ -12,12 +12,12 @@ import pytest
 from tolerances import w2_roundoff
 
 import pkm_pin as pp
-from pkm_pin.analysis.workspace import home_target
 from pkm_pin.elastic.connections import joint_spec
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.materials import Material
 from pkm_pin.spec.sections import Tube
 from pkm_pin.spec.toml_io import spec_from_toml_string, spec_to_toml_string
+from pkm_pin.sweep.workspace import home_target
 
 MASSLESS = Material(E=7e10, G=2.6e10, rho=0.0)
 
@@ -46,7 +46,7 @@ def test_open_loops_are_refused_naming_the_loop_joint(five_bar):
 
 def test_map_cells_skip_the_closure_check_only_after_the_ikp_closed_them(monkeypatch):
     """The map's cells do not check the closure twice, and its result is unchanged."""
-    from pkm_pin.analysis import workspace
+    from pkm_pin.sweep import workspace
 
     robot = pp.load_robot("five_bar", geometry=False)
     layout = pp.build_layout(robot, pp.resolve_spec(robot))
@@ -172,14 +172,14 @@ def test_map_start_configuration_is_checked(five_bar_layout):
 
 
 def test_cut_map_bounds_are_said(five_bar):
-    from pkm_pin.analysis.workspace import estimate_bounds
+    from pkm_pin.sweep.workspace import estimate_bounds
 
     with pytest.warns(UserWarning, match=r"cut at 2 cells"):
         estimate_bounds(five_bar, 0.01, max_cells=2)
 
 
 def test_map_plot_draws_every_layer_or_says_which_not(tmp_path):
-    from pkm_pin.analysis.plots import plot_frequency_map
+    from pkm_pin.output.plots import plot_frequency_map
 
     robot = pp.load_robot("delta", geometry=False)
     layout = pp.build_layout(robot, pp.resolve_spec(robot))
@@ -308,15 +308,21 @@ def test_short_segments_are_rigid_offsets_or_refused_when_explicit(tmp_path):
         pp.build_layout(robot, explicit)
 
 
-def test_a_tiny_mass_is_a_body_not_a_frame(tmp_path):
-    """A 1e-12 kg link between two movable joints is a body (here a beam), not a massless
-    intermediate that would merge its two joints."""
-    path = _short_beam_urdf(tmp_path, stub=0.2, arm_mass=1e-12)
+@pytest.mark.parametrize("arm_mass", [1e-3, 1e-12])
+def test_a_small_mass_is_a_body_a_placeholder_mass_a_frame(tmp_path, arm_mass):
+    """A 1 g link between two movable joints is a body (here a beam); a placeholder mass
+    (<= MASSLESS_KG, 1e-9 kg: URDFs write 1e-9 or 1e-12 kg for massless links) makes it a
+    massless intermediate whose two joints merge, as the default spec treats it too."""
+    path = _short_beam_urdf(tmp_path, stub=0.2, arm_mass=arm_mass)
     robot = pp.load_robot(path, geometry=False)
     spec = ElasticSpec(defaults=LinkSpec(section=Tube(0.04, 0.004)), links={"hand": {"tip": "tip"}})
     layout = pp.build_layout(robot, spec)
-    assert layout.body("arm").name == "arm" and layout.body("arm").kind == "flexible"
-    assert {c.name for c in layout.connections} >= {"j1", "j2"}  # not one composite j1+j2
+    names = {c.name for c in layout.connections}
+    if arm_mass > 1e-9:
+        assert layout.body("arm").name == "arm" and layout.body("arm").kind == "flexible"
+        assert names >= {"j1", "j2"}  # not one composite j1+j2
+    else:
+        assert "arm" not in {b.name for b in layout.bodies} and "j1+j2" in names
 
 
 def test_floating_base_is_the_same_by_name_and_by_path_and_can_be_chosen():
@@ -353,8 +359,8 @@ def test_modes_and_static_flag_a_near_singular_pose_as_the_map_does(five_bar_lay
     against 140 Hz at home, the map's near-singular criterion; modes and static say so."""
     import json
 
-    from pkm_pin.analysis.workspace import near_singular
     from pkm_pin.cli import main
+    from pkm_pin.sweep.workspace import near_singular
 
     robot, q = five_bar_layout.robot, five_bar_layout.robot.q0
     for y in (0.2, 0.1, 0.03, 0.01, 0.003, 0.001, 3e-4):  # continuation towards the fold

@@ -13,7 +13,7 @@
 Tolerances: sums of element masses are exact to a few eps per term; finite differences are
 checked against their truncation plus round-off bound (:func:`central_fd`, round-off of the
 values from tests/tolerances.py); an optimum against the optimiser's stop (module
-``pkm_pin.analysis.optimize``: ``tol = 1e-10``, KKT residual, active margins).
+``pkm_pin.design.optimize``: ``tol = 1e-10``, KKT residual, active margins).
 """
 
 from __future__ import annotations
@@ -27,11 +27,11 @@ import pytest
 from tolerances import EPS, modes_roundoff, roundoff
 
 import pkm_pin as pp
-from pkm_pin.analysis.design import mass_gradient, model_mass
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.analysis.optimize import ACTIVE_TOL, FEASIBILITY_TOL, optimize
 from pkm_pin.analysis.statics import compliance
 from pkm_pin.cli import main
+from pkm_pin.design.optimize import ACTIVE_TOL, FEASIBILITY_TOL, optimize
+from pkm_pin.design.problem import mass_gradient, model_mass
 from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.model import build_model

@@ -34,6 +34,17 @@ EPS = float(np.finfo(float).eps)
 FACTOR = 10.0
 
 
+def shift(K, M) -> float:
+    """The eigensolvers' shift ``sigma`` (rad^2/s^2), as :mod:`pkm_pin.analysis.modal` takes
+    it: ``SHIFT_RTOL * max(diag K / diag M)`` over the coordinates with mass (1 if none)."""
+    from pkm_pin.analysis.modal import SHIFT_RTOL
+
+    dK, dM = np.abs(np.diag(_dense(K))), np.abs(np.diag(_dense(M)))
+    massive = dM > 1e-12 * dM.max()
+    scale = float(np.max(dK[massive] / dM[massive]))
+    return SHIFT_RTOL * scale if scale > 0 else 1.0
+
+
 def _dense(A) -> np.ndarray:
     return np.asarray(A.toarray() if sp.issparse(A) else A, dtype=float)
 
@@ -131,38 +142,29 @@ def modes_roundoff(K, M, lam, phi, *, factor: float = FACTOR) -> np.ndarray:
         (k,); ``sigma`` as the solver takes it (``SHIFT_RTOL * max(diag K / diag M)`` over the
         coordinates with mass).
     """
-    from pkm_pin.analysis.modal import SHIFT_RTOL
-
-    dK, dM = np.abs(np.diag(_dense(K))), np.abs(np.diag(_dense(M)))
-    massive = dM > 1e-12 * dM.max()
-    sigma = SHIFT_RTOL * float(np.max(dK[massive] / dM[massive]))
+    sigma = shift(K, M)
     lam = np.atleast_1d(np.asarray(lam, dtype=float))
     lam1 = max(float(lam.min()), 0.0)
-    shift = factor * EPS * (lam + sigma) ** 2 / (lam * (lam1 + sigma))
-    return eig_roundoff(K, M, lam, phi, factor=factor) + shift
+    lost = factor * EPS * (lam + sigma) ** 2 / (lam * (lam1 + sigma))
+    return eig_roundoff(K, M, lam, phi, factor=factor) + lost
 
 
 def solver_rtol(modes) -> np.ndarray:
     """(k,) relative bound on the computed ``w^2`` from the eigensolver's stopping test.
 
     The dense LAPACK solve runs to round-off (:func:`eig_roundoff`): 0. The sparse block Krylov
-    solver (:mod:`pkm_pin.analysis.krylov`) stops at ``|S phi - mu phi|_M <= max(KRYLOV_TOL mu,
+    solver (:mod:`pkm_pin.linalg.krylov`) stops at ``|S phi - mu phi|_M <= max(KRYLOV_TOL mu,
     KRYLOV_FLOOR mu_1)`` with ``mu = 1 / (w^2 + sigma)`` (sigma the package's shift): a Ritz
     value of that residual is within it of an eigenvalue of the self-adjoint ``S``, so ``w^2``
     is within ``(w^2 + sigma) max(KRYLOV_TOL, KRYLOV_FLOOR mu_1 / mu)``. (ARPACK, its fallback,
     runs to machine precision.) The same bound over the relative gap bounds the shape's angle.
     """
-    from pkm_pin.analysis.krylov import KRYLOV_FLOOR, KRYLOV_TOL
-    from pkm_pin.analysis.modal import SHIFT_RTOL
+    from pkm_pin.linalg.krylov import KRYLOV_FLOOR, KRYLOV_TOL
 
     w2 = np.asarray(modes.eigenvalues, dtype=float)
     if modes.solver != "sparse":
         return np.zeros_like(w2)
-    K, M = modes.model.K, modes.model.M
-    dK, dM = np.abs(K.diagonal()), np.abs(M.diagonal())
-    massive = dM > 1e-12 * dM.max()
-    scale = float(np.max(dK[massive] / dM[massive]))
-    sigma = SHIFT_RTOL * scale if scale > 0 else 1.0
+    sigma = shift(modes.model.K, modes.model.M)
     mu = 1.0 / (w2 + sigma)
     rel_mu = np.maximum(KRYLOV_TOL, KRYLOV_FLOOR * mu.max() / mu)
     with np.errstate(divide="ignore"):
@@ -177,7 +179,6 @@ def w2_roundoff(modes) -> np.ndarray:
     With zero modes the largest ``mu`` is ``1 / sigma`` (not ``1 / (lambda_1 + sigma)``): the
     shift term is added again with ``lambda_1 = 0``. Half of it bounds a frequency.
     """
-    from pkm_pin.analysis.modal import SHIFT_RTOL
 
     m, nz = modes.model, modes.n_zero
     lam, phi = modes.eigenvalues[nz:], modes.shapes[:, nz:]
@@ -186,8 +187,6 @@ def w2_roundoff(modes) -> np.ndarray:
         return b
     b[nz:] = modes_roundoff(m.K, m.M, lam, phi) + solver_rtol(modes)[nz:]
     if nz:
-        dK, dM = np.abs(np.diag(_dense(m.K))), np.abs(np.diag(_dense(m.M)))
-        massive = dM > 1e-12 * dM.max()
-        sigma = SHIFT_RTOL * float(np.max(dK[massive] / dM[massive]))
+        sigma = shift(m.K, m.M)
         b[nz:] += FACTOR * EPS * (lam + sigma) ** 2 / (lam * sigma)
     return b

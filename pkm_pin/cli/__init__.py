@@ -19,7 +19,11 @@ Building the parser imports no numerical stack (no scipy, no analysis, viewer or
 modules: ``tests/test_startup.py``); each command imports what it runs when it runs.
 Command groups: :mod:`~pkm_pin.cli.elastic` (modes, static, compliance, robots),
 :mod:`~pkm_pin.cli.pkm` (ik, map), :mod:`~pkm_pin.cli.dynamics` (dynamics, frf),
-:mod:`~pkm_pin.cli.animate` (animate); shared options and output: :mod:`~pkm_pin.cli.options`.
+:mod:`~pkm_pin.cli.export` (export),
+:mod:`~pkm_pin.cli.sensitivity` (sensitivity), :mod:`~pkm_pin.cli.optimize` (optimize),
+:mod:`~pkm_pin.cli.update` (update), :mod:`~pkm_pin.cli.animate` (animate); shared options and
+output: :mod:`~pkm_pin.cli.options`, with the ``--energy`` options of modes and static
+(:mod:`~pkm_pin.cli.energy`) and the ``--joints`` option (:mod:`~pkm_pin.cli.joint_options`).
 """
 
 from __future__ import annotations
@@ -65,6 +69,15 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"{PROG}: warning: {message}", file=sys.stderr)
 
 
+def _cli_message(exc: PkmPinError) -> str:
+    """The error as the command line says it: a library argument (``subject_to``) becomes the
+    option that gave it (``--subject-to``)."""
+    argument = getattr(exc, "argument", None)
+    if argument is None:
+        return str(exc)
+    return f"--{argument.replace('_', '-')} {exc.detail}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``pkm-pin`` with ``argv`` (default ``sys.argv[1:]``).
 
@@ -86,7 +99,10 @@ def main(argv: list[str] | None = None) -> int:
             return args.func(args)
     except PkmPinError as exc:
         notes = "; ".join(getattr(exc, "__notes__", ()))
-        print(f"{PROG}: error: {exc}" + (f" ({notes})" if notes else ""), file=sys.stderr)
+        print(
+            f"{PROG}: error: {_cli_message(exc)}" + (f" ({notes})" if notes else ""),
+            file=sys.stderr,
+        )
         return 2
     except BrokenPipeError:  # e.g. piped into head
         sys.stderr.close()
