@@ -12,6 +12,9 @@ and elastic frame paths (m); actuator torques rigid vs elastic (N m or N). Summa
   (``band`` x ``peak_deviation_m``); None when the record ends outside it;
 * ``dominant_mode``: the mode (1-based, of the final pose) that carries most of the frame's
   residual vibration, with its frequency.
+
+The series are kept and the summary computed by
+:class:`~pkm_pin.analysis.recorder.ResponseRecorder`.
 """
 
 from __future__ import annotations
@@ -22,11 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pkm_pin.analysis.modal import lowest_eigenpairs
-from pkm_pin.elastic.loads import motion_loads
-from pkm_pin.linalg.decisions import dense
-
-__all__ = ["Response", "summarize"]
+__all__ = ["Response"]
 
 AXES = ("ux", "uy", "uz", "rx", "ry", "rz")
 
@@ -138,88 +137,3 @@ class Response:
             w.writerow(head)
             w.writerows([[f"{v:.10g}" for v in r] for r in rows])
         return path
-
-
-def _static_final(model, gravity) -> tuple[np.ndarray, np.ndarray]:
-    """Equilibrium (y coordinates) at the final pose at rest, and the frame deviation there."""
-    nv = model.layout.robot.model.nv
-    f_raw = motion_loads(model, model.q, np.zeros(nv), np.zeros(nv), gravity=gravity)
-    f = model.condensation.reduce_load(model.elimination.restrict(f_raw))
-    return np.linalg.solve(dense(model.K), f)
-
-
-def _dominant(model, frame, du, dud, count: int = 10):
-    """(1-based mode, Hz) of the final model's mode carrying most of the frame's vibration."""
-    k = min(count, model.n_dofs)
-    w2, V, _, _ = lowest_eigenpairs(model.K, model.M, k)
-    w = np.sqrt(np.maximum(w2, 1e-300))
-    MV = model.M @ V
-    eta, etad = MV.T @ du, MV.T @ dud
-    amp = np.hypot(eta, etad / w)
-    reach = np.linalg.norm((model.frame_map(frame) @ model.expand(V))[:3], axis=0)
-    i = int(np.argmax(amp * reach))
-    return i + 1, float(w[i] / (2 * np.pi))
-
-
-def summarize(
-    trajectory,
-    frame,
-    dev,
-    rigid_pos,
-    rigid,
-    tau_el,
-    names,
-    options,
-    timing,
-    *,
-    final_model,
-    final_state,
-    nodal=None,
-) -> Response:
-    """The :class:`Response` of the sampled series (see the module doc for the summary)."""
-    t = trajectory.t
-    moving = trajectory.moving
-    u = np.linalg.norm(dev[:, :3], axis=1)
-    peak = float(u[moving].max())
-    rms = float(np.sqrt(np.mean(u[moving] ** 2)))
-    rot = float(np.linalg.norm(dev[:, 3:], axis=1)[moving].max())
-    y_static = _static_final(final_model, None if options.gravity else np.zeros(3))
-    static_dev = final_model.frame_map(frame) @ final_model.expand(y_static)
-    after = ~moving
-    residual = settling = None
-    mode = freq = None
-    if after.any():
-        e = np.linalg.norm(dev[after, :3] - static_dev[:3], axis=1)
-        residual = float(e.max())
-        outside = np.flatnonzero(e > options.band * peak)
-        if outside.size == 0:
-            settling = 0.0
-        elif outside[-1] < e.size - 1:
-            settling = float(t[after][outside[-1] + 1] - trajectory.t_stop)
-        u_end, ud_end = final_state
-        mode, freq = _dominant(final_model, frame, u_end - y_static, ud_end)
-    for a in (dev, rigid_pos, tau_el, static_dev):
-        a.setflags(write=False)
-    return Response(
-        t,
-        float(trajectory.t_stop),
-        frame,
-        dev,
-        rigid_pos,
-        tuple(names),
-        rigid.torque,
-        tau_el,
-        peak,
-        rms,
-        rot,
-        static_dev,
-        residual,
-        settling,
-        mode,
-        freq,
-        trajectory.q,
-        nodal,
-        final_model.layout,
-        options,
-        dict(timing),
-    )

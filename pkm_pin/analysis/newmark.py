@@ -1,0 +1,172 @@
+"""One sample at a time: Newmark's step of the elastic coordinates, and each sample's damping.
+
+The stepper (:class:`NewmarkStepper`) holds the state ``(u, u', u'')`` in the coordinates of
+the last sample's model and advances it with the next sample's matrices and loads,
+
+    (K + 4/dt^2 M + 2/dt C) u1 = f1 + M (4/dt^2 u0 + 4/dt u0' + u0'') + C (2/dt u0 + u0'),
+
+Newmark's average acceleration (``beta = 1/4``, ``gamma = 1/2``, unconditionally stable, no
+numerical damping). Its first step is the static equilibrium ``K u = f`` (at rest); with
+``quasi_static`` every step is. Between samples the state rides with the bodies
+(:func:`carry`). The damping of a sample (:class:`SampleDamping`) is modal,
+``C = M Phi diag(2 zeta w) Phi^T M`` over the lowest modes (solved every ``modes_every``
+samples, carried with the bodies in between), or Rayleigh ``C = alpha M + beta K``; it keeps
+the highest frequencies met, mode by mode, for the time-step warning.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from pkm_pin.analysis.modal import lowest_eigenpairs
+from pkm_pin.errors import MechanismError
+from pkm_pin.linalg.decisions import m_normalise
+
+__all__ = ["STEPS_PER_PERIOD", "NewmarkState", "NewmarkStepper", "SampleDamping", "carry"]
+
+#: a mode is resolved by the time step when its period spans at least this many steps
+STEPS_PER_PERIOD = 10
+
+
+@dataclass(frozen=True, eq=False)
+class NewmarkState:
+    """Newmark state in one sample's coordinates.
+
+    Attributes:
+        u, ud, udd: elastic coordinates of ``model`` and their first two time derivatives.
+        model: the :class:`~pkm_pin.elastic.model.ElasticModel` of the sample.
+        R: (njoints, 3, 3) the joint rotations of that sample (``model.structure.joint_R``).
+    """
+
+    u: np.ndarray
+    ud: np.ndarray
+    udd: np.ndarray
+    model: object
+    R: np.ndarray
+
+
+def carry(old_model, R_old, Y, model, R_new) -> np.ndarray:
+    """Columns ``Y`` (n_old, c) of ``old_model``'s coordinates, their nodal arrays turned with
+    their bodies (``R_new R_old^T`` of each node's joint), read in ``model``'s coordinates."""
+    X = old_model.expand(Y)
+    lay = old_model.layout
+    nn = lay.n_nodes
+    Rn = (R_new @ R_old.transpose(0, 2, 1))[lay.node_joint]  # (nn, 3, 3)
+    nodal = X[: 6 * nn].reshape(nn, 2, 3, -1)  # node, (u | r), xyz, column
+    X[: 6 * nn] = np.einsum("nij,nkjc->nkic", Rn, nodal).reshape(6 * nn, -1)
+    return X[model.coordinate_dofs]
+
+
+def static_solve(K, f, t) -> np.ndarray:
+    """``K^-1 f`` (Cholesky); a singular ``K`` (a mechanism at time ``t``) is refused.
+
+    Raises:
+        MechanismError: ``K`` is not positive definite.
+    """
+    try:
+        cf = sla.cho_factor(K, check_finite=False)
+    except np.linalg.LinAlgError:
+        raise MechanismError(
+            f"the structure is a mechanism at t = {t:.6g} s: no static "
+            "equilibrium to start from (lock or stiffen a joint)"
+        ) from None
+    return sla.cho_solve(cf, f, check_finite=False)
+
+
+class NewmarkStepper:
+    """Newmark's average acceleration, one sample at a time (see the module doc).
+
+    Args:
+        dt: time step (s).
+        quasi_static: drop the elastic inertia: every step is ``K u = f`` (``u' = u'' = 0``).
+
+    Attributes:
+        state: the :class:`NewmarkState` of the last step (None before the first).
+    """
+
+    def __init__(self, dt: float, *, quasi_static: bool = False):
+        self.dt, self.quasi_static = dt, bool(quasi_static)
+        self.state: NewmarkState | None = None
+
+    def step(self, model, K, M, f, C, t: float) -> NewmarkState:
+        """Advance to the sample of ``model``: its dense ``K``, ``M``, damping ``C`` (unused by
+        the static start and when quasi-static), loads ``f`` (its coordinates), time ``t``.
+
+        Raises:
+            MechanismError: ``K`` is singular where a static solution is asked (the start).
+        """
+        R = model.structure.joint_R
+        s = self.state
+        if s is None or self.quasi_static:
+            u = static_solve(K, f, t)
+            ud = udd = np.zeros_like(u)
+        else:
+            dt = self.dt
+            u0, ud0, udd0 = carry(s.model, s.R, np.column_stack([s.u, s.ud, s.udd]), model, R).T
+            c2, c1 = 4.0 / dt**2, 2.0 / dt
+            Keff = K + c2 * M + c1 * C
+            rhs = f + M @ (c2 * u0 + 2.0 * c1 * ud0 + udd0) + C @ (c1 * u0 + ud0)
+            u = sla.cho_solve(sla.cho_factor(Keff, check_finite=False), rhs, check_finite=False)
+            udd = c2 * (u - u0) - 2.0 * c1 * ud0 - udd0
+            ud = ud0 + 0.5 * dt * (udd0 + udd)
+        self.state = NewmarkState(u, ud, udd, model, R)
+        return self.state
+
+
+class SampleDamping:
+    """The damping matrix of each sample, and the modes it rests on (see the module doc).
+
+    Args:
+        options: the :class:`~pkm_pin.analysis.dynamics.DynamicsOptions` (``damping``,
+            ``rayleigh``, ``damping_modes``, ``modes_every``).
+
+    Attributes:
+        w2, V: the last sample's modes (squared circular frequencies, M-normalised shapes);
+            solved every ``modes_every`` samples, the shapes carried in between.
+        highest_w2: the highest ``w2`` met along the samples, mode by mode (None before any).
+    """
+
+    def __init__(self, options):
+        self.options = options
+        self.w2 = self.V = self.highest_w2 = None
+        self._count, self._last = 0, None
+
+    def matrix(self, model, K, M) -> np.ndarray:
+        """The damping ``C`` of the next sample (its model and dense ``K``, ``M``)."""
+        o = self.options
+        R = model.structure.joint_R
+        if self._count % o.modes_every == 0:
+            self.w2, self.V, _, _ = lowest_eigenpairs(K, M, min(o.damping_modes, K.shape[0]))
+        else:
+            old_model, R_old = self._last
+            self.V = m_normalise(carry(old_model, R_old, self.V, model, R), M)
+        self._count, self._last = self._count + 1, (model, R)
+        w2, top = self.w2, self.highest_w2
+        self.highest_w2 = w2 if top is None else np.maximum(top[: w2.size], w2[: top.size])
+        if o.rayleigh is not None:
+            a, b = o.rayleigh
+            return a * M + b * K
+        MV = M @ self.V
+        return (MV * (2.0 * o.damping * np.sqrt(np.maximum(w2, 0.0)))) @ MV.T
+
+    def warn_resolution(self, dt: float) -> None:
+        """Warn when ``dt`` does not resolve the modes met (period < STEPS_PER_PERIOD dt)."""
+        w2 = self.highest_w2
+        if w2 is None or not np.size(w2):
+            return
+        f = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
+        ok = f * dt * STEPS_PER_PERIOD <= 1.0
+        if not ok.all():
+            last = int(np.argmin(ok))  # the first unresolved mode
+            which = f"the first {last} mode(s) only" if last else "none of the modes"
+            warnings.warn(
+                f"dt = {dt:g} s resolves {which} (f <= "
+                f"{1.0 / (STEPS_PER_PERIOD * dt):.4g} Hz, {STEPS_PER_PERIOD} steps per "
+                f"period); mode {last + 1} is at {f[last]:.4g} Hz: use dt <= "
+                f"{1.0 / (STEPS_PER_PERIOD * f[last]):.3g} s to resolve it",
+                stacklevel=4,
+            )
