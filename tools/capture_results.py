@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -20,6 +21,7 @@ import pkm_pin as pp
 from pkm_pin.spec.toml_io import spec_to_toml_string
 from pkm_pin.sweep.grid import home_target
 
+ROOT = Path(__file__).resolve().parents[1]
 #: robots captured with their default spec: serial arms of example-robot-data and the PKMs
 ROBOTS = ("ur5", "panda", "kinova", "talos", "schoenflies_3t1r", "five_bar", "delta")
 
@@ -27,7 +29,8 @@ ROBOTS = ("ur5", "panda", "kinova", "talos", "schoenflies_3t1r", "five_bar", "de
 def _model_results(out: dict, name: str) -> None:
     robot = pp.load_robot(name)
     spec = pp.resolve_spec(robot)
-    out[f"{name}/spec"] = np.array(spec_to_toml_string(spec))
+    # the text names the file it came from: the same in every checkout
+    out[f"{name}/spec"] = np.array(spec_to_toml_string(spec).replace(str(ROOT), "<repository>"))
     layout = pp.build_layout(robot, spec)
     for mass in ("consistent", "lumped"):
         for cond in ("cammarata", "none"):

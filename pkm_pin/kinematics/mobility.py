@@ -8,10 +8,9 @@ that a Schoenflies machine moves in x, y, z, rz only).
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from pkm_pin.geometry import frame_index
-from pkm_pin.kinematics.residuals import LWA, closure_jacobian, closure_rows, evaluate
+from pkm_pin.kinematics.residuals import closure_jacobian, closure_rows, evaluate, frame_jacobian
 from pkm_pin.kinematics.task import task_of
 
 
@@ -50,7 +49,7 @@ def platform_twist_basis(robot, q, *, frame: str | None = None, tol: float = 1e-
     frame = frame if frame is not None else task_of(robot).frame
     model, data = robot.model, evaluate(robot, q)
     N = _null_space(closure_rows(robot, data)[1], model.nv, tol)
-    T = pin.getFrameJacobian(model, data, frame_index(model, frame), LWA) @ N
+    T = frame_jacobian(model, data, frame_index(model, frame)) @ N
     if T.shape[1] == 0:
         return np.zeros((6, 0))
     U, s, _ = np.linalg.svd(T, full_matrices=False)

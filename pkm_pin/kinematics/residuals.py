@@ -37,6 +37,7 @@ __all__ = [
     "closure_state_jacobian",
     "evaluate",
     "frame_id",
+    "frame_jacobian",
     "scratch_data",
     "task_jacobian",
     "task_residual",
@@ -83,7 +84,7 @@ class _Loops:
         """(2n, 6, nv) LOCAL_WORLD_ALIGNED Jacobians ``[v; w]`` of the loop frames at origins
         ``p`` (2n, 3) (m), from the world joint Jacobians ``data.J`` (pinocchio's
         ``getFrameJacobian``, vectorised): ``[J_v - [p]x J_w; J_w]`` on the frame's support."""
-        J0 = data.J
+        J0 = data.J.reshape(6, -1)  # pinocchio squeezes it to (6,) when nv = 1
         out = np.empty((len(p), 6, J0.shape[1]))
         np.matmul(skew(p), J0[3:], out=out[:, :3])
         np.subtract(J0[:3], out[:, :3], out=out[:, :3])
@@ -209,10 +210,16 @@ def closure_jacobian(robot, q) -> np.ndarray:
     return closure_rows(robot, evaluate(robot, q))[1]
 
 
+def frame_jacobian(model, data, fid: int) -> np.ndarray:
+    """(6, nv) LOCAL_WORLD_ALIGNED Jacobian ``[v; w]`` of frame ``fid`` in evaluated ``data``
+    (pinocchio 4.1 returns a (6,) array when nv = 1: reshaped here, once for every caller)."""
+    return pin.getFrameJacobian(model, data, fid, LWA).reshape(6, model.nv)
+
+
 def task_rows(robot, data, fid, task: Task, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Task residual and Jacobian (:meth:`~pkm_pin.kinematics.task.Task.rows`) of frame
     ``fid`` in evaluated ``data``, for target values ``t`` (m, rad)."""
-    return task.rows(data.oMf[fid], pin.getFrameJacobian(robot.model, data, fid, LWA), t)
+    return task.rows(data.oMf[fid], frame_jacobian(robot.model, data, fid), t)
 
 
 def task_residual(robot, q, target, *, task: Task | None = None) -> np.ndarray:

@@ -14,11 +14,11 @@ import pinocchio as pin
 from pkm_pin.errors import KinematicsError, OptionError, UnknownNameError
 from pkm_pin.kinematics.damped_step import DampedStep
 from pkm_pin.kinematics.residuals import (
-    LWA,
     closure_size,
     closure_state,
     closure_state_jacobian,
     frame_id,
+    frame_jacobian,
     scratch_data,
 )
 from pkm_pin.kinematics.task import Task, task_of
@@ -221,7 +221,7 @@ class _Problem:
         Jc = closure_state_jacobian(self.robot, data, self.state)
         if self.target is None:
             return Jc
-        J6 = pin.getFrameJacobian(model, data, self.fid, LWA)
+        J6 = frame_jacobian(model, data, self.fid)
         return np.concatenate((Jc, self.task.jacobian(self.rpy, J6)))
 
 
