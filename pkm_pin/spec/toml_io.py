@@ -36,15 +36,14 @@ The keys are a contract (they may be extended, never renamed)::
 The ``[joints]`` stiffness is used by ``default = "elastic"`` and by every elastic joint that
 gives no stiffness of its own. Any key outside the contract is a SpecError that names the key,
 its table and the valid keys; a TOML syntax error is a SpecError with the file and line.
+Each table has its parser in :mod:`pkm_pin.spec.toml_tables`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import re
 from collections.abc import Mapping
-from contextlib import contextmanager
 from os import PathLike
 from pathlib import Path
 
@@ -53,16 +52,36 @@ try:
 except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib  # type: ignore[no-redef]
 
-from pkm_pin.errors import SpecError, UnknownNameError
-from pkm_pin.spec.elastic import LINK_FIELDS, ElasticSpec, JointSpec, LinkSpec, PointMass
-from pkm_pin.spec.materials import PRESETS, Material, get_material, material_from_dict
-from pkm_pin.spec.sections import section_from_dict
+from pkm_pin.errors import SpecError
+from pkm_pin.spec.elastic import LINK_FIELDS, ElasticSpec, JointSpec
+from pkm_pin.spec.materials import PRESETS, Material
+from pkm_pin.spec.toml_tables import (
+    JOINT_KEYS,
+    JOINT_MASS_KEYS,
+    JOINTS_TABLE_KEYS,
+    MASS_KEYS,
+    TOP_KEYS,
+    check_keys,
+    parse_defaults,
+    parse_joints,
+    parse_links,
+    parse_masses,
+    parse_materials,
+    where,
+)
 
-TOP_KEYS = ("materials", "defaults", "links", "joints", "masses")
-JOINTS_TABLE_KEYS = ("default", "stiffness", "actuated")  # besides the [joints.<name>] tables
-JOINT_KEYS = ("state", "stiffness", "mass", "inertia", "side")
-JOINT_MASS_KEYS = ("mass", "inertia", "side")  # the joint's own mass (seed §5.3)
-MASS_KEYS = ("frame", "mass", "inertia")
+__all__ = [
+    "JOINTS_TABLE_KEYS",
+    "JOINT_KEYS",
+    "JOINT_MASS_KEYS",
+    "MASS_KEYS",
+    "TOP_KEYS",
+    "dump_spec",
+    "load_spec",
+    "spec_from_dict",
+    "spec_from_toml_string",
+    "spec_to_toml_string",
+]
 
 
 def load_spec(path: str | PathLike) -> ElasticSpec:
@@ -100,156 +119,30 @@ def spec_from_toml_string(text: str, source: str = "<string>") -> ElasticSpec:
     return spec_from_dict(data, source=source)
 
 
-@contextmanager
-def _where(source: str, table: str):
-    """Prefix SpecErrors with the file and table; add a note to UnknownNameErrors."""
-    try:
-        yield
-    except UnknownNameError as err:
-        if hasattr(err, "add_note"):  # Python >= 3.11
-            err.add_note(f"in {table} of {source}")
-        raise
-    except SpecError as err:
-        raise SpecError(f"{source}: {table}: {err}") from None
-
-
-def _table(value: object, table: str) -> Mapping:
-    if not isinstance(value, Mapping):
-        raise SpecError(f"{table} must be a table, got {value!r}")
-    return value
-
-
-def _check_keys(d: Mapping, valid: tuple[str, ...], table: str) -> None:
-    bad = [k for k in d if k not in valid]
-    if bad:
-        raise SpecError(
-            f"unknown key(s) {', '.join(map(repr, bad))}; valid keys in {table}: {', '.join(valid)}"
-        )
-
-
-def _link_fields(d: Mapping, named: Mapping[str, Material]) -> dict[str, object]:
-    """Convert the TOML values of a [defaults] / [links.X] table to LinkSpec field values."""
-    out = dict(d)
-    if "material" in out:
-        m = out["material"]
-        if isinstance(m, str):
-            if m in named:
-                out["material"] = named[m]
-            else:
-                try:
-                    out["material"] = get_material(m)
-                except UnknownNameError:
-                    raise UnknownNameError("material", m, [*named, *PRESETS]) from None
-        elif isinstance(m, Mapping):
-            out["material"] = material_from_dict(m)
-        else:
-            raise SpecError(
-                f"material must be a name or a table {{E=, nu= or G=, rho=}}, got {m!r}"
-            )
-    if "section" in out:
-        out["section"] = section_from_dict(out["section"])
-    return out
-
-
 def spec_from_dict(data: Mapping[str, object], source: str = "<dict>") -> ElasticSpec:
-    """Build an ElasticSpec from an already parsed TOML document (nested dicts and lists).
+    """Build an ElasticSpec from an already parsed TOML document (nested dicts and lists),
+    one table at a time (:mod:`pkm_pin.spec.toml_tables`).
 
     Raises:
         SpecError, UnknownNameError: As :func:`load_spec`.
     """
-    with _where(source, "top level"):
-        _check_keys(data, TOP_KEYS, "the top level")
-    named: dict[str, Material] = {}
-    with _where(source, "[materials]"):
-        materials = _table(data.get("materials", {}), "[materials]")
-    for name, d in materials.items():
-        with _where(source, f"[materials.{name}]"):
-            named[name] = material_from_dict(_table(d, f"[materials.{name}]"), name=name)
-    with _where(source, "[defaults]"):
-        d = _table(data.get("defaults", {}), "[defaults]")
-        _check_keys(d, LINK_FIELDS, "[defaults]")
-        defaults = LinkSpec(**_link_fields(d, named))
-    links = {}
-    for name, d in _table(data.get("links", {}), "[links]").items():
-        table = f"[links.{name}]"
-        with _where(source, table):
-            _check_keys(_table(d, table), LINK_FIELDS, table)
-            links[name] = _link_fields(d, named)
-            dataclasses.replace(defaults, **links[name])  # validate here, for the message
-    jt = data.get("joints", {})
-    with _where(source, "[joints]"):
-        jt = _table(jt, "[joints]")
-        default_state = jt.get("default", "locked")
-        default_k = jt.get("stiffness")
-        try:
-            joint_default = (
-                JointSpec(default_state, default_k if default_state == "elastic" else None)
-                if "default" in jt
-                else None
-            )
-        except SpecError as err:
-            raise SpecError(
-                f"default = {default_state!r}: {err} (give stiffness = ... in [joints])"
-            ) from None
-        actuated_default = _actuated(jt.get("actuated", "locked"))
-        for name, d in jt.items():
-            if name not in JOINTS_TABLE_KEYS and not isinstance(d, Mapping):
-                raise SpecError(
-                    f"unknown key {name!r} in [joints]; valid keys: "
-                    f"{', '.join(JOINTS_TABLE_KEYS)} and [joints.<joint name>] tables"
-                )
-    joints = {}
-    for name, d in jt.items():
-        if name in JOINTS_TABLE_KEYS:
-            continue
-        table = f"[joints.{name}]"
-        with _where(source, table):
-            _check_keys(d, JOINT_KEYS, table)
-            state = d.get("state", "elastic" if "stiffness" in d else default_state)
-            k = d.get("stiffness", default_k if state == "elastic" else None)
-            joints[name] = JointSpec(state, k, **_mass_fields(d))
-    masses = []
-    raw = data.get("masses", [])
-    with _where(source, "[[masses]]"):
-        if not isinstance(raw, list):
-            raise SpecError(f"masses must be an array of tables [[masses]], got {raw!r}")
-    for i, d in enumerate(raw, 1):
-        table = f"[[masses]] number {i}"
-        with _where(source, table):
-            _check_keys(_table(d, table), MASS_KEYS, table)
-            missing = [k for k in ("frame", "mass") if k not in d]
-            if missing:
-                raise SpecError(f"missing key(s) {', '.join(missing)}")
-            masses.append(PointMass(**d))
-    with _where(source, "[links]"):
+    with where(source, "top level"):
+        check_keys(data, TOP_KEYS, "the top level")
+    named = parse_materials(data, source)
+    defaults = parse_defaults(data, named, source)
+    links = parse_links(data, named, defaults, source)
+    joint_defaults, joints = parse_joints(data, source)
+    masses = parse_masses(data, source)
+    with where(source, "[links]"):
         return ElasticSpec(
             defaults=defaults,
             links=links,
-            joint_default=joint_default,
+            joint_default=joint_defaults.joint_default,
             joints=joints,
-            masses=tuple(masses),
+            masses=masses,
             source=source,
-            actuated_default=actuated_default,
+            actuated_default=joint_defaults.actuated,
         )
-
-
-def _actuated(value) -> JointSpec:
-    """``[joints] actuated``: a state, or an inline table ``{state = ..., stiffness = ...}``."""
-    if isinstance(value, str):
-        return JointSpec(value)
-    if isinstance(value, Mapping):
-        _check_keys(value, JOINT_KEYS, "[joints] actuated")
-        return JointSpec(
-            value.get("state", "elastic" if "stiffness" in value else "locked"),
-            value.get("stiffness"),
-            **_mass_fields(value),
-        )
-    raise SpecError(f"actuated must be a state or {{state = ..., stiffness = ...}}, got {value!r}")
-
-
-def _mass_fields(d: Mapping) -> dict:
-    """The joint-mass keys (mass, inertia, side) given in a joint table."""
-    return {k: d[k] for k in JOINT_MASS_KEYS if k in d}
 
 
 def _mass_lines(js: JointSpec) -> list[str]:
