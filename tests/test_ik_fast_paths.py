@@ -15,6 +15,7 @@ from pkm_pin import kinematics as kin
 from pkm_pin.errors import OptionError
 from pkm_pin.kinematics import damped_step, residuals, solver
 from pkm_pin.kinematics.closure import SERIES_SINE, ClosurePlan
+from pkm_pin.kinematics.ik_problem import IKProblem
 from pkm_pin.robot.loading import load_robot
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -115,7 +116,7 @@ def test_split_evaluation_equals_rows_and_differences(tmp_path, type, free_flyer
     """The IKP's residual (frame placements only) then Jacobian (joint Jacobians then) equal
     closure_rows on a fully evaluated Data, and the Jacobian equals central differences."""
     rob = bench(tmp_path, type, free_flyer)
-    problem = solver._Problem(rob, np.zeros(6), None)
+    problem = IKProblem(rob, np.zeros(6), None)
     nc = ROWS[type]
     for seed in range(3):
         q = random_q(rob.model, seed)
@@ -244,8 +245,8 @@ def test_no_polishing_step_at_round_off(monkeypatch):
     target = np.array([0.03, 0.35 - 0.3 * 0.03])
     exact = five_bar_ik(target)
     calls = []
-    jacobian = solver._Problem.jacobian
-    monkeypatch.setattr(solver._Problem, "jacobian", lambda self: calls.append(1) or jacobian(self))
+    jacobian = IKProblem.jacobian
+    monkeypatch.setattr(IKProblem, "jacobian", lambda self: calls.append(1) or jacobian(self))
     res = kin.solve_ik(rob, target, q0=exact)
     assert max(res.closure_residual, res.task_residual) <= solver.ROUND_OFF
     assert res.iterations == 0 and not calls

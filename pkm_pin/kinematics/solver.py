@@ -6,22 +6,15 @@ the configuration manifold with ``pin.integrate``. Lengths in m, angles in rad.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import KinematicsError, OptionError, UnknownNameError
 from pkm_pin.kinematics.damped_step import DampedStep
-from pkm_pin.kinematics.residuals import (
-    LWA,
-    closure_size,
-    closure_state,
-    closure_state_jacobian,
-    frame_id,
-    scratch_data,
-)
-from pkm_pin.kinematics.task import Task, task_of
+from pkm_pin.kinematics.ik_problem import IKProblem
+from pkm_pin.kinematics.task import Task
 from pkm_pin.options import check_configuration, check_positive
 
 __all__ = [
@@ -84,7 +77,86 @@ LINEAR_RATIOS = (0.04, 0.1)
 LINEAR_FACTOR = 1.8
 
 
-def _lm(robot, q0, problem, cols, tol, max_iter, what, polish=True, mu0=MU_START) -> IKResult:
+@dataclass(eq=False)
+class _LMState:
+    """The state of one Levenberg-Marquardt solve (:func:`_lm`).
+
+    Attributes:
+        q, r: The current iterate (nq,) and its stacked residual (m, rad).
+        mu: The damping, relative to s_max^2 of the Jacobian.
+        it: Trial steps taken.
+        polished: The polishing step (one more once within tol) has begun.
+        step_of: The damped step function at ``q`` (None: not built yet).
+        last: The step function of the previous kept iterate (its Jacobian: the chord
+            polishing step).
+        v: Top eigenvector of ``J^T J`` of the last Jacobian (the next one starts from it).
+        costs: |r|^2 of every iterate visited (the stall test).
+        ratios: |r|^2 ratios of the kept plain steps (a lengthened one keeps the last).
+    """
+
+    q: np.ndarray
+    r: np.ndarray
+    mu: float
+    it: int = 0
+    polished: bool = False
+    step_of: DampedStep | None = None
+    last: DampedStep | None = None
+    v: np.ndarray | None = None
+    costs: list = field(default_factory=list)
+    ratios: list = field(default_factory=list)
+
+    def errors(self, n_closure: int) -> tuple[float, float, float]:
+        """(max |closure residual|, max |task residual|, |r|^2) at q, its |r|^2 recorded."""
+        r = self.r
+        ec, et = _maxabs(r[:n_closure]), _maxabs(r[n_closure:])
+        cost = float(r @ r)
+        self.costs.append(cost)
+        return ec, et, cost
+
+    def stalled(self) -> bool:
+        """10 iterations lowered |r|^2 by less than 1e-4 of it (a local minimum of |r| > 0)."""
+        costs = self.costs
+        return len(costs) > 10 and costs[-11] - costs[-1] < 1e-4 * costs[-11]
+
+    def step_function(self, problem, cols) -> DampedStep:
+        """The damped step function at q: the last Jacobian's for the polishing step (a chord
+        step), else the Jacobian at q (evaluated once per iterate)."""
+        if self.step_of is None and self.polished and self.last is not None:
+            self.step_of = self.last.with_residual(self.r)
+        elif self.step_of is None:
+            J = problem.jacobian()
+            self.step_of = DampedStep(J if cols is None else J[:, cols], self.r, self.v)
+            self.v = self.step_of.v  # deterministic within the solve: the next one starts from it
+        return self.step_of
+
+    def on_double_root(self) -> bool:
+        """The last two kept plain steps both had |r|^2 ratios in :data:`LINEAR_RATIOS`."""
+        lo, hi = LINEAR_RATIOS
+        ratios = self.ratios
+        return len(ratios) > 1 and lo < ratios[-1] < hi and lo < ratios[-2] < hi
+
+    def update(self, qn: np.ndarray, rn: np.ndarray, cost_new: float, cost: float) -> None:
+        """Keep the trial iterate if it lowers |r|^2 (mu / 10, / 100 in the quadratic regime),
+        else raise mu x 10."""
+        if cost_new < cost:
+            self.q, self.r, self.last, self.step_of = qn, rn, self.step_of, None
+            divisor = 100.0 if cost_new < QUADRATIC_DECREASE * cost else 10.0
+            self.mu = max(self.mu / divisor, MU_MIN)
+        else:
+            self.mu *= 10.0
+
+
+def _lm(
+    problem,
+    q0,
+    *,
+    cols=None,
+    tol: float,
+    max_iter: int,
+    what: str | None = None,
+    polish: bool = True,
+    mu0: float = MU_START,
+) -> IKResult:
     """Levenberg-Marquardt on the stacked residual with pin.integrate steps.
 
     Step: dq = -(J^T J + lam I)^+ J^T r over the free columns (:class:`DampedStep`: minimum
@@ -100,73 +172,67 @@ def _lm(robot, q0, problem, cols, tol, max_iter, what, polish=True, mu0=MU_START
     residual is at :data:`ROUND_OFF`. ``what`` names the solve in
     messages (None: :func:`solve_ik` with its target).
     """
-    model = robot.model
+    model = problem.model
     q = check_configuration(
         f"{_name(what, problem)}: the initial configuration",
         q0,
         model,
-        getattr(robot, "name", None),
+        getattr(problem.robot, "name", None),
     )
     q = pin.normalize(model, q)
-    nc = problem.n_closure
-    r = problem.residual(q)
-    mu, it, step_of, polished, costs, v, last = mu0, 0, None, False, [], None, None
-    ratios = []  # |r|^2 ratios of the kept plain steps (a lengthened one keeps the last)
-    lo, hi = LINEAR_RATIOS
+    s = _LMState(q, problem.residual(q), mu0)
     while True:
-        ec, et = _maxabs(r[:nc]), _maxabs(r[nc:])
-        cost = float(r @ r)
-        costs.append(cost)
-        stalled = len(costs) > 10 and costs[-11] - cost < 1e-4 * costs[-11]
+        ec, et, cost = s.errors(problem.n_closure)
         if ec <= tol and et <= tol:
-            done = polished or not polish or cost == 0.0 or it >= max_iter
+            done = s.polished or not polish or cost == 0.0 or s.it >= max_iter
             if done or max(ec, et) <= ROUND_OFF:
-                q.setflags(write=False)
-                return IKResult(q, ec, et, it)
-            polished = True  # one more step, kept if it lowers |r|: ends near round-off
-        elif it >= max_iter or mu > 1e8 or stalled:
+                s.q.setflags(write=False)
+                return IKResult(s.q, ec, et, s.it)
+            s.polished = True  # one more step, kept if it lowers |r|: ends near round-off
+        elif s.it >= max_iter or s.mu > 1e8 or s.stalled():
             raise KinematicsError(
-                f"{_name(what, problem)}: no convergence after {it} iterations (out of "
+                f"{_name(what, problem)}: no convergence after {s.it} iterations (out of "
                 f"reach or singular): closure residual {ec:.3e}, task residual {et:.3e} "
                 "(max abs, m or rad)"
             )
-        it += 1
-        if step_of is None and polished and last is not None:
-            step_of = last.with_residual(r)  # the polishing step on the last Jacobian
-        elif step_of is None:
-            J = problem.jacobian()
-            step_of = DampedStep(J if cols is None else J[:, cols], r, v)
-            v = step_of.v  # deterministic within the solve: the next iterate starts from it
-        step = step_of(mu)
-        if cols is None:
-            dq = step
-        else:
-            dq = np.zeros(model.nv)
-            dq[cols] = step
-        big = _maxabs(dq)
-        if big > 0.5:  # at most 0.5 rad (or m) per joint and step: stay in the working mode
-            dq *= 0.5 / big
-        rn = None
-        linear = len(ratios) > 1 and lo < ratios[-1] < hi and lo < ratios[-2] < hi
-        if linear and it < max_iter and LINEAR_FACTOR * big <= 0.5:
-            qn = pin.integrate(model, q, LINEAR_FACTOR * dq)
-            rn = problem.residual(qn)
-            cost_new = float(rn @ rn)
-            if cost_new < ratios[-1] * cost:
-                del ratios[:-1]  # one plain step more in the range lengthens again
-            else:
-                rn, it = None, it + 1  # the plain step is one more trial
-        if rn is None:
-            qn = pin.integrate(model, q, dq)
-            rn = problem.residual(qn)
-            cost_new = float(rn @ rn)
-            if cost_new < cost:
-                ratios.append(cost_new / cost)
-        if cost_new < cost:
-            q, r, last, step_of = qn, rn, step_of, None
-            mu = max(mu / (100.0 if cost_new < QUADRATIC_DECREASE * cost else 10.0), MU_MIN)
-        else:
-            mu *= 10.0
+        s.it += 1
+        dq, big = _damped_step(s, problem, cols)
+        s.update(*_trial(s, problem, dq, big, max_iter), cost)
+
+
+def _damped_step(s: _LMState, problem, cols) -> tuple[np.ndarray, float]:
+    """(dq (nv,) at mu, at most 0.5 per coordinate; max |dq| before that limit)."""
+    step = s.step_function(problem, cols)(s.mu)
+    if cols is None:
+        dq = step
+    else:
+        dq = np.zeros(problem.model.nv)
+        dq[cols] = step
+    big = _maxabs(dq)
+    if big > 0.5:  # at most 0.5 rad (or m) per joint and step: stay in the working mode
+        dq *= 0.5 / big
+    return dq, big
+
+
+def _trial(s: _LMState, problem, dq, big: float, max_iter: int):
+    """(q, r, |r|^2) of the trial step from the iterate whose |r|^2 was recorded last: on a
+    double root the lengthened step first (kept if it lowers |r|^2 by more than the last plain
+    step did), else the plain step."""
+    model, cost = problem.model, s.costs[-1]
+    if s.on_double_root() and s.it < max_iter and LINEAR_FACTOR * big <= 0.5:
+        qn = pin.integrate(model, s.q, LINEAR_FACTOR * dq)
+        rn = problem.residual(qn)
+        cost_new = float(rn @ rn)
+        if cost_new < s.ratios[-1] * cost:
+            del s.ratios[:-1]  # one plain step more in the range lengthens again
+            return qn, rn, cost_new
+        s.it += 1  # the plain step is one more trial
+    qn = pin.integrate(model, s.q, dq)
+    rn = problem.residual(qn)
+    cost_new = float(rn @ rn)
+    if cost_new < cost:
+        s.ratios.append(cost_new / cost)
+    return qn, rn, cost_new
 
 
 def _name(what: str | None, problem) -> str:
@@ -176,53 +242,6 @@ def _name(what: str | None, problem) -> str:
     if problem.target is None:
         return "solve_ik (loops only)"
     return f"solve_ik(target={np.round(problem.target, 9).tolist()})"
-
-
-class _Problem:
-    """Residual and Jacobian of the IKP (target None: closure only) on this thread's scratch
-    Data: :meth:`residual` at q (frame placements only), :meth:`jacobian` at the q of the
-    last residual (joint Jacobians then, the closure state of the residual reused)."""
-
-    def __init__(self, robot, target, task):
-        self.robot, self.model = robot, robot.model
-        self.data = scratch_data(self.model)
-        self.target = None
-        if target is not None:
-            self.task = task = task_of(robot, task)
-            try:
-                t = np.asarray(task.values(target), dtype=float)
-            except (TypeError, ValueError) as e:
-                raise OptionError(
-                    f"bad target {target!r} for the task dofs {task.dofs}: {e}"
-                ) from None
-            if not np.all(np.isfinite(t)):
-                raise OptionError(
-                    f"the target must be finite numbers for {task.dofs}, got {t.tolist()}"
-                )
-            self.target, self.fid = t, frame_id(robot, task.frame)
-        self.n_closure = closure_size(robot)
-        self.q = self.state = self.rpy = None
-
-    def residual(self, q: np.ndarray) -> np.ndarray:
-        """Stacked residual [closure; task] at q (m, rad)."""
-        model, data = self.model, self.data
-        pin.framesForwardKinematics(model, data, q)
-        rc, self.state = closure_state(self.robot, data)
-        self.q = q
-        if self.target is None:
-            return rc
-        rt, self.rpy = self.task.residual(data.oMf[self.fid], self.target)
-        return np.concatenate([rc, rt])
-
-    def jacobian(self) -> np.ndarray:
-        """(rows, nv) Jacobian at the q of the last :meth:`residual`."""
-        model, data = self.model, self.data
-        pin.computeJointJacobians(model, data, self.q)
-        Jc = closure_state_jacobian(self.robot, data, self.state)
-        if self.target is None:
-            return Jc
-        J6 = pin.getFrameJacobian(model, data, self.fid, LWA)
-        return np.concatenate((Jc, self.task.jacobian(self.rpy, J6)))
 
 
 def solve_ik(
@@ -260,8 +279,8 @@ def solve_ik(
     """
     q0 = robot.q0 if q0 is None else q0
     mu0 = check_positive("mu0", mu0)
-    problem = _Problem(robot, target, task)
-    return _lm(robot, q0, problem, None, tol, max_iter, None, polish, mu0)
+    problem = IKProblem(robot, target, task)
+    return _lm(problem, q0, tol=tol, max_iter=max_iter, polish=polish, mu0=mu0)
 
 
 def actuated_indices(robot) -> tuple[np.ndarray, np.ndarray]:
@@ -316,7 +335,8 @@ def solve_dk(
     q = np.array(robot.q0 if q0 is None else q0, float)
     q[qi] = vals
     free = np.setdiff1d(np.arange(robot.model.nv), vi)
-    return _lm(robot, q, _Problem(robot, None, None), free, tol, max_iter, "solve_dk")
+    problem = IKProblem(robot, None, None)
+    return _lm(problem, q, cols=free, tol=tol, max_iter=max_iter, what="solve_dk")
 
 
 def continuation(
