@@ -3,5 +3,7 @@
 :mod:`~pkm_pin.design.sensitivity` (derivatives of frequencies, deflections, compliance with
 respect to spec parameters) -> :mod:`~pkm_pin.design.problem` (varied parameters, objective,
 constraints) -> :mod:`~pkm_pin.design.optimize`; :mod:`~pkm_pin.design.updating` fits
-parameters to measured frequencies, after the checks of :mod:`~pkm_pin.design.fit_checks`.
+parameters to measured frequencies, with the numerical choices of
+:mod:`~pkm_pin.design.fit_options`, after the checks of :mod:`~pkm_pin.design.fit_checks`,
+into the result of :mod:`~pkm_pin.design.fit_result`.
 """

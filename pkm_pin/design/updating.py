@@ -23,24 +23,41 @@ Static deflections (optional): ``(frame, loads, measured)``, ``measured`` the fr
 :func:`~pkm_pin.analysis.statics.static_deflection`); a component's residual is
 ``(u - u^meas) / s``, ``s`` the norm of that entry's measured translations (or rotations).
 
-Uncertainty, linearised at the solution (independent errors of variances ``sigma^2 / w_i``)::
-
-    Cov(p) = sigma^2 (J^T W J)^-1,   sigma^2 = r^T W r / (m - n)  (a posteriori, or given)
+Uncertainty, linearised at the solution: :mod:`~pkm_pin.design.fit_result`.
 
 Identifiability: a singular value of ``W^1/2 J diag(p^0)`` at the start below ``rank_rtol``
 times the largest is a combination of parameters that changes no residual (two mirror-image
 legs of a symmetric machine): :class:`UnidentifiableError` names them, nothing is "fitted".
-A condition number above ``warn_condition`` at the solution is a warning.
+A condition number above ``warn_condition`` at the solution is a warning. These thresholds,
+the default bounds, the tolerances and the evaluation budget are the fields of
+:class:`~pkm_pin.design.fit_options.FitOptions` (``options=``); the keywords ``rank_rtol``,
+``warn_condition`` and ``max_evaluations`` still set them, with a DeprecationWarning.
 """
 
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 
-from pkm_pin.design.fit_checks import check_bounds, check_identifiable
+from pkm_pin.design.fit_checks import (
+    Measurements,
+    check_bounds,
+    check_identifiable,
+    check_measurements,
+    check_weights,
+)
+from pkm_pin.design.fit_options import (
+    AT_BOUND_RTOL,
+    BOUND_FACTOR,
+    LSQ_OPTIONS,
+    MAX_EVALUATIONS,
+    RANK_RTOL,
+    WARN_CONDITION,
+    FitOptions,
+    options_with_keywords,
+)
+from pkm_pin.design.fit_result import UpdateResult, at_bounds, linearised_spread
 from pkm_pin.design.sensitivity import deflection_sensitivity, frequency_sensitivity
 from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.layout import Layout, build_layout
@@ -48,92 +65,17 @@ from pkm_pin.elastic.model import build_model, layout_loops
 from pkm_pin.errors import OptionError, SpecError
 from pkm_pin.spec.params import parameter_value, parse_path, with_parameter
 
-#: relative singular value below which the Jacobian is rank deficient (refused)
-RANK_RTOL = 1e-8
-#: condition number of the scaled Jacobian at the solution above which a warning is given
-WARN_CONDITION = 1e6
-#: a fitted value within this relative distance of a bound sits on it
-AT_BOUND_RTOL = 1e-6
-#: default bounds: each parameter within [p0 / BOUND_FACTOR, p0 * BOUND_FACTOR]
-BOUND_FACTOR = 10.0
-#: the options of scipy.optimize.least_squares (tolerances) and the evaluation budget
-LSQ_OPTIONS = {"method": "trf", "x_scale": 1.0, "xtol": 1e-12, "ftol": 1e-14, "gtol": 1e-14}
-MAX_EVALUATIONS = 100
-
-
-@dataclass(frozen=True)
-class UpdateResult:
-    """A fit of spec parameters to measured frequencies.
-
-    Attributes:
-        parameters: the parameter names (tied paths joined by commas); paths: their paths.
-        initial, values: (n,) start and fitted values (SI units of each parameter).
-        std: (n,) their standard deviations (NaN if ``m <= n`` without ``sigma``);
-        covariance: (n, n); correlation: (n, n) (dimensionless).
-        measured_hz, initial_hz, model_hz: (m,) measured, start and fitted frequencies (Hz).
-        modes: (m,) the elastic mode (1-based) each measurement is paired with.
-        deflection_residuals: (k,) relative residuals of the measured deflection components.
-        jacobian: (m + k, n) ``dr/dp`` at the solution (per unit of each parameter).
-        sigma: the standard deviation of unit weight used for the covariance (dimensionless).
-        condition: condition number of ``W^1/2 J diag(p)`` at the solution.
-        at_bound: (n,) whether each fitted value sits on one of its bounds.
-        iterations: Jacobian evaluations; evaluations: model evaluations; converged: a
-        tolerance met (scipy's status > 0); message: scipy's; spec: the fitted ElasticSpec.
-    """
-
-    parameters: tuple
-    paths: tuple
-    initial: np.ndarray
-    values: np.ndarray
-    std: np.ndarray
-    covariance: np.ndarray
-    correlation: np.ndarray
-    measured_hz: np.ndarray
-    initial_hz: np.ndarray
-    model_hz: np.ndarray
-    modes: np.ndarray
-    deflection_residuals: np.ndarray
-    jacobian: np.ndarray
-    sigma: float
-    condition: float
-    at_bound: tuple
-    iterations: int
-    evaluations: int
-    converged: bool
-    message: str
-    spec: object
-
-    @property
-    def residuals_hz(self) -> np.ndarray:
-        """(m,) ``f - f^meas`` (Hz)."""
-        return self.model_hz - self.measured_hz
-
-    @property
-    def residuals_percent(self) -> np.ndarray:
-        """(m,) ``100 (f - f^meas) / f^meas`` (per cent)."""
-        return 100.0 * (self.model_hz - self.measured_hz) / self.measured_hz
-
-    @property
-    def rms_percent(self) -> float:
-        """RMS of the frequency residuals (per cent)."""
-        return float(np.sqrt(np.mean(self.residuals_percent**2)))
-
-    def to_dict(self) -> dict:
-        """JSON-ready fields (arrays as lists, NaN as null), the fitted spec left out."""
-        out = {k: _plain(getattr(self, k)) for k in self.__dataclass_fields__ if k != "spec"}
-        out.update(
-            paths=[list(p) for p in self.paths],
-            residuals_hz=self.residuals_hz.tolist(),
-            residuals_percent=self.residuals_percent.tolist(),
-            rms_percent=self.rms_percent,
-        )
-        return out
-
-
-def _plain(v):
-    if isinstance(v, np.ndarray):
-        return np.where(np.isfinite(v), v, None).tolist() if v.dtype.kind == "f" else v.tolist()
-    return list(v) if isinstance(v, tuple) else v
+__all__ = [
+    "AT_BOUND_RTOL",
+    "BOUND_FACTOR",
+    "LSQ_OPTIONS",
+    "MAX_EVALUATIONS",
+    "RANK_RTOL",
+    "WARN_CONDITION",
+    "FitOptions",
+    "UpdateResult",
+    "fit_parameters",
+]
 
 
 def _groups(params) -> list[tuple[str, ...]]:
@@ -158,10 +100,10 @@ def _topology(lay):
 class _Problem:
     """The model evaluations of one fit (cached at the last point)."""
 
-    def __init__(self, robot, loops, spec, groups, measured, modes, q, mass, cond, deflections):
+    def __init__(self, robot, loops, spec, groups, data: Measurements, q, mass, cond):
         self.robot, self.loops, self.spec, self.groups = robot, loops, spec, groups
-        self.measured, self.modes, self.q = measured, modes, q
-        self.mass, self.cond, self.deflections = mass, cond, deflections
+        self.measured, self.modes = data.frequencies_hz, data.modes
+        self.deflections, self.q, self.mass, self.cond = data.deflections, q, mass, cond
         self.flat = [s for g in groups for s in g]
         lay = build_layout(robot, spec, loops=loops)
         self.topology, paths = _topology(lay), {s: parse_path(s) for s in self.flat}
@@ -235,20 +177,6 @@ class _Problem:
         return out
 
 
-def _deflection_data(deflections):
-    out = []
-    for frame, loads, measured in deflections or ():
-        meas = np.asarray(measured, float).reshape(6)
-        scale = np.ones(6)
-        for part in (slice(0, 3), slice(3, 6)):
-            seen = meas[part][np.isfinite(meas[part])]
-            scale[part] = np.linalg.norm(seen) if seen.size else 1.0
-        if not np.isfinite(meas).any() or np.any(scale == 0):
-            raise OptionError(f"deflection at {frame!r}: no measured component, or all zero")
-        out.append((frame, loads, meas, scale))
-    return out
-
-
 def fit_parameters(
     robot,
     spec,
@@ -263,9 +191,8 @@ def fit_parameters(
     sigma=None,
     mass: str = "consistent",
     condensation: str = "cammarata",
-    rank_rtol: float = RANK_RTOL,
-    warn_condition: float = WARN_CONDITION,
-    max_evaluations: int = MAX_EVALUATIONS,
+    options: FitOptions | None = None,
+    **deprecated,
 ) -> UpdateResult:
     """Fit spec parameters to measured natural frequencies (module docstring).
 
@@ -281,13 +208,16 @@ def fit_parameters(
         deflections: ``[(frame, loads, measured (6,)), ...]`` static deflections (m, rad; NaN
             where not measured) under loads ``[(frame, wrench), ...]`` (N, N m).
         bounds: ``[(lo, hi), ...]`` per parameter or ``{name: (lo, hi)}`` (SI units); default
-            ``[p0 / BOUND_FACTOR, p0 * BOUND_FACTOR]``.
+            ``[p0 / bound_factor, p0 * bound_factor]`` (``options``).
         modes: (m,) the elastic modes (1-based) the measurements are; default ``1 .. m``.
         sigma: standard deviation of unit weight of the relative residuals (e.g. 0.01 for
             1 % frequency errors with unit weights); default the a posteriori estimate.
         mass, condensation: the model options (:func:`~pkm_pin.elastic.model.build_model`).
-        rank_rtol, warn_condition: rank-deficiency and warning thresholds (module docstring).
-        max_evaluations: budget of model evaluations.
+        options: the numerical choices (:class:`~pkm_pin.design.fit_options.FitOptions`:
+            rank-deficiency and warning thresholds, default bounds, tolerances, budget of
+            model evaluations); default ``FitOptions()``.
+        **deprecated: ``rank_rtol``, ``warn_condition``, ``max_evaluations``: the FitOptions
+            fields of those names (a DeprecationWarning; they override ``options``).
 
     Returns:
         The :class:`UpdateResult` (values in SI units of each parameter).
@@ -297,35 +227,67 @@ def fit_parameters(
         OptionError: Bad measurements, weights, bounds or tied paths. SpecError,
             UnknownNameError: For a parameter path (as the sensitivity module).
     """
-    from scipy.optimize import least_squares
-
+    opts = options_with_keywords(options, deprecated, "fit_parameters")
     loops = layout_loops(robot) if isinstance(robot, Layout) else None
     if isinstance(robot, Layout):
         robot, spec = robot.robot, robot.spec if spec is None else spec
     groups = _groups(params)
     names = tuple(",".join(g) for g in groups)
-    try:
-        meas = np.asarray(measured_hz, float).ravel()
-    except (TypeError, ValueError):
-        raise OptionError(
-            f"measured frequencies must be numbers (Hz), got {measured_hz!r}"
-        ) from None
-    if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
-        raise OptionError(f"sigma must be a finite number > 0, got {sigma!r}")
-    if meas.size == 0 or not np.all(np.isfinite(meas)) or np.any(meas <= 0):
-        raise OptionError(f"measured frequencies must be finite and > 0 Hz, got {meas.tolist()}")
-    modes = np.arange(1, meas.size + 1) if modes is None else np.asarray(modes, int).ravel()
-    if modes.size != meas.size or np.any(modes < 1):
-        raise OptionError(f"modes must be {meas.size} elastic mode numbers >= 1, got {modes}")
-    defl = _deflection_data(deflections)
-    prob = _Problem(robot, loops, spec, groups, meas, modes, q, mass, condensation, defl)
-    p0, (lo, hi) = prob.p0, check_bounds(bounds, names, prob.p0, BOUND_FACTOR)
+    data = check_measurements(measured_hz, modes, sigma, deflections)
+    prob = _Problem(robot, loops, spec, groups, data, q, mass, condensation)
+    p0, (lo, hi) = prob.p0, check_bounds(bounds, names, prob.p0, opts.bound_factor)
     f0, r0, J0 = prob.evaluate(p0)
-    w = np.ones(r0.size) if weights is None else np.asarray(weights, float).ravel()
-    if w.size != r0.size or np.any(~(w > 0)) or not np.all(np.isfinite(w)):
-        raise OptionError(f"weights must be {r0.size} finite numbers > 0, got {w.tolist()}")
+    w = check_weights(weights, r0.size)
     sw = np.sqrt(w)
-    check_identifiable(sw[:, None] * J0 * p0, names, rank_rtol)
+    check_identifiable(sw[:, None] * J0 * p0, names, opts.rank_rtol)
+    sol = _least_squares(prob, sw, lo, hi, opts)
+    p = sol.x * p0
+    f, r, J = prob.evaluate(p)
+    spread = linearised_spread(sw[:, None] * J * p, p, np.sum(w * r**2), r.size, sigma)
+    _warn_condition(spread.condition, names, opts.warn_condition)
+    atb = at_bounds(sol.active_mask, p, lo, hi, opts.at_bound_rtol)
+    std = spread.std
+    if any(atb):
+        on = [n for n, t in zip(names, atb) if t]
+        warnings.warn(
+            f"model updating: {', '.join(on)} ended on a bound: the fit is limited by the "
+            "bounds there, not by the measurements (its standard deviation does not apply)",
+            stacklevel=2,
+        )
+        std = np.where(atb, np.nan, std)
+    m = data.frequencies_hz.size
+    return UpdateResult(
+        parameters=names,
+        paths=tuple(groups),
+        initial=p0.copy(),
+        values=p,
+        std=std,
+        covariance=spread.covariance,
+        correlation=spread.correlation,
+        measured_hz=data.frequencies_hz.copy(),
+        initial_hz=f0,
+        model_hz=f,
+        modes=data.modes,
+        deflection_residuals=r[m:],
+        jacobian=J,
+        sigma=float(spread.sigma),
+        condition=spread.condition,
+        at_bound=atb,
+        iterations=int(sol.njev or 0),
+        evaluations=prob.evaluations,
+        converged=sol.status > 0,
+        message=str(sol.message),
+        spec=prob.spec_at(p),
+    )
+
+
+def _least_squares(prob: _Problem, sw, lo, hi, opts: FitOptions):
+    """scipy's trust-region reflective least squares on the weighted residuals ``sw r`` in the
+    scaled unknowns ``x = p / p0`` within ``[lo, hi] / p0``; a trial the spec refuses is
+    infinite residuals (the trust region shrinks)."""
+    from scipy.optimize import least_squares
+
+    p0 = prob.p0
 
     def fun(x):
         try:
@@ -336,39 +298,15 @@ def fit_parameters(
     def jac(x):
         return sw[:, None] * prob.evaluate(x * p0)[2] * p0
 
-    bnd = (lo / p0, hi / p0)
-    sol = least_squares(fun, np.ones(p0.size), jac, bnd, max_nfev=max_evaluations, **LSQ_OPTIONS)
-    p = sol.x * p0
-    f, r, J = prob.evaluate(p)
-    Js = sw[:, None] * J * p
-    s, V = np.linalg.svd(Js, full_matrices=False)[1:]
-    cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
+    x0, bnd = np.ones(p0.size), (lo / p0, hi / p0)
+    lsq = opts.least_squares_options()
+    return least_squares(fun, x0, jac, bnd, max_nfev=opts.max_evaluations, **lsq)
+
+
+def _warn_condition(cond: float, names, warn_condition: float) -> None:
     if cond > warn_condition:
         warnings.warn(
             f"model updating: the Jacobian at the solution has condition number {cond:.2e}: "
             f"the fitted {', '.join(names)} are poorly determined (see the correlations)",
-            stacklevel=2,
+            stacklevel=3,
         )
-    if sigma is None:  # a posteriori, from r.size - p.size degrees of freedom
-        sigma = np.sqrt(np.sum(w * r**2) / (r.size - p.size)) if r.size > p.size else np.nan
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cov = (V.T / s**2) @ V * sigma**2 * np.outer(p, p)  # diag(p) Cov(p / p_fit) diag(p)
-        std = np.sqrt(np.diag(cov))
-        corr = cov / np.outer(std, std)
-    # on a bound: scipy's active_mask misses it (trf stays strictly inside), so compare
-    atb = tuple(
-        bool(a != 0 or np.isclose(v, l, rtol=AT_BOUND_RTOL) or np.isclose(v, h, rtol=AT_BOUND_RTOL))
-        for a, v, l, h in zip(sol.active_mask, p, lo, hi)
-    )
-    if any(atb):
-        on = [n for n, t in zip(names, atb) if t]
-        warnings.warn(
-            f"model updating: {', '.join(on)} ended on a bound: the fit is limited by the "
-            "bounds there, not by the measurements (its standard deviation does not apply)",
-            stacklevel=2,
-        )
-        std = np.where(atb, np.nan, std)
-    m = meas.size
-    a = (names, tuple(groups), p0.copy(), p, std, cov, corr, meas.copy(), f0, f, modes, r[m:])
-    b = (J, float(sigma), cond, atb, int(sol.njev or 0), prob.evaluations, sol.status > 0)
-    return UpdateResult(*a, *b, str(sol.message), prob.spec_at(p))
