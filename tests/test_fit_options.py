@@ -126,10 +126,10 @@ def test_default_fit_warns_nothing_and_options_set_the_default_bounds():
         warnings.simplefilter("error")
         r = updating.fit_parameters(robot, spec, PARAMS, f, q=Q)
     assert r.converged and np.allclose(r.values / r.initial, 1.1, rtol=1e-6)
-    with pytest.warns(UserWarning, match="ended on a bound"):
-        tight = updating.fit_parameters(
-            robot, spec, PARAMS, f, q=Q, options=FitOptions(bound_factor=1.05)
-        )
+    near = FitOptions(bound_factor=1.05)
+    with pytest.warns(UserWarning, match="ended on a bound") as record:
+        tight = updating.fit_parameters(robot, spec, PARAMS, f, q=Q, options=near)
+    assert {w.filename for w in record} == {__file__}
     assert tight.at_bound == (True, True)
     np.testing.assert_allclose(tight.values, 1.05 * tight.initial, rtol=1e-6)
 

@@ -248,12 +248,7 @@ def fit_parameters(
     atb = at_bounds(sol.active_mask, p, lo, hi, opts.at_bound_rtol)
     std = spread.std
     if any(atb):
-        on = [n for n, t in zip(names, atb) if t]
-        warnings.warn(
-            f"model updating: {', '.join(on)} ended on a bound: the fit is limited by the "
-            "bounds there, not by the measurements (its standard deviation does not apply)",
-            stacklevel=2,
-        )
+        _warn_at_bounds(atb, names)
         std = np.where(atb, np.nan, std)
     m = data.frequencies_hz.size
     return UpdateResult(
@@ -301,6 +296,15 @@ def _least_squares(prob: _Problem, sw, lo, hi, opts: FitOptions):
     x0, bnd = np.ones(p0.size), (lo / p0, hi / p0)
     lsq = opts.least_squares_options()
     return least_squares(fun, x0, jac, bnd, max_nfev=opts.max_evaluations, **lsq)
+
+
+def _warn_at_bounds(atb, names) -> None:
+    on = [n for n, t in zip(names, atb) if t]
+    warnings.warn(
+        f"model updating: {', '.join(on)} ended on a bound: the fit is limited by the "
+        "bounds there, not by the measurements (its standard deviation does not apply)",
+        stacklevel=3,
+    )
 
 
 def _warn_condition(cond: float, names, warn_condition: float) -> None:
