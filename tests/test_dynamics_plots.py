@@ -9,7 +9,7 @@ from tolerances import EPS
 
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import elastic_response
-from pkm_pin.analysis.frf import frf
+from pkm_pin.analysis.frequency_response import frf
 from pkm_pin.kinematics.trajectory import quintic
 from pkm_pin.output.plots import (
     PATH_DEVIATION_SHARE,

@@ -1,4 +1,4 @@
-"""Receptance (pkm_pin.analysis.frf): static limit, reciprocity, resonances, refusals."""
+"""Receptance (pkm_pin.analysis.frequency_response): static limit, reciprocity, resonances, refusals."""
 
 import json
 
@@ -7,7 +7,7 @@ import pytest
 from tolerances import EPS, roundoff, w2_roundoff
 
 import pkm_pin as pp
-from pkm_pin.analysis.frf import INPUTS, OUTPUTS, cross_compliance, frf
+from pkm_pin.analysis.frequency_response import INPUTS, OUTPUTS, cross_compliance, frf
 from pkm_pin.analysis.statics import compliance
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
 

@@ -90,9 +90,14 @@ def test_import_pkm_pin_is_light_and_every_public_name_resolves():
     assert modes.__module__ == "pkm_pin"
     with pytest.raises(AttributeError):
         pp.no_such_name  # noqa: B018
-    from pkm_pin.analysis import frf  # the function, though a submodule has the same name
+    from pkm_pin.analysis import frf  # the function: no submodule shares its name
 
     assert callable(frf) and not isinstance(frf, type(pp))
+    import pkgutil
+
+    for package in (pp, pp.analysis, pp.sweep, pp.design, pp.output, pp.linalg):
+        modules = {m.name for m in pkgutil.iter_modules(package.__path__)}
+        assert not modules & set(getattr(package, "__all__", ())), package.__name__
 
 
 def test_cli_choices_are_the_library_choices():

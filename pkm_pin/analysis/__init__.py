@@ -7,8 +7,8 @@ names stay reachable here too."""
 
 import importlib
 
-# eager: what every model command uses (``frf`` is also a submodule: the function must win)
-from pkm_pin.analysis.frf import FRF, cross_compliance, frf
+# eager: what every model command uses
+from pkm_pin.analysis.frequency_response import FRF, cross_compliance, frf
 from pkm_pin.analysis.modal import Modes, compute_modes
 from pkm_pin.analysis.statics import Deflection, compliance, static_deflection
 

@@ -247,7 +247,7 @@ def cmd_dynamics(args) -> int:
 
 def cmd_frf(args) -> int:
     """``pkm-pin frf``: receptance between two frames, Bode plot."""
-    from pkm_pin.analysis.frf import frf
+    from pkm_pin.analysis.frequency_response import frf
 
     plot = output_path(args.plot, PLOT, "--plot")
     model, info = load_model(args)
