@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.elastic.connections import joint_spec
+from pkm_pin.elastic.connect import joint_spec
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.materials import Material
 from pkm_pin.spec.sections import Tube

@@ -214,7 +214,7 @@ def test_massless_links_between_movable_joints_merge_into_a_composite_joint(tmp_
     chains, inner_links = _massless_chains(delta.urdf_path)
     assert chains and all(len(c) == 3 for c in chains)
     lay = pp.build_layout(delta, pp.resolve_spec(delta))
-    composite = [c for c in lay.connections if len(c.chain) > 1]
+    composite = [c for c in lay.connections if c.kind == "joint" and len(c.chain) > 1]
     names = [[delta.model.names[j] for j in c.chain] for c in composite]
     assert sorted(names) == sorted(chains)
     assert all(c.ndof == 3 for c in composite)  # passive: one spherical joint each

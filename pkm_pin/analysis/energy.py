@@ -200,7 +200,7 @@ def source_specs(layout) -> dict:
     for c in layout.connections:
         if c.stiffness is None:
             continue
-        for name in c.name.split("+"):
+        for name in c.joints:
             js = resolved_joint(layout, name)
             locked = locked.replace_joint(
                 name, dataclasses.replace(js, state="locked", stiffness=None)

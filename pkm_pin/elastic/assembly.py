@@ -75,15 +75,17 @@ def _stacked(KM):
 
 
 def _local_matrices(p, L, mass):
-    Kl = stiffness_local(p["E"], p["G"], p["A"], p["Iy"], p["Iz"], p["J"], L)
+    """Local element K and M of the elements of properties ``p``
+    (:class:`~pkm_pin.elastic.layout_records.ElementProps`) and lengths ``L`` (m)."""
+    Kl = stiffness_local(p.E, p.G, p.A, p.Iy, p.Iz, p.J, L)
     fn = consistent_mass_local if mass == "consistent" else lumped_mass_local
-    rot = p["rotary"]
-    Ml = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=False)
+    rot = p.rotary
+    Ml = fn(p.rho, p.A, p.Iy, p.Iz, p.Ip, L, rotary_inertia=False)
     if np.any(rot):
-        Mr = fn(p["rho"], p["A"], p["Iy"], p["Iz"], p["Ip"], L, rotary_inertia=True)
+        Mr = fn(p.rho, p.A, p.Iy, p.Iz, p.Ip, L, rotary_inertia=True)
         Ml = np.where(rot[:, None, None], Mr, Ml)
-    timo = p.get("timoshenko")
-    if timo is not None and np.any(timo):
+    timo = p.timoshenko
+    if np.any(timo):
         _timoshenko_rows(p, L, mass, timo, Kl, Ml)
     KM = np.concatenate([Kl, Ml])
     KM.setflags(write=False)
@@ -123,9 +125,8 @@ def point_mass_dyads(st: Structure, masses=None):
 
     Args:
         st: the placed structure.
-        masses: ``(node, joint, p, m, I)`` tuples, ``p`` (m) and ``I`` (kg m^2) in the frame of
-            the point's own joint; default the layout's point masses (``[[masses]]`` and joint
-            masses).
+        masses: :class:`~pkm_pin.elastic.layout_records.NodeMass` records; default the
+            layout's point masses (``[[masses]]`` and joint masses).
     """
     out = []
     for node, j, p, m, I in st.layout.point_masses if masses is None else masses:

@@ -37,7 +37,7 @@ def _bases(st: Structure, mass: str):
         ]
     )
     fn = consistent_mass_local if mass == "consistent" else lumped_mass_local
-    rot = np.asarray(st.layout.el_props["rotary"], bool)[:, None, None]
+    rot = np.asarray(st.layout.el_props.rotary, bool)[:, None, None]
     BM = np.stack(
         [
             fn(o, o, z, z, z, L),

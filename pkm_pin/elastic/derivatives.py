@@ -28,8 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pkm_pin.elastic.connections import joint_spec
+from pkm_pin.elastic.connect import joint_spec
 from pkm_pin.elastic.layout import Layout, build_layout
+from pkm_pin.elastic.layout_records import NodeMass
 from pkm_pin.elastic.model import layout_loops
 from pkm_pin.errors import SpecError, UnknownNameError
 from pkm_pin.spec.elastic import JointSpec
@@ -51,8 +52,8 @@ class RawDerivative:
         dk: (n_el, 4) derivatives of ``EA, GJ, EIy, EIz`` per unit of p (N, N m^2).
         dm: (n_el, 4) derivatives of ``rhoA, rhoIp, rhoIy, rhoIz`` (kg/m, kg m).
         springs: raw DOFs whose spring rate grows by 1 per unit of p.
-        masses: point masses ``(node, joint, position, dmass, dinertia 3x3)`` per unit of p
-            (position and inertia in the frame of pinocchio joint ``joint``).
+        masses: point masses (:class:`~pkm_pin.elastic.layout_records.NodeMass`, their mass
+            and inertia per unit of p).
     """
 
     path: str
@@ -90,20 +91,11 @@ def resolved_joint(layout: Layout, name: str) -> JointSpec:
 
 
 def _joint_dofs(layout: Layout, name: str):
-    """Raw DOFs of joint ``name`` (a connection or one joint of a composite chain), or None."""
-    model = layout.robot.model
+    """Raw DOFs of the spring of joint ``name`` (a connection or one joint of a composite
+    chain), or None."""
     for c in layout.connections:
-        parts = c.name.split("+")
-        if name not in parts or c.stiffness is None:
-            continue
-        if len(parts) == 1:
-            return c.theta
-        off = 0
-        for j, cols in zip(c.chain, c.chain_cols):
-            n = int(sum(cols))
-            if model.names[j] == name:
-                return c.theta[off : off + n]
-            off += n
+        if c.stiffness is not None and name in c.joints:
+            return c.joint_dofs(name)
     return None
 
 
@@ -111,7 +103,7 @@ def spring_joints(layout: Layout) -> list[str]:
     """Names of the elastic joints (those with a stiffness parameter)."""
     out = []
     for c in layout.connections:
-        for part in c.name.split("+"):
+        for part in c.joints:
             dofs = _joint_dofs(layout, part)
             if dofs is not None and np.all(c.stiffness[dofs - c.dof0] > 0):
                 out.append(part)
@@ -199,8 +191,8 @@ def _derivative(layout: Layout, path: str) -> RawDerivative:
             body = layout.bodies[b]
             _check_link(layout, body, path)
             e = owner == b
-            E, Gm, rho = pr["E"][e], pr["G"][e], pr["rho"][e]
-            A, Iy, Iz, J = pr["A"][e], pr["Iy"][e], pr["Iz"][e], pr["J"][e]
+            E, Gm, rho = pr.E[e], pr.G[e], pr.rho[e]
+            A, Iy, Iz, J = pr.A[e], pr.Iy[e], pr.Iz[e], pr.J[e]
             if p.group == "section":
                 if body.spec.mass not in SECTION_MASS_MODES:
                     raise SpecError(
@@ -230,8 +222,9 @@ def _derivative(layout: Layout, path: str) -> RawDerivative:
     if p.table == "masses":
         value = parameter_value(spec, path)
         i = int(p.name)
-        node, j, pos, _, _ = layout.point_masses[i]
-        return RawDerivative(path, value, dk, dm, none, ((node, j, pos, 1.0, np.zeros((3, 3))),))
+        pm = layout.point_masses[i]
+        unit = NodeMass(pm.node, pm.joint, pm.position, 1.0, np.zeros((3, 3)))
+        return RawDerivative(path, value, dk, dm, none, (unit,))
     if p.name not in _joint_names(layout):
         raise UnknownNameError("parameter", path, parameter_paths(layout))
     js = resolved_joint(layout, p.name)

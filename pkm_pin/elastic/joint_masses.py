@@ -28,7 +28,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from pkm_pin.elastic.connections import joint_spec
+from pkm_pin.elastic.connect import joint_spec
+from pkm_pin.elastic.connections import FixedConnection, LoopConnection
+from pkm_pin.elastic.layout_records import NodeMass
 
 _JOINT_FRAMES = (pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT)
 
@@ -46,7 +48,11 @@ def _joint_frame(model, name):
     return None
 
 
-def joint_point_masses(builder, connections, frames) -> list[tuple]:
+def _is_free(model, k) -> bool:
+    return model.joints[k].shortname() == "JointModelFreeFlyer"
+
+
+def joint_point_masses(builder, connections, frames) -> list[NodeMass]:
     """Point masses of the joints' own masses (module docstring for the rule).
 
     Args:
@@ -55,8 +61,8 @@ def joint_point_masses(builder, connections, frames) -> list[tuple]:
         frames: pinocchio frame name -> (node, position in the frame's joint frame, m).
 
     Returns:
-        List of ``(node, joint, position, mass, 3x3 inertia)`` as ``Layout.point_masses``:
-        position (m) and inertia (kg m^2) in the frame of pinocchio joint ``joint``, mass (kg).
+        The :class:`~pkm_pin.elastic.layout_records.NodeMass` records, as
+        ``Layout.point_masses``.
     """
     model, tree, spec = builder.robot.model, builder.tree, builder.spec
     actuated = getattr(builder.robot, "actuated", ())
@@ -70,23 +76,24 @@ def joint_point_masses(builder, connections, frames) -> list[tuple]:
         inertia = R @ np.diag(js.inertia) @ R.T
         for node, share in zip(nodes, (f, 1.0 - f)):
             if share > 0.0:
-                out.append((int(node), int(j), p, share * js.mass, share * inertia))
+                out.append(NodeMass(int(node), int(j), p, share * js.mass, share * inertia))
 
     for c in connections:
-        if c.kind == "loop":
+        if isinstance(c, LoopConnection):
             lj = loops[c.name]
             Ma = tree.link_in_joint(lj.link_a) * lj.placement_a
             js = joint_spec(spec, c.name, actuated=actuated, loop=True)
             add(js, (c.node_a, c.node_b), c.point_joint, c.point_local, np.array(Ma.rotation))
             done.add(c.name)
             continue
-        for k in c.chain or (None,):
-            name = c.name if k is None else model.names[k]
-            if k is None:
-                js = spec.joints.get(name)
-            else:
-                free = model.joints[k].shortname() == "JointModelFreeFlyer"
-                js = joint_spec(spec, name, free_root=free, actuated=actuated)
+        if isinstance(c, FixedConnection):  # a mass only when named in [joints.<name>]
+            parts = [(c.name, spec.joints.get(c.name))]
+        else:
+            parts = [
+                (name, joint_spec(spec, name, free_root=_is_free(model, k), actuated=actuated))
+                for k, name in zip(c.chain, c.joints)
+            ]
+        for name, js in parts:
             placed = _joint_frame(model, name)
             if js is not None and placed is not None:
                 add(js, (c.node_a, c.node_b), *placed)

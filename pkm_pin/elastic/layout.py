@@ -15,8 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from pkm_pin.elastic.connections import Connection, loop_connections, tree_connections
+from pkm_pin.elastic.connect import loop_connections, tree_connections
+from pkm_pin.elastic.connections import Connection
 from pkm_pin.elastic.joint_masses import joint_point_masses
+from pkm_pin.elastic.layout_records import ElementProps, NodeMass
 from pkm_pin.elastic.paths import branch_ends, loop_points
 from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import SpecError, UnknownNameError, UrdfError
@@ -70,18 +72,15 @@ class Layout:
         node_body: (n_nodes,) index of the owning body.
         clamped: (n_nodes,) True for nodes fixed to the world.
         elements: (n_el, 2) node pairs of the beam elements.
-        el_props: dict of (n_el,) arrays E, G, rho, A, Iy, Iz, J, Ip and (n_el, 3) ``ref``
-            (section y axis reference, in the element's joint frame), ``rotary`` (bool),
-            ``timoshenko`` (bool) and the shear coefficients ``ky``, ``kz`` (NaN for
-            Euler-Bernoulli elements).
+        el_props: the :class:`~pkm_pin.elastic.layout_records.ElementProps` of the elements
+            (E, G, rho, A, Iy, Iz, J, Ip, the section reference axis, flags, shear coefficients).
         rigid_nodes: (n_rigid,) CoM nodes of rigid bodies.
         rigid_mass: (n_rigid,) masses (kg).
         rigid_inertia: (n_rigid, 3, 3) rotational inertia about the CoM in the joint frame.
         connections: the joints of the elastic model (tree first, then loop closures).
         frames: pinocchio frame name -> (node, position in the node's joint frame).
-        point_masses: list of (node, joint, position, mass, 3x3 inertia): position and inertia
-            in the frame of pinocchio joint ``joint``; the spec's point masses, then the
-            joints' own masses (:mod:`pkm_pin.elastic.joint_masses`).
+        point_masses: the :class:`~pkm_pin.elastic.layout_records.NodeMass` records: the
+            spec's point masses, then the joints' own masses (:mod:`pkm_pin.elastic.joint_masses`).
         n_raw: number of raw DOFs (6 per node + joint coordinates).
     """
 
@@ -93,13 +92,13 @@ class Layout:
     node_body: np.ndarray
     clamped: np.ndarray
     elements: np.ndarray
-    el_props: dict
+    el_props: ElementProps
     rigid_nodes: np.ndarray
     rigid_mass: np.ndarray
     rigid_inertia: np.ndarray
     connections: tuple[Connection, ...]
     frames: dict
-    point_masses: tuple
+    point_masses: tuple[NodeMass, ...]
     n_raw: int
     #: per-layout numerical plans, each built once on first use (thread-safe)
     plans: LayoutPlans = field(default_factory=LayoutPlans, compare=False, repr=False)
@@ -261,6 +260,20 @@ class _Builder:
         ky, kz = sec.shear_coefficients(mat.nu) if timo else (np.nan, np.nan)
         if ls.mass in ("urdf", "urdf-exact"):  # exact: elastic/urdf_inertia.py
             rho = inertia.mass / (sec.A * total_len)
+        values = dict(
+            E=mat.E,
+            G=mat.G,
+            rho=rho,
+            A=sec.A,
+            Iy=sec.Iy,
+            Iz=sec.Iz,
+            J=sec.J,
+            Ip=sec.Ip,
+            rotary=ls.rotary_inertia,
+            timoshenko=timo,
+            ky=ky,
+            kz=kz,
+        )
         self.planned += ls.elements * len(ends)
         n = 6 * self.planned
         check_memory(
@@ -277,23 +290,7 @@ class _Builder:
                 n = self.add_node(j, origin + (end - origin) * k / ls.elements, index)
                 nodes.append(n)
                 self.elements.append((prev, n))
-                self.el_rows.append(
-                    (
-                        mat.E,
-                        mat.G,
-                        rho,
-                        sec.A,
-                        sec.Iy,
-                        sec.Iz,
-                        sec.J,
-                        sec.Ip,
-                        *ref,
-                        float(ls.rotary_inertia),
-                        ky,
-                        kz,
-                        float(timo),
-                    )
-                )
+                self.el_rows.append({**values, "ref": ref})
                 prev = n
         return Body(link, "flexible", j, tuple(nodes), (link,), ls)
 
@@ -317,8 +314,8 @@ class _Builder:
             dist = np.linalg.norm(nodes_world[nodes] - (R0[j] @ p_local + t0[j]), axis=1)
             return int(nodes[int(np.argmin(dist))])
 
-        conns, n_raw = tree_connections(self, owner, attach, 6 * len(node_joint))
-        loops, n_raw = loop_connections(self, owner, attach, n_raw, {c.slave_node for c in conns})
+        conns, n_raw = tree_connections(self, attach, 6 * len(node_joint))
+        loops, n_raw = loop_connections(self, attach, n_raw, {c.slave_node for c in conns})
         conns = conns + loops
         frames = {}
         for name in {f.name for f in self.robot.model.frames}:
@@ -331,15 +328,8 @@ class _Builder:
             p = self.tree.frame_position(pm.frame)
             R = self.tree.frame_rotation(pm.frame)
             j = self.tree.joint_of(link)
-            pms.append((attach(link, p), j, p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
+            pms.append(NodeMass(attach(link, p), j, p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
         pms += joint_point_masses(self, conns, frames)  # the joints' own masses (seed §5.3)
-        rows = np.array(self.el_rows, float).reshape(-1, 15)
-        names = ("E", "G", "rho", "A", "Iy", "Iz", "J", "Ip")
-        props = {k: rows[:, i].copy() for i, k in enumerate(names)}
-        props["ref"] = rows[:, 8:11].copy()
-        props["rotary"] = rows[:, 11] > 0.5
-        props["ky"], props["kz"] = rows[:, 12].copy(), rows[:, 13].copy()
-        props["timoshenko"] = rows[:, 14] > 0.5
         rig = self.rigid
         return Layout(
             robot=self.robot,
@@ -350,7 +340,7 @@ class _Builder:
             node_body=np.array(self.node_body, dtype=int),
             clamped=np.array([self.node_body[k] == 0 for k in range(len(node_joint))]),
             elements=np.array(self.elements, dtype=int).reshape(-1, 2),
-            el_props=props,
+            el_props=ElementProps.stack(self.el_rows),
             rigid_nodes=np.array([r[0] for r in rig], dtype=int),
             rigid_mass=np.array([r[1] for r in rig], float),
             rigid_inertia=np.array([r[2] for r in rig], float).reshape(-1, 3, 3),

@@ -100,7 +100,7 @@ def _build_local_geometry(layout: Layout) -> LocalGeometry:
         if np.any(L <= MIN_LENGTH):
             bad = layout.bodies[layout.node_body[el[int(np.argmin(L)), 0]]].name
             raise GeometryError(f"zero-length beam element in link {bad!r}")
-        R, L = element_frames(p1, p2, layout.el_props["ref"])
+        R, L = element_frames(p1, p2, layout.el_props.ref)
         out = LocalGeometry(R, L, layout.node_joint[el[:, 0]], pj, pl)
     for a in (out.el_R, out.el_L, out.el_joint, out.point_joint, out.point_local):
         a.setflags(write=False)

@@ -220,7 +220,7 @@ def with_urdf_inertia(lay, KM) -> np.ndarray:
         return KM
     n = KM.shape[0] // 2
     el = lay.elements
-    Rl, _ = element_frames(lay.node_local[el[:, 0]], lay.node_local[el[:, 1]], lay.el_props["ref"])
+    Rl, _ = element_frames(lay.node_local[el[:, 0]], lay.node_local[el[:, 1]], lay.el_props.ref)
     Ml = KM[n:].copy()
     owner = lay.node_body[el[:, 0]]
     robot_data = LinkTree(lay.robot.model), link_inertias(lay.robot.model)
