@@ -86,22 +86,8 @@ def choose_slave(kind_a: str, kind_b: str, slaved: set, node_a: int, state: str)
     return "b", cond
 
 
-def _chain(builder, link: str, parent: str | None):
-    """Pinocchio joints from the parent body down to ``link`` (through massless intermediate
-    links), the first joint's placement and the link's parent body link."""
-    tree = builder.tree
-    ks = [tree.joint_of(link)]
-    while parent is not None and builder.is_intermediate(parent):
-        ks.append(tree.joint_of(parent))
-        parent = tree.parent_link(parent)
-    ks.reverse()  # from the parent side down
-    return tuple(ks), parent
-
-
-def _chain_state(builder, ks):
+def _chain_state(model, spec, ks, actuated):
     """(state, ndof, stiffness or None, kept columns per joint) of a chain of joints."""
-    model, spec = builder.robot.model, builder.spec
-    actuated = getattr(builder.robot, "actuated", ())
     cols, kvals = [], []
     for j in ks:
         nv_j = model.joints[j].nv
@@ -115,20 +101,22 @@ def _chain_state(builder, ks):
     return state, nv, (np.array(kvals) if state == ELASTIC else None), tuple(cols)
 
 
-def tree_connections(builder, attach, dof0: int):
+def tree_connections(plan, bodies, node_body, attach, dof0: int, actuated=()):
     """Connections of the URDF tree (one per body, to its parent body).
 
     Args:
-        builder: the layout builder (tree, spec, bodies, node ownership).
+        plan: the :class:`~pkm_pin.elastic.bodies.BodyPlan` (tree, spec, intermediate links).
+        bodies: the layout's bodies (ground first), made from the plan.
+        node_body: body index of each node.
         attach: ``attach(link, p)`` -> node of the body owning ``link`` nearest to ``p``
             (``p`` in the link's joint frame).
         dof0: first raw DOF index for joint coordinates (6 x number of nodes).
+        actuated: the robot's declared actuated joints (names).
 
     Returns:
         (connections, n_raw).
     """
-    tree, model = builder.tree, builder.robot.model
-    bodies = builder.bodies
+    tree, model = plan.tree, plan.tree.model
     conns, slaved = [], set()
     for body in bodies:
         if body.kind == "ground":
@@ -136,8 +124,8 @@ def tree_connections(builder, attach, dof0: int):
         link = body.name
         parent = tree.parent_link(link)
         if tree.on_movable_joint(link):
-            chain, parent = _chain(builder, link, parent)
-            state, nv, stiff, cols = _chain_state(builder, chain)
+            chain, parent = plan.joint_chain(link)
+            state, nv, stiff, cols = _chain_state(model, plan.spec, chain, actuated)
             k = chain[-1]
             p_parent = np.array(model.jointPlacements[chain[0]].translation)
             make = JointConnection
@@ -157,9 +145,7 @@ def tree_connections(builder, attach, dof0: int):
         node_a = attach(parent, p_parent) if parent is not None else bodies[0].nodes[0]
         node_b = body.nodes[0]
         ndof = 0 if state == LOCKED else nv
-        slave, cond = choose_slave(
-            bodies[builder.node_body[node_a]].kind, body.kind, slaved, node_a, state
-        )
+        slave, cond = choose_slave(bodies[node_body[node_a]].kind, body.kind, slaved, node_a, state)
         c = make(
             **fields,
             node_a=node_a,
@@ -177,16 +163,17 @@ def tree_connections(builder, attach, dof0: int):
     return conns, dof0
 
 
-def loop_connections(builder, attach, dof0: int, slaved: set):
+def loop_connections(plan, bodies, node_body, attach, dof0: int, slaved: set, actuated=()):
     """Connections of the loop-closure joints (passive unless the spec names them).
 
     The slave follows :func:`choose_slave`, as in the tree; the loop rows are eliminated
-    after the tree's (:mod:`pkm_pin.elastic.elimination`).
+    after the tree's (:mod:`pkm_pin.elastic.elimination`). Arguments as
+    :func:`tree_connections`'s, and ``slaved``: the nodes the tree's connections eliminate.
     """
-    tree, spec = builder.tree, builder.spec
-    kinds = [b.kind for b in builder.bodies]
+    tree, spec = plan.tree, plan.spec
+    kinds = [b.kind for b in bodies]
     out = []
-    for lj in builder.loops:
+    for lj in plan.loops:
         Ma = tree.link_in_joint(lj.link_a) * lj.placement_a
         Mb = tree.link_in_joint(lj.link_b) * lj.placement_b
         node_a = attach(lj.link_a, np.array(Ma.translation))
@@ -196,13 +183,11 @@ def loop_connections(builder, attach, dof0: int, slaved: set):
         nb = lj.side_b_columns
         H = rotate_twists(np.asarray(Ma.rotation), S[:, : S.shape[1] - nb])
         Hb = rotate_twists(np.asarray(Mb.rotation), S[:, S.shape[1] - nb :]) if nb else None
-        state, stiff = joint_state(
-            spec, lj.name, S.shape[1], False, getattr(builder.robot, "actuated", ()), loop=True
-        )
+        state, stiff = joint_state(spec, lj.name, S.shape[1], False, actuated, loop=True)
         ndof = 0 if state == LOCKED else S.shape[1]
         slave, cond = choose_slave(
-            kinds[builder.node_body[node_a]],
-            kinds[builder.node_body[node_b]],
+            kinds[node_body[node_a]],
+            kinds[node_body[node_b]],
             slaved,
             node_a,
             state,

@@ -52,21 +52,22 @@ def _is_free(model, k) -> bool:
     return model.joints[k].shortname() == "JointModelFreeFlyer"
 
 
-def joint_point_masses(builder, connections, frames) -> list[NodeMass]:
+def joint_point_masses(plan, connections, frames, actuated=()) -> list[NodeMass]:
     """Point masses of the joints' own masses (module docstring for the rule).
 
     Args:
-        builder: the layout builder (robot, tree, spec, loops).
+        plan: the :class:`~pkm_pin.elastic.bodies.BodyPlan` (tree, spec, loops).
         connections: the connections of the layout (tree and loop joints).
         frames: pinocchio frame name -> (node, position in the frame's joint frame, m).
+        actuated: the robot's declared actuated joints (names).
 
     Returns:
         The :class:`~pkm_pin.elastic.layout_records.NodeMass` records, as
         ``Layout.point_masses``.
     """
-    model, tree, spec = builder.robot.model, builder.tree, builder.spec
-    actuated = getattr(builder.robot, "actuated", ())
-    loops = {lj.name: lj for lj in builder.loops}
+    tree, spec = plan.tree, plan.spec
+    model = tree.model
+    loops = {lj.name: lj for lj in plan.loops}
     out, done = [], set()
 
     def add(js, nodes, j, p, R):

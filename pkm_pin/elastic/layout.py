@@ -15,16 +15,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from pkm_pin.elastic.bodies import BodyPlan, classify_bodies
 from pkm_pin.elastic.connect import loop_connections, tree_connections
 from pkm_pin.elastic.connections import Connection
 from pkm_pin.elastic.joint_masses import joint_point_masses
 from pkm_pin.elastic.layout_records import ElementProps, NodeMass
-from pkm_pin.elastic.paths import branch_ends, loop_points
 from pkm_pin.elastic.plans import LayoutPlans
-from pkm_pin.errors import SpecError, UnknownNameError, UrdfError
+from pkm_pin.errors import UnknownNameError, UrdfError
 from pkm_pin.geometry import joint_placements, to_world
 from pkm_pin.resources import DOF_BYTES, check_memory
-from pkm_pin.robot.inertia import inertia_problem, is_massless, link_inertias, nearest_physical
+from pkm_pin.robot.inertia import inertia_problem, link_inertias, nearest_physical
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.loops import check_distinct
 from pkm_pin.robot.tree import LinkTree
@@ -121,15 +121,14 @@ def _ref_axis(direction, link_rot):
 
 
 class _Builder:
-    def __init__(self, robot: Robot, spec: ElasticSpec, loops=()):
-        self.robot, self.spec, self.loops = robot, spec, tuple(loops)
-        self.tree = LinkTree(robot.model)
-        self.inertias = link_inertias(robot.model)
+    """Nodes, elements and connections of the bodies of a :class:`~.bodies.BodyPlan`."""
+
+    def __init__(self, robot: Robot, plan: BodyPlan, inertias):
+        self.robot, self.plan, self.inertias = robot, plan, inertias
+        self.tree, self.spec = plan.tree, plan.spec
         self.node_joint, self.node_local, self.node_body = [], [], []
         self.elements, self.el_rows = [], []
         self.rigid = []
-        self.bodies = []
-        self.warned: set = set()  # links already reported with a short segment
         self.planned = 0  # beam nodes planned so far (bounded before they are made)
 
     def add_node(self, joint, p, body):
@@ -137,29 +136,6 @@ class _Builder:
         self.node_local.append(np.asarray(p, float))
         self.node_body.append(body)
         return len(self.node_joint) - 1
-
-    def is_flexible(self, link) -> bool:
-        tree, over = self.tree, self.spec.overrides(link)
-        if tree.joint_of(link) == 0:
-            if over.get("flexible"):
-                raise SpecError(
-                    f"link {link!r} is fixed to the world: it is the clamped ground, not a "
-                    "flexible link"
-                )
-            return False
-        if "flexible" in over:
-            return bool(over["flexible"])
-        if not self.spec.defaults.flexible or not tree.on_movable_joint(link):
-            return False
-        return self.branch_ends(link, explicit=False) != []
-
-    def branch_ends(self, link, explicit):
-        """End points of a flexible link's beams (:func:`pkm_pin.elastic.paths.branch_ends`)."""
-        return branch_ends(self, link, explicit)
-
-    def loop_points(self):
-        """(link, joint point) of both sides of every loop joint (:mod:`pkm_pin.elastic.paths`)."""
-        return loop_points(self)
 
     def physical_inertia(self, link, inertia) -> np.ndarray:
         """The URDF inertia of a rigid body, checked: unphysical is an error, except on a
@@ -179,101 +155,37 @@ class _Builder:
         )
         return nearest_physical(inertia.inertia)
 
-    def is_intermediate(self, link) -> bool:
-        """A massless rigid link between two movable joints (a universal cross or the inner
-        links of a spherical joint written as revolutes): not a body; the joints on both of its
-        sides merge into one composite connection (as pinocchio's composite joints)."""
-        tree = self.tree
-        if tree.joint_of(link) == 0 or not tree.on_movable_joint(link):
-            return False
-        if "flexible" in self.spec.overrides(link) or not is_massless(self.inertias[link]):
-            return False
-        if any(l == link for l, _ in self.loop_points()):
-            return False
-        kids = tree.child_links(link)
-        return len(kids) == 1 and tree.on_movable_joint(kids[0])
-
-    def is_body(self, link) -> bool:
-        if any(l == link for l, _ in self.loop_points()) and self.tree.joint_of(link) != 0:
-            return True
-        if self.tree.joint_of(link) == 0:
-            return False
-        if "flexible" in self.spec.overrides(link) and self.spec.overrides(link)["flexible"]:
-            return True
-        if self.is_intermediate(link):
-            return False
-        if self.tree.on_movable_joint(link):
-            return True
-        return not is_massless(self.inertias[link])
-
     def build(self) -> Layout:
-        tree = self.tree
+        plan = self.plan
         ground = self.add_node(0, np.zeros(3), 0)
-        ground_links = [l for l in tree.links if tree.joint_of(l) == 0]
-        for l in ground_links:
-            if self.spec.overrides(l).get("flexible"):
-                raise SpecError(
-                    f"link {l!r} is fixed to the world: it is the clamped ground, not a "
-                    "flexible link"
-                )
-        owner = {l: 0 for l in ground_links}
-        self.bodies.append(Body("ground", "ground", 0, (ground,), tuple(ground_links)))
-        for link in tree.links:
-            if link in owner:
-                continue
-            if not self.is_body(link):
-                owner[link] = owner[tree.parent_link(link)]
-                continue
-            owner[link] = len(self.bodies)
-            self.bodies.append(self.make_body(link, len(self.bodies)))
-        # merged massless links join their owner's link list
-        merged = {}
-        for l, b in owner.items():
-            merged.setdefault(b, []).append(l)
-        self.bodies = [
-            Body(b.name, b.kind, b.joint, b.nodes, tuple(merged.get(i, [b.name])), b.spec)
-            for i, b in enumerate(self.bodies)
-        ]
-        return self.finish(owner)
+        bodies = [Body("ground", "ground", 0, (ground,), plan.body_links[0])]
+        for i, link in enumerate(plan.bodies, start=1):
+            make = self.flexible_body if link in plan.ends else self.rigid_body
+            nodes, spec = make(link, i)
+            kind, j = ("rigid" if spec is None else "flexible"), self.tree.joint_of(link)
+            bodies.append(Body(link, kind, j, nodes, plan.body_links[i], spec))
+        return self.finish(tuple(bodies))
 
-    def make_body(self, link, index) -> Body:
+    def rigid_body(self, link, index):
+        """(nodes, None) of a rigid body: one node at its centre of mass."""
         tree, j = self.tree, self.tree.joint_of(link)
         inertia = self.inertias[link]
         M = tree.link_in_joint(link)  # link placement in the joint frame
-        if not self.is_flexible(link):
-            I_G = self.physical_inertia(link, inertia)
-            c = M.act(inertia.lever)
-            n = self.add_node(j, c, index)
-            Rl = M.rotation
-            self.rigid.append((n, inertia.mass, Rl @ I_G @ Rl.T))
-            return Body(link, "rigid", j, (n,), (link,))
-        ls = self.spec.link(link)
-        explicit = "flexible" in self.spec.overrides(link)
-        ends = self.branch_ends(link, explicit=explicit)
+        I_G = self.physical_inertia(link, inertia)
+        n = self.add_node(j, M.act(inertia.lever), index)
+        Rl = M.rotation
+        self.rigid.append((n, inertia.mass, Rl @ I_G @ Rl.T))
+        return (n,), None
+
+    def flexible_body(self, link, index):
+        """(nodes, LinkSpec) of a flexible body: its beams from its origin to each end."""
+        tree, j = self.tree, self.tree.joint_of(link)
+        M = tree.link_in_joint(link)  # link placement in the joint frame
+        ls, ends = self.spec.link(link), self.plan.ends[link]
         origin = tree.link_origin(link)
         root = self.add_node(j, origin, index)
         nodes = [root]
-        sec, mat = ls.section, ls.material
-        total_len = sum(np.linalg.norm(e - origin) for e in ends)
-        rho = mat.rho
-        timo = ls.beam == "timoshenko"
-        ky, kz = sec.shear_coefficients(mat.nu) if timo else (np.nan, np.nan)
-        if ls.mass in ("urdf", "urdf-exact"):  # exact: elastic/urdf_inertia.py
-            rho = inertia.mass / (sec.A * total_len)
-        values = dict(
-            E=mat.E,
-            G=mat.G,
-            rho=rho,
-            A=sec.A,
-            Iy=sec.Iy,
-            Iz=sec.Iz,
-            J=sec.J,
-            Ip=sec.Ip,
-            rotary=ls.rotary_inertia,
-            timoshenko=timo,
-            ky=ky,
-            kz=kz,
-        )
+        values = self.element_values(link, ls, origin, ends)
         self.planned += ls.elements * len(ends)
         n = 6 * self.planned
         check_memory(
@@ -292,44 +204,80 @@ class _Builder:
                 self.elements.append((prev, n))
                 self.el_rows.append({**values, "ref": ref})
                 prev = n
-        return Body(link, "flexible", j, tuple(nodes), (link,), ls)
+        return tuple(nodes), ls
 
-    def finish(self, owner) -> Layout:
-        nodes_local = np.array(self.node_local).reshape(-1, 3)
-        node_joint = np.array(self.node_joint, dtype=int)
-        bodies = tuple(self.bodies)
-        # nearest nodes are chosen at the reference posture, in world coordinates (a frame may
-        # sit on a massless intermediate link carried by another joint than its owner's nodes)
-        model = self.robot.model
+    def element_values(self, link, ls, origin, ends) -> dict:
+        """The :class:`~.layout_records.ElementProps` values the elements of a flexible link
+        share (all but ``ref``)."""
+        sec, mat = ls.section, ls.material
+        total_len = sum(np.linalg.norm(e - origin) for e in ends)
+        rho = mat.rho
+        timo = ls.beam == "timoshenko"
+        ky, kz = sec.shear_coefficients(mat.nu) if timo else (np.nan, np.nan)
+        if ls.mass in ("urdf", "urdf-exact"):  # exact: elastic/urdf_inertia.py
+            rho = self.inertias[link].mass / (sec.A * total_len)
+        return dict(
+            E=mat.E,
+            G=mat.G,
+            rho=rho,
+            A=sec.A,
+            Iy=sec.Iy,
+            Iz=sec.Iz,
+            J=sec.J,
+            Ip=sec.Ip,
+            rotary=ls.rotary_inertia,
+            timoshenko=timo,
+            ky=ky,
+            kz=kz,
+        )
+
+    def attach_to(self, bodies, node_joint, nodes_local):
+        """``attach(link, p)``: the node of the body owning ``link`` nearest to the point ``p``
+        given in the link's joint frame (m). Nearest at the reference posture, in world
+        coordinates (a frame may sit on a massless intermediate link carried by another joint
+        than its owner's nodes)."""
+        model, owner = self.robot.model, self.plan.owner
         data = model.createData()
         pin.forwardKinematics(model, data, np.asarray(self.robot.q0, float))
         R0, t0 = joint_placements(data)
         nodes_world = to_world(R0, t0, node_joint, nodes_local)
 
         def attach(link, p_local):
-            """Node of the owner body nearest to a point given in the link's joint frame."""
-            b = bodies[owner[link]]
-            nodes = np.array(b.nodes)
+            nodes = np.array(bodies[owner[link]].nodes)
             j = self.tree.joint_of(link)
             dist = np.linalg.norm(nodes_world[nodes] - (R0[j] @ p_local + t0[j]), axis=1)
             return int(nodes[int(np.argmin(dist))])
 
-        conns, n_raw = tree_connections(self, attach, 6 * len(node_joint))
-        loops, n_raw = loop_connections(self, attach, n_raw, {c.slave_node for c in conns})
+        return attach
+
+    def spec_masses(self, attach) -> list[NodeMass]:
+        """The spec's ``[[masses]]`` on their nodes."""
+        tree, out = self.tree, []
+        for pm in self.spec.masses:
+            link = tree.frame_link(pm.frame)
+            p = tree.frame_position(pm.frame)
+            R = tree.frame_rotation(pm.frame)
+            j = tree.joint_of(link)
+            out.append(NodeMass(attach(link, p), j, p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
+        return out
+
+    def finish(self, bodies) -> Layout:
+        nodes_local = np.array(self.node_local).reshape(-1, 3)
+        node_joint = np.array(self.node_joint, dtype=int)
+        attach = self.attach_to(bodies, node_joint, nodes_local)
+        actuated = getattr(self.robot, "actuated", ())
+        plan, node_body, n_raw = self.plan, self.node_body, 6 * len(node_joint)
+        conns, n_raw = tree_connections(plan, bodies, node_body, attach, n_raw, actuated)
+        slaved = {c.slave_node for c in conns}
+        loops, n_raw = loop_connections(plan, bodies, node_body, attach, n_raw, slaved, actuated)
         conns = conns + loops
         frames = {}
         for name in {f.name for f in self.robot.model.frames}:
             link = self.tree.frame_link(name)
             p = self.tree.frame_position(name)
             frames[name] = (attach(link, p), p)
-        pms = []
-        for pm in self.spec.masses:
-            link = self.tree.frame_link(pm.frame)
-            p = self.tree.frame_position(pm.frame)
-            R = self.tree.frame_rotation(pm.frame)
-            j = self.tree.joint_of(link)
-            pms.append(NodeMass(attach(link, p), j, p, pm.mass, R @ np.diag(pm.inertia) @ R.T))
-        pms += joint_point_masses(self, conns, frames)  # the joints' own masses (seed §5.3)
+        pms = self.spec_masses(attach)
+        pms += joint_point_masses(plan, conns, frames, actuated)  # the joints' own (seed §5.3)
         rig = self.rigid
         return Layout(
             robot=self.robot,
@@ -337,8 +285,8 @@ class _Builder:
             bodies=bodies,
             node_joint=node_joint,
             node_local=nodes_local,
-            node_body=np.array(self.node_body, dtype=int),
-            clamped=np.array([self.node_body[k] == 0 for k in range(len(node_joint))]),
+            node_body=np.array(node_body, dtype=int),
+            clamped=np.array([node_body[k] == 0 for k in range(len(node_joint))]),
             elements=np.array(self.elements, dtype=int).reshape(-1, 2),
             el_props=ElementProps.stack(self.el_rows),
             rigid_nodes=np.array([r[0] for r in rig], dtype=int),
@@ -374,4 +322,6 @@ def build_layout(robot: Robot, spec: ElasticSpec, loops=None) -> Layout:
         joints=tree.joint_names + [lj.name for lj in loops],
         frames=[f.name for f in robot.model.frames],
     )
-    return _Builder(robot, spec, loops).build()
+    inertias = link_inertias(robot.model)
+    plan = classify_bodies(tree, spec, loops, inertias)
+    return _Builder(robot, plan, inertias).build()

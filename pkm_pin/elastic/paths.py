@@ -2,8 +2,8 @@
 child body's joint origin (a star), to its tip frame and to every loop-joint point on it;
 segments shorter than the section is wide are rigid offsets, not beams.
 
-Functions of the layout builder (``_Builder`` of :mod:`pkm_pin.elastic.layout`): its link tree,
-spec, loops and the body tests it provides.
+Pure functions of the link tree, a link's spec and the links beams run to, used by the body
+classification (:func:`pkm_pin.elastic.bodies.classify_bodies`).
 """
 
 from __future__ import annotations
@@ -20,21 +20,30 @@ __all__ = ["MIN_LENGTH", "beam_like", "branch_ends", "loop_points"]
 MIN_LENGTH = 1e-6
 
 
-def branch_ends(builder, link, explicit):
-    """End points (in the link's joint frame) of the beams of a flexible link."""
-    tree, ls = builder.tree, builder.spec.link(link)
+def branch_ends(tree, ls, link, explicit, attached, points):
+    """End points (in the link's joint frame, m) of the beams of a flexible link.
+
+    Args:
+        tree: the robot's :class:`~pkm_pin.robot.tree.LinkTree`.
+        ls: the link's resolved :class:`~pkm_pin.spec.elastic.LinkSpec`.
+        link: the link's name.
+        explicit: the spec makes the link flexible explicitly (errors instead of warnings).
+        attached: the links a beam runs to: the bodies and the massless intermediates (the
+            first joint of a chain through them).
+        points: (link, point) of the loop joints (:func:`loop_points`).
+
+    Raises:
+        SpecError: A tip frame that does not move with the link, or an explicit flexible link
+            with nowhere to run.
+        GeometryError: An explicit flexible link with a zero-length or too short segment.
+    """
     origin = tree.link_origin(link)
-
-    # beam ends: child bodies, and the first joint of a chain through massless intermediates
-    def attached(c):
-        return builder.is_body(c) or builder.is_intermediate(c)
-
-    ends = [tree.origin_in_parent_joint(c) for c in tree.child_bodies(link, attached)]
+    ends = [tree.origin_in_parent_joint(c) for c in tree.child_bodies(link, attached.__contains__)]
     if ls.tip is not None:
         if tree.joint_of(tree.frame_link(ls.tip)) != tree.joint_of(link):
             raise SpecError(f"tip frame {ls.tip!r} of link {link!r} does not move with that link")
         ends.append(tree.frame_position(ls.tip))
-    ends.extend(p for l, p in loop_points(builder) if l == link)
+    ends.extend(p for l, p in points if l == link)
     unique = []  # a tip and a child reached through a massless link may coincide
     for e in ends:
         if all(np.linalg.norm(e - u) > MIN_LENGTH for u in unique):
@@ -42,7 +51,7 @@ def branch_ends(builder, link, explicit):
     ends = unique
     good = [e for e in ends if np.linalg.norm(e - origin) > MIN_LENGTH]
     if len(good) == len(ends):
-        good = beam_like(builder, link, ls, origin, good, explicit)
+        good = beam_like(link, ls, origin, good, explicit)
     if explicit and not ends:
         raise SpecError(
             f"flexible link {link!r} is terminal: give it a tip frame "
@@ -56,7 +65,7 @@ def branch_ends(builder, link, explicit):
     return good
 
 
-def beam_like(builder, link, ls, origin, ends, explicit):
+def beam_like(link, ls, origin, ends, explicit):
     """The ends whose segment is at least as long as the section is wide (an
     Euler-Bernoulli beam); shorter ones become rigid offsets (a warning), or an error when
     the spec makes the link flexible explicitly."""
@@ -71,16 +80,14 @@ def beam_like(builder, link, ls, origin, ends, explicit):
     )
     if explicit:
         raise GeometryError(f"{what}; make the link rigid, or use a smaller section")
-    if link not in builder.warned:
-        builder.warned.add(link)
-        warnings.warn(f"{what}: that segment is a rigid offset", stacklevel=2)
+    warnings.warn(f"{what}: that segment is a rigid offset", stacklevel=2)
     return [e for e in ends if np.linalg.norm(e - origin) >= size]
 
 
-def loop_points(builder):
-    """(link, joint point in the link's joint frame) of both sides of every loop joint."""
+def loop_points(tree, loops):
+    """(link, joint point in the link's joint frame, m) of both sides of every loop joint."""
     out = []
-    for lj in builder.loops:
+    for lj in loops:
         for link, M in ((lj.link_a, lj.placement_a), (lj.link_b, lj.placement_b)):
-            out.append((link, np.array((builder.tree.link_in_joint(link) * M).translation)))
+            out.append((link, np.array((tree.link_in_joint(link) * M).translation)))
     return out
