@@ -11,12 +11,13 @@ import numpy as np
 import pytest
 
 import pkm_pin as pp
-from pkm_pin.elastic.connect import joint_spec
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
 from pkm_pin.spec.materials import Material
 from pkm_pin.spec.sections import Tube
 from pkm_pin.spec.toml_io import spec_from_toml_string, spec_to_toml_string
 from pkm_pin.sweep.workspace import home_target
+
+joint_spec = ElasticSpec.joint  # the JointSpec rule: joint_spec(spec, name, ...)
 
 MASSLESS = Material(E=7e10, G=2.6e10, rho=0.0)
 

@@ -20,46 +20,10 @@ from pkm_pin.elastic.connections import (
     JointConnection,
     LoopConnection,
 )
-from pkm_pin.errors import SpecError
+from pkm_pin.elastic.joint_rules import joint_state, resolved_joint_spec
 from pkm_pin.geometry import rotate_twists
-from pkm_pin.spec.elastic import JointSpec
 
-__all__ = ["choose_slave", "joint_spec", "joint_state", "loop_connections", "tree_connections"]
-
-
-def joint_spec(spec, name: str, *, free_root: bool = False, actuated=(), loop: bool = False):
-    """The JointSpec a joint gets (one documented rule, tree and loop joints alike).
-
-    1. a joint named in ``[joints.<name>]`` follows its table;
-    2. a free-flyer root is passive (a free body);
-    3. a declared actuated joint of a PKM follows ``[joints] actuated`` (default locked, seed
-       §2, §7.1: the actuators are locked for the analysis at a frozen pose);
-    4. every other joint follows ``[joints] default`` when the spec gives one;
-    5. otherwise loop joints and the non-actuated joints of a PKM are passive (the mechanism's
-       passive joints), every other joint locked.
-    """
-    if name in spec.joints:
-        return spec.joints[name]
-    if free_root:
-        return JointSpec(PASSIVE)
-    if name in actuated:
-        return spec.actuated_default
-    if spec.joint_default is not None:
-        return spec.joint_default
-    return JointSpec(PASSIVE if (loop or actuated) else LOCKED)
-
-
-def joint_state(spec, name: str, nv: int, free_root: bool, actuated=(), loop: bool = False):
-    """Resolved (state, stiffness array) of a joint from the spec (:func:`joint_spec`)."""
-    js = joint_spec(spec, name, free_root=free_root, actuated=actuated, loop=loop)
-    if js.state != ELASTIC:
-        return js.state, None
-    k = np.atleast_1d(np.asarray(js.stiffness, float))
-    if k.size == 1:
-        k = np.repeat(k, nv)
-    if k.size != nv:
-        raise SpecError(f"joint {name!r} has {nv} degrees of freedom but {k.size} stiffness values")
-    return ELASTIC, k
+__all__ = ["choose_slave", "loop_connections", "tree_connections"]
 
 
 def choose_slave(kind_a: str, kind_b: str, slaved: set, node_a: int, state: str):
@@ -90,9 +54,9 @@ def _chain_state(model, spec, ks, actuated):
     """(state, ndof, stiffness or None, kept columns per joint) of a chain of joints."""
     cols, kvals = [], []
     for j in ks:
-        nv_j = model.joints[j].nv
-        free_root = model.joints[j].shortname() == "JointModelFreeFlyer"
-        st_j, k_j = joint_state(spec, model.names[j], nv_j, free_root, actuated)
+        nv_j, name = model.joints[j].nv, model.names[j]
+        js = resolved_joint_spec(spec, model, name, actuated=actuated)
+        st_j, k_j = joint_state(js, name, nv_j)
         cols.append(tuple([st_j != LOCKED] * nv_j))
         if st_j != LOCKED:
             kvals.extend(k_j if k_j is not None else [0.0] * nv_j)
@@ -183,7 +147,8 @@ def loop_connections(plan, bodies, node_body, attach, dof0: int, slaved: set, ac
         nb = lj.side_b_columns
         H = rotate_twists(np.asarray(Ma.rotation), S[:, : S.shape[1] - nb])
         Hb = rotate_twists(np.asarray(Mb.rotation), S[:, S.shape[1] - nb :]) if nb else None
-        state, stiff = joint_state(spec, lj.name, S.shape[1], False, actuated, loop=True)
+        js = resolved_joint_spec(spec, tree.model, lj.name, actuated=actuated, loop=True)
+        state, stiff = joint_state(js, lj.name, S.shape[1])
         ndof = 0 if state == LOCKED else S.shape[1]
         slave, cond = choose_slave(
             kinds[node_body[node_a]],

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pkm_pin.elastic.connect import joint_spec
+from pkm_pin.elastic.joint_rules import resolved_joint_spec
 from pkm_pin.elastic.layout import Layout, build_layout
 from pkm_pin.elastic.layout_records import NodeMass
 from pkm_pin.elastic.model import layout_loops
@@ -79,15 +79,12 @@ def element_link(layout: Layout) -> np.ndarray:
 
 
 def resolved_joint(layout: Layout, name: str) -> JointSpec:
-    """The JointSpec joint ``name`` gets (its table, else the spec's rules)."""
-    model, robot = layout.robot.model, layout.robot
+    """The JointSpec joint ``name`` of a layout gets (its table, else the spec's rules:
+    :func:`~pkm_pin.elastic.joint_rules.resolved_joint_spec`)."""
+    robot = layout.robot
     loop = any(c.kind == "loop" and c.name == name for c in layout.connections)
-    free = False
-    if not loop and model.existJointName(name):
-        free = model.joints[model.getJointId(name)].shortname() == "JointModelFreeFlyer"
-    return joint_spec(
-        layout.spec, name, free_root=free, actuated=getattr(robot, "actuated", ()), loop=loop
-    )
+    actuated = getattr(robot, "actuated", ())
+    return resolved_joint_spec(layout.spec, robot.model, name, actuated=actuated, loop=loop)
 
 
 def _joint_dofs(layout: Layout, name: str):

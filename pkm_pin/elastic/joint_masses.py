@@ -19,8 +19,8 @@ as for any other mass. The rule implemented here:
   single node, the body node nearest its frame: both parts are lumped there.
 
 Movable tree joints and loop joints follow the resolved JointSpec
-(:func:`~pkm_pin.elastic.connections.joint_spec`: their table, else the defaults); fixed joints
-carry a mass only when named in ``[joints.<name>]``.
+(:func:`~pkm_pin.elastic.joint_rules.resolved_joint_spec`: their table, else the defaults);
+fixed joints carry a mass only when named in ``[joints.<name>]``.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from pkm_pin.elastic.connect import joint_spec
 from pkm_pin.elastic.connections import FixedConnection, LoopConnection
+from pkm_pin.elastic.joint_rules import resolved_joint_spec
 from pkm_pin.elastic.layout_records import NodeMass
 
 _JOINT_FRAMES = (pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT)
@@ -46,10 +46,6 @@ def _joint_frame(model, name):
         if f.name == name and f.type in _JOINT_FRAMES:
             return f.parentJoint, np.array(f.placement.translation), np.array(f.placement.rotation)
     return None
-
-
-def _is_free(model, k) -> bool:
-    return model.joints[k].shortname() == "JointModelFreeFlyer"
 
 
 def joint_point_masses(plan, connections, frames, actuated=()) -> list[NodeMass]:
@@ -83,17 +79,14 @@ def joint_point_masses(plan, connections, frames, actuated=()) -> list[NodeMass]
         if isinstance(c, LoopConnection):
             lj = loops[c.name]
             Ma = tree.link_in_joint(lj.link_a) * lj.placement_a
-            js = joint_spec(spec, c.name, actuated=actuated, loop=True)
+            js = resolved_joint_spec(spec, model, c.name, actuated=actuated, loop=True)
             add(js, (c.node_a, c.node_b), c.point_joint, c.point_local, np.array(Ma.rotation))
             done.add(c.name)
             continue
         if isinstance(c, FixedConnection):  # a mass only when named in [joints.<name>]
             parts = [(c.name, spec.joints.get(c.name))]
         else:
-            parts = [
-                (name, joint_spec(spec, name, free_root=_is_free(model, k), actuated=actuated))
-                for k, name in zip(c.chain, c.joints)
-            ]
+            parts = [(n, resolved_joint_spec(spec, model, n, actuated=actuated)) for n in c.joints]
         for name, js in parts:
             placed = _joint_frame(model, name)
             if js is not None and placed is not None:

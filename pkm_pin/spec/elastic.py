@@ -217,7 +217,7 @@ class ElasticSpec:
         joint_default: The JointSpec of every joint not in ``joints`` but the actuated joints of
             a robot that declares them (a PKM): tree and loop joints alike. None (not given):
             passive for the loop joints and the non-actuated joints of a PKM, locked for the
-            other joints (see :func:`pkm_pin.elastic.connections.joint_state`).
+            other joints (the rule: :meth:`joint`).
         joints: Joint name -> JointSpec (a state string such as "passive" is accepted).
         masses: Point masses attached to frames.
         source: Where the spec came from ("python", a TOML path, "embedded defaults"); not part
@@ -291,31 +291,13 @@ class ElasticSpec:
         """Pickle support (sweeps send specs to worker processes); read-only mappings are
         rebuilt from plain dicts."""
         links = {k: dict(v) for k, v in self.links.items()}
-        return (
-            ElasticSpec,
-            (
-                self.defaults,
-                links,
-                self.joint_default,
-                dict(self.joints),
-                self.masses,
-                self.source,
-                self.actuated_default,
-            ),
-        )
+        head = (self.defaults, links, self.joint_default, dict(self.joints))
+        return ElasticSpec, (*head, self.masses, self.source, self.actuated_default)
 
     def __hash__(self) -> int:
         links = tuple(sorted((k, tuple(sorted(v.items()))) for k, v in self.links.items()))
-        return hash(
-            (
-                self.defaults,
-                links,
-                self.joint_default,
-                tuple(sorted(self.joints.items())),
-                self.masses,
-                self.actuated_default,
-            )
-        )
+        head = (self.defaults, links, self.joint_default, tuple(sorted(self.joints.items())))
+        return hash((*head, self.masses, self.actuated_default))
 
     def link(self, name: str) -> LinkSpec:
         """The LinkSpec of link ``name``: the defaults with its overrides applied."""
@@ -326,10 +308,26 @@ class ElasticSpec:
         """The fields explicitly overridden for link ``name`` (an empty mapping if none)."""
         return self.links.get(name, _frozen({}))
 
-    def joint(self, name: str) -> JointSpec:
-        """The JointSpec of joint ``name``: its own, else ``joint_default`` (locked when that is
-        not given; the robot-aware rule is :func:`pkm_pin.elastic.connections.joint_state`)."""
-        return self.joints.get(name, self.joint_default or JointSpec())
+    def joint(self, name: str, *, free_root=False, actuated=(), loop=False) -> JointSpec:
+        """The JointSpec joint ``name`` gets (one rule, tree and loop joints alike):
+
+        1. a joint named in ``[joints.<name>]`` (``joints``) follows its table;
+        2. a free-flyer root (``free_root``) is passive (a free body);
+        3. a PKM's declared actuated joint (in ``actuated``) follows ``actuated_default``;
+        4. every other joint follows ``joint_default`` when the spec gives one;
+        5. otherwise loop joints (``loop``) and the non-actuated joints of a PKM (``actuated``
+           not empty) are passive (the mechanism's passive joints), every other joint locked.
+
+        A spec knows no robot: the keywords are its context (the elastic model's call:
+        :func:`pkm_pin.elastic.joint_rules.resolved_joint_spec`); none: a fixed serial arm's.
+        """
+        if name in self.joints:
+            return self.joints[name]
+        if free_root:
+            return JointSpec("passive")
+        if name in actuated:
+            return self.actuated_default
+        return self.joint_default or JointSpec("passive" if (loop or actuated) else "locked")
 
     def check_names(
         self, links: Collection[str], joints: Collection[str], frames: Collection[str]
@@ -384,8 +382,10 @@ class ElasticSpec:
         Args:
             name: Joint name.
             joint: The new JointSpec or state string; if None, ``fields`` (``state``,
-                ``stiffness``) update the joint's current JointSpec. Setting ``state`` to locked
-                or passive without a ``stiffness`` drops the old stiffness.
+                ``stiffness``) update ``self.joint(name)``, a fixed serial arm's (:meth:`joint`
+                without the robot's context: for a PKM's or a free root's joint without a table
+                give the JointSpec). Setting ``state`` to locked or passive without a
+                ``stiffness`` drops the old stiffness.
         """
         if joint is None:
             if fields.get("state", "elastic") != "elastic" and "stiffness" not in fields:
