@@ -5,6 +5,10 @@ with one centre-of-mass node, or the clamped ground), where their nodes sit in t
 pinocchio joint that carries them, which elements join which nodes, which joints couple which
 nodes, and how every frame of the model is attached to a node. Nothing here depends on ``q``:
 :mod:`pkm_pin.elastic.structure` places it in space at a configuration.
+
+Which links are bodies, and of which kind, is decided first (:mod:`pkm_pin.elastic.bodies`);
+the builder here makes their nodes and elements, then the connections
+(:mod:`pkm_pin.elastic.connect`) and the point masses (:mod:`pkm_pin.elastic.joint_masses`).
 """
 
 from __future__ import annotations
