@@ -46,7 +46,6 @@ def choose_slave(kind_a: str, kind_b: str, slaved: set, node_a: int, state: str)
     if kind_a == "flexible" and kind_b != "flexible" and node_a not in slaved:
         return "a", -1
     cond = node_a if (kind_a == "flexible" and kind_b == "flexible" and state != LOCKED) else -1
-    cond = node_a if (kind_a == "flexible" and kind_b == "flexible" and state != LOCKED) else -1
     return "b", cond
 
 
