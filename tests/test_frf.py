@@ -1,4 +1,5 @@
-"""Receptance (pkm_pin.analysis.frequency_response): static limit, reciprocity, resonances, refusals."""
+"""Receptance (pkm_pin.analysis.frequency_response): static limit, reciprocity, resonances,
+refusals."""
 
 import json
 

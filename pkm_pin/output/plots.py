@@ -153,7 +153,8 @@ def plot_frf(frf, path=None, title: str | None = None):
     frequencies of the modes used marked by dotted vertical lines.
 
     Args:
-        frf: a :class:`~pkm_pin.analysis.frequency_response.FRF` (its selected ``output``/``input`` entry).
+        frf: a :class:`~pkm_pin.analysis.frequency_response.FRF` (its selected
+            ``output``/``input`` entry).
         path: write a PNG there (else only return the figure).
         title: figure title (default: the pair, the frames and the damping).
 
