@@ -30,6 +30,7 @@ __all__ = [
     "dot",
     "frame_index",
     "frame_indices",
+    "is_free_root",
     "joint_placements",
     "orthonormal_frame",
     "perpendicular",
@@ -176,3 +177,9 @@ def frame_index(model: pin.Model, name: str, table: dict | None = None) -> int:
     if fid is None:
         raise UnknownNameError("frame", name, set(ids))
     return fid
+
+
+def is_free_root(model, joint: int) -> bool:
+    """Whether pinocchio joint ``joint`` of ``model`` is a floating base's root (a free flyer:
+    the joint a ``free_flyer`` load adds, or a URDF ``floating`` joint). The one test of it."""
+    return model.joints[joint].shortname() == "JointModelFreeFlyer"

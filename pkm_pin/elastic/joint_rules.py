@@ -11,14 +11,10 @@ import pinocchio as pin
 
 from pkm_pin.elastic.connections import ELASTIC
 from pkm_pin.errors import SpecError
+from pkm_pin.geometry import is_free_root
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec
 
 __all__ = ["is_free_root", "joint_state", "resolved_joint_spec"]
-
-
-def is_free_root(model: pin.Model, joint: int) -> bool:
-    """Whether pinocchio joint ``joint`` is a floating base's root joint (a free flyer)."""
-    return model.joints[joint].shortname() == "JointModelFreeFlyer"
 
 
 def resolved_joint_spec(

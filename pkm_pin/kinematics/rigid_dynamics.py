@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import KinematicsError
+from pkm_pin.geometry import is_free_root
 from pkm_pin.kinematics.residuals import closure_rows, evaluate
 from pkm_pin.kinematics.solver import actuated_indices
 
@@ -72,7 +73,7 @@ def actuated_joints(robot) -> tuple[np.ndarray, np.ndarray, tuple]:
         names = tuple(
             model.names[j]
             for j in range(1, model.njoints)
-            if model.joints[j].nv > 0 and model.joints[j].shortname() != "JointModelFreeFlyer"
+            if model.joints[j].nv > 0 and not is_free_root(model, j)
         )
         vi = [
             i

@@ -19,6 +19,7 @@ import pinocchio as pin
 from lxml import etree
 
 from pkm_pin.errors import OptionError, UnknownNameError, UrdfError
+from pkm_pin.geometry import is_free_root
 from pkm_pin.kinematics.closure import LOOP_TYPES
 from pkm_pin.kinematics.task import Task
 from pkm_pin.robot.loops import LoopJoint, check_distinct
@@ -142,11 +143,7 @@ def _loop(el, links: list[str]) -> LoopJoint:
 
 
 def _free_flyer(model: pin.Model, urdf_joints: set[str]) -> bool:
-    return (
-        model.njoints > 1
-        and model.names[1] not in urdf_joints
-        and model.joints[1].shortname() == "JointModelFreeFlyer"
-    )
+    return model.njoints > 1 and model.names[1] not in urdf_joints and is_free_root(model, 1)
 
 
 def _pose(el, model: pin.Model, task: Task | None, ff: bool) -> Pose:

@@ -26,6 +26,7 @@ from types import MappingProxyType
 import numpy as np
 
 from pkm_pin.errors import SpecError
+from pkm_pin.geometry import is_free_root
 from pkm_pin.spec.elastic import JointSpec
 
 __all__ = [
@@ -164,7 +165,7 @@ def limit_stiffness(robot) -> LimitStiffness:
     stiff, kept, extra = {}, {}, []
     for j in range(1, model.njoints):
         joint, name = model.joints[j], model.names[j]
-        if j == 1 and getattr(robot, "free_flyer", False):
+        if is_free_root(model, j):
             continue
         if joint.nv == 0 or (actuated and name not in actuated):
             continue
