@@ -73,10 +73,22 @@ def register(sub, add) -> None:
         metavar="CSV",
         help="samples: t, then the nq joint values (PKMs: t, then the task values)",
     )
-    p.add_argument("--duration", type=positive(), default=0.6, help="motion time (s)")
-    p.add_argument("--settle", type=float, default=0.4, help="rest time after the motion (s)")
+    p.add_argument(
+        "--duration",
+        type=positive(),
+        default=0.6,
+        help="motion time of a quintic (s, default %(default)s)",
+    )
+    p.add_argument(
+        "--settle",
+        type=float,
+        default=0.4,
+        help="rest time after the motion or the last --trajectory sample (s, default %(default)s)",
+    )
     p.add_argument("--dt", type=positive(), default=1e-3, help="time step (s, default %(default)s)")
-    p.add_argument("--frame", required=True, help="frame whose deviation is reported (tool0)")
+    p.add_argument(
+        "--frame", required=True, help="frame whose deviation is reported, e.g. tool0 (required)"
+    )
     p.add_argument("--damping", type=float, default=0.02, help="modal damping ratio (default 0.02)")
     p.add_argument(
         "--rayleigh",
@@ -152,7 +164,7 @@ def _trajectory(robot, a):
             "(task space, PKMs) or --trajectory CSV"
         )
     if a.trajectory is not None:
-        return load_csv(robot, a.trajectory, dt=a.dt)
+        return load_csv(robot, a.trajectory, dt=a.dt, settle=a.settle)
     if joint:
         if a.q_from is None or a.q_to is None:
             raise OptionError("--from and --to go together")
@@ -237,7 +249,8 @@ def cmd_dynamics(args) -> int:
         f"  static sag at the end {np.linalg.norm(r.static_deviation[:3]):.4g} m; residual "
         f"vibration {fmt(d['residual_amplitude_m'], 'm')}; settling time "
         f"{fmt(d['settling_time_s'], 's')} (band {args.band:g} of the peak)",
-        f"  dominant mode {d['dominant_mode']} ({fmt(d['dominant_frequency_hz'], 'Hz')})",
+        f"  dominant mode {'-' if d['dominant_mode'] is None else d['dominant_mode']} "
+        f"({fmt(d['dominant_frequency_hz'], 'Hz')})",
         "  largest |elastic - rigid| torque: "
         + ", ".join(f"{j} {v:.4g}" for j, v in zip(r.joints, d["peak_torque_difference"])),
         *(f"  wrote {w}" for w in written),

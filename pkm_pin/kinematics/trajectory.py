@@ -215,10 +215,20 @@ def quintic_task(
 
 
 def from_samples(
-    robot, t, values, *, dt: float, space: str = "joints", task: Task | None = None, q0=None
+    robot,
+    t,
+    values,
+    *,
+    dt: float,
+    settle: float = 0.0,
+    space: str = "joints",
+    task: Task | None = None,
+    q0=None,
 ) -> Trajectory:
     """A C2 cubic spline through samples, resampled every ``dt`` (velocities, accelerations
-    from the spline; zero end velocities are not imposed: give repeated samples to rest).
+    from the spline; zero end velocities are not imposed: give repeated samples to rest),
+    then ``settle`` seconds at rest at the last sample (velocity and acceleration 0: a jump if
+    the samples do not end at rest).
 
     Args:
         robot: The robot.
@@ -226,6 +236,7 @@ def from_samples(
         values: (m, nq) joint values (``space="joints"``, robots whose nq == nv), or
             (m, len(dofs)) task values (``space="task"``, PKMs through the IKP).
         dt: Resampling step (s).
+        settle: Rest time after the last sample (s), >= 0.
         space: ``"joints"`` or ``"task"``.
         task, q0: As in :func:`quintic_task` (task space only).
 
@@ -251,10 +262,15 @@ def from_samples(
         )
     dt = check_positive("dt", dt, "s")
     spline = CubicSpline(t - t[0], values, bc_type="natural")
-    ts = np.arange(int(round((t[-1] - t[0]) / dt)) + 1) * dt
-    x, xd, xdd = spline(ts), spline(ts, 1), spline(ts, 2)
+    moving = int(round((t[-1] - t[0]) / dt))
+    ts = _times(moving * dt, settle, dt) if settle else np.arange(moving + 1) * dt
+    x, xd, xdd = spline(ts[: moving + 1]), spline(ts[: moving + 1], 1), spline(ts[: moving + 1], 2)
+    rest = ts.size - moving - 1  # samples held at the last one
+    x = np.vstack([x, np.repeat(x[-1:], rest, axis=0)])
+    xd, xdd = (np.vstack([a, np.zeros((rest, a.shape[1]))]) for a in (xd, xdd))
+    t_stop = float(ts[moving])
     if space == "task":
-        return _task_motion(robot, task_of(robot, task), ts, x, xd, xdd, ts[-1], q0)
+        return _task_motion(robot, task_of(robot, task), ts, x, xd, xdd, t_stop, q0)
     if space != "joints":
         raise OptionError(f"space must be 'joints' or 'task', got {space!r}")
     if robot.model.nq != robot.model.nv or getattr(robot, "loops", ()):
@@ -263,10 +279,12 @@ def from_samples(
             "(a spline of quaternion or (cos, sin) entries, or of a closed "
             "mechanism, is not a motion); give task samples"
         )
-    return Trajectory(ts, x, xd, xdd, float(ts[-1]))
+    return Trajectory(ts, x, xd, xdd, t_stop)
 
 
-def load_csv(robot, path, *, dt: float, task: bool | None = None, q0=None) -> Trajectory:
+def load_csv(
+    robot, path, *, dt: float, settle: float = 0.0, task: bool | None = None, q0=None
+) -> Trajectory:
     """A trajectory from a CSV file: a header line, then columns ``t`` and the nq joint values
     (serial robots) or ``t`` and the task values (robots with a task, i.e. PKMs).
 
@@ -274,6 +292,7 @@ def load_csv(robot, path, *, dt: float, task: bool | None = None, q0=None) -> Tr
         robot: The robot.
         path: CSV file (comma separated; lines starting with ``#`` are comments).
         dt: Resampling step (s).
+        settle: Rest time after the last sample (s), >= 0 (:func:`from_samples`).
         task: Task-space samples; default: when the robot declares a task.
         q0: Initial IKP guess (task space).
 
@@ -299,9 +318,8 @@ def load_csv(robot, path, *, dt: float, task: bool | None = None, q0=None) -> Tr
         if not _numeric(r):
             raise OptionError(f"{path}: row {k + 1} holds a non-number: {r}")
     data = np.array([[float(v) for v in r] for r in body]).reshape(-1, want)
-    return from_samples(
-        robot, data[:, 0], data[:, 1:], dt=dt, space="task" if task_space else "joints", q0=q0
-    )
+    space = "task" if task_space else "joints"
+    return from_samples(robot, data[:, 0], data[:, 1:], dt=dt, settle=settle, space=space, q0=q0)
 
 
 def _numeric(row) -> bool:
