@@ -103,11 +103,18 @@ def factor_stiffness(model: ElasticModel, consequence: str = ""):
     if not null.shape[1]:  # a small pivot but no null space: K is only ill-conditioned
         return sla.cho_factor(K)
     joints = model.moving_joints(null)
+    robot = model.layout.robot
+    floating = [robot.model.names[1]] if getattr(robot, "free_flyer", False) else []
     free = (
         f"free at joint(s) {', '.join(joints)}: lock them or make them elastic"
         if joints
         else "a free body (no joint holds it): clamp its base"
     )
+    if floating and floating[0] in joints:
+        free += (
+            f" ({floating[0]} is the floating base of {robot.name}: load the robot with "
+            "base='fixed', on the command line --base fixed, to clamp its root link)"
+        )
     why = f"; {consequence}" if consequence else ""
     raise MechanismError(
         f"the structure is a mechanism at this pose ({null.shape[1]} "

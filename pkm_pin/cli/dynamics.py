@@ -280,13 +280,16 @@ def cmd_frf(args) -> int:
     info.update(h.to_dict())
     info["plot"] = None if plot is None else str(plot)
     d = h.to_dict()
-    mag = np.asarray(d.get("magnitude", []), float)
+    mag = np.asarray(d["magnitude"], float)
+    f = np.asarray(d["frequencies_hz"], float)
+    peak = int(np.argmax(mag))
     text = "\n".join(
         [
             f"robot {info['robot']}: receptance {args.output} at "
-            f"{args.output_frame or args.frame} / {args.input} at {args.frame}, "
-            f"zeta {args.damping}",
-            f"  {mag.size} frequencies; largest |H| {mag.max() if mag.size else float('nan'):.4g}",
+            f"{args.output_frame or args.frame} / {args.input} at {args.frame} ({d['unit']}), "
+            f"zeta {args.damping}, {d['modes_used']} modes",
+            f"  {mag.size} frequencies {f[0]:.4g}..{f[-1]:.4g} Hz; static {d['static']:.4g} "
+            f"{d['unit']}; largest |H| {mag[peak]:.4g} {d['unit']} at {f[peak]:.4g} Hz",
             *([f"  plot: {plot}"] if plot else []),
         ]
     )
