@@ -20,7 +20,8 @@ def test_a_floating_base_says_how_to_clamp_it(capsys):
 
 
 def test_frf_text_gives_units_and_the_peak(capsys):
-    assert main(["frf", "ur5", "--frame", "tool0", "--input", "Fz", "--output", "uz"]) == 0
+    argv = ["frf", "ur5", "--frame", "tool0", "--input", "Fz", "--output", "uz"]
+    assert main(argv) == 0
     out = capsys.readouterr().out
     assert "(m/N)" in out and "None" not in out
     peak = re.search(r"largest \|H\| ([0-9.e+-]+) m/N at ([0-9.e+-]+) Hz", out)
