@@ -13,9 +13,16 @@ pose, residual vibration, settling time and the dominant mode.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 
+from pkm_pin.analysis.linearity import (
+    SmallDisplacementWarning,
+    robot_size,
+    small_displacement_issue,
+)
 from pkm_pin.analysis.modal import lowest_eigenpairs
 from pkm_pin.analysis.response import Response
 from pkm_pin.elastic.assembly import raw_matrices
@@ -107,6 +114,10 @@ class ResponseRecorder:
             elif outside[-1] < e.size - 1:
                 settling = float(t[after][outside[-1] + 1] - tr.t_stop)
             mode, freq = _dominant(model, frame, final.u - y_static, final.ud)
+        what = f"the dynamic deviation of {frame}"
+        issue = small_displacement_issue(dev, robot_size(model.structure.nodes), what)
+        if issue:
+            warnings.warn(issue, SmallDisplacementWarning, stacklevel=3)
         for a in (dev, self.rigid_position, self.elastic_torque, static_dev):
             a.setflags(write=False)
         return Response(

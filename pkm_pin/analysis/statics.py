@@ -9,12 +9,18 @@ as ``G(d)^T w`` (``d`` from node to frame), then on the independent coordinates 
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 
 from pkm_pin._blas import limited_blas
+from pkm_pin.analysis.linearity import (
+    SmallDisplacementWarning,
+    robot_size,
+    small_displacement_issue,
+)
 from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import MechanismError, OptionError, require
@@ -169,7 +175,11 @@ def static_deflection(model: ElasticModel, loads=(), *, gravity=False) -> Deflec
     x = model.elimination.apply(z)
     x.setflags(write=False)
     f.setflags(write=False)
-    return Deflection(loads, x, x[: 6 * model.layout.n_nodes].reshape(-1, 6), model, f)
+    nodal = x[: 6 * model.layout.n_nodes].reshape(-1, 6)
+    issue = small_displacement_issue(nodal, robot_size(model.structure.nodes), "the deflection")
+    if issue:
+        warnings.warn(issue, SmallDisplacementWarning, stacklevel=2)
+    return Deflection(loads, x, nodal, model, f)
 
 
 @limited_blas

@@ -29,12 +29,13 @@ output: :mod:`~pkm_pin.cli.options`, with the ``--energy`` options of modes and 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import warnings
 
 from pkm_pin._version import __version__
 from pkm_pin.cli import animate, dynamics, elastic, export, optimize, pkm, sensitivity, update
-from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, join_negative_vectors, model_options
+from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, model_options
 from pkm_pin.errors import PkmPinError
 
 __all__ = ["build_parser", "main"]
@@ -64,9 +65,36 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """A package warning on the command line: ``pkm-pin: warning: ...``, no source line."""
-    print(f"{PROG}: warning: {message}", file=sys.stderr)
+#: options whose value may start with a minus sign (a vector of numbers)
+_VECTOR_OPTIONS = ("--q", "--wrench")
+_NUMBERS = re.compile(r"-\.?[0-9][0-9.eE+\-,\s]*")
+
+
+def join_negative_vectors(argv: list[str]) -> list[str]:
+    """Turn ``--q -1,0`` into ``--q=-1,0`` (argparse would read ``-1,0`` as an option)."""
+    out: list[str] = []
+    it = iter(argv)
+    for a in it:
+        if a in _VECTOR_OPTIONS:
+            nxt = next(it, None)
+            if nxt is not None and _NUMBERS.fullmatch(nxt):
+                out.append(f"{a}={nxt}")
+                continue
+            out.extend([a] if nxt is None else [a, nxt])
+        else:
+            out.append(a)
+    return out
+
+
+def _warnings_to(said: list):
+    """A ``warnings.showwarning`` for the command line: ``pkm-pin: warning: ...`` on stderr (no
+    source line), each text also kept in ``said`` (``--json`` outputs list them)."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        said.append(str(message))
+        print(f"{PROG}: warning: {message}", file=sys.stderr)
+
+    return show
 
 
 def _cli_message(exc: PkmPinError) -> str:
@@ -93,9 +121,10 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # --help / --version (0) or a usage error (2)
         return 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 2
+    args.warnings_said = []  # what the command warned, for its JSON output (options.emit)
     try:
         with warnings.catch_warnings():
-            warnings.showwarning = _show_warning  # restored on leaving the block
+            warnings.showwarning = _warnings_to(args.warnings_said)  # restored on leaving
             return args.func(args)
     except PkmPinError as exc:
         notes = "; ".join(getattr(exc, "__notes__", ()))

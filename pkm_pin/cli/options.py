@@ -41,8 +41,6 @@ MESHLESS_NOTE = (
     "package:// meshes; {joints})"
 )
 _NAME = re.compile(r"[A-Za-z_][\w.\-]*")
-_VECTOR_OPTIONS = ("--q", "--wrench")
-_NUMBERS = re.compile(r"-\.?[0-9][0-9.eE+\-,\s]*")
 
 UNITS_EPILOG = """\
 units: SI throughout. Lengths m, masses kg, frequencies Hz; forces N, couples N m;
@@ -379,21 +377,10 @@ def header(info: dict) -> str:
 
 
 def emit(args: argparse.Namespace, data, text: str) -> int:
+    """Print ``text``, or with ``--json`` the ``data`` with the command's warnings (``"warnings"``:
+    their texts, as on stderr) when it warned."""
+    said = getattr(args, "warnings_said", None)
+    if args.json and said and isinstance(data, dict):
+        data = {**data, "warnings": list(said)}
     print(json.dumps(data, indent=2) if args.json else text)
     return 0
-
-
-def join_negative_vectors(argv: list[str]) -> list[str]:
-    """Turn ``--q -1,0`` into ``--q=-1,0`` (argparse would read ``-1,0`` as an option)."""
-    out: list[str] = []
-    it = iter(argv)
-    for a in it:
-        if a in _VECTOR_OPTIONS:
-            nxt = next(it, None)
-            if nxt is not None and _NUMBERS.fullmatch(nxt):
-                out.append(f"{a}={nxt}")
-                continue
-            out.extend([a] if nxt is None else [a, nxt])
-        else:
-            out.append(a)
-    return out

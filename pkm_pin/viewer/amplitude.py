@@ -9,8 +9,11 @@ and meshes), lowered if needed to keep the largest nodal rotation below :data:`M
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
+from pkm_pin.analysis.linearity import SmallDisplacementWarning, small_displacement_issue
 from pkm_pin.errors import OptionError
 
 #: default largest nodal translation of a view, as a fraction of the robot's size
@@ -65,13 +68,21 @@ def choose_factor(
         amplitude: largest nodal translation shown (m), > 0.
         factor: the factor itself (overrides ``amplitude``).
 
+    An amplitude or a factor the user gave is a physical motion: a
+    :class:`~pkm_pin.analysis.linearity.SmallDisplacementWarning` says when it leaves the
+    linear model's range. The automatic factor is a magnification for the eye: no warning.
+
     Raises:
         OptionError: ``amplitude`` is not > 0.
     """
-    if factor is not None:
-        return float(factor)
-    if amplitude is not None:
+    if factor is None and amplitude is None:
+        return auto_factor(shape, size)
+    if factor is None:
         if not amplitude > 0:
             raise OptionError(f"amplitude must be > 0 m, got {amplitude}")
-        return factor_for_amplitude(shape, amplitude)
-    return auto_factor(shape, size)
+        factor = factor_for_amplitude(shape, amplitude)
+    factor = float(factor)
+    issue = small_displacement_issue(factor * np.asarray(shape), size, "the shape as shown")
+    if issue:
+        warnings.warn(issue, SmallDisplacementWarning, stacklevel=3)
+    return factor
