@@ -190,7 +190,7 @@ def test_pool_workers_run_one_blas_thread(five_bar, monkeypatch):
     monkeypatch.setenv("OPENBLAS_NUM_THREADS", "3")
 
     robot = five_bar.robot
-    job = ((str(robot.urdf_path), bool(robot.free_flyer)), five_bar.spec)
+    job = executors.MapJob((str(robot.urdf_path), bool(robot.free_flyer)), five_bar.spec, None)
     ex = executors.start_pool(1, job)
     try:
         info = ex.submit(threadpoolctl.threadpool_info).result(timeout=120)

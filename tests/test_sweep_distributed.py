@@ -18,7 +18,7 @@ import pytest
 
 import pkm_pin as pp
 from pkm_pin.sweep.dask_cluster import dask_rows
-from pkm_pin.sweep.executors import RowRunner, chunk_rows, process_rows
+from pkm_pin.sweep.executors import MapJob, RowCommon, RowRunner, chunk_rows, process_rows
 from pkm_pin.sweep.run import frequency_map
 from pkm_pin.sweep.workspace import MapOptions
 
@@ -188,8 +188,9 @@ def test_worker_processes_start_with_one_blas_thread(layout, executor, monkeypat
     source = (str(layout.robot.urdf_path), False)
     targets = [np.zeros((1, 2)), np.zeros((1, 2))]
     results = [None, None]
-    common = (layout.robot.q0, 0.05, MapOptions())
-    runner = RowRunner((source, layout.spec, environment_row), common, targets, results, None)
+    common = RowCommon(layout.robot.q0, 0.05, MapOptions())
+    job = MapJob(source, layout.spec, environment_row)
+    runner = RowRunner(job, common, targets, results, None)
     lost = process_rows(runner, 2) if executor == "processes" else dask_rows(runner, 1, None)
     assert lost == [] and all(r["pid"] != os.getpid() for r in results)
     for r in results:  # read by the BLAS library when it loads: set before the worker starts
@@ -229,8 +230,9 @@ def fragile_row(layout, targets, q_home, step, options):
 def _fragile_runner(layout, xs):
     targets = [np.array([[x, 0.0]]) for x in xs]
     source = (str(layout.robot.urdf_path), False)
-    common = (layout.robot.q0, 0.05, MapOptions())
-    return RowRunner((source, layout.spec, fragile_row), common, targets, [None] * len(xs), None)
+    common = RowCommon(layout.robot.q0, 0.05, MapOptions())
+    job = MapJob(source, layout.spec, fragile_row)
+    return RowRunner(job, common, targets, [None] * len(xs), None)
 
 
 def test_dask_reports_the_rows_whose_worker_died_and_keeps_the_others(layout):

@@ -160,7 +160,7 @@ def dask_rows(runner: RowRunner, workers: int, scheduler) -> list[int]:
     try:
         row_cells = max(len(t) for t in runner.targets)
         width = workers if cluster is not None else max(sum(client.nthreads().values()), 1)
-        source, spec, _ = runner.job
+        source, spec = runner.job.source, runner.job.spec
         chunks = chunk_rows(row_cells, n, width)
         args = zip(*(runner.payload(c) for c in chunks))  # one graph for every chunk
         futs = client.map(

@@ -33,8 +33,10 @@ import math
 import signal
 import threading
 import warnings
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from typing import NamedTuple
 
 from pkm_pin._blas import blas_environment, limited_blas
 from pkm_pin.elastic.layout import build_layout
@@ -120,12 +122,30 @@ def _pool_chunk(row_task, q_home, step, options, targets, starts=None):
     return solve_chunk(layout, row_task, q_home, step, options, targets, starts)
 
 
+class MapJob(NamedTuple):
+    """What a worker process needs to solve a map's rows: how to rebuild the layout
+    (``source = (urdf_path, free_flyer)`` and ``spec``) and the row function."""
+
+    source: tuple
+    spec: object
+    row_task: Callable
+
+
+class RowCommon(NamedTuple):
+    """What every row of a map shares: the home configuration (rad, m), the grid step (m)
+    and the :class:`~pkm_pin.sweep.workspace.MapOptions`."""
+
+    q_home: object
+    step: float
+    options: object
+
+
 class RowRunner:
     """The rows of one map and where their results go.
 
     Attributes:
-        job: ``(source, spec, row_task)``: what rebuilds the layout, the row function.
-        common: ``(q_home, step, options)`` shared by every row.
+        job: the :class:`MapJob` (what rebuilds the layout, the row function).
+        common: the :class:`RowCommon` of every row.
         targets: (n, dofs) targets of each row.
         results: per row, its result dict, or None while not done.
         bar: a progress bar (``update(n)``) or None.
@@ -151,7 +171,7 @@ class RowRunner:
         """What a worker gets for the chunk ``rows``: row function, common values, targets,
         start configurations."""
         return (
-            self.job[2],
+            self.job.row_task,
             *self.common,
             [self.targets[i] for i in rows],
             [self.starts[i] for i in rows],
@@ -164,8 +184,8 @@ class RowRunner:
         self.bar and self.bar.update(len(rows))
 
 
-def start_pool(workers: int, job) -> ProcessPoolExecutor:
-    """A process pool for the rows of ``job = (source, spec, ...)`` whose ``workers`` start now
+def start_pool(workers: int, job: MapJob) -> ProcessPoolExecutor:
+    """A process pool for the rows of ``job`` (a :class:`MapJob`) whose ``workers`` start now
     (forks of the fork server, or spawned, and their layout), while the caller goes on (the
     row seeds); the caller ends it (``shutdown``, or :func:`stop_pool` at once)."""
     ctx = mp_context()
@@ -274,5 +294,5 @@ def _pool(workers, job, ctx=None):
         workers,
         mp_context=ctx or mp_context(),
         initializer=_pool_init,
-        initargs=(job[0], job[1]),
+        initargs=(job.source, job.spec),
     )

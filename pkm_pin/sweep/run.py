@@ -27,7 +27,14 @@ from pkm_pin.options import check_choice, check_configuration, check_count
 from pkm_pin.progress import progress_bar
 from pkm_pin.robot.loading import load_robot
 from pkm_pin.sweep.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows, is_local
-from pkm_pin.sweep.executors import POOL_RETRIES, RowRunner, mp_context, process_rows
+from pkm_pin.sweep.executors import (
+    POOL_RETRIES,
+    MapJob,
+    RowCommon,
+    RowRunner,
+    mp_context,
+    process_rows,
+)
 from pkm_pin.sweep.row_starts import map_row_starts
 from pkm_pin.sweep.workspace import (
     MapOptions,
@@ -170,8 +177,8 @@ def frequency_map(
     bar = _progress(len(rows), progress, f"f1 map {robot.name}")
     results = [None] * len(rows)
     runner = RowRunner(
-        (source, layout.spec, row_task),
-        (q_home, step, options),
+        MapJob(source, layout.spec, row_task),
+        RowCommon(q_home, step, options),
         [targets[r] for r in rows],
         results,
         bar,
@@ -209,7 +216,7 @@ def _run(executor, layout, runner, workers, scheduler):
 
 
 def _serial_rows(layout, runner) -> None:
-    row_task = runner.job[2]
+    row_task = runner.job.row_task
     q_home, step, options = runner.common
     for i, (t, q) in enumerate(zip(runner.targets, runner.starts)):
         runner.store([i], [row_task(layout, t, q_home if q is None else q, step, options)])
