@@ -25,6 +25,7 @@ from tolerances import EPS, FACTOR, ik_floor
 
 import pkm_pin as pp
 from pkm_pin.analysis.dynamics import DynamicsOptions, elastic_response
+from pkm_pin.analysis.linearity import SmallDisplacementWarning
 from pkm_pin.errors import KinematicsError, OptionError, PkmPinError, UnknownNameError
 from pkm_pin.kinematics import (
     closure_jacobian,
@@ -321,7 +322,8 @@ def test_a_fine_dt_does_not_warn():
     f = first_frequencies()
     dt = 0.9 / (10 * f[-1])
     with warnings.catch_warnings():
-        warnings.simplefilter("error")
+        warnings.simplefilter("error")  # the time-step warning (the motion's size may warn)
+        warnings.simplefilter("ignore", SmallDisplacementWarning)
         elastic_response(
             ur5_layout(), short_move(dt), frame="tool0", options=DynamicsOptions(damping_modes=6)
         )

@@ -30,8 +30,9 @@ from pkm_pin.cli.options import (
     positive,
     write_safely,
 )
+from pkm_pin.cli.pose_options import add_orientation
 from pkm_pin.errors import OptionError
-from pkm_pin.kinematics.task import task_of, task_values
+from pkm_pin.kinematics.task import from_task_orientation, task_of, task_values
 
 __all__ = ["motion_request", "register", "run_motion"]
 
@@ -73,6 +74,7 @@ def register(sub, add) -> None:
         metavar="CSV",
         help="samples: t, then the nq joint values (PKMs: t, then the task values)",
     )
+    add_orientation(p, "--from-pose, --to-pose and task --trajectory samples")
     p.add_argument(
         "--duration",
         type=positive(),
@@ -135,6 +137,7 @@ def motion_request(args) -> dict:
         "q_to",
         "from_pose",
         "to_pose",
+        "orientation",
         "trajectory",
         "duration",
         "settle",
@@ -164,7 +167,7 @@ def _trajectory(robot, a):
             "(task space, PKMs) or --trajectory CSV"
         )
     if a.trajectory is not None:
-        return load_csv(robot, a.trajectory, dt=a.dt, settle=a.settle)
+        return load_csv(robot, a.trajectory, dt=a.dt, settle=a.settle, orientation=a.orientation)
     if joint:
         if a.q_from is None or a.q_to is None:
             raise OptionError("--from and --to go together")
@@ -173,7 +176,11 @@ def _trajectory(robot, a):
     x0 = task_values(robot, robot.q0) if a.from_pose is None else a.from_pose
     if a.to_pose is None:
         raise OptionError("--to-pose is needed (--from-pose defaults to the home pose)")
-    return quintic_task(robot, x0, a.to_pose, a.duration, dt=a.dt, settle=a.settle)
+    if a.from_pose is None:  # the home pose's own values: roll, pitch, yaw
+        x0 = from_task_orientation(task_of(robot), x0, a.orientation)
+    return quintic_task(
+        robot, x0, a.to_pose, a.duration, dt=a.dt, settle=a.settle, orientation=a.orientation
+    )
 
 
 def run_motion(args, geometry: bool = False):

@@ -35,9 +35,10 @@ from pkm_pin.cli.options import (
     robot_of,
     write_safely,
 )
+from pkm_pin.cli.pose_options import add_orientation
 from pkm_pin.errors import OptionError, SweepError
 from pkm_pin.kinematics.solver import solve_ik
-from pkm_pin.kinematics.task import TASK_DOFS, Task, task_of
+from pkm_pin.kinematics.task import TASK_DOFS, Task, from_task_orientation, task_of
 
 #: ``pkm_pin.sweep.run.EXECUTORS`` (kept equal by tests/test_startup.py), spelled here so
 #: that building the parser does not import the sweep machinery (processes, Dask)
@@ -108,6 +109,7 @@ def register(sub, add) -> None:
         "with --frame: x y z, or x y z rx ry rz",
     )
     _frame_option(p, "--pose is x y z or x y z rx ry rz of its origin")
+    add_orientation(p, "--pose")
     p.add_argument(
         "--q0", type=numbers, metavar='"Q1 ..."', help="initial guess (default: home pose)"
     )
@@ -124,6 +126,7 @@ def register(sub, add) -> None:
         "--step", type=positive(float), default=0.05, help="grid cube side (m, default %(default)s)"
     )
     _frame_option(p, "x y z of its origin swept, rx ry rz held at the home pose's")
+    add_orientation(p, "the map's targets in the JSON output")
     p.add_argument(
         "--bounds",
         type=_bounds,
@@ -158,7 +161,7 @@ def cmd_ik(args) -> int:
             f"--pose needs {len(task.dofs)} values ({' '.join(task.dofs)}), got {len(args.pose)}"
         )
     q0 = None if args.q0 is None else np.array(args.q0)
-    res = solve_ik(robot, np.array(args.pose), q0=q0, task=task)
+    res = solve_ik(robot, np.array(args.pose), q0=q0, task=task, orientation=args.orientation)
     model = robot.model
     joints = {}
     for j in range(1, model.njoints):
@@ -168,6 +171,7 @@ def cmd_ik(args) -> int:
         "robot": robot.name,
         "task": {"frame": task.frame, "dofs": list(task.dofs)},
         "pose": list(args.pose),
+        "orientation": args.orientation,
         "q": [float(v) for v in res.q],
         "joints": joints,
         "closure_residual": float(res.closure_residual),
@@ -225,6 +229,9 @@ def cmd_map(args) -> int:
     plot = args.out if _write(fmap, out, npz) else None
     data = {"robot": robot.name, "spec": spec.source, **fmap.to_dict(), "plot": plot}
     data["task"] = {"frame": task.frame, "dofs": list(task.dofs)}
+    data["orientation"] = args.orientation  # of the targets' rotation values
+    if args.orientation != "rpy":
+        data["targets"] = from_task_orientation(task, fmap.targets, args.orientation).tolist()
     data["npz"] = args.npz
     code = emit(args, data, _map_text(robot.name, args, fmap))
     if fmap.interrupted:  # exit as a shell reports a program ended by the signal: 128 + signum

@@ -14,7 +14,7 @@ import pinocchio as pin
 from pkm_pin.errors import KinematicsError, OptionError, UnknownNameError
 from pkm_pin.kinematics.damped_step import DampedStep
 from pkm_pin.kinematics.ik_problem import IKProblem
-from pkm_pin.kinematics.task import Task
+from pkm_pin.kinematics.task import Task, task_of, to_task_orientation
 from pkm_pin.options import check_configuration, check_positive
 
 __all__ = [
@@ -254,12 +254,14 @@ def solve_ik(
     max_iter: int = 100,
     polish: bool = True,
     mu0: float = MU_START,
+    orientation: str = "rpy",
 ) -> IKResult:
     """Inverse kinematics: loops closed and the task frame at ``target``.
 
     Args:
         robot: A Robot (loops and task; a serial robot works too with ``task=``).
-        target: Task values (see :func:`task_residual`); None closes the loops only.
+        target: Task values (see :func:`task_residual`), an array in the task dofs' order, a
+            {dof: value} dict or a pin.SE3; None closes the loops only.
         q0: Initial configuration (nq,), it selects the working mode; default ``robot.q0``.
         task: Overrides ``robot.task``.
         tol: Convergence bound on max |residual| for the closure and the task (m, rad).
@@ -269,6 +271,8 @@ def solve_ik(
         mu0: Initial damping, relative to the largest squared singular value of the Jacobian
             (:data:`MU_START` for a far start; smaller from a close one, e.g. the converged
             neighbour of a continuation: fewer damped steps).
+        orientation: The convention of an array target's rotation values: ``"rpy"`` (roll,
+            pitch, yaw, R = Rz Ry Rx: the task's own) or ``"rotvec"`` (``pin.log3``).
 
     Returns:
         The :class:`IKResult`.
@@ -279,6 +283,8 @@ def solve_ik(
     """
     q0 = robot.q0 if q0 is None else q0
     mu0 = check_positive("mu0", mu0)
+    if orientation != "rpy" and target is not None and not isinstance(target, (dict, pin.SE3)):
+        target = to_task_orientation(task_of(robot, task), target, orientation)
     problem = IKProblem(robot, target, task)
     return _lm(problem, q0, tol=tol, max_iter=max_iter, polish=polish, mu0=mu0)
 

@@ -17,7 +17,19 @@ import pinocchio as pin
 from pkm_pin.errors import OptionError
 from pkm_pin.geometry import frame_index
 
-__all__ = ["TASK_DOFS", "Task", "task_of", "task_values"]
+__all__ = [
+    "ORIENTATIONS",
+    "TASK_DOFS",
+    "Task",
+    "from_task_orientation",
+    "task_of",
+    "task_values",
+    "to_task_orientation",
+]
+
+#: conventions of the rotation values of a pose: roll-pitch-yaw (the task's own, R = Rz Ry Rx)
+#: or the rotation vector (``pin.log3``: axis times angle, rad)
+ORIENTATIONS = ("rpy", "rotvec")
 
 #: Task coordinates: frame origin in world (m), then roll, pitch, yaw (rad), R = Rz Ry Rx.
 TASK_DOFS = ("x", "y", "z", "rx", "ry", "rz")
@@ -141,3 +153,56 @@ def task_values(robot, q, task: Task | None = None) -> np.ndarray:
     M = data.oMf[frame_index(model, task.frame)]
     full = np.concatenate([M.translation, pin.rpy.matrixToRpy(M.rotation)])
     return np.array([full[TASK_DOFS.index(d)] for d in task.dofs])
+
+
+def _rotation_columns(task: Task, orientation: str) -> list[int]:
+    """Columns of the task's rotation dofs; a rotation vector needs all three or one."""
+    if orientation not in ORIENTATIONS:
+        raise OptionError(
+            f"must be one of {', '.join(ORIENTATIONS)}, got {orientation!r}", argument="orientation"
+        )
+    cols = [i for i, d in enumerate(task.dofs) if d in ("rx", "ry", "rz")]
+    if orientation == "rotvec" and len(cols) == 2:
+        raise OptionError(
+            f"'rotvec' needs all three rotation dofs or one, the task has "
+            f"{' '.join(task.dofs[i] for i in cols)}",
+            argument="orientation",
+        )
+    return cols
+
+
+def _convert(task: Task, values, orientation: str, forward: bool) -> np.ndarray:
+    """The rotation columns of ``values`` from rotation vector to roll-pitch-yaw (``forward``)
+    or back; everything else unchanged."""
+    cols = _rotation_columns(task, orientation)
+    values = np.array(values, dtype=float)
+    if orientation == "rpy" or len(cols) != 3:
+        return values
+    axes = [("rx", "ry", "rz").index(task.dofs[i]) for i in cols]  # x y z slot of each column
+    flat = values.reshape(-1, len(task.dofs))
+    for row in flat:
+        given = np.zeros(3)
+        given[axes] = row[cols]
+        if forward:
+            row[cols] = pin.rpy.matrixToRpy(pin.exp3(given))[axes]
+        else:
+            row[cols] = pin.log3(pin.rpy.rpyToMatrix(given))[axes]
+    return flat.reshape(values.shape)
+
+
+def to_task_orientation(task: Task, values, orientation: str = "rpy") -> np.ndarray:
+    """Pose values (rows: poses, columns in ``task.dofs`` order) given in ``orientation``, in
+    the task's own convention (roll, pitch, yaw, rad). A rotation vector ``r`` of three rotation
+    dofs is ``R = exp3(r)``, then its roll, pitch, yaw; with one rotation dof both conventions
+    give the same angle. Positions (m) pass unchanged.
+
+    Raises:
+        OptionError: An unknown ``orientation``; a rotation vector for two rotation dofs.
+    """
+    return _convert(task, values, orientation, forward=True)
+
+
+def from_task_orientation(task: Task, values, orientation: str = "rpy") -> np.ndarray:
+    """The inverse of :func:`to_task_orientation`: task values (roll, pitch, yaw) as pose values
+    in ``orientation`` (a rotation vector: ``log3`` of ``R = Rz Ry Rx``)."""
+    return _convert(task, values, orientation, forward=False)

@@ -27,7 +27,7 @@ import pinocchio as pin
 from pkm_pin.errors import KinematicsError, OptionError
 from pkm_pin.kinematics.residuals import closure_rows, evaluate, frame_id, task_rows
 from pkm_pin.kinematics.solver import solve_ik
-from pkm_pin.kinematics.task import Task, task_of
+from pkm_pin.kinematics.task import Task, task_of, to_task_orientation
 from pkm_pin.options import check_configuration, check_positive
 
 __all__ = ["Trajectory", "from_samples", "load_csv", "quintic", "quintic_profile", "quintic_task"]
@@ -189,6 +189,7 @@ def quintic_task(
     settle: float = 0.0,
     task: Task | None = None,
     q0=None,
+    orientation: str = "rpy",
 ) -> Trajectory:
     """Rest-to-rest quintic of the task coordinates (PKMs), joints from the closed-loop IKP.
 
@@ -198,6 +199,8 @@ def quintic_task(
         duration, dt, settle: As in :func:`quintic` (s).
         task: Overrides the robot's task.
         q0: Initial guess of the first IKP (default the home pose); it selects the working mode.
+        orientation: The convention of the rotation values of ``x_from``, ``x_to`` (``"rpy"``,
+            the task's own, or ``"rotvec"``); the motion is a quintic of roll, pitch, yaw.
 
     Returns:
         The :class:`Trajectory` (``task`` holds x(t)).
@@ -207,6 +210,7 @@ def quintic_task(
     """
     task = task_of(robot, task)
     x0, x1 = (np.asarray(task.values(x), float) for x in (x_from, x_to))
+    x0, x1 = (to_task_orientation(task, x, orientation) for x in (x0, x1))
     t = _times(duration, settle, dt)
     s, ds, dds = quintic_profile(t, duration)
     dx = x1 - x0
@@ -224,6 +228,7 @@ def from_samples(
     space: str = "joints",
     task: Task | None = None,
     q0=None,
+    orientation: str = "rpy",
 ) -> Trajectory:
     """A C2 cubic spline through samples, resampled every ``dt`` (velocities, accelerations
     from the spline; zero end velocities are not imposed: give repeated samples to rest),
@@ -238,7 +243,8 @@ def from_samples(
         dt: Resampling step (s).
         settle: Rest time after the last sample (s), >= 0.
         space: ``"joints"`` or ``"task"``.
-        task, q0: As in :func:`quintic_task` (task space only).
+        task, q0, orientation: As in :func:`quintic_task` (task space only; the spline runs
+            through roll, pitch, yaw).
 
     Raises:
         OptionError: Non-monotone times, wrong column count, non-finite values.
@@ -261,6 +267,8 @@ def from_samples(
             f"{values.shape}"
         )
     dt = check_positive("dt", dt, "s")
+    if space == "task":
+        values = to_task_orientation(task_of(robot, task), values, orientation)
     spline = CubicSpline(t - t[0], values, bc_type="natural")
     moving = int(round((t[-1] - t[0]) / dt))
     ts = _times(moving * dt, settle, dt) if settle else np.arange(moving + 1) * dt
@@ -283,7 +291,14 @@ def from_samples(
 
 
 def load_csv(
-    robot, path, *, dt: float, settle: float = 0.0, task: bool | None = None, q0=None
+    robot,
+    path,
+    *,
+    dt: float,
+    settle: float = 0.0,
+    task: bool | None = None,
+    q0=None,
+    orientation: str = "rpy",
 ) -> Trajectory:
     """A trajectory from a CSV file: a header line, then columns ``t`` and the nq joint values
     (serial robots) or ``t`` and the task values (robots with a task, i.e. PKMs).
@@ -293,6 +308,7 @@ def load_csv(
         path: CSV file (comma separated; lines starting with ``#`` are comments).
         dt: Resampling step (s).
         settle: Rest time after the last sample (s), >= 0 (:func:`from_samples`).
+        orientation: The convention of task samples' rotation values (``"rpy"``, ``"rotvec"``).
         task: Task-space samples; default: when the robot declares a task.
         q0: Initial IKP guess (task space).
 
@@ -319,7 +335,16 @@ def load_csv(
             raise OptionError(f"{path}: row {k + 1} holds a non-number: {r}")
     data = np.array([[float(v) for v in r] for r in body]).reshape(-1, want)
     space = "task" if task_space else "joints"
-    return from_samples(robot, data[:, 0], data[:, 1:], dt=dt, settle=settle, space=space, q0=q0)
+    return from_samples(
+        robot,
+        data[:, 0],
+        data[:, 1:],
+        dt=dt,
+        settle=settle,
+        space=space,
+        q0=q0,
+        orientation=orientation,
+    )
 
 
 def _numeric(row) -> bool:
