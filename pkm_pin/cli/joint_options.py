@@ -4,14 +4,11 @@
 frequencies; ``--joints elastic-from-limits`` makes each revolute joint elastic with the
 torsional stiffness estimated from its URDF effort limit (N m -> N m/rad,
 :mod:`pkm_pin.spec.joint_stiffness`, docs/modelling.md). It applies to the embedded defaults
-only: a robot with a spec of its own (``--spec``, or its shipped TOML) is refused.
+only: a robot with a spec of its own (``--spec``, or its shipped TOML) is refused. Also the
+stderr note of a command that runs on the embedded defaults (:func:`defaults_note`).
 """
 
 from __future__ import annotations
-
-from pathlib import Path
-
-from pkm_pin.errors import OptionError
 
 #: ``pkm_pin.spec.joint_stiffness.JOINT_MODELS`` (kept equal by tests/test_modelling_rules.py),
 #: spelled here so that building the parser does not import the spec stack
@@ -38,39 +35,38 @@ def add_joints_option(parser) -> None:
     )
 
 
-def own_spec(args, path) -> Path:
-    """``path``, the spec of the robot's own (``--spec`` or its shipped TOML), once checked
-    that ``--joints`` asks for nothing the spec should say.
-
-    Raises:
-        OptionError: For ``--joints elastic-from-limits`` with a spec of its own.
-    """
-    joints = getattr(args, "joints", "locked")
-    if joints != "locked":
-        raise OptionError(
-            f"--joints {joints} applies to the embedded defaults only, not to the spec {path}: "
-            "give its joints [joints.X] tables (state = 'elastic', stiffness in N m/rad)"
-        )
-    return path
+DEFAULT_NOTE = (
+    "no --spec given: using the embedded default spec (aluminium tubes sized from the "
+    "collision geometry, URDF link masses; {joints})"
+)
+MESHLESS_NOTE = (
+    "no --spec given and the meshes of {name} are missing ({error}): using the embedded "
+    "default spec with tubes sized from the URDF link inertias (--package-dir DIR finds "
+    "package:// meshes; {joints})"
+)
 
 
-def defaults_for(args, robot, from_inertia: bool = False) -> tuple[object, str]:
-    """The embedded default spec of ``robot`` with the joints of ``args.joints``, and the
-    joint sentence of the stderr note (what is locked says it gives upper bounds).
+def defaults_note(args, robot, meshless: str | None, same_named) -> str:
+    """The stderr note of a command that uses the embedded defaults: why (no ``--spec``, or
+    ``--spec embedded``), how the tubes are sized (``meshless``: the missing-mesh error, or
+    None), the joints, and a TOML of the URDF's name that was not read (``same_named``)."""
+    sentence = joints_sentence(args, robot)
+    if meshless is not None:
+        note = MESHLESS_NOTE.format(name=robot.name, error=meshless, joints=sentence)
+    else:
+        note = DEFAULT_NOTE.format(joints=sentence)
+    if args.spec is not None:
+        return note.replace("no --spec given: using", f"--spec {args.spec}: using")
+    if same_named is not None:
+        note += f"; {same_named} lies beside the URDF but is not read: --spec {same_named} uses it"
+    return note
 
-    Args:
-        args: The parsed command line (``joints``; absent means locked).
-        robot: The loaded robot.
-        from_inertia: Size the tubes from the URDF inertias (missing meshes).
 
-    Returns:
-        The :class:`~pkm_pin.spec.ElasticSpec` and the note's joint sentence.
-    """
-    from pkm_pin.spec.defaults import default_spec  # the spec stack loads when a command runs
-    from pkm_pin.spec.joint_stiffness import limit_stiffness
+def joints_sentence(args, robot) -> str:
+    """The joint sentence of the embedded defaults' stderr note for ``args.joints`` (what is
+    locked says it gives upper bounds; elastic joints say where their stiffness came from)."""
+    from pkm_pin.spec.joint_stiffness import limit_stiffness  # loads when a command runs
 
-    joints = getattr(args, "joints", "locked")
-    spec = default_spec(robot, from_inertia=from_inertia, joints=joints)
-    if joints == "locked":
-        return spec, LOCKED_NOTE
-    return spec, limit_stiffness(robot).note()
+    if getattr(args, "joints", "locked") == "locked":
+        return LOCKED_NOTE
+    return limit_stiffness(robot).note()

@@ -13,12 +13,11 @@ import sys
 import textwrap
 from pathlib import Path
 
-from pkm_pin.cli.joint_options import add_joints_option, defaults_for, own_spec
+from pkm_pin.cli.joint_options import add_joints_option, defaults_note
 from pkm_pin.errors import OptionError, RobotFileError
 from pkm_pin.robot.loading import joint_values, load_robot, named_configuration
 from pkm_pin.robot.registry import resolve
-from pkm_pin.spec.resolve import shipped_spec_path
-from pkm_pin.spec.toml_io import load_spec
+from pkm_pin.spec.resolve import EMBEDDED, resolve_spec, same_named_spec, shipped_spec_path
 
 PROG = "pkm-pin"
 #: elastic.assembly.MASS_MODELS, elastic.condensation.CONDENSATIONS (equal: tests/test_startup.py)
@@ -30,15 +29,6 @@ WRENCH_UNITS = ("N", "N", "N", "N m", "N m", "N m")
 COMPLIANCE_UNITS = (
     "[ux uy uz rx ry rz] = C [Fx Fy Fz Cx Cy Cz], world axes, at the frame origin; "
     "C[i][j] in (m or rad)/(N or N m): m/N, m/(N m), rad/N, rad/(N m)"
-)
-DEFAULT_NOTE = (
-    "no --spec given: using the embedded default spec (aluminium tubes sized from the "
-    "collision geometry, URDF link masses; {joints})"
-)
-MESHLESS_NOTE = (
-    "no --spec given and the meshes of {name} are missing ({error}): using the embedded "
-    "default spec with tubes sized from the URDF link inertias (--package-dir DIR finds "
-    "package:// meshes; {joints})"
 )
 _NAME = re.compile(r"[A-Za-z_][\w.\-]*")
 
@@ -168,7 +158,8 @@ def model_options() -> argparse.ArgumentParser:
         metavar="PATH",
         help="elastic specification, TOML (E, G in Pa; rho in kg/m^3; sections in "
         "m; joint stiffness in N m/rad or N/m; point masses in kg, kg m^2). "
-        "Default: embedded defaults, announced on stderr",
+        "Default: a shipped robot's own TOML, else the embedded defaults (announced on "
+        "stderr); 'embedded' selects the embedded defaults for any robot",
     )
     common.add_argument(
         "--q",
@@ -299,32 +290,30 @@ def adder(sub, common):
 def load_layout(args: argparse.Namespace, geometry: bool = False):
     """The robot, spec and layout of ``args`` (``robot``, ``spec``); notes on stderr.
 
-    ``geometry=True`` loads the visual meshes even with a spec (the viewer draws them).
+    The spec is :func:`~pkm_pin.spec.resolve.resolve_spec`'s, the API's one rule: ``--spec``
+    PATH, ``--spec embedded``, or (none given) a shipped robot's own TOML, else the embedded
+    defaults. ``geometry=True`` loads the visual meshes even with a spec (the viewer draws
+    them).
     """
-    if args.spec is None:
+    joints = getattr(args, "joints", "locked")
+    meshless = None
+    if args.spec is None or args.spec == EMBEDDED:
         try:
             robot = robot_of(args, geometry=True)  # the defaults size tubes from geometry
-            meshless = None
         except RobotFileError as exc:  # a missing mesh: size the tubes from the inertias
             robot = robot_of(args, geometry=False)  # raises again if the URDF itself is missing
             meshless = str(exc)
-        own = shipped_spec_path(robot)  # a shipped robot's TOML beside its URDF, as the API does
-        if own is not None:
-            spec = load_spec(own_spec(args, own))
-            print(
-                f"{PROG}: note: no --spec given: using the robot's shipped spec {own}",
-                file=sys.stderr,
-            )
-        elif meshless is not None:
-            spec, joints = defaults_for(args, robot, from_inertia=True)
-            note = MESHLESS_NOTE.format(name=robot.name, error=meshless, joints=joints)
-            print(f"{PROG}: note: {note}", file=sys.stderr)
-        else:
-            spec, joints = defaults_for(args, robot)
-            print(f"{PROG}: note: {DEFAULT_NOTE.format(joints=joints)}", file=sys.stderr)
     else:
-        spec = load_spec(own_spec(args, args.spec))
         robot = robot_of(args, geometry=geometry)
+    spec = resolve_spec(robot, args.spec, joints=joints, from_inertia=meshless is not None)
+    own = shipped_spec_path(robot) if args.spec is None else None
+    if own is not None:
+        print(
+            f"{PROG}: note: no --spec given: using the robot's shipped spec {own}", file=sys.stderr
+        )
+    elif args.spec is None or args.spec == EMBEDDED:
+        note = defaults_note(args, robot, meshless, same_named_spec(robot))
+        print(f"{PROG}: note: {note}", file=sys.stderr)
     from pkm_pin.elastic.layout import build_layout  # a command's stack loads when it runs
 
     return robot, spec, build_layout(robot, spec)

@@ -7,31 +7,54 @@ from pathlib import Path
 from pkm_pin.errors import OptionError
 from pkm_pin.options import check_choice
 from pkm_pin.robot.loading import Robot
+from pkm_pin.robot.registry import shipped_dir
 from pkm_pin.spec.defaults import default_spec
 from pkm_pin.spec.elastic import ElasticSpec
 from pkm_pin.spec.joint_stiffness import JOINT_MODELS
 from pkm_pin.spec.toml_io import load_spec
 
-__all__ = ["resolve_spec", "shipped_spec_path"]
+__all__ = ["EMBEDDED", "resolve_spec", "same_named_spec", "shipped_spec_path"]
+
+#: the ``spec`` that selects the embedded defaults for any robot (``--spec embedded``)
+EMBEDDED = "embedded"
 
 
 def shipped_spec_path(robot: Robot) -> Path | None:
-    """The TOML beside a robot's URDF with the same stem (elastic data of shipped robots)."""
-    p = Path(robot.urdf_path).with_suffix(".toml")
-    return p if p.is_file() else None
+    """The TOML of a robot this package ships (``<stem>.toml`` beside ``<stem>.urdf`` in the
+    shipped robots' folder), or None: a user's URDF never takes a spec it was not given, even
+    with a TOML of the same name beside it (:func:`same_named_spec`)."""
+    path = Path(robot.urdf_path)
+    if path.resolve().parent != shipped_dir().resolve():
+        return None
+    own = path.with_suffix(".toml")
+    return own if own.is_file() else None
 
 
-def resolve_spec(robot: Robot, spec=None, *, joints: str = "locked") -> ElasticSpec:
-    """A spec object from None (the robot's own TOML beside its URDF if it has one, else the
-    embedded defaults), a TOML path, or an ElasticSpec.
+def same_named_spec(robot: Robot) -> Path | None:
+    """A TOML of the URDF's name beside a robot file that is not shipped (not used unless
+    given as the spec: a note may point at it), or None."""
+    if shipped_spec_path(robot) is not None:
+        return None
+    other = Path(robot.urdf_path).with_suffix(".toml")
+    return other if other.is_file() else None
+
+
+def resolve_spec(
+    robot: Robot, spec=None, *, joints: str = "locked", from_inertia: bool = False
+) -> ElasticSpec:
+    """The spec a robot gets: for ``spec`` None, its shipped TOML (the robots this package
+    ships) or else the embedded defaults; :data:`EMBEDDED` for the embedded defaults of any
+    robot; a TOML path; or an ElasticSpec as it is. The one rule of the API and the CLI.
 
     Args:
         robot: The loaded robot.
-        spec: None, a TOML path or an :class:`ElasticSpec`.
+        spec: None, :data:`EMBEDDED`, a TOML path or an :class:`ElasticSpec`.
         joints: The joint model of the embedded defaults (:data:`JOINT_MODELS`): "locked"
             (every joint locked: upper bounds on the frequencies) or "elastic-from-limits"
             (revolute joints elastic with a stiffness in N m/rad from their URDF effort limit
             in N m, :mod:`pkm_pin.spec.joint_stiffness`).
+        from_inertia: The embedded defaults size the tubes of links without collision
+            geometry from their URDF inertia (meshes missing).
 
     Raises:
         OptionError: For an unknown ``joints``, or "elastic-from-limits" with a spec of its
@@ -39,16 +62,19 @@ def resolve_spec(robot: Robot, spec=None, *, joints: str = "locked") -> ElasticS
             ``[joints.X]`` tables.
     """
     check_choice("joints", joints, JOINT_MODELS)
+    embedded = isinstance(spec, str) and spec == EMBEDDED
     own = shipped_spec_path(robot) if spec is None else None
-    if joints != "locked" and (spec is not None or own is not None):
+    if joints != "locked" and not embedded and (spec is not None or own is not None):
         given = "the given spec" if spec is not None else f"the robot's shipped spec {own}"
         raise OptionError(
-            f"joints {joints!r} applies to the embedded defaults only, not to {given}: give "
-            "its joints a stiffness in [joints.X] tables (state = 'elastic', stiffness in "
-            "N m/rad)"
+            f"{joints!r} applies to the embedded defaults only, not to {given}: give its joints "
+            "a stiffness in [joints.X] tables (state = 'elastic', stiffness in N m/rad)",
+            argument="joints",
         )
+    if embedded or (spec is None and own is None):
+        return default_spec(robot, joints=joints, from_inertia=from_inertia)
     if spec is None:
-        return load_spec(own) if own else default_spec(robot, joints=joints)
+        return load_spec(own)
     if isinstance(spec, ElasticSpec):
         return spec
     return load_spec(Path(spec))
