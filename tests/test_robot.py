@@ -308,8 +308,8 @@ def test_robots_without_declarations_get_empty_values(test_urdf: Path):
         assert rob.loops == () and rob.actuated == () and rob.task is None and rob.poses == {}
     ur5 = load_robot("ur5", geometry=False)
     old = Robot(
-        *(
-            getattr(ur5, f)
+        **{
+            f: getattr(ur5, f)
             for f in (
                 "name",
                 "urdf_path",
@@ -321,7 +321,7 @@ def test_robots_without_declarations_get_empty_values(test_urdf: Path):
                 "reference_configurations",
                 "free_flyer",
             )
-        )
+        }
     )
     assert old.loops == () and old.poses == {}
 

@@ -9,13 +9,13 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import OptionError
+from pkm_pin.kinematics.plans import plans_of
 from pkm_pin.kinematics.residuals import (
     closure_size,
     closure_state,
     closure_state_jacobian,
     frame_id,
     frame_jacobian,
-    scratch_data,
 )
 from pkm_pin.kinematics.task import task_of
 
@@ -43,7 +43,7 @@ class IKProblem:
 
     def __init__(self, robot, target, task):
         self.robot, self.model = robot, robot.model
-        self.data = scratch_data(self.model)
+        self.data = plans_of(robot).data(self.model)
         self.target = None
         if target is not None:
             self.task = task = task_of(robot, task)

@@ -7,8 +7,10 @@ Residuals are built from pinocchio frame placements; their Jacobians (n_rows, nv
 angles in rad; position rows in m, rotation rows in rad (the universal row: a difference of
 cosines, dimensionless). Rows per loop-joint type: :mod:`pkm_pin.kinematics.closure`.
 
-Per robot (robots are immutable) the loop frame ids, the closure plan and the loop frames'
-supports are cached; each thread evaluates on its own scratch ``pin.Data``. The loop frames'
+Per robot (robots are immutable) the loop frame ids, the closure plan, the loop frames'
+supports and the frame ids by name are planned once, in the robot's
+:class:`~pkm_pin.kinematics.plans.RobotPlans`; each thread evaluates on its own scratch
+``pin.Data`` of those plans. The loop frames'
 Jacobians come from the world joint Jacobians ``data.J`` in one batched product (as
 ``getFrameJacobian``, which they equal to round-off). The IKP evaluates in two stages:
 :func:`closure_state` (frame placements only: enough to reject a trial step) and
@@ -17,14 +19,13 @@ Jacobians come from the world joint Jacobians ``data.J`` in one batched product 
 
 from __future__ import annotations
 
-import threading
-
 import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import UrdfError
-from pkm_pin.geometry import frame_index, skew
+from pkm_pin.geometry import frame_index, frame_indices, skew
 from pkm_pin.kinematics.closure import ClosurePlan
+from pkm_pin.kinematics.plans import model_plans, plans_of
 from pkm_pin.kinematics.task import Task, task_of
 
 __all__ = [
@@ -62,20 +63,19 @@ def _loop_frame_ids(robot) -> list[tuple[int, int]]:
 
 
 class _Loops:
-    """Per-robot closure data (robots are immutable): the loop frame ids, the
+    """The loop-frame plan of a robot (``RobotPlans.loops``): the loop frame ids, the
     :class:`~pkm_pin.kinematics.closure.ClosurePlan` and the support of each loop frame (the
-    velocity columns of the joints that move it). Holds the model and loops it was built
-    from, so that their ids stay valid while cached."""
+    velocity columns of the joints that move it). Holds the loops it was built from (not the
+    model: the plans of a duck-typed robot are kept weakly by its model)."""
 
-    __slots__ = ("model", "loops", "frames", "n", "plan", "named", "support")
+    __slots__ = ("loops", "frames", "n", "plan", "support")
 
     def __init__(self, robot):
-        self.model, self.loops = robot.model, robot.loops
+        self.loops = robot.loops
         ids = _loop_frame_ids(robot)
         self.n = len(ids)
         self.frames = [fa for fa, _ in ids] + [fb for _, fb in ids]  # all A frames, then B
         self.plan = ClosurePlan(robot.loops)
-        self.named: dict[str, int] = {}  # frame_index cache
         self.support = np.array([_support(robot.model, f) for f in self.frames]).reshape(
             len(self.frames), 1, robot.model.nv
         )
@@ -103,42 +103,29 @@ def _support(model, fid: int) -> np.ndarray:
 
 
 def frame_id(robot, name: str) -> int:
-    """:func:`~pkm_pin.geometry.frame_index`, cached per robot."""
-    named = _loops_of(robot).named
-    fid = named.get(name)
-    if fid is None:
-        fid = named[name] = frame_index(robot.model, name)
-    return fid
+    """:func:`~pkm_pin.geometry.frame_index` in the robot's frame table (built once per robot).
 
-
-_CACHE: dict[int, _Loops] = {}
-_CACHE_SIZE = 64
-_CACHE_LOCK = threading.Lock()
-_LOCAL = threading.local()  # per-thread pin.Data per model (Data is scratch, not shareable)
+    Raises:
+        UnknownNameError: No frame has that name (the message lists the frame names).
+    """
+    table = plans_of(robot).once("frames", lambda: frame_indices(robot.model))
+    return frame_index(robot.model, name, table)
 
 
 def _loops_of(robot) -> _Loops:
-    entry = _CACHE.get(id(robot.model))
-    if entry is None or entry.model is not robot.model or entry.loops is not robot.loops:
-        entry = _Loops(robot)
-        with _CACHE_LOCK:
-            if len(_CACHE) >= _CACHE_SIZE:
-                _CACHE.pop(next(iter(_CACHE)), None)
-            _CACHE[id(robot.model)] = entry
-    return entry
+    """The robot's loop-frame plan, built on first use (rebuilt for a duck-typed robot whose
+    ``loops`` changed: its plans are kept by model)."""
+    plans = plans_of(robot)
+    loops = plans.once("loops", lambda: _Loops(robot))
+    if loops.loops is not robot.loops:
+        loops = plans.loops = _Loops(robot)
+    return loops
 
 
 def scratch_data(model) -> pin.Data:
-    """A scratch pin.Data of model for this thread (overwritten by each evaluation)."""
-    cache = getattr(_LOCAL, "data", None)
-    if cache is None:
-        cache = _LOCAL.data = {}
-    hit = cache.get(id(model))
-    if hit is None or hit[0] is not model:
-        if len(cache) >= _CACHE_SIZE:
-            cache.pop(next(iter(cache)), None)
-        hit = cache[id(model)] = (model, model.createData())
-    return hit[1]
+    """A scratch pin.Data of a bare model for this thread (overwritten by each evaluation);
+    a robot's is ``plans_of(robot).data(robot.model)``."""
+    return model_plans(model).data(model)
 
 
 def update(model, data, q) -> None:
@@ -149,7 +136,7 @@ def update(model, data, q) -> None:
 
 def evaluate(robot, q) -> pin.Data:
     """This thread's scratch Data of the robot, updated at ``q`` (see :func:`update`)."""
-    data = scratch_data(robot.model)
+    data = plans_of(robot).data(robot.model)
     update(robot.model, data, np.asarray(q, float))
     return data
 
@@ -200,7 +187,7 @@ def closure_residual(robot, q) -> np.ndarray:
     Returns:
         (sum of rows,) in m (position rows) and rad (rotation rows); zero when closed.
     """
-    data = scratch_data(robot.model)  # placements only: no joint Jacobians for a residual
+    data = plans_of(robot).data(robot.model)  # placements only: no joint Jacobians for a residual
     pin.framesForwardKinematics(robot.model, data, np.asarray(q, float))
     return closure_state(robot, data)[0]
 
@@ -236,7 +223,7 @@ def task_residual(robot, q, target, *, task: Task | None = None) -> np.ndarray:
         (len(dofs),) in m and rad.
     """
     task = task_of(robot, task)
-    fid = frame_index(robot.model, task.frame)
+    fid = frame_id(robot, task.frame)
     return task_rows(robot, evaluate(robot, q), fid, task, task.values(target))[0]
 
 
@@ -244,5 +231,5 @@ def task_jacobian(robot, q, *, task: Task | None = None) -> np.ndarray:
     """(len(dofs), nv) derivative of :func:`task_residual`: linear rows of the LWA frame
     Jacobian, and ``d rpy / dt = E(rpy)^-1 w`` (``pin.rpy.computeRpyJacobianInverse``)."""
     task = task_of(robot, task)
-    fid = frame_index(robot.model, task.frame)
+    fid = frame_id(robot, task.frame)
     return task_rows(robot, evaluate(robot, q), fid, task, np.zeros(len(task.dofs)))[1]

@@ -6,88 +6,32 @@ the ``urn:pkm_pin`` declarations (loops, actuation, task, poses) by
 :func:`pkm_pin.kinematics.poses.closed_poses`. Lengths are in m, masses in kg, rotational
 inertias in kg m^2, angles in rad.
 
-Geometry on demand: the visual and collision GeometryModels open their meshes on first access
-of ``Robot.visual_model`` / ``Robot.collision_model`` (once, thread-safe), not at load time:
-the elastic model never reads the visual meshes, and only the embedded defaults read the
-collision geometry. A mesh that cannot be found is still refused at load time.
+:func:`load_robot` composes the steps of :mod:`pkm_pin.robot.load_steps`: what to load, the
+pinocchio model, the geometry, the poses. Geometry on demand
+(:mod:`pkm_pin.robot.lazy_geometry`): the visual and collision GeometryModels open their meshes
+on first access of ``Robot.visual_model`` / ``Robot.collision_model`` (once, thread-safe), not
+at load time: the elastic model never reads the visual meshes, and only the embedded defaults
+read the collision geometry. A mesh that cannot be found is still refused at load time.
 """
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError
-from pkm_pin.geometry import frame_index, frame_indices
+from pkm_pin.errors import OptionError, UnknownNameError
+from pkm_pin.kinematics.plans import RobotPlans
 from pkm_pin.kinematics.poses import closed_poses
+from pkm_pin.kinematics.residuals import frame_id
 from pkm_pin.kinematics.task import Task
-from pkm_pin.robot.loops import LoopJoint, add_loop_frames
-from pkm_pin.robot.registry import expand_xacro, mesh_problem, resolve, robots_dir
-from pkm_pin.robot.urdf_check import check_urdf, read_urdf
-from pkm_pin.robot.urdf_ext import parse_pkm_root
+from pkm_pin.robot.lazy_geometry import GeometryField, geometry_models, geometry_state
+from pkm_pin.robot.load_steps import pinocchio_model, resolve_source, srdf_configurations
+from pkm_pin.robot.loops import LoopJoint
 
 __all__ = ["Robot", "joint_values", "load_robot", "named_configuration"]
-
-
-class _LazyGeometry:
-    """One GeometryModel of a robot, built from its URDF on first use, once (thread-safe).
-
-    It holds the model the geometry is built on (with its loop frames), the URDF path, the
-    geometry type and the package dirs; pickling keeps the recipe, not the lock.
-    """
-
-    def __init__(self, model, path: Path, kind, dirs: tuple[str, ...]):
-        self.recipe = (model, path, kind, dirs)
-        self._lock = threading.Lock()
-        self._built = None
-
-    def __reduce__(self):
-        return _LazyGeometry, self.recipe
-
-    def get(self):
-        """The GeometryModel, built by the first caller (the others wait for it).
-
-        Raises:
-            RobotFileError: Pinocchio cannot read a mesh.
-        """
-        with self._lock:
-            if self._built is None:
-                model, path, kind, dirs = self.recipe
-                try:
-                    self._built = pin.buildGeomFromUrdf(
-                        model, str(path), kind, package_dirs=list(dirs)
-                    )
-                except ValueError as exc:  # pinocchio: "Mesh package://... could not be found."
-                    raise RobotFileError(f"{exc} (URDF {path}, package_dirs {list(dirs)})") from exc
-            return self._built
-
-
-class _GeometryField:
-    """``Robot.visual_model`` / ``Robot.collision_model``: a read-only dataclass field whose
-    value may be a :class:`_LazyGeometry`, resolved (and cached on the instance) on access."""
-
-    ready = False  # True once the dataclass is made: until then the field has no default
-
-    def __set_name__(self, owner, name: str) -> None:
-        self.name = name
-
-    def __get__(self, obj, owner=None):
-        if obj is None:
-            if self.ready:
-                return self
-            raise AttributeError(self.name)
-        value = obj.__dict__[self.name]
-        if isinstance(value, _LazyGeometry):
-            value = obj.__dict__[self.name] = value.get()
-        return value
-
-    def __set__(self, obj, value) -> None:  # only the dataclass __init__ gets here (frozen)
-        obj.__dict__[self.name] = value
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,13 +61,16 @@ class Robot:
             each (nq,) and read-only; ``q0`` is ``poses["home"]`` when there is one.
         xacro_path: The ``.xacro`` file the URDF was generated from, or None.
         xacro_args: The xacro arguments it was generated with (``name:=value``).
+        plans: The robot's kinematic plans (:class:`~pkm_pin.kinematics.plans.RobotPlans`:
+            loop frames, frame ids, per-thread scratch Data), built on first use; not an
+            argument, not compared, pickled empty.
     """
 
     name: str
     urdf_path: Path
     model: pin.Model
-    collision_model: pin.GeometryModel | None = _GeometryField()  # no default: see ready
-    visual_model: pin.GeometryModel | None = _GeometryField()
+    collision_model: pin.GeometryModel | None = GeometryField()  # no default: see ready
+    visual_model: pin.GeometryModel | None = GeometryField()
     package_dirs: tuple[str, ...]
     q0: np.ndarray
     reference_configurations: dict[str, np.ndarray]
@@ -134,12 +81,13 @@ class Robot:
     poses: dict[str, np.ndarray] = field(default_factory=dict)
     xacro_path: Path | None = None
     xacro_args: dict[str, str] = field(default_factory=dict)
+    plans: RobotPlans = field(
+        default_factory=RobotPlans, init=False, compare=False, hash=False, repr=False
+    )
 
     def __repr__(self) -> str:  # reads no mesh
         def state(kind: str) -> str:
-            value = vars(self)[f"{kind}_model"]
-            lazy = isinstance(value, _LazyGeometry)
-            return f"{kind} " + ("on demand" if lazy else "none" if value is None else "loaded")
+            return f"{kind} {geometry_state(vars(self)[f'{kind}_model'])}"
 
         return (
             f"Robot(name={self.name!r}, urdf_path={str(self.urdf_path)!r}, nq={self.model.nq}, "
@@ -155,11 +103,7 @@ class Robot:
         Raises:
             UnknownNameError: No frame has that name (the message lists the frame names).
         """
-        return frame_index(self.model, name, self._frame_ids)
-
-    @cached_property
-    def _frame_ids(self) -> dict[str, int]:
-        return frame_indices(self.model)
+        return frame_id(self, name)
 
     def joint_id(self, name: str) -> int:
         """Index (>= 1) of the joint called ``name``; ``"universe"`` is not a joint here.
@@ -183,12 +127,6 @@ class Robot:
 
 
 vars(Robot)["collision_model"].ready = vars(Robot)["visual_model"].ready = True
-
-
-def _read_only(q: np.ndarray) -> np.ndarray:
-    q = np.array(q, dtype=float)
-    q.setflags(write=False)
-    return q
 
 
 def load_robot(
@@ -235,79 +173,48 @@ def load_robot(
     """
     if isinstance(robot, Robot):
         return robot
-    name, path, entry, dirs = resolve(robot)
-    dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else dirs
-    source, xargs = None, {str(k): str(v) for k, v in (xacro_args or {}).items()}
-    if path.suffix == ".xacro":
-        source, path = path, expand_xacro(path, xargs)
-    elif xargs:
-        raise OptionError(f"xacro arguments {xargs} given for {path}, which is not a .xacro file")
-    if base is not None:
-        if base not in ("fixed", "free"):
-            raise OptionError(f"base must be 'fixed' or 'free', got {base!r}")
-        if free_flyer is not None and free_flyer != (base == "free"):
-            raise OptionError(f"base={base!r} contradicts free_flyer={free_flyer!r}")
-        free_flyer = base == "free"
-    ff = (entry.free_flyer if entry else False) if free_flyer is None else bool(free_flyer)
-    root = read_urdf(path)
-    check_urdf(root, path)
-    try:
-        args = (pin.JointModelFreeFlyer(),) if ff else ()
-        model = pin.buildModelFromUrdf(str(path), *args)
-    except (ValueError, RuntimeError, IndexError) as exc:
-        single = len(root.findall("link")) == 1 and not root.findall("joint")
-        hint = " (a single-link URDF needs free_flyer=True)" if single and not ff else ""
-        raise UrdfError(f"pinocchio cannot parse URDF {path}: {exc}{hint}") from exc
-    pkm = parse_pkm_root(root, model)
-    model = add_loop_frames(model, pkm.loops) if pkm.loops else model
+    source = resolve_source(
+        robot, free_flyer=free_flyer, package_dirs=package_dirs, base=base, xacro_args=xacro_args
+    )
+    parsed = pinocchio_model(source)
     visual = collision = None
     if geometry:  # meshes are read on first access; a missing one is refused now
-        bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
-        problem = mesh_problem(root, dirs, bodies)
-        if problem is not None:
-            raise RobotFileError(f"{problem} (URDF {path}, package_dirs {list(dirs)})")
-        visual = _LazyGeometry(model, path, pin.GeometryType.VISUAL, dirs)
-        collision = _LazyGeometry(model, path, pin.GeometryType.COLLISION, dirs)
-    refs: dict[str, np.ndarray] = {}
-    q0 = pin.neutral(model)
-    if entry is not None and entry.srdf is not None:
-        srdf = robots_dir() / entry.srdf
-        if not srdf.is_file():
-            raise RobotFileError(f"SRDF file not found: {srdf}")
-        pin.loadReferenceConfigurations(model, str(srdf), False)
-        refs = {
-            e.key(): _read_only(pin.normalize(model, e.data()))
-            for e in model.referenceConfigurations
-        }
-        if entry.ref_posture is not None:
-            if entry.ref_posture not in refs:
-                raise UnknownNameError("reference configuration", entry.ref_posture, refs)
-            q0 = refs[entry.ref_posture]
+        visual, collision = geometry_models(
+            parsed.root, parsed.model, source.path, source.package_dirs
+        )
+    refs, q0 = srdf_configurations(parsed.model, source.entry)
 
     def make(q0, poses):  # not dataclasses.replace: that would read the geometry
         return Robot(
-            name,
-            path,
-            model,
-            collision,
-            visual,
-            dirs,
-            q0,
-            refs,
-            ff,
-            pkm.loops,
-            pkm.actuated,
-            pkm.task,
-            poses,
-            xacro_path=source,
-            xacro_args=xargs,
+            name=source.name,
+            urdf_path=source.path,
+            model=parsed.model,
+            collision_model=collision,
+            visual_model=visual,
+            package_dirs=source.package_dirs,
+            q0=q0,
+            reference_configurations=refs,
+            free_flyer=source.free_flyer,
+            loops=parsed.pkm.loops,
+            actuated=parsed.pkm.actuated,
+            task=parsed.pkm.task,
+            poses=poses,
+            xacro_path=source.xacro_path,
+            xacro_args=source.xacro_args,
         )
 
-    rob = make(_read_only(q0), {})
-    if not pkm.poses:
-        return rob
-    poses = closed_poses(rob, pkm.poses)
-    return make(poses.get("home", rob.q0), poses)
+    return _posed(make, q0, parsed.pkm.poses)
+
+
+def _posed(make, q0: np.ndarray, declared: dict) -> Robot:
+    """Load step 4, the declared poses: the robot ``make(q0, poses)`` at its reference
+    posture ``q0``, then with its declared poses closed by the kinematics on it (q0 the
+    ``"home"`` pose when there is one)."""
+    robot = make(q0, {})
+    if not declared:
+        return robot
+    poses = closed_poses(robot, declared)
+    return make(poses.get("home", robot.q0), poses)
 
 
 def _scalar_joints(robot: Robot) -> dict[str, tuple[int, int]]:
