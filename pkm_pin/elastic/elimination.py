@@ -17,6 +17,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
+from pkm_pin.elastic.assembly import DENSE_ASSEMBLY
 from pkm_pin.elastic.loop_map import loop_map
 from pkm_pin.elastic.projection import sparse_T, t0_pattern
 from pkm_pin.elastic.structure import Structure
@@ -32,7 +33,11 @@ class Elimination:
     coordinates ``z0`` (``x[master_raw] = z0``), slave nodes are dense rows
     (``x[slave_raw] = Ts z0``), clamped nodes are zero, and loop closures add
     ``z0 = TL z``. Products with ``T`` use this split (a few dense rows instead of a sparse
-    matrix product), which is what makes a pose cheap.
+    matrix product), which is what makes a pose cheap; above
+    :data:`~pkm_pin.elastic.assembly.DENSE_ASSEMBLY` raw DOFs (:attr:`sparse`) they use the
+    sparse ``T`` the model is projected with. Which of the two runs is decided when the
+    elimination is made: the lazily evaluated parts (:attr:`Ts`, :attr:`TL`, :attr:`T`) are
+    per-pose caches, and reading one never changes the arithmetic of another call.
 
     Attributes:
         n_raw: number of raw DOFs.
@@ -45,6 +50,8 @@ class Elimination:
         plan: the per-layout :class:`SplitPlan` (which slave rows fold into their master,
             which are held by the ground, and the renumbering :attr:`SplitPlan.order`).
         structure: the placed structure the rows are evaluated on.
+        sparse: :meth:`apply` and :meth:`restrict` go through the sparse :attr:`T` (one
+            product; the path of a model assembled sparse) instead of the split rows.
     """
 
     n_raw: int
@@ -55,12 +62,13 @@ class Elimination:
     n_redundant: int
     plan: SplitPlan
     structure: Structure = field(repr=False)
+    sparse: bool = False
 
     @cached_property
     def Ts(self) -> np.ndarray:
         """(n_s, n_z0) rows of the slave nodes, ``x[slave_raw] = Ts z0``: evaluated on first
         use (a dense pose whose slave rows all fold into their masters, a serial arm's locked
-        joints, projects without them)."""
+        joints, projects without them); the same rows whenever they are read."""
         plan = self.plan
         return rows_at(self.structure, plan.terms, plan.ts_rows, plan.slave_raw.size)
 
@@ -75,9 +83,10 @@ class Elimination:
         return None if self.TL_sparse is None else self.TL_sparse.toarray()
 
     def apply(self, z):
-        """Raw DOFs ``x = T z`` of (n,) or (n, k) coordinates."""
+        """Raw DOFs ``x = T z`` of (n,) or (n, k) coordinates (the path of :attr:`sparse`,
+        whatever was read before)."""
         z = np.asarray(z, float)
-        if "T" in self.__dict__:  # the sparse map is built (large models): one product
+        if self.sparse:  # large models: the sparse map (built on first use), one product
             return matvecs(self.T, z)
         z0 = z if self.TL_sparse is None else self.TL_sparse @ z
         x = np.zeros((self.n_raw,) + z.shape[1:])
@@ -86,9 +95,10 @@ class Elimination:
         return x
 
     def restrict(self, f):
-        """Generalized load ``T^T f`` of (n_raw,) or (n_raw, k) raw loads."""
+        """Generalized load ``T^T f`` of (n_raw,) or (n_raw, k) raw loads (the path of
+        :attr:`sparse`, as :meth:`apply`)."""
         f = np.asarray(f, float)
-        if "T" in self.__dict__:  # as in apply
+        if self.sparse:  # as in apply
             return self.T.T @ f
         f0 = f[self.master_raw] + self.Ts.T @ f[self.slave_raw]
         return f0 if self.TL_sparse is None else self.TL_sparse.T @ f0
@@ -277,16 +287,18 @@ def eliminate(st: Structure) -> Elimination:
         st: the structure at one pose.
 
     Returns:
-        The :class:`Elimination` (``x_raw = T z``).
+        The :class:`Elimination` (``x_raw = T z``); :attr:`~Elimination.sparse` above
+        :data:`~pkm_pin.elastic.assembly.DENSE_ASSEMBLY` raw DOFs, as the model's assembly.
     """
     lay = st.layout
     z_of_raw, n_z = _master_columns(st)
     plan = _split_plan(st, z_of_raw, n_z)
     master_raw, slave_raw = plan.master_raw, plan.slave_raw
+    big = lay.n_raw > DENSE_ASSEMBLY
     if not any(c.kind == "loop" for c in lay.connections):
-        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, None, 0, plan, st)
+        return Elimination(lay.n_raw, z_of_raw, master_raw, slave_raw, None, 0, plan, st, big)
     TLs, keep, n_red = loop_map(st, plan, z_of_raw, n_z)
     new = -np.ones(n_z, dtype=int)
     new[keep] = np.arange(keep.size)
     z2 = np.where(z_of_raw >= 0, new[np.maximum(z_of_raw, 0)], -1)
-    return Elimination(lay.n_raw, z2, master_raw, slave_raw, TLs, n_red, plan, st)
+    return Elimination(lay.n_raw, z2, master_raw, slave_raw, TLs, n_red, plan, st, big)
