@@ -25,7 +25,8 @@ field              what                                         built by
 
 Each field is built by its owner on first use, under a lock, so that several threads
 building models of one layout share one plan. A ``pin.Data`` is scratch, not a plan: each
-thread gets its own (:meth:`LayoutPlans.data`).
+thread gets its own (:meth:`LayoutPlans.data`, through the package's one idiom for scratch
+Data, :class:`~pkm_pin.scratch.ScratchData`), never the kinematics' one.
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable
 from typing import Any
+
+from pkm_pin.scratch import ScratchData
 
 __all__ = ["LayoutPlans"]
 
@@ -65,7 +68,7 @@ class LayoutPlans:
         "derivatives",
         "bases",
         "_lock",
-        "_local",
+        "_scratch",
     )
 
     def __init__(self) -> None:
@@ -79,7 +82,7 @@ class LayoutPlans:
         self.derivatives: dict[str, Any] = {}
         self.bases: dict[str, Any] = {}
         self._lock = threading.Lock()
-        self._local = threading.local()
+        self._scratch = ScratchData()
 
     def once(self, name: str, build: Callable[[], Any]) -> Any:
         """The plan ``name`` (a field of this object), built by ``build()`` the first time."""
@@ -104,12 +107,9 @@ class LayoutPlans:
         return value
 
     def data(self, model):
-        """This thread's scratch ``pin.Data`` of ``model`` (reused pose after pose)."""
-        data = getattr(self._local, "data", None)
-        if data is None or getattr(self._local, "model", None) is not model:
-            data = self._local.data = model.createData()
-            self._local.model = model
-        return data
+        """This thread's scratch ``pin.Data`` of ``model`` (reused pose after pose; the
+        layout's own, not the one the kinematics evaluates on)."""
+        return self._scratch.get(model)
 
     def __repr__(self) -> str:
         names = ("local_geometry", "columns", "split", "twists", "condensed")
