@@ -204,6 +204,19 @@ def elastic_model(
         condensation: ``"cammarata"`` or ``"none"``.
         joints: joint model of the embedded defaults: ``"locked"`` (upper bounds on the
             frequencies) or ``"elastic-from-limits"`` (``docs/modelling.md``).
+
+    Returns:
+        The :class:`~pkm_pin.elastic.model.ElasticModel`: ``K`` (N/m, N m/rad) and ``M`` (kg,
+        kg m^2) in its ``n_dofs`` independent coordinates.
+
+    Example:
+        >>> import pkm_pin as pp
+        >>> ur5 = pp.load_robot("ur5", geometry=False)  # no meshes: loads faster
+        >>> model = pp.elastic_model(ur5)  # embedded defaults, reference posture
+        >>> model.n_dofs  # 6 links x 4 beams: 24 free nodes of 6 DOFs (the joints locked)
+        144
+        >>> model.K.shape == model.M.shape == (144, 144)
+        True
     """
     from pkm_pin.elastic.layout import Layout, build_layout
     from pkm_pin.elastic.model import build_model
@@ -221,21 +234,61 @@ def elastic_model(
 
 
 def modes(robot, spec=None, q=None, count: int = 10, **kw) -> Modes:
-    """Lowest ``count`` natural modes (frequencies in Hz) of a robot at ``q``."""
+    """Lowest ``count`` natural modes (frequencies in Hz) of a robot at ``q``.
+
+    Arguments as :func:`elastic_model` (``**kw``: ``mass``, ``condensation``, ``joints``).
+
+    Example:
+        >>> import pkm_pin as pp
+        >>> ur5 = pp.load_robot("ur5", geometry=False)
+        >>> m = pp.modes(ur5, count=3)
+        >>> m.frequencies_hz.shape  # Hz, ascending
+        (3,)
+        >>> m.shapes.shape  # (n_dofs, count), M-orthonormal
+        (144, 3)
+        >>> m.nodal.shape  # (count, n_nodes, 6): [ux uy uz rx ry rz] of every node
+        (3, 31, 6)
+        >>> m.frame_shape("tool0").shape  # (count, 6): the tool frame's [u; r] per mode
+        (3, 6)
+    """
     from pkm_pin.analysis.modal import compute_modes
 
     return compute_modes(elastic_model(robot, spec, q, **kw), count)
 
 
 def deflection(robot, frame: str, wrench, spec=None, q=None, **kw) -> Deflection:
-    """Static deflection under a wrench ``[Fx Fy Fz Cx Cy Cz]`` (N, N m, world) at ``frame``."""
+    """Static deflection under a wrench ``[Fx Fy Fz Cx Cy Cz]`` (N, N m, world) at ``frame``.
+
+    Arguments as :func:`elastic_model` (``**kw``: ``mass``, ``condensation``, ``joints``);
+    no self-weight (:func:`~pkm_pin.analysis.statics.static_deflection` with ``gravity``).
+
+    Example:
+        >>> import pkm_pin as pp
+        >>> ur5 = pp.load_robot("ur5", geometry=False)
+        >>> d = pp.deflection(ur5, "tool0", [0, 0, -100, 0, 0, 0])  # 100 N down at the tool
+        >>> u = d.displacement("tool0")  # [ux uy uz rx ry rz] (m, rad), world axes
+        >>> u.shape, bool(u[2] < 0)
+        ((6,), True)
+        >>> d.nodal.shape  # (n_nodes, 6), every node
+        (31, 6)
+    """
     from pkm_pin.analysis.statics import static_deflection
 
     return static_deflection(elastic_model(robot, spec, q, **kw), [(frame, wrench)])
 
 
 def compliance(robot, frame: str, spec=None, q=None, **kw):
-    """6x6 Cartesian compliance ``[u; r] = C [F; C]`` at ``frame`` (world axes, SI)."""
+    """6x6 Cartesian compliance ``[u; r] = C [F; C]`` at ``frame`` (world axes, SI).
+
+    Units: m/N, m/(N m) = rad/N, rad/(N m). Arguments as :func:`elastic_model`.
+
+    Example:
+        >>> import pkm_pin as pp
+        >>> ur5 = pp.load_robot("ur5", geometry=False)
+        >>> C = pp.compliance(ur5, "tool0")
+        >>> C.shape, bool((C == C.T).all()), bool(C[2, 2] > 0)  # symmetric; uz/Fz in m/N
+        ((6, 6), True, True)
+    """
     from pkm_pin.analysis.statics import compliance as cartesian_compliance
 
     return cartesian_compliance(elastic_model(robot, spec, q, **kw), frame)
