@@ -14,6 +14,7 @@ its model. Callers that need a Data once create their own (``model.createData()`
 from __future__ import annotations
 
 import threading
+import weakref
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -55,9 +56,9 @@ class ScratchData:
         """This thread's Data of ``model`` (overwritten by each evaluation)."""
         local = self._local
         data = getattr(local, "data", None)
-        if data is None or local.model is not model:
+        if data is None or local.model() is not model:
             data = local.data = model.createData()
-            local.model = model
+            local.model = weakref.ref(model)  # the Data does not keep its model alive
         return data
 
     def __repr__(self) -> str:

@@ -31,16 +31,14 @@ Data, :class:`~pkm_pin.scratch.ScratchData`), never the kinematics' one.
 
 from __future__ import annotations
 
-import threading
-from collections.abc import Callable
 from typing import Any
 
-from pkm_pin.scratch import ScratchData
+from pkm_pin.plan_base import Plans
 
 __all__ = ["LayoutPlans"]
 
 
-class LayoutPlans:
+class LayoutPlans(Plans):
     """The plans of one layout (see the module table); built once each, thread-safe.
 
     Attributes:
@@ -67,11 +65,10 @@ class LayoutPlans:
         "condensed",
         "derivatives",
         "bases",
-        "_lock",
-        "_scratch",
     )
 
     def __init__(self) -> None:
+        super().__init__()
         self.local_geometry = None
         self.local_matrices: dict[str, Any] = {}
         self.scatter: dict[Any, Any] = {}
@@ -81,35 +78,6 @@ class LayoutPlans:
         self.condensed = None
         self.derivatives: dict[str, Any] = {}
         self.bases: dict[str, Any] = {}
-        self._lock = threading.Lock()
-        self._scratch = ScratchData()
-
-    def once(self, name: str, build: Callable[[], Any]) -> Any:
-        """The plan ``name`` (a field of this object), built by ``build()`` the first time."""
-        value = getattr(self, name)
-        if value is None:
-            with self._lock:
-                value = getattr(self, name)
-                if value is None:
-                    value = build()
-                    setattr(self, name, value)
-        return value
-
-    def once_keyed(self, name: str, key, build: Callable[[], Any]) -> Any:
-        """Entry ``key`` of the dict plan ``name``, built by ``build()`` the first time."""
-        table = getattr(self, name)
-        value = table.get(key)
-        if value is None:
-            with self._lock:
-                value = table.get(key)
-                if value is None:
-                    value = table[key] = build()
-        return value
-
-    def data(self, model):
-        """This thread's scratch ``pin.Data`` of ``model`` (reused pose after pose; the
-        layout's own, not the one the kinematics evaluates on)."""
-        return self._scratch.get(model)
 
     def __repr__(self) -> str:
         names = ("local_geometry", "columns", "split", "twists", "condensed")

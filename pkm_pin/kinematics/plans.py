@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import threading
 import weakref
-from collections.abc import Callable
-from typing import Any
+
+from pkm_pin.plan_base import Plans
 
 __all__ = ["RobotPlans", "model_plans", "plans_of"]
 
 
-class RobotPlans:
+class RobotPlans(Plans):
     """The kinematic plans of one robot (see the module table); built once each, thread-safe.
 
     Attributes:
@@ -40,35 +40,15 @@ class RobotPlans:
         frames: Frame name -> index in ``model.frames``, or None until built.
     """
 
-    __slots__ = ("loops", "frames", "_lock", "_local")
+    __slots__ = ("loops", "frames")
 
     def __init__(self) -> None:
+        super().__init__()
         self.loops = None
         self.frames: dict[str, int] | None = None
-        self._lock = threading.Lock()
-        self._local = threading.local()
 
     def __reduce__(self):  # a lock and thread-local scratch do not pickle: rebuilt on use
         return RobotPlans, ()
-
-    def once(self, name: str, build: Callable[[], Any]) -> Any:
-        """The plan ``name`` (a field of this object), built by ``build()`` the first time."""
-        value = getattr(self, name)
-        if value is None:
-            with self._lock:
-                value = getattr(self, name)
-                if value is None:
-                    value = build()
-                    setattr(self, name, value)
-        return value
-
-    def data(self, model):
-        """This thread's scratch ``pin.Data`` of ``model`` (the model of the robot these plans
-        are for), overwritten by each evaluation."""
-        data = getattr(self._local, "data", None)
-        if data is None:
-            data = self._local.data = model.createData()
-        return data
 
     def __repr__(self) -> str:
         built = [n for n in ("loops", "frames") if getattr(self, n) is not None]
