@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pkm_pin as pp  # noqa: E402
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec  # noqa: E402
-from pkm_pin.spec.materials import PRESETS  # noqa: E402
+from pkm_pin.spec.materials import MATERIALS  # noqa: E402
 from pkm_pin.spec.resolve import resolve_spec  # noqa: E402
 from pkm_pin.spec.sections import Tube  # noqa: E402
 from pkm_pin.sweep.workspace import home_target  # noqa: E402
@@ -34,7 +34,7 @@ from pkm_pin.sweep.workspace import home_target  # noqa: E402
 def ur5_case():
     robot = pp.load_robot("ur5", geometry=False)
     spec = ElasticSpec(
-        defaults=LinkSpec(material=PRESETS["steel"], section=Tube(0.06, 0.004), elements=4),
+        defaults=LinkSpec(material=MATERIALS["steel"], section=Tube(0.06, 0.004), elements=4),
         links={"wrist_3_link": {"tip": "tool0"}, "base_link": {"flexible": False}},
     )
     layout = pp.build_layout(robot, spec)

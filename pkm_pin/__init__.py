@@ -86,7 +86,7 @@ _LAZY = {
     "JointSpec": ("pkm_pin.spec.elastic", "JointSpec"),
     "LinkSpec": ("pkm_pin.spec.elastic", "LinkSpec"),
     "PointMass": ("pkm_pin.spec.elastic", "PointMass"),
-    "MATERIALS": ("pkm_pin.spec.materials", "PRESETS"),
+    "MATERIALS": ("pkm_pin.spec.materials", "MATERIALS"),
     "Material": ("pkm_pin.spec.materials", "Material"),
     "resolve_spec": ("pkm_pin.spec.resolve", "resolve_spec"),
     "Circle": ("pkm_pin.spec.sections", "Circle"),

@@ -6,7 +6,7 @@ import pytest
 from tolerances import EPS, FACTOR
 
 from pkm_pin.errors import SpecError, UnknownNameError
-from pkm_pin.spec.materials import PRESETS, Material, get_material, material_from_dict
+from pkm_pin.spec.materials import MATERIALS, Material, get_material, material_from_dict
 
 
 def nu_approx(nu):
@@ -67,7 +67,7 @@ def test_spec_error_is_value_error():
 
 
 def test_presets():
-    s = PRESETS["steel"]
+    s = MATERIALS["steel"]
     assert (s.E, s.rho) == (2.1e11, 7850.0) and s.nu == nu_approx(0.3)
     a = get_material("aluminium")
     assert (a.E, a.rho) == (7.0e10, 2700.0) and a.nu == nu_approx(0.33)
@@ -89,7 +89,7 @@ def test_unknown_preset_lists_names():
 
 def test_material_from_dict_nu_and_G():
     m = material_from_dict({"E": 2.1e11, "nu": 0.3, "rho": 7850.0}, name="steel")
-    assert m == PRESETS["steel"]
+    assert m == MATERIALS["steel"]
     g = material_from_dict({"E": 2.0e11, "G": 8.0e10, "rho": 7800})
     assert g.G == 8.0e10 and g.nu == nu_approx(0.25) and g.name == ""
 
@@ -117,7 +117,7 @@ def test_unknown_key_lists_valid_keys():
 
 
 def test_frozen_and_hashable():
-    m = PRESETS["steel"]
+    m = MATERIALS["steel"]
     with pytest.raises(AttributeError):
         m.E = 1.0  # type: ignore[misc]
     assert len({m, Material.from_nu(2.1e11, 0.3, 7850.0, name="steel")}) == 1

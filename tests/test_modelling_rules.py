@@ -23,7 +23,7 @@ from tolerances import EPS, modes_roundoff, roundoff
 import pkm_pin as pp
 from pkm_pin.spec import defaults as embedded
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
-from pkm_pin.spec.materials import PRESETS, Material
+from pkm_pin.spec.materials import MATERIALS, Material
 from pkm_pin.spec.sections import Circle, Rectangle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -467,14 +467,14 @@ def test_doc_tables_equal_the_code():
     ur5 = pp.load_robot("ur5", geometry=False)
     spec = pp.default_spec(ur5)
     assert spec.defaults.mass == "urdf" and spec.defaults.elements == embedded.DEFAULT_ELEMENTS
-    assert spec.defaults.material == PRESETS[embedded.DEFAULT_MATERIAL]
+    assert spec.defaults.material == MATERIALS[embedded.DEFAULT_MATERIAL]
     tube = spec.links["upper_arm_link"]["section"]
     assert tube.thickness == tube.outer_diameter / embedded.DIAMETER_PER_WALL  # that expression
     presets = {r[0]: [float(v) for v in r[1:]] for r in _table("**Material presets**")}
-    assert set(presets) == set(PRESETS) - {"aluminum"}
-    assert PRESETS["aluminum"] is PRESETS["aluminium"]
+    assert set(presets) == set(MATERIALS) - {"aluminum"}
+    assert MATERIALS["aluminum"] is MATERIALS["aluminium"]
     for name, (E, nu, G, rho) in presets.items():
-        m = PRESETS[name]
+        m = MATERIALS[name]
         assert (E, rho) == (m.E, m.rho), name
         # nu and G printed to 6 significant digits: off by half a unit of the 6th, <= 5e-6
         printed = dict(rel=5e-6, abs=0)

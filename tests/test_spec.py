@@ -6,7 +6,7 @@ import pytest
 
 from pkm_pin.errors import SpecError, UnknownNameError
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec, PointMass
-from pkm_pin.spec.materials import PRESETS, Material
+from pkm_pin.spec.materials import MATERIALS, Material
 from pkm_pin.spec.sections import Circle, Rectangle, Tube
 from pkm_pin.spec.toml_io import dump_spec, load_spec, spec_from_toml_string, spec_to_toml_string
 
@@ -42,7 +42,7 @@ inertia = [1e-3, 1e-3, 1e-3]
 def test_link_defaults():
     ls = LinkSpec()
     assert ls.flexible and ls.elements == 4 and ls.mass == "material" and ls.tip is None
-    assert ls.material == PRESETS["aluminium"] and ls.section == Tube(0.05, 0.004)
+    assert ls.material == MATERIALS["aluminium"] and ls.section == Tube(0.05, 0.004)
     assert not ls.rotary_inertia
 
 
@@ -106,11 +106,11 @@ def test_point_mass():
 
 # ------------------------------------------------------------------------------ ElasticSpec
 def test_partial_overrides_inherit_defaults():
-    d = LinkSpec(material=PRESETS["steel"], section=Circle(0.03), elements=6)
+    d = LinkSpec(material=MATERIALS["steel"], section=Circle(0.03), elements=6)
     spec = ElasticSpec(defaults=d, links={"l3": {"tip": "tool0"}, "base": {"flexible": False}})
     l3 = spec.link("l3")
     assert l3.tip == "tool0" and l3.elements == 6 and l3.section == Circle(0.03)
-    assert l3.material == PRESETS["steel"]
+    assert l3.material == MATERIALS["steel"]
     assert spec.link("base").flexible is False and spec.link("base").elements == 6
     assert spec.link("other") == d
     assert dict(spec.overrides("l3")) == {"tip": "tool0"} and dict(spec.overrides("x")) == {}
@@ -212,7 +212,7 @@ def test_toml_round_trip_rich():
         ),
         links={
             "a": {"material": Material(1e11, 4e10, 1.0)},
-            "b": {"material": PRESETS["cfrp"]},
+            "b": {"material": MATERIALS["cfrp"]},
             "odd name": {},
         },
         joint_default=JointSpec("elastic", (1e5,)),
@@ -244,7 +244,7 @@ def test_toml_inline_material_and_link_sections():
         '[links.l1]\nmaterial = "titanium"\nsection = { shape = "circle", diameter = 0.02 }\n'
     )
     assert spec.defaults.material == Material(2e11, 8e10, 7800.0)
-    assert spec.link("l1").material == PRESETS["titanium"]
+    assert spec.link("l1").material == MATERIALS["titanium"]
     assert spec.link("l1").section == Circle(0.02) and spec.link("l1").elements == 4
 
 

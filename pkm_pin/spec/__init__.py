@@ -1,7 +1,9 @@
 """The elastic specification: which links are beams (material, section, elements, mass mode),
 how each joint behaves (locked, passive, elastic), point masses; its TOML form; the embedded
-defaults; and which spec a robot gets when none is given."""
+defaults; and which spec a robot gets when none is given. (``PRESETS`` is a deprecated alias
+of :data:`MATERIALS`.)"""
 
+from pkm_pin.deprecation import module_aliases
 from pkm_pin.spec.defaults import default_spec
 from pkm_pin.spec.elastic import (
     JOINT_STATES,
@@ -12,7 +14,7 @@ from pkm_pin.spec.elastic import (
     LinkSpec,
     PointMass,
 )
-from pkm_pin.spec.materials import PRESETS, Material, get_material, material_from_dict
+from pkm_pin.spec.materials import MATERIALS, Material, get_material, material_from_dict
 from pkm_pin.spec.resolve import resolve_spec, shipped_spec_path
 from pkm_pin.spec.sections import (
     SHAPES,
@@ -29,7 +31,7 @@ __all__ = [
     "JOINT_STATES",
     "LINK_FIELDS",
     "MASS_MODES",
-    "PRESETS",
+    "MATERIALS",
     "SHAPES",
     "Circle",
     "ElasticSpec",
@@ -52,3 +54,6 @@ __all__ = [
     "spec_from_toml_string",
     "spec_to_toml_string",
 ]
+
+#: the deprecated names of the package (``PRESETS``: :data:`MATERIALS`)
+__getattr__ = module_aliases(__name__, {"PRESETS": "MATERIALS"})

@@ -26,7 +26,7 @@ from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.tree import LinkTree
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
 from pkm_pin.spec.joint_stiffness import JOINT_MODELS, limit_stiffness
-from pkm_pin.spec.materials import PRESETS
+from pkm_pin.spec.materials import MATERIALS
 from pkm_pin.spec.sections import Tube
 
 #: defaults as documented above
@@ -149,7 +149,7 @@ def default_spec(
         links[link] = over
     defaults = LinkSpec(
         flexible=True,
-        material=PRESETS[DEFAULT_MATERIAL],
+        material=MATERIALS[DEFAULT_MATERIAL],
         section=Tube(0.05, 0.005),
         elements=DEFAULT_ELEMENTS,
         mass="urdf",

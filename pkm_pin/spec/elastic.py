@@ -18,7 +18,7 @@ from types import MappingProxyType
 
 from pkm_pin.errors import SpecError, UnknownNameError
 from pkm_pin.robot.inertia import inertia_problem
-from pkm_pin.spec.materials import PRESETS, Material
+from pkm_pin.spec.materials import MATERIALS, Material
 from pkm_pin.spec.sections import Section, Tube
 
 JOINT_STATES = ("locked", "passive", "elastic")
@@ -67,7 +67,7 @@ class LinkSpec:
     """
 
     flexible: bool = True
-    material: Material = PRESETS["aluminium"]
+    material: Material = MATERIALS["aluminium"]
     section: Section = Tube(0.05, 0.004)
     elements: int = 4
     mass: str = "material"

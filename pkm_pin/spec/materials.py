@@ -2,8 +2,9 @@
 
 A :class:`Material` holds Young's modulus ``E`` (Pa), the shear modulus ``G`` (Pa) and the mass
 density ``rho`` (kg/m^3). Poisson's ratio follows from isotropy, ``nu = E / (2 G) - 1``.
-Named presets live in :data:`PRESETS`; :func:`get_material` looks them up and
-:func:`material_from_dict` builds a material from a TOML table.
+Named presets live in :data:`MATERIALS`; :func:`get_material` looks them up and
+:func:`material_from_dict` builds a material from a TOML table. (``PRESETS``, their former
+name, is a deprecated alias of :data:`MATERIALS`.)
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from pkm_pin.deprecation import module_aliases
 from pkm_pin.errors import SpecError, UnknownNameError
 
 _NU_TOL = 1e-12  # round-off allowance on nu <= 0.5 (from_nu(E, 0.5) may give 0.5000000000000001)
@@ -116,30 +118,34 @@ class Material:
 #: - ``cfrp``: quasi-isotropic [0/+-45/90]s carbon/epoxy laminate tube, in-plane
 #:   E = 70 GPa, G = 27 GPa (so nu ~ 0.30), rho = 1600 kg/m^3. Real tubes vary widely
 #:   (axial E from ~50 GPa to over 150 GPa for fibre-dominated lay-ups): prefer measured values.
-PRESETS: dict[str, Material] = {
+MATERIALS: dict[str, Material] = {
     "steel": Material.from_nu(2.1e11, 0.30, 7850.0, name="steel"),
     "stainless_steel": Material.from_nu(1.93e11, 0.29, 8000.0, name="stainless_steel"),
     "aluminium": Material.from_nu(7.0e10, 0.33, 2700.0, name="aluminium"),
     "titanium": Material.from_nu(1.14e11, 0.34, 4430.0, name="titanium"),
     "cfrp": Material(E=7.0e10, G=2.7e10, rho=1600.0, name="cfrp"),
 }
-PRESETS["aluminum"] = PRESETS["aluminium"]
+MATERIALS["aluminum"] = MATERIALS["aluminium"]
+
+#: the deprecated names of this module (``PRESETS``: :data:`MATERIALS`)
+__getattr__ = module_aliases(__name__, {"PRESETS": "MATERIALS"})
 
 
 def get_material(name: str) -> Material:
     """Return the preset material called ``name`` (case-insensitive).
 
     Args:
-        name: A key of :data:`PRESETS` ("steel", "aluminium", "aluminum", "titanium", "cfrp", ...).
+        name: A key of :data:`MATERIALS` ("steel", "aluminium", "aluminum", "titanium",
+            "cfrp", ...).
 
     Raises:
         UnknownNameError: If there is no such preset (the message lists the presets).
     """
     key = name.strip().lower() if isinstance(name, str) else name
     try:
-        return PRESETS[key]
+        return MATERIALS[key]
     except (KeyError, TypeError):
-        raise UnknownNameError("material", str(name), PRESETS) from None
+        raise UnknownNameError("material", str(name), MATERIALS) from None
 
 
 MATERIAL_KEYS = ("E", "G", "nu", "rho")

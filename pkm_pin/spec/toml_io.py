@@ -2,7 +2,7 @@
 
 The keys are a contract (they may be extended, never renamed)::
 
-    [materials.steel]          # define or override named materials (presets: see PRESETS)
+    [materials.steel]          # define or override named materials (presets: see MATERIALS)
     E = 2.1e11                 # Pa
     nu = 0.3                   # or G (Pa), exactly one
     rho = 7850.0               # kg/m^3
@@ -54,7 +54,7 @@ except ModuleNotFoundError:  # Python < 3.11
 
 from pkm_pin.errors import SpecError
 from pkm_pin.spec.elastic import LINK_FIELDS, ElasticSpec, JointSpec
-from pkm_pin.spec.materials import PRESETS, Material
+from pkm_pin.spec.materials import MATERIALS, Material
 from pkm_pin.spec.toml_tables import (
     JOINT_KEYS,
     JOINT_MASS_KEYS,
@@ -186,9 +186,9 @@ def spec_to_toml_string(spec: ElasticSpec) -> str:
     named: dict[str, Material] = {}
 
     def material(m: Material) -> object:
-        if m.name and PRESETS.get(m.name) == m:
+        if m.name and MATERIALS.get(m.name) == m:
             return m.name
-        if m.name and m.name not in PRESETS and named.setdefault(m.name, m) == m:
+        if m.name and m.name not in MATERIALS and named.setdefault(m.name, m) == m:
             return m.name
         return m.as_dict()
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from pkm_pin.errors import SpecError, UnknownNameError
 from pkm_pin.spec.elastic import LINK_FIELDS, JointSpec, LinkSpec, PointMass
-from pkm_pin.spec.materials import PRESETS, Material, get_material, material_from_dict
+from pkm_pin.spec.materials import MATERIALS, Material, get_material, material_from_dict
 from pkm_pin.spec.sections import section_from_dict
 
 __all__ = [
@@ -93,7 +93,7 @@ def _material(m: object, named: Mapping[str, Material]) -> Material:
         try:
             return get_material(m)
         except UnknownNameError:
-            raise UnknownNameError("material", m, [*named, *PRESETS]) from None
+            raise UnknownNameError("material", m, [*named, *MATERIALS]) from None
     if isinstance(m, Mapping):
         return material_from_dict(m)
     raise SpecError(f"material must be a name or a table {{E=, nu= or G=, rho=}}, got {m!r}")

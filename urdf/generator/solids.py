@@ -18,7 +18,7 @@ def density(material: str) -> float:
     """Mass density of a preset material.
 
     Args:
-        material: Name of a ``pkm_pin.spec.materials.PRESETS`` entry ("steel", "aluminium").
+        material: Name of a ``pkm_pin.spec.materials.MATERIALS`` entry ("steel", "aluminium").
 
     Returns:
         rho (kg/m^3).
