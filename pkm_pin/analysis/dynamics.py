@@ -44,20 +44,20 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.newmark import NewmarkStepper, SampleDamping
 from pkm_pin.analysis.recorder import ResponseRecorder
 from pkm_pin.analysis.response import Response
-from pkm_pin.elastic.assembly import MASS_MODELS
-from pkm_pin.elastic.condensation import CONDENSATIONS
 from pkm_pin.elastic.loads import motion_loads
 from pkm_pin.elastic.model import build_model
+from pkm_pin.elastic.model_options import ModelChoices
 from pkm_pin.errors import OptionError
 from pkm_pin.linalg.decisions import dense
-from pkm_pin.options import check_choice, check_count, check_ratio
+from pkm_pin.options import check_count, check_ratio
 
 __all__ = ["DynamicsOptions", "elastic_response"]
 
 
 @dataclass(frozen=True)
-class DynamicsOptions:
-    """Numerical choices of an elastic response.
+class DynamicsOptions(ModelChoices):
+    """Numerical choices of an elastic response (``model_options``: the samples' model
+    options).
 
     Attributes:
         damping: modal damping ratio zeta of every computed mode (default 0.02).
@@ -69,8 +69,9 @@ class DynamicsOptions:
             sample. K, M and the elimination are rebuilt at every sample regardless.
         gravity: include gravity (the robot model's, -9.81 m/s^2 along z by default).
         quasi_static: drop the elastic inertia (``K u = f`` at every sample).
-        mass: beam mass model (``consistent`` or ``lumped``).
-        condensation: ``cammarata`` or ``none``.
+        mass: beam mass model (``consistent`` or ``lumped``), as
+            :class:`~pkm_pin.elastic.model_options.ModelOptions`.
+        condensation: ``cammarata`` or ``none``, as ``ModelOptions``.
         band: settling band, relative to the peak dynamic deviation.
     """
 
@@ -88,8 +89,7 @@ class DynamicsOptions:
         check_ratio("damping", self.damping)
         check_count("damping_modes", self.damping_modes)
         check_count("modes_every", self.modes_every)
-        check_choice("mass", self.mass, MASS_MODELS)
-        check_choice("condensation", self.condensation, CONDENSATIONS)
+        self.model_options  # noqa: B018 (checks mass and condensation)
         check_ratio("band", self.band)
         if self.rayleigh is not None:
             r = tuple(float(v) for v in self.rayleigh)
@@ -130,12 +130,12 @@ def elastic_response(
     stepper = NewmarkStepper(trajectory.dt, quasi_static=options.quasi_static)
     damping = None if options.quasi_static else SampleDamping(options)
     g = None if options.gravity else np.zeros(3)
-    data = robot.model.createData()
+    data, model_options = robot.model.createData(), options.model_options
     n = trajectory.t.size
     for k in range(n):
         t0 = time.perf_counter()
         q, v, a = trajectory.q[k], trajectory.v[k], trajectory.a[k]
-        model = build_model(layout, q, mass=options.mass, condensation=options.condensation)
+        model = build_model(layout, q, options=model_options)
         K, M = dense(model.K), dense(model.M)
         t1 = time.perf_counter()
         f_raw = motion_loads(model, q, v, a, gravity=g, data=data)

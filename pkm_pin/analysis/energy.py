@@ -28,6 +28,7 @@ from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.elastic.model import build_model, layout_loops
+from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.errors import OptionError, SpecError, require
 
 #: shares below this are left out of the JSON and the plot
@@ -244,7 +245,13 @@ class ComplianceSources:
 
 
 def compliance_sources(
-    layout, q=None, count: int = 6, *, mass: str = "consistent", condensation: str = "cammarata"
+    layout,
+    q=None,
+    count: int = 6,
+    *,
+    model_options: ModelOptions | None = None,
+    mass: str | None = None,
+    condensation: str | None = None,
 ) -> ComplianceSources:
     """Side by side at one pose: the spec as given, its elastic joints locked, its flexible
     links rigid (:func:`source_specs`), each with its modes and energy shares.
@@ -253,14 +260,17 @@ def compliance_sources(
         layout: the layout of the robot and spec.
         q: configuration (default the reference posture).
         count: modes per source.
-        mass, condensation: as :func:`~pkm_pin.elastic.model.build_model`.
+        model_options: the :class:`~pkm_pin.elastic.model_options.ModelOptions` of every
+            source's model; default ``ModelOptions()``.
+        mass, condensation: shorthand for ``model_options`` (not with it).
     """
+    options = resolve_model_options(model_options, mass=mass, condensation=condensation)
     freqs = np.full((len(SOURCES), count), np.nan)
     energy, notes = [], []
     for i, spec in enumerate(source_specs(layout).values()):
         lay = layout if i == 0 else build_layout(layout.robot, spec, loops=layout_loops(layout))
         try:
-            md = compute_modes(build_model(lay, q, mass=mass, condensation=condensation), count)
+            md = compute_modes(build_model(lay, q, options=options), count)
         except SpecError as exc:  # no degrees of freedom or no mass: nothing to compare
             energy.append(None)
             notes.append(str(exc))

@@ -190,7 +190,7 @@ def _flag_singularity(model, info: dict, f1: float | None = None) -> None:
 
     if f1 is None:
         f1 = float(compute_modes(model, 1).frequencies_hz[0])
-    flag, f_home = near_singular(model.layout, f1, mass=model.mass, condensation=model.method)
+    flag, f_home = near_singular(model.layout, f1, model_options=model.options)
     info.update(near_singular=flag, f1_hz=f1, f1_home_hz=f_home)
     if flag:
         print(

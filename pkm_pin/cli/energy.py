@@ -66,9 +66,7 @@ def energy_report(args: argparse.Namespace, modes, info: dict) -> str:
         )
     if args.sources:
         model = modes.model
-        cs = compliance_sources(
-            model.layout, model.q, modes.count, mass=model.mass, condensation=model.method
-        )
+        cs = compliance_sources(model.layout, model.q, modes.count, model_options=model.options)
         info["sources"] = cs.to_dict()
         lines.append("frequencies (Hz) by source of compliance:")
         for src, f, note in zip(cs.sources, cs.frequencies_hz, cs.notes):

@@ -40,6 +40,7 @@ from pkm_pin.design.problem import (
     parse_objective,
     parse_vary,
 )
+from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.errors import OptionError
 from pkm_pin.options import check_choice, check_count, check_positive
 
@@ -142,7 +143,7 @@ class _Problem:
                 self.poses,
                 count=self.count + extra,
                 frames=self.frames,
-                **self.options,
+                model_options=self.options,
             )
             if d.frequencies_hz.shape[1] < self.count:
                 raise OptionError(
@@ -215,8 +216,9 @@ def optimize(
     subject_to=(),
     poses=None,
     method: str = "SLSQP",
-    mass: str = "consistent",
-    condensation: str = "cammarata",
+    model_options: ModelOptions | None = None,
+    mass: str | None = None,
+    condensation: str | None = None,
     maxiter: int = 200,
     tol: float = 1e-10,
     progress: bool = False,
@@ -234,7 +236,9 @@ def optimize(
             ``"mass<=12"``), each imposed at every pose.
         poses: None (reference posture), one configuration or several (pinocchio ``nq``).
         method: ``"SLSQP"`` or ``"trust-constr"``.
-        mass, condensation: as :func:`~pkm_pin.elastic.model.build_model`.
+        model_options: the :class:`~pkm_pin.elastic.model_options.ModelOptions` of the
+            design's models; default ``ModelOptions()``.
+        mass, condensation: shorthand for ``model_options`` (not with it).
         maxiter: iteration limit. tol: the optimiser's tolerance (``ftol`` of SLSQP,
             ``gtol``/``xtol`` of trust-constr) in the scaled problem.
         progress: show a progress bar (tqdm if installed, else a line per iteration).
@@ -268,7 +272,7 @@ def optimize(
             argument="minimize",
         )
     check_parameters(layout, vary)
-    opts = {"mass": mass, "condensation": condensation}
+    opts = resolve_model_options(model_options, mass=mass, condensation=condensation)
     prob = _Problem(layout, vary, objective, cons, poses, opts)
     p0 = np.clip(initial_values(layout, vary), prob.lo, prob.lo + prob.span)
     x0 = (p0 - prob.lo) / prob.span

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pkm_pin.elastic.derivatives import parameter_paths, raw_derivative, resolved_joint
+from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.errors import OptionError, SpecError, UnknownNameError
 from pkm_pin.progress import progress_bar
 from pkm_pin.spec.params import parameter_value, parse_path, with_parameter
@@ -314,7 +315,16 @@ class DesignPoint:
 
 
 def evaluate(
-    layout, paths, values, poses, *, count=0, frames=(), mass="consistent", condensation="cammarata"
+    layout,
+    paths,
+    values,
+    poses,
+    *,
+    count=0,
+    frames=(),
+    model_options: ModelOptions | None = None,
+    mass: str | None = None,
+    condensation: str | None = None,
 ) -> DesignPoint:
     """Build the design ``values`` of ``paths`` (a new layout of the robot) and its responses.
 
@@ -322,7 +332,9 @@ def evaluate(
         layout: the starting layout (robot and spec). paths, values: the parameters (SI).
         poses: configurations (None: the reference posture).
         count: number of modes per pose (0: none). frames: frames whose compliance is needed.
-        mass, condensation: as :func:`~pkm_pin.elastic.model.build_model`.
+        model_options: the :class:`~pkm_pin.elastic.model_options.ModelOptions` of the
+            models; default ``ModelOptions()``.
+        mass, condensation: shorthand for ``model_options`` (not with it).
     """
     from pkm_pin.design.sensitivity import compliance_sensitivity, frequency_sensitivity
     from pkm_pin.elastic.layout import build_layout
@@ -331,7 +343,8 @@ def evaluate(
     paths = list(paths)
     spec = spec_at(layout, dict(zip(paths, values)))
     lay = build_layout(layout.robot, spec, loops=layout_loops(layout))
-    models = [build_model(lay, q, mass=mass, condensation=condensation) for q in poses]
+    options = resolve_model_options(model_options, mass=mass, condensation=condensation)
+    models = [build_model(lay, q, options=options) for q in poses]
     P = len(paths)
     f, df = np.zeros((len(models), 0)), np.zeros((len(models), 0, P))
     if count:

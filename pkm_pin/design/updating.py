@@ -62,6 +62,7 @@ from pkm_pin.design.sensitivity import deflection_sensitivity, frequency_sensiti
 from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.layout import Layout, build_layout
 from pkm_pin.elastic.model import build_model, layout_loops
+from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.errors import OptionError, SpecError
 from pkm_pin.spec.params import parameter_value, parse_path, with_parameter
 
@@ -100,10 +101,10 @@ def _topology(lay):
 class _Problem:
     """The model evaluations of one fit (cached at the last point)."""
 
-    def __init__(self, robot, loops, spec, groups, data: Measurements, q, mass, cond):
+    def __init__(self, robot, loops, spec, groups, data: Measurements, q, model_options):
         self.robot, self.loops, self.spec, self.groups = robot, loops, spec, groups
         self.measured, self.modes = data.frequencies_hz, data.modes
-        self.deflections, self.q, self.mass, self.cond = data.deflections, q, mass, cond
+        self.deflections, self.q, self.model_options = data.deflections, q, model_options
         self.flat = [s for g in groups for s in g]
         lay = build_layout(robot, spec, loops=loops)
         self.topology, paths = _topology(lay), {s: parse_path(s) for s in self.flat}
@@ -143,7 +144,7 @@ class _Problem:
             return self.last
         self.evaluations += 1
         lay = self.layout(self.spec_at(values))
-        model = build_model(lay, self.q, mass=self.mass, condensation=self.cond)
+        model = build_model(lay, self.q, options=self.model_options)
         s = frequency_sensitivity(model, self.flat, int(max(self.modes)) + self.n_zero)
         if s.modes.n_zero != self.n_zero:
             self.n_zero = s.modes.n_zero
@@ -189,8 +190,9 @@ def fit_parameters(
     bounds=None,
     modes=None,
     sigma=None,
-    mass: str = "consistent",
-    condensation: str = "cammarata",
+    mass: str | None = None,
+    condensation: str | None = None,
+    model_options: ModelOptions | None = None,
     options: FitOptions | None = None,
     **deprecated,
 ) -> UpdateResult:
@@ -212,7 +214,9 @@ def fit_parameters(
         modes: (m,) the elastic modes (1-based) the measurements are; default ``1 .. m``.
         sigma: standard deviation of unit weight of the relative residuals (e.g. 0.01 for
             1 % frequency errors with unit weights); default the a posteriori estimate.
-        mass, condensation: the model options (:func:`~pkm_pin.elastic.model.build_model`).
+        mass, condensation: shorthand for ``model_options`` (not with it).
+        model_options: the :class:`~pkm_pin.elastic.model_options.ModelOptions` of the
+            models; default ``ModelOptions()``.
         options: the numerical choices (:class:`~pkm_pin.design.fit_options.FitOptions`:
             rank-deficiency and warning thresholds, default bounds, tolerances, budget of
             model evaluations); default ``FitOptions()``.
@@ -228,13 +232,14 @@ def fit_parameters(
             UnknownNameError: For a parameter path (as the sensitivity module).
     """
     opts = options_with_keywords(options, deprecated, "fit_parameters")
+    model_opts = resolve_model_options(model_options, mass=mass, condensation=condensation)
     loops = layout_loops(robot) if isinstance(robot, Layout) else None
     if isinstance(robot, Layout):
         robot, spec = robot.robot, robot.spec if spec is None else spec
     groups = _groups(params)
     names = tuple(",".join(g) for g in groups)
     data = check_measurements(measured_hz, modes, sigma, deflections)
-    prob = _Problem(robot, loops, spec, groups, data, q, mass, condensation)
+    prob = _Problem(robot, loops, spec, groups, data, q, model_opts)
     p0, (lo, hi) = prob.p0, check_bounds(bounds, names, prob.p0, opts.bound_factor)
     f0, r0, J0 = prob.evaluate(p0)
     w = check_weights(weights, r0.size)

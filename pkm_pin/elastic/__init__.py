@@ -11,6 +11,7 @@ pose of one layout shares is kept in :class:`~pkm_pin.elastic.plans.LayoutPlans`
 
 from pkm_pin.elastic.layout import Body, Layout, build_layout
 from pkm_pin.elastic.model import ElasticModel, build_model
+from pkm_pin.elastic.model_options import ModelOptions
 from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.elastic.structure import Structure, place
 
@@ -19,6 +20,7 @@ __all__ = [
     "ElasticModel",
     "Layout",
     "LayoutPlans",
+    "ModelOptions",
     "Structure",
     "build_layout",
     "build_model",

@@ -2,8 +2,9 @@
 
 :func:`build_model` runs the per-pose pipeline on a :class:`~pkm_pin.elastic.layout.Layout`:
 placement (pinocchio FK), element matrices, assembly, constraint elimination ``x = T z`` and
-optional condensation ``z = T_s y``. The result keeps every map needed to bring a solution back
-to every node (condensed ones included) and to any frame of the robot.
+optional condensation ``z = T_s y``, as its :class:`~pkm_pin.elastic.model_options.ModelOptions`
+choose. The result keeps every map needed to bring a solution back to every node (condensed
+ones included) and to any frame of the robot, and the options it was built with.
 """
 
 from __future__ import annotations
@@ -14,16 +15,17 @@ import numpy as np
 import scipy.sparse as sp
 
 from pkm_pin._blas import limited_blas
-from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, MASS_MODELS, raw_matrices
-from pkm_pin.elastic.condensation import CONDENSATIONS, Condensation, condense, condense_sparse
+from pkm_pin.deprecation import warn_deprecated
+from pkm_pin.elastic.assembly import DENSE_ASSEMBLY, raw_matrices
+from pkm_pin.elastic.condensation import Condensation, condense, condense_sparse
 from pkm_pin.elastic.elimination import Elimination, eliminate
 from pkm_pin.elastic.layout import Layout
+from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.elastic.structure import Structure, place
 from pkm_pin.errors import KinematicsError, SpecError
 from pkm_pin.geometry import G
 from pkm_pin.kinematics.closure import CLOSURE_ROWS
 from pkm_pin.kinematics.residuals import closure_residual
-from pkm_pin.options import check_choice
 
 _AXES = ("ux", "uy", "uz", "rx", "ry", "rz")
 
@@ -35,13 +37,14 @@ class ElasticModel:
     Attributes:
         structure: the placed structure (geometry at q).
         elimination: the constraint elimination ``x_raw = T z``.
-        condensation: the condensation ``z = T_s y``.
+        condensation: the condensation ``z = T_s y`` (the map; the choice that made it is
+            ``options.condensation``).
         K: (n, n) symmetric positive semi-definite stiffness (SI units): a dense array up to
             :data:`~pkm_pin.elastic.assembly.DENSE_ASSEMBLY` raw DOFs, a scipy CSC matrix
             above (``pkm_pin.linalg.decisions.dense`` gives an array either way).
         M: (n, n) symmetric positive definite mass, dense or CSC like ``K``.
-        mass: beam mass model used (``consistent`` or ``lumped``).
-        method: condensation used (``cammarata`` or ``none``).
+        options: the :class:`~pkm_pin.elastic.model_options.ModelOptions` it was built with
+            (beam mass model, condensation).
     """
 
     structure: Structure
@@ -49,8 +52,18 @@ class ElasticModel:
     condensation: Condensation
     K: np.ndarray
     M: np.ndarray
-    mass: str
-    method: str
+    options: ModelOptions
+
+    @property
+    def mass(self) -> str:
+        """The beam mass model used (``options.mass``: ``consistent`` or ``lumped``)."""
+        return self.options.mass
+
+    @property
+    def method(self) -> str:
+        """Deprecated: the condensation used, ``options.condensation``."""
+        warn_deprecated("ElasticModel.method", "ElasticModel.options.condensation")
+        return self.options.condensation
 
     @property
     def layout(self) -> Layout:
@@ -198,21 +211,27 @@ class _ZLabels:
 
 
 def assemble(
-    st: Structure, mass: str = "consistent", condensation: str = "cammarata"
+    st: Structure,
+    options: ModelOptions | None = None,
+    *,
+    mass: str | None = None,
+    condensation: str | None = None,
 ) -> ElasticModel:
-    """Matrices of the placed structure (see :func:`build_model`)."""
-    check_choice("condensation", condensation, CONDENSATIONS)
-    check_choice("mass", mass, MASS_MODELS)
+    """Matrices of the placed structure (see :func:`build_model`, the same options)."""
+    options = resolve_model_options(
+        options, mass=mass, condensation=condensation, argument="options"
+    )
     el = eliminate(st)
-    cond = condensed_coordinates(st, el) if condensation == "cammarata" else np.zeros(0, int)
+    condensed = options.condensation == "cammarata"
+    cond = condensed_coordinates(st, el) if condensed else np.zeros(0, int)
     if st.layout.n_raw <= DENSE_ASSEMBLY:  # assembled straight into the elimination's numbering
-        Kr, Mr = raw_matrices(st, mass, el.order, dense=True)
+        Kr, Mr = raw_matrices(st, options.mass, el.order, dense=True)
         Kz, Mz = el.project_ordered(Kr), el.project_ordered(Mr)
         K, M, c = condense(Kz, Mz, cond, _ZLabels(st, el))
     else:  # sparse from assembly to eigensolve, projected and condensed in one
-        Kr, Mr = raw_matrices(st, mass, dense=False)
+        Kr, Mr = raw_matrices(st, options.mass, dense=False)
         K, M, c = condense_sparse(el.T, Kr, Mr, cond, _ZLabels(st, el))
-    return ElasticModel(st, el, c, K, M, mass, condensation)
+    return ElasticModel(st, el, c, K, M, options)
 
 
 @limited_blas
@@ -220,8 +239,9 @@ def build_model(
     layout: Layout,
     q=None,
     *,
-    mass: str = "consistent",
-    condensation: str = "cammarata",
+    options: ModelOptions | None = None,
+    mass: str | None = None,
+    condensation: str | None = None,
     data=None,
     check_closure: bool = True,
 ) -> ElasticModel:
@@ -230,9 +250,11 @@ def build_model(
     Args:
         layout: topology from :func:`~pkm_pin.elastic.layout.build_layout`.
         q: configuration (pinocchio ``nq`` vector); default the robot's reference posture.
-        mass: ``"consistent"`` (distributed beam mass) or ``"lumped"``.
-        condensation: ``"cammarata"`` (condense joint coordinates and joint nodes, as the
-            seed's cases a-c) or ``"none"`` (plain finite elements).
+        options: the :class:`~pkm_pin.elastic.model_options.ModelOptions` (beam mass model,
+            condensation); default ``ModelOptions()`` (consistent mass, cammarata).
+        mass, condensation: shorthand for ``options=ModelOptions(mass=..., condensation=...)``
+            (``"consistent"`` or ``"lumped"``; ``"cammarata"`` or ``"none"``); not with
+            ``options``.
         data: optional pinocchio Data (default: this thread's, kept with the layout).
         check_closure: refuse a ``q`` at which the robot's loops are open (False: ``q`` is
             known closed, e.g. by the IKP that returned it with its residual; saves a frame
@@ -245,13 +267,17 @@ def build_model(
         KinematicsError: A loop of the layout is open at ``q`` by more than
             :data:`CLOSURE_TOL` (the message names the loop joint and its residual); not
             checked with ``check_closure=False``.
+        OptionError: A choice out of its list, or ``options`` and a keyword both given.
     """
+    options = resolve_model_options(
+        options, mass=mass, condensation=condensation, argument="options"
+    )
     if data is None:  # one pinocchio Data per layout and thread, reused pose after pose
         data = layout.plans.data(layout.robot.model)
     st = place(layout, q, data)
     if check_closure:
         check_closed(layout, st.q)
-    return assemble(st, mass, condensation)
+    return assemble(st, options)
 
 
 #: largest loop-closure residual (m or rad) at which a configuration counts as closed

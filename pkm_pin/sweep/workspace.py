@@ -27,15 +27,14 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.elastic.assembly import MASS_MODELS
-from pkm_pin.elastic.condensation import CONDENSATIONS
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.model import CLOSURE_TOL, build_model
+from pkm_pin.elastic.model_options import ModelChoices, ModelOptions, resolve_model_options
 from pkm_pin.errors import KinematicsError, OptionError, PkmPinError
 from pkm_pin.kinematics.mobility import mobility
 from pkm_pin.kinematics.solver import MU_NEIGHBOUR, solve_ik
 from pkm_pin.kinematics.task import Task, task_of
-from pkm_pin.options import check_choice, check_count, check_positive, check_ratio
+from pkm_pin.options import check_count, check_positive, check_ratio
 from pkm_pin.sweep.grid import (
     PATH_SUBSTEPS,
     POSITION_DOFS,
@@ -68,13 +67,14 @@ SINGULAR_RATIO = 0.05
 
 
 @dataclass(frozen=True)
-class MapOptions:
-    """Numerical choices of a frequency map.
+class MapOptions(ModelChoices):
+    """Numerical choices of a frequency map (``model_options``: the cells' model options).
 
     Attributes:
         count: modes computed per pose.
-        mass: beam mass model (``consistent`` or ``lumped``).
-        condensation: ``cammarata`` or ``none``.
+        mass: beam mass model (``consistent`` or ``lumped``), as
+            :class:`~pkm_pin.elastic.model_options.ModelOptions`.
+        condensation: ``cammarata`` or ``none``, as ``ModelOptions``.
         singular_ratio: near-singular flag threshold, relative to the median f1.
         ik_tol: IKP convergence tolerance (loop and task residuals).
         task: the map's task, overriding the robot's (None: the robot's declared task).
@@ -89,8 +89,7 @@ class MapOptions:
 
     def __post_init__(self):
         check_count("count", self.count)
-        check_choice("mass", self.mass, MASS_MODELS)
-        check_choice("condensation", self.condensation, CONDENSATIONS)
+        self.model_options  # noqa: B018 (checks mass and condensation)
         check_ratio("singular_ratio", self.singular_ratio)
         check_positive("ik_tol", self.ik_tol, "m or rad")
         if self.task is not None and not isinstance(self.task, Task):
@@ -213,21 +212,31 @@ def near_singular(
     layout,
     f1: float,
     *,
-    mass: str = "consistent",
-    condensation: str = "cammarata",
+    model_options: ModelOptions | None = None,
+    mass: str | None = None,
+    condensation: str | None = None,
     ratio: float = SINGULAR_RATIO,
 ):
     """Whether a pose of a closed mechanism is near-singular: its first frequency ``f1`` (Hz)
     below ``ratio`` times the first frequency at the home pose (a map compares with its cells'
     median instead, :class:`MapOptions`).
 
+    Args:
+        layout: the layout of the robot and spec.
+        f1: the pose's first frequency (Hz).
+        model_options: the home model's :class:`~pkm_pin.elastic.model_options.ModelOptions`
+            (those of the pose's model); default ``ModelOptions()``.
+        mass, condensation: shorthand for ``model_options`` (not with it).
+        ratio: the threshold, relative to f1 at home.
+
     Returns:
         (flag, f1 at home in Hz); (False, None) for robots without loops (no singularity of
         the closed mechanism to flag).
     """
+    options = resolve_model_options(model_options, mass=mass, condensation=condensation)
     if not getattr(layout.robot, "loops", ()):
         return False, None
-    home = compute_modes(build_model(layout, mass=mass, condensation=condensation), 1)
+    home = compute_modes(build_model(layout, options=options), 1)
     f_home = float(home.frequencies_hz[0])
     return bool(f1 < ratio * f_home), f_home
 
@@ -279,7 +288,7 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
         dict of arrays for the row: reachable, frequencies, platform_mode, loop/task residuals.
     """
     robot = layout.robot
-    n, k = len(targets), options.count
+    n, k, model_options = len(targets), options.count, options.model_options
     out = {
         "reachable": np.zeros(n, bool),
         "frequencies": np.full((n, k), np.nan),
@@ -312,8 +321,7 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
                 model = build_model(  # loops the IKP closed need no second check
                     layout,
                     ik.q,
-                    mass=options.mass,
-                    condensation=options.condensation,
+                    options=model_options,
                     check_closure=ik.closure_residual > CLOSURE_TOL,
                 )
                 modes = compute_modes(model, k, start=v_prev)
