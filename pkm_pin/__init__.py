@@ -1,16 +1,36 @@
 """pkm_pin: elastodynamics of robots (serial arms and parallel kinematic machines) on Pinocchio.
 
-Two levels of API:
+Two levels of API, each idea named once per level:
 
 * one call: :func:`modes`, :func:`deflection`, :func:`compliance` take a robot name or URDF,
   an optional spec (TOML path or :class:`ElasticSpec`) and ``q``;
 * objects: :func:`load_robot` -> :func:`build_layout` (once per robot and spec) ->
   :func:`build_model` (per pose) -> :func:`compute_modes`, :func:`static_deflection`,
-  :func:`cartesian_compliance`; for PKMs :func:`solve_ik` / :func:`solve_dk` and
-  :func:`frequency_map`; motions: :func:`quintic` / :func:`quintic_task` / :func:`load_csv`
-  (a :class:`Trajectory`) -> :func:`inverse_dynamics` (rigid) and :func:`elastic_response`
-  (a :class:`Response`: deviation, torques rigid vs elastic); the meshcat viewer is
-  :class:`pkm_pin.viewer.Viewer`.
+  :func:`cartesian_compliance` on the :class:`ElasticModel`.
+
+==================  ==============================  ============================================
+idea                one call (robot name or URDF)   objects (a layout, then a model)
+==================  ==============================  ============================================
+elastic model       :func:`elastic_model`           :func:`build_model` -> :class:`ElasticModel`
+natural modes       :func:`modes`                   :func:`compute_modes` -> :class:`Modes`
+static deflection   :func:`deflection`              :func:`static_deflection` ->
+                                                    :class:`Deflection`
+6x6 compliance      :func:`compliance`              :func:`cartesian_compliance`
+model choices       keywords ``mass=``,             :class:`ModelOptions` (``options=`` of
+                    ``condensation=``               :func:`build_model`, ``model.options``)
+==================  ==============================  ============================================
+
+The object-level functions accept ``mass=``/``condensation=`` too, as a shorthand for their
+:class:`ModelOptions` (:mod:`pkm_pin.elastic.model_options`). Deprecated names (a
+DeprecationWarning, the same object): ``pkm_pin.analysis.compliance`` and
+``pkm_pin.analysis.statics.compliance`` (:func:`cartesian_compliance`),
+``pkm_pin.spec.PRESETS`` and ``pkm_pin.spec.materials.PRESETS`` (:data:`MATERIALS`),
+``ElasticModel.method`` (``model.options.condensation``).
+
+Further objects: for PKMs :func:`solve_ik` / :func:`solve_dk` and :func:`frequency_map`;
+motions: :func:`quintic` / :func:`quintic_task` / :func:`load_csv` (a :class:`Trajectory`) ->
+:func:`inverse_dynamics` (rigid) and :func:`elastic_response` (a :class:`Response`: deviation,
+torques rigid vs elastic); the meshcat viewer is :class:`pkm_pin.viewer.Viewer`.
 
 The subpackages follow the data flow (``docs/architecture.md``): :mod:`~pkm_pin.robot` ->
 :mod:`~pkm_pin.kinematics` / :mod:`~pkm_pin.spec` -> :mod:`~pkm_pin.elastic` ->
@@ -62,7 +82,7 @@ _LAZY = {
     "Response": ("pkm_pin.analysis.response", "Response"),
     "Deflection": ("pkm_pin.analysis.statics", "Deflection"),
     "static_deflection": ("pkm_pin.analysis.statics", "static_deflection"),
-    "cartesian_compliance": ("pkm_pin.analysis.statics", "compliance"),
+    "cartesian_compliance": ("pkm_pin.analysis.statics", "cartesian_compliance"),
     "frequency_map": ("pkm_pin.sweep.run", "frequency_map"),
     "FrequencyMap": ("pkm_pin.sweep.workspace", "FrequencyMap"),
     "MapOptions": ("pkm_pin.sweep.workspace", "MapOptions"),
@@ -202,13 +222,16 @@ def elastic_model(
         robot: a name (``"ur5"``), a URDF path, or a :class:`~pkm_pin.robot.Robot`.
         spec: None (embedded defaults), a TOML path, or an :class:`~pkm_pin.spec.ElasticSpec`.
         q: configuration (``nq``), default the robot's reference posture.
-        mass: ``"consistent"`` or ``"lumped"``.
-        condensation: ``"cammarata"`` or ``"none"``.
+        mass: ``"consistent"`` or ``"lumped"``; condensation: ``"cammarata"`` or ``"none"``
+            (the model's :class:`~pkm_pin.elastic.model_options.ModelOptions`,
+            ``model.options``; also the keywords of :func:`modes`, :func:`deflection`,
+            :func:`compliance`).
         joints: joint model of the embedded defaults: ``"locked"`` (upper bounds on the
             frequencies) or ``"elastic-from-limits"`` (``docs/modelling.md``).
     """
     from pkm_pin.elastic.layout import Layout, build_layout
     from pkm_pin.elastic.model import build_model
+    from pkm_pin.elastic.model_options import ModelOptions
     from pkm_pin.robot.loading import load_robot
     from pkm_pin.spec.resolve import resolve_spec
 
@@ -219,25 +242,34 @@ def elastic_model(
         from pkm_pin.errors import OptionError
 
         raise OptionError(f"joints={joints!r} chooses a spec: give a robot, not a built layout")
-    return build_model(robot, q, mass=mass, condensation=condensation)
+    return build_model(robot, q, options=ModelOptions(mass, condensation))
 
 
 def modes(robot, spec=None, q=None, count: int = 10, **kw) -> Modes:
-    """Lowest ``count`` natural modes (frequencies in Hz) of a robot at ``q``."""
+    """Lowest ``count`` natural modes (frequencies in Hz) of a robot at ``q``.
+
+    ``**kw``: :func:`elastic_model`'s ``mass``, ``condensation`` and ``joints``.
+    """
     from pkm_pin.analysis.modal import compute_modes
 
     return compute_modes(elastic_model(robot, spec, q, **kw), count)
 
 
 def deflection(robot, frame: str, wrench, spec=None, q=None, **kw) -> Deflection:
-    """Static deflection under a wrench ``[Fx Fy Fz Cx Cy Cz]`` (N, N m, world) at ``frame``."""
+    """Static deflection under a wrench ``[Fx Fy Fz Cx Cy Cz]`` (N, N m, world) at ``frame``.
+
+    ``**kw``: :func:`elastic_model`'s ``mass``, ``condensation`` and ``joints``.
+    """
     from pkm_pin.analysis.statics import static_deflection
 
     return static_deflection(elastic_model(robot, spec, q, **kw), [(frame, wrench)])
 
 
 def compliance(robot, frame: str, spec=None, q=None, **kw):
-    """6x6 Cartesian compliance ``[u; r] = C [F; C]`` at ``frame`` (world axes, SI)."""
-    from pkm_pin.analysis.statics import compliance as cartesian_compliance
+    """6x6 Cartesian compliance ``[u; r] = C [F; C]`` at ``frame`` (world axes, SI).
+
+    ``**kw``: :func:`elastic_model`'s ``mass``, ``condensation`` and ``joints``.
+    """
+    from pkm_pin.analysis.statics import cartesian_compliance
 
     return cartesian_compliance(elastic_model(robot, spec, q, **kw), frame)

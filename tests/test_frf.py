@@ -9,7 +9,7 @@ from tolerances import EPS, roundoff, w2_roundoff
 
 import pkm_pin as pp
 from pkm_pin.analysis.frequency_response import INPUTS, OUTPUTS, cross_compliance, frf
-from pkm_pin.analysis.statics import compliance
+from pkm_pin.analysis.statics import cartesian_compliance
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec, LinkSpec
 
 Q = [0, -1.2, 1.5, 0, 0.7, 0]
@@ -43,7 +43,7 @@ def test_static_limit_is_the_static_compliance(name, q, frame):
     m = pp.elastic_model(name, q=q)
     r = frf(m, input_frame=frame, frequencies_hz=[0.0, 1e-3])
     C = pp.cartesian_compliance(m, frame)
-    np.testing.assert_array_equal(C, compliance(m, frame))  # the same function
+    np.testing.assert_array_equal(C, cartesian_compliance(m, frame))  # the same function
     scale = np.abs(C).max()
     # exact: at w = 0 every modal term is (0 - 0) / (...) = 0, so H = C + 0
     np.testing.assert_array_equal(r.H[0], C)
@@ -140,7 +140,7 @@ def test_reciprocity_between_two_frames(ur5, ur5_modes):
     # not a trivial symmetry: the cross compliance itself is not symmetric (physics: 0.10)
     assert np.abs(C - C.T).max() > 1e-3 * np.abs(C).max()
     # and not the driving-point one (physics: 0.66)
-    assert np.abs(C - compliance(ur5, "tool0")).max() > 1e-2 * np.abs(C).max()
+    assert np.abs(C - cartesian_compliance(ur5, "tool0")).max() > 1e-2 * np.abs(C).max()
 
 
 def test_small_damping_peaks_at_the_natural_frequencies(ur5, ur5_modes):

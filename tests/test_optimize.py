@@ -28,7 +28,7 @@ from tolerances import EPS, modes_roundoff, roundoff
 
 import pkm_pin as pp
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.analysis.statics import compliance
+from pkm_pin.analysis.statics import cartesian_compliance
 from pkm_pin.cli import main
 from pkm_pin.design.optimize import ACTIVE_TOL, FEASIBILITY_TOL, optimize
 from pkm_pin.design.problem import mass_gradient, model_mass
@@ -333,10 +333,10 @@ def test_ur5_three_parameters_two_poses_converge(method):
 
     def responses(x):
         m = rebuilt(lay, dict(zip(paths, x)), Q_UR5)
-        return [model_mass(m), compliance(m, "tool0")[2, 2]]
+        return [model_mass(m), cartesian_compliance(m, "tool0")[2, 2]]
 
     m = rebuilt(lay, dict(zip(paths, r.values)), Q_UR5)
-    noise = [mass_noise(m), roundoff(m.K) * compliance(m, "tool0")[2, 2]]
+    noise = [mass_noise(m), roundoff(m.K) * cartesian_compliance(m, "tool0")[2, 2]]
     J, bound = central_fd(responses, r.values, noise)
     J, bound = J * span, bound * span
     grad_f, grad_c = J[0] / r.initial_objective, -J[1] / 3e-6  # scaled as the optimiser's

@@ -36,7 +36,7 @@ from ur5_frame import steel_frame_spec
 
 import pkm_pin as pp
 from pkm_pin.analysis.modal import compute_modes
-from pkm_pin.analysis.statics import compliance, static_deflection
+from pkm_pin.analysis.statics import cartesian_compliance, static_deflection
 from pkm_pin.cli import main
 from pkm_pin.design.sensitivity import (
     compliance_sensitivity,
@@ -140,7 +140,7 @@ def compliance_noise(model, frame):
     """Round-off bound of a compliance ``C = B^T K^-1 B`` (6, 6): a backward error E of K
     (``|E_s| <= eps |K_s|``, Jacobi-scaled) moves ``C_ij`` by ``z_i^T E z_j``, at most
     ``eps cond(K_s) sqrt(C_ii C_jj)`` (``z^T D z <= z^T K z / lambda_min(K_s)``)."""
-    d = np.sqrt(np.abs(np.diag(compliance(model, frame))))
+    d = np.sqrt(np.abs(np.diag(cartesian_compliance(model, frame))))
     return roundoff(model.K) * np.outer(d, d)
 
 
@@ -170,7 +170,7 @@ def assert_fd(analytic, ref, bound, what):
 
 def _freqs_and_compliance(frame):
     return lambda m: np.concatenate(
-        [compute_modes(m, 10).frequencies_hz, compliance(m, frame).ravel()]
+        [compute_modes(m, 10).frequencies_hz, cartesian_compliance(m, frame).ravel()]
     )
 
 

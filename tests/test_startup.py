@@ -83,7 +83,8 @@ def test_import_pkm_pin_is_light_and_every_public_name_resolves():
     ns: dict = {}
     exec("from pkm_pin import *", ns)
     assert set(pp.__all__) <= set(ns)
-    assert pp.Modes is pp.analysis.modal.Modes and pp.cartesian_compliance is pp.analysis.compliance
+    assert pp.Modes is pp.analysis.modal.Modes
+    assert pp.cartesian_compliance is pp.analysis.cartesian_compliance
     assert pp.MATERIALS is pp.spec.materials.MATERIALS is pp.spec.MATERIALS
     from pkm_pin import modes
 

@@ -10,7 +10,8 @@ import importlib
 # eager: what every model command uses
 from pkm_pin.analysis.frequency_response import FRF, cross_compliance, frf
 from pkm_pin.analysis.modal import Modes, compute_modes
-from pkm_pin.analysis.statics import Deflection, compliance, static_deflection
+from pkm_pin.analysis.statics import Deflection, cartesian_compliance, static_deflection
+from pkm_pin.deprecation import module_aliases
 
 #: the other public names -> their module, imported on first access (PEP 562): the sweep
 #: machinery (processes, Dask), the dynamics and the sensitivities load only where they are used
@@ -30,12 +31,16 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
+def _lazy(name: str):
     if name not in _LAZY:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
     value = getattr(importlib.import_module(_LAZY[name]), name)
     globals()[name] = value
     return value
+
+
+#: the lazy names, and the deprecated ones (``compliance``: :func:`cartesian_compliance`)
+__getattr__ = module_aliases(__name__, {"compliance": "cartesian_compliance"}, fallback=_lazy)
 
 
 def __dir__() -> list[str]:
@@ -50,7 +55,7 @@ __all__ = [
     "MapOptions",
     "Modes",
     "Response",
-    "compliance",
+    "cartesian_compliance",
     "compliance_sensitivity",
     "compliance_sources",
     "compute_modes",

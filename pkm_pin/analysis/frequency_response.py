@@ -149,7 +149,7 @@ def cross_compliance(
     ``C_AB = B_B T T_s K^-1 T_s^T T^T B_A^T`` with the condensed coordinates recovered from
     the load (exact with either condensation, as :mod:`pkm_pin.analysis.statics`); ``B_X`` the
     frame map of X. For ``A = B`` it is symmetrised and equals
-    :func:`pkm_pin.analysis.statics.compliance`; ``C_BA = C_AB^T`` (Maxwell-Betti).
+    :func:`pkm_pin.analysis.statics.cartesian_compliance`; ``C_BA = C_AB^T`` (Maxwell-Betti).
 
     Args:
         model: the elastic model.

@@ -5,6 +5,10 @@ as ``G(d)^T w`` (``d`` from node to frame), then on the independent coordinates 
 ``T^T G^T w``. With condensation the load on the condensed coordinates is carried over exactly
 (``f_c = f_m - K_ms K_ss^-1 f_s``) and the condensed coordinates are recovered, so
 ``cammarata`` and ``none`` give the same deflection.
+
+The compliance is :func:`cartesian_compliance` (``pkm_pin.cartesian_compliance``; its former
+name here, ``compliance``, is a deprecated alias: ``pkm_pin.compliance`` is the one call on a
+robot name).
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from pkm_pin._blas import limited_blas
+from pkm_pin.deprecation import module_aliases
 from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import MechanismError, OptionError, require
@@ -166,7 +171,7 @@ def static_deflection(model: ElasticModel, loads=(), *, gravity=False) -> Deflec
 
 
 @limited_blas
-def compliance(model: ElasticModel, frame: str) -> np.ndarray:
+def cartesian_compliance(model: ElasticModel, frame: str) -> np.ndarray:
     """6x6 Cartesian compliance at a frame's origin: ``[u; r] = C [F; C]`` (world axes).
 
     Units: m/N, m/(N m) = rad/N, rad/(N m).
@@ -176,3 +181,7 @@ def compliance(model: ElasticModel, frame: str) -> np.ndarray:
     Z = _solve(model, F)
     C = np.asarray(B @ model.elimination.apply(Z))
     return 0.5 * (C + C.T)
+
+
+#: the deprecated names of this module (``compliance``: :func:`cartesian_compliance`)
+__getattr__ = module_aliases(__name__, {"compliance": "cartesian_compliance"})

@@ -244,10 +244,10 @@ def cmd_static(args: argparse.Namespace) -> int:
 
 def cmd_compliance(args: argparse.Namespace) -> int:
     """``pkm-pin compliance``: the 6x6 Cartesian compliance at a frame."""
-    from pkm_pin.analysis.statics import compliance
+    from pkm_pin.analysis.statics import cartesian_compliance
 
     model, info = load_model(args)
-    C = compliance(model, args.frame)
+    C = cartesian_compliance(model, args.frame)
     info.update(
         frame=args.frame,
         compliance=[[float(v) for v in row] for row in C],
