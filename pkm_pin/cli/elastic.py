@@ -190,7 +190,7 @@ def _flag_singularity(model, info: dict, f1: float | None = None) -> None:
 
     if f1 is None:
         f1 = float(compute_modes(model, 1).frequencies_hz[0])
-    flag, f_home = near_singular(model.layout, f1, mass=model.mass, condensation=model.method)
+    flag, f_home = near_singular(model.layout, f1, model_options=model.options)
     info.update(near_singular=flag, f1_hz=f1, f1_home_hz=f_home)
     if flag:
         print(
@@ -244,10 +244,10 @@ def cmd_static(args: argparse.Namespace) -> int:
 
 def cmd_compliance(args: argparse.Namespace) -> int:
     """``pkm-pin compliance``: the 6x6 Cartesian compliance at a frame."""
-    from pkm_pin.analysis.statics import compliance
+    from pkm_pin.analysis.statics import cartesian_compliance
 
     model, info = load_model(args)
-    C = compliance(model, args.frame)
+    C = cartesian_compliance(model, args.frame)
     info.update(
         frame=args.frame,
         compliance=[[float(v) for v in row] for row in C],
