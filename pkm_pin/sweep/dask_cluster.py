@@ -72,9 +72,10 @@ def _dask_chunk(source, spec, row_task, q_home, step, options, targets, starts=N
 
 
 class ChunkRows:
-    """A chunk's row results (one dict of arrays per row) as one object for Dask, which sizes
-    every result it keeps: through ``__sizeof__`` here, instead of walking each row's dict and
-    arrays (~8000 dispatched calls of a 1694-cell 3T1R map per worker)."""
+    """A chunk's row results (a :class:`~pkm_pin.sweep.row_result.RowResult` per row, or the
+    dict of a row function of one's own: anything with ``values()``) as one object for Dask,
+    which sizes every result it keeps: through ``__sizeof__`` here, instead of walking each
+    row's arrays (~8000 dispatched calls of a 1694-cell 3T1R map per worker)."""
 
     __slots__ = ("rows",)
 

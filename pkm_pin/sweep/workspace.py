@@ -45,6 +45,7 @@ from pkm_pin.sweep.grid import (
     path_seed,
     rows_of,
 )
+from pkm_pin.sweep.row_result import RowResult
 
 __all__ = [
     "PATH_SUBSTEPS",
@@ -285,17 +286,11 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     dropped: on the 3T1R it switched some cells to another solution branch.)
 
     Returns:
-        dict of arrays for the row: reachable, frequencies, platform_mode, loop/task residuals.
+        The row's :class:`RowResult`.
     """
     robot = layout.robot
     n, k, model_options = len(targets), options.count, options.model_options
-    out = {
-        "reachable": np.zeros(n, bool),
-        "frequencies": np.full((n, k), np.nan),
-        "platform_mode": np.full((n, 6), np.nan),
-        "loop_residual": np.full(n, np.nan),
-        "task_residual": np.full(n, np.nan),
-    }
+    out = RowResult.empty(n, k)
     task = task_of(robot, options.task)
     seed_tol = SEED_TOL if unique_solution(robot, q_home, task) else None
     # outward from a start cell: closed mechanisms only (row seeds; a serial arm's branches)
@@ -332,11 +327,11 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
             q_prev, v_prev = ik.q, modes.vectors
             if cells is sweeps[0] and i == cells[0]:
                 q_start, v_start = q_prev, v_prev  # both outward sweeps start from the start cell
-            out["reachable"][i] = True
-            out["frequencies"][i, : modes.count] = modes.frequencies_hz
-            out["platform_mode"][i] = modes.frame_shape(task.frame)[0]
-            out["loop_residual"][i] = ik.closure_residual
-            out["task_residual"][i] = ik.task_residual
+            out.reachable[i] = True
+            out.frequencies[i, : modes.count] = modes.frequencies_hz
+            out.platform_mode[i] = modes.frame_shape(task.frame)[0]
+            out.loop_residual[i] = ik.closure_residual
+            out.task_residual[i] = ik.task_residual
     return out
 
 
@@ -347,21 +342,15 @@ def assemble_map(
     near-singular cells."""
     N = len(targets)
     computed = np.zeros(N, bool)
-    arrays = {
-        "reachable": np.zeros(N, bool),
-        "frequencies": np.full((N, options.count), np.nan),
-        "platform_mode": np.full((N, 6), np.nan),
-        "loop_residual": np.full(N, np.nan),
-        "task_residual": np.full(N, np.nan),
-    }
+    cells = RowResult.empty(N, options.count)  # every cell of the map, in grid order
     for idx, res in zip(rows, results):
         if res is None:
             continue
         computed[idx] = True
-        for key, a in arrays.items():
-            a[idx] = res[key]
-    f1 = arrays["frequencies"][:, 0]
-    ok = arrays["reachable"]
+        for whole, part in zip(cells.values(), res.values()):
+            whole[idx] = part
+    f1 = cells.frequencies[:, 0]
+    ok = cells.reachable
     singular = np.zeros(N, bool)
     if ok.any():
         singular[ok] = f1[ok] < options.singular_ratio * np.median(f1[ok])
@@ -371,11 +360,11 @@ def assemble_map(
         fixed,
         targets,
         ok,
-        arrays["frequencies"],
-        arrays["platform_mode"],
+        cells.frequencies,
+        cells.platform_mode,
         singular,
-        arrays["loop_residual"],
-        arrays["task_residual"],
+        cells.loop_residual,
+        cells.task_residual,
         float(step),
         options,
         computed,
