@@ -12,7 +12,7 @@ from pkm_pin.cli import main
 from pkm_pin.kinematics.residuals import task_residual
 from pkm_pin.kinematics.task import TASK_DOFS, Task, task_values
 from pkm_pin.spec.resolve import resolve_spec
-from pkm_pin.sweep.grid import path_seed
+from pkm_pin.sweep.grid import path_start
 from pkm_pin.sweep.run import frequency_map
 from pkm_pin.sweep.workspace import MapOptions
 
@@ -101,7 +101,7 @@ def test_map_cells_are_the_modes_at_the_ik_solution(capsys, tmp_path, ur5, layou
     assert np.all(targets[:, 3:] == home[3:])  # constant orientation: the home pose's
     reach = np.flatnonzero(z["reachable"])
     for i in reach:  # each cell: IKP from home along the straight path, model, modes
-        q = path_seed(ur5, targets[i], ur5.q0, 0.2, 1e-12, TOOL)
+        q = path_start(ur5, targets[i], ur5.q0, 0.2, 1e-12, TOOL)
         ik = pp.solve_ik(ur5, targets[i], q0=q, task=TOOL)
         # both polished to the IKP's round-off floor (the same solve, its last bits aside)
         r = ik_floor(ur5, ik.q)

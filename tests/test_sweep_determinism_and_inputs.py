@@ -150,7 +150,7 @@ def test_process_sweep_refuses_a_robot_its_urdf_does_not_describe(five_bar):
         )
 
 
-def test_a_sparse_path_map_with_row_seeds_is_bitwise_the_same_on_processes():
+def test_a_sparse_path_map_with_row_starts_is_bitwise_the_same_on_processes():
     """The 3T1R (568 raw DOFs: the sparse pipeline) on a 3 x 3 x 4 grid around home: its rows
     start from seeds over the plane through home and are solved outward; the process pool (rows
     in chunks, layouts rebuilt in the workers) gives bitwise the serial map, and every cell

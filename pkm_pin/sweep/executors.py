@@ -14,7 +14,7 @@ chunk travels once, not once per cell:
 - local worker processes (a pool's, a local Dask cluster's) start as
   :mod:`~pkm_pin.sweep.workers` says: on Linux forks of a fork server that imported the
   pipeline once (it starts importing while the map is planned); a pool's workers start while
-  this process makes the row seeds (:func:`start_pool`);
+  this process makes the row starts (:func:`start_pool`);
 - each worker process runs one BLAS thread, set through the environment before numpy loads
   (:func:`pkm_pin._blas.blas_environment` around the start of the fork server, or of spawned
   workers, and the nanny's ``pre-spawn-environ`` on a local Dask cluster). A BLAS limit set at
@@ -149,7 +149,7 @@ class RowRunner:
         targets: (n, dofs) targets of each row.
         results: per row, its result dict, or None while not done.
         bar: a progress bar (``update(n)``) or None.
-        starts: per row, the configuration it starts from (a row seed), or None (``q_home``);
+        starts: per row, the configuration it starts from (a row start), or None (``q_home``);
             computed on first use by ``prepare()`` when given (so that a process pool can
             start its workers meanwhile).
     """
@@ -187,7 +187,7 @@ class RowRunner:
 def start_pool(workers: int, job: MapJob) -> ProcessPoolExecutor:
     """A process pool for the rows of ``job`` (a :class:`MapJob`) whose ``workers`` start now
     (forks of the fork server, or spawned, and their layout), while the caller goes on (the
-    row seeds); the caller ends it (``shutdown``, or :func:`stop_pool` at once)."""
+    row starts); the caller ends it (``shutdown``, or :func:`stop_pool` at once)."""
     ctx = mp_context()
     ex = _pool(workers, job, ctx)
     if ctx.get_start_method() == "forkserver":  # a submit waits until the server is ready:
@@ -234,7 +234,7 @@ def _pool_pass(runner, chunks, workers, rows=None) -> list[int]:
     rows = list(range(len(runner.targets))) if rows is None else rows
     chunks = [[rows[k] for k in c] for c in chunks]
     lost = []
-    # the workers start (layout) while this process makes the row seeds (in payload)
+    # the workers start (layout) while this process makes the row starts (in payload)
     ex = start_pool(min(workers, len(chunks)), runner.job)
     try:
         futs = {ex.submit(_pool_chunk, *runner.payload(c)): c for c in chunks}

@@ -1,4 +1,4 @@
-"""Grids of a frequency map: cell centres, the default box, the canonical seed of a row.
+"""Grids of a frequency map: cell centres, the default box, the straight path to a row's first cell.
 
 The positional task coordinates (``x y z`` of the task frame) are sampled on a grid of cubes of
 side ``step``; the other task coordinates stay fixed (default: the home pose's). The task is the
@@ -135,26 +135,26 @@ def estimate_bounds(
     return out
 
 
-def path_seed(
-    robot, target, q_home, step, tol, task: Task | None = None, *, seed_tol: float | None = None
+def path_start(
+    robot, target, q_home, step, tol, task: Task | None = None, *, path_tol: float | None = None
 ):
     """IKP at ``target`` by continuation along the straight task path from the home pose.
 
     Args:
-        seed_tol: Tolerance (m or rad) of the intermediate points, solved without the polishing
+        path_tol: Tolerance (m or rad) of the intermediate points, solved without the polishing
             step; None solves every point to ``tol``. Only for tasks whose solution is locally
             unique (no redundancy): then where the path passes does not change the solution
             the caller polishes at ``target``, only the work to reach it.
 
     Returns:
-        The configuration at ``target`` (within ``tol``, or within ``seed_tol`` when given:
+        The configuration at ``target`` (within ``tol``, or within ``path_tol`` when given:
         the caller solves it to ``tol`` from there).
     """
     home = home_target(robot, q_home, task)
     # (a ratio that is a whole number up to round-off must not gain a point from it)
     n = max(int(np.ceil(np.abs(target - home).max() / step * PATH_SUBSTEPS - 1e-9)), 1)
     q = q_home
-    loose = seed_tol is not None
+    loose = path_tol is not None
     for s in np.linspace(0, 1, n + 1)[1:]:
         point = home + s * (target - home)
         q = solve_ik(
@@ -162,7 +162,7 @@ def path_seed(
             point,
             q0=q,
             task=task,
-            tol=max(seed_tol, tol) if loose else tol,
+            tol=max(path_tol, tol) if loose else tol,
             polish=not loose,
         ).q
     return q

@@ -1,22 +1,22 @@
-"""Seeds of the rows of a frequency map, by continuation over the plane of cells through home.
+"""Row starts of a frequency map, by continuation over the plane of cells through home.
 
 Each row of a map is solved on its own (:func:`~pkm_pin.sweep.workspace.solve_row`).
 Reaching each row by its own straight path from the home pose costs one IKP per half grid
 step of that path: on the 3T1R at 5 cm, ~10 points (~27 ms) per row, a fifth of the whole map.
-Instead, every row gets a seed at its cell in the plane through home (the cells whose
+Instead, every row gets a start at its cell in the plane through home (the cells whose
 coordinate along the rows is home's), computed once before the rows are handed out by a
 breadth-first continuation over that plane: home's own cell from home, every other one from
-an already seeded neighbour one grid step away (in :data:`~pkm_pin.sweep.grid.PATH_SUBSTEPS`
-points). The row is then solved outward from its seeded cell. The order is fixed by the grid,
-so the seeds, and with them the map, do not depend on the executor.
+an already started neighbour one grid step away (in :data:`~pkm_pin.sweep.grid.PATH_SUBSTEPS`
+points). The row is then solved outward from its start cell. The order is fixed by the grid,
+so the row starts, and with them the map, do not depend on the executor.
 
-A seed is only a starting point: each row still solves its cells to the map's tolerance.
-It is used only where the IKP's solution is locally unique (then the seed changes the
+A row start is only a starting point: each row still solves its cells to the map's tolerance.
+It is used only where the IKP's solution is locally unique (then the start changes the
 iterations, not the solution; a redundant task keeps the straight path from home, whose end
 decides where on the self-motion the solution lies). A row start that no neighbour reaches
-gets no seed: that row keeps the straight path from home.
+gets no start: that row keeps the straight path from home.
 
-Only closed mechanisms get seeds. A serial arm's IKP has several branches (up to 8 for a 6R
+Only closed mechanisms get row starts. A serial arm's IKP has several branches (up to 8 for a 6R
 arm: shoulder, elbow, wrist); continuation over the plane reaches cells on other branches than
 the straight paths from home do (a UR5 map at 10 cm: 119 of 432 cells changed reachability and
 the common cells' frequencies by up to 28 %), so serial arms keep the straight paths.
@@ -31,15 +31,15 @@ import numpy as np
 
 from pkm_pin.errors import KinematicsError
 from pkm_pin.kinematics.solver import solve_ik
-from pkm_pin.sweep.grid import PATH_SUBSTEPS, home_target, path_seed
-from pkm_pin.sweep.workspace import SEED_TOL, unique_solution
+from pkm_pin.sweep.grid import PATH_SUBSTEPS, home_target, path_start
+from pkm_pin.sweep.workspace import PATH_TOL, unique_solution
 
-__all__ = ["map_row_starts", "row_seeds"]
+__all__ = ["map_row_starts", "plane_row_starts"]
 
 
 def map_row_starts(robot, axes: dict, targets, rows, q_home, step, tol, task) -> list:
-    """Per row of a map, the configuration it starts from: a seed at its cell in the plane
-    through home (:func:`row_seeds`), or None (the home pose) for a row no neighbour reached
+    """Per row of a map, the configuration it starts from: a start at its cell in the plane
+    through home (:func:`plane_row_starts`), or None (the home pose) for a row no neighbour reached
     and for every row of a redundant task.
 
     Args:
@@ -54,7 +54,7 @@ def map_row_starts(robot, axes: dict, targets, rows, q_home, step, tol, task) ->
     k0 = int(np.argmin(np.abs(along - home[task.dofs.index(names[-1])])))
     shape = tuple(len(axes[d]) for d in names[:-1])
     starts = np.array([targets[r[k0]] for r in rows])
-    return row_seeds(robot, starts, shape, q_home, step, tol, task, SEED_TOL)
+    return plane_row_starts(robot, starts, shape, q_home, step, tol, task, PATH_TOL)
 
 
 def _segment(robot, q, a, b, tol, task):
@@ -64,8 +64,10 @@ def _segment(robot, q, a, b, tol, task):
     return q
 
 
-def row_seeds(robot, starts: np.ndarray, grid_shape: tuple, q_home, step, tol, task, seed_tol):
-    """Seeds (configurations within ``seed_tol`` of each row's start cell) or None per row.
+def plane_row_starts(
+    robot, starts: np.ndarray, grid_shape: tuple, q_home, step, tol, task, path_tol
+):
+    """Row starts (configurations within ``path_tol`` of each row's start cell), or None.
 
     Args:
         robot: the robot; task: the map's task.
@@ -73,24 +75,24 @@ def row_seeds(robot, starts: np.ndarray, grid_shape: tuple, q_home, step, tol, t
             same coordinate along the rows), C-ordered over ``grid_shape`` (the swept axes but
             the last).
         q_home: home configuration; step: grid step (m); tol: the map's IKP tolerance.
-        seed_tol: tolerance of the seeds' continuation points (m or rad).
+        path_tol: tolerance of the starts' continuation points (m or rad).
 
     Returns:
         List of (nq,) read-only configurations or None (no neighbour reached that row start).
     """
     n = len(starts)
-    seeds: list = [None] * n
+    out: list = [None] * n
     if n == 0:
-        return seeds
+        return out
     home = home_target(robot, q_home, task)
     first = int(np.argmin(np.abs(starts - home).max(axis=1)))
     try:
-        seeds[first] = path_seed(robot, starts[first], q_home, step, tol, task, seed_tol=seed_tol)
+        out[first] = path_start(robot, starts[first], q_home, step, tol, task, path_tol=path_tol)
     except KinematicsError:
-        return seeds
+        return out
     index = np.arange(n).reshape(grid_shape)
     queue = deque([first])
-    loose = max(seed_tol, tol)
+    loose = max(path_tol, tol)
     while queue:
         r = queue.popleft()
         at = np.unravel_index(r, grid_shape)
@@ -101,11 +103,11 @@ def row_seeds(robot, starts: np.ndarray, grid_shape: tuple, q_home, step, tol, t
                 if not 0 <= nb[axis] < grid_shape[axis]:
                     continue
                 j = int(index[tuple(nb)])
-                if seeds[j] is not None:
+                if out[j] is not None:
                     continue
                 try:
-                    seeds[j] = _segment(robot, seeds[r], starts[r], starts[j], loose, task)
+                    out[j] = _segment(robot, out[r], starts[r], starts[j], loose, task)
                 except KinematicsError:
                     continue  # another neighbour may reach it later
                 queue.append(j)
-    return seeds
+    return out

@@ -184,7 +184,7 @@ def frequency_map(
         bar,
         prepare=lambda: map_row_starts(
             robot, axes, targets, rows, q_home, step, options.ik_tol, task
-        ),  # the row seeds, made in this process inside _run (under its signal handling)
+        ),  # the row starts, made in this process inside _run (under its signal handling)
     )
     stopped, lost = _run(executor, layout, runner, workers, scheduler)
     if bar:

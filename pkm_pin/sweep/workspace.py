@@ -42,7 +42,7 @@ from pkm_pin.sweep.grid import (
     estimate_bounds,
     home_target,
     make_grid,
-    path_seed,
+    path_start,
     rows_of,
 )
 from pkm_pin.sweep.row_result import RowResult
@@ -242,21 +242,21 @@ def near_singular(
     return bool(f1 < ratio * f_home), f_home
 
 
-#: tolerance (m or rad) of the intermediate points of a row's seed path (unique solutions only)
-SEED_TOL = 1e-6
+#: tolerance (m or rad) of the intermediate points of a row start's path (unique solutions only)
+PATH_TOL = 1e-6
 
 
 def unique_solution(robot, q, task: Task) -> bool:
     """Whether the IKP of ``task`` has locally unique solutions near ``q``: the mechanism's
     mobility (``nv - rank`` of the closure Jacobian) does not exceed the task's dimension. Then
-    the seed only decides how fast the IKP converges, not where (no self-motion to drift along).
+    the start only decides how fast the IKP converges, not where (no self-motion to drift along).
     """
     return mobility(robot, q) <= len(task.dofs)
 
 
 def _sweeps(robot, targets, q_home, step, task) -> list:
     """Orders in which a row's cells are solved: outward from the cell at the start
-    configuration's own target when the row has one (a row seed, or home's row), else from
+    configuration's own target when the row has one (a row start, or home's row), else from
     the first cell."""
     n = len(targets)
     d = np.abs(targets - home_target(robot, q_home, task)).max(axis=1)
@@ -273,7 +273,7 @@ START_RTOL = 1e-3
 def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options: MapOptions):
     """Solve one row of cells (continuation along the row); deterministic given its inputs.
 
-    ``q_home`` is the configuration the row starts from: the home pose, or a row seed
+    ``q_home`` is the configuration the row starts from: the home pose, or a row start
     (:mod:`~pkm_pin.sweep.row_starts`) at one of the row's cells. When a cell's target is
     ``q_home``'s own, the row is solved outward from that cell in both directions, else from
     its first cell. Each cell's IKP starts from the previous cell's solution and its sparse
@@ -281,7 +281,7 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     solver's tolerance: within 2.5e-13 on the 3T1R map); a cell after an
     unreachable one (or the first) from a straight path from ``q_home``. When the task's
     solutions are locally unique (:func:`unique_solution`) that path's points are solved only
-    to :data:`SEED_TOL`: it changes the iterations, not the solution (every cell is solved to
+    to :data:`PATH_TOL`: it changes the iterations, not the solution (every cell is solved to
     ``options.ik_tol``). (A linear predictor from the two previous cells was tried and
     dropped: on the 3T1R it switched some cells to another solution branch.)
 
@@ -292,8 +292,8 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     n, k, model_options = len(targets), options.count, options.model_options
     out = RowResult.empty(n, k)
     task = task_of(robot, options.task)
-    seed_tol = SEED_TOL if unique_solution(robot, q_home, task) else None
-    # outward from a start cell: closed mechanisms only (row seeds; a serial arm's branches)
+    path_tol = PATH_TOL if unique_solution(robot, q_home, task) else None
+    # outward from a start cell: closed mechanisms only (row starts; a serial arm's branches)
     loops = bool(getattr(robot, "loops", ()))
     sweeps = _sweeps(robot, targets, q_home, step, task) if loops else [range(n)]
     q_start = v_start = None
@@ -303,12 +303,12 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
             t = targets[i]
             try:
                 if q_prev is None:
-                    seed = path_seed(
-                        robot, t, q_home, step, options.ik_tol, task, seed_tol=seed_tol
+                    start = path_start(
+                        robot, t, q_home, step, options.ik_tol, task, path_tol=path_tol
                     )
                 else:
-                    seed = q_prev
-                ik = solve_ik(robot, t, q0=seed, task=task, tol=options.ik_tol, mu0=MU_NEIGHBOUR)
+                    start = q_prev
+                ik = solve_ik(robot, t, q0=start, task=task, tol=options.ik_tol, mu0=MU_NEIGHBOUR)
             except KinematicsError:
                 q_prev = v_prev = None
                 continue
