@@ -42,7 +42,7 @@ from tolerances import EPS, FACTOR, eig_roundoff, roundoff, w2_roundoff
 import pkm_pin as pp
 from pkm_pin.kinematics.residuals import closure_jacobian
 from pkm_pin.kinematics.solver import actuated_indices
-from pkm_pin.spec.resolve import resolve_spec
+from pkm_pin.spec.resolve import resolve_spec, same_named_spec
 
 URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 CONDENSATIONS = ("none", "cammarata")
@@ -74,7 +74,9 @@ def robot(name):
 @functools.cache
 def layout(name, elements=None):
     r = robot(name)
-    spec = resolve_spec(r)
+    # the shipped robots' own TOML; the generated pinwheel's, beside it, given explicitly (a
+    # robot file that is not shipped takes no spec unasked)
+    spec = resolve_spec(r, same_named_spec(r))
     return pp.build_layout(
         r, spec if elements is None else spec.replace_defaults(elements=elements)
     )
