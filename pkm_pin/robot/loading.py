@@ -17,6 +17,7 @@ read the collision geometry. A mesh that cannot be found is still refused at loa
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from os import PathLike
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +28,19 @@ from pkm_pin.kinematics.plans import RobotPlans
 from pkm_pin.kinematics.poses import closed_poses
 from pkm_pin.kinematics.residuals import frame_id
 from pkm_pin.kinematics.task import Task
+from pkm_pin.robot.from_pinocchio import (
+    ROBOT_INPUTS,
+    floating,
+    pinocchio_parts,
+    reference_posture,
+)
 from pkm_pin.robot.lazy_geometry import GeometryField, geometry_models, geometry_state
-from pkm_pin.robot.load_steps import pinocchio_model, resolve_source, srdf_configurations
+from pkm_pin.robot.load_steps import (
+    pinocchio_model,
+    read_only,
+    resolve_source,
+    srdf_configurations,
+)
 from pkm_pin.robot.loops import LoopJoint
 
 __all__ = ["Robot", "joint_values", "load_robot", "named_configuration"]
@@ -40,7 +52,8 @@ class Robot:
 
     Attributes:
         name: Table name, or the URDF file stem when loaded from a path.
-        urdf_path: Absolute path of the URDF file pinocchio parsed: for a xacro input, the URDF
+        urdf_path: Absolute path of the URDF file pinocchio parsed (None for a robot given as
+            pinocchio objects): for a xacro input, the URDF
             xacro generated in a temporary folder of the process (it exists until the process
             exits, so a robot reloads from it; :func:`~pkm_pin.robot.registry.expand_xacro`).
         model: Kinematic and inertial pinocchio model (SI units).
@@ -67,7 +80,7 @@ class Robot:
     """
 
     name: str
-    urdf_path: Path
+    urdf_path: Path | None
     model: pin.Model
     collision_model: pin.GeometryModel | None = GeometryField()  # no default: see ready
     visual_model: pin.GeometryModel | None = GeometryField()
@@ -143,8 +156,10 @@ def load_robot(
 
     Args:
         robot: A name from :func:`available_robots`, a path to a ``.urdf`` or ``.xacro`` file
-            (run through xacro into a temporary URDF, see ``Robot.urdf_path``), or a Robot
-            (returned unchanged).
+            (run through xacro into a temporary URDF, see ``Robot.urdf_path``), a Robot
+            (returned unchanged), or pinocchio's own objects: a ``pin.Model``, a
+            ``pin.RobotWrapper`` or a ``(model, collision_model, visual_model)`` triple (used as
+            they are: a serial robot without a file, :mod:`pkm_pin.robot.from_pinocchio`).
         geometry: Give the robot its visual and collision GeometryModels, each built (its
             meshes opened) on first access; every mesh must be found now. False: no geometry
             (kinematics and inertia only).
@@ -170,9 +185,15 @@ def load_robot(
         UnknownNameError: A ``pkm:`` declaration names an unknown link, joint or frame.
         OptionError: ``xacro_args`` for an input that is not a ``.xacro`` file.
         MissingDependency: A ``.xacro`` input without xacro installed.
+        TypeError: An input of none of these kinds (the message lists them).
     """
     if isinstance(robot, Robot):
         return robot
+    parts = pinocchio_parts(robot)
+    if parts is not None:
+        return _from_pinocchio(*parts, geometry=geometry)
+    if not isinstance(robot, (str, PathLike)):
+        raise TypeError(f"a robot is {ROBOT_INPUTS}; got a {type(robot).__name__}")
     source = resolve_source(
         robot, free_flyer=free_flyer, package_dirs=package_dirs, base=base, xacro_args=xacro_args
     )
@@ -204,6 +225,27 @@ def load_robot(
         )
 
     return _posed(make, q0, parsed.pkm.poses)
+
+
+def _from_pinocchio(model, collision, visual, *, geometry: bool) -> Robot:
+    """A :class:`Robot` of pinocchio objects (:mod:`pkm_pin.robot.from_pinocchio`)."""
+    return Robot(
+        name=model.name,
+        urdf_path=None,
+        model=model,
+        collision_model=collision if geometry else None,
+        visual_model=visual if geometry else None,
+        package_dirs=(),
+        q0=read_only(reference_posture(model)),
+        reference_configurations={},
+        free_flyer=floating(model),
+        loops=(),
+        actuated=(),
+        task=None,
+        poses={},
+        xacro_path=None,
+        xacro_args={},
+    )
 
 
 def _posed(make, q0: np.ndarray, declared: dict) -> Robot:

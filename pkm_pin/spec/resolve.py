@@ -23,6 +23,8 @@ def shipped_spec_path(robot: Robot) -> Path | None:
     """The TOML of a robot this package ships (``<stem>.toml`` beside ``<stem>.urdf`` in the
     shipped robots' folder), or None: a user's URDF never takes a spec it was not given, even
     with a TOML of the same name beside it (:func:`same_named_spec`)."""
+    if robot.urdf_path is None:  # pinocchio objects: no file, no spec of their own
+        return None
     path = Path(robot.urdf_path)
     if path.resolve().parent != shipped_dir().resolve():
         return None
@@ -33,7 +35,7 @@ def shipped_spec_path(robot: Robot) -> Path | None:
 def same_named_spec(robot: Robot) -> Path | None:
     """A TOML of the URDF's name beside a robot file that is not shipped (not used unless
     given as the spec: a note may point at it), or None."""
-    if shipped_spec_path(robot) is not None:
+    if robot.urdf_path is None or shipped_spec_path(robot) is not None:
         return None
     other = Path(robot.urdf_path).with_suffix(".toml")
     return other if other.is_file() else None

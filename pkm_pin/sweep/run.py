@@ -81,6 +81,11 @@ def _check_rebuildable(layout, source) -> None:
     """Workers rebuild the robot from its URDF: refuse what a rebuild would not reproduce."""
     robot = layout.robot
     path, free_flyer = source
+    if robot.urdf_path is None:
+        raise OptionError(
+            f"robot {robot.name!r} was given as pinocchio objects: process and Dask sweeps "
+            "rebuild the robot from its URDF file, which it has none of; use executor='serial'"
+        )
     fresh = load_robot(path, geometry=False, free_flyer=free_flyer)
     own = {lj.name for lj in fresh.loops}
     used = {c.name for c in layout.connections if c.kind == "loop"}
