@@ -246,11 +246,14 @@ def elastic_model(
     from pkm_pin.elastic.model import build_model
     from pkm_pin.elastic.model_options import ModelOptions
     from pkm_pin.robot.loading import load_robot
-    from pkm_pin.spec.resolve import resolve_spec
+    from pkm_pin.spec.resolve import robot_and_spec
 
     if not isinstance(robot, Layout):
-        robot = load_robot(robot, geometry=spec is None)
-        robot = build_layout(robot, resolve_spec(robot, spec, joints=joints))
+        given = robot
+        robot, spec = robot_and_spec(
+            lambda geometry: load_robot(given, geometry=geometry), spec, joints=joints
+        )
+        robot = build_layout(robot, spec)
     elif joints != "locked":
         from pkm_pin.errors import OptionError
 

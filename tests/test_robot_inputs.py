@@ -13,6 +13,7 @@ import pkm_pin as pp
 from pkm_pin.cli import main
 from pkm_pin.errors import MissingDependency, OptionError, UnknownNameError, UrdfError
 from pkm_pin.robot.loading import joint_values, named_configuration
+from pkm_pin.spec.resolve import MissingMeshWarning
 
 DATA = Path(__file__).parent / "data" / "xacro"
 XACRO = DATA / "two_link.urdf.xacro"
@@ -92,9 +93,16 @@ def test_missing_meshes_fall_back_to_inertia_sizing(capsys):
     with pytest.raises(pp.errors.RobotFileError, match="could not be found"):
         pp.load_robot(MESH_ARM)
     data, err = _json(capsys, ["modes", str(MESH_ARM), "--json"])
-    assert "meshes of mesh_arm are missing" in err and "inertias" in err
+    # a warning of its own: which meshes, what was used instead, how to point at them
+    warning = next(line for line in err.splitlines() if line.startswith("pkm-pin: warning:"))
+    assert "meshes of mesh_arm were not found" in warning and "link.stl" in warning
+    assert "URDF inertias" in warning and "--package-dir" in warning
+    assert any("meshes of mesh_arm" in w for w in data["warnings"])
     assert err.count("note:") == 1
     assert len(data["frequencies_hz"]) > 0 and data["frequencies_hz"][0] > 0
+    with pytest.warns(MissingMeshWarning, match="package_dirs="):  # the API says it too
+        api = pp.modes(MESH_ARM, count=len(data["frequencies_hz"]))
+    np.testing.assert_array_equal(api.frequencies_hz, data["frequencies_hz"])
     robot = pp.load_robot(MESH_ARM, geometry=False)
     spec = pp.default_spec(robot, from_inertia=True)
     # izz = 0.0024 kg m^2, m = 2 kg: D = 2 sqrt(izz / m / 0.82)
@@ -102,6 +110,14 @@ def test_missing_meshes_fall_back_to_inertia_sizing(capsys):
     same = lambda x: pytest.approx(x, rel=FACTOR * EPS, abs=0)  # noqa: E731  a few roundings
     assert D == same(2 * np.sqrt(0.0024 / 2.0 / 0.82))
     assert pp.default_spec(robot).links["upper_arm"]["section"].outer_diameter == same(0.4 / 8)
+
+
+def test_a_package_dir_that_does_not_exist_is_an_error(capsys, tmp_path):
+    missing = tmp_path / "no_such_folder"
+    with pytest.raises(pp.errors.RobotFileError, match="no_such_folder"):
+        pp.load_robot(MESH_ARM, package_dirs=(str(missing),))
+    assert main(["modes", str(MESH_ARM), "--package-dir", str(missing)]) == 2
+    assert capsys.readouterr().err.strip().endswith(str(missing))
 
 
 def test_package_dir_loads_the_meshes(capsys):

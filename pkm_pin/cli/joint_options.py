@@ -40,19 +40,18 @@ DEFAULT_NOTE = (
     "collision geometry, URDF link masses; {joints})"
 )
 MESHLESS_NOTE = (
-    "no --spec given and the meshes of {name} are missing ({error}): using the embedded "
-    "default spec with tubes sized from the URDF link inertias (--package-dir DIR finds "
-    "package:// meshes; {joints})"
+    "no --spec given: using the embedded default spec, its tubes sized from the URDF link "
+    "inertias where the meshes are missing (see the warning; {joints})"
 )
 
 
-def defaults_note(args, robot, meshless: str | None, same_named) -> str:
+def defaults_note(args, robot, meshless: bool, same_named) -> str:
     """The stderr note of a command that uses the embedded defaults: why (no ``--spec``, or
-    ``--spec embedded``), how the tubes are sized (``meshless``: the missing-mesh error, or
-    None), the joints, and a TOML of the URDF's name that was not read (``same_named``)."""
+    ``--spec embedded``), how the tubes are sized (``meshless``: from the inertias, the meshes
+    missing), the joints, and a TOML of the URDF's name that was not read (``same_named``)."""
     sentence = joints_sentence(args, robot)
-    if meshless is not None:
-        note = MESHLESS_NOTE.format(name=robot.name, error=meshless, joints=sentence)
+    if meshless:
+        note = MESHLESS_NOTE.format(joints=sentence)
     else:
         note = DEFAULT_NOTE.format(joints=sentence)
     if args.spec is not None:

@@ -11,13 +11,20 @@ import os
 import re
 import sys
 import textwrap
+import warnings
 from pathlib import Path
 
 from pkm_pin.cli.joint_options import add_joints_option, defaults_note
-from pkm_pin.errors import OptionError, RobotFileError
+from pkm_pin.errors import OptionError
 from pkm_pin.robot.loading import joint_values, load_robot, named_configuration
 from pkm_pin.robot.registry import resolve
-from pkm_pin.spec.resolve import EMBEDDED, resolve_spec, same_named_spec, shipped_spec_path
+from pkm_pin.spec.resolve import (
+    EMBEDDED,
+    MissingMeshWarning,
+    robot_and_spec,
+    same_named_spec,
+    shipped_spec_path,
+)
 
 PROG = "pkm-pin"
 #: elastic.assembly.MASS_MODELS, elastic.condensation.CONDENSATIONS (equal: tests/test_startup.py)
@@ -296,16 +303,14 @@ def load_layout(args: argparse.Namespace, geometry: bool = False):
     them).
     """
     joints = getattr(args, "joints", "locked")
-    meshless = None
-    if args.spec is None or args.spec == EMBEDDED:
-        try:
-            robot = robot_of(args, geometry=True)  # the defaults size tubes from geometry
-        except RobotFileError as exc:  # a missing mesh: size the tubes from the inertias
-            robot = robot_of(args, geometry=False)  # raises again if the URDF itself is missing
-            meshless = str(exc)
-    else:
-        robot = robot_of(args, geometry=geometry)
-    spec = resolve_spec(robot, args.spec, joints=joints, from_inertia=meshless is not None)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always", MissingMeshWarning)
+        robot, spec = robot_and_spec(
+            lambda g: robot_of(args, geometry=g), args.spec, joints=joints, geometry=geometry
+        )
+    meshless = any(issubclass(w.category, MissingMeshWarning) for w in said)
+    for w in said:  # shown as the command's warnings (stderr, and --json's "warnings")
+        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     own = shipped_spec_path(robot) if args.spec is None else None
     if own is not None:
         print(

@@ -107,13 +107,17 @@ def resolve_source(
 
     Raises:
         UnknownNameError: Neither a known name nor a path.
-        RobotFileError: A path that does not exist.
+        RobotFileError: A path or a ``package_dirs`` folder that does not exist.
         OptionError: ``xacro_args`` for a file that is not ``.xacro``; a bad or contradicted
             ``base``.
         MissingDependency: A ``.xacro`` input without xacro installed.
     """
     name, path, entry, dirs = resolve(robot)
-    dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else dirs
+    if package_dirs is not None:
+        missing = [str(d) for d in package_dirs if not Path(d).expanduser().is_dir()]
+        if missing:
+            raise RobotFileError(f"package folder(s) not found: {', '.join(missing)}")
+        dirs = tuple(str(d) for d in package_dirs)
     source, xargs = None, {str(k): str(v) for k, v in (xacro_args or {}).items()}
     if path.suffix == ".xacro":
         source, path = path, expand_xacro(path, xargs)

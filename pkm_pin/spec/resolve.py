@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
-from pkm_pin.errors import OptionError
+from pkm_pin.errors import OptionError, RobotFileError
 from pkm_pin.options import check_choice
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.registry import shipped_dir
@@ -13,7 +14,14 @@ from pkm_pin.spec.elastic import ElasticSpec
 from pkm_pin.spec.joint_stiffness import JOINT_MODELS
 from pkm_pin.spec.toml_io import load_spec
 
-__all__ = ["EMBEDDED", "resolve_spec", "same_named_spec", "shipped_spec_path"]
+__all__ = [
+    "EMBEDDED",
+    "MissingMeshWarning",
+    "resolve_spec",
+    "robot_and_spec",
+    "same_named_spec",
+    "shipped_spec_path",
+]
 
 #: the ``spec`` that selects the embedded defaults for any robot (``--spec embedded``)
 EMBEDDED = "embedded"
@@ -80,3 +88,49 @@ def resolve_spec(
     if isinstance(spec, ElasticSpec):
         return spec
     return load_spec(Path(spec))
+
+
+class MissingMeshWarning(UserWarning):
+    """A robot's meshes were not found: the embedded defaults sized its tubes otherwise."""
+
+
+def robot_and_spec(load, spec=None, *, joints: str = "locked", geometry: bool = False):
+    """A robot and the spec it gets (:func:`resolve_spec`), loading its geometry where the
+    embedded defaults size tubes from it.
+
+    The embedded defaults size each link's tube from its collision geometry: the robot is
+    loaded with its meshes. When they cannot be found, the tubes of the links without them are
+    sized from their URDF inertias instead, said by a :class:`MissingMeshWarning` of its own
+    (the model changes: other frequencies, another number of coordinates).
+
+    Args:
+        load: ``load(geometry: bool) -> Robot``: how to load the robot (name or path, base,
+            package folders, xacro arguments).
+        spec, joints: As in :func:`resolve_spec`.
+        geometry: Load the geometry also for a spec of the robot's own (a viewer draws it).
+
+    Returns:
+        ``(robot, spec)``.
+    """
+    defaults = spec is None or (isinstance(spec, str) and spec == EMBEDDED)
+    meshless = None
+    if defaults:
+        try:
+            robot = load(True)
+        except RobotFileError as exc:  # a missing mesh (the URDF itself raises again below)
+            robot, meshless = load(False), exc
+            if shipped_spec_path(robot) is not None and spec is None:
+                meshless = None  # its own spec sizes nothing from meshes
+    else:
+        robot = load(geometry)
+    if meshless is not None:
+        warnings.warn(
+            f"the meshes of {robot.name} were not found ({meshless}): the embedded default "
+            "spec sizes the tubes of links without them from their URDF inertias instead of "
+            "their collision geometry, which changes the model; point at the folder holding "
+            "the package:// meshes (package_dirs=, on the command line --package-dir DIR)",
+            MissingMeshWarning,
+            stacklevel=2,
+        )
+    from_inertia = meshless is not None
+    return robot, resolve_spec(robot, spec, joints=joints, from_inertia=from_inertia)
