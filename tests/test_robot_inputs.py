@@ -194,3 +194,18 @@ def test_joints_field_in_static_and_compliance(capsys):
     c, _ = _json(capsys, ["compliance", "ur5", "--frame", "tool0", "--json"])
     assert s["joints"]["elbow_joint"] == 1.0
     assert set(c["joints"]) == set(s["joints"])
+
+
+def test_a_xacro_robot_is_named_after_its_robot_element(tmp_path, capsys):
+    other = tmp_path / "renamed_copy.urdf.xacro"
+    other.write_text(XACRO.read_text(encoding="utf-8"), encoding="utf-8")
+    assert pp.load_robot(other, geometry=False).name == "two_link"  # <robot name="two_link">
+    data, _ = _json(capsys, ["modes", str(other), "--json"])
+    assert data["robot"] == "two_link"
+
+
+def test_an_undeclared_xacro_argument_is_an_error_listing_the_declared(capsys):
+    with pytest.raises(pp.OptionError, match=r"lower not declared .* xacro:arg: upper"):
+        pp.load_robot(XACRO, geometry=False, xacro_args={"lower": "1"})
+    assert main(["modes", str(XACRO), "--xacro-arg", "lower:=1"]) == 2
+    assert "error: --xacro-arg lower not declared" in capsys.readouterr().err

@@ -97,13 +97,18 @@ def _warnings_to(said: list):
     return show
 
 
+#: library arguments whose command-line option is not their name with dashes
+_OPTIONS = {"xacro_args": "--xacro-arg", "package_dirs": "--package-dir"}
+
+
 def _cli_message(exc: PkmPinError) -> str:
     """The error as the command line says it: a library argument (``subject_to``) becomes the
     option that gave it (``--subject-to``)."""
     argument = getattr(exc, "argument", None)
     if argument is None:
         return str(exc)
-    return f"--{argument.replace('_', '-')} {exc.detail}"
+    option = _OPTIONS.get(argument, f"--{argument.replace('_', '-')}")
+    return f"{option} {exc.detail}"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -23,7 +23,7 @@ import pinocchio as pin
 from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError
 from pkm_pin.robot.erd_table import RobotEntry
 from pkm_pin.robot.loops import add_loop_frames
-from pkm_pin.robot.registry import expand_xacro, resolve, robots_dir
+from pkm_pin.robot.registry import expand_xacro, resolve, robots_dir, urdf_robot_name
 from pkm_pin.robot.urdf_check import check_urdf, read_urdf
 from pkm_pin.robot.urdf_ext import PkmDeclarations, parse_pkm_root
 
@@ -121,6 +121,8 @@ def resolve_source(
     source, xargs = None, {str(k): str(v) for k, v in (xacro_args or {}).items()}
     if path.suffix == ".xacro":
         source, path = path, expand_xacro(path, xargs)
+        if entry is None:  # named after its <robot name>, as a URDF of its own would be
+            name = urdf_robot_name(path) or name
     elif xargs:
         raise OptionError(f"xacro arguments {xargs} given for {path}, which is not a .xacro file")
     ff = _free_flyer(entry, free_flyer, base)

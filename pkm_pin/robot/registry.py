@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
 
-from pkm_pin.errors import RobotFileError, UnknownNameError, UrdfError, require
+from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError, require
 from pkm_pin.robot.erd_table import ERD_ROBOTS, RobotEntry
 
 __all__ = [
@@ -194,6 +194,44 @@ def _xacro_dir() -> Path:
     return _XACRO_DIR[0]
 
 
+XACRO_NS = "{http://www.ros.org/wiki/xacro}"
+
+
+def _check_xacro_args(path: Path, mappings: dict) -> None:
+    """Refuse arguments the file does not declare (``<xacro:arg name=...>``), listing the ones
+    it does; a file that includes others (which may declare more) is not checked."""
+    if not mappings:
+        return
+    from lxml import etree
+
+    parser = etree.XMLParser(resolve_entities=False, no_network=True)
+    try:
+        root = etree.parse(str(path), parser).getroot()
+    except etree.XMLSyntaxError:
+        return  # xacro itself says what is wrong with the file
+    if next(root.iter(f"{XACRO_NS}include"), None) is not None:
+        return
+    declared = sorted({el.get("name") for el in root.iter(f"{XACRO_NS}arg") if el.get("name")})
+    unknown = sorted(set(mappings) - set(declared))
+    if unknown:
+        raise OptionError(
+            f"{', '.join(unknown)} not declared by {path.name} (its xacro:arg: "
+            f"{', '.join(declared) or 'none'})",
+            argument="xacro_args",
+        )
+
+
+def urdf_robot_name(path: Path) -> str | None:
+    """The ``<robot name=...>`` of a URDF file, or None."""
+    from lxml import etree
+
+    parser = etree.XMLParser(resolve_entities=False, no_network=True)
+    try:
+        return etree.parse(str(path), parser).getroot().get("name") or None
+    except etree.XMLSyntaxError:
+        return None
+
+
 def expand_xacro(path: str | Path, args: Mapping[str, str] | None = None) -> Path:
     """Run xacro on ``path`` with the arguments ``args`` and write the URDF it makes.
 
@@ -212,12 +250,14 @@ def expand_xacro(path: str | Path, args: Mapping[str, str] | None = None) -> Pat
     Raises:
         MissingDependency: xacro is not installed (``pip install "pkm_pin[xacro]"``).
         RobotFileError: ``path`` does not exist.
+        OptionError: An argument the file does not declare (the declared ones listed).
         UrdfError: xacro fails (unknown macro, missing argument, bad XML, ...).
     """
     path = Path(path).expanduser().resolve()
     if not path.is_file():
         raise RobotFileError(f"xacro file not found: {path}")
     mappings = {str(k): str(v) for k, v in (args or {}).items()}
+    _check_xacro_args(path, mappings)
     key = (str(path), path.stat().st_mtime_ns, tuple(sorted(mappings.items())))
     cached = _XACRO_CACHE.get(key)
     if cached is not None and cached.is_file():
