@@ -36,3 +36,17 @@ def test_frf_text_gives_units_and_the_peak(capsys):
     # grid's step (the damped peak moves by zeta^2 = 4e-4 only)
     fn = np.asarray(d["natural_frequencies_hz"])
     assert np.min(np.abs(np.log(float(peak.group(2)) / fn))) <= step
+
+
+def test_an_optimum_is_one_verdict():
+    """The verdict follows feasibility and the KKT residual, not the optimiser's message."""
+    from pkm_pin.design.verdict import KKT_TOL, design_verdict
+
+    assert design_verdict(True, 0.0, KKT_TOL) == (
+        True,
+        f"optimum: feasible, KKT residual 0.00e+00 <= {KKT_TOL:g} (scaled)",
+    )
+    ok, text = design_verdict(True, 10 * KKT_TOL, KKT_TOL)
+    assert not ok and text.startswith("not an optimum")
+    ok, text = design_verdict(False, 0.0, KKT_TOL)
+    assert not ok and text.startswith("infeasible")

@@ -154,7 +154,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         print(f"{PROG}: {r.message}", file=sys.stderr)
         return 1
     if not r.success:
-        print(f"{PROG}: warning: the optimiser did not converge: {r.message}", file=sys.stderr)
+        print(f"{PROG}: warning: the written design is {r.verdict}", file=sys.stderr)
     return status
 
 
@@ -162,7 +162,8 @@ def _table(r, info: dict) -> str:
     lines = [
         f"robot {info['robot']}  (spec: {info['spec']}; mass {info['mass_model']}; "
         f"condensation {info['condensation']})",
-        f"method {r.method}: {r.message}",
+        f"verdict: {r.verdict}",
+        f"method {r.method} says: {r.message}",
     ]
     lines.append(f"{'parameter':<48s}{'lower':>11s}{'start':>11s}{'optimum':>11s}{'upper':>11s}")
     for p, lo, x0, x, hi in zip(r.parameters, r.lower, r.initial, r.values, r.upper):

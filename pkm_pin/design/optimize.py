@@ -40,6 +40,7 @@ from pkm_pin.design.problem import (
     parse_objective,
     parse_vary,
 )
+from pkm_pin.design.verdict import KKT_TOL, design_verdict
 from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.errors import OptionError
 from pkm_pin.options import check_choice, check_count, check_positive
@@ -66,8 +67,11 @@ class OptimizationResult:
             constraint_gradients: (n_c, n_poses, P) the quantities' derivatives.
         frequencies_hz: (n_poses, k) the lowest frequencies at the optimum; mass: its mass (kg).
         kkt_residual: the scaled problem's KKT residual (module docstring).
-        feasible, success: all constraints hold; and the optimiser converged.
-        message: the optimiser's message, or the violated constraints.
+        feasible: all constraints hold (margins >= -FEASIBILITY_TOL).
+        success: the final design is an optimum: feasible, KKT residual <= :data:`KKT_TOL`
+            (whatever the optimiser's own message says).
+        verdict: that one verdict in words (optimum, not an optimum, or infeasible: why).
+        message: the optimiser's own message, or the violated constraints.
         method, iterations, evaluations: scipy method, its iterations, designs built.
         spec: the optimised ElasticSpec.
         history: one dict per iteration (0: the start): ``iteration``, ``values`` (SI),
@@ -94,6 +98,7 @@ class OptimizationResult:
     kkt_residual: float
     feasible: bool
     success: bool
+    verdict: str
     message: str
     method: str
     iterations: int
@@ -348,6 +353,8 @@ def _result(prob, x, res, start, history, method, minimize) -> OptimizationResul
             + "; ".join(bad)
             + f" at the final design ({method}: {res.message})"
         )
+    kkt = prob.kkt(x)
+    optimum, verdict = design_verdict(feasible, kkt, KKT_TOL)
     texts = tuple(c.text for c in prob.cons)
     values = np.array([[d.value(c.quantity, i) for i in range(n)] for c in prob.cons])
     out = OptimizationResult(
@@ -368,9 +375,10 @@ def _result(prob, x, res, start, history, method, minimize) -> OptimizationResul
         ).reshape(len(texts), n, len(prob.paths)),
         frequencies_hz=d.frequencies_hz.copy(),
         mass=d.mass,
-        kkt_residual=prob.kkt(x),
+        kkt_residual=kkt,
         feasible=feasible,
-        success=bool(res.success) and feasible,
+        success=optimum,
+        verdict=verdict,
         message=message,
         method=method,
         iterations=int(getattr(res, "nit", len(history) - 1)),
