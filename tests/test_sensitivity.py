@@ -415,7 +415,10 @@ def test_paths_create_overrides_and_round_trip_through_toml(tmp_path):
     k = with_parameter(spec, "joints.elbow_joint.stiffness", 3e5)
     assert k.joints["elbow_joint"].stiffness == (3e5,) and k.joints["elbow_joint"].mass == 1.5
     e = with_parameter(spec, "defaults.material.E", 2.0e11)
-    assert e.defaults.material.E == 2.0e11 and e.defaults.material.G == spec.defaults.material.G
+    # steel is given by nu (a preset, a TOML table with nu): E moves with nu held, as editing
+    # E in its table does (G = E / (2 (1 + nu)): a few roundings)
+    assert e.defaults.material.E == 2.0e11
+    assert e.defaults.material.nu == pytest.approx(spec.defaults.material.nu, rel=0, abs=1e-15)
     assert spec_from_toml_string(spec_to_toml_string(e)) == e
     paths = parameter_paths(lay)
     assert set(UR5_PARAMS) <= set(paths)
@@ -434,8 +437,8 @@ def test_unknown_and_unsupported_paths():
         frequency_sensitivity(m, ["links.upper_arm_link.elements"])
     with pytest.raises(SpecError, match="keys: outer_diameter, thickness"):
         frequency_sensitivity(m, ["links.upper_arm_link.section.width"])
-    with pytest.raises(SpecError, match="E, G, rho"):
-        frequency_sensitivity(m, ["defaults.material.nu"])
+    with pytest.raises(SpecError, match="E, G, nu, rho"):
+        frequency_sensitivity(m, ["defaults.material.poisson"])
     timo = lay.spec.replace_link("forearm_link", beam="timoshenko")
     mt = build_model(pp.build_layout(lay.robot, timo), Q_UR5)
     with pytest.raises(SpecError, match="Timoshenko"):

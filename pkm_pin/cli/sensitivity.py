@@ -37,8 +37,10 @@ def register(sub, add) -> None:
         required=True,
         metavar="PATH",
         help="a TOML key path of the spec (repeatable): links.<link>.section.<key>, "
-        "links.<link>.material.<E|G|rho>, defaults.section.<key>, defaults.material.<E|G|rho>, "
-        "joints.<joint>.stiffness, joints.<joint>.mass, masses.<i>.mass",
+        "links.<link>.material.<E|G|nu|rho>, defaults.section.<key>, "
+        "defaults.material.<E|G|nu|rho>, materials.<name>.<E|G|nu|rho> (every link of that "
+        "material), joints.<joint>.stiffness, joints.<joint>.mass, masses.<i>.mass; E holds "
+        "nu for a material given by nu (the presets), G for one given by G",
     )
     add_count_option(p)
     p.add_argument(
@@ -48,6 +50,23 @@ def register(sub, add) -> None:
     )
 
 
+def held_quantities(spec, paths) -> dict:
+    """Per material ``E`` path, the quantity its change holds (``"nu"`` or ``"G"``)."""
+    from pkm_pin.spec.params import held_by, named_material, parse_path
+
+    out = {}
+    for path in paths:
+        p = parse_path(path)
+        if p.group != "material" or p.key != "E":
+            continue
+        if p.table == "materials":
+            m = named_material(spec, p)
+        else:
+            m = (spec.defaults if p.table == "defaults" else spec.link(p.name)).material
+        out[path] = held_by(m)
+    return out
+
+
 def cmd_sensitivity(args: argparse.Namespace) -> int:
     """``pkm-pin sensitivity``: df/dp per mode and parameter."""
     from pkm_pin.design.sensitivity import compliance_sensitivity, frequency_sensitivity
@@ -55,6 +74,7 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     model, info = load_model(args)
     s = frequency_sensitivity(model, args.params, args.count)
     info.update(count=int(s.frequencies_hz.size), **s.to_dict())
+    info["held"] = held_quantities(model.layout.spec, args.params)  # what each change holds
     if args.frame is not None:
         cs = compliance_sensitivity(model, args.frame, args.params)
         info.update(

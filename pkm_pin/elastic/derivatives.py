@@ -34,7 +34,12 @@ from pkm_pin.elastic.layout_records import NodeMass
 from pkm_pin.elastic.model import layout_loops
 from pkm_pin.errors import SpecError, UnknownNameError
 from pkm_pin.spec.elastic import JointSpec
-from pkm_pin.spec.params import parameter_value, parse_path, section_derivative
+from pkm_pin.spec.params import (
+    MATERIAL_PARAMS,
+    parameter_value,
+    parse_path,
+    section_derivative,
+)
 
 #: element stiffness and mass bases (the rigidities the element matrices are linear in)
 K_BASES = ("EA", "GJ", "EIy", "EIz")
@@ -120,9 +125,11 @@ def parameter_paths(layout: Layout) -> list[str]:
     for name in _flexible(layout):
         ls = spec.link(name)
         out += [f"links.{name}.section.{k}" for k in keys(ls)]
-        out += [f"links.{name}.material.{k}" for k in ("E", "G", "rho")]
+        out += [f"links.{name}.material.{k}" for k in MATERIAL_PARAMS]
     out += [f"defaults.section.{k}" for k in keys(spec.defaults)]
-    out += [f"defaults.material.{k}" for k in ("E", "G", "rho")]
+    out += [f"defaults.material.{k}" for k in MATERIAL_PARAMS]
+    named = sorted({layout.bodies[i].spec.material.name for i in _flexible(layout).values()})
+    out += [f"materials.{m}.{k}" for m in named if m for k in MATERIAL_PARAMS]
     out += [f"joints.{j}.stiffness" for j in spring_joints(layout)]
     out += [f"joints.{j}.mass" for j in _joint_names(layout)]
     out += [f"masses.{i}.mass" for i in range(len(spec.masses))]
@@ -173,12 +180,14 @@ def _derivative(layout: Layout, path: str) -> RawDerivative:
     spec, n_el = layout.spec, len(layout.elements)
     dk, dm = np.zeros((n_el, 4)), np.zeros((n_el, 4))
     none = np.zeros(0, int)
-    if p.table in ("links", "defaults"):
+    if p.table in ("links", "defaults", "materials"):
         flex = _flexible(layout)
         if p.table == "links":
             if p.name not in flex:
                 raise UnknownNameError("parameter", path, parameter_paths(layout))
             bodies = [flex[p.name]]
+        elif p.table == "materials":  # every flexible link of that material
+            bodies = [i for i in flex.values() if layout.bodies[i].spec.material.name == p.name]
         else:
             bodies = [i for n, i in flex.items() if p.group not in spec.overrides(n)]
         value = parameter_value(spec, path)
@@ -209,10 +218,13 @@ def _derivative(layout: Layout, path: str) -> RawDerivative:
                     ],
                     axis=1,
                 )
-            elif p.key == "E":
-                dk[e] = np.stack([A, 0 * J, Iy, Iz], axis=1)
+            elif p.key == "E":  # nu held: G = E / (2 (1 + nu)) moves, dG/dE = G / E
+                dGJ = J * Gm / E if body.spec.material.nu_held else 0 * J
+                dk[e] = np.stack([A, dGJ, Iy, Iz], axis=1)
             elif p.key == "G":
                 dk[e, 1] = J
+            elif p.key == "nu":  # E held: dG/dnu = -E / (2 (1 + nu)^2) = -2 G^2 / E
+                dk[e, 1] = -2.0 * J * Gm * Gm / E
             elif body.spec.mass == "material":  # rho; a urdf link's density is the URDF's (0)
                 dm[e] = np.stack([A, Iy + Iz, Iy, Iz], axis=1)
         return RawDerivative(path, value, dk, dm, none)

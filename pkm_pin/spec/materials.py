@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from pkm_pin.deprecation import module_aliases
 from pkm_pin.errors import SpecError, UnknownNameError
@@ -43,6 +43,9 @@ class Material:
         G: Shear modulus (Pa), > 0.
         rho: Mass density (kg/m^3), >= 0 (0 gives a massless beam).
         name: Free label, e.g. the preset name ("" if anonymous).
+        nu_held: The material was given by Poisson's ratio (``from_nu``, a TOML table with
+            ``nu``): a design change of ``E`` holds ``nu`` (G moves with E), as editing ``E``
+            in its TOML does; otherwise (given by ``G``) it holds ``G``. Not compared.
 
     Raises:
         SpecError: For a non-finite, non-positive or inconsistent value (the message names it).
@@ -52,6 +55,7 @@ class Material:
     G: float
     rho: float
     name: str = ""
+    nu_held: bool = field(default=False, compare=False)
 
     def __post_init__(self) -> None:
         label = f"material {self.name!r}: " if self.name else "material: "
@@ -101,7 +105,7 @@ class Material:
         if not -1.0 < nu <= 0.5:
             raise SpecError(f"{label}Poisson's ratio nu must be in (-1, 0.5], got {nu!r}")
         E = _real(label + "E (Pa)", E)
-        return cls(E=E, G=E / (2.0 * (1.0 + nu)), rho=rho, name=name)
+        return cls(E=E, G=E / (2.0 * (1.0 + nu)), rho=rho, name=name, nu_held=True)
 
     def as_dict(self) -> dict[str, float]:
         """The TOML table of this material: ``{"E": ..., "G": ..., "rho": ...}`` (exact floats)."""

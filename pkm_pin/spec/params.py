@@ -4,19 +4,25 @@ A parameter path names one number of the spec's TOML form (:mod:`pkm_pin.spec.to
 
     links.<link>.section.<key>     a section dimension of one link (m): outer_diameter,
                                    thickness, diameter, width, height (the section's own keys)
-    links.<link>.material.<key>    E (Pa, G held), G (Pa, E held) or rho (kg/m^3) of one link
+    links.<link>.material.<key>    E (Pa), G (Pa), nu or rho (kg/m^3) of one link's material
     defaults.section.<key>         the same on [defaults]: every link that inherits it
     defaults.material.<key>
+    materials.<name>.<key>         E, G, nu or rho of the named material ([materials.<name>] or a
+                                   preset), every link (and [defaults]) that uses it
     joints.<joint>.stiffness       the spring rate of an elastic joint, every dof (N m/rad, N/m)
     joints.<joint>.mass            the joint's own mass (kg), its inertia held
     masses.<i>.mass                the mass (kg) of the i-th ``[[masses]]`` entry (from 0),
                                    its inertia held
 
-A material is read as its ``{E, G, rho}`` table (how :func:`~pkm_pin.spec.toml_io.dump_spec`
-writes it): varying ``E`` holds ``G``, not Poisson's ratio. Setting a ``links.<link>`` value of
-a link that only inherits ``[defaults]`` creates its ``[links.<link>]`` override; setting a
-``joints.<joint>`` value of a joint without a table creates ``[joints.<joint>]`` from the
-JointSpec it resolves to (given by the caller: the resolution rule needs the robot).
+A material keeps the semantics of its TOML table: varying ``E`` of a material given by Poisson's
+ratio (``nu``: the presets, a table with ``nu``) holds ``nu`` (``G = E / (2 (1 + nu))`` moves
+with it), as editing ``E`` in that table does; of a material given by ``G`` it holds ``G``
+(:func:`held_by`). Varying ``G`` holds ``E``; varying ``nu`` holds ``E`` (G moves).
+
+Setting a ``links.<link>`` value of a link that only inherits ``[defaults]`` creates its
+``[links.<link>]`` override; setting a ``joints.<joint>`` value of a joint without a table
+creates ``[joints.<joint>]`` from the JointSpec it resolves to (given by the caller: the
+resolution rule needs the robot).
 """
 
 from __future__ import annotations
@@ -28,16 +34,17 @@ from pkm_pin.errors import SpecError
 from pkm_pin.spec.elastic import ElasticSpec, JointSpec
 from pkm_pin.spec.materials import Material
 
-#: material keys that are parameters (a material is its {E, G, rho} table)
-MATERIAL_PARAMS = ("E", "G", "rho")
+#: material keys that are parameters
+MATERIAL_PARAMS = ("E", "G", "nu", "rho")
 #: joint keys that are parameters
 JOINT_PARAMS = ("stiffness", "mass")
 #: what each kind of path looks like (for error messages)
 FORMS = (
     "links.<link>.section.<key>",
-    "links.<link>.material.<E|G|rho>",
+    "links.<link>.material.<E|G|nu|rho>",
     "defaults.section.<key>",
-    "defaults.material.<E|G|rho>",
+    "defaults.material.<E|G|nu|rho>",
+    "materials.<name>.<E|G|nu|rho>",
     "joints.<joint>.stiffness",
     "joints.<joint>.mass",
     "masses.<i>.mass",
@@ -80,6 +87,8 @@ def parse_path(path: str) -> ParamPath:
         return ParamPath(path, table, ".".join(parts[1:-2]), parts[-2], parts[-1])
     if table == "joints" and parts[-1] in JOINT_PARAMS:
         return ParamPath(path, table, ".".join(parts[1:-1]), "", parts[-1])
+    if table == "materials" and len(parts) == 3:
+        return ParamPath(path, table, parts[1], "material", parts[2])
     if table == "masses" and len(parts) == 3 and parts[2] == "mass" and parts[1].isdigit():
         return ParamPath(path, table, parts[1], "", "mass")
     raise bad
@@ -98,8 +107,48 @@ def _material_key(p: ParamPath) -> None:
     if p.key not in MATERIAL_PARAMS:
         raise SpecError(
             f"parameter {p.path!r}: material key {p.key!r} is not one of "
-            f"{', '.join(MATERIAL_PARAMS)} (a material is varied as its E, G, rho table)"
+            f"{', '.join(MATERIAL_PARAMS)}"
         )
+
+
+def held_by(material: Material) -> str:
+    """What a change of ``E`` holds for this material: ``"nu"`` (given by Poisson's ratio) or
+    ``"G"`` (given by the shear modulus)."""
+    return "nu" if material.nu_held else "G"
+
+
+def varied_material(m: Material, key: str, value: float, keep_name: bool = False) -> Material:
+    """``m`` with one key set, with the semantics of its TOML table (module docstring); the
+    name is kept for a named material's own path, dropped otherwise (a link's own value)."""
+    name = m.name if keep_name else ""
+    if key == "E":
+        if m.nu_held:
+            return Material.from_nu(value, m.nu, m.rho, name=name)
+        return Material(E=value, G=m.G, rho=m.rho, name=name)
+    if key == "G":
+        return Material(E=m.E, G=value, rho=m.rho, name=name)
+    if key == "nu":
+        return Material.from_nu(m.E, value, m.rho, name=name)
+    return dataclasses.replace(m, rho=value, name=name)
+
+
+def named_material(spec: ElasticSpec, p: ParamPath) -> Material:
+    """The material called ``p.name`` that [defaults] or a link of ``spec`` uses.
+
+    Raises:
+        SpecError: No link uses a material of that name (the names in use listed).
+    """
+    used = [spec.defaults.material] + [
+        o["material"] for o in spec.links.values() if "material" in o
+    ]
+    for m in used:
+        if m.name == p.name:
+            return m
+    names = sorted({m.name for m in used if m.name})
+    raise SpecError(
+        f"parameter {p.path!r}: no link uses a material named {p.name!r}; materials in use: "
+        f"{', '.join(names) or 'none with a name'}"
+    )
 
 
 def _link_spec(spec: ElasticSpec, p: ParamPath):
@@ -136,6 +185,9 @@ def parameter_value(spec: ElasticSpec, path: str, joint: JointSpec | None = None
             stiffness of a joint that is not elastic or has different values per dof.
     """
     p = parse_path(path)
+    if p.table == "materials":
+        _material_key(p)
+        return float(getattr(named_material(spec, p), p.key))
     if p.table in ("links", "defaults"):
         ls = _link_spec(spec, p)
         if p.group == "section":
@@ -175,14 +227,20 @@ def with_parameter(
     parameter_value(spec, path, joint)  # checks the path
     p = parse_path(path)
     value = float(value)
+    if p.table == "materials":
+        new = varied_material(named_material(spec, p), p.key, value, keep_name=True)
+        if spec.defaults.material.name == p.name:
+            spec = spec.replace_defaults(material=new)
+        for link, over in spec.links.items():
+            if getattr(over.get("material"), "name", None) == p.name:
+                spec = spec.replace_link(link, material=new)
+        return spec
     if p.table in ("links", "defaults"):
         ls = _link_spec(spec, p)
         if p.group == "section":
             new = {"section": dataclasses.replace(ls.section, **{p.key: value})}
         else:
-            m = ls.material
-            fields = {"E": m.E, "G": m.G, "rho": m.rho, p.key: value}
-            new = {"material": Material(**fields)}
+            new = {"material": varied_material(ls.material, p.key, value)}
         if p.table == "defaults":
             return spec.replace_defaults(**new)
         return spec.replace_link(p.name, **new)
