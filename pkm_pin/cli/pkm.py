@@ -233,7 +233,9 @@ def cmd_map(args) -> int:
     if args.orientation != "rpy":
         data["targets"] = from_task_orientation(task, fmap.targets, args.orientation).tolist()
     data["npz"] = args.npz
-    code = emit(args, data, _map_text(robot.name, args, fmap))
+    if not robot.loops:
+        data["branch"] = SERIAL_BRANCH
+    code = emit(args, data, _map_text(robot.name, args, fmap, not robot.loops))
     if fmap.interrupted:  # exit as a shell reports a program ended by the signal: 128 + signum
         print(
             f"{PROG}: map interrupted by {fmap.interrupted}: the map is partial, "
@@ -270,7 +272,16 @@ def _write(fmap, out, npz) -> bool:
     return bool(out)
 
 
-def _map_text(name, args, fmap) -> str:
+#: which inverse-kinematics branch a serial arm's map follows (said in its text and JSON)
+SERIAL_BRANCH = (
+    "IK branch: the home posture's (each cell by continuation from home along the straight "
+    "task path, or from its neighbour in the row); a cell reachable only on another branch "
+    "(elbow, shoulder or wrist flipped) is marked unreachable; the default box is the "
+    "chain's reach sphere"
+)
+
+
+def _map_text(name, args, fmap, serial: bool) -> str:
     """The ``pkm-pin map`` report as text."""
     f = fmap.f1[fmap.reachable]
     frame = fmap.options.task.frame if fmap.options.task else "the task frame"
@@ -290,6 +301,7 @@ def _map_text(name, args, fmap) -> str:
                 if f.size
                 else "no reachable cell"
             ),
+            *([SERIAL_BRANCH] if serial else []),
             *([f"plot: {args.out}"] if args.out else []),
             *([f"arrays: {args.npz}"] if args.npz else []),
         ]

@@ -35,12 +35,14 @@ from pkm_pin.sweep.executors import (
     mp_context,
     process_rows,
 )
+from pkm_pin.sweep.reach import reach_bounds
 from pkm_pin.sweep.row_starts import map_row_starts
 from pkm_pin.sweep.workspace import (
     MapOptions,
     assemble_map,
     check_step,
     estimate_bounds,
+    home_target,
     make_grid,
     rows_of,
     solve_row,
@@ -176,7 +178,11 @@ def frequency_map(
     if executor == "processes" or (executor == "dask" and is_local(scheduler)):
         # a fork server starts importing the pipeline (and Dask's) while the map is planned
         mp_context(extra=LOCAL_PRELOAD if executor == "dask" else ())
-    bounds = bounds or estimate_bounds(robot, step, q_home=q_home, tol=options.ik_tol, task=task)
+    if not bounds:  # a serial chain: the box of its reach; a closed mechanism: as the IKP goes
+        home = home_target(robot, q_home, task)
+        bounds = reach_bounds(robot, step, task, home) or estimate_bounds(
+            robot, step, q_home=q_home, tol=options.ik_tol, task=task
+        )
     axes, fixed, targets = make_grid(robot, step, bounds, fixed, task)
     rows = rows_of(targets, tuple(len(a) for a in axes.values()))
     bar = _progress(len(rows), progress, f"f1 map {robot.name}")

@@ -45,6 +45,7 @@ from pkm_pin.sweep.grid import (
     path_start,
     rows_of,
 )
+from pkm_pin.sweep.reach import outside_reach
 from pkm_pin.sweep.row_result import RowResult
 
 __all__ = [
@@ -296,11 +297,15 @@ def solve_row(layout: Layout, targets: np.ndarray, q_home, step: float, options:
     # outward from a start cell: closed mechanisms only (row starts; a serial arm's branches)
     loops = bool(getattr(robot, "loops", ()))
     sweeps = _sweeps(robot, targets, q_home, step, task) if loops else [range(n)]
+    beyond = outside_reach(robot, task, targets)  # a serial chain's cells it cannot reach
     q_start = v_start = None
     for cells in sweeps:
         q_prev, v_prev = q_start, v_start  # a cell's IKP and eigensolver start from its
         for i in cells:  # neighbour's solution and shapes
             t = targets[i]
+            if beyond[i]:  # unreachable without an IKP (triangle inequality)
+                q_prev = v_prev = None
+                continue
             try:
                 if q_prev is None:
                     start = path_start(
