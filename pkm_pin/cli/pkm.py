@@ -131,8 +131,9 @@ def register(sub, add) -> None:
         "--bounds",
         type=_bounds,
         metavar='"X0 X1 Y0 Y1 Z0 Z1"',
-        help="box of the swept position coordinates (m), in task order; default: "
-        "as far as the IKP converges from home along each axis",
+        help="box of the swept position coordinates (m), in task order; default: a serial "
+        "arm's reach (the sphere of its chain's length), a PKM's as far as the IKP converges "
+        "from home along each axis",
     )
     p.add_argument(
         "--count", type=positive(int), default=3, help="modes per pose (default %(default)s)"
