@@ -1,6 +1,9 @@
 """A one-joint robot (nv = 1) through the kinematics: pinocchio 4.1 squeezes its (6, nv)
 Jacobians to (6,) there, which every caller must undo (kinematics.residuals.frame_jacobian)."""
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -47,3 +50,55 @@ def test_ik_of_a_one_joint_robot(carriage):
 def test_twist_basis_of_a_one_joint_robot(carriage):
     T = platform_twist_basis(carriage, np.array([0.1]), frame="tool")
     np.testing.assert_array_equal(np.abs(T[:, 0]), [1.0, 0, 0, 0, 0, 0])
+
+
+CANTILEVER = str(Path(__file__).parent / "data" / "cantilever.urdf")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["modes", CANTILEVER],
+        ["static", CANTILEVER, "--frame", "tip_frame", "--wrench", "0 0 -1 0 0 0"],
+        ["compliance", CANTILEVER, "--frame", "tip_frame"],
+        ["frf", CANTILEVER, "--frame", "tip_frame"],
+        [
+            "dynamics",
+            CANTILEVER,
+            "--from",
+            "0",
+            "--to",
+            "0.5",
+            "--frame",
+            "tip_frame",
+            "--duration",
+            "0.1",
+            "--settle",
+            "0.05",
+            "--dt",
+            "0.0004",
+        ],
+        ["map", CANTILEVER, "--frame", "tip_frame", "--step", "0.3", "--no-progress"],
+        ["sensitivity", CANTILEVER, "--param", "defaults.section.outer_diameter"],
+    ],
+    ids=lambda a: a[0],
+)
+def test_a_one_joint_robot_runs_through_every_command(argv, capsys):
+    """nv = 1 through every model command (pinocchio squeezes its results there)."""
+    from pkm_pin.cli import main
+
+    assert main(argv) == 0, capsys.readouterr().err
+
+
+def test_cli_ik_of_a_one_joint_robot(capsys):
+    """A pose the one joint reaches (the tip at q = 0.3) is solved back to q = 0.3."""
+    from pkm_pin.cli import main
+    from pkm_pin.kinematics.task import task_values
+
+    robot = pp.load_robot(CANTILEVER, geometry=False)
+    task = Task("tip_frame", ("x", "y", "z"))
+    pose = task_values(robot, np.array([0.3]), task)
+    argv = ["ik", CANTILEVER, "--frame", "tip_frame", "--pose", " ".join(map(repr, pose.tolist()))]
+    assert main([*argv, "--json"]) == 0
+    q = json.loads(capsys.readouterr().out)["q"]
+    assert q == pytest.approx([0.3], rel=0, abs=1e-9)  # the IK's tolerance, 1e-12, on a 1 m arm
