@@ -14,8 +14,20 @@ __all__ = ["Circle", "Tube"]
 PI = 3.141592653589793
 
 
+class _Round(Section):
+    """A section with circular symmetry: ``Iz = Iy`` and ``J = 2 Iy = Ip`` (exact)."""
+
+    @property
+    def Iz(self) -> float:
+        return self.Iy
+
+    @property
+    def J(self) -> float:
+        return 2.0 * self.Iy
+
+
 @dataclass(frozen=True)
-class Circle(Section):
+class Circle(_Round):
     """Solid circular section.
 
     ``A = pi d^2 / 4``, ``Iy = Iz = pi d^4 / 64``, ``J = 2 Iy = pi d^4 / 32`` (exact).
@@ -36,14 +48,6 @@ class Circle(Section):
         return math.pi * self.diameter**4 / 64.0
 
     @property
-    def Iz(self) -> float:
-        return self.Iy
-
-    @property
-    def J(self) -> float:
-        return 2.0 * self.Iy
-
-    @property
     def outer_size(self) -> float:
         return self.diameter
 
@@ -60,7 +64,7 @@ class Circle(Section):
 
 
 @dataclass(frozen=True)
-class Tube(Section):
+class Tube(_Round):
     """Hollow circular section (any wall thickness).
 
     With inner diameter ``d = D - 2 t``: ``A = pi (D^2 - d^2) / 4``,
@@ -95,14 +99,6 @@ class Tube(Section):
     @property
     def Iy(self) -> float:
         return math.pi * (self.outer_diameter**4 - self.inner_diameter**4) / 64.0
-
-    @property
-    def Iz(self) -> float:
-        return self.Iy
-
-    @property
-    def J(self) -> float:
-        return 2.0 * self.Iy
 
     @property
     def outer_size(self) -> float:
