@@ -1,4 +1,4 @@
-"""The numerical choices of model updating as one FitOptions (pkm_pin.design.fit_options): its
+"""The numerical choices of model updating as one FitOptions (pkm_pin.design.updating.options): its
 defaults are the former keyword defaults, the deprecated keywords still work (a
 DeprecationWarning at the caller's line, the same result as the options), the command line
 uses none of them; and the pieces the fit was split into (checks, spread, at-bound test)."""
@@ -18,13 +18,13 @@ import pkm_pin as pp
 from pkm_pin.analysis.modal import compute_modes
 from pkm_pin.cli import main
 from pkm_pin.design import updating
-from pkm_pin.design.fit_checks import check_measurements, check_weights
-from pkm_pin.design.fit_options import (
+from pkm_pin.design.updating.checks import check_measurements, check_weights
+from pkm_pin.design.updating.options import (
     DEPRECATED_KEYWORDS,
     FitOptions,
     options_with_keywords,
 )
-from pkm_pin.design.fit_result import at_bounds, linearised_spread
+from pkm_pin.design.updating.result import at_bounds, linearised_spread
 from pkm_pin.elastic.model import build_model
 from pkm_pin.errors import OptionError
 from pkm_pin.spec.params import parameter_value, with_parameter

@@ -23,14 +23,14 @@ Static deflections (optional): ``(frame, loads, measured)``, ``measured`` the fr
 :func:`~pkm_pin.analysis.statics.static_deflection`); a component's residual is
 ``(u - u^meas) / s``, ``s`` the norm of that entry's measured translations (or rotations).
 
-Uncertainty, linearised at the solution: :mod:`~pkm_pin.design.fit_result`.
+Uncertainty, linearised at the solution: :mod:`~pkm_pin.design.updating.result`.
 
 Identifiability: a singular value of ``W^1/2 J diag(p^0)`` at the start below ``rank_rtol``
 times the largest is a combination of parameters that changes no residual (two mirror-image
 legs of a symmetric machine): :class:`UnidentifiableError` names them, nothing is "fitted".
 A condition number above ``warn_condition`` at the solution is a warning. These thresholds,
 the default bounds, the tolerances and the evaluation budget are the fields of
-:class:`~pkm_pin.design.fit_options.FitOptions` (``options=``); the keywords ``rank_rtol``,
+:class:`~pkm_pin.design.updating.options.FitOptions` (``options=``); the keywords ``rank_rtol``,
 ``warn_condition`` and ``max_evaluations`` still set them, with a DeprecationWarning.
 """
 
@@ -40,14 +40,15 @@ import warnings
 
 import numpy as np
 
-from pkm_pin.design.fit_checks import (
+from pkm_pin.design.sensitivity import deflection_sensitivity, frequency_sensitivity
+from pkm_pin.design.updating.checks import (
     Measurements,
     check_bounds,
     check_identifiable,
     check_measurements,
     check_weights,
 )
-from pkm_pin.design.fit_options import (
+from pkm_pin.design.updating.options import (
     AT_BOUND_RTOL,
     BOUND_FACTOR,
     LSQ_OPTIONS,
@@ -57,8 +58,7 @@ from pkm_pin.design.fit_options import (
     FitOptions,
     options_with_keywords,
 )
-from pkm_pin.design.fit_result import UpdateResult, at_bounds, linearised_spread
-from pkm_pin.design.sensitivity import deflection_sensitivity, frequency_sensitivity
+from pkm_pin.design.updating.result import UpdateResult, at_bounds, linearised_spread
 from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.layout import Layout, build_layout
 from pkm_pin.elastic.model import build_model, layout_loops
@@ -217,7 +217,7 @@ def fit_parameters(
         mass, condensation: shorthand for ``model_options`` (not with it).
         model_options: the :class:`~pkm_pin.elastic.model_options.ModelOptions` of the
             models; default ``ModelOptions()``.
-        options: the numerical choices (:class:`~pkm_pin.design.fit_options.FitOptions`:
+        options: the numerical choices (:class:`~pkm_pin.design.updating.options.FitOptions`:
             rank-deficiency and warning thresholds, default bounds, tolerances, budget of
             model evaluations); default ``FitOptions()``.
         **deprecated: ``rank_rtol``, ``warn_condition``, ``max_evaluations``: the FitOptions

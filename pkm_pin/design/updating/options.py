@@ -100,7 +100,7 @@ def options_with_keywords(options: FitOptions | None, keywords: dict, function: 
         given = ", ".join(f"{k}={v!r}" for k, v in keywords.items())
         warnings.warn(
             f"{function}: the keyword(s) {', '.join(keywords)} are deprecated: pass "
-            f"options=FitOptions({given}) (pkm_pin.design.fit_options) instead",
+            f"options=FitOptions({given}) (pkm_pin.design.updating.options) instead",
             DeprecationWarning,
             stacklevel=3,
         )
