@@ -31,6 +31,7 @@ from pkm_pin.geometry import G_batch
 from pkm_pin.kinematics.residuals import LWA, closure_rows, evaluate
 from pkm_pin.kinematics.rigid_dynamics import actuated_joints, inverse_dynamics
 from pkm_pin.linalg.decisions import dense
+from pkm_pin.resources import check_memory
 
 __all__ = ["STAGES", "ResponseRecorder"]
 
@@ -61,6 +62,10 @@ class ResponseRecorder:
         self._elastic = {c.name for c in layout.connections if c.stiffness is not None}
         self._data = robot.model.createData()
         n = trajectory.t.size
+        per_sample = 6 + len(self.joints) + 3 + (6 * layout.n_nodes if nodal else 0)
+        check_memory(
+            f"the response of {n} samples", 8.0 * n * per_sample, "a larger dt or a shorter motion"
+        )
         self.deviation = np.empty((n, 6))
         self.elastic_torque = np.empty((n, len(self.joints)))
         self.nodal = np.empty((n, layout.n_nodes, 6)) if nodal else None

@@ -29,6 +29,7 @@ from pkm_pin.kinematics.residuals import closure_rows, evaluate, frame_id, task_
 from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import Task, task_of, to_task_orientation
 from pkm_pin.options import check_configuration, check_positive
+from pkm_pin.resources import check_memory
 
 __all__ = ["Trajectory", "from_samples", "load_csv", "quintic", "quintic_profile", "quintic_task"]
 
@@ -96,6 +97,17 @@ def _times(duration: float, settle: float, dt: float) -> np.ndarray:
     n = int(round((duration + settle) / dt))
     if n < 2:
         raise OptionError(f"dt = {dt} s leaves fewer than 2 steps in {duration + settle} s")
+    return sample_times(n, dt)
+
+
+def sample_times(n: int, dt: float) -> np.ndarray:
+    """``n + 1`` times ``0, dt, ..., n dt`` (s), refused before the allocation when a motion of
+    that many samples (its q, v, a and task values, ~32 numbers a sample) would not fit."""
+    check_memory(
+        f"a motion of {n + 1} samples ({(n + 1) * dt:g} s at dt = {dt:g} s)",
+        8.0 * 32 * (n + 1),
+        "a larger dt or a shorter motion",
+    )
     return np.arange(n + 1) * dt
 
 
@@ -271,7 +283,7 @@ def from_samples(
         values = to_task_orientation(task_of(robot, task), values, orientation)
     spline = CubicSpline(t - t[0], values, bc_type="natural")
     moving = int(round((t[-1] - t[0]) / dt))
-    ts = _times(moving * dt, settle, dt) if settle else np.arange(moving + 1) * dt
+    ts = _times(moving * dt, settle, dt) if settle else sample_times(moving, dt)
     x, xd, xdd = spline(ts[: moving + 1]), spline(ts[: moving + 1], 1), spline(ts[: moving + 1], 2)
     rest = ts.size - moving - 1  # samples held at the last one
     x = np.vstack([x, np.repeat(x[-1:], rest, axis=0)])

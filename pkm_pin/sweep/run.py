@@ -17,6 +17,7 @@ import os
 import signal
 import threading
 import warnings
+from dataclasses import replace
 
 import numpy as np
 
@@ -25,6 +26,7 @@ from pkm_pin.errors import OptionError, SweepError
 from pkm_pin.kinematics.task import task_of
 from pkm_pin.options import check_choice, check_configuration, check_count
 from pkm_pin.progress import progress_bar
+from pkm_pin.resources import check_memory
 from pkm_pin.robot.loading import load_robot
 from pkm_pin.sweep.dask_cluster import CONNECT_TIMEOUT, LOCAL_PRELOAD, dask_rows, is_local
 from pkm_pin.sweep.executors import (
@@ -51,6 +53,9 @@ from pkm_pin.sweep.workspace import (
 __all__ = ["CONNECT_TIMEOUT", "EXECUTORS", "POOL_RETRIES", "frequency_map"]
 
 EXECUTORS = ("serial", "processes", "dask")
+#: memory of one local worker process (bytes): the pipeline's imports and a layout (~64-100 MiB
+#: measured, Dask's workers included), rounded up
+WORKER_BYTES = 128 * 2**20
 
 
 class _Terminated(KeyboardInterrupt):
@@ -175,6 +180,14 @@ def frequency_map(
     if executor != "serial":
         _check_rebuildable(layout, source)
     workers = workers or os.cpu_count() or 1
+    if executor == "processes" or (executor == "dask" and is_local(scheduler)):
+        check_memory(
+            f"{workers} local worker processes",
+            WORKER_BYTES * workers,
+            f"give fewer workers (each holds the pipeline and a layout, ~{WORKER_BYTES >> 20} MiB)",
+        )
+    if options.count > layout.n_raw:  # no model of the layout has more modes (as modes clips)
+        options = replace(options, count=layout.n_raw)
     if executor == "processes" or (executor == "dask" and is_local(scheduler)):
         # a fork server starts importing the pipeline (and Dask's) while the map is planned
         mp_context(extra=LOCAL_PRELOAD if executor == "dask" else ())
