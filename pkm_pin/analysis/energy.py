@@ -30,6 +30,7 @@ from pkm_pin.elastic.layout import build_layout
 from pkm_pin.elastic.model import build_model, layout_loops
 from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.errors import OptionError, SpecError, require
+from pkm_pin.files import atomic_write
 
 #: shares below this are left out of the JSON and the plot
 SHARE_FLOOR = 1e-9
@@ -184,7 +185,7 @@ def plot_energy_shares(shares: EnergyShares, path=None, title: str | None = None
     fig.suptitle(title or "where the energy lives")
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=120)
+        atomic_write(path, lambda p: fig.savefig(p, dpi=120))
     return fig
 
 

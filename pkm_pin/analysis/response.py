@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pkm_pin.files import atomic_write
+
 __all__ = ["Response"]
 
 AXES = ("ux", "uy", "uz", "rx", "ry", "rz")
@@ -132,8 +134,11 @@ class Response:
                 self.elastic_torque,
             ]
         )
-        with path.open("w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(head)
-            w.writerows([[f"{v:.10g}" for v in r] for r in rows])
-        return path
+
+        def write(tmp):
+            with tmp.open("w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow(head)
+                w.writerows([[f"{v:.10g}" for v in r] for r in rows])
+
+        return atomic_write(path, write)

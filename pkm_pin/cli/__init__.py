@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import signal
 import sys
 import warnings
 
@@ -37,6 +38,7 @@ from pkm_pin._version import __version__
 from pkm_pin.cli import animate, dynamics, elastic, export, optimize, pkm, sensitivity, update
 from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, model_options
 from pkm_pin.errors import PkmPinError
+from pkm_pin.interrupts import signal_name, sigterm_raises
 
 __all__ = ["build_parser", "main"]
 
@@ -49,7 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=UNITS_EPILOG,
         description="Elastic beam models of robots on Pinocchio: natural frequencies, static "
         "deflection and compliance, workspace maps, rigid vs elastic dynamics along a motion, "
-        "frequency responses, exports, and mode shapes in the browser.",
+        "frequency responses, exports, and mode shapes in the browser. Ctrl-C (SIGINT) or "
+        "SIGTERM stops any command with exit status 130 or 143 and one line on stderr: every "
+        "file is written whole or not at all (a map writes its partial map, marked partial).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -128,9 +132,17 @@ def main(argv: list[str] | None = None) -> int:
         return 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 2
     args.warnings_said = []  # what the command warned, for its JSON output (options.emit)
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), sigterm_raises():
             warnings.showwarning = _warnings_to(args.warnings_said)  # restored on leaving
             return args.func(args)
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM (interrupts.Terminated)
+        name = signal_name(exc)
+        print(
+            f"{PROG}: {args.command} interrupted by {name}: stopped; files it had finished are "
+            "complete, none is half-written",
+            file=sys.stderr,
+        )
+        return 128 + int(getattr(signal, name))
     except PkmPinError as exc:
         notes = "; ".join(getattr(exc, "__notes__", ()))
         print(

@@ -28,6 +28,7 @@ import scipy.io as sio
 import scipy.sparse as sp
 
 from pkm_pin.errors import OptionError
+from pkm_pin.files import atomic_write
 from pkm_pin.linalg.decisions import dense
 
 #: file types :func:`save_model` writes
@@ -85,7 +86,7 @@ def save_model(model, path) -> list[Path]:
     arrays = model_arrays(model)
     suffix = path.suffix.lower()
     if suffix == ".npz":
-        np.savez(path, **arrays)
+        atomic_write(path, lambda p: np.savez(p, **arrays))
         return [path]
     if suffix != ".mtx":
         raise OptionError(f"export file {str(path)!r}: must end in {' or '.join(MODEL_SUFFIXES)}")
@@ -100,7 +101,7 @@ def save_model(model, path) -> list[Path]:
         sio.mmwrite(p, sp.coo_matrix(A) if name == "expand" else A, comment=comment)
         out.append(p)
     p = side_path(path, "labels", ".txt")
-    p.write_text("\n".join(arrays["labels"]) + "\n")
+    atomic_write(p, lambda f: f.write_text("\n".join(arrays["labels"]) + "\n"))
     out.append(p)
     p = side_path(path, "nodes", ".txt")
     np.savetxt(p, arrays["nodes"], header="node positions x y z (m, world)")
@@ -139,5 +140,6 @@ def save_modes(modes, path, quantities=None) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".npz":
         raise OptionError(f"modes file {str(path)!r}: must end in .npz")
-    np.savez(path, **modes_arrays(modes, quantities))
+    arrays = modes_arrays(modes, quantities)
+    atomic_write(path, lambda p: np.savez(p, **arrays))
     return path

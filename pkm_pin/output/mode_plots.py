@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from pkm_pin.errors import OptionError, require
+from pkm_pin.files import atomic_write
 from pkm_pin.geometry import G_batch
 
 #: views: (name, horizontal world axis, vertical world axis)
@@ -101,5 +102,5 @@ def plot_mode_shapes(modes, path=None, count: int = 4, scale: float | None = Non
     fig.suptitle(title or f"{robot}: mode shapes (grey undeformed, blue deformed, magnified)")
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=110)
+        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
     return fig

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from pkm_pin.errors import OptionError, require
+from pkm_pin.files import atomic_write
 from pkm_pin.options import check_positive
 
 #: default magnification of the tool-path plot: the largest magnified deviation is about this
@@ -117,7 +118,7 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
         + note
     )
     if path is not None:
-        fig.savefig(path, dpi=110)
+        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
     return fig
 
 
@@ -138,13 +139,13 @@ def plot_spectrum(freqs: dict, path=None, title: str = "natural frequencies"):
     ax.set_title(title)
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=110)
+        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
     return fig
 
 
 def _save(fig, path):
     if path is not None:
-        fig.savefig(path, dpi=110)
+        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
     return fig
 
 

@@ -53,6 +53,7 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib  # type: ignore[no-redef]
 
 from pkm_pin.errors import SpecError
+from pkm_pin.files import atomic_write
 from pkm_pin.spec.elastic import LINK_FIELDS, ElasticSpec, JointSpec
 from pkm_pin.spec.materials import MATERIALS, Material
 from pkm_pin.spec.toml_tables import (
@@ -245,4 +246,5 @@ def spec_to_toml_string(spec: ElasticSpec) -> str:
 
 def dump_spec(spec: ElasticSpec, path: str | PathLike) -> None:
     """Write ``spec`` as a TOML file (see :func:`spec_to_toml_string`)."""
-    Path(path).write_text(spec_to_toml_string(spec), encoding="utf-8")
+    text = spec_to_toml_string(spec)
+    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))

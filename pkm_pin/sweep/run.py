@@ -12,10 +12,7 @@ else a :class:`SweepError` carries the rows done; SIGINT / SIGTERM returns a par
 
 from __future__ import annotations
 
-import contextlib
 import os
-import signal
-import threading
 import warnings
 from dataclasses import replace
 
@@ -23,6 +20,7 @@ import numpy as np
 
 from pkm_pin._blas import limited_blas
 from pkm_pin.errors import OptionError, SweepError
+from pkm_pin.interrupts import signal_name, sigterm_raises
 from pkm_pin.kinematics.task import task_of
 from pkm_pin.options import check_choice, check_configuration, check_count
 from pkm_pin.progress import progress_bar
@@ -56,32 +54,6 @@ EXECUTORS = ("serial", "processes", "dask")
 #: memory of one local worker process (bytes): the pipeline's imports and a layout (~64-100 MiB
 #: measured, Dask's workers included), rounded up
 WORKER_BYTES = 128 * 2**20
-
-
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM, turned into an interrupt while a map runs (never leaves this module)."""
-
-
-def _raise_terminated(signum, frame):
-    raise _Terminated
-
-
-@contextlib.contextmanager
-def _sigterm_interrupts():
-    """While a map runs, SIGTERM raises :class:`_Terminated` (SIGINT: KeyboardInterrupt).
-
-    Only in the main thread and when SIGTERM has its default action (a program's own handler
-    or an ignored SIGTERM is left alone); the previous handler is restored afterwards."""
-    install = (
-        threading.current_thread() is threading.main_thread()
-        and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
-    )
-    previous = signal.signal(signal.SIGTERM, _raise_terminated) if install else None
-    try:
-        yield
-    finally:
-        if install:
-            signal.signal(signal.SIGTERM, previous)
 
 
 def _check_rebuildable(layout, source) -> None:
@@ -227,7 +199,7 @@ def _run(executor, layout, runner, workers, scheduler):
     """Solve the rows into ``runner.results`` (None: not done); stop cleanly on SIGINT /
     SIGTERM. Returns (``"SIGINT"`` / ``"SIGTERM"`` if a signal stopped the map, else None;
     rows lost)."""
-    with _sigterm_interrupts():
+    with sigterm_raises():
         try:
             if executor == "serial":  # this layout itself, no cache; one BLAS limit
                 limited_blas(_serial_rows)(layout, runner)
@@ -236,7 +208,7 @@ def _run(executor, layout, runner, workers, scheduler):
                 return None, process_rows(runner, workers)
             return None, dask_rows(runner, workers, scheduler)
         except KeyboardInterrupt as exc:
-            return ("SIGTERM" if isinstance(exc, _Terminated) else "SIGINT"), []
+            return signal_name(exc), []
 
 
 def _serial_rows(layout, runner) -> None:

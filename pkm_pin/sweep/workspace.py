@@ -31,6 +31,7 @@ from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.model import CLOSURE_TOL, build_model
 from pkm_pin.elastic.model_options import ModelChoices, ModelOptions, resolve_model_options
 from pkm_pin.errors import KinematicsError, OptionError, PkmPinError
+from pkm_pin.files import atomic_write
 from pkm_pin.kinematics.mobility import mobility
 from pkm_pin.kinematics.solver import MU_NEIGHBOUR, solve_ik
 from pkm_pin.kinematics.task import Task, task_of
@@ -199,15 +200,14 @@ class FrequencyMap:
         """Write every array to an ``.npz`` file (``partial``, ``computed`` included)."""
         keys = "targets reachable frequencies platform_mode singular loop_residual task_residual"
         arrays = {k: getattr(self, k) for k in (*keys.split(), "step")}
-        np.savez(
-            path,
+        arrays.update(
             dofs=np.array(self.dofs),
-            **arrays,
             computed=self.computed,
             partial=self.partial,
             interrupted=np.array(self.interrupted or ""),
             **{f"axis_{k}": v for k, v in self.axes.items()},
         )
+        atomic_write(path, lambda p: np.savez(p, **arrays))
 
 
 def near_singular(

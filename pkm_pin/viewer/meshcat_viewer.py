@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from pkm_pin.errors import OptionError, ViewerError
+from pkm_pin.files import atomic_write
 from pkm_pin.viewer.amplitude import choose_factor
 from pkm_pin.viewer.animation import FRAMES, PERIOD, View, keyframes, mode_folder
 from pkm_pin.viewer.draw import aim_camera, draw_part, set_backdrop
@@ -331,9 +332,8 @@ class Viewer:
 
     def save_html(self, path) -> Path:
         """Write :meth:`html` to ``path`` (UTF-8); returns the path."""
-        path = Path(path)
-        path.write_text(self.html(), encoding="utf-8")
-        return path
+        text = self.html()
+        return atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
 
     def info(self) -> list[dict]:
         """One dict per view (folder, mode, frequency, factor, peak translation/rotation)."""

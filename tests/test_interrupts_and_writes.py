@@ -1,0 +1,74 @@
+"""Every file is written whole or not at all (pkm_pin.files.atomic_write), and Ctrl-C or
+SIGTERM stops any command with exit 130 / 143 and one line on stderr (pkm_pin.interrupts)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from children import default_sigint
+
+from pkm_pin.cli import main
+from pkm_pin.files import atomic_write
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_a_failed_write_leaves_the_old_file_and_no_part(tmp_path):
+    path = tmp_path / "out.csv"
+    path.write_text("old\n")
+
+    def half(p):
+        p.write_text("new, but")
+        raise OSError("disk full")
+
+    with pytest.raises(OSError, match="disk full"):
+        atomic_write(path, half)
+    assert path.read_text() == "old\n" and sorted(tmp_path.iterdir()) == [path]
+    assert atomic_write(path, lambda p: p.write_text("new\n")) == path
+    assert path.read_text() == "new\n" and sorted(tmp_path.iterdir()) == [path]
+
+
+def test_an_interrupted_command_exits_130_in_one_line(monkeypatch, capsys, tmp_path):
+    import pkm_pin.cli.elastic as elastic
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(elastic, "cmd_modes", interrupted)
+    assert main(["modes", "ur5"]) == 128 + signal.SIGINT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("pkm-pin: modes interrupted by SIGINT") and "Traceback" not in err
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT])
+def test_a_long_motion_stops_on_a_signal_and_writes_nothing_half(tmp_path, stop):
+    csv = tmp_path / "motion.csv"
+    argv = [sys.executable, "-m", "pkm_pin", "dynamics", "ur5", "--from", "0 -1 1 0 0 0"]
+    argv += ["--to", "1 -1 1 0 0 0", "--frame", "tool0", "--duration", "60", "--dt", "0.001"]
+    argv += ["--csv", str(csv)]
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    p = subprocess.Popen(
+        argv, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT, preexec_fn=default_sigint
+    )
+    try:
+        deadline = time.monotonic() + 120
+        for line in p.stderr:  # the spec note comes before the motion's work
+            if "note:" in line or time.monotonic() > deadline:
+                break
+        time.sleep(1.0)
+        p.send_signal(stop)
+        code = p.wait(timeout=60)
+        rest = p.stderr.read()
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert code == 128 + stop, rest
+    assert f"dynamics interrupted by {signal.Signals(stop).name}" in rest
+    assert "Traceback" not in rest and not csv.exists()
+    assert not list(tmp_path.glob(".*partial*"))
