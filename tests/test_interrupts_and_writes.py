@@ -72,3 +72,21 @@ def test_a_long_motion_stops_on_a_signal_and_writes_nothing_half(tmp_path, stop)
     assert f"dynamics interrupted by {signal.Signals(stop).name}" in rest
     assert "Traceback" not in rest and not csv.exists()
     assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_output_paths_are_checked_before_the_work(tmp_path, capsys):
+    folder = tmp_path / "taken.png"
+    folder.mkdir()
+    locked = tmp_path / "locked.npz"
+    locked.write_text("")
+    locked.chmod(0o444)
+    for argv, words in (
+        (["frf", "ur5", "--frame", "tool0", "--plot", str(folder)], "a folder of that name"),
+        (["export", "ur5", "--out", str(tmp_path / "m.txt")], "must end in"),
+        (["export", "ur5", "--out", str(tmp_path / "no" / "m.npz")], "does not exist"),
+    ):
+        assert main(argv) == 2
+        assert words in capsys.readouterr().err
+    if os.geteuid() != 0:  # root writes anyway: the check would rightly let it
+        assert main(["export", "ur5", "--out", str(locked)]) == 2
+        assert "not writable" in capsys.readouterr().err

@@ -359,6 +359,10 @@ def output_path(text: str | None, suffixes: tuple[str, ...], what: str):
         raise OptionError(f"{what} {text!r}: folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK):
         raise OptionError(f"{what} {text!r}: folder {str(folder)!r} is not writable")
+    if path.is_dir():
+        raise OptionError(f"{what} {text!r}: a folder of that name exists there")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise OptionError(f"{what} {text!r}: the file exists and is not writable")
     return path
 
 
