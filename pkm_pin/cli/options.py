@@ -221,6 +221,12 @@ def add_robot_inputs(parser) -> None:
         help="argument of a .xacro robot file (repeatable); needs pip install 'pkm_pin[xacro]'",
     )
     parser.add_argument(
+        "--trust-xacro",
+        action="store_true",
+        help="expand a .xacro file as xacro does: its ${...} expressions may run any Python and "
+        "read any file; without it only arithmetic, reading in its folder and --package-dir",
+    )
+    parser.add_argument(
         "--package-dir",
         dest="package_dirs",
         action="append",
@@ -239,7 +245,12 @@ def robot_of(args, geometry: bool):
     xargs = dict(getattr(args, "xacro_args", None) or ())
     base = getattr(args, "base", None)
     robot = load_robot(
-        args.robot, geometry=geometry, base=base, package_dirs=dirs, xacro_args=xargs
+        args.robot,
+        geometry=geometry,
+        base=base,
+        package_dirs=dirs,
+        xacro_args=xargs,
+        trust_xacro=getattr(args, "trust_xacro", False),
     )
     if isinstance(getattr(args, "q", None), str):
         args.q = [float(v) for v in named_configuration(robot, args.q)]

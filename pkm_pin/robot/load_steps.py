@@ -101,6 +101,7 @@ def resolve_source(
     package_dirs=None,
     base: str | None = None,
     xacro_args: dict | None = None,
+    trust_xacro: bool = False,
 ) -> RobotSource:
     """Load step 1: what a name or path loads (the arguments as in ``load_robot``); a
     ``.xacro`` file is run through xacro into a temporary URDF.
@@ -120,7 +121,8 @@ def resolve_source(
         dirs = tuple(str(d) for d in package_dirs)
     source, xargs = None, {str(k): str(v) for k, v in (xacro_args or {}).items()}
     if path.suffix == ".xacro":
-        source, path = path, expand_xacro(path, xargs)
+        given = tuple(str(d) for d in package_dirs) if package_dirs is not None else ()
+        source, path = path, expand_xacro(path, xargs, trust=trust_xacro, folders=given)
         if entry is None:  # named after its <robot name>, as a URDF of its own would be
             name = urdf_robot_name(path) or name
     elif xargs:

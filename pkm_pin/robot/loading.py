@@ -150,6 +150,7 @@ def load_robot(
     package_dirs: tuple[str, ...] | None = None,
     base: str | None = None,
     xacro_args: dict[str, str] | None = None,
+    trust_xacro: bool = False,
 ) -> Robot:
     """Load a robot with pinocchio, with its ``urn:pkm_pin`` declarations (loops, actuated
     joints, task, poses; see ``urdf/README.md``).
@@ -170,6 +171,9 @@ def load_robot(
             ``"fixed"`` (the root link clamped to the world); None: the robot's own default,
             the same by name and by path (free for the floating robots of the registry: talos,
             ...; fixed otherwise). Same as ``free_flyer``, which it replaces.
+        trust_xacro: Expand a ``.xacro`` input as xacro does, running any Python its
+            expressions hold; by default only arithmetic, reading nothing outside its folder
+            and ``package_dirs`` (:mod:`pkm_pin.robot.xacro_guard`).
         xacro_args: Arguments of a ``.xacro`` input, ``{"name": "ur5e"}`` for ``name:=ur5e``
             (needs ``pip install "pkm_pin[xacro]"``).
 
@@ -195,7 +199,12 @@ def load_robot(
     if not isinstance(robot, (str, PathLike)):
         raise TypeError(f"a robot is {ROBOT_INPUTS}; got a {type(robot).__name__}")
     source = resolve_source(
-        robot, free_flyer=free_flyer, package_dirs=package_dirs, base=base, xacro_args=xacro_args
+        robot,
+        free_flyer=free_flyer,
+        package_dirs=package_dirs,
+        base=base,
+        xacro_args=xacro_args,
+        trust_xacro=trust_xacro,
     )
     parsed = pinocchio_model(source)
     visual = collision = None

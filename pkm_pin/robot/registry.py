@@ -21,6 +21,7 @@ from pathlib import Path
 
 from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError, require
 from pkm_pin.robot.erd_table import ERD_ROBOTS, RobotEntry
+from pkm_pin.robot.xacro_guard import check_xacro
 
 __all__ = [
     "ERD_ROBOTS",
@@ -232,7 +233,13 @@ def urdf_robot_name(path: Path) -> str | None:
         return None
 
 
-def expand_xacro(path: str | Path, args: Mapping[str, str] | None = None) -> Path:
+def expand_xacro(
+    path: str | Path,
+    args: Mapping[str, str] | None = None,
+    *,
+    trust: bool = False,
+    folders: tuple[str, ...] = (),
+) -> Path:
     """Run xacro on ``path`` with the arguments ``args`` and write the URDF it makes.
 
     The URDF goes to a temporary folder of this process (never beside the xacro file) and stays
@@ -243,6 +250,10 @@ def expand_xacro(path: str | Path, args: Mapping[str, str] | None = None) -> Pat
     Args:
         path: The ``.xacro`` file (``$(find pkg)`` needs ROS and is not supported).
         args: xacro arguments, ``{"name": "ur5e"}`` for ``name:=ur5e``.
+        trust: Run the file's expressions as xacro does (any Python, any file read); by
+            default they must be arithmetic reading nothing outside the file's folder and
+            ``folders`` (:mod:`pkm_pin.robot.xacro_guard`).
+        folders: The package folders a trusted-by-default file may also read.
 
     Returns:
         The generated URDF, ``<tmp>/<n>/<stem>.urdf`` (``arm`` for ``arm.urdf.xacro``).
@@ -251,6 +262,8 @@ def expand_xacro(path: str | Path, args: Mapping[str, str] | None = None) -> Pat
         MissingDependency: xacro is not installed (``pip install "pkm_pin[xacro]"``).
         RobotFileError: ``path`` does not exist.
         OptionError: An argument the file does not declare (the declared ones listed).
+        UrdfError: Without ``trust``, an expression that is more than arithmetic, or a file
+            read or included from outside the folders.
         UrdfError: xacro fails (unknown macro, missing argument, bad XML, ...).
     """
     path = Path(path).expanduser().resolve()
@@ -258,6 +271,8 @@ def expand_xacro(path: str | Path, args: Mapping[str, str] | None = None) -> Pat
         raise RobotFileError(f"xacro file not found: {path}")
     mappings = {str(k): str(v) for k, v in (args or {}).items()}
     _check_xacro_args(path, mappings)
+    if not trust:  # a xacro file is a program: only arithmetic, reading inside ``folders``
+        check_xacro(path, folders)
     key = (str(path), path.stat().st_mtime_ns, tuple(sorted(mappings.items())))
     cached = _XACRO_CACHE.get(key)
     if cached is not None and cached.is_file():
