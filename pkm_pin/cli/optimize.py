@@ -25,6 +25,7 @@ from pathlib import Path
 
 from pkm_pin.cli.options import PROG, emit, load_layout, output_path, write_safely
 from pkm_pin.errors import OptionError
+from pkm_pin.files import read_input
 
 METHODS = ("SLSQP", "trust-constr")  # pkm_pin.design.optimize.METHODS (no scipy at start-up)
 
@@ -95,10 +96,7 @@ def read_poses(path: str) -> list:
     Raises:
         OptionError: A missing file or one that holds no configuration.
     """
-    file = Path(path).expanduser()
-    if not file.is_file():
-        raise OptionError(f"--poses {path!r}: no such file")
-    text = file.read_text()
+    text = read_input(Path(path).expanduser(), OptionError, "--poses")
     try:
         data = json.loads(text)
     except json.JSONDecodeError:

@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.errors import KinematicsError, OptionError
+from pkm_pin.files import read_input
 from pkm_pin.kinematics.residuals import closure_rows, evaluate, frame_id, task_rows
 from pkm_pin.kinematics.solver import solve_ik
 from pkm_pin.kinematics.task import Task, task_of, to_task_orientation
@@ -332,7 +333,7 @@ def load_csv(
     try:
         rows = [
             r
-            for r in csv.reader(path.read_text().splitlines())
+            for r in csv.reader(read_input(path, OptionError, "trajectory file").splitlines())
             if r and not r[0].lstrip().startswith("#")
         ]
     except OSError as exc:

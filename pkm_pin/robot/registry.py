@@ -20,6 +20,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError, require
+from pkm_pin.files import input_problem
 from pkm_pin.robot.erd_table import ERD_ROBOTS, RobotEntry
 from pkm_pin.robot.xacro_guard import check_xacro
 
@@ -113,9 +114,12 @@ def resolve(robot: str | Path) -> tuple[str, Path, RobotEntry | None, tuple[str,
     path_like = text.endswith((".urdf", ".xacro")) or "/" in text or "\\" in text
     if isinstance(robot, Path) or path_like:
         path = Path(robot).expanduser().resolve()
-        if not path.is_file():
-            kind = "xacro" if path.suffix == ".xacro" else "URDF"
+        kind = "xacro" if path.suffix == ".xacro" else "URDF"
+        if not path.exists():
             raise RobotFileError(f"{kind} file not found: {path}")
+        problem = input_problem(path)
+        if problem is not None:
+            raise RobotFileError(f"{kind} file {str(path)!r} {problem}")
         for name, p in shipped.items():  # a known file by path is the same robot as by name
             if p.resolve() == path:
                 return name, path, None, (str(shipped_dir()),)
@@ -171,6 +175,9 @@ def mesh_problem(root, dirs: tuple[str, ...], links: list[str] | None = None) ->
                 return f"Mesh {uri} could not be found."
             if not os.path.exists(found):
                 return f"Could not load resource {found}: no such file"
+            problem = input_problem(found)
+            if problem is not None:
+                return f"Mesh {uri} ({found}) {problem}"
     return None
 
 

@@ -45,7 +45,6 @@ import json
 import re
 from collections.abc import Mapping
 from os import PathLike
-from pathlib import Path
 
 try:
     import tomllib
@@ -53,7 +52,7 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib  # type: ignore[no-redef]
 
 from pkm_pin.errors import SpecError
-from pkm_pin.files import atomic_write
+from pkm_pin.files import atomic_write, read_input
 from pkm_pin.spec.elastic import LINK_FIELDS, ElasticSpec, JointSpec
 from pkm_pin.spec.materials import MATERIALS, Material
 from pkm_pin.spec.toml_tables import (
@@ -96,10 +95,7 @@ def load_spec(path: str | PathLike) -> ElasticSpec:
             key outside the contract, or a non-physical value.
         UnknownNameError: For an unknown material name or section shape.
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise SpecError(f"cannot read elastic spec {str(path)!r}: {err}") from None
+    text = read_input(path, SpecError, "elastic spec")
     return spec_from_toml_string(text, source=str(path))
 
 
