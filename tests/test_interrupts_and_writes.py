@@ -90,3 +90,20 @@ def test_output_paths_are_checked_before_the_work(tmp_path, capsys):
     if os.geteuid() != 0:  # root writes anyway: the check would rightly let it
         assert main(["export", "ur5", "--out", str(locked)]) == 2
         assert "not writable" in capsys.readouterr().err
+
+
+def test_a_late_write_failure_is_an_error_not_a_traceback(monkeypatch, capsys, tmp_path):
+    import errno
+
+    import pkm_pin.output.plots as plots
+
+    out = tmp_path / "frf.png"
+
+    def full(h, path):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(plots, "plot_frf", full)
+    assert main(["frf", "ur5", "--frame", "tool0", "--plot", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("pkm-pin: error: No space left on device") and "frf.png" in err
+    assert not out.exists()

@@ -150,6 +150,10 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
-    except BrokenPipeError:  # e.g. piped into head
-        sys.stderr.close()
-        return 0
+    except OSError as exc:  # a late write or read failure (disk full, folder gone): no traceback
+        if isinstance(exc, BrokenPipeError):  # e.g. piped into head
+            sys.stderr.close()
+            return 0
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"{PROG}: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 2
