@@ -92,18 +92,31 @@ def test_output_paths_are_checked_before_the_work(tmp_path, capsys):
         assert "not writable" in capsys.readouterr().err
 
 
-def test_a_late_write_failure_is_an_error_not_a_traceback(monkeypatch, capsys, tmp_path):
+def test_a_late_write_failure_falls_back_or_is_one_error(monkeypatch, capsys, tmp_path):
+    """A plot that cannot be written where asked (disk full) goes to a temporary folder, said
+    on stderr; when that fails too, one error line, exit 2, never a traceback."""
     import errno
 
     import pkm_pin.output.plots as plots
 
     out = tmp_path / "frf.png"
+    real = plots.plot_frf
+
+    def full_here(h, path):
+        if Path(path).parent == tmp_path:
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        return real(h, path)
+
+    monkeypatch.setattr(plots, "plot_frf", full_here)
+    argv = ["frf", "ur5", "--frame", "tool0", "--plot", str(out)]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "could not write --plot" in err and "written to" in err and not out.exists()
 
     def full(h, path):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
 
     monkeypatch.setattr(plots, "plot_frf", full)
-    assert main(["frf", "ur5", "--frame", "tool0", "--plot", str(out)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert err.startswith("pkm-pin: error: No space left on device") and "frf.png" in err
-    assert not out.exists()
+    assert main(argv) == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last.startswith("pkm-pin: error: No space left on device") and "Traceback" not in last

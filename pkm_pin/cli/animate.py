@@ -36,6 +36,7 @@ from pkm_pin.cli.options import (
     output_path,
     positive,
     wrench,
+    write_safely,
 )
 from pkm_pin.errors import PkmPinError
 
@@ -273,7 +274,7 @@ def _animate_motion(args: argparse.Namespace) -> int:
 def _publish(args: argparse.Namespace, v, info: dict, lines: list[str]) -> int:
     """Write the page (``--html``) or serve the viewer until Ctrl-C / ``--duration``."""
     if args.html:
-        path = v.save_html(args.html)
+        path = write_safely(Path(args.html), v.save_html, "--html")
         info.update(html=str(path))
         lines.append(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): open it in a browser")
         return emit(args, info, "\n".join(lines))

@@ -283,7 +283,7 @@ def cmd_frf(args) -> int:
     if plot is not None:
         from pkm_pin.output.plots import plot_frf
 
-        plot_frf(h, plot)
+        plot = write_safely(plot, lambda p: plot_frf(h, p), "--plot")
     info.update(h.to_dict())
     info["plot"] = None if plot is None else str(plot)
     d = h.to_dict()
