@@ -67,13 +67,33 @@ def atomic_write(path, write: Callable[[Path], object]) -> Path:
         Whatever ``write`` raises (OSError for a full disk, KeyboardInterrupt, ...): the
         temporary file is removed and ``path`` is left as it was.
     """
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{uuid.uuid4().hex[:8]}.partial{path.suffix}")
+    return atomic_write_all([(path, write)])[0]
+
+
+def atomic_write_all(items) -> list[Path]:
+    """Write a set of files that belong together (a Matrix Market export) whole or not at all:
+    every ``write(tmp)`` to its temporary file beside its path first, then every rename.
+
+    Args:
+        items: ``(path, write)`` pairs, as for :func:`atomic_write`.
+
+    Returns:
+        The paths, in order.
+
+    Raises:
+        Whatever a ``write`` raises: every temporary file is removed and no path is touched.
+    """
+    items = [(Path(path), write) for path, write in items]
+    tag = uuid.uuid4().hex[:8]
+    tmps = [p.with_name(f".{p.stem}.{tag}.partial{p.suffix}") for p, _ in items]
     try:
-        write(tmp)
-        os.replace(tmp, path)
+        for (_, write), tmp in zip(items, tmps):
+            write(tmp)
+        for (path, _), tmp in zip(items, tmps):
+            os.replace(tmp, path)
     except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
+        for tmp in tmps:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
         raise
-    return path
+    return [p for p, _ in items]

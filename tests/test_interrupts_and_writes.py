@@ -120,3 +120,32 @@ def test_a_late_write_failure_falls_back_or_is_one_error(monkeypatch, capsys, tm
     assert main(argv) == 2
     last = capsys.readouterr().err.strip().splitlines()[-1]
     assert last.startswith("pkm-pin: error: No space left on device") and "Traceback" not in last
+
+
+def test_export_falls_back_whole_and_leaves_no_part(monkeypatch, capsys, tmp_path):
+    """``export --out m.mtx`` writes five files; a disk that fills on the third leaves no
+    ``.partial`` file and no file of the broken set beside the request, and every file lands
+    in the fallback folder."""
+    import errno
+
+    import scipy.io as sio
+
+    real = sio.mmwrite
+    calls = []
+
+    def full_here(target, a, **kw):
+        calls.append(Path(target))
+        if Path(target).parent == tmp_path and len(calls) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device", str(target))
+        return real(target, a, **kw)
+
+    monkeypatch.setattr(sio, "mmwrite", full_here)
+    assert main(["export", "ur5", "--out", str(tmp_path / "m.mtx"), "--json"]) == 0
+    out = capsys.readouterr()
+    assert "could not write --out" in out.err and "written to" in out.err
+    assert sorted(tmp_path.iterdir()) == []  # no part and no file of the broken set
+    import json
+
+    files = [Path(f) for f in json.loads(out.out)["files"]]
+    assert len(files) == 5 and all(f.exists() and f.parent != tmp_path for f in files)
+    assert {f.name for f in files} >= {"m_K.mtx", "m_M.mtx", "m_nodes.txt"}

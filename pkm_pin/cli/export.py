@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-from pkm_pin.cli.options import emit, header, load_model, output_path
+from pkm_pin.cli.options import emit, header, load_model, output_path, write_safely
 
 
 def register(sub, add) -> None:
@@ -42,7 +42,9 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     path = output_path(args.out, MODEL_SUFFIXES, "export file")
     model, info = load_model(args)
-    files = [str(p) for p in save_model(model, path)]
+    written: list = []
+    write_safely(path, lambda p: written.__setitem__(slice(None), save_model(model, p)), "--out")
+    files = [str(p) for p in written]
     info.update(files=files, n_nodes=int(model.layout.n_nodes))
     text = "\n".join([header(info), "written:", *(f"  {f}" for f in files)])
     return emit(args, info, text)

@@ -28,7 +28,7 @@ import scipy.io as sio
 import scipy.sparse as sp
 
 from pkm_pin.errors import OptionError
-from pkm_pin.files import atomic_write
+from pkm_pin.files import atomic_write, atomic_write_all
 from pkm_pin.linalg.decisions import dense
 
 #: file types :func:`save_model` writes
@@ -90,23 +90,27 @@ def save_model(model, path) -> list[Path]:
         return [path]
     if suffix != ".mtx":
         raise OptionError(f"export file {str(path)!r}: must end in {' or '.join(MODEL_SUFFIXES)}")
-    out = []
+    items = []
     for name, comment in (
         ("K", "stiffness in the independent coordinates (SI)"),
         ("M", "mass in the independent coordinates (SI)"),
         ("expand", "coordinates -> nodal [ux uy uz rx ry rz] (m, rad), node after node"),
     ):
-        p = side_path(path, name, ".mtx")
-        A = arrays[name]
-        sio.mmwrite(p, sp.coo_matrix(A) if name == "expand" else A, comment=comment)
-        out.append(p)
-    p = side_path(path, "labels", ".txt")
-    atomic_write(p, lambda f: f.write_text("\n".join(arrays["labels"]) + "\n"))
-    out.append(p)
-    p = side_path(path, "nodes", ".txt")
-    np.savetxt(p, arrays["nodes"], header="node positions x y z (m, world)")
-    out.append(p)
-    return out
+        data = sp.coo_matrix(arrays[name]) if name == "expand" else arrays[name]
+        items.append(
+            (
+                side_path(path, name, ".mtx"),
+                lambda f, data=data, comment=comment: sio.mmwrite(f, data, comment=comment),
+            )
+        )
+    labels = "\n".join(arrays["labels"]) + "\n"
+    items.append((side_path(path, "labels", ".txt"), lambda f: f.write_text(labels)))
+    nodes = arrays["nodes"]
+    header = "node positions x y z (m, world)"
+    items.append(
+        (side_path(path, "nodes", ".txt"), lambda f: np.savetxt(f, nodes, header=header))
+    )
+    return atomic_write_all(items)
 
 
 def modes_arrays(modes, quantities=None) -> dict[str, np.ndarray]:
