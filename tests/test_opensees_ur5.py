@@ -50,6 +50,7 @@ from validation.opensees_ur5 import (  # noqa: E402
     STEEL,
     cantilever_frequencies,
     opensees_frequencies,
+    opensees_tip_forces,
     pkm_pin_frequencies,
     pkm_pin_layout,
     tube_section,
@@ -204,3 +205,35 @@ def test_cantilever_torsion_mass_is_rho_J_L_over_3(tmp_path):
     kh = math.pi / (2 * n)
     ratio = math.sqrt(6 * (1 - math.cos(kh)) / ((2 + math.cos(kh)) * kh**2))
     assert f_t == pytest.approx(ratio * math.sqrt(G / STEEL["rho"]) / (4 * L), rel=b, abs=0)
+
+
+def test_ur5_element_end_forces_agree_with_opensees_localforce(layout):
+    """The same frame under a tool wrench: every element's end forces, OpenSees'
+    ``localForce`` turned to world axes by its own local axes, against pkm_pin's section
+    forces (``-start``, ``+end``: what the nodes apply to the element). Both are backward
+    stable solves of the same K: each within tolerances.force_roundoff (the residual bound,
+    whatever cond K; measured 1.3e-8 N of a 7.7e-7 bound each side)."""
+    import warnings
+
+    import pkm_pin as pp
+    from pkm_pin.analysis.statics import static_deflection
+    from tolerances import force_roundoff, span
+
+    w = np.array([40.0, -25.0, 60.0, 3.0, -2.0, 1.0])
+    model = pp.build_model(layout, Q, condensation="none", mass="consistent")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = static_deflection(model, [("tool0", w)])
+    sf = d.section_forces()
+    world = sf.world()
+    mid = sf.points.mean(axis=1)
+    tol = 2 * force_roundoff(model, d.x) * (1 + span(model))
+    reference = opensees_tip_forces(Q, w, elements=4, D=D, t=T)
+    assert len(reference) == len(world) == 24
+    for pi, pj, R, f in reference:
+        e = int(np.argmin(np.linalg.norm(mid - (pi + pj) / 2, axis=1)))
+        np.testing.assert_allclose(sf.points[e], [pi, pj], rtol=0, atol=ik_floor(layout.robot, Q))
+        f_world = np.concatenate([R @ f[k : k + 3] for k in range(0, 12, 3)])
+        np.testing.assert_allclose(f_world, np.r_[-world[e, 0], world[e, 1]], rtol=0, atol=tol)
+        # the axial force and torque need no axes: local x is the element's on both sides
+        np.testing.assert_allclose(f[[6, 9]], sf.end[e, [0, 3]], rtol=0, atol=tol)

@@ -190,3 +190,28 @@ def w2_roundoff(modes) -> np.ndarray:
         sigma = shift(m.K, m.M)
         b[nz:] += FACTOR * EPS * (lam + sigma) ** 2 / (lam * sigma)
     return b
+
+
+def force_roundoff(model, x, *, factor: float = FACTOR) -> float:
+    """Bound (N, or N m per m of lever) on the round-off of the section forces ``K_e x_e`` of
+    displacements ``x`` that a backward-stable solve returned.
+
+    The solve's residual ``r = f - K x`` is at most ``factor eps |K| |x|`` entry by entry
+    (whatever ``cond K``); in equilibrium a cut carries the loads beyond it plus the residuals
+    there, and each ``K_e x_e`` is evaluated with ``eps |K_e| |x_e|`` of its own: the sum of
+    ``|K_e| |x_e|`` over every element, times ``factor eps``, bounds both. A moment adds the
+    lever, at most the structure's span (:func:`span`): multiply by ``1 + span``.
+    """
+    from pkm_pin.elastic.assembly import element_matrices
+
+    lay = model.layout
+    Ke, _ = element_matrices(model.structure, model.mass)
+    dofs = (6 * lay.elements[:, :, None] + np.arange(6)).reshape(-1, 12)
+    xe = np.abs(np.asarray(x, float)[dofs])
+    return factor * EPS * float(np.einsum("nij,nj->", np.abs(Ke), xe))
+
+
+def span(model) -> float:
+    """The largest distance between two nodes of the model (m)."""
+    p = model.structure.nodes
+    return float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))

@@ -172,6 +172,45 @@ def opensees_frequencies(
     return _freqs_from_eigen(n_modes, solver)
 
 
+def opensees_tip_forces(
+    q, wrench, elements: int = 4, D: float = 0.06, t: float = 0.004
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """Element end forces of the UR5 frame (as :func:`opensees_frequencies`) under a wrench
+    ``[F; C]`` (N, N m, world) on its last node (tool0), by a linear static analysis.
+
+    Returns:
+        Per element ``(p_i, p_j, axes, local_force)``: its end points (m), its local axes as
+        the columns of a 3x3 (OpenSees' ``LinearCrdTransf3d``: ``y = vecxz x x``,
+        ``z = x x y``) and ``eleResponse(e, "localForce")`` (12: the forces and moments the
+        nodes apply to the element at i then j, local axes).
+    """
+    import openseespy.opensees as ops
+
+    segs = [(p0, p1) for _, p0, p1 in ur5_link_paths(q)]
+    last = build_chain(segs, elements, tube_section(D, t))
+    ops.timeSeries("Constant", 1)
+    ops.pattern("Plain", 1, 1)
+    ops.load(last, *map(float, wrench))
+    ops.system("FullGeneral")
+    ops.numberer("Plain")
+    ops.constraints("Plain")
+    ops.integrator("LoadControl", 1.0)
+    ops.algorithm("Linear")
+    ops.analysis("Static")
+    if ops.analyze(1) != 0:
+        raise RuntimeError("OpenSees static analysis failed")
+    out = []
+    for e in ops.getEleTags():
+        i, j = ops.eleNodes(e)
+        pi, pj = np.array(ops.nodeCoord(i)), np.array(ops.nodeCoord(j))
+        x = (pj - pi) / np.linalg.norm(pj - pi)
+        y = np.cross(_vecxz(x), x)
+        y /= np.linalg.norm(y)
+        axes = np.column_stack([x, y, np.cross(x, y)])
+        out.append((pi, pj, axes, np.array(ops.eleResponse(e, "localForce"), float)))
+    return out
+
+
 def cantilever_frequencies(
     L: float = 1.0,
     elements: int = 8,

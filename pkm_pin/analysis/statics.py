@@ -25,6 +25,7 @@ from pkm_pin.analysis.linearity import (
     robot_size,
     small_displacement_issue,
 )
+from pkm_pin.analysis.stress import static_section_forces
 from pkm_pin.deprecation import module_aliases
 from pkm_pin.elastic.loads import gravity_loads
 from pkm_pin.elastic.model import ElasticModel
@@ -42,6 +43,7 @@ class Deflection:
         nodal: (n_nodes, 6) node displacements ``[ux uy uz rx ry rz]`` (m, rad), world axes.
         model: the model it was computed on.
         forces: (n_raw,) the nodal loads applied (wrenches and gravity).
+        gravity: (3,) the gravity applied (m/s^2, world), None without self-weight.
     """
 
     loads: tuple
@@ -49,6 +51,13 @@ class Deflection:
     nodal: np.ndarray
     model: ElasticModel
     forces: np.ndarray | None = None
+    gravity: np.ndarray | None = None
+
+    def section_forces(self):
+        """The section resultants of every beam element
+        (:class:`~pkm_pin.analysis.stress.SectionForces`: ``[N Vy Vz T My Mz]`` at both ends,
+        element axes; their von Mises stresses by ``.von_mises()``)."""
+        return static_section_forces(self)
 
     def displacement(self, frame: str) -> np.ndarray:
         """Displacement ``[ux uy uz rx ry rz]`` (m, rad) of a frame's origin, world axes."""
@@ -184,7 +193,20 @@ def static_deflection(model: ElasticModel, loads=(), *, gravity=False) -> Deflec
     issue = small_displacement_issue(nodal, robot_size(model.structure.nodes), "the deflection")
     if issue:
         warnings.warn(issue, SmallDisplacementWarning, stacklevel=2)
-    return Deflection(loads, x, nodal, model, f)
+    g = _gravity_vector(model, gravity)
+    return Deflection(loads, x, nodal, model, f, g)
+
+
+def _gravity_vector(model, gravity):
+    """The (3,) gravity that ``gravity`` (False, True, a vector) applies, or None."""
+    if gravity is False or gravity is None:
+        return None
+    if gravity is True:
+        g = np.array(model.layout.robot.model.gravity.linear, float)
+    else:
+        g = np.asarray(gravity, float).copy()
+    g.setflags(write=False)
+    return g
 
 
 @limited_blas

@@ -31,7 +31,14 @@ import pinocchio as pin
 from pkm_pin.elastic.assembly import element_matrices
 from pkm_pin.geometry import G, joint_placements
 
-__all__ = ["RigidMotion", "gravity_loads", "motion_loads", "rigid_motion"]
+__all__ = [
+    "RigidMotion",
+    "at_rest",
+    "element_accelerations",
+    "gravity_loads",
+    "motion_loads",
+    "rigid_motion",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,8 +81,15 @@ def rigid_motion(model: pin.Model, data: pin.Data, q, v, a) -> RigidMotion:
     return RigidMotion(t, rot(wl), rot(bl), rot(al + np.cross(wl, vl)))
 
 
-def _element_accelerations(st, motion: RigidMotion, g) -> np.ndarray:
-    """(n_el, 12) nodal accelerations minus gravity of the rigid field, per element."""
+def at_rest(njoints: int, origin) -> RigidMotion:
+    """The :class:`RigidMotion` of bodies at rest (origins ``origin`` (njoints, 3), m)."""
+    z = np.zeros((njoints, 3))
+    return RigidMotion(np.asarray(origin, float), z, z, z)
+
+
+def element_accelerations(st, motion: RigidMotion, g) -> np.ndarray:
+    """(n_el, 12) nodal accelerations minus gravity ``a_e - g_e`` of the rigid field, per
+    element, world axes (m/s^2, rad/s^2): the element's own loads are ``-M_e (a_e - g_e)``."""
     lay = st.layout
     el = lay.elements
     j = lay.node_joint[el[:, 0]]
@@ -122,7 +136,7 @@ def motion_loads(model, q, v, a, *, gravity=None, data: pin.Data | None = None) 
     f = np.zeros(lay.n_raw)
     if len(lay.elements):
         _, Me = element_matrices(st, model.mass)
-        fe = -np.einsum("nij,nj->ni", Me, _element_accelerations(st, motion, g))
+        fe = -np.einsum("nij,nj->ni", Me, element_accelerations(st, motion, g))
         dofs = (6 * lay.elements[:, :, None] + np.arange(6)).reshape(-1, 12)
         f += np.bincount(dofs.ravel(), weights=fe.ravel(), minlength=lay.n_raw)
     if len(lay.rigid_nodes):

@@ -121,14 +121,15 @@ def varied_material(m: Material, key: str, value: float, keep_name: bool = False
     """``m`` with one key set, with the semantics of its TOML table (module docstring); the
     name is kept for a named material's own path, dropped otherwise (a link's own value)."""
     name = m.name if keep_name else ""
+    sy = m.yield_strength
     if key == "E":
         if m.nu_held:
-            return Material.from_nu(value, m.nu, m.rho, name=name)
-        return Material(E=value, G=m.G, rho=m.rho, name=name)
+            return Material.from_nu(value, m.nu, m.rho, name=name, yield_strength=sy)
+        return Material(E=value, G=m.G, rho=m.rho, name=name, yield_strength=sy)
     if key == "G":
-        return Material(E=m.E, G=value, rho=m.rho, name=name)
+        return Material(E=m.E, G=value, rho=m.rho, name=name, yield_strength=sy)
     if key == "nu":
-        return Material.from_nu(m.E, value, m.rho, name=name)
+        return Material.from_nu(m.E, value, m.rho, name=name, yield_strength=sy)
     return dataclasses.replace(m, rho=value, name=name)
 
 

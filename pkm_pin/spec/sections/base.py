@@ -66,6 +66,34 @@ class Section:
         """Polar moment of area ``Ip = Iy + Iz`` (m^4), used for torsional inertia ``rho Ip``."""
         return self.Iy + self.Iz
 
+    def peak_stresses(self, N, T, My, Mz):
+        """Peak normal and torsional shear stresses of section resultants (arrays broadcast).
+
+        The normal stress ``sigma = N / A + My z / Iy - Mz y / Iz`` at the extreme fibres
+        (:meth:`bending_peak`) and the largest Saint-Venant shear ``tau = |T| / W_t`` of the
+        torsion (:attr:`torsion_modulus`). Left out: the transverse shear of ``Vy``, ``Vz``
+        (zero at the fibres of largest bending stress).
+
+        Args:
+            N: axial force (N), tension positive.
+            T: torque (N m).
+            My, Mz: bending moments about the section's y and z axes (N m).
+
+        Returns:
+            ``(sigma, tau)`` (Pa): the largest ``|sigma|`` over the section and ``tau``.
+        """
+        sigma = abs(N) / self.A + self.bending_peak(My, Mz)
+        return sigma, abs(T) / self.torsion_modulus
+
+    def bending_peak(self, My, Mz):
+        """Largest ``|My z / Iy - Mz y / Iz|`` over the section (Pa); a rectangle's corner."""
+        raise NotImplementedError(f"{type(self).__name__} gives no stresses")
+
+    @property
+    def torsion_modulus(self) -> float:
+        """``W_t`` (m^3) of the largest torsional shear stress ``tau = T / W_t``."""
+        raise NotImplementedError(f"{type(self).__name__} gives no stresses")
+
     def shear_coefficients(self, nu: float) -> tuple[float, float]:
         """Timoshenko shear coefficients ``(ky, kz)`` for Poisson's ratio ``nu``.
 

@@ -21,7 +21,16 @@ def _rect_torsion(a: float, b: float) -> float:
 
 
 @dataclass(frozen=True)
-class Rectangle(Section):
+class _Rectangular(Section):
+    """A section of width along local y and height along local z: its corners carry the
+    largest bending stress ``|My| (h/2) / Iy + |Mz| (w/2) / Iz``."""
+
+    def bending_peak(self, My, Mz):
+        return abs(My) * (0.5 * self.height) / self.Iy + abs(Mz) * (0.5 * self.width) / self.Iz
+
+
+@dataclass(frozen=True)
+class Rectangle(_Rectangular):
     """Solid rectangular section, width along local y, height along local z.
 
     ``A = w h``, ``Iy = w h^3 / 12``, ``Iz = h w^3 / 12``; torsion constant by Roark's
@@ -57,6 +66,14 @@ class Rectangle(Section):
     def outer_size(self) -> float:
         return max(self.width, self.height)
 
+    @property
+    def torsion_modulus(self) -> float:
+        """Roark's ``W_t = a^2 b^2 / (3 a + 1.8 b)`` (``a >= b`` the sides): the largest shear,
+        at the middle of the long sides (Young & Budynas, *Roark's Formulas for Stress and
+        Strain*, 7th ed., Table 10.7 case 4; a thin strip gives ``T / W_t = 3 T / (a b^2)``)."""
+        a, b = max(self.width, self.height), min(self.width, self.height)
+        return a * a * b * b / (3.0 * a + 1.8 * b)
+
     def shear_coefficients(self, nu: float) -> tuple[float, float]:
         """Cowper's rectangle ``k = 10 (1 + nu) / (12 + 11 nu)`` (0.850 at nu = 0.3), both
         directions (Cowper's value does not depend on the aspect ratio)."""
@@ -83,7 +100,7 @@ class Rectangle(Section):
 
 
 @dataclass(frozen=True)
-class RectTube(Section):
+class RectTube(_Rectangular):
     """Hollow rectangular section (box) of uniform wall thickness, width along y, height along z.
 
     ``A``, ``Iy``, ``Iz`` are exact, as the outer minus the inner rectangle
@@ -137,6 +154,13 @@ class RectTube(Section):
     @property
     def outer_size(self) -> float:
         return max(self.width, self.height)
+
+    @property
+    def torsion_modulus(self) -> float:
+        """Bredt's ``W_t = 2 Am t`` (``Am = (w - t)(h - t)``, the median area): the shear flow
+        ``T / (2 Am)`` over the wall thickness (thin wall)."""
+        t = self.thickness
+        return 2.0 * (self.width - t) * (self.height - t) * t
 
     def shear_coefficients(self, nu: float) -> tuple[float, float]:
         """Cowper's thin-walled box, on the median lines (``wm = w - t``, ``hm = h - t``).

@@ -25,6 +25,16 @@ class _Round(Section):
     def J(self) -> float:
         return 2.0 * self.Iy
 
+    def bending_peak(self, My, Mz):
+        """``hypot(My, Mz) c / I`` at the outer radius ``c`` (the bending axis turns with the
+        moment)."""
+        return (My * My + Mz * Mz) ** 0.5 * (0.5 * self.outer_size) / self.Iy
+
+    @property
+    def torsion_modulus(self) -> float:
+        """``J / c``: the shear ``T c / J`` at the outer radius ``c`` (exact)."""
+        return self.J / (0.5 * self.outer_size)
+
 
 @dataclass(frozen=True)
 class Circle(_Round):
