@@ -88,8 +88,11 @@ def test_unknown_preset_lists_names():
 
 
 def test_material_from_dict_nu_and_G():
-    m = material_from_dict({"E": 2.1e11, "nu": 0.3, "rho": 7850.0}, name="steel")
+    table = {"E": 2.1e11, "nu": 0.3, "rho": 7850.0, "yield_strength": 2.35e8}
+    m = material_from_dict(table, name="steel")
     assert m == MATERIALS["steel"]
+    # without the preset's yield strength it is another material
+    assert material_from_dict({**table, "yield_strength": 3e8}, name="steel") != m
     g = material_from_dict({"E": 2.0e11, "G": 8.0e10, "rho": 7800})
     assert g.G == 8.0e10 and g.nu == nu_approx(0.25) and g.name == ""
 
@@ -120,4 +123,4 @@ def test_frozen_and_hashable():
     m = MATERIALS["steel"]
     with pytest.raises(AttributeError):
         m.E = 1.0  # type: ignore[misc]
-    assert len({m, Material.from_nu(2.1e11, 0.3, 7850.0, name="steel")}) == 1
+    assert len({m, Material.from_nu(2.1e11, 0.3, 7850.0, name="steel", yield_strength=2.35e8)}) == 1

@@ -215,9 +215,10 @@ def test_ur5_element_end_forces_agree_with_opensees_localforce(layout):
     whatever cond K; measured 1.3e-8 N of a 7.7e-7 bound each side)."""
     import warnings
 
+    from tolerances import force_roundoff, span
+
     import pkm_pin as pp
     from pkm_pin.analysis.statics import static_deflection
-    from tolerances import force_roundoff, span
 
     w = np.array([40.0, -25.0, 60.0, 3.0, -2.0, 1.0])
     model = pp.build_model(layout, Q, condensation="none", mass="consistent")

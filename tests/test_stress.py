@@ -36,9 +36,10 @@ from pkm_pin.spec.sections import Circle, Rectangle, RectTube, Tube
 DATA = Path(__file__).parent / "data"
 STEEL = Material.from_nu(2.1e11, 0.3, 7850.0, yield_strength=3.55e8)
 D = 0.02
+ROD = Circle(D)
 
 
-def cantilever(elements=8, section=Circle(D), name="cantilever", condensation="none"):
+def cantilever(elements=8, section=ROD, name="cantilever", condensation="none"):
     spec = ElasticSpec(
         defaults=LinkSpec(
             material=STEEL, section=section, elements=elements, mass="material", tip=None
@@ -213,3 +214,60 @@ def test_yield_strength_in_materials():
     for bad in (0.0, -1.0, float("nan"), "strong"):
         with pytest.raises(SpecError, match="yield_strength"):
             material_from_dict({"E": 7e10, "nu": 0.33, "rho": 2700, "yield_strength": bad})
+
+
+def test_cli_static_and_dynamics_stress_json(capsys, tmp_path):
+    import json
+
+    from pkm_pin.cli import main
+
+    assert (
+        main(
+            [
+                "static",
+                "ur5",
+                "--frame",
+                "tool0",
+                "--wrench",
+                "0 0 -100 0 0 0",
+                "--stress",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    out = json.loads(capsys.readouterr().out)["stress"]
+    assert len(out["elements"]) == 24
+    e = out["elements"][0]
+    assert set(e) == {"link", "start", "end", "forces_start", "forces_end"}
+    assert len(e["forces_start"]) == 6 and len(e["start"]) == 3
+    for s in out["links"]:
+        assert set(s) == {"link", "max_von_mises_pa", "at", "yield_pa", "safety_factor"}
+        assert s["safety_factor"] == s["yield_pa"] / s["max_von_mises_pa"]
+    csv = tmp_path / "m.csv"
+    argv = [
+        "dynamics",
+        "ur5",
+        "--from",
+        "0 -1 1 0 0 0",
+        "--to",
+        "0.3 -1 1 0 0 0",
+        "--duration",
+        "0.05",
+        "--settle",
+        "0.01",
+        "--frame",
+        "tool0",
+        "--stress",
+        "--json",
+        "--csv",
+        str(csv),
+    ]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"link", "max_von_mises_pa", "t_s", "yield_pa", "safety_factor"} <= set(
+        out["stress"]["links"][0]
+    )
+    assert len(out["f1_hz"]) == out["n_samples"] and out["f1_range_hz"][0] > 0
+    head = csv.read_text().splitlines()[0].split(",")
+    assert "f1_hz" in head and head[-1].startswith("von_mises_pa_")

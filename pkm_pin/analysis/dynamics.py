@@ -100,7 +100,13 @@ class DynamicsOptions(ModelChoices):
 
 @limited_blas
 def elastic_response(
-    layout, trajectory, *, frame: str, options: DynamicsOptions | None = None, progress=None
+    layout,
+    trajectory,
+    *,
+    frame: str,
+    options: DynamicsOptions | None = None,
+    progress=None,
+    stress: bool = False,
 ) -> Response:
     """Elastic response of a robot along a rigid motion, and its tool deviation.
 
@@ -110,6 +116,8 @@ def elastic_response(
         frame: Frame whose deviation is reported (a tool or platform frame).
         options: :class:`DynamicsOptions`.
         progress: Optional callable ``progress(k, n)`` after each sample.
+        stress: Also record the section stresses of every sample (``Response.stress``,
+            :mod:`pkm_pin.analysis.stress_history`).
 
     Returns:
         The :class:`~pkm_pin.analysis.response.Response`.
@@ -126,9 +134,10 @@ def elastic_response(
             f"the trajectory has {trajectory.q.shape[1]} joint values per sample, "
             f"robot {robot.name!r} has nq = {nq} (a motion of another robot?)"
         )
-    recorder = ResponseRecorder(layout, trajectory, frame=frame, options=options)
+    recorder = ResponseRecorder(layout, trajectory, frame=frame, options=options, stress=stress)
     stepper = NewmarkStepper(trajectory.dt, quasi_static=options.quasi_static)
-    damping = None if options.quasi_static else SampleDamping(options)
+    # the sample's modes: its damping, and f1 along the motion (quasi-static: f1 only)
+    modes = SampleDamping(options)
     g = None if options.gravity else np.zeros(3)
     data, model_options = robot.model.createData(), options.model_options
     n = trajectory.t.size
@@ -141,13 +150,13 @@ def elastic_response(
         f_raw = motion_loads(model, q, v, a, gravity=g, data=data)
         f = model.condensation.reduce_load(model.elimination.restrict(f_raw))
         t2 = time.perf_counter()
-        C = None if damping is None else damping.matrix(model, K, M)
+        C = modes.matrix(model, K, M)
         state = stepper.step(model, K, M, f, C, trajectory.t[k])
         t3 = time.perf_counter()
-        recorder.record(k, state)
+        recorder.record(k, state, f1_hz=modes.lowest_hz())
         recorder.add_times((t0, t1, t2, t3, time.perf_counter()))
         if progress is not None:
             progress(k + 1, n)
-    if damping is not None:
-        damping.warn_resolution(trajectory.dt)
+    if not options.quasi_static:
+        modes.warn_resolution(trajectory.dt)
     return recorder.response(stepper.state)

@@ -127,12 +127,19 @@ class SampleDamping:
     Attributes:
         w2, V: the last sample's modes (squared circular frequencies, M-normalised shapes);
             solved every ``modes_every`` samples, the shapes carried in between.
+        lowest_w2: the last sample's lowest ``w2`` (rad^2/s^2): the solved one, or between
+            solves the lowest Ritz value of ``(K, M)`` on one step of subspace iteration
+            ``K^-1 M V`` from the carried shapes ``V`` (an upper bound of the exact one; the
+            step divides the carried shapes' error by ``w2_1 / w2_k`` of the k shapes, so
+            it stays at round-off where the carried shapes alone are off by percent, see
+            :func:`_lowest_ritz_value`); NaN without modes.
         highest_w2: the highest ``w2`` met along the samples, mode by mode (None before any).
     """
 
     def __init__(self, options):
         self.options = options
         self.w2 = self.V = self.highest_w2 = None
+        self.lowest_w2 = float("nan")
         self._count, self._last = 0, None
 
     def matrix(self, model, K, M) -> np.ndarray:
@@ -141,9 +148,11 @@ class SampleDamping:
         R = model.structure.joint_R
         if self._count % o.modes_every == 0:
             self.w2, self.V, _, _ = lowest_eigenpairs(K, M, min(o.damping_modes, K.shape[0]))
+            self.lowest_w2 = float(self.w2[0]) if self.w2.size else float("nan")
         else:
             old_model, R_old = self._last
             self.V = m_normalise(carry(old_model, R_old, self.V, model, R), M)
+            self.lowest_w2 = _lowest_ritz_value(K, M, self.V)
         self._count, self._last = self._count + 1, (model, R)
         w2, top = self.w2, self.highest_w2
         self.highest_w2 = w2 if top is None else np.maximum(top[: w2.size], w2[: top.size])
@@ -152,6 +161,10 @@ class SampleDamping:
             return a * M + b * K
         MV = M @ self.V
         return (MV * (2.0 * o.damping * np.sqrt(np.maximum(w2, 0.0)))) @ MV.T
+
+    def lowest_hz(self) -> float:
+        """The last sample's lowest elastic frequency ``sqrt(lowest_w2) / (2 pi)`` (Hz)."""
+        return float(np.sqrt(max(self.lowest_w2, 0.0)) / (2 * np.pi))
 
     def warn_resolution(self, dt: float) -> None:
         """Warn when ``dt`` does not resolve the modes met (period < STEPS_PER_PERIOD dt)."""
@@ -170,3 +183,21 @@ class SampleDamping:
                 f"{1.0 / (STEPS_PER_PERIOD * f[last]):.3g} s to resolve it",
                 stacklevel=4,
             )
+
+
+def _lowest_ritz_value(K, M, V) -> float:
+    """The lowest Ritz value (rad^2/s^2) of ``(K, M)`` on ``W = K^-1 M V``; NaN for no columns.
+
+    The carried shapes ``V`` of a serial chain are not the new pose's: each body's shapes turn
+    with it while the lever arms of its parent's rotations change, which strains the carried
+    field (a 0.006 rad step of a UR5 puts its Ritz value 2.6 % above f1^2). One step of
+    subspace iteration damps every component beyond the k shapes by ``w2_1 / w2_k``.
+    """
+    if not V.shape[1]:
+        return float("nan")
+    try:
+        V = sla.cho_solve(sla.cho_factor(K, check_finite=False), M @ V, check_finite=False)
+    except np.linalg.LinAlgError:  # a mechanism: no static step; the carried shapes alone
+        pass
+    Kr, Mr = V.T @ K @ V, V.T @ M @ V
+    return float(sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T), eigvals_only=True)[0])

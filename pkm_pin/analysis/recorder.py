@@ -25,6 +25,7 @@ from pkm_pin.analysis.linearity import (
 )
 from pkm_pin.analysis.modal import lowest_eigenpairs
 from pkm_pin.analysis.response import Response
+from pkm_pin.analysis.stress_history import StressRecorder
 from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.elastic.loads import motion_loads
 from pkm_pin.geometry import G_batch
@@ -49,12 +50,16 @@ class ResponseRecorder:
         options: The :class:`~pkm_pin.analysis.dynamics.DynamicsOptions` (``gravity`` for the
             rigid torques and the final static deviation, ``band`` for the settling time).
         nodal: Record the displacement of every node (for the viewer).
+        stress: Record the von Mises stress of every element end
+            (:class:`~pkm_pin.analysis.stress_history.StressRecorder`).
 
     Raises:
         KinematicsError: The rigid actuators cannot balance the motion at some sample.
     """
 
-    def __init__(self, layout, trajectory, *, frame: str, options, nodal: bool = True):
+    def __init__(
+        self, layout, trajectory, *, frame: str, options, nodal: bool = True, stress=False
+    ):
         robot = layout.robot
         self.layout, self.trajectory, self.frame, self.options = layout, trajectory, frame, options
         self.rigid = inverse_dynamics(robot, trajectory, gravity=options.gravity)
@@ -70,16 +75,22 @@ class ResponseRecorder:
         self.elastic_torque = np.empty((n, len(self.joints)))
         self.nodal = np.empty((n, layout.n_nodes, 6)) if nodal else None
         self.rigid_position = np.empty((n, 3))
+        self.f1_hz = np.full(n, np.nan)
         self.timing = dict.fromkeys(STAGES, 0.0)
+        g = robot.model.gravity.linear if options.gravity else np.zeros(3)
+        self.stress = StressRecorder(layout, trajectory, g) if stress else None
 
-    def record(self, k: int, state) -> None:
+    def record(self, k: int, state, f1_hz: float = float("nan")) -> None:
         """Keep sample ``k`` of the :class:`~pkm_pin.analysis.newmark.NewmarkState` ``state``
-        (its model is the sample's)."""
+        (its model is the sample's) and its lowest elastic frequency ``f1_hz`` (Hz)."""
+        self.f1_hz[k] = f1_hz
         model, frame = state.model, self.frame
         x, xdd = model.expand(np.column_stack([state.u, state.udd])).T
         self.deviation[k] = model.frame_displacement(frame, x)
         if self.nodal is not None:
             self.nodal[k] = model.node_displacements(x)
+        if self.stress is not None:
+            self.stress.record(k, model, x, xdd)
         self.rigid_position[k] = model.structure.frame_point(frame)
         q = self.trajectory.q[k]
         dx = _actuator_motion(model, self._data, _mechanism_rates(self.layout.robot, q, self._vi))
@@ -123,7 +134,7 @@ class ResponseRecorder:
         issue = small_displacement_issue(dev, robot_size(model.structure.nodes), what)
         if issue:
             warnings.warn(issue, SmallDisplacementWarning, stacklevel=3)
-        for a in (dev, self.rigid_position, self.elastic_torque, static_dev):
+        for a in (dev, self.rigid_position, self.elastic_torque, static_dev, self.f1_hz):
             a.setflags(write=False)
         return Response(
             t,
@@ -146,7 +157,9 @@ class ResponseRecorder:
             self.nodal,
             model.layout,
             options,
-            dict(self.timing),
+            f1_hz=self.f1_hz,
+            stress=None if self.stress is None else self.stress.history(),
+            timing=dict(self.timing),
         )
 
 

@@ -48,6 +48,11 @@ class Response:
             (world axes, m and rad), for the viewer.
         layout: the elastic layout the response was computed on.
         options: the :class:`~pkm_pin.analysis.dynamics.DynamicsOptions` used.
+        f1_hz: (n,) the lowest elastic frequency at every sample (Hz; between the samples
+            whose modes are solved, every ``modes_every``, the lowest Ritz value on the
+            carried modes: an upper bound, see :class:`~pkm_pin.analysis.newmark.SampleDamping`).
+        stress: the :class:`~pkm_pin.analysis.stress_history.StressHistory` (``stress=True``),
+            else None.
         timing: seconds spent per stage (model rebuild, loads, integration, outputs); not part
             of :meth:`to_dict` (results are reproducible, timings are not).
     """
@@ -72,6 +77,8 @@ class Response:
     nodal: np.ndarray | None = None
     layout: object = None
     options: object = None
+    f1_hz: np.ndarray | None = None
+    stress: object = None
     timing: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -102,6 +109,11 @@ class Response:
             .max(axis=0, initial=0.0)
             .tolist(),
         }
+        if self.f1_hz is not None:
+            f1 = self.f1_hz[np.isfinite(self.f1_hz)]
+            out["f1_range_hz"] = [float(f1.min()), float(f1.max())] if f1.size else None
+        if self.stress is not None:
+            out["stress"] = self.stress.to_dict()
         if series:
             out.update(
                 t=self.t.tolist(),
@@ -111,6 +123,8 @@ class Response:
                 rigid_torque=self.rigid_torque.tolist(),
                 elastic_torque=self.elastic_torque.tolist(),
             )
+            if self.f1_hz is not None:
+                out["f1_hz"] = [float(v) if np.isfinite(v) else None for v in self.f1_hz]
         return out
 
     def save_csv(self, path) -> Path:
@@ -124,6 +138,14 @@ class Response:
             + [f"rigid_torque_{j}" for j in self.joints]
             + [f"elastic_torque_{j}" for j in self.joints]
         )
+        columns = []
+        if self.f1_hz is not None:
+            head.append("f1_hz")
+            columns.append(self.f1_hz)
+        if self.stress is not None:  # the most loaded section's history
+            s = self.stress
+            head.append(f"von_mises_pa_{s.link}_{s.element}_{'start' if s.side == 0 else 'end'}")
+            columns.append(s.history)
         rows = np.column_stack(
             [
                 self.t,
@@ -132,6 +154,7 @@ class Response:
                 self.elastic_position,
                 self.rigid_torque,
                 self.elastic_torque,
+                *columns,
             ]
         )
 

@@ -31,6 +31,7 @@ from pkm_pin.cli.options import (
     write_safely,
 )
 from pkm_pin.cli.pose_options import add_orientation
+from pkm_pin.cli.stress import add_stress_option, link_table
 from pkm_pin.errors import OptionError
 from pkm_pin.kinematics.task import from_task_orientation, task_of, task_values
 
@@ -109,9 +110,11 @@ def register(sub, add) -> None:
     p.add_argument(
         "--plot",
         metavar="PNG",
-        help="deviation vs time there; torques and tool path beside it (_torques, _path)",
+        help="deviation vs time there; torques, tool path and f1 along the motion beside it "
+        "(_torques, _path, _f1; with --stress also _stress)",
     )
     p.add_argument("--csv", metavar="CSV", help="write the time series there")
+    add_stress_option(p, motion=True)
     p = add(
         "frf",
         cmd_frf,
@@ -203,7 +206,12 @@ def run_motion(args, geometry: bool = False):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         resp = elastic_response(
-            layout, traj, frame=args.frame, options=options, progress=_progress(traj.t.size)
+            layout,
+            traj,
+            frame=args.frame,
+            options=options,
+            progress=_progress(traj.t.size),
+            stress=getattr(args, "stress", False),
         )
     for w in caught:
         print(f"{PROG}: warning: {w.message}", file=sys.stderr)
@@ -228,13 +236,16 @@ def cmd_dynamics(args) -> int:
     if csv_path is not None:
         written.append(str(write_safely(csv_path, r.save_csv, "--csv")))
     if plot is not None:
+        from pkm_pin.output.motion_panels import plot_f1, plot_stress
         from pkm_pin.output.plots import plot_deviation, plot_tool_path, plot_torques
 
-        for fn, suffix in (
+        panels = [
             (plot_deviation, ""),
             (plot_torques, "_torques"),
             (plot_tool_path, "_path"),
-        ):
+            (plot_f1, "_f1"),
+        ]
+        for fn, suffix in panels + ([(plot_stress, "_stress")] if r.stress else []):
             path = plot.with_name(plot.stem + suffix + plot.suffix)
             written.append(str(write_safely(path, lambda p, fn=fn: fn(r, p), "--plot")))
     data = {
@@ -260,8 +271,16 @@ def cmd_dynamics(args) -> int:
         f"({fmt(d['dominant_frequency_hz'], 'Hz')})",
         "  largest |elastic - rigid| torque: "
         + ", ".join(f"{j} {v:.4g}" for j, v in zip(r.joints, d["peak_torque_difference"])),
-        *(f"  wrote {w}" for w in written),
     ]
+    if d.get("f1_range_hz"):
+        lo, hi = d["f1_range_hz"]
+        lines.append(f"  lowest elastic frequency f1 along the motion: {lo:.4g} to {hi:.4g} Hz")
+    if r.stress is not None:
+        lines += [
+            "  stresses (peak over the motion, per link):",
+            *link_table(r.stress.links, motion=True),
+        ]
+    lines += [f"  wrote {w}" for w in written]
     return emit(args, data, "\n".join(lines))
 
 

@@ -31,6 +31,7 @@ from pkm_pin.cli.options import (
     wrench,
     write_safely,
 )
+from pkm_pin.cli.stress import add_stress_option, static_stress
 from pkm_pin.errors import OptionError, PkmPinError
 from pkm_pin.robot.loading import load_robot
 from pkm_pin.robot.registry import available_robots, shipped_robots, unnamed_erd_urdfs
@@ -94,6 +95,7 @@ def register(sub, add) -> None:
         action="store_true",
         help="add the self-weight (gravity -9.81 m/s^2 along z; consistent beam loads)",
     )
+    add_stress_option(p)
     add_energy_options(p, static=True)
     p = add(
         "compliance",
@@ -238,8 +240,9 @@ def cmd_static(args: argparse.Namespace) -> int:
         f"  |u| = {np.linalg.norm(u[:3]):.6e} m   |r| = {np.linalg.norm(u[3:]):.6e} rad",
         f"  strain energy {info['energy_j']:.6e} J",
     ]
-    extra = static_energy_report(args, d, info)
-    return emit(args, info, "\n".join(lines + ([extra] if extra else [])))
+    extra = [static_stress(d, info)] if args.stress else []
+    energy = static_energy_report(args, d, info)
+    return emit(args, info, "\n".join(lines + extra + ([energy] if energy else [])))
 
 
 def cmd_compliance(args: argparse.Namespace) -> int:

@@ -107,9 +107,7 @@ def save_model(model, path) -> list[Path]:
     items.append((side_path(path, "labels", ".txt"), lambda f: f.write_text(labels)))
     nodes = arrays["nodes"]
     header = "node positions x y z (m, world)"
-    items.append(
-        (side_path(path, "nodes", ".txt"), lambda f: np.savetxt(f, nodes, header=header))
-    )
+    items.append((side_path(path, "nodes", ".txt"), lambda f: np.savetxt(f, nodes, header=header)))
     return atomic_write_all(items)
 
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from pkm_pin.errors import OptionError, require
-from pkm_pin.files import atomic_write
+from pkm_pin.errors import OptionError
 from pkm_pin.geometry import G_batch
+from pkm_pin.output.figures import pyplot, save
 
 #: views: (name, horizontal world axis, vertical world axis)
 VIEWS = (("front (x-z)", 0, 2), ("side (y-z)", 1, 2), ("top (x-y)", 0, 1))
@@ -69,9 +69,7 @@ def plot_mode_shapes(modes, path=None, count: int = 4, scale: float | None = Non
     """
     if int(count) < 1:
         raise OptionError(f"count must be >= 1, got {count!r}")
-    matplotlib = require("matplotlib", "plot", "mode plots")
-    matplotlib.use("Agg", force=False)
-    plt = require("matplotlib.pyplot", "plot", "mode plots")
+    plt = pyplot("mode plots")
     model = modes.model
     node, off = skeleton_segments(model)
     rest = _points(model, node, off)
@@ -102,5 +100,5 @@ def plot_mode_shapes(modes, path=None, count: int = 4, scale: float | None = Non
     fig.suptitle(title or f"{robot}: mode shapes (grey undeformed, blue deformed, magnified)")
     fig.tight_layout()
     if path is not None:
-        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
+        save(fig, path)
     return fig

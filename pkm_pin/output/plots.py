@@ -8,22 +8,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from pkm_pin.errors import OptionError, require
-from pkm_pin.files import atomic_write
+from pkm_pin.errors import OptionError
 from pkm_pin.options import check_positive
+from pkm_pin.output.figures import pyplot, save, shade_motion
 
 #: default magnification of the tool-path plot: the largest magnified deviation is about this
 #: fraction of the path's largest extent (rounded down to 1, 2 or 5 times a power of ten)
 PATH_DEVIATION_SHARE = 0.15
 #: deviations are drawn in mm (a scale factor of the plots only; results stay in m)
 _MM = 1e3
-
-
-def _plt():
-    """matplotlib.pyplot on the Agg backend (unless one is chosen), or MissingDependency."""
-    matplotlib = require("matplotlib", "plot", "plots")
-    matplotlib.use("Agg", force=False)
-    return require("matplotlib.pyplot", "plot", "plots")
 
 
 def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: int | None = None):
@@ -41,7 +34,7 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
     Returns:
         The matplotlib figure.
     """
-    plt = _plt()
+    plt = pyplot()
     names = list(fmap.axes)
     shape = fmap.shape
     f1 = fmap.f1.reshape(shape)
@@ -118,13 +111,13 @@ def plot_frequency_map(fmap, path=None, title: str | None = None, max_layers: in
         + note
     )
     if path is not None:
-        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
+        save(fig, path)
     return fig
 
 
 def plot_spectrum(freqs: dict, path=None, title: str = "natural frequencies"):
     """Bar chart comparing spectra: ``{label: (k,) frequencies in Hz}``."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.5))
     labels = list(freqs)
     k = max(len(v) for v in freqs.values())
@@ -139,13 +132,7 @@ def plot_spectrum(freqs: dict, path=None, title: str = "natural frequencies"):
     ax.set_title(title)
     fig.tight_layout()
     if path is not None:
-        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
-    return fig
-
-
-def _save(fig, path):
-    if path is not None:
-        atomic_write(path, lambda p: fig.savefig(p, dpi=110))
+        save(fig, path)
     return fig
 
 
@@ -162,7 +149,7 @@ def plot_frf(frf, path=None, title: str | None = None):
     Returns:
         The matplotlib figure (two axes).
     """
-    plt = _plt()
+    plt = pyplot()
     f = np.asarray(frf.frequencies_hz)
     keep = f > 0  # a log axis cannot show f = 0 (H(0) is frf.static_compliance)
     if not keep.any():
@@ -197,11 +184,7 @@ def plot_frf(frf, path=None, title: str | None = None):
         f"{frf.damping:g}, {frf.modes_used} modes + static correction)",
         fontsize=10,
     )
-    return _save(fig, path)
-
-
-def _shade_motion(ax, response):
-    ax.axvspan(response.t[0], response.t_stop, color="0.9", zorder=0, label="motion")
+    return save(fig, path)
 
 
 def _band(response) -> float:
@@ -224,12 +207,12 @@ def plot_deviation(response, path=None, title: str | None = None):
     Returns:
         The matplotlib figure (two axes).
     """
-    plt = _plt()
+    plt = pyplot()
     t, u = response.t, response.deviation[:, :3] * _MM
     stat = np.asarray(response.static_deviation)[:3] * _MM
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.5), layout="constrained")
     for ax in (a1, a2):
-        _shade_motion(ax, response)
+        shade_motion(ax, response)
     for i, c in enumerate("xyz"):
         a1.plot(t, u[:, i], color=f"C{i}", label=f"u{c}")
         a1.axhline(
@@ -273,7 +256,7 @@ def plot_deviation(response, path=None, title: str | None = None):
         f"{response.peak_deviation_m * _MM:.3g} mm, {settle}",
         fontsize=10,
     )
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def _torque_unit(response, joint: str) -> str:
@@ -298,7 +281,7 @@ def plot_torques(response, path=None, title: str | None = None):
     Returns:
         The matplotlib figure (one axes per actuated joint; unused grid cells are removed).
     """
-    plt = _plt()
+    plt = pyplot()
     names = list(response.joints)
     if not names:
         raise OptionError("the response has no actuated joints: no torques to plot")
@@ -315,7 +298,7 @@ def plot_torques(response, path=None, title: str | None = None):
     )
     for k, name in enumerate(names):
         ax = axs[k // cols][k % cols]
-        _shade_motion(ax, response)
+        shade_motion(ax, response)
         ax.plot(response.t, response.rigid_torque[:, k], color="C0", label="rigid")
         ax.plot(response.t, response.elastic_torque[:, k], color="C3", ls="--", label="elastic")
         ax.set_title(name, fontsize=9)
@@ -326,7 +309,7 @@ def plot_torques(response, path=None, title: str | None = None):
         fig.delaxes(axs[k // cols][k % cols])
     axs[0][0].legend(loc="best", fontsize=8)
     fig.suptitle(title or "actuator torques: rigid vs elastic", fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def _nice_factor(x: float) -> float:
@@ -352,7 +335,7 @@ def plot_tool_path(response, path=None, magnify: float | None = None, title: str
     Returns:
         The matplotlib figure (three axes).
     """
-    plt = _plt()
+    plt = pyplot()
     rigid = np.asarray(response.rigid_position)
     dev = np.asarray(response.deviation)[:, :3]
     if magnify is None:
@@ -383,4 +366,4 @@ def plot_tool_path(response, path=None, magnify: float | None = None, title: str
         title or f"path of {response.frame}: rigid vs elastic, deviation magnified x{magnify:g}",
         fontsize=10,
     )
-    return _save(fig, path)
+    return save(fig, path)

@@ -185,7 +185,7 @@ def spec_to_toml_string(spec: ElasticSpec) -> str:
     def material(m: Material) -> object:
         if m.name and MATERIALS.get(m.name) == m:
             return m.name
-        if m.name and m.name not in MATERIALS and named.setdefault(m.name, m) == m:
+        if m.name and named.setdefault(m.name, m) == m:  # its own [materials.<name>] table
             return m.name
         return m.as_dict()
 
