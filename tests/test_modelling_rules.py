@@ -470,12 +470,14 @@ def test_doc_tables_equal_the_code():
     assert spec.defaults.material == MATERIALS[embedded.DEFAULT_MATERIAL]
     tube = spec.links["upper_arm_link"]["section"]
     assert tube.thickness == tube.outer_diameter / embedded.DIAMETER_PER_WALL  # that expression
-    presets = {r[0]: [float(v) for v in r[1:]] for r in _table("**Material presets**")}
+    presets = {r[0]: r[1:] for r in _table("**Material presets**")}
     assert set(presets) == set(MATERIALS) - {"aluminum"}
     assert MATERIALS["aluminum"] is MATERIALS["aluminium"]
-    for name, (E, nu, G, rho) in presets.items():
+    for name, row in presets.items():
+        E, nu, G, rho = (float(v) for v in row[:4])
         m = MATERIALS[name]
         assert (E, rho) == (m.E, m.rho), name
+        assert (None if row[4] == "-" else float(row[4])) == m.yield_strength, name
         # nu and G printed to 6 significant digits: off by half a unit of the 6th, <= 5e-6
         printed = dict(rel=5e-6, abs=0)
         assert nu == pytest.approx(m.nu, **printed) and G == pytest.approx(m.G, **printed), name

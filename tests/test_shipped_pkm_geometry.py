@@ -38,6 +38,8 @@ import pinocchio as pin
 import pytest
 from lxml import etree
 
+from pkm_pin.spec.materials import MATERIALS, material_from_dict
+
 try:
     import tomllib
 except ModuleNotFoundError:  # Python < 3.11
@@ -650,7 +652,9 @@ def test_toml_spec_matches_the_urdf(mech):
     spec = tomllib.loads((m.folder / f"{m.stem}.toml").read_text(encoding="utf-8"))
     assert set(spec) <= {"materials", "defaults", "links", "joints", "masses"}
     for name, mat in spec["materials"].items():
-        assert set(mat) == {"E", "nu", "rho"}, name
+        assert set(mat) == {"E", "nu", "rho", "yield_strength"}, name
+        # the preset it is named after, its yield strength too
+        assert material_from_dict(mat, name=name) == MATERIALS[name], name
     d = spec["defaults"]
     assert set(d) <= LINK_KEYS and d["flexible"] is True and d["mass"] == "material"
     assert d["section"]["shape"] == "tube"

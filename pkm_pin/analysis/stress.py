@@ -42,9 +42,6 @@ __all__ = [
     "von_mises",
 ]
 
-#: the section resultants, in their order
-RESULTANTS = ("N", "Vy", "Vz", "T", "My", "Mz")
-
 
 @dataclass(frozen=True, eq=False)
 class SectionForces:

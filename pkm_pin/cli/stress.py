@@ -9,8 +9,8 @@ from start to end), stresses in Pa. The text gives one row per link.
 
 from __future__ import annotations
 
-from pkm_pin.analysis.stress import RESULTANTS
-
+#: the section resultants, in the order of :class:`pkm_pin.analysis.stress.SectionForces`
+RESULTANTS = ("N", "Vy", "Vz", "T", "My", "Mz")
 #: what the stresses leave out (said in the help and in the text)
 LEFT_OUT = (
     "von Mises from the extreme-fibre normal stress and the largest torsional shear (exact "

@@ -21,12 +21,14 @@ def material_table(material: str) -> dict[str, float]:
         material: Preset name.
 
     Returns:
-        ``{"E": ..., "nu": ..., "rho": ...}``.
+        ``{"E": ..., "nu": ..., "rho": ...}`` and the preset's ``yield_strength`` (Pa) if any.
     """
     m = get_material(material)
     nu = round(m.nu, 12)
-    assert Material.from_nu(m.E, nu, m.rho, name=m.name) == m, material
-    return {"E": m.E, "nu": nu, "rho": m.rho}
+    sy = m.yield_strength
+    assert Material.from_nu(m.E, nu, m.rho, name=m.name, yield_strength=sy) == m, material
+    out = {"E": m.E, "nu": nu, "rho": m.rho}
+    return out if sy is None else {**out, "yield_strength": sy}
 
 
 def _inline(section: Section) -> str:

@@ -1,0 +1,79 @@
+"""Cost of issue 24's outputs along a motion: section stresses (``stress=True``) and f1 at
+every sample, against the plain linear KED response, on the cases of ``bench_dynamics.py``.
+
+Run: ``python benchmarks/bench_stress.py [--repeat N] [--json]``. Three variants run in turn
+(alternating repetitions, medians, one BLAS thread as every response runs): ``ked`` (f1 only
+at the samples whose damping modes are solved: the Ritz step between them switched off, as
+before issue 24), ``f1`` (today's default: f1 at every sample) and ``f1+stress``. Reported per
+sample (ms) with the ratio to ``ked`` measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import pkm_pin as pp  # noqa: E402
+import pkm_pin.analysis.newmark as newmark  # noqa: E402
+from benchmarks.bench_dynamics import pkm_case, ur5_case  # noqa: E402
+
+RITZ = newmark._lowest_ritz_value
+
+
+def _variant(name, layout, traj, frame):
+    newmark._lowest_ritz_value = RITZ if name != "ked" else (lambda K, M, V: float("nan"))
+    try:
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pp.elastic_response(layout, traj, frame=frame, stress=name == "f1+stress")
+        return time.perf_counter() - t0
+    finally:
+        newmark._lowest_ritz_value = RITZ
+
+
+def run(case, repeat):
+    name, layout, motion, frame = case
+    traj = motion()
+    names = ("ked", "f1", "f1+stress")
+    times = {v: [] for v in names}
+    for k in range(repeat):
+        for v in names if k % 2 == 0 else names[::-1]:  # alternate the order
+            times[v].append(_variant(v, layout, traj, frame))
+    n = traj.t.size
+    med = {v: 1e3 * float(np.median(t)) / n for v, t in times.items()}
+    return {
+        "case": name,
+        "samples": n,
+        "per_sample_ms": med,
+        "ratio_to_ked": {v: med[v] / med["ked"] for v in names},
+    }
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    out = [run(c(), args.repeat) for c in (ur5_case, pkm_case)]
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return
+    for r in out:
+        m, q = r["per_sample_ms"], r["ratio_to_ked"]
+        print(
+            f"{r['case']} ({r['samples']} samples), ms per sample: "
+            + ", ".join(f"{v} {m[v]:.3f} ({q[v]:.2f}x)" for v in m)
+        )
+
+
+if __name__ == "__main__":
+    main()
