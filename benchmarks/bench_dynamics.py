@@ -83,16 +83,23 @@ def run(case, repeat):
     return {"case": name, "median_s": med}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
+def run_cases(run, doc, argv=None, repeat=3):
+    """Parse ``--repeat N --json``, run ``run(case, N)`` on both cases; the results, or None
+    when they were printed as JSON."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=repeat)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     out = [run(c(), args.repeat) for c in (ur5_case, pkm_case)]
     if args.json:
         print(json.dumps(out, indent=2))
-        return
-    for r in out:
+        return None
+    return out
+
+
+def main(argv=None):
+    out = run_cases(run, __doc__, argv)
+    for r in out or ():
         m = r["median_s"]
         print(
             f"{r['case']}: {m['total']:.2f} s in all (trajectory {m['trajectory']:.2f} s, "

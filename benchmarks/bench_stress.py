@@ -10,8 +10,6 @@ sample (ms) with the ratio to ``ked`` measured in the same run.
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
 import warnings
@@ -23,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pkm_pin as pp  # noqa: E402
 import pkm_pin.analysis.newmark as newmark  # noqa: E402
-from benchmarks.bench_dynamics import pkm_case, ur5_case  # noqa: E402
+from benchmarks.bench_dynamics import run_cases  # noqa: E402
 
 RITZ = newmark._lowest_ritz_value
 
@@ -59,15 +57,7 @@ def run(case, repeat):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--json", action="store_true")
-    args = ap.parse_args(argv)
-    out = [run(c(), args.repeat) for c in (ur5_case, pkm_case)]
-    if args.json:
-        print(json.dumps(out, indent=2))
-        return
-    for r in out:
+    for r in run_cases(run, __doc__, argv, repeat=5) or ():
         m, q = r["per_sample_ms"], r["ratio_to_ked"]
         print(
             f"{r['case']} ({r['samples']} samples), ms per sample: "
