@@ -173,7 +173,7 @@ def load_robot(
             ...; fixed otherwise). Same as ``free_flyer``, which it replaces.
         trust_xacro: Expand a ``.xacro`` input as xacro does, running any Python its
             expressions hold; by default only arithmetic, reading nothing outside its folder
-            and ``package_dirs`` (:mod:`pkm_pin.robot.xacro_guard`).
+            and ``package_dirs`` (:mod:`pkm_pin.robot.xacro_sandbox`).
         xacro_args: Arguments of a ``.xacro`` input, ``{"name": "ur5e"}`` for ``name:=ur5e``
             (needs ``pip install "pkm_pin[xacro]"``).
 

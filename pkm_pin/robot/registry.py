@@ -11,6 +11,7 @@ installed wheel.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import importlib.metadata
 import os
 import shutil
@@ -22,7 +23,7 @@ from pathlib import Path
 from pkm_pin.errors import OptionError, RobotFileError, UnknownNameError, UrdfError, require
 from pkm_pin.files import input_problem
 from pkm_pin.robot.erd_table import ERD_ROBOTS, RobotEntry
-from pkm_pin.robot.xacro_guard import check_xacro
+from pkm_pin.robot.xacro_sandbox import sandboxed
 
 __all__ = [
     "ERD_ROBOTS",
@@ -229,6 +230,20 @@ def _check_xacro_args(path: Path, mappings: dict) -> None:
         )
 
 
+def _xacro_error(path: Path, mappings: dict, exc: Exception) -> UrdfError:
+    """One-line UrdfError of a failed expansion: the sandbox's own refusal when there is one
+    (xacro wraps it), else xacro's message with its lines joined."""
+    inner = exc
+    for _ in range(20):  # xacro's wrappers, then the chain of causes
+        if inner is None or isinstance(inner, UrdfError):
+            break
+        inner = getattr(inner, "exc", None) or inner.__cause__ or inner.__context__
+    if isinstance(inner, UrdfError):
+        return UrdfError(f"xacro cannot process {path.name}: {inner}")
+    text = " ".join(str(exc).split())
+    return UrdfError(f"xacro cannot process {path} with {mappings}: {text}")
+
+
 def urdf_robot_name(path: Path) -> str | None:
     """The ``<robot name=...>`` of a URDF file, or None."""
     from lxml import etree
@@ -259,7 +274,7 @@ def expand_xacro(
         args: xacro arguments, ``{"name": "ur5e"}`` for ``name:=ur5e``.
         trust: Run the file's expressions as xacro does (any Python, any file read); by
             default they must be arithmetic reading nothing outside the file's folder and
-            ``folders`` (:mod:`pkm_pin.robot.xacro_guard`).
+            ``folders`` (:mod:`pkm_pin.robot.xacro_sandbox`).
         folders: The package folders a trusted-by-default file may also read.
 
     Returns:
@@ -278,17 +293,21 @@ def expand_xacro(
         raise RobotFileError(f"xacro file not found: {path}")
     mappings = {str(k): str(v) for k, v in (args or {}).items()}
     _check_xacro_args(path, mappings)
-    if not trust:  # a xacro file is a program: only arithmetic, reading inside ``folders``
-        check_xacro(path, folders)
-    key = (str(path), path.stat().st_mtime_ns, tuple(sorted(mappings.items())))
+    problem = input_problem(path)
+    if problem:
+        raise RobotFileError(f"xacro file {str(path)!r}: {problem}")
+    key = (str(path), path.stat().st_mtime_ns, tuple(sorted(mappings.items())), trust)
     cached = _XACRO_CACHE.get(key)
     if cached is not None and cached.is_file():
         return cached
     xacro = require("xacro", "xacro", "xacro input files")
+    # a xacro file is a program: untrusted, only arithmetic on data, reading inside ``folders``
+    sandbox = contextlib.nullcontext() if trust else sandboxed(xacro, [path.parent, *folders])
     try:
-        text = xacro.process_file(str(path), mappings=mappings).toxml()
+        with sandbox:
+            text = xacro.process_file(str(path), mappings=mappings).toxml()
     except Exception as exc:  # xacro raises XacroException, XML and NameErrors, ...
-        raise UrdfError(f"xacro cannot process {path} with {mappings}: {exc}") from exc
+        raise _xacro_error(path, mappings, exc) from None
     folder = _xacro_dir() / str(len(_XACRO_CACHE))
     folder.mkdir()
     out = folder / f"{_stem(path)}.urdf"
