@@ -83,7 +83,8 @@ RCE = """  <xacro:property name="u" value="${'_' * 2}"/>
         ("", "${python['type'](1)}", "trust_xacro=True"),
         ("", "${load_yaml('/etc/pass' 'wd')['root']}", "outside the robot's folder"),
         (
-            '  <xacro:property name="d" value="/etc"/>\n  <xacro:include filename="${d}/passwd"/>\n',
+            '  <xacro:property name="d" value="/etc"/>\n'
+            '  <xacro:include filename="${d}/passwd"/>\n',
             "0.5",
             "outside the robot's folder",
         ),

@@ -131,6 +131,28 @@ def consistent_mass_local(rho, A, Iy, Iz, Ip, L, rotary_inertia=False):
     return M
 
 
+def geometric_stiffness_local(N, L):
+    """Consistent geometric stiffness of elements under axial forces, in local axes.
+
+    ``N / (30 L) [36, 3L, -36, 3L; 3L, 4L^2, -3L, -L^2; ...]`` in each bending plane
+    (Przemieniecki, *Theory of Matrix Structural Analysis*, 1968, eq. 15.29); the torsional
+    (Wagner) term is left out.
+
+    Args:
+        N: (n,) axial forces (N), tension positive (stiffening).
+        L: (n,) element lengths (m).
+
+    Returns:
+        (n, 12, 12) symmetric matrices (N/m, N, N m).
+    """
+    N, L = _bcast(N, L)
+    K = np.zeros((L.shape[0], 12, 12))
+    pattern = _bending(L, 36.0, 3.0, -36.0, 3.0, 4.0, -1.0) * (N / (30.0 * L))[:, None, None]
+    _add(K, _XY, pattern)
+    _add(K, _XZ, pattern, _FLIP)
+    return K
+
+
 def lumped_mass_local(rho, A, Iy, Iz, Ip, L, rotary_inertia=False):
     """Lumped (diagonal) element mass matrices in local axes (seed §5.1).
 

@@ -37,7 +37,9 @@ MAX_MACRO_CALLS = 100_000
 MAX_TEXT = 64 * 2**20
 
 _LOCK = threading.Lock()
-_TRUST = "expand it only if you trust the file: trust_xacro=True (on the command line --trust-xacro)"
+_TRUST = (
+    "expand it only if you trust the file: trust_xacro=True (on the command line --trust-xacro)"
+)
 
 
 def _inside(path: Path, folders) -> bool:
