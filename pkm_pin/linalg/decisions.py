@@ -21,6 +21,7 @@ import scipy.linalg as sla
 
 __all__ = [
     "SIGN_TIE_RTOL",
+    "ZERO_GAP",
     "ZERO_MODE_RTOL",
     "ZERO_STIFFNESS_RTOL",
     "complement",
@@ -41,6 +42,10 @@ SIGN_TIE_RTOL = 1e-6
 ZERO_MODE_RTOL = 1e3 * np.finfo(float).eps
 
 
+#: a zero mode's w2 is below this share of the lowest elastic mode's (1e-4 in frequency)
+ZERO_GAP = 1e-8
+
+
 def zero_stiffness(w: np.ndarray) -> np.ndarray:
     """Mask of the zero-stiffness eigenvalues among the ascending eigenvalues ``w`` of ``K``."""
     return w <= ZERO_STIFFNESS_RTOL * max(abs(float(w[-1])), 1e-300)
@@ -52,11 +57,27 @@ def stiffness_null_space(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w, V[:, zero_stiffness(w)]
 
 
-def zero_modes(w2: np.ndarray, V: np.ndarray, kmax: float, sigma: float) -> np.ndarray:
+def zero_modes(
+    w2: np.ndarray, V: np.ndarray, kmax: float, sigma: float, reference: float | None = None
+) -> np.ndarray:
     """Mask of the zero modes among eigenpairs ``(w2, V)`` of ``(K, M)`` found with shift
     ``sigma``: ``w2 < rtol (K_max |v|^2 + sigma)``, ``kmax`` the largest diagonal entry of
-    ``K`` (its largest entry: ``K`` is positive semi-definite)."""
-    return w2 < ZERO_MODE_RTOL * (max(kmax, 1e-300) * np.einsum("ik,ik->k", V, V) + sigma)
+    ``K`` (its largest entry: ``K`` is positive semi-definite), and ``|w2|`` below
+    :data:`ZERO_GAP` times the lowest mode that is not (or ``reference``, the next mode's
+    ``w2``, when every one is).
+
+    The first test alone is a norm bound: with stiffnesses spread over ~1e13 (a UR5 link of
+    100 elements: ``E A / h`` against its bending) it exceeds the lowest real modes, 55 Hz
+    ones came out as zero. Computed zero modes sit far lower than the bound (1e-6 rad^2/s^2
+    and below on the free-flying robots, 1e-11 of their first elastic mode), so a zero mode
+    must also be separated from the elastic ones by the gap.
+    """
+    bound = w2 < ZERO_MODE_RTOL * (max(kmax, 1e-300) * np.einsum("ik,ik->k", V, V) + sigma)
+    rest = w2[~bound]
+    ref = float(rest.min()) if rest.size else reference
+    if ref is None:
+        return bound
+    return bound & (np.abs(w2) < ZERO_GAP * ref)
 
 
 def m_normalise(V: np.ndarray, M) -> np.ndarray:
