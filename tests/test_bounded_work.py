@@ -44,3 +44,15 @@ def test_worker_processes_beyond_the_machine_are_refused(five_bar_layout):
                 workers=10**6,
                 progress=False,
             )
+
+
+@pytest.mark.parametrize("robot, extra", [("ur5", ["--frame", "tool0"]), ("five_bar", [])])
+def test_a_map_of_the_default_box_at_a_tiny_step_is_refused_with_its_estimate(capsys, robot, extra):
+    """The default box (a serial arm's reach sphere, a closed mechanism's IKP box) at a tiny
+    step: the cell count is exact (no int64 overflow: 2.5e6^3 cells for the UR5) and refused
+    before any array of the grid is made."""
+    from pkm_pin.cli import main
+
+    assert main(["map", robot, "--step", "1e-6", "--no-progress", *extra]) == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "cells" in last and "would need about" in last and "larger step" in last

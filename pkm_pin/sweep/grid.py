@@ -8,6 +8,8 @@ robot's declared one (a PKM), or one given (``task=``: a serial arm, e.g.
 
 from __future__ import annotations
 
+import math
+
 import warnings
 
 import numpy as np
@@ -34,7 +36,12 @@ def check_step(step) -> float:
 
 
 def make_grid(
-    robot, step: float, bounds: dict, fixed: dict | None = None, task: Task | None = None
+    robot,
+    step: float,
+    bounds: dict,
+    fixed: dict | None = None,
+    task: Task | None = None,
+    cell_bytes: float = 0.0,
 ):
     """Cell centres of a grid of cubes of side ``step`` inside ``bounds``.
 
@@ -44,6 +51,8 @@ def make_grid(
         bounds: position coordinate -> (low, high) (m); coordinates not given stay fixed.
         fixed: values of the other task coordinates (default: the home pose's).
         task: overrides the robot's task.
+        cell_bytes: what the caller keeps per cell besides the targets (bytes): part of the
+            memory estimate made before any array of the grid is.
 
     Returns:
         (axes dict, fixed dict, targets (N, n_dofs)).
@@ -64,8 +73,8 @@ def make_grid(
             f"fixed values given for {sorted(wrong)}: only task coordinates that are "
             f"not swept can be fixed ({[d for d in task.dofs if d not in bounds]})"
         )
-    axes = {}
-    for i, d in enumerate(task.dofs):
+    sizes = {}
+    for d in task.dofs:
         if d in bounds:
             lo, hi = (float(v) for v in bounds[d])
             if not (np.isfinite(lo) and np.isfinite(hi) and hi - lo >= step * (1 - 1e-9)):
@@ -73,16 +82,20 @@ def make_grid(
                     f"bounds of {d} must be finite with high - low >= step ({step} m), "
                     f"got ({lo}, {hi})"
                 )
-            n = max(int(np.floor((hi - lo) / step + 1e-9)), 1)
+            sizes[d] = (lo, max(int(np.floor((hi - lo) / step + 1e-9)), 1))
+    cells = math.prod(n for _, n in sizes.values())  # exact: no int64 overflow
+    check_memory(
+        f"a map of {cells} cells ({' x '.join(str(n) for _, n in sizes.values())})",
+        cells * (8.0 * (len(task.dofs) + 16) + cell_bytes),
+        "use a larger step or smaller bounds",
+    )
+    axes = {}
+    for i, d in enumerate(task.dofs):
+        if d in sizes:
+            lo, n = sizes[d]
             axes[d] = lo + step * (np.arange(n) + 0.5)
         else:
             fixed.setdefault(d, float(home[i]))
-    cells = int(np.prod([len(a) for a in axes.values()]))
-    check_memory(
-        f"a map of {cells} cells ({' x '.join(str(len(a)) for a in axes.values())})",
-        cells * 8.0 * (len(task.dofs) + 16),
-        "use a larger step or smaller bounds",
-    )
     mesh = np.meshgrid(*axes.values(), indexing="ij")
     targets = np.zeros((mesh[0].size, len(task.dofs)))
     for i, d in enumerate(task.dofs):

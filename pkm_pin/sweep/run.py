@@ -168,7 +168,9 @@ def frequency_map(
         bounds = reach_bounds(robot, step, task, home) or estimate_bounds(
             robot, step, q_home=q_home, tol=options.ik_tol, task=task
         )
-    axes, fixed, targets = make_grid(robot, step, bounds, fixed, task)
+    # per cell: its results, the assembled map's copies of them, a row start's q
+    cell_bytes = 8.0 * (3 * (options.count + 9) + robot.model.nq)
+    axes, fixed, targets = make_grid(robot, step, bounds, fixed, task, cell_bytes)
     rows = rows_of(targets, tuple(len(a) for a in axes.values()))
     bar = _progress(len(rows), progress, f"f1 map {robot.name}")
     results = [None] * len(rows)
