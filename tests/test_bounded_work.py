@@ -46,13 +46,13 @@ def test_worker_processes_beyond_the_machine_are_refused(five_bar_layout):
             )
 
 
-@pytest.mark.parametrize("robot, extra", [("ur5", ["--frame", "tool0"]), ("five_bar", [])])
-def test_a_map_of_the_default_box_at_a_tiny_step_is_refused_with_its_estimate(capsys, robot, extra):
-    """The default box (a serial arm's reach sphere, a closed mechanism's IKP box) at a tiny
-    step: the cell count is exact (no int64 overflow: 2.5e6^3 cells for the UR5) and refused
-    before any array of the grid is made."""
+def test_a_map_of_the_default_box_at_a_tiny_step_is_refused_with_its_estimate(capsys):
+    """The default box of a serial arm (its reach sphere) at a tiny step: the cell count is
+    exact (no int64 overflow: 2.5e6^3 cells for the UR5) and refused before any array of the
+    grid is made. (A closed mechanism's default box is cut at ``estimate_bounds``' 200 cells
+    a direction, with a warning.)"""
     from pkm_pin.cli import main
 
-    assert main(["map", robot, "--step", "1e-6", "--no-progress", *extra]) == 2
+    assert main(["map", "ur5", "--frame", "tool0", "--step", "1e-6", "--no-progress"]) == 2
     last = capsys.readouterr().err.strip().splitlines()[-1]
     assert "cells" in last and "would need about" in last and "larger step" in last
