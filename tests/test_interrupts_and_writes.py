@@ -149,3 +149,71 @@ def test_export_falls_back_whole_and_leaves_no_part(monkeypatch, capsys, tmp_pat
     files = [Path(f) for f in json.loads(out.out)["files"]]
     assert len(files) == 5 and all(f.exists() and f.parent != tmp_path for f in files)
     assert {f.name for f in files} >= {"m_K.mtx", "m_M.mtx", "m_nodes.txt"}
+
+
+def test_outputs_are_probed_before_the_work(tmp_path, capsys):
+    """A FIFO at the path, a folder nobody can write in (even root: /proc), two options
+    naming one file, an --html of the wrong type or in a missing folder: refused up front."""
+    fifo = tmp_path / "pipe.png"
+    os.mkfifo(fifo)
+    for argv, words in (
+        (["frf", "ur5", "--frame", "tool0", "--plot", str(fifo)], "not a regular file"),
+        (["export", "ur5", "--out", "/proc/m.npz"], "cannot write in folder '/proc'"),
+        (
+            [
+                "modes",
+                "ur5",
+                "--plot",
+                str(tmp_path / "a.png"),
+                "--energy-plot",
+                str(tmp_path / "a.png"),
+            ],
+            "--plot and --energy-plot both write",
+        ),
+        (["animate", "ur5", "--html", str(tmp_path / "a.png")], "must end in .html"),
+        (["animate", "ur5", "--html", str(tmp_path / "no" / "a.html")], "does not exist"),
+    ):
+        assert main(argv) == 2, argv
+        last = capsys.readouterr().err.strip().splitlines()[-1]
+        assert words in last, (argv, last)
+    assert fifo.exists() and not fifo.is_file()  # left as it was
+
+
+def test_inputs_of_animate_and_optimize_are_bounded(tmp_path, capsys):
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 5000 + "]" * 5000)
+    many = tmp_path / "many.json"
+    many.write_text("[" + ",".join(["[0, -1, 1, 0, 0, 0]"] * 1001) + "]")
+    opt = [
+        "optimize",
+        "ur5",
+        "--vary",
+        "defaults.section.outer_diameter=0.04..0.12",
+        "--subject-to",
+        "f1>=40",
+        "--no-progress",
+        "--poses",
+    ]
+    for argv, words in (
+        (
+            ["animate", "ur5", "--motion", "/dev/zero", "--html", str(tmp_path / "m.html")],
+            "not a regular file",
+        ),
+        (
+            ["animate", "ur5", "--motion", str(deep), "--html", str(tmp_path / "m.html")],
+            "nested too deep",
+        ),
+        (
+            ["animate", "ur5", "--modes", "1-100000000", "--html", str(tmp_path / "m.html")],
+            "at most 10000 modes",
+        ),
+        (
+            ["animate", "ur5", "--modes", "1-9999", "--html", str(tmp_path / "m.html")],
+            "only 144 degrees of freedom",
+        ),
+        ([*opt, str(deep)], "nested too deep"),
+        ([*opt, str(many)], "1001 configurations, at most 1000"),
+    ):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert words in err.strip().splitlines()[-1] and "Traceback" not in err, (argv, err)

@@ -36,7 +36,7 @@ import warnings
 
 from pkm_pin._version import __version__
 from pkm_pin.cli import animate, dynamics, elastic, export, optimize, pkm, sensitivity, update
-from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, model_options
+from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, check_distinct_outputs, model_options
 from pkm_pin.errors import PkmPinError
 from pkm_pin.interrupts import signal_name, sigterm_raises
 
@@ -134,6 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with warnings.catch_warnings(), sigterm_raises():
             warnings.showwarning = _warnings_to(args.warnings_said)  # restored on leaving
+            check_distinct_outputs(args)
             return args.func(args)
     except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM (interrupts.Terminated)
         name = signal_name(exc)

@@ -39,6 +39,10 @@ from pkm_pin.cli.options import (
     write_safely,
 )
 from pkm_pin.errors import PkmPinError
+from pkm_pin.files import read_input
+
+#: the most modes (and the highest mode number) one page or viewer shows
+MAX_MODE_NUMBER = 10_000
 
 
 def _mode_list(text: str) -> list[int]:
@@ -50,7 +54,13 @@ def _mode_list(text: str) -> list[int]:
             raise argparse.ArgumentTypeError(
                 f"expected mode numbers >= 1 such as '2', '1-6' or '1,3,5-7', got {text!r}"
             )
-        out.extend(range(int(m.group(1)), int(m.group(2) or m.group(1)) + 1))
+        lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
+        if hi > MAX_MODE_NUMBER or len(out) + hi - lo >= MAX_MODE_NUMBER:
+            raise argparse.ArgumentTypeError(
+                f"at most {MAX_MODE_NUMBER} modes, numbered up to {MAX_MODE_NUMBER}, on one "
+                f"page, got {text!r}"
+            )
+        out.extend(range(lo, hi + 1))
     if not out:
         raise argparse.ArgumentTypeError(f"expected mode numbers such as '1-6', got {text!r}")
     return list(dict.fromkeys(out))
@@ -158,14 +168,15 @@ def cmd_animate(args: argparse.Namespace) -> int:
     from pkm_pin.analysis.statics import static_deflection
     from pkm_pin.viewer.meshcat_viewer import Viewer  # meshcat loads only for this command
 
+    output_path(args.html, (".html", ".htm"), "--html")  # checked before the work
     numbers = args.modes or ([args.mode] if args.mode else [] if args.static else [1])
     model, info = load_model(args, geometry=not args.no_meshes)
-    modes = compute_modes(model, max(numbers)) if numbers else None
-    if modes is not None and max(numbers) > modes.count:
+    if numbers and max(numbers) > model.n_dofs:  # before the modes are solved
         raise PkmPinError(
-            f"mode {max(numbers)} requested, but the model has only {modes.count} "
-            f"degrees of freedom (modes 1..{modes.count})"
+            f"mode {max(numbers)} requested, but the model has only {model.n_dofs} "
+            f"degrees of freedom (modes 1..{model.n_dofs})"
         )
+    modes = compute_modes(model, max(numbers)) if numbers else None
     defl = static_deflection(model, [(args.static, args.wrench)]) if args.static else None
     with Viewer(model, meshes=not args.no_meshes, period=args.period) as v:
         if modes is not None:
@@ -208,10 +219,11 @@ def read_request(path, robot: str) -> dict:
         PkmPinError: the file cannot be read or is not JSON, it has no ``"request"``, the
             request lacks keys (named), or it was computed for another robot.
     """
+    text = read_input(path, PkmPinError, "--motion")  # bounded, a regular file
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise PkmPinError(f"--motion {path}: cannot read it ({exc.strerror or exc})") from None
+        data = json.loads(text)
+    except RecursionError:
+        raise PkmPinError(f"--motion {path}: nested too deep for a dynamics JSON") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise PkmPinError(f"--motion {path}: not a JSON document ({exc})") from None
     req = data.get("request") if isinstance(data, dict) else None

@@ -99,6 +99,8 @@ def read_poses(path: str) -> list:
     text = read_input(Path(path).expanduser(), OptionError, "--poses")
     try:
         data = json.loads(text)
+    except RecursionError:
+        raise OptionError(f"--poses {path!r}: nested too deep for a list of poses") from None
     except json.JSONDecodeError:
         lines = [ln.split("#")[0].strip() for ln in text.splitlines()]
         try:

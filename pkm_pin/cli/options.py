@@ -10,6 +10,7 @@ import math
 import os
 import re
 import sys
+import tempfile
 import textwrap
 import warnings
 from pathlib import Path
@@ -372,9 +373,43 @@ def output_path(text: str | None, suffixes: tuple[str, ...], what: str):
         raise OptionError(f"{what} {text!r}: folder {str(folder)!r} is not writable")
     if path.is_dir():
         raise OptionError(f"{what} {text!r}: a folder of that name exists there")
+    if path.exists() and not path.is_file():
+        raise OptionError(
+            f"{what} {text!r}: it exists and is not a regular file (a FIFO or a device)"
+        )
     if path.exists() and not os.access(path, os.W_OK):
         raise OptionError(f"{what} {text!r}: the file exists and is not writable")
+    try:  # what os.access cannot tell (root, /proc, /sys, a read-only mount): try it
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".pkm_pin_probe_")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OptionError(
+            f"{what} {text!r}: cannot write in folder {str(folder)!r} ({exc.strerror or exc})"
+        ) from None
     return path
+
+
+#: the options that name a file a command writes
+OUTPUT_OPTIONS = ("plot", "energy_plot", "npz", "out", "csv", "html", "history")
+
+
+def check_distinct_outputs(args: argparse.Namespace) -> None:
+    """Refuse two output options naming the same file (one would overwrite the other).
+
+    Raises:
+        OptionError: Naming both options and the file.
+    """
+    seen: dict[Path, str] = {}
+    for name in OUTPUT_OPTIONS:
+        value = getattr(args, name, None)
+        if not isinstance(value, str):
+            continue
+        path = Path(value).expanduser().resolve()
+        if path in seen:
+            a, b = (f"--{n.replace('_', '-')}" for n in (seen[path], name))
+            raise OptionError(f"{a} and {b} both write {value!r}: give them different files")
+        seen[path] = name
 
 
 def header(info: dict) -> str:

@@ -9,7 +9,6 @@ robot's declared one (a PKM), or one given (``task=``: a serial arm, e.g.
 from __future__ import annotations
 
 import math
-
 import warnings
 
 import numpy as np
