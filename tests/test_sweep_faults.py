@@ -222,3 +222,40 @@ def test_sigterm_of_the_cli_process_map_writes_the_partial_map(tmp_path):
     assert re.search(r"partial map: \d+ of 5917 cells computed", out), out
     z = np.load(npz)
     assert bool(z["partial"]) and 0 < z["computed"].sum() < z["computed"].size
+
+
+def test_something_else_at_the_scheduler_address_is_a_clear_error(layout):
+    """A service that answers with garbage where a Dask scheduler was given (the frame length
+    it sends made distributed try to allocate 3 EiB): an OptionError, no traceback."""
+    pytest.importorskip("distributed")
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    port = server.getsockname()[1]
+
+    def answer():
+        server.settimeout(20)
+        try:
+            while True:
+                conn, _ = server.accept()
+                conn.sendall(b"\xff" * 64)
+                conn.close()
+        except OSError:
+            pass
+
+    threading.Thread(target=answer, daemon=True).start()
+    try:
+        with pytest.raises(pp.OptionError, match="is not a Dask scheduler"):
+            frequency_map(
+                layout,
+                step=0.1,
+                bounds=FIVE_BAR_BOUNDS,
+                executor="dask",
+                scheduler=f"tcp://127.0.0.1:{port}",
+                progress=False,
+            )
+    finally:
+        server.close()

@@ -238,10 +238,12 @@ def cmd_map(args) -> int:
         data["branch"] = SERIAL_BRANCH
     code = emit(args, data, _map_text(robot.name, args, fmap, not robot.loops))
     if fmap.interrupted:  # exit as a shell reports a program ended by the signal: 128 + signum
+        written = [str(p) for p, done in ((npz, npz), (out, plot)) if done]
         print(
             f"{PROG}: map interrupted by {fmap.interrupted}: the map is partial, "
             f"{int(fmap.computed.sum())} of {fmap.computed.size} cells computed"
-            + (" (outputs written)" if out or npz else ""),
+            + (f" (written, marked partial: {', '.join(written)})" if written else "")
+            + (" (no plot: no reachable cell computed yet)" if out and not plot else ""),
             file=sys.stderr,
         )
         return 128 + int(getattr(signal, fmap.interrupted))

@@ -103,6 +103,11 @@ def _connect(Client, scheduler: str):
             f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__}): start one "
             "(dask scheduler) or use executor='processes'"
         ) from None
+    except Exception as exc:  # noqa: BLE001 (something else answers there: not a scheduler)
+        raise OptionError(
+            f"what answers at {scheduler} is not a Dask scheduler ({type(exc).__name__}): "
+            "give a scheduler's address or use executor='processes'"
+        ) from None
 
 
 def _local_cluster(distributed, workers):
