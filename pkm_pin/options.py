@@ -87,3 +87,31 @@ def check_configuration(what: str, q, model, robot: str | None = None):
             f"{what} must be {model.nq} finite numbers{of} (joints: {joints}), got {q.size}"
         )
     return q
+
+
+#: the most configurations a design problem takes
+MAX_POSES = 1000
+
+
+def configurations(poses) -> list:
+    """A list of configurations from None, one vector or several (at most :data:`MAX_POSES`).
+
+    Raises:
+        OptionError: None given, or more than :data:`MAX_POSES`.
+    """
+    import numpy as np  # imported when used (the command line's parser loads no numpy)
+
+    if poses is None:
+        return [None]
+    flat = isinstance(poses, np.ndarray) and poses.ndim == 1
+    if flat or (len(poses) and all(np.isscalar(v) for v in poses)):
+        return [np.asarray(poses, float)]
+    if len(poses) > MAX_POSES:  # before any array of them is made
+        raise OptionError(
+            f"poses: {len(poses)} configurations, at most {MAX_POSES} (each costs a model and "
+            "its sensitivities at every iteration): give the poses that bound the design"
+        )
+    out = [None if q is None else np.asarray(q, float) for q in poses]
+    if not out:
+        raise OptionError("poses: give at least one configuration (or None)")
+    return out

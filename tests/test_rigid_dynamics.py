@@ -236,3 +236,32 @@ def test_serial_torque_is_rnea(gravity):
     g = pin.computeGeneralizedGravity(model, data, tr.q[-1])
     gtol = sums_tol(model, weight_scale(r.model, tr.q[-1]))
     np.testing.assert_allclose(rd.torque[-1], g, rtol=0, atol=gtol)
+
+
+def test_an_unphysical_inertia_is_refused_before_the_torques(tmp_path):
+    """A link whose URDF inertia has a negative principal moment gives wrong rigid torques:
+    refused, naming the link; one that only breaks the triangle inequality is used, with a
+    warning (pr2, anymal_c, allegro hands ship such links)."""
+    import warnings
+
+    from pkm_pin.kinematics.rigid_dynamics import inverse_dynamics
+
+    urdf = """<robot name="npd"><link name="base"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <link name="l1"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+    <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+</robot>"""
+    for ixx, outcome in (("-0.5", "refused"), ("0.5", "warned")):
+        path = tmp_path / f"r{ixx}.urdf"
+        path.write_text(urdf.format(ixx=ixx))
+        robot = pp.load_robot(path, geometry=False)
+        traj = pp.quintic(robot, [0.0], [0.5], 0.1, dt=0.01)
+        if outcome == "refused":
+            with pytest.raises(pp.UrdfError, match="link 'l1'.*not positive semi-definite"):
+                inverse_dynamics(robot, traj)
+        else:
+            with warnings.catch_warnings(record=True) as said:
+                warnings.simplefilter("always")
+                inverse_dynamics(robot, traj)
+            assert any("triangle" in str(w.message) for w in said)

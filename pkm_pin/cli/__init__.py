@@ -36,7 +36,8 @@ import warnings
 
 from pkm_pin._version import __version__
 from pkm_pin.cli import animate, dynamics, elastic, export, optimize, pkm, sensitivity, update
-from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, check_distinct_outputs, model_options
+from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, model_options
+from pkm_pin.cli.outputs import check_distinct_outputs
 from pkm_pin.errors import PkmPinError
 from pkm_pin.interrupts import signal_name, sigterm_raises
 

@@ -26,18 +26,8 @@ import time
 from pathlib import Path
 
 from pkm_pin.cli.dynamics import motion_request, run_motion
-from pkm_pin.cli.options import (
-    PROG,
-    count,
-    duration,
-    emit,
-    header,
-    load_model,
-    output_path,
-    positive,
-    wrench,
-    write_safely,
-)
+from pkm_pin.cli.options import PROG, count, duration, emit, header, load_model, positive, wrench
+from pkm_pin.cli.outputs import output_path, write_safely
 from pkm_pin.errors import PkmPinError
 from pkm_pin.files import read_input
 

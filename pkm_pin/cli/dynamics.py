@@ -20,16 +20,8 @@ import warnings
 
 import numpy as np
 
-from pkm_pin.cli.options import (
-    PROG,
-    emit,
-    load_layout,
-    load_model,
-    numbers,
-    output_path,
-    positive,
-    write_safely,
-)
+from pkm_pin.cli.options import PROG, emit, load_layout, load_model, numbers, positive
+from pkm_pin.cli.outputs import output_path, write_safely
 from pkm_pin.cli.pose_options import add_orientation
 from pkm_pin.cli.stress import add_stress_option, link_table
 from pkm_pin.errors import OptionError

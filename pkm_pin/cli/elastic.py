@@ -27,10 +27,9 @@ from pkm_pin.cli.options import (
     emit,
     header,
     load_model,
-    output_path,
     wrench,
-    write_safely,
 )
+from pkm_pin.cli.outputs import output_path, write_safely
 from pkm_pin.cli.stress import add_stress_option, static_stress
 from pkm_pin.errors import OptionError, PkmPinError
 from pkm_pin.robot.loading import load_robot

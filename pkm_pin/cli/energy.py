@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 
-from pkm_pin.cli.options import output_path, write_safely
+from pkm_pin.cli.outputs import output_path, write_safely
 
 #: groups listed per mode in the text output
 TEXT_GROUPS = 3

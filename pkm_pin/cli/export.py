@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import argparse
 
-from pkm_pin.cli.options import emit, header, load_model, output_path, write_safely
+from pkm_pin.cli.options import emit, header, load_model
+from pkm_pin.cli.outputs import output_path, write_safely
 
 
 def register(sub, add) -> None:

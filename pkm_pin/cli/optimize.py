@@ -23,7 +23,8 @@ import re
 import sys
 from pathlib import Path
 
-from pkm_pin.cli.options import PROG, emit, load_layout, output_path, write_safely
+from pkm_pin.cli.options import PROG, emit, load_layout
+from pkm_pin.cli.outputs import output_path, write_safely
 from pkm_pin.errors import OptionError
 from pkm_pin.files import read_input
 

@@ -24,17 +24,8 @@ import warnings
 
 import numpy as np
 
-from pkm_pin.cli.options import (
-    PROG,
-    add_base,
-    emit,
-    load_layout,
-    numbers,
-    output_path,
-    positive,
-    robot_of,
-    write_safely,
-)
+from pkm_pin.cli.options import PROG, add_base, emit, load_layout, numbers, positive, robot_of
+from pkm_pin.cli.outputs import output_path, write_safely
 from pkm_pin.cli.pose_options import add_orientation
 from pkm_pin.errors import OptionError, SweepError
 from pkm_pin.kinematics.solver import solve_ik

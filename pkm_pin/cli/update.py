@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import argparse
 
-from pkm_pin.cli.options import emit, header, load_layout, numbers, output_path, write_safely
+from pkm_pin.cli.options import emit, header, load_layout, numbers
+from pkm_pin.cli.outputs import output_path, write_safely
 
 
 def bound(text: str) -> tuple[str, float, float]:

@@ -33,7 +33,6 @@ import numpy as np
 from pkm_pin.design.problem import (
     Progress,
     check_parameters,
-    configurations,
     evaluate,
     initial_values,
     parse_constraint,
@@ -43,7 +42,7 @@ from pkm_pin.design.problem import (
 from pkm_pin.design.verdict import KKT_TOL, design_verdict
 from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
 from pkm_pin.errors import OptionError
-from pkm_pin.options import check_choice, check_count, check_positive
+from pkm_pin.options import check_choice, check_count, check_positive, configurations
 
 METHODS = ("SLSQP", "trust-constr")
 #: scaled margin (fraction of the bound) below which a constraint counts as violated

@@ -225,28 +225,6 @@ def check_parameters(layout, vary) -> None:
                 spec_at(layout, {v.path: bound})
 
 
-#: the most configurations a design problem takes
-MAX_POSES = 1000
-
-
-def configurations(poses) -> list:
-    """A list of configurations from None, one vector or several."""
-    if poses is None:
-        return [None]
-    flat = isinstance(poses, np.ndarray) and poses.ndim == 1
-    if flat or (len(poses) and all(np.isscalar(v) for v in poses)):
-        return [np.asarray(poses, float)]
-    if len(poses) > MAX_POSES:  # before any array of them is made
-        raise OptionError(
-            f"poses: {len(poses)} configurations, at most {MAX_POSES} (each costs a model and "
-            "its sensitivities at every iteration): give the poses that bound the design"
-        )
-    out = [None if q is None else np.asarray(q, float) for q in poses]
-    if not out:
-        raise OptionError("poses: give at least one configuration (or None)")
-    return out
-
-
 def _joint(layout, path):
     p = parse_path(path)
     return resolved_joint(layout, p.name) if p.table == "joints" else None

@@ -28,15 +28,16 @@ from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import UnknownNameError, UrdfError
 from pkm_pin.geometry import joint_placements, to_world
 from pkm_pin.resources import DOF_BYTES, check_memory
-from pkm_pin.robot.inertia import inertia_problem, link_inertias, nearest_physical
+from pkm_pin.robot.inertia import (
+    NEGLIGIBLE_MASS,
+    inertia_problem,
+    link_inertias,
+    nearest_physical,
+)
 from pkm_pin.robot.loading import Robot
 from pkm_pin.robot.loops import check_distinct
 from pkm_pin.robot.tree import LinkTree
 from pkm_pin.spec.elastic import ElasticSpec, LinkSpec
-
-#: a link lighter than this fraction of the robot's mass is negligible: an unphysical URDF
-#: inertia there is corrected with a warning instead of refused
-NEGLIGIBLE_MASS = 1e-4
 
 
 @dataclass(frozen=True)

@@ -18,15 +18,17 @@ Units: N m (revolute) or N (prismatic); lambda in N (position rows) and N m (rot
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from pkm_pin.errors import KinematicsError
+from pkm_pin.errors import KinematicsError, UrdfError
 from pkm_pin.geometry import is_free_root
 from pkm_pin.kinematics.residuals import closure_rows, evaluate
 from pkm_pin.kinematics.solver import actuated_indices
+from pkm_pin.robot.inertia import NEGLIGIBLE_MASS, inertia_problem, link_inertias
 
 __all__ = ["RigidDynamics", "actuated_joints", "inverse_dynamics", "without_gravity"]
 
@@ -99,6 +101,33 @@ def without_gravity(model: pin.Model) -> pin.Model:
     return out
 
 
+def _check_inertias(robot) -> None:
+    """Refuse rigid dynamics on a URDF inertia that is not positive semi-definite (or not
+    finite) of a link that is not negligible (:data:`NEGLIGIBLE_MASS` of the robot): its
+    torques would be wrong numbers. One that only breaks the triangle inequality (five
+    example-robot-data robots have such sensor and finger links) is used with a warning.
+
+    Raises:
+        UrdfError: Naming the link and what is wrong with its inertia.
+    """
+    inertias = link_inertias(robot.model)
+    total = sum(i.mass for i in inertias.values())
+    for link, i in inertias.items():
+        if i.mass >= NEGLIGIBLE_MASS * total and i.mass > 0:
+            problem = inertia_problem(i.inertia, i.mass)
+            if problem and "triangle" in problem:  # no body has it, yet its energy is >= 0
+                warnings.warn(
+                    f"link {link!r}: its URDF inertia is not physical: {problem}; the rigid "
+                    "torques use it as it is",
+                    stacklevel=3,
+                )
+            elif problem:
+                raise UrdfError(
+                    f"link {link!r}: its URDF inertia is not physical: {problem}; the rigid "
+                    "torques would be wrong: correct the URDF"
+                )
+
+
 def inverse_dynamics(robot, trajectory, *, gravity: bool = True) -> RigidDynamics:
     """Actuated torques (and loop reactions) of the rigid robot along a trajectory.
 
@@ -113,7 +142,9 @@ def inverse_dynamics(robot, trajectory, *, gravity: bool = True) -> RigidDynamic
     Raises:
         KinematicsError: The actuators cannot balance the dynamics at some sample (a singular
             pose of the closed mechanism); the message names the time.
+        UrdfError: A link's URDF inertia is not physical (named).
     """
+    _check_inertias(robot)
     model = robot.model if gravity else without_gravity(robot.model)
     data = model.createData()
     _, vi, names = actuated_joints(robot)

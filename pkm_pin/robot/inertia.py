@@ -22,6 +22,12 @@ INERTIA_RTOL = 1e-6
 MASSLESS_KG = 1e-9
 
 
+#: a link lighter than this fraction of the robot's mass is negligible: an unphysical URDF
+#: inertia there is corrected with a warning (elastic layout) or let pass (rigid dynamics)
+#: instead of refused
+NEGLIGIBLE_MASS = 1e-4
+
+
 def is_massless(inertia: pin.Inertia) -> bool:
     """Whether a link's inertia makes it a frame rather than a body (mass <= MASSLESS_KG)."""
     return inertia.mass <= MASSLESS_KG
