@@ -44,5 +44,5 @@ def test_a_finely_meshed_arm_has_no_zero_modes(ur5, count):
 def test_free_bodies_keep_their_six_zero_modes():
     modes = pp.compute_modes(pp.elastic_model("talos"), 8)
     assert modes.n_zero == 6 and modes.frequencies_hz[6] > 50
-    only = pp.compute_modes(pp.elastic_model("talos"), 6)  # all zero: the next mode tells
-    assert only.n_zero == 6
+    for count in (1, 6):  # all zero: more modes are solved until an elastic one tells the gap
+        assert pp.compute_modes(pp.elastic_model("talos"), count).n_zero == count

@@ -316,9 +316,11 @@ def compute_modes(
     kmax = float(K.diagonal().max())  # read while K is in cache, before the solve
     w, V, used, sigma = lowest_eigenpairs(K, M, k, solver, start)  # fewer than k: massless
     zero = zero_modes(w, V, kmax, sigma)
-    if zero.all() and k < n:  # no elastic mode among them to tell the gap: one more
-        w_next = lowest_eigenpairs(K, M, k + 1, solver, start)[0]
-        zero = zero_modes(w, V, kmax, sigma, reference=float(w_next[-1]))
+    more = k
+    while zero.all() and more < n:  # no elastic mode among them to tell the gap: solve more
+        more = min(2 * more, n)
+        w_more, V_more, _, s_more = lowest_eigenpairs(K, M, more, solver, start)
+        zero = zero_modes(w_more, V_more, kmax, s_more)[:k]
     n_zero = int(zero.sum())
     if n_zero:
         _check_resolvable(model, n_zero)

@@ -57,14 +57,12 @@ def stiffness_null_space(K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w, V[:, zero_stiffness(w)]
 
 
-def zero_modes(
-    w2: np.ndarray, V: np.ndarray, kmax: float, sigma: float, reference: float | None = None
-) -> np.ndarray:
+def zero_modes(w2: np.ndarray, V: np.ndarray, kmax: float, sigma: float) -> np.ndarray:
     """Mask of the zero modes among eigenpairs ``(w2, V)`` of ``(K, M)`` found with shift
     ``sigma``: ``w2 < rtol (K_max |v|^2 + sigma)``, ``kmax`` the largest diagonal entry of
     ``K`` (its largest entry: ``K`` is positive semi-definite), and ``|w2|`` below
-    :data:`ZERO_GAP` times the lowest mode that is not (or ``reference``, the next mode's
-    ``w2``, when every one is).
+    :data:`ZERO_GAP` times the lowest mode that is not (when every one is under the bound,
+    all are: the caller solves more modes to find an elastic one).
 
     The first test alone is a norm bound: with stiffnesses spread over ~1e13 (a UR5 link of
     100 elements: ``E A / h`` against its bending) it exceeds the lowest real modes, 55 Hz
@@ -74,10 +72,9 @@ def zero_modes(
     """
     bound = w2 < ZERO_MODE_RTOL * (max(kmax, 1e-300) * np.einsum("ik,ik->k", V, V) + sigma)
     rest = w2[~bound]
-    ref = float(rest.min()) if rest.size else reference
-    if ref is None:
+    if not rest.size:
         return bound
-    return bound & (np.abs(w2) < ZERO_GAP * ref)
+    return bound & (np.abs(w2) < ZERO_GAP * float(rest.min()))
 
 
 def m_normalise(V: np.ndarray, M) -> np.ndarray:
