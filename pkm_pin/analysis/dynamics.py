@@ -18,8 +18,11 @@ nodal arrays of ``(u, u', u'')`` are turned by each node's joint rotation increm
 the new sample's coordinates (:mod:`pkm_pin.analysis.newmark`). Damping: modal,
 ``C = M Phi diag(2 zeta w) Phi^T M`` over the lowest ``damping_modes`` modes of each sample, or
 Rayleigh ``C = alpha M + beta K``. ``quasi_static`` drops the elastic inertia (``K u = f``).
-Left out, as in the design: the terms that couple the elastic velocity with the rigid motion
-(Coriolis of ``u'``, centrifugal stiffening).
+With ``model="ked-geometric"`` the sample's stiffness and damping gain the motion's own terms
+(:mod:`pkm_pin.analysis.motion_terms`: ``M u'' + (C + G) u' + (K + K_G + D) u = f``, LU instead
+of Cholesky when ``G`` or the Euler term make them unsymmetric) and the reported deviation its
+second-order part (:mod:`pkm_pin.analysis.second_order`); ``"ked"`` (the default) leaves them
+out: the coupling of the elastic velocity with the rigid motion, centrifugal stiffening.
 
 The deviation of a frame is its displacement ``[u; r]`` from the rigid motion (m, rad, world).
 Actuator torques: rigid from pinocchio (:mod:`pkm_pin.kinematics.rigid_dynamics`); elastic = rigid
@@ -41,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pkm_pin._blas import limited_blas
+from pkm_pin.analysis.motion_terms import MODELS, motion_terms
 from pkm_pin.analysis.newmark import NewmarkStepper, SampleDamping
 from pkm_pin.analysis.recorder import ResponseRecorder
 from pkm_pin.analysis.response import Response
@@ -49,7 +53,7 @@ from pkm_pin.elastic.model import build_model
 from pkm_pin.elastic.model_options import ModelChoices
 from pkm_pin.errors import OptionError
 from pkm_pin.linalg.decisions import dense
-from pkm_pin.options import check_count, check_ratio
+from pkm_pin.options import check_choice, check_count, check_ratio
 
 __all__ = ["DynamicsOptions", "elastic_response"]
 
@@ -73,6 +77,10 @@ class DynamicsOptions(ModelChoices):
             :class:`~pkm_pin.elastic.model_options.ModelOptions`.
         condensation: ``cammarata`` or ``none``, as ``ModelOptions``.
         band: settling band, relative to the peak dynamic deviation.
+        model: ``"ked"`` (linear kineto-elastodynamics) or ``"ked-geometric"``: plus the
+            motion-induced terms of :mod:`pkm_pin.analysis.motion_terms` (geometric stiffness
+            of the rigid loads' axial forces, spin softening, gyroscopic coupling) and the
+            frame's deviation to second order (:mod:`pkm_pin.analysis.second_order`).
     """
 
     damping: float = 0.02
@@ -84,8 +92,10 @@ class DynamicsOptions(ModelChoices):
     mass: str = "consistent"
     condensation: str = "cammarata"
     band: float = 0.05
+    model: str = "ked"
 
     def __post_init__(self):
+        check_choice("model", self.model, MODELS)
         check_ratio("damping", self.damping)
         check_count("damping_modes", self.damping_modes)
         check_count("modes_every", self.modes_every)
@@ -140,18 +150,28 @@ def elastic_response(
     modes = SampleDamping(options)
     g = None if options.gravity else np.zeros(3)
     data, model_options = robot.model.createData(), options.model_options
+    geometric = options.model == "ked-geometric"
+    g_vec = np.array(robot.model.gravity.linear if options.gravity else np.zeros(3), float)
     n = trajectory.t.size
     for k in range(n):
         t0 = time.perf_counter()
         q, v, a = trajectory.q[k], trajectory.v[k], trajectory.a[k]
         model = build_model(layout, q, options=model_options)
         K, M = dense(model.K), dense(model.M)
+        K_modes, symmetric = K, True
+        if geometric:  # the motion's own stiffness and coupling (analysis/motion_terms.py)
+            terms = motion_terms(model, q, v, a, gravity=g_vec, data=data)
+            K_modes = K + terms.K_G + 0.5 * (terms.D + terms.D.T)
+            K = K + terms.stiffness
+            symmetric = not terms.G.any() and np.array_equal(terms.D, terms.D.T)
         t1 = time.perf_counter()
         f_raw = motion_loads(model, q, v, a, gravity=g, data=data)
         f = model.condensation.reduce_load(model.elimination.restrict(f_raw))
         t2 = time.perf_counter()
-        C = modes.matrix(model, K, M)
-        state = stepper.step(model, K, M, f, C, trajectory.t[k])
+        C = modes.matrix(model, K_modes, M)
+        if geometric and terms.G.any():
+            C = C + terms.G
+        state = stepper.step(model, K, M, f, C, trajectory.t[k], symmetric=symmetric)
         t3 = time.perf_counter()
         recorder.record(k, state, f1_hz=modes.lowest_hz())
         recorder.add_times((t0, t1, t2, t3, time.perf_counter()))

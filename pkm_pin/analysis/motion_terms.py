@@ -154,7 +154,7 @@ def motion_terms(model, q, v, a, *, gravity, data) -> MotionTerms:
         blocks.append(b)
         dofs.append(6 * np.array([n for n, *_ in masses])[:, None] + np.arange(6))
     K_G, D, Gm = (_project(E, n_raw, blocks, dofs, k) for k in range(3))
-    return MotionTerms(0.5 * (K_G + K_G.T), D, Gm, axial)
+    return MotionTerms(0.5 * (K_G + K_G.T), D, 0.5 * (Gm - Gm.T), axial)  # exact symmetries
 
 
 def _project(E, n_raw, blocks, dofs, k) -> np.ndarray:

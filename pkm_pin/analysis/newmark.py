@@ -61,20 +61,30 @@ def carry(old_model, R_old, Y, model, R_new) -> np.ndarray:
     return X[model.coordinate_dofs]
 
 
-def static_solve(K, f, t) -> np.ndarray:
-    """``K^-1 f`` (Cholesky); a singular ``K`` (a mechanism at time ``t``) is refused.
+def static_solve(K, f, t, symmetric: bool = True) -> np.ndarray:
+    """``K^-1 f`` (Cholesky; LU when ``K`` is not ``symmetric``); a singular ``K`` (a
+    mechanism at time ``t``) is refused.
 
     Raises:
-        MechanismError: ``K`` is not positive definite.
+        MechanismError: ``K`` is not positive definite (not invertible when unsymmetric).
     """
     try:
-        cf = sla.cho_factor(K, check_finite=False)
-    except np.linalg.LinAlgError:
+        return _solve(K, f, symmetric)
+    except (np.linalg.LinAlgError, sla.LinAlgWarning):
         raise MechanismError(
             f"the structure is a mechanism at t = {t:.6g} s: no static "
             "equilibrium to start from (lock or stiffen a joint)"
         ) from None
-    return sla.cho_solve(cf, f, check_finite=False)
+
+
+def _solve(A, b, symmetric: bool) -> np.ndarray:
+    """``A^-1 b``: Cholesky, or LU (singular: LinAlgError) when ``A`` is not symmetric."""
+    if symmetric:
+        return sla.cho_solve(sla.cho_factor(A, check_finite=False), b, check_finite=False)
+    lu, piv = sla.lu_factor(A, check_finite=False)
+    if not np.all(np.abs(np.diag(lu)) > 0):
+        raise np.linalg.LinAlgError("singular")
+    return sla.lu_solve((lu, piv), b, check_finite=False)
 
 
 class NewmarkStepper:
@@ -92,9 +102,10 @@ class NewmarkStepper:
         self.dt, self.quasi_static = dt, bool(quasi_static)
         self.state: NewmarkState | None = None
 
-    def step(self, model, K, M, f, C, t: float) -> NewmarkState:
+    def step(self, model, K, M, f, C, t: float, symmetric: bool = True) -> NewmarkState:
         """Advance to the sample of ``model``: its dense ``K``, ``M``, damping ``C`` (unused by
-        the static start and when quasi-static), loads ``f`` (its coordinates), time ``t``.
+        the static start and when quasi-static), loads ``f`` (its coordinates), time ``t``;
+        ``symmetric=False`` when ``K`` or ``C`` is not (gyroscopic terms): LU, not Cholesky.
 
         Raises:
             MechanismError: ``K`` is singular where a static solution is asked (the start).
@@ -102,7 +113,7 @@ class NewmarkStepper:
         R = model.structure.joint_R
         s = self.state
         if s is None or self.quasi_static:
-            u = static_solve(K, f, t)
+            u = static_solve(K, f, t, symmetric)
             ud = udd = np.zeros_like(u)
         else:
             dt = self.dt
@@ -110,7 +121,7 @@ class NewmarkStepper:
             c2, c1 = 4.0 / dt**2, 2.0 / dt
             Keff = K + c2 * M + c1 * C
             rhs = f + M @ (c2 * u0 + 2.0 * c1 * ud0 + udd0) + C @ (c1 * u0 + ud0)
-            u = sla.cho_solve(sla.cho_factor(Keff, check_finite=False), rhs, check_finite=False)
+            u = _solve(Keff, rhs, symmetric)
             udd = c2 * (u - u0) - 2.0 * c1 * ud0 - udd0
             ud = ud0 + 0.5 * dt * (udd0 + udd)
         self.state = NewmarkState(u, ud, udd, model, R)

@@ -24,7 +24,9 @@ from pkm_pin.analysis.linearity import (
     small_displacement_issue,
 )
 from pkm_pin.analysis.modal import lowest_eigenpairs
+from pkm_pin.analysis.motion_terms import motion_terms
 from pkm_pin.analysis.response import Response
+from pkm_pin.analysis.second_order import second_order_translation
 from pkm_pin.analysis.stress_history import StressRecorder
 from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.elastic.loads import motion_loads
@@ -79,6 +81,7 @@ class ResponseRecorder:
         self.timing = dict.fromkeys(STAGES, 0.0)
         g = robot.model.gravity.linear if options.gravity else np.zeros(3)
         self.stress = StressRecorder(layout, trajectory, g) if stress else None
+        self.geometric = getattr(options, "model", "ked") == "ked-geometric"
 
     def record(self, k: int, state, f1_hz: float = float("nan")) -> None:
         """Keep sample ``k`` of the :class:`~pkm_pin.analysis.newmark.NewmarkState` ``state``
@@ -87,6 +90,8 @@ class ResponseRecorder:
         model, frame = state.model, self.frame
         x, xdd = model.expand(np.column_stack([state.u, state.udd])).T
         self.deviation[k] = model.frame_displacement(frame, x)
+        if self.geometric:  # the deviation to second order (foreshortening)
+            self.deviation[k, :3] += second_order_translation(model, x, frame)
         if self.nodal is not None:
             self.nodal[k] = model.node_displacements(x)
         if self.stress is not None:
@@ -116,8 +121,11 @@ class ResponseRecorder:
         peak = float(u[moving].max())
         rms = float(np.sqrt(np.mean(u[moving] ** 2)))
         rot = float(np.linalg.norm(dev[:, 3:], axis=1)[moving].max())
-        y_static = _static_final(model, None if options.gravity else np.zeros(3))
-        static_dev = model.frame_map(frame) @ model.expand(y_static)
+        y_static = _static_final(model, None if options.gravity else np.zeros(3), self.geometric)
+        x_static = model.expand(y_static)
+        static_dev = model.frame_map(frame) @ x_static
+        if self.geometric:
+            static_dev[:3] += second_order_translation(model, x_static, frame)
         after = ~moving
         residual = settling = None
         mode = freq = None
@@ -217,12 +225,22 @@ def _raw_mass(model):
     return raw_matrices(model.structure, model.mass)[1]
 
 
-def _static_final(model, gravity) -> np.ndarray:
-    """Equilibrium (y coordinates) at the final pose at rest."""
-    nv = model.layout.robot.model.nv
-    f_raw = motion_loads(model, model.q, np.zeros(nv), np.zeros(nv), gravity=gravity)
+def _static_final(model, gravity, geometric: bool = False) -> np.ndarray:
+    """Equilibrium (y coordinates) at the final pose at rest (``geometric``: with the
+    geometric stiffness of the weight's axial forces)."""
+    robot_model = model.layout.robot.model
+    z = np.zeros(robot_model.nv)
+    f_raw = motion_loads(model, model.q, z, z, gravity=gravity)
     f = model.condensation.reduce_load(model.elimination.restrict(f_raw))
-    return np.linalg.solve(dense(model.K), f)
+    K = dense(model.K)
+    if geometric:
+        g = robot_model.gravity.linear if gravity is None else gravity
+        data = robot_model.createData()
+        K = (
+            K
+            + motion_terms(model, model.q, z, z, gravity=np.asarray(g, float), data=data).stiffness
+        )
+    return np.linalg.solve(K, f)
 
 
 def _dominant(model, frame, du, dud, count: int = 10):

@@ -94,6 +94,7 @@ class Response:
     def to_dict(self, series: bool = True) -> dict:
         """JSON-ready dict (lists; NaN-free); ``series=False`` leaves the time series out."""
         out = {
+            "model": getattr(self.options, "model", "ked"),
             "frame": self.frame,
             "t_stop_s": self.t_stop,
             "joints": list(self.joints),

@@ -222,6 +222,7 @@ def read_request(path, robot: str) -> dict:
             f'--motion {path}: no "request" in it (the robot, spec, motion and options of '
             f"the run): write it with '{PROG} dynamics ROBOT ... --json > {path}'"
         )
+    req.setdefault("model", "ked")  # a request written before --model existed
     missing = [k for k in motion_request(argparse.Namespace()) if k not in req]
     if missing:
         raise PkmPinError(f'--motion {path}: its "request" lacks {", ".join(missing)}')

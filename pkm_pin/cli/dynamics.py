@@ -91,6 +91,15 @@ def register(sub, add) -> None:
         metavar='"ALPHA BETA"',
         help="Rayleigh damping C = alpha M + beta K instead of modal",
     )
+    p.add_argument(
+        "--model",
+        choices=("ked", "ked-geometric"),
+        default="ked",
+        help="ked: linear kineto-elastodynamics (default); ked-geometric: plus the motion's own "
+        "terms (geometric stiffness of the rigid loads' axial forces: centrifugal stiffening; "
+        "spin softening; Coriolis coupling of the elastic velocities) and the deviation to "
+        "second order (foreshortening); about 5x the time per sample; the JSON says which ran",
+    )
     p.add_argument("--no-gravity", action="store_true", help="leave gravity out")
     p.add_argument("--quasi-static", action="store_true", help="no elastic inertia (K u = f)")
     p.add_argument(
@@ -143,6 +152,7 @@ def motion_request(args) -> dict:
         "no_gravity",
         "quasi_static",
         "band",
+        "model",
         "mass",
         "condensation",
         "base",
@@ -193,6 +203,7 @@ def run_motion(args, geometry: bool = False):
         mass=args.mass,
         condensation=args.condensation,
         band=args.band,
+        model=getattr(args, "model", "ked"),
     )
     traj = _trajectory(robot, args)
     with warnings.catch_warnings(record=True) as caught:

@@ -21,6 +21,8 @@ field              what                                         built by
                    parameter path
 ``bases``          local element bases of the derivative forms,  ``elastic/derivative_forms.py``
                    per mass model
+``paths``          the path of pieces from a clamped node to a   ``analysis/second_order.py``
+                   frame's node, per node
 ================== ============================================ ===============================
 
 Each field is built by its owner on first use, under a lock, so that several threads
@@ -53,6 +55,7 @@ class LayoutPlans(Plans):
         condensed: raw DOFs of the coordinates the cammarata condensation takes, or None.
         derivatives: parameter path -> :class:`~pkm_pin.elastic.derivatives.RawDerivative`.
         bases: mass model -> local ``(BK, BM)`` bases of the derivative forms.
+        paths: node -> the steps from a clamped node to it (second-order deviations).
     """
 
     __slots__ = (
@@ -65,6 +68,7 @@ class LayoutPlans(Plans):
         "condensed",
         "derivatives",
         "bases",
+        "paths",
     )
 
     def __init__(self) -> None:
@@ -78,6 +82,7 @@ class LayoutPlans(Plans):
         self.condensed = None
         self.derivatives: dict[str, Any] = {}
         self.bases: dict[str, Any] = {}
+        self.paths: dict[int, Any] = {}
 
     def __repr__(self) -> str:
         names = ("local_geometry", "columns", "split", "twists", "condensed")
