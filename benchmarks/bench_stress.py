@@ -4,8 +4,9 @@ every sample, against the plain linear KED response, on the cases of ``bench_dyn
 Run: ``python benchmarks/bench_stress.py [--repeat N] [--json]``. Three variants run in turn
 (alternating repetitions, medians, one BLAS thread as every response runs): ``ked`` (f1 only
 at the samples whose damping modes are solved: the Ritz step between them switched off, as
-before issue 24), ``f1`` (today's default: f1 at every sample) and ``f1+stress``. Reported per
-sample (ms) with the ratio to ``ked`` measured in the same run.
+before issue 24), ``f1`` (today's default: f1 at every sample), ``f1+stress`` and
+``geometric`` (``model="ked-geometric"``, with f1). Reported per sample (ms) with the ratio
+to ``ked`` measured in the same run.
 """
 
 from __future__ import annotations
@@ -28,11 +29,18 @@ RITZ = newmark._lowest_ritz_value
 
 def _variant(name, layout, traj, frame):
     newmark._lowest_ritz_value = RITZ if name != "ked" else (lambda K, M, V: float("nan"))
+    model = "ked-geometric" if name == "geometric" else "ked"
     try:
         t0 = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            pp.elastic_response(layout, traj, frame=frame, stress=name == "f1+stress")
+            pp.elastic_response(
+                layout,
+                traj,
+                frame=frame,
+                stress=name == "f1+stress",
+                options=pp.DynamicsOptions(model=model),
+            )
         return time.perf_counter() - t0
     finally:
         newmark._lowest_ritz_value = RITZ
@@ -41,7 +49,7 @@ def _variant(name, layout, traj, frame):
 def run(case, repeat):
     name, layout, motion, frame = case
     traj = motion()
-    names = ("ked", "f1", "f1+stress")
+    names = ("ked", "f1", "f1+stress", "geometric")
     times = {v: [] for v in names}
     for k in range(repeat):
         for v in names if k % 2 == 0 else names[::-1]:  # alternate the order
