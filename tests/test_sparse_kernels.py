@@ -1,4 +1,5 @@
-"""The direct sparse kernels give bit for bit what scipy's operators give."""
+"""The pose's sparse products (pkm_pin.linalg.sparse_kernels) give bit for bit what scipy's
+public operators give, and the package uses no private interface of a dependency."""
 
 from __future__ import annotations
 
@@ -12,10 +13,7 @@ from pkm_pin.elastic.assembly import raw_matrices
 from pkm_pin.elastic.condensation import condense_sparse
 from pkm_pin.elastic.model import condensed_coordinates
 from pkm_pin.elastic.projection import project_pair
-from pkm_pin.linalg import sparse_kernels
 from pkm_pin.linalg.sparse_kernels import (
-    FAST_WRAP,
-    KERNELS,
     csc,
     csr,
     csr_columns,
@@ -44,9 +42,26 @@ def _same(A, B):
     assert np.array_equal(A.data, B.data)  # bitwise: the same kernel on the same arrays
 
 
-def test_the_kernels_and_the_fast_wrap_are_in_use():
-    # this scipy has both: a silent fallback would keep the results but lose the speed
-    assert KERNELS and FAST_WRAP
+def test_no_private_interface_of_a_dependency():
+    """No ``scipy.*._*`` (or any other library's private module) import, no write to a
+    private attribute of another library's object, anywhere in the package (issue 25)."""
+    import re
+    from pathlib import Path
+
+    root = Path(pp.__file__).parent
+    private_import = re.compile(
+        r"^\s*(from|import)\s+(scipy|numpy|pinocchio|meshcat)(\.\w+)*\._\w*", re.M
+    )
+    private_write = re.compile(r"\.(_shape|maxprint|_\w+)\s*=(?!=)")
+    found = []
+    for path in root.rglob("*.py"):
+        text = path.read_text(encoding="utf-8")
+        found += [f"{path.name}: {m.group(0).strip()}" for m in private_import.finditer(text)]
+        for m in private_write.finditer(text):
+            line = text[text.rfind("\n", 0, m.start()) + 1 : text.find("\n", m.end())]
+            if not re.match(r"\s*self\.", line):  # a class's own private state is fine
+                found.append(f"{path.name}: {line.strip()}")
+    assert not found, found
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -76,15 +91,12 @@ def test_csr_columns_selects_exactly():
     _same(to_csc(matmat(K, S)), (K @ (A @ E)).tocsc())
 
 
-def test_fast_wrap_builds_what_the_constructor_builds():
+def test_csr_and_csc_build_what_the_constructor_builds():
     data, ind, ptr = np.arange(1.0, 4.0), np.array([2, 0, 1], np.int32), np.array([0, 1, 3])
-    for fast, cls in ((csr, sp.csr_matrix), (csc, sp.csc_matrix)):
-        A, B = (
-            fast(data, ind, ptr, (2, 3) if cls is sp.csr_matrix else (3, 2)),
-            cls((data, ind, ptr), shape=(2, 3) if cls is sp.csr_matrix else (3, 2)),
-        )
-        assert vars(A).keys() == vars(B).keys()
-        assert np.array_equal(A.toarray(), B.toarray())
+    for make, cls in ((csr, sp.csr_matrix), (csc, sp.csc_matrix)):
+        shape = (2, 3) if cls is sp.csr_matrix else (3, 2)
+        A, B = make(data, ind, ptr, shape), cls((data, ind, ptr), shape=shape)
+        assert type(A) is type(B) and np.array_equal(A.toarray(), B.toarray())
         assert A.indptr.dtype == np.int32 and A.indices.dtype == np.int32
 
 
@@ -122,18 +134,13 @@ def test_project_pair_takes_any_sparse_format():
         assert np.all(np.abs(P.toarray() - ref) <= tol)
 
 
-def test_fallbacks_give_the_same_bits(monkeypatch):
-    """With the kernels and the fast wrapper off (a scipy that moved them), the 3T1R's
-    projection and condensation come out bit for bit the same through scipy's operators."""
+def test_the_3t1r_condensation_is_scipys_products():
+    """The 3T1R's projection and condensation, through these functions, equal the model's."""
     robot = pp.load_robot("schoenflies_3t1r", geometry=False)
     model = pp.build_model(pp.build_layout(robot, resolve_spec(robot)))
     el, st = model.elimination, model.structure
     Kr, Mr = raw_matrices(st, dense=False)
     cond = condensed_coordinates(st, el)
-    fast = condense_sparse(el.T, Kr, Mr, cond)
-    monkeypatch.setattr(sparse_kernels, "KERNELS", False)
-    monkeypatch.setattr(sparse_kernels, "FAST_WRAP", False)
-    slow = condense_sparse(el.T, Kr, Mr, cond)
-    for a, b in zip(fast[:2], slow[:2]):
-        _same(a, b)
-    assert np.array_equal(fast[0].toarray(), model.K.toarray())
+    K, M = condense_sparse(el.T, Kr, Mr, cond)[:2]
+    assert np.array_equal(K.toarray(), model.K.toarray())
+    assert np.array_equal(M.toarray(), model.M.toarray())

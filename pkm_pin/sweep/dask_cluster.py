@@ -115,9 +115,10 @@ def _local_cluster(distributed, workers):
     import dask
 
     # workers forked with distributed imported, or spawned (no fork server of this module's)
+    # (distributed's first nanny sets the fork server's preload list itself: a private flag
+    # of distributed.utils could keep ours and save ~0.25 s CPU a map, but the package writes
+    # no private attribute of a dependency)
     method = mp_context(extra=LOCAL_PRELOAD).get_start_method()
-    if method == "forkserver":
-        _keep_our_preload()
     config = {
         **LOCAL_DASK_CONFIG,
         "distributed.nanny.pre-spawn-environ": blas_thread_env(),
@@ -129,19 +130,6 @@ def _local_cluster(distributed, workers):
         return distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
         )
-
-
-def _keep_our_preload() -> None:
-    """Tell distributed that the fork server's preload is set (ours, running already): its
-    first nanny would otherwise import every package it could preload, pandas included, in
-    this process (~0.25 s CPU of a map) and replace the preload list a restarted server gets.
-    (A module flag of ``distributed.utils``; a release without it is left alone. The flag stays
-    set for the process: a cluster the caller starts later with the forkserver method forks
-    from the same server, with this package's preload, as its pools already do.)"""
-    import distributed.utils as du
-
-    if hasattr(du, "_forkserver_preload_set"):
-        du._forkserver_preload_set = True
 
 
 def is_local(scheduler) -> bool:
