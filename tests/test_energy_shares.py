@@ -171,3 +171,23 @@ def test_cli_static_energy_is_the_work_of_the_load(tmp_path, capsys):
     assert case["strain_energy_j"] == pytest.approx(work, rel=tol, abs=0)
     assert max(case["strain"], key=case["strain"].get) == "upper_arm_link"
     assert png.stat().st_size > 1000
+
+
+def test_energy_plot_keeps_one_colour_per_link_and_legible_ticks():
+    """Both panels colour a link alike, and ten mode labels are tilted (they ran together)."""
+    pytest.importorskip("matplotlib")
+    from pkm_pin.analysis.energy import plot_energy_shares
+
+    shares = mode_energy(compute_modes(pp.elastic_model("ur5"), 10))
+    fig = plot_energy_shares(shares)
+    colours = []
+    for ax in fig.axes:
+        handles, names = ax.get_legend_handles_labels()
+        colours.append({n: tuple(h.patches[0].get_facecolor()) for h, n in zip(handles, names)})
+        ticks = ax.get_xticklabels()
+        assert len(ticks) == 10 and all(t.get_rotation() > 0 for t in ticks)
+    assert len(colours) == 2
+    shared = set(colours[0]) & set(colours[1]) - {"other"}
+    assert len(shared) >= 3
+    assert all(colours[0][n] == colours[1][n] for n in shared)
+    assert len(set(colours[0].values())) == len(colours[0])  # one colour per group

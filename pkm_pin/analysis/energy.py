@@ -29,8 +29,8 @@ from pkm_pin.elastic.derivatives import resolved_joint
 from pkm_pin.elastic.layout import build_layout
 from pkm_pin.elastic.model import build_model, layout_loops
 from pkm_pin.elastic.model_options import ModelOptions, resolve_model_options
-from pkm_pin.errors import OptionError, SpecError, require
-from pkm_pin.files import atomic_write
+from pkm_pin.errors import OptionError, SpecError
+from pkm_pin.output.figures import pyplot, save
 
 #: shares below this are left out of the JSON and the plot
 SHARE_FLOOR = 1e-9
@@ -158,9 +158,7 @@ def plot_energy_shares(shares: EnergyShares, path=None, title: str | None = None
     Returns:
         The matplotlib figure (also written to ``path`` as a PNG when given).
     """
-    matplotlib = require("matplotlib", "plot", "energy share plots")
-    matplotlib.use("Agg", force=False)
-    plt = require("matplotlib.pyplot", "plot", "energy share plots")
+    plt = pyplot("energy share plots")
     panels = [("strain energy", shares.strain)]
     if shares.kinetic is not None:
         panels.append(("kinetic energy", shares.kinetic))
@@ -168,25 +166,37 @@ def plot_energy_shares(shares: EnergyShares, path=None, title: str | None = None
     labels = list(shares.cases)
     if shares.frequencies_hz is not None:
         labels = [f"{c}\n{f:.4g} Hz" for c, f in zip(labels, shares.frequencies_hz)]
-    cmap = plt.get_cmap("tab10")
-    for ax, (name, S) in zip(axes[:, 0], panels):
+    tops = []
+    for _, S in panels:
         top = np.argsort(-S.max(axis=0), kind="stable")[:PLOT_GROUPS]
-        top = [j for j in top if S[:, j].max() > SHARE_FLOOR]
+        tops.append([int(j) for j in top if S[:, j].max() > SHARE_FLOOR])
+    # one colour per group across the panels: a link is the same colour in both
+    union = list(dict.fromkeys(j for top in tops for j in top))
+    cmap = plt.get_cmap("tab20" if len(union) > 10 else "tab10")
+    colour = {j: cmap(k % cmap.N) for k, j in enumerate(union)}
+    x = np.arange(len(labels))
+    for ax, (name, S), top in zip(axes[:, 0], panels, tops):
         rest = 1.0 - S[:, top].sum(axis=1) if top else np.ones(len(S))
         bottom = np.zeros(len(S))
-        for n, j in enumerate(top):
-            ax.bar(labels, S[:, j], bottom=bottom, color=cmap(n % 10), label=shares.groups[j])
+        for j in top:
+            ax.bar(x, S[:, j], bottom=bottom, color=colour[j], label=shares.groups[j])
             bottom += S[:, j]
         if np.any(rest > SHARE_FLOOR):
-            ax.bar(labels, np.clip(rest, 0, None), bottom=bottom, color="0.8", label="other")
+            ax.bar(x, np.clip(rest, 0, None), bottom=bottom, color="0.8", label="other")
+        crowded = len(labels) > 6  # tilted so that neighbouring labels do not run together
+        ax.set_xticks(
+            x,
+            labels,
+            rotation=40 if crowded else 0,
+            ha="right" if crowded else "center",
+            fontsize=7 if crowded else 9,
+        )
         ax.set_ylim(0, 1)
         ax.set_ylabel(f"share of {name}")
         ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
     fig.suptitle(title or "where the energy lives")
     fig.tight_layout()
-    if path is not None:
-        atomic_write(path, lambda p: fig.savefig(p, dpi=120))
-    return fig
+    return save(fig, path, dpi=120)
 
 
 #: the three models of :func:`compliance_sources`
