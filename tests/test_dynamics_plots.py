@@ -82,8 +82,13 @@ def test_plot_frf(tmp_path):
 def test_plot_deviation(response, tmp_path):
     fig = plot_deviation(response, tmp_path / "deviation.png")
     assert written(tmp_path / "deviation.png")
-    a1, a2 = fig.axes
-    assert len(fig.axes) == 2
+    a1, ar, a2 = fig.axes
+    assert len(fig.axes) == 3
+    # the rotations beside the translations (mrad)
+    rots = data_lines(ar)
+    assert [ln.get_label() for ln in rots] == ["rx", "ry", "rz"]
+    np.testing.assert_array_equal(rots[1].get_ydata(), 1e3 * response.deviation[:, 4])
+    assert ar.get_ylabel() == "rotation [mrad]"
     comps = data_lines(a1)
     assert [ln.get_label() for ln in comps] == ["ux", "uy", "uz"]
     np.testing.assert_array_equal(comps[2].get_ydata(), 1e3 * response.deviation[:, 2])
@@ -103,22 +108,45 @@ def test_plot_deviation(response, tmp_path):
     assert response.settling_time_s is None  # the record ends before the band: no marker
     assert len(a2.get_lines()) == 2
     settled = dataclasses.replace(response, settling_time_s=0.02)
-    lines = plot_deviation(settled).axes[1].get_lines()
+    lines = plot_deviation(settled).axes[2].get_lines()
     # t_stop + 0.02 s: one rounding
     assert len(lines) == 3 and lines[2].get_xdata()[0] == pytest.approx(0.12, rel=2 * EPS, abs=0)
+    # a response within the band from the stop on says so, not "settles 0.0 ms"
+    at_once = plot_deviation(dataclasses.replace(response, settling_time_s=0.0))
+    assert "within the settling band from the stop on" in at_once.get_suptitle()
 
 
 def test_plot_torques(response, tmp_path):
     fig = plot_torques(response, tmp_path / "torques.png")
     assert written(tmp_path / "torques.png")
     n = len(response.joints)
-    assert n == 6 and len(fig.axes) == n
-    for k, ax in enumerate(fig.axes):
+    panels = [ax for ax in fig.axes if ax.get_title()]
+    twins = [ax for ax in fig.axes if not ax.get_title()]
+    assert n == 6 and len(panels) == n and len(twins) == n
+    for k, (ax, twin) in enumerate(zip(panels, twins)):
         rigid, elastic = data_lines(ax)
         np.testing.assert_array_equal(rigid.get_ydata(), response.rigid_torque[:, k])
         np.testing.assert_array_equal(elastic.get_ydata(), response.elastic_torque[:, k])
         assert ax.get_title() == response.joints[k] and ax.get_ylabel() == "[N m]"
         assert len(ax.patches) == 1  # the motion phase
+        # the difference on its own axis: a few N m are invisible beside the torques
+        (diff,) = twin.get_lines()
+        np.testing.assert_array_equal(
+            diff.get_ydata(), response.elastic_torque[:, k] - response.rigid_torque[:, k]
+        )
+        assert twin.get_ylabel() == "elastic - rigid [N m]"
+    # four actuators (a PKM): the panels above the two empty cells show their time ticks
+    four = dataclasses.replace(
+        response,
+        joints=response.joints[:4],
+        rigid_torque=response.rigid_torque[:, :4],
+        elastic_torque=response.elastic_torque[:, :4],
+    )
+    fig = plot_torques(four)
+    fig.canvas.draw()
+    panels = [ax for ax in fig.axes if ax.get_title()]
+    for ax in panels[1:]:  # the top row's last two, and the one below the first
+        assert any(t.get_text() for t in ax.get_xticklabels()), ax.get_title()
 
 
 def test_plot_tool_path(response, tmp_path):

@@ -195,9 +195,10 @@ def _band(response) -> float:
 def plot_deviation(response, path=None, title: str | None = None):
     """Deviation of the response's frame from its rigid motion against time.
 
-    Above: ``ux, uy, uz`` (mm), dashed at the static deviation of the final pose. Below:
-    ``|u|`` and, after the stop, ``|u - u_static|`` with the settling band
-    (``band x peak_deviation_m``) and the settling time. The motion phase is shaded.
+    Above: ``ux, uy, uz`` (mm), dashed at the static deviation of the final pose; then the
+    rotations ``rx, ry, rz`` (mrad); below: ``|u|`` and, after the stop, ``|u - u_static|``
+    with the settling band (``band x peak_deviation_m``) and the settling time. The motion
+    phase is shaded.
 
     Args:
         response: a :class:`~pkm_pin.analysis.response.Response`.
@@ -205,14 +206,19 @@ def plot_deviation(response, path=None, title: str | None = None):
         title: figure title (default: the frame, the peak and the settling time).
 
     Returns:
-        The matplotlib figure (two axes).
+        The matplotlib figure (three axes).
     """
     plt = pyplot()
     t, u = response.t, response.deviation[:, :3] * _MM
+    rot = response.deviation[:, 3:] * 1e3
     stat = np.asarray(response.static_deviation)[:3] * _MM
-    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.5), layout="constrained")
-    for ax in (a1, a2):
+    fig, (a1, ar, a2) = plt.subplots(3, 1, sharex=True, figsize=(7.5, 7.5), layout="constrained")
+    for ax in (a1, ar, a2):
         shade_motion(ax, response)
+    for i, c in enumerate("xyz"):
+        ar.plot(t, rot[:, i], color=f"C{i}", label=f"r{c}")
+    ar.set_ylabel("rotation [mrad]")
+    ar.legend(loc="best", fontsize=8, ncols=3)
     for i, c in enumerate("xyz"):
         a1.plot(t, u[:, i], color=f"C{i}", label=f"u{c}")
         a1.axhline(
@@ -245,10 +251,13 @@ def plot_deviation(response, path=None, title: str | None = None):
     a2.set_ylabel("|deviation| [mm]")
     a2.set_xlabel("t [s]")
     a2.legend(loc="best", fontsize=8)
+    ts = response.settling_time_s
     settle = (
         "not settled in the record"
-        if response.settling_time_s is None
-        else f"settles {response.settling_time_s * 1e3:.1f} ms after the stop"
+        if ts is None
+        else "within the settling band from the stop on"
+        if ts == 0
+        else f"settles {ts * 1e3:.1f} ms after the stop"
     )
     fig.suptitle(
         title
@@ -270,8 +279,9 @@ def _torque_unit(response, joint: str) -> str:
 
 
 def plot_torques(response, path=None, title: str | None = None):
-    """Actuator torques (forces) along the motion, rigid (solid) vs elastic (dashed), one
-    panel per actuated joint, the motion phase shaded.
+    """Actuator torques (forces) along the motion, rigid (solid) vs elastic (dashed), and
+    their difference on a second axis (its own scale: a few N m beside hundreds), one panel
+    per actuated joint, the motion phase shaded.
 
     Args:
         response: a :class:`~pkm_pin.analysis.response.Response`.
@@ -299,15 +309,28 @@ def plot_torques(response, path=None, title: str | None = None):
     for k, name in enumerate(names):
         ax = axs[k // cols][k % cols]
         shade_motion(ax, response)
+        unit = _torque_unit(response, name)
         ax.plot(response.t, response.rigid_torque[:, k], color="C0", label="rigid")
         ax.plot(response.t, response.elastic_torque[:, k], color="C3", ls="--", label="elastic")
+        diff = ax.twinx()  # the difference, invisible at the torques' scale, on its own axis
+        diff.plot(
+            response.t,
+            response.elastic_torque[:, k] - response.rigid_torque[:, k],
+            color="C2",
+            lw=0.9,
+            label="elastic - rigid",
+        )
+        diff.set_ylabel(f"elastic - rigid [{unit}]", color="C2", fontsize=8)
+        diff.tick_params(axis="y", colors="C2", labelsize=7)
         ax.set_title(name, fontsize=9)
-        ax.set_ylabel(f"[{_torque_unit(response, name)}]")
+        ax.set_ylabel(f"[{unit}]")
         if k // cols == rows - 1 or k + cols >= n:
             ax.set_xlabel("t [s]")
+            ax.xaxis.set_tick_params(labelbottom=True)  # the cell below it is empty
     for k in range(n, rows * cols):
         fig.delaxes(axs[k // cols][k % cols])
-    axs[0][0].legend(loc="best", fontsize=8)
+    lines = axs[0][0].get_lines() + diff.get_lines()[:1]
+    axs[0][0].legend(lines, [x.get_label() for x in lines], loc="best", fontsize=7)
     fig.suptitle(title or "actuator torques: rigid vs elastic", fontsize=10)
     return save(fig, path)
 
