@@ -180,7 +180,7 @@ def test_cut_map_bounds_are_said(five_bar):
 
 
 def test_map_plot_draws_every_layer_or_says_which_not(tmp_path):
-    from pkm_pin.output.plots import plot_frequency_map
+    from pkm_pin.output.map_plots import plot_frequency_map
 
     robot = pp.load_robot("delta", geometry=False)
     layout = pp.build_layout(robot, pp.resolve_spec(robot))

@@ -87,10 +87,16 @@ def test_outputs(serial, tmp_path):
     z = np.load(tmp_path / "m.npz")
     assert np.array_equal(z["frequencies"], serial.frequencies, equal_nan=True)
     pytest.importorskip("matplotlib")
-    from pkm_pin.output.plots import plot_frequency_map
+    from pkm_pin.output.map_plots import plot_frequency_map
 
-    plot_frequency_map(serial, tmp_path / "m.png")
+    fig = plot_frequency_map(serial, tmp_path / "m.png")
     assert (tmp_path / "m.png").stat().st_size > 10_000
+    # a legend names the grey and the red-cross cells; the scale is the regular cells' f1
+    texts = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    assert any("unreachable" in t for t in texts) and any("near-singular" in t for t in texts)
+    regular = serial.reachable & ~serial.singular
+    image = fig.axes[0].get_images()[0]
+    assert image.get_clim() == (serial.f1[regular].min(), serial.f1[regular].max())
 
 
 def test_bad_step(layout):

@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import pkm_pin as pp  # noqa: E402
-from pkm_pin.output.plots import plot_frequency_map, plot_spectrum  # noqa: E402
+from pkm_pin.output.map_plots import plot_frequency_map  # noqa: E402
+from pkm_pin.output.plots import plot_spectrum  # noqa: E402
 from pkm_pin.spec.resolve import resolve_spec  # noqa: E402
 from pkm_pin.sweep.run import frequency_map  # noqa: E402
 from pkm_pin.sweep.workspace import MapOptions  # noqa: E402

@@ -260,7 +260,7 @@ def _write(fmap, out, npz) -> bool:
         print(f"{PROG}: warning: no reachable cell computed yet: no plot written", file=sys.stderr)
         return False
     if out:
-        from pkm_pin.output.plots import plot_frequency_map
+        from pkm_pin.output.map_plots import plot_frequency_map
 
         write_safely(out, lambda p: plot_frequency_map(fmap, p), "--out")
     return bool(out)
@@ -277,7 +277,7 @@ SERIAL_BRANCH = (
 
 def _map_text(name, args, fmap, serial: bool) -> str:
     """The ``pkm-pin map`` report as text."""
-    f = fmap.f1[fmap.reachable]
+    f = fmap.f1[fmap.reachable & ~fmap.singular]  # a near-singular cell's f1 is no stiffness
     frame = fmap.options.task.frame if fmap.options.task else "the task frame"
     partial = (
         f"partial map: {int(fmap.computed.sum())} of {fmap.computed.size} cells computed "
@@ -291,9 +291,10 @@ def _map_text(name, args, fmap, serial: bool) -> str:
             f"{int(fmap.reachable.sum())} of {fmap.reachable.size} cells reachable, "
             f"{int(fmap.singular.sum())} near-singular",
             (
-                f"f1 from {f.min():.3f} to {f.max():.3f} Hz; Omega_1 = {fmap.omega1:.3f} Hz"
+                f"f1 from {f.min():.3f} to {f.max():.3f} Hz on the regular cells; "
+                f"Omega_1 = {fmap.omega1:.3f} Hz"
                 if f.size
-                else "no reachable cell"
+                else "no regular reachable cell"
             ),
             *([SERIAL_BRANCH] if serial else []),
             *([f"plot: {args.out}"] if args.out else []),
