@@ -201,6 +201,12 @@ def test_plot_mode_shapes(all_modes, tmp_path):
     fig = plot_mode_shapes(all_modes, path, count=2)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(fig.axes) == 6
+    # every panel states the magnification and the largest translation it draws
+    for ax in fig.axes:
+        assert "largest translation drawn" in ax.get_title() and "(x " in ax.get_title()
+    assert "scaled to a largest translation of" in fig.get_suptitle()
+    fig = plot_mode_shapes(all_modes, count=1, scale=2.0)
+    assert "magnified x 2" in fig.get_suptitle() and "(x 2)" in fig.axes[0].get_title()
 
 
 def run_json(capsys, *argv):

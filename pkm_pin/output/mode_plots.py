@@ -95,9 +95,17 @@ def plot_mode_shapes(modes, path=None, count: int = 4, scale: float | None = Non
             ax.set_xlabel(f"{'xyz'[h]} (m)")
             ax.set_ylabel(f"{'xyz'[v]} (m)")
             label = "zero mode" if f == 0 else f"{f:.4g} Hz"
-            ax.set_title(f"mode {i + 1}: {label}, {vname}", fontsize=9)
+            shown = f"largest translation drawn {s * umax:.3g} m (x {s:.3g})"
+            ax.set_title(f"mode {i + 1}: {label}, {vname}\n{shown}", fontsize=8)
     robot = model.layout.robot.name
-    fig.suptitle(title or f"{robot}: mode shapes (grey undeformed, blue deformed, magnified)")
+    how = (
+        f"each scaled to a largest translation of {SHAPE_SHARE:g} x the robot's extent"
+        if scale is None
+        else f"magnified x {scale:g} on the mass-normalised shapes"
+    )
+    fig.suptitle(
+        title or f"{robot}: mode shapes (grey undeformed, blue deformed; {how})", fontsize=10
+    )
     fig.tight_layout()
     if path is not None:
         save(fig, path)
