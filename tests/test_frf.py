@@ -173,7 +173,7 @@ def test_default_grid_and_json(ur5, ur5_modes):
     r = frf(ur5, input_frame="tool0", input="Fx", output="rz", modes=ur5_modes)
     fn = ur5_modes.frequencies_hz
     assert r.frequencies_hz.size == 400 and r.H.shape == (400, 6, 6)
-    ends = np.array([fn[0] / 10, 2 * fn[-1]])
+    ends = np.array([fn[0] / 10, 1.25 * fn[-1]])  # not past the modes used
     # logspace's 10 ** log10(f): each with a relative error eps |log10 f| of the exponent,
     # times ln 10, plus a few roundings (0.1 f against f / 10)
     tol = (2 * np.log(10) * np.abs(np.log10(ends)) + 4) * EPS
@@ -192,6 +192,55 @@ def test_default_grid_and_json(ur5, ur5_modes):
     assert d["input"] == "Fx" and d["output"] == "rz" and len(d["natural_frequencies_hz"]) == 20
     full = r.to_dict(full=True)
     assert np.shape(full["H_real"]) == (400, 6, 6)
+
+
+def test_mobility_and_accelerance_are_the_receptance_times_jw(ur5, ur5_modes, tmp_path):
+    """``j w H`` and ``-w^2 H`` with their units; the CSV holds the selected response."""
+    rec = frf(ur5, input_frame="tool0", modes=ur5_modes)
+    jw = 2j * np.pi * rec.frequencies_hz
+    for quantity, factor, unit in (
+        ("mobility", jw, "m/(N s)"),
+        ("accelerance", jw**2, "m/(N s^2)"),
+    ):
+        r = frf(ur5, input_frame="tool0", modes=ur5_modes, quantity=quantity)
+        np.testing.assert_array_equal(r.receptance, rec.receptance)
+        np.testing.assert_array_equal(r.response, rec.receptance * factor)
+        assert r.unit == unit and r.to_dict()["quantity"] == quantity
+    r.save_csv(tmp_path / "a.csv")
+    rows = np.loadtxt(tmp_path / "a.csv", delimiter=",", skiprows=2)
+    # the CSV's 10 significant digits
+    np.testing.assert_allclose(rows[:, 1], np.abs(r.response), rtol=1e-9, atol=0)
+    with pytest.raises(pp.OptionError, match="quantity"):
+        frf(ur5, input_frame="tool0", modes=ur5_modes, quantity="velocity")
+
+
+def test_cli_range_points_and_csv(capsys, tmp_path):
+    from pkm_pin.cli import main
+
+    csv = tmp_path / "h.csv"
+    argv = [
+        "frf",
+        "ur5",
+        "--frame",
+        "tool0",
+        "--range",
+        "20..400",
+        "--points",
+        "50",
+        "--quantity",
+        "mobility",
+        "--csv",
+        str(csv),
+        "--json",
+    ]
+    assert main(argv) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["frequencies_hz"][0] == 20.0 and d["frequencies_hz"][-1] == 400.0
+    assert len(d["frequencies_hz"]) == 50 and d["quantity"] == "mobility" and d["csv"] == str(csv)
+    assert csv.read_text().splitlines()[1] == "f_hz,magnitude,phase_deg,real,imag"
+    for bad in ("400..20", "a..b", "-1..5"):
+        assert main(["frf", "ur5", "--frame", "tool0", "--range", bad]) == 2
+        assert "F0..F1" in capsys.readouterr().err
 
 
 def test_bad_arguments_are_refused(ur5, ur5_modes):

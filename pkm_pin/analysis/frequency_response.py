@@ -35,7 +35,15 @@ from pkm_pin.elastic.model import ElasticModel
 from pkm_pin.errors import MechanismError, OptionError
 from pkm_pin.options import check_choice, check_count
 
-__all__ = ["FRF", "INPUTS", "OUTPUTS", "cross_compliance", "default_frequencies", "frf"]
+__all__ = [
+    "FRF",
+    "INPUTS",
+    "OUTPUTS",
+    "QUANTITIES",
+    "cross_compliance",
+    "default_frequencies",
+    "frf",
+]
 
 #: wrench components at the input frame (N, N m, world axes)
 INPUTS = ("Fx", "Fy", "Fz", "Cx", "Cy", "Cz")
@@ -45,8 +53,12 @@ OUTPUTS = ("ux", "uy", "uz", "rx", "ry", "rz")
 DEFAULT_POINTS = 400
 #: ... from this fraction of the first natural frequency ...
 LOW_RATIO = 0.1
-#: ... to this multiple of the highest computed natural frequency
-HIGH_RATIO = 2.0
+#: ... to this multiple of the highest natural frequency used: its resonance and shoulder,
+#: not beyond (higher modes are not in the modal sum, only in its static correction)
+HIGH_RATIO = 1.25
+#: the response quantities: displacement, velocity (``j w H``), acceleration (``-w^2 H``) per
+#: unit input
+QUANTITIES = ("receptance", "mobility", "accelerance")
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,6 +75,8 @@ class FRF:
         damping: modal damping ratio zeta of every mode.
         natural_frequencies_hz: (k,) natural frequencies of the modes used (Hz).
         static_compliance: (6, 6) ``H(0)``, the static cross compliance ``C_AB``.
+        quantity: what :attr:`response` gives: ``"receptance"`` ``H``, ``"mobility"``
+            ``j w H`` or ``"accelerance"`` ``-w^2 H`` (``H`` itself is always the receptance).
     """
 
     frequencies_hz: np.ndarray
@@ -74,6 +88,7 @@ class FRF:
     damping: float
     natural_frequencies_hz: np.ndarray
     static_compliance: np.ndarray
+    quantity: str = "receptance"
 
     @property
     def modes_used(self) -> int:
@@ -92,27 +107,60 @@ class FRF:
         return self.entry()
 
     @property
+    def response(self) -> np.ndarray:
+        """(m,) complex :attr:`quantity` of the selected pair: ``H``, ``j w H`` or ``-w^2 H``."""
+        jw = 2j * np.pi * self.frequencies_hz
+        power = QUANTITIES.index(self.quantity)
+        return self.receptance * jw**power
+
+    @property
     def magnitude(self) -> np.ndarray:
-        """(m,) ``|H|`` of the selected pair (see :attr:`unit`)."""
-        return np.abs(self.receptance)
+        """(m,) ``|response|`` of the selected pair (see :attr:`unit`)."""
+        return np.abs(self.response)
 
     @property
     def phase_deg(self) -> np.ndarray:
-        """(m,) phase of the selected pair (degrees, in (-180, 180])."""
-        return np.degrees(np.angle(self.receptance))
+        """(m,) phase of the selected pair's response (degrees, in (-180, 180])."""
+        return np.degrees(np.angle(self.response))
 
     @property
     def unit(self) -> str:
-        """Unit of the selected entry (``m/N``, ``1/N``, ``rad/N`` or ``rad/(N m)``)."""
+        """Unit of the selected response: receptance ``m/N``, ``1/N`` (m per N m), ``rad/N``
+        or ``rad/(N m)``; mobility per ``s`` and accelerance per ``s^2`` more."""
         num = "m" if self.output[0] == "u" else "rad"
-        den = "N" if self.input[0] == "F" else "(N m)"
-        return "1/N" if (num, den) == ("m", "(N m)") else f"{num}/{den}"
+        den = "N" if self.input[0] == "F" else "N m"
+        if (num, den) == ("m", "N m"):
+            num, den = "1", "N"
+        den += ("", " s", " s^2")[QUANTITIES.index(self.quantity)]
+        return f"{num}/({den})" if " " in den else f"{num}/{den}"
+
+    def save_csv(self, path):
+        """Write ``f_hz, magnitude, phase_deg, real, imag`` of the selected response (its
+        :attr:`unit`), one frequency a row, whole or not at all."""
+        import csv
+
+        from pkm_pin.files import atomic_write
+
+        r = self.response
+        rows = np.column_stack(
+            [self.frequencies_hz, np.abs(r), np.degrees(np.angle(r)), r.real, r.imag]
+        )
+
+        def write(tmp):
+            with open(tmp, "w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow([f"# {self.quantity} {self.output}/{self.input} ({self.unit})"])
+                w.writerow(["f_hz", "magnitude", "phase_deg", "real", "imag"])
+                w.writerows([[f"{v:.10g}" for v in row] for row in rows])
+
+        return atomic_write(path, write)
 
     def to_dict(self, full: bool = False) -> dict:
         """JSON-ready dict of the selected entry; ``full=True`` adds the (m, 6, 6) real and
         imaginary parts of every entry."""
-        h = self.receptance
+        h = self.response
         out = {
+            "quantity": self.quantity,
             "input_frame": self.input_frame,
             "output_frame": self.output_frame,
             "input": self.input,
@@ -175,7 +223,8 @@ def cross_compliance(
 
 
 def default_frequencies(natural_hz, points: int = DEFAULT_POINTS) -> np.ndarray:
-    """(points,) log-spaced grid from ``LOW_RATIO f_1`` to ``HIGH_RATIO f_max`` (Hz)."""
+    """(points,) log-spaced grid from ``LOW_RATIO f_1`` to ``HIGH_RATIO f_max`` (Hz), ``f_max``
+    the highest natural frequency used."""
     f = np.asarray(natural_hz, float)
     return np.logspace(
         np.log10(LOW_RATIO * f.min()),
@@ -222,6 +271,7 @@ def frf(
     damping: float = 0.02,
     count: int = 20,
     modes: Modes | None = None,
+    quantity: str = "receptance",
 ) -> FRF:
     """Receptance between a wrench at ``input_frame`` and the displacement of
     ``output_frame`` (module doc: modal sum with damping plus the static correction).
@@ -234,10 +284,11 @@ def frf(
         output: selected displacement component, one of ``ux uy uz rx ry rz`` (m, rad).
         frequencies_hz: (m,) excitation frequencies >= 0 (Hz); default
             :func:`default_frequencies` of the computed modes (400 log-spaced points from
-            f_1 / 10 to 2 f_max).
+            f_1 / 10 to 1.25 f_max).
         damping: modal damping ratio zeta of every mode, 0 < zeta < 1.
         count: number of modes in the modal sum (clipped to the model's coordinates).
         modes: the model's :class:`Modes`, to reuse them (then ``count`` is ignored).
+        quantity: what :attr:`FRF.response` gives, one of :data:`QUANTITIES`.
 
     Returns:
         The :class:`FRF` (every input/output pair; ``input``/``output`` select one).
@@ -249,6 +300,7 @@ def frf(
     """
     check_choice("input", input, INPUTS)
     check_choice("output", output, OUTPUTS)
+    check_choice("quantity", quantity, QUANTITIES)
     if isinstance(damping, bool) or not (isinstance(damping, numbers.Real) and 0 < damping < 1):
         raise OptionError(f"damping must be a modal damping ratio in (0, 1), got {damping!r}")
     output_frame = input_frame if output_frame is None else output_frame
@@ -268,4 +320,4 @@ def frf(
     nat = np.array(modes.frequencies_hz)
     for a in (f, H, nat, C):
         a.setflags(write=False)
-    return FRF(f, H, input_frame, output_frame, input, output, float(damping), nat, C)
+    return FRF(f, H, input_frame, output_frame, input, output, float(damping), nat, C, quantity)

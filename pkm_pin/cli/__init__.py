@@ -35,7 +35,7 @@ import sys
 import warnings
 
 from pkm_pin._version import __version__
-from pkm_pin.cli import animate, dynamics, elastic, export, optimize, pkm, sensitivity, update
+from pkm_pin.cli import animate, dynamics, elastic, export, frf, optimize, pkm, sensitivity, update
 from pkm_pin.cli.options import PROG, UNITS_EPILOG, adder, model_options
 from pkm_pin.cli.outputs import check_distinct_outputs
 from pkm_pin.errors import PkmPinError
@@ -62,6 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     elastic.register(sub, add)
     pkm.register(sub, add)
     dynamics.register(sub, add)
+    frf.register(sub, add)
     animate.register(sub, add)
     export.register(sub, add)
     sensitivity.register(sub, add)

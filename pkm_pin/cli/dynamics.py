@@ -1,4 +1,4 @@
-"""``pkm-pin dynamics`` and ``pkm-pin frf``: rigid vs elastic motion, frequency response.
+"""``pkm-pin dynamics``: rigid vs elastic motion along a trajectory.
 
 Examples::
 
@@ -7,7 +7,6 @@ Examples::
     pkm-pin dynamics schoenflies_3t1r --from-pose "0 0 -0.55 0" --to-pose "0.15 0.1 -0.5 0.4" \\
         --duration 0.3 --frame platform
     pkm-pin dynamics ur5 --trajectory my_motion.csv --frame tool0
-    pkm-pin frf ur5 --frame tool0 --input Fz --output uz --plot frf.png --json
 
 The JSON of ``dynamics`` holds the request (robot, spec, motion, options) besides the results, so
 that ``pkm-pin animate ROBOT --motion motion.json`` can replay it in the viewer.
@@ -20,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from pkm_pin.cli.options import PROG, emit, load_layout, load_model, numbers, positive
+from pkm_pin.cli.options import PROG, emit, load_layout, numbers, positive
 from pkm_pin.cli.outputs import output_path, write_safely
 from pkm_pin.cli.pose_options import add_orientation
 from pkm_pin.cli.stress import add_stress_option, link_table
@@ -33,7 +32,7 @@ PLOT = (".png",)
 
 
 def register(sub, add) -> None:
-    """Add the ``dynamics`` and ``frf`` sub-commands (``add``: the model-options helper)."""
+    """Add the ``dynamics`` sub-command (``add``: the model-options helper)."""
     p = add(
         "dynamics",
         cmd_dynamics,
@@ -116,20 +115,6 @@ def register(sub, add) -> None:
     )
     p.add_argument("--csv", metavar="CSV", help="write the time series there")
     add_stress_option(p, motion=True)
-    p = add(
-        "frf",
-        cmd_frf,
-        "frequency response (receptance) between a wrench component at one frame and a "
-        "displacement component at another, from the modes with modal damping and the "
-        "static correction of the truncated modes (H(0) = the static compliance)",
-    )
-    p.add_argument("--frame", required=True, help="frame where the wrench is applied (input)")
-    p.add_argument("--output-frame", help="frame whose displacement is measured (default --frame)")
-    p.add_argument("--input", default="Fz", help="Fx Fy Fz Cx Cy Cz (default Fz)")
-    p.add_argument("--output", default="uz", help="ux uy uz rx ry rz (default uz)")
-    p.add_argument("--damping", type=float, default=0.02, help="modal damping ratio")
-    p.add_argument("--count", type=positive(int), default=20, help="modes used (default 20)")
-    p.add_argument("--plot", metavar="PNG", help="write the Bode plot there")
 
 
 def motion_request(args) -> dict:
@@ -285,41 +270,3 @@ def cmd_dynamics(args) -> int:
         ]
     lines += [f"  wrote {w}" for w in written]
     return emit(args, data, "\n".join(lines))
-
-
-def cmd_frf(args) -> int:
-    """``pkm-pin frf``: receptance between two frames, Bode plot."""
-    from pkm_pin.analysis.frequency_response import frf
-
-    plot = output_path(args.plot, PLOT, "--plot")
-    model, info = load_model(args)
-    h = frf(
-        model,
-        input_frame=args.frame,
-        output_frame=args.output_frame,
-        input=args.input,
-        output=args.output,
-        damping=args.damping,
-        count=args.count,
-    )
-    if plot is not None:
-        from pkm_pin.output.plots import plot_frf
-
-        plot = write_safely(plot, lambda p: plot_frf(h, p), "--plot")
-    info.update(h.to_dict())
-    info["plot"] = None if plot is None else str(plot)
-    d = h.to_dict()
-    mag = np.asarray(d["magnitude"], float)
-    f = np.asarray(d["frequencies_hz"], float)
-    peak = int(np.argmax(mag))
-    text = "\n".join(
-        [
-            f"robot {info['robot']}: receptance {args.output} at "
-            f"{args.output_frame or args.frame} / {args.input} at {args.frame} ({d['unit']}), "
-            f"zeta {args.damping}, {d['modes_used']} modes",
-            f"  {mag.size} frequencies {f[0]:.4g}..{f[-1]:.4g} Hz; static {d['static']:.4g} "
-            f"{d['unit']}; largest |H| {mag[peak]:.4g} {d['unit']} at {f[peak]:.4g} Hz",
-            *([f"  plot: {plot}"] if plot else []),
-        ]
-    )
-    return emit(args, info, text)

@@ -58,9 +58,14 @@ def plot_frf(frf, path=None, title: str | None = None):
     keep = f > 0  # a log axis cannot show f = 0 (H(0) is frf.static_compliance)
     if not keep.any():
         raise OptionError("a Bode plot needs frequencies > 0 Hz")
-    f, h = f[keep], frf.receptance[keep]
+    f, h = f[keep], frf.response[keep]
     fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.5), layout="constrained")
     am.loglog(f, np.abs(h), color="C0", label=f"{frf.output}/{frf.input}")
+    top = float(np.max(frf.natural_frequencies_hz))
+    if f.max() > top:  # the modal sum holds no mode above the highest one used
+        for ax in (am, ap):
+            label = "above the modes used" if ax is am else None
+            ax.axvspan(top, f.max(), color="0.93", zorder=0, label=label)
     ap.semilogx(f, np.degrees(np.angle(h)), color="C0")
     inside = [fi for fi in frf.natural_frequencies_hz if f.min() <= fi <= f.max()]
     for k, fi in enumerate(inside):
@@ -72,7 +77,7 @@ def plot_frf(frf, path=None, title: str | None = None):
                 lw=0.8,
                 label="natural frequencies" if (k == 0 and ax is am) else None,
             )
-    am.set_ylabel(f"|H| [{frf.unit}]")
+    am.set_ylabel(f"|{frf.quantity}| [{frf.unit}]")
     ap.set_ylabel("phase [deg]")
     ap.set_yticks([-180, -90, 0, 90, 180])
     ap.set_ylim(-190, 190)
@@ -84,8 +89,8 @@ def plot_frf(frf, path=None, title: str | None = None):
     where = frf.input_frame if same else f"{frf.output_frame} / {frf.input_frame}"
     fig.suptitle(
         title
-        or f"receptance {frf.output}/{frf.input} at {where}  (zeta = "
-        f"{frf.damping:g}, {frf.modes_used} modes + static correction)",
+        or f"{frf.quantity} {frf.output}/{frf.input} at {where}  (zeta = "
+        f"{frf.damping:g}, {frf.modes_used} modes up to {top:.4g} Hz + static correction)",
         fontsize=10,
     )
     return save(fig, path)
