@@ -20,6 +20,11 @@ def five_bar_layout():
 
 #: the five-bar map box of the sweep tests: 8 rows (one per x) of 7 cells at step 0.05
 FIVE_BAR_BOUNDS = {"x": (-0.2, 0.2), "y": (0.1, 0.45)}
+#: a short UR5 motion on the command line (0.05 s + 0.01 s at rest, the tool's deviation)
+UR5_SHORT_MOTION = (
+    "dynamics ur5 --from 0,-1,1,0,0,0 --to 0.3,-1,1,0,0,0 --duration 0.05 --settle 0.01 "
+    "--frame tool0"
+).split()
 
 
 @pytest.fixture(scope="session")

@@ -27,6 +27,7 @@ import warnings
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from conftest import UR5_SHORT_MOTION
 from scipy.integrate import quad
 from test_closed_form_cantilever import BETA_L
 from test_stress import cantilever
@@ -161,21 +162,7 @@ def test_the_command_line_says_which_model_ran(capsys):
 
     from pkm_pin.cli import main
 
-    argv = [
-        "dynamics",
-        "ur5",
-        "--from",
-        "0 -1 1 0 0 0",
-        "--to",
-        "0.3 -1 1 0 0 0",
-        "--duration",
-        "0.05",
-        "--settle",
-        "0.01",
-        "--frame",
-        "tool0",
-        "--json",
-    ]
+    argv = [*UR5_SHORT_MOTION, "--json"]
     for extra, model in (([], "ked"), (["--model", "ked-geometric"], "ked-geometric")):
         assert main(argv + extra) == 0
         out = json.loads(capsys.readouterr().out)

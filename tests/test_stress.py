@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import UR5_SHORT_MOTION
 from tolerances import force_roundoff, span
 
 import pkm_pin as pp
@@ -245,24 +246,7 @@ def test_cli_static_and_dynamics_stress_json(capsys, tmp_path):
         assert set(s) == {"link", "max_von_mises_pa", "at", "yield_pa", "safety_factor"}
         assert s["safety_factor"] == s["yield_pa"] / s["max_von_mises_pa"]
     csv = tmp_path / "m.csv"
-    argv = [
-        "dynamics",
-        "ur5",
-        "--from",
-        "0 -1 1 0 0 0",
-        "--to",
-        "0.3 -1 1 0 0 0",
-        "--duration",
-        "0.05",
-        "--settle",
-        "0.01",
-        "--frame",
-        "tool0",
-        "--stress",
-        "--json",
-        "--csv",
-        str(csv),
-    ]
+    argv = [*UR5_SHORT_MOTION, "--stress", "--json", "--csv", str(csv)]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"link", "max_von_mises_pa", "t_s", "yield_pa", "safety_factor"} <= set(
