@@ -186,3 +186,44 @@ def test_the_page_shows_fk_plus_factor_times_mode_shape(bent):
         )
         want = rest[node] + a * u  # the scene graph at T/4 (keyframe N/4 exactly)
         assert (np.abs(np.array(at_quarter) - want) <= float32_tol(want)).all(), p
+
+
+def test_the_page_panel_names_the_modes_and_switches_them(page):
+    """The page's own panel (pkm_pin.viewer.panel): the robot, its modes with their
+    frequencies, the magnification; choosing mode 2 shows it alone and changes the picture;
+    pause stops the clock."""
+    anim = page_animation(page.read_text(encoding="utf-8"))
+    clip = anim["animations"][0]["clip"]
+    period = clip["tracks"][0]["keys"][-1]["time"] / clip["fps"]
+    with HeadlessPage(page, size=(640, 480), chromium=CHROMIUM, timeout=60) as browser:
+        browser.wait_for_animation()
+        browser.wait_for("window.pkm_pin_panel !== undefined")
+        text = browser.eval("document.getElementById('pkm-pin-panel').innerText")
+        options = browser.eval(
+            "Array.from(document.querySelectorAll('#pkm-pin-view option')).map(o => o.text)"
+        )
+        assert "ur5" in text and "shape x a" in text and "largest translation shown" in text
+        assert options == ["mode 1 - 56.23 Hz", "mode 2 - 59.8 Hz"]
+        visible = (
+            "['modes/mode 1 (56.23 Hz)', 'modes/mode 2 (59.80 Hz)'].map(p => "
+            "viewer.scene_tree.find(['meshcat'].concat(p.split('/'))).object.visible)"
+        )
+        assert browser.eval(visible) == [True, False]
+        browser.seek(0.25 * period)  # mode 1 at +a phi_1
+        before = pixels(browser.screenshot())
+        browser.eval(
+            "var s = document.getElementById('pkm-pin-view'); s.value = '1';"
+            " s.dispatchEvent(new Event('change')); true"
+        )
+        assert browser.eval(visible) == [False, True]
+        assert "59.8" not in browser.eval("document.getElementById('pkm-pin-note').innerText")
+        browser.seek(0.25 * period)  # mode 2 at +a phi_2
+        after = pixels(browser.screenshot())
+        for _ in range(2):  # the button flips the clock and says what it will do next
+            was = browser.eval("viewer.animator.playing")
+            browser.eval("document.getElementById('pkm-pin-play').click(); true")
+            assert browser.eval("viewer.animator.playing") is (not was)
+            label = browser.eval("document.getElementById('pkm-pin-play').textContent")
+            assert label == ("play" if was else "pause")
+    switched = changed(before, after)
+    assert switched > 0.005, f"only {switched:.2%} of the pixels change with the mode shown"

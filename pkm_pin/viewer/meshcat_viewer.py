@@ -16,13 +16,12 @@
         print(v.url)                             # open it in a browser (nothing here waits)
         v.save_html("modes.html")                # one self-contained page that plays from disk
     # leaving the block (or v.close()) kills the server process
-
 Scene (meshcat paths under ``/meshcat``): ``ground`` (base meshes and the clamp, fixed),
 ``undeformed`` (the skeleton at rest, faint), ``modes/mode <k> (<f> Hz)`` per mode and
 ``static/deflection at <frames>`` per deflection, ``motion/<frame> (<duration> s)`` per motion
 (also ``ghost/`` and ``paths/``, :mod:`pkm_pin.viewer.motion_view`), each with
 ``skeleton/{beams,nodes,com,arms}`` and ``visuals/<geometry>/<node>``. Only the first view is
-visible at first; the checkboxes of meshcat's "Open Controls" panel toggle them.
+visible at first; an exported page's own panel (:mod:`pkm_pin.viewer.panel`) switches them.
 
 How it works: the scene is built by :mod:`pkm_pin.viewer.scene`, its parts follow the nodes as
 :mod:`pkm_pin.viewer.motion` says, the browser plays a keyframed loop
@@ -47,6 +46,7 @@ from pkm_pin.viewer.animation import FRAMES, PERIOD, View, keyframes, mode_folde
 from pkm_pin.viewer.draw import aim_camera, draw_part, set_backdrop
 from pkm_pin.viewer.motion_view import motion_view
 from pkm_pin.viewer.page import compact_page
+from pkm_pin.viewer.panel import page_panel
 from pkm_pin.viewer.scene import build_scene
 from pkm_pin.viewer.server import call, new_visualizer, stop_server
 
@@ -326,9 +326,9 @@ class Viewer:
 
     # --------------------------------------------------------------------------- export
     def html(self) -> str:
-        """One self-contained HTML page of the scene (``vis.static_html()``): it plays the
-        animation when opened from disk, no server needed; compact, meshes once (:mod:`.page`)."""
-        return compact_page(self._call(self.vis.static_html))
+        """The scene as one self-contained page that plays from disk (:mod:`.page`, its panel
+        :mod:`.panel`)."""
+        return compact_page(self._call(self.vis.static_html), page_panel(self))
 
     def save_html(self, path) -> Path:
         """Write :meth:`html` to ``path`` (UTF-8); returns the path."""

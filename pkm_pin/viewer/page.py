@@ -163,6 +163,7 @@ body {margin: 0; }
 </head>
 <body>
 <div id="meshcat-pane"></div>
+@PANEL@
 <script type="@TYPE@" id="@LIBRARY@">@LIBRARY_DATA@</script>
 <script type="@TYPE@" id="@SCENE@">@SCENE_DATA@</script>
 <script>@LOADER@</script>
@@ -188,8 +189,9 @@ def meshcat_commands(html: str) -> list[dict]:
     return [umsgpack.unpackb(base64.b64decode(m)) for m in COMMAND.findall(html)]
 
 
-def compact_page(html: str) -> str:
-    """``html`` (a meshcat ``static_html()`` page) rewritten compact (see the module docstring).
+def compact_page(html: str, panel: str = "") -> str:
+    """``html`` (a meshcat ``static_html()`` page) rewritten compact (see the module docstring),
+    with ``panel`` (HTML, :mod:`pkm_pin.viewer.panel`) beside the scene.
 
     A page that is not laid out as meshcat 0.3's is returned unchanged.
     """
@@ -204,6 +206,7 @@ def compact_page(html: str) -> str:
         "@LOADER@": LOADER_JS,
         "@LIBRARY_DATA@": _library(lib.group(1)),
         "@SCENE_DATA@": scene,
+        "@PANEL@": panel,
     }
     return re.sub("|".join(parts), lambda m: parts[m.group(0)], PAGE)
 
