@@ -24,7 +24,7 @@ def test_frf_text_gives_units_and_the_peak(capsys):
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "(m/N)" in out and "None" not in out
-    peak = re.search(r"largest \|H\| ([0-9.e+-]+) m/N at ([0-9.e+-]+) Hz", out)
+    peak = re.search(r"largest \|receptance\| ([0-9.e+-]+) m/N at ([0-9.e+-]+) Hz", out)
     assert peak, out
     assert (
         main(["frf", "ur5", "--frame", "tool0", "--input", "Fz", "--output", "uz", "--json"]) == 0
