@@ -236,7 +236,12 @@ def test_the_picture_is_meshcats(pages):
     for name in ("meshcat1", 1):
         with HeadlessPage(pages[name], size=(480, 360), chromium=CHROMIUM, timeout=120) as b:
             b.wait_for_animation()
-            b.eval("document.querySelectorAll('.dg.main').forEach(e => e.remove()); true")
+            # meshcat's controls and the page's own panel (pkm_pin.viewer.panel, not in
+            # meshcat's page) are no part of the scene
+            b.eval(
+                "document.querySelectorAll('.dg.main, #pkm-pin-panel').forEach(e => e.remove());"
+                " true"
+            )
             pictures[name] = []
             for t in (0.0, 0.5, 1.5):
                 b.seek(t)

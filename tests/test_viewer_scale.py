@@ -293,6 +293,9 @@ def test_live_page_frames_the_robot_as_the_exported_page(served, tmp_path):
 
     with HeadlessPage(html, size=size, chromium=CHROMIUM, timeout=120) as browser:
         browser.wait_for_animation()
+        # the exported page's own panel (pkm_pin.viewer.panel; the live page has none) is no
+        # part of the scene compared
+        browser.eval("document.getElementById('pkm-pin-panel').remove(); true")
         n_page = _page_count(browser)
         cam_page = browser.eval(CAMERA)
         page_robot, page_empty = _pictures(Image, browser, t)
