@@ -337,6 +337,40 @@ def test_page_self_contained_and_reasonable(viewer, page):
     assert visible["/meshcat/undeformed"] is False  # not at the motion's poses
 
 
+@pytest.mark.skipif(not Path(CHROMIUM).is_file(), reason=f"needs Chromium at {CHROMIUM}")
+def test_the_motion_panel_plots_the_deviation_and_seeks(viewer, motion, page):
+    """The page's panel (pkm_pin.viewer.panel) of a motion: its |u| against t as the response
+    has it (mm, the panel's points), a time slider over the motion that seeks the animation,
+    the cursor at the time shown."""
+    _, r = motion
+    with HeadlessPage(page, size=(640, 480), chromium=CHROMIUM, timeout=60) as b:
+        b.wait_for_animation()
+        b.wait_for("window.pkm_pin_panel !== undefined")
+        assert b.eval("getComputedStyle(document.getElementById('pkm-pin-motion')).display") == (
+            "block"
+        )
+        series = b.eval(
+            "JSON.parse(document.getElementById('pkm-pin-panel-data').textContent).views[0].series"
+        )
+        np.testing.assert_array_equal(series["t"], r.t)  # 31 samples: every one kept
+        np.testing.assert_allclose(
+            series["u_mm"], 1e3 * np.linalg.norm(r.deviation[:, :3], axis=1), rtol=0, atol=0
+        )
+        n_points = b.eval(
+            "document.getElementById('pkm-pin-curve').getAttribute('points').split(' ').length"
+        )
+        assert n_points == r.t.size
+        assert float(b.eval("document.getElementById('pkm-pin-time').max")) == r.t[-1]
+        t = float(r.t[12])
+        b.eval(
+            "var s = document.getElementById('pkm-pin-time'); "
+            f"s.value = {t}; s.dispatchEvent(new Event('input')); true"
+        )
+        assert b.eval("viewer.animator.playing") is False
+        assert b.eval("viewer.animator.actions[0].time") == t  # the slider's value, exactly
+        b.wait_for(f"document.getElementById('pkm-pin-t').textContent === 't = {t:.3f} s'")
+
+
 def test_show_switches_the_undeformed_skeleton(motion):
     layout, r = motion
     model = build_model(layout, r.q[0])

@@ -3,7 +3,9 @@
 It names the robot and the pose, lists every view of the page with what it is ("mode 2 -
 59.8 Hz", "static deflection at tool0", "motion of tool0") in a selector that shows that view
 alone, says the view's magnification and the largest translation drawn, and has play/pause
-and a speed slider for the animation (meshcat's ``viewer.animator``). The panel's data is a
+and a speed slider for the animation (meshcat's ``viewer.animator``). A motion also gets a
+time slider and its deviation ``|u|`` against time (an SVG plot, at most :data:`PLOT_POINTS`
+points) with a cursor at the time shown. The panel's data is a
 JSON element of the page; its script waits for the page's loader
 (``window.pkm_pin_times.commands``) before it touches the scene.
 """
@@ -13,7 +15,12 @@ from __future__ import annotations
 import html
 import json
 
-__all__ = ["page_panel", "panel_data", "panel_html"]
+import numpy as np
+
+__all__ = ["PLOT_POINTS", "deviation_series", "page_panel", "panel_data", "panel_html"]
+
+#: the most points of a motion's deviation plot
+PLOT_POINTS = 400
 
 #: the panel: styles, elements, its data (JSON) and its script
 PANEL = """<style>
@@ -27,6 +34,14 @@ PANEL = """<style>
 <b id="pkm-pin-robot">@ROBOT@</b> <span class="small" id="pkm-pin-pose">@POSE@</span><br>
 <select id="pkm-pin-view" aria-label="view"></select><br>
 <span id="pkm-pin-note"></span><br>
+<div id="pkm-pin-motion" style="display: none">
+<input id="pkm-pin-time" type="range" min="0" max="1" step="0.001" value="0" aria-label="time">
+<span class="small" id="pkm-pin-t"></span><br>
+<svg id="pkm-pin-plot" width="300" height="80" style="background: #fff">
+<polyline id="pkm-pin-curve" fill="none" stroke="#1f77b4" stroke-width="1.2"></polyline>
+<line id="pkm-pin-cursor" y1="0" y2="80" stroke="#d62728"></line>
+<text x="4" y="11" font-size="10" id="pkm-pin-plot-label"></text></svg>
+</div>
 <button id="pkm-pin-play" type="button">pause</button>
 <label class="small">speed <input id="pkm-pin-speed" type="range" min="0" max="2" step="0.05"
 value="1"></label>
@@ -46,15 +61,50 @@ data.views.forEach(function (v, i) {
 function node(path) {
   return viewer.scene_tree.find(path.split("/").filter(function (s) { return s; }));
 }
+var motion = document.getElementById("pkm-pin-motion");
+var slider = document.getElementById("pkm-pin-time");
+var current = 0, W = 300, H = 80;
+function plot(s) {  // |u| (mm) against t (s), scaled into the box
+  var t0 = s.t[0], t1 = s.t[s.t.length - 1], top = Math.max.apply(null, s.u_mm) || 1;
+  var pts = s.t.map(function (t, k) {
+    var x = (t - t0) / (t1 - t0) * W, y = H - 4 - s.u_mm[k] / top * (H - 16);
+    return x.toFixed(1) + "," + y.toFixed(1);
+  });
+  document.getElementById("pkm-pin-curve").setAttribute("points", pts.join(" "));
+  document.getElementById("pkm-pin-plot-label").textContent =
+    "|deviation| of " + s.frame + ", peak " + top.toPrecision(3) + " mm";
+  slider.min = t0; slider.max = t1; slider.step = (t1 - t0) / 1000;
+}
 function show(i) {  // that view alone, and what it is
   data.views.forEach(function (v, k) { node(v.path).object.visible = (k === i); });
   note.textContent = data.views[i].note;
+  current = i;
+  var s = data.views[i].series;
+  motion.style.display = s ? "block" : "none";
+  if (s) plot(s);
   viewer.set_dirty();
 }
+function clock() {  // the animation's time, the cursor and the slider follow it
+  var s = data.views[current].series, a = viewer.animator.actions;
+  if (s && a.length) {
+    var t = a[0].time, t0 = s.t[0], t1 = s.t[s.t.length - 1];
+    var x = ((t - t0) / (t1 - t0) * W).toFixed(1);
+    var c = document.getElementById("pkm-pin-cursor");
+    c.setAttribute("x1", x); c.setAttribute("x2", x);
+    document.getElementById("pkm-pin-t").textContent = "t = " + t.toFixed(3) + " s";
+    if (document.activeElement !== slider) slider.value = t;
+  }
+  requestAnimationFrame(clock);
+}
+slider.oninput = function () {
+  viewer.animator.pause(); play.textContent = "play";
+  viewer.animator.seek(Number(slider.value));
+};
 var wait = setInterval(function () {
   if (!(window.viewer && window.pkm_pin_times && window.pkm_pin_times.commands)) return;
   clearInterval(wait);
   show(0);
+  requestAnimationFrame(clock);
   window.pkm_pin_panel = {show: show, views: data.views.length};
 }, 50);
 sel.onchange = function () { show(Number(sel.value)); };
@@ -92,7 +142,16 @@ def _note(view: dict) -> str:
     return f"deviation magnified x {view['factor']:.4g}; largest translation shown {peak:.3g} m"
 
 
-def panel_data(robot: str, q, views: list[dict], paths: list[str]) -> dict:
+def deviation_series(response) -> dict:
+    """A motion's ``|u|`` (mm) against ``t`` (s), at most :data:`PLOT_POINTS` samples (the
+    last one kept), and its frame."""
+    t = np.asarray(response.t, float)
+    keep = np.unique(np.r_[np.linspace(0, t.size - 1, min(t.size, PLOT_POINTS)).astype(int)])
+    u = 1e3 * np.linalg.norm(np.asarray(response.deviation)[keep, :3], axis=1)
+    return {"t": t[keep].tolist(), "u_mm": u.tolist(), "frame": response.frame}
+
+
+def panel_data(robot: str, q, views: list[dict], paths: list[str], series=None) -> dict:
     """The panel's data: robot name, pose, and per view its label, note and scene path.
 
     Args:
@@ -100,13 +159,15 @@ def panel_data(robot: str, q, views: list[dict], paths: list[str]) -> dict:
         q: the configuration shown (rad, m).
         views: :meth:`~pkm_pin.viewer.meshcat_viewer.Viewer.info` (one dict per view).
         paths: each view's meshcat path (``/meshcat/modes/mode 1 (56.23 Hz)``).
+        series: per view a motion's :func:`deviation_series` or None.
     """
+    series = series or [None] * len(views)
     return {
         "robot": robot,
         "pose": [float(v) for v in q],
         "views": [
-            {"label": _label(v), "note": _note(v), "path": p, "kind": v["kind"]}
-            for v, p in zip(views, paths)
+            {"label": _label(v), "note": _note(v), "path": p, "kind": v["kind"], "series": s}
+            for v, p, s in zip(views, paths, series)
         ],
     }
 
@@ -127,4 +188,9 @@ def page_panel(viewer) -> str:
     """The panel of a :class:`~pkm_pin.viewer.meshcat_viewer.Viewer`'s views (HTML)."""
     views = viewer.info()
     paths = [viewer.vis[v["folder"]].path.lower() for v in views]
-    return panel_html(panel_data(viewer.model.layout.robot.name, viewer.model.q, views, paths))
+    series = []
+    for v in views:
+        response = getattr(viewer.views[v["folder"]], "response", None)
+        series.append(None if response is None else deviation_series(response))
+    data = panel_data(viewer.model.layout.robot.name, viewer.model.q, views, paths, series)
+    return panel_html(data)
