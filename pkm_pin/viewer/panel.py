@@ -175,7 +175,9 @@ def panel_data(robot: str, q, views: list[dict], paths: list[str], series=None) 
 def panel_html(data: dict) -> str:
     """The panel's HTML for :func:`panel_data`'s ``data`` (escaped; the JSON cannot close its
     script element)."""
-    pose = "q = [" + " ".join(f"{v:.3g}" for v in data["pose"]) + "]"
+    q = data["pose"]
+    shown = " ".join(f"{v:.3g}" for v in q[:8])
+    pose = f"q = [{shown}]" if len(q) <= 8 else f"q = [{shown} ...] ({len(q)} values)"
     text = json.dumps(data).replace("</", "<\\/")
     return (
         PANEL.replace("@ROBOT@", html.escape(data["robot"]))
