@@ -86,6 +86,8 @@ class HeadlessPage:
         chromium: binary (default :func:`find_chromium`).
         timeout: seconds for start-up, loading and each command.
         offline: no network at all (see the module docstring).
+        ready: a JavaScript condition the page meets once loaded (default: meshcat's
+            ``viewer`` exists; the workspace explorer sets ``explorer_ready``).
 
     Use as a context manager; :meth:`close` kills Chromium and removes its profile.
     """
@@ -97,6 +99,7 @@ class HeadlessPage:
         chromium: str | None = None,
         timeout: float = 60.0,
         offline: bool = False,
+        ready: str = "typeof viewer !== 'undefined'",
     ):
         exe = chromium or find_chromium()
         if exe is None:
@@ -153,7 +156,7 @@ class HeadlessPage:
                     uploadThroughput=-1,
                 )
             self.send("Page.navigate", url=url)
-            self.wait_for("typeof viewer !== 'undefined' && document.readyState === 'complete'")
+            self.wait_for(f"({ready}) && document.readyState === 'complete'")
         except BaseException:
             self.close()
             raise

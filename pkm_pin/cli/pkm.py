@@ -132,6 +132,13 @@ def register(sub, add) -> None:
     p.add_argument("--out", metavar="PNG", help="write the map plot (layers) there")
     p.add_argument("--npz", metavar="NPZ", help="write every array of the map there")
     p.add_argument(
+        "--html",
+        metavar="HTML",
+        help="write a workspace explorer there: the map's layers, where clicking a cell "
+        "animates that pose's first modes (computed for up to 60 regular cells, else an even "
+        "subsample: the page says which)",
+    )
+    p.add_argument(
         "--executor",
         choices=EXECUTOR_CHOICES,
         default="serial",
@@ -188,6 +195,7 @@ def cmd_map(args) -> int:
 
     out = output_path(args.out, (".png",), "--out")
     npz = output_path(args.npz, (".npz",), "--npz")
+    page = output_path(args.html, (".html", ".htm"), "--html")
     # the same model as `modes` (the embedded defaults size tubes from the collision geometry)
     robot, spec, layout = load_layout(args)
     task = _task(robot, args.frame)
@@ -219,7 +227,12 @@ def cmd_map(args) -> int:
             raise
     _warn(caught)
     plot = args.out if _write(fmap, out, npz) else None
+    if page is not None and fmap.reachable.any():
+        from pkm_pin.output.explorer import save_explorer
+
+        page = write_safely(page, lambda p: save_explorer(layout, fmap, p, q_home=args.q), "--html")
     data = {"robot": robot.name, "spec": spec.source, **fmap.to_dict(), "plot": plot}
+    data["html"] = None if page is None else str(page)
     data["task"] = {"frame": task.frame, "dofs": list(task.dofs)}
     data["orientation"] = args.orientation  # of the targets' rotation values
     if args.orientation != "rpy":
@@ -298,6 +311,7 @@ def _map_text(name, args, fmap, serial: bool) -> str:
             ),
             *([SERIAL_BRANCH] if serial else []),
             *([f"plot: {args.out}"] if args.out else []),
+            *([f"explorer: {args.html}"] if getattr(args, "html", None) else []),
             *([f"arrays: {args.npz}"] if args.npz else []),
         ]
     )
