@@ -227,3 +227,44 @@ def test_the_page_panel_names_the_modes_and_switches_them(page):
             assert label == ("play" if was else "pause")
     switched = changed(before, after)
     assert switched > 0.005, f"only {switched:.2%} of the pixels change with the mode shown"
+
+
+#: per action: its clip's position and quaternion tracks' values (the first of each)
+TRACK_VALUES = """viewer.animator.actions.map(a => {
+  const t = a.getClip().tracks, p = t.find(x => x.name.endsWith('.position')),
+    q = t.find(x => x.name.endsWith('.quaternion'));
+  return [Array.from(p.values), Array.from(q.values)]; })"""
+
+
+def _angles(q, q0):
+    """Rotation angles (rad) of the keyframe quaternions q (k, 4) [x y z w] from q0 (4,)."""
+    from scipy.spatial.transform import Rotation
+
+    return (Rotation.from_quat(q) * Rotation.from_quat(q0).inv()).magnitude()
+
+
+def test_the_amplitude_slider_scales_every_keyframe(page):
+    """Amplitude x2: each position's motion from the rest key doubles, each rotation's angle
+    from the rest orientation doubles (float32 values: within a few float32 spacings)."""
+    with HeadlessPage(page, size=(640, 480), chromium=CHROMIUM, timeout=60) as b:
+        b.wait_for_animation()
+        b.wait_for("window.pkm_pin_panel !== undefined")
+        before = b.eval(TRACK_VALUES)
+        b.eval(
+            "var s = document.getElementById('pkm-pin-amp'); s.value = '2';"
+            " s.dispatchEvent(new Event('input')); true"
+        )
+        after = b.eval(TRACK_VALUES)
+        assert b.eval("document.getElementById('pkm-pin-amp-value').textContent") == "x 2"
+    moved = 0
+    for (p0, q0), (p1, q1) in zip(before, after):
+        p0, p1 = np.array(p0).reshape(-1, 3), np.array(p1).reshape(-1, 3)
+        tol = 4 * 2.0**-23 * (np.abs(p0).max() + 1e-30)  # float32 values
+        np.testing.assert_allclose(p1 - p0[0], 2 * (p0 - p0[0]), rtol=0, atol=tol)
+        q0, q1 = np.array(q0).reshape(-1, 4), np.array(q1).reshape(-1, 4)
+        a0, a1 = _angles(q0, q0[0]), _angles(q1, q1[0])
+        # each angle read from float32 quaternions: within ~4 float32 spacings (2^-24) of its
+        # value; a1 - 2 a0 adds three of them and a1's own rounding when the page stored it
+        np.testing.assert_allclose(a1, 2 * a0, rtol=0, atol=16 * 2.0**-24)
+        moved += int(np.abs(p0 - p0[0]).max() > 0)
+    assert moved > 10

@@ -2,8 +2,10 @@
 
 It names the robot and the pose, lists every view of the page with what it is ("mode 2 -
 59.8 Hz", "static deflection at tool0", "motion of tool0") in a selector that shows that view
-alone, says the view's magnification and the largest translation drawn, and has play/pause
-and a speed slider for the animation (meshcat's ``viewer.animator``). A motion also gets a
+alone, says the view's magnification and the largest translation drawn, has an amplitude slider
+(every keyframe's motion from the rest pose, key 0, scaled: positions and scales linearly, each
+rotation's angle about its axis) for modes and deflections, and play/pause and a speed slider
+for the animation (meshcat's ``viewer.animator``). A motion also gets a
 time slider and its deviation ``|u|`` against time (an SVG plot, at most :data:`PLOT_POINTS`
 points) with a cursor at the time shown. The panel's data is a
 JSON element of the page; its script waits for the page's loader
@@ -34,6 +36,8 @@ PANEL = """<style>
 <b id="pkm-pin-robot">@ROBOT@</b> <span class="small" id="pkm-pin-pose">@POSE@</span><br>
 <select id="pkm-pin-view" aria-label="view"></select><br>
 <span id="pkm-pin-note"></span><br>
+<label class="small" id="pkm-pin-amplitude">amplitude <input id="pkm-pin-amp" type="range" min="0"
+max="3" step="0.05" value="1"> <span id="pkm-pin-amp-value">x 1</span> of the above</label><br>
 <div id="pkm-pin-motion" style="display: none">
 <input id="pkm-pin-time" type="range" min="0" max="1" step="0.001" value="0" aria-label="time">
 <span class="small" id="pkm-pin-t"></span><br>
@@ -81,6 +85,8 @@ function show(i) {  // that view alone, and what it is
   current = i;
   var s = data.views[i].series;
   motion.style.display = s ? "block" : "none";
+  // a motion's first keyframe is not a rest pose: no amplitude slider there
+  document.getElementById("pkm-pin-amplitude").style.display = s ? "none" : "inline";
   if (s) plot(s);
   viewer.set_dirty();
 }
@@ -96,6 +102,42 @@ function clock() {  // the animation's time, the cursor and the slider follow it
   }
   requestAnimationFrame(clock);
 }
+var originals = null, amp = document.getElementById("pkm-pin-amp");
+function mul(a, b) {  // Hamilton product of [x y z w] quaternions
+  return [a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
+          a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
+          a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
+          a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]];
+}
+function amplitude(s) {  // every keyframe's motion from the rest pose (key 0) times s
+  var acts = viewer.animator.actions;
+  if (!originals) originals = acts.map(function (a) {
+    return a.getClip().tracks.map(function (t) { return Float32Array.from(t.values); });
+  });
+  acts.forEach(function (a, i) {
+    a.getClip().tracks.forEach(function (t, j) {
+      var o = originals[i][j], v = t.values, n = t.getValueSize(), k;
+      if (n === 4) {  // a quaternion: the rotation from the rest one, its angle times s
+        var q0 = [o[0], o[1], o[2], o[3]], inv = [-o[0], -o[1], -o[2], o[3]];
+        for (k = 0; k < o.length; k += 4) {
+          var d = mul([o[k], o[k + 1], o[k + 2], o[k + 3]], inv);
+          var len = Math.hypot(d[0], d[1], d[2]), h = s * Math.atan2(len, d[3]);
+          var f = len > 0 ? Math.sin(h) / len : 0, r = mul([d[0] * f, d[1] * f, d[2] * f,
+            Math.cos(h)], q0);
+          v[k] = r[0]; v[k + 1] = r[1]; v[k + 2] = r[2]; v[k + 3] = r[3];
+        }
+      } else {
+        for (k = 0; k < o.length; k++) v[k] = o[k % n] + s * (o[k] - o[k % n]);
+      }
+    });
+  });
+  viewer.animator.mixer.update(0);
+  viewer.set_dirty();
+}
+amp.oninput = function () {
+  amplitude(Number(amp.value));
+  document.getElementById("pkm-pin-amp-value").textContent = "x " + amp.value;
+};
 slider.oninput = function () {
   viewer.animator.pause(); play.textContent = "play";
   viewer.animator.seek(Number(slider.value));
