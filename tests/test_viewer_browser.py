@@ -268,3 +268,35 @@ def test_the_amplitude_slider_scales_every_keyframe(page):
         np.testing.assert_allclose(a1, 2 * a0, rtol=0, atol=16 * 2.0**-24)
         moved += int(np.abs(p0 - p0[0]).max() > 0)
     assert moved > 10
+
+
+def test_the_live_page_carries_the_panel(tmp_path):
+    """The served viewer's live page (``panel.live_url``: the viewer's own server, same origin
+    as its websocket) shows the panel of its views, and the panel switches the live scene."""
+    from pkm_pin.viewer.panel import live_url
+
+    model = pp.elastic_model("ur5")
+    modes = pp.compute_modes(model, 2)
+    with Viewer(model, meshes=False) as v:
+        v.add_modes(modes, [1, 2])
+        url = live_url(v)
+        assert url.startswith("http://127.0.0.1:") and url.endswith("/pkm-pin/live.html")
+        redirect = tmp_path / "live.html"
+        redirect.write_text(f"<script>location.replace({json.dumps(url)})</script>")
+        with HeadlessPage(redirect, size=(640, 480), chromium=CHROMIUM, timeout=60) as b:
+            assert b.eval("location.href") == url
+            b.wait_for("window.pkm_pin_panel !== undefined")
+            options = b.eval(
+                "Array.from(document.querySelectorAll('#pkm-pin-view option')).map(o => o.text)"
+            )
+            assert options == ["mode 1 - 56.23 Hz", "mode 2 - 59.8 Hz"]
+            visible = (
+                "['modes/mode 1 (56.23 Hz)', 'modes/mode 2 (59.80 Hz)'].map(p => "
+                "viewer.scene_tree.find(['meshcat'].concat(p.split('/'))).object.visible)"
+            )
+            assert b.eval(visible) == [True, False]
+            b.eval(
+                "var s = document.getElementById('pkm-pin-view'); s.value = '1';"
+                " s.dispatchEvent(new Event('change')); true"
+            )
+            assert b.eval(visible) == [False, True]

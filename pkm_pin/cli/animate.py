@@ -281,8 +281,11 @@ def _publish(args: argparse.Namespace, v, info: dict, lines: list[str]) -> int:
         info.update(html=str(path))
         lines.append(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): open it in a browser")
         return emit(args, info, "\n".join(lines))
-    info.update(url=v.url, server_pid=v.server_process.pid)
-    lines.append(f"meshcat viewer: {v.url}")
+    from pkm_pin.viewer.panel import live_url
+
+    panel = live_url(v)  # the same scene with the page's panel (robot, modes, amplitude, ...)
+    info.update(url=v.url, panel_url=panel, server_pid=v.server_process.pid)
+    lines.append(f"meshcat viewer: {panel} (with its panel; meshcat's own page: {v.url})")
     emit(args, info, "\n".join(lines))
     sys.stdout.flush()
     until = "Ctrl-C" if args.duration is None else f"{args.duration:g} s have passed"

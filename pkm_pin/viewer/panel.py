@@ -19,7 +19,14 @@ import json
 
 import numpy as np
 
-__all__ = ["PLOT_POINTS", "deviation_series", "page_panel", "panel_data", "panel_html"]
+__all__ = [
+    "PLOT_POINTS",
+    "deviation_series",
+    "live_url",
+    "page_panel",
+    "panel_data",
+    "panel_html",
+]
 
 #: the most points of a motion's deviation plot
 PLOT_POINTS = 400
@@ -238,3 +245,43 @@ def page_panel(viewer) -> str:
         series.append(None if response is None else deviation_series(response))
     data = panel_data(viewer.model.layout.robot.name, viewer.model.q, views, paths, series)
     return panel_html(data)
+
+
+#: the live page: meshcat's viewer script from its server (same origin), connected to it, and
+#: the panel, ready once the server's animation has arrived
+LIVE = """<!DOCTYPE html>
+<html><head><meta charset=utf-8><title>@TITLE@</title>
+<style>body {margin: 0;} #meshcat-pane {width: 100vw; height: 100vh; overflow: hidden;}</style>
+</head><body>
+<div id="meshcat-pane"></div>
+@PANEL@
+<script src="/static/main.min.js"></script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+viewer.connect();
+window.pkm_pin_times = {start: performance.now()};
+var ready = setInterval(function () {
+  if (viewer.animator.actions.length) {
+    clearInterval(ready);
+    window.pkm_pin_times.commands = performance.now();
+  }
+}, 50);
+</script>
+</body></html>
+"""
+
+
+def live_url(viewer) -> str:
+    """The live page of a served :class:`~pkm_pin.viewer.meshcat_viewer.Viewer`, with the
+    panel of its views as they are now: written to the folder its server serves, and its
+    address ``http://127.0.0.1:<port>/pkm-pin/live.html``."""
+    from pathlib import Path
+
+    from pkm_pin.files import atomic_write
+
+    title = html.escape(f"{viewer.model.layout.robot.name}: pkm_pin viewer")
+    text = LIVE.replace("@TITLE@", title).replace("@PANEL@", page_panel(viewer))
+    atomic_write(
+        Path(viewer.vis.window.pages) / "live.html", lambda p: p.write_text(text, encoding="utf-8")
+    )
+    return viewer.vis.window.web_url.split("/static")[0] + "/pkm-pin/live.html"

@@ -14,6 +14,7 @@ import atexit
 import contextlib
 import io
 import os
+import shutil
 import subprocess
 import sys
 
@@ -36,7 +37,14 @@ def _watch():
         if os.getppid() != parent:
             os._exit(0)
 threading.Thread(target=_watch, daemon=True).start()
-from meshcat.servers.zmqserver import ZMQWebSocketBridge
+from meshcat.servers.zmqserver import StaticFileHandlerNoCache, ZMQWebSocketBridge
+if len(sys.argv) > 2:  # the package's own pages (the live page with its panel), same origin
+    _make_app = ZMQWebSocketBridge.make_app
+    def _with_pages(self, folder=sys.argv[2]):
+        app = _make_app(self)
+        app.add_handlers(r".*", [(r"/pkm-pin/(.*)", StaticFileHandlerNoCache, {"path": folder})])
+        return app
+    ZMQWebSocketBridge.make_app = _with_pages
 bridge = ZMQWebSocketBridge(host="127.0.0.1")
 print("zmq_url=" + bridge.zmq_url)
 print("web_url=" + bridge.web_url, flush=True)
@@ -46,8 +54,9 @@ bridge.run()
 """
 
 
-def start_server(timeout: float = 30.0):
-    """Start a meshcat 0.3.2 server bound to 127.0.0.1 (web and zmq).
+def start_server(timeout: float = 30.0, pages: str | None = None):
+    """Start a meshcat 0.3.2 server bound to 127.0.0.1 (web and zmq); with ``pages`` (a
+    folder) it also serves that folder's files under ``/pkm-pin/`` (the live page).
 
     Returns:
         ``(process, zmq_url, web_url)``. The process exits when its parent does.
@@ -56,7 +65,7 @@ def start_server(timeout: float = 30.0):
         ViewerError: the server did not print its addresses.
     """
     proc = subprocess.Popen(
-        [sys.executable, "-u", "-c", _SERVER, str(os.getpid())],
+        [sys.executable, "-u", "-c", _SERVER, str(os.getpid()), *([pages] if pages else [])],
         stdout=subprocess.PIPE,
         stderr=subprocess.DEVNULL,
         stdin=subprocess.DEVNULL,
@@ -104,7 +113,11 @@ def new_visualizer():
         import meshcat
         from meshcat.visualizer import ViewerWindow
 
-    proc, zmq_url, web_url = start_server()
+    import tempfile
+
+    pages = tempfile.mkdtemp(prefix="pkm_pin_live_")
+    atexit.register(shutil.rmtree, pages, True)
+    proc, zmq_url, web_url = start_server(pages=pages)
     try:
         with contextlib.redirect_stdout(io.StringIO()):  # ViewerWindow prints the URL
             window = ViewerWindow(zmq_url=zmq_url, start_server=False, server_args=[])
@@ -113,6 +126,7 @@ def new_visualizer():
         raise
     window.server_proc = proc
     window.web_url = web_url
+    window.pages = pages  # the folder the server serves under /pkm-pin/
     for opt, val in (
         (zmq.RCVTIMEO, int(TIMEOUT * 1000)),
         (zmq.SNDTIMEO, int(TIMEOUT * 1000)),
