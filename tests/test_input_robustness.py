@@ -559,3 +559,33 @@ def test_a_negligible_link_with_an_unphysical_inertia_is_corrected_with_a_warnin
     with pytest.warns(UserWarning, match="link 'dummy'.*negligible link.*nearest physical"):
         layout = pp.build_layout(robot, spec)
     assert pp.compute_modes(pp.build_model(layout), 2).n_zero == 0
+
+
+def test_meshes_cannot_climb_out_and_bad_ones_are_one_line(tmp_path, capsys):
+    """``package://../..`` is refused unread (the robot loads with a missing-mesh warning);
+    a mesh that is no mesh (a text file) is one error line naming it."""
+    from pkm_pin.cli import main
+
+    link = """<robot name="m"><link name="base"/>
+<joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+<link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+<inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-2" iyz="0" izz="1e-2"/></inertial>
+<visual><geometry><mesh filename="{mesh}"/></geometry></visual></link>
+<joint name="t" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="0.4 0 0"/>
+</joint><link name="tip"/></robot>"""
+    secret = tmp_path / "secret.stl"
+    secret.write_text("TOP SECRET\n")
+    robot_dir = tmp_path / "robot"
+    robot_dir.mkdir()
+    climb = robot_dir / "climb.urdf"
+    climb.write_text(link.format(mesh="package://pkg/../../secret.stl"))
+    assert main(["modes", str(climb), "--count", "2"]) == 0  # sized without the mesh
+    assert "climbs out of its package folder" in capsys.readouterr().err
+    (robot_dir / "notes.stl").write_text("not a mesh\n")
+    bad = robot_dir / "bad.urdf"
+    bad.write_text(link.format(mesh="notes.stl"))
+    assert main(["animate", str(bad), "--html", str(tmp_path / "page.html")]) == 2  # reads it
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len([ln for ln in err if "error" in ln]) == 1 and "notes.stl" in err[-1]
+    assert "TOP SECRET" not in "".join(err)

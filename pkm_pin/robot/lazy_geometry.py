@@ -48,7 +48,10 @@ class LazyGeometry:
                         model, str(path), kind, package_dirs=list(dirs)
                     )
                 except ValueError as exc:  # pinocchio: "Mesh package://... could not be found."
-                    raise RobotFileError(f"{exc} (URDF {path}, package_dirs {list(dirs)})") from exc
+                    text = " ".join(str(exc).split())  # one line: the loader's may span several
+                    raise RobotFileError(
+                        f"URDF {path} (package folders {list(dirs)}): a mesh does not load: {text}"
+                    ) from exc
             return self._built
 
 

@@ -169,6 +169,8 @@ def mesh_problem(root, dirs: tuple[str, ...], links: list[str] | None = None) ->
                 found = rest
             elif sep or not os.path.isabs(uri):
                 name = rest if sep else uri
+                if sep and ".." in Path(name).parts:  # package://../../etc/passwd
+                    return f"Mesh {uri} climbs out of its package folder ('..'): not read"
                 found = next((f"{d}/{name}" for d in hints if os.path.exists(f"{d}/{name}")), "")
             else:
                 found = uri
