@@ -158,16 +158,16 @@ def elastic_response(
         q, v, a = trajectory.q[k], trajectory.v[k], trajectory.a[k]
         model = build_model(layout, q, options=model_options)
         K, M = dense(model.K), dense(model.M)
-        K_modes, symmetric = K, True
-        if geometric:  # the motion's own stiffness and coupling (analysis/motion_terms.py)
-            terms = motion_terms(model, q, v, a, gravity=g_vec, data=data)
-            K_modes = K + terms.K_G + 0.5 * (terms.D + terms.D.T)
-            K = K + terms.stiffness
-            symmetric = not terms.G.any() and np.array_equal(terms.D, terms.D.T)
         t1 = time.perf_counter()
         f_raw = motion_loads(model, q, v, a, gravity=g, data=data)
         f = model.condensation.reduce_load(model.elimination.restrict(f_raw))
         t2 = time.perf_counter()
+        K_modes, symmetric = K, True
+        if geometric:  # the motion's own stiffness and coupling (analysis/motion_terms.py)
+            terms = motion_terms(model, q, v, a, gravity=g_vec, data=data, loads=f_raw)
+            K_modes = K + terms.K_G + 0.5 * (terms.D + terms.D.T)
+            K = K + terms.stiffness
+            symmetric = not terms.G.any() and np.array_equal(terms.D, terms.D.T)
         C = modes.matrix(model, K_modes, M)
         if geometric and terms.G.any():
             C = C + terms.G

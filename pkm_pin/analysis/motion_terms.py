@@ -111,7 +111,7 @@ def _skew(v):
     return out
 
 
-def motion_terms(model, q, v, a, *, gravity, data) -> MotionTerms:
+def motion_terms(model, q, v, a, *, gravity, data, loads=None) -> MotionTerms:
     """The :class:`MotionTerms` of the rigid motion ``(q, v, a)`` on ``model`` (built at q).
 
     Args:
@@ -119,6 +119,8 @@ def motion_terms(model, q, v, a, *, gravity, data) -> MotionTerms:
         q, v, a: the rigid motion's configuration, velocity and acceleration.
         gravity: (3,) gravity (m/s^2, world).
         data: a pinocchio Data of the robot model.
+        loads: the sample's raw loads ``motion_loads(model, q, v, a, gravity=...)`` if the
+            caller has them (else computed here).
     """
     lay, st = model.layout, model.structure
     motion = rigid_motion(lay.robot.model, data, q, v, a)
@@ -129,7 +131,7 @@ def motion_terms(model, q, v, a, *, gravity, data) -> MotionTerms:
     blocks, dofs = [], []
     axial = np.zeros(n_el)
     if n_el:
-        axial = _axial_forces(model, q, v, a, gravity, data)
+        axial = _axial_forces(model, q, v, a, gravity, data, loads)
         p, L, R = lay.el_props, st.el_L, st.el_R
         j = lay.node_joint[lay.elements[:, 0]]
         local = lambda X: np.einsum("eji,ejk,ekl->eil", R, X[j], R)  # noqa: E731
@@ -177,10 +179,10 @@ def _project(E, n_raw, blocks, dofs, k) -> np.ndarray:
     return dense(E.T @ (A @ E))
 
 
-def _axial_forces(model, q, v, a, gravity, data) -> np.ndarray:
+def _axial_forces(model, q, v, a, gravity, data, loads=None) -> np.ndarray:
     """(n_el,) the mean axial force of every element (N, tension positive) under the rigid
     motion's loads at rest: ``K u = f`` (the quasi-static prestress)."""
-    f = motion_loads(model, q, v, a, gravity=gravity, data=data)
+    f = motion_loads(model, q, v, a, gravity=gravity, data=data) if loads is None else loads
     y = static_solve(
         dense(model.K), model.condensation.reduce_load(model.elimination.restrict(f)), 0.0
     )
