@@ -47,6 +47,7 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.motion_terms import MODELS, motion_terms
 from pkm_pin.analysis.newmark import NewmarkStepper, SampleDamping
 from pkm_pin.analysis.recorder import ResponseRecorder
+from pkm_pin.analysis.reduced_response import reduced_response
 from pkm_pin.analysis.response import Response
 from pkm_pin.elastic.loads import motion_loads
 from pkm_pin.elastic.model import build_model
@@ -55,7 +56,10 @@ from pkm_pin.errors import OptionError
 from pkm_pin.linalg.decisions import dense
 from pkm_pin.options import check_choice, check_count, check_ratio
 
-__all__ = ["DynamicsOptions", "elastic_response"]
+__all__ = ["REDUCTIONS", "DynamicsOptions", "elastic_response"]
+
+#: how the response is computed: reduced basis, full model, or the default rule
+REDUCTIONS = ("auto", "modal", "none")
 
 
 @dataclass(frozen=True)
@@ -81,6 +85,17 @@ class DynamicsOptions(ModelChoices):
             motion-induced terms of :mod:`pkm_pin.analysis.motion_terms` (geometric stiffness
             of the rigid loads' axial forces, spin softening, gyroscopic coupling) and the
             frame's deviation to second order (:mod:`pkm_pin.analysis.second_order`).
+        reduction: ``"modal"``: the response on a pose-dependent reduced basis (lowest modes,
+            static corrections and the carried state, rebuilt as the bodies turn:
+            :mod:`pkm_pin.analysis.reduced_response`, with its error estimate);
+            ``"none"``: the full model at every sample; ``"auto"`` (default): ``modal`` for
+            ``model="ked"`` without stresses, else ``none`` (what ran is
+            ``Response.reduction``).
+        basis_rotation: the largest rotation of a body (rad; translations scaled by the
+            robot's size) between two rebuilds of the reduced basis.
+        basis_samples: the largest number of samples between two rebuilds.
+        basis_modes: the lowest modes in the reduced basis (at least ``damping_modes``),
+            besides the static corrections of the motion's loads.
     """
 
     damping: float = 0.02
@@ -93,9 +108,20 @@ class DynamicsOptions(ModelChoices):
     condensation: str = "cammarata"
     band: float = 0.05
     model: str = "ked"
+    reduction: str = "auto"
+    basis_rotation: float = 0.01
+    basis_samples: int = 50
+    basis_modes: int = 10
 
     def __post_init__(self):
         check_choice("model", self.model, MODELS)
+        check_choice("reduction", self.reduction, REDUCTIONS)
+        check_count("basis_samples", self.basis_samples)
+        check_count("basis_modes", self.basis_modes)
+        if not (np.isfinite(self.basis_rotation) and 0 < self.basis_rotation <= 0.5):
+            raise OptionError(
+                f"basis_rotation must be in (0, 0.5] rad, got {self.basis_rotation!r}"
+            )
         check_ratio("damping", self.damping)
         check_count("damping_modes", self.damping_modes)
         check_count("modes_every", self.modes_every)
@@ -145,6 +171,10 @@ def elastic_response(
             f"robot {robot.name!r} has nq = {nq} (a motion of another robot?)"
         )
     recorder = ResponseRecorder(layout, trajectory, frame=frame, options=options, stress=stress)
+    if _reduced(options, stress):
+        return reduced_response(
+            layout, trajectory, frame=frame, options=options, recorder=recorder, progress=progress
+        )
     stepper = NewmarkStepper(trajectory.dt, quasi_static=options.quasi_static)
     # the sample's modes: its damping, and f1 along the motion (quasi-static: f1 only)
     modes = SampleDamping(options)
@@ -180,3 +210,15 @@ def elastic_response(
     if not options.quasi_static:
         modes.warn_resolution(trajectory.dt)
     return recorder.response(stepper.state)
+
+
+def _reduced(options: DynamicsOptions, stress: bool) -> bool:
+    """Whether the response runs on the reduced basis (``DynamicsOptions.reduction``)."""
+    if options.reduction == "auto":
+        return options.model == "ked" and not stress
+    if options.reduction == "modal" and (options.model != "ked" or stress):
+        raise OptionError(
+            "reduction='modal' runs model='ked' without stresses; use reduction='none' for "
+            f"{'stresses' if stress else repr(options.model)}"
+        )
+    return options.reduction == "modal"

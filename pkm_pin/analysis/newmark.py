@@ -26,7 +26,15 @@ from pkm_pin.analysis.modal import lowest_eigenpairs
 from pkm_pin.errors import MechanismError
 from pkm_pin.linalg.decisions import m_normalise
 
-__all__ = ["STEPS_PER_PERIOD", "NewmarkState", "NewmarkStepper", "SampleDamping", "carry"]
+__all__ = [
+    "STEPS_PER_PERIOD",
+    "NewmarkState",
+    "NewmarkStepper",
+    "SampleDamping",
+    "carry",
+    "newmark_update",
+    "warn_resolution",
+]
 
 #: a mode is resolved by the time step when its period spans at least this many steps
 STEPS_PER_PERIOD = 10
@@ -116,16 +124,28 @@ class NewmarkStepper:
             u = static_solve(K, f, t, symmetric)
             ud = udd = np.zeros_like(u)
         else:
-            dt = self.dt
-            u0, ud0, udd0 = carry(s.model, s.R, np.column_stack([s.u, s.ud, s.udd]), model, R).T
-            c2, c1 = 4.0 / dt**2, 2.0 / dt
-            Keff = K + c2 * M + c1 * C
-            rhs = f + M @ (c2 * u0 + 2.0 * c1 * ud0 + udd0) + C @ (c1 * u0 + ud0)
-            u = _solve(Keff, rhs, symmetric)
-            udd = c2 * (u - u0) - 2.0 * c1 * ud0 - udd0
-            ud = ud0 + 0.5 * dt * (udd0 + udd)
+            start = carry(s.model, s.R, np.column_stack([s.u, s.ud, s.udd]), model, R).T
+            u, ud, udd = newmark_update(
+                K, M, C, f, start, self.dt, lambda A, b: _solve(A, b, symmetric)
+            )
         self.state = NewmarkState(u, ud, udd, model, R)
         return self.state
+
+
+def newmark_update(K, M, C, f, start, dt: float, solve=np.linalg.solve, effective=None):
+    """One step of Newmark's average acceleration (module doc) from ``start = (u0, u0',
+    u0'')`` under the new sample's ``K``, ``M``, ``C``, ``f``; ``solve(A, b)`` solves the
+    effective system ``A = K + 4/dt^2 M + 2/dt C``, or ``effective`` stands for ``A`` (what
+    ``solve`` needs of it, e.g. its inverse) when the caller has it. Returns
+    ``(u1, u1', u1'')``."""
+    u0, ud0, udd0 = start
+    c2, c1 = 4.0 / dt**2, 2.0 / dt
+    Keff = K + c2 * M + c1 * C if effective is None else effective
+    rhs = f + M @ (c2 * u0 + 2.0 * c1 * ud0 + udd0) + C @ (c1 * u0 + ud0)
+    u = solve(Keff, rhs)
+    udd = c2 * (u - u0) - 2.0 * c1 * ud0 - udd0
+    ud = ud0 + 0.5 * dt * (udd0 + udd)
+    return u, ud, udd
 
 
 class SampleDamping:
@@ -178,22 +198,28 @@ class SampleDamping:
         return float(np.sqrt(max(self.lowest_w2, 0.0)) / (2 * np.pi))
 
     def warn_resolution(self, dt: float) -> None:
-        """Warn when ``dt`` does not resolve the modes met (period < STEPS_PER_PERIOD dt)."""
-        w2 = self.highest_w2
-        if w2 is None or not np.size(w2):
-            return
-        f = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
-        ok = f * dt * STEPS_PER_PERIOD <= 1.0
-        if not ok.all():
-            last = int(np.argmin(ok))  # the first unresolved mode
-            which = f"the first {last} mode(s) only" if last else "none of the modes"
-            warnings.warn(
-                f"dt = {dt:g} s resolves {which} (f <= "
-                f"{1.0 / (STEPS_PER_PERIOD * dt):.4g} Hz, {STEPS_PER_PERIOD} steps per "
-                f"period); mode {last + 1} is at {f[last]:.4g} Hz: use dt <= "
-                f"{1.0 / (STEPS_PER_PERIOD * f[last]):.3g} s to resolve it",
-                stacklevel=4,
-            )
+        """Warn when ``dt`` does not resolve the modes met (:func:`warn_resolution`)."""
+        warn_resolution(self.highest_w2, dt, stacklevel=5)
+
+
+def warn_resolution(highest_w2, dt: float, stacklevel: int = 4) -> None:
+    """Warn when ``dt`` does not resolve the modes met, ``highest_w2`` (rad^2/s^2, mode by
+    mode; None: no mode): a period shorter than STEPS_PER_PERIOD steps."""
+    w2 = highest_w2
+    if w2 is None or not np.size(w2):
+        return
+    f = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
+    ok = f * dt * STEPS_PER_PERIOD <= 1.0
+    if not ok.all():
+        last = int(np.argmin(ok))  # the first unresolved mode
+        which = f"the first {last} mode(s) only" if last else "none of the modes"
+        warnings.warn(
+            f"dt = {dt:g} s resolves {which} (f <= "
+            f"{1.0 / (STEPS_PER_PERIOD * dt):.4g} Hz, {STEPS_PER_PERIOD} steps per "
+            f"period); mode {last + 1} is at {f[last]:.4g} Hz: use dt <= "
+            f"{1.0 / (STEPS_PER_PERIOD * f[last]):.3g} s to resolve it",
+            stacklevel=stacklevel,
+        )
 
 
 def _lowest_ritz_value(K, M, V) -> float:

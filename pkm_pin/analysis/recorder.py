@@ -106,6 +106,42 @@ class ResponseRecorder:
             springs.get(nm, rigid[i] + extra[i]) for i, nm in enumerate(self.joints)
         ]
 
+    def store(self, k, deviation, rigid_position, torque, nodal=None) -> None:
+        """Keep the samples ``k`` (an index or a slice) given their values: the frame's
+        deviation (..., 6), its rigid position (..., 3), the elastic actuator torques
+        (..., n_a) and, when recorded, the nodal displacements (..., 6 n_nodes) (what
+        :meth:`record` computes from a full state)."""
+        self.deviation[k] = deviation
+        self.rigid_position[k] = rigid_position
+        self.elastic_torque[k] = torque
+        if self.nodal is not None:
+            self.nodal[k] = np.reshape(nodal, self.nodal[k].shape)
+
+    def torque_rows(self, model):
+        """The elastic actuator torques of the model's pose as maps of the raw displacement
+        ``x`` and acceleration ``x''``: ``tau = rigid_mask * tau_rigid + Ud x + Ua x''``.
+
+        Returns:
+            ``(Ud, Ua)`` (n_a, n_raw) and the (n_a,) mask of the actuators whose torque is
+            the rigid one plus the elastic inertia's reaction (not a spring's).
+        """
+        q = model.q
+        dx = _actuator_motion(model, self._data, _mechanism_rates(self.layout.robot, q, self._vi))
+        Ua = np.asarray((_raw_mass(model).T @ dx).T)
+        Ud = np.zeros_like(Ua)
+        mask = np.ones(len(self.joints))
+        springs = {
+            c.name: c
+            for c in model.layout.connections
+            if c.stiffness is not None and c.kind == "joint" and c.name in self._elastic
+        }
+        for i, name in enumerate(self.joints):
+            c = springs.get(name)
+            if c is not None:
+                Ua[i], mask[i] = 0.0, 0.0
+                Ud[i, c.dof0] = -c.stiffness[0]
+        return Ud, Ua, mask
+
     def add_times(self, marks) -> None:
         """Add the seconds between consecutive ``marks`` (one more than :data:`STAGES`) to the
         stages in their order."""

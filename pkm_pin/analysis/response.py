@@ -20,7 +20,7 @@ The series are kept and the summary computed by
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +53,10 @@ class Response:
             carried modes: an upper bound, see :class:`~pkm_pin.analysis.newmark.SampleDamping`).
         stress: the :class:`~pkm_pin.analysis.stress_history.StressHistory` (``stress=True``),
             else None.
+        reduction: how the response was reduced, None for the full model: ``method``
+            (``"modal"``), ``basis_updates``, ``basis_size`` (min, max), ``error_estimate_m``
+            and ``error_estimate_relative`` (to the peak deviation), see
+            :mod:`pkm_pin.analysis.reduced_response`.
         timing: seconds spent per stage (model rebuild, loads, integration, outputs); not part
             of :meth:`to_dict` (results are reproducible, timings are not).
     """
@@ -79,7 +83,12 @@ class Response:
     options: object = None
     f1_hz: np.ndarray | None = None
     stress: object = None
+    reduction: dict | None = None
     timing: dict = field(default_factory=dict, compare=False)
+
+    def with_reduction(self, info: dict) -> Response:
+        """The same response, saying how it was reduced (:attr:`reduction`)."""
+        return replace(self, reduction=dict(info))
 
     @property
     def elastic_position(self) -> np.ndarray:
@@ -115,6 +124,7 @@ class Response:
             out["f1_range_hz"] = [float(f1.min()), float(f1.max())] if f1.size else None
         if self.stress is not None:
             out["stress"] = self.stress.to_dict()
+        out["reduction"] = self.reduction or {"method": "none"}
         if series:
             out.update(
                 t=self.t.tolist(),
