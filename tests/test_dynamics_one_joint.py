@@ -67,7 +67,7 @@ def test_a_one_joint_robot_answers_as_the_two_joint_robot_held_still(tmp_path, k
     i = two.model.joints[two.model.getJointId(kept)].idx_q
     q1 = np.zeros(2)
     q1[i] = STROKE[kept]
-    opt = DynamicsOptions(damping_modes=6)
+    opt = DynamicsOptions(damping_modes=6, reduction="none")  # the full model's identity
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # dt does not resolve the 6 modes: not the point
         r1 = elastic_response(

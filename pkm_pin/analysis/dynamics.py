@@ -39,6 +39,7 @@ The loop is: per sample, the model, its loads, one step of the
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,10 +57,14 @@ from pkm_pin.errors import OptionError
 from pkm_pin.linalg.decisions import dense
 from pkm_pin.options import check_choice, check_count, check_ratio
 
-__all__ = ["REDUCTIONS", "DynamicsOptions", "elastic_response"]
+__all__ = ["REDUCTIONS", "DynamicsOptions", "ReductionWarning", "elastic_response"]
 
 #: how the response is computed: reduced basis, full model, or the default rule
 REDUCTIONS = ("auto", "modal", "none")
+
+
+class ReductionWarning(UserWarning):
+    """The reduced basis' error estimate exceeded ``reduction_tol``: the full model ran."""
 
 
 @dataclass(frozen=True)
@@ -88,14 +93,25 @@ class DynamicsOptions(ModelChoices):
         reduction: ``"modal"``: the response on a pose-dependent reduced basis (lowest modes,
             static corrections and the carried state, rebuilt as the bodies turn:
             :mod:`pkm_pin.analysis.reduced_response`, with its error estimate);
-            ``"none"``: the full model at every sample; ``"auto"`` (default): ``modal`` for
-            ``model="ked"`` without stresses, else ``none`` (what ran is
-            ``Response.reduction``).
+            ``"none"``: the full model at every sample; ``"auto"`` (default): ``modal`` for a
+            tree robot (a serial arm: 7e-6 of the peak deviation on the UR5 frame, 5x
+            faster) with ``model="ked"`` and no stresses, else ``none`` (a closed loop's soft
+            couplers spread its response over many modes: 1.2e-3 of the peak on the shipped
+            3T1R with 20 modes; ``modal`` there is on request). What ran is
+            ``Response.reduction``.
         basis_rotation: the largest rotation of a body (rad; translations scaled by the
             robot's size) between two rebuilds of the reduced basis.
         basis_samples: the largest number of samples between two rebuilds.
         basis_modes: the lowest modes in the reduced basis (at least ``damping_modes``),
-            besides the static corrections of the motion's loads.
+            besides the static corrections of the motion's loads; default 10 for a tree
+            robot, 20 for one with closed loops
+            (:data:`~pkm_pin.analysis.reduced_response.TREE_MODES`, ``LOOP_MODES``).
+        reduction_tol: the reduced run's error estimate (relative to the peak deviation)
+            above which its answer is not used: the full model runs instead, with a
+            :class:`ReductionWarning` (``Response.reduction`` keeps the rejected estimate).
+            Default 1 %: below the linear model's own error against a nonlinear simulation
+            (1.1 % UR5, 2.5 % panda, ``tests/test_dynamics_reference.py``); the estimate is
+            conservative (2 to 25 times the error measured on seven serial arms).
     """
 
     damping: float = 0.02
@@ -109,15 +125,18 @@ class DynamicsOptions(ModelChoices):
     band: float = 0.05
     model: str = "ked"
     reduction: str = "auto"
-    basis_rotation: float = 0.01
+    basis_rotation: float = 0.03
     basis_samples: int = 50
-    basis_modes: int = 10
+    basis_modes: int | None = None
+    reduction_tol: float = 1e-2
 
     def __post_init__(self):
         check_choice("model", self.model, MODELS)
         check_choice("reduction", self.reduction, REDUCTIONS)
         check_count("basis_samples", self.basis_samples)
-        check_count("basis_modes", self.basis_modes)
+        if self.basis_modes is not None:
+            check_count("basis_modes", self.basis_modes)
+        check_ratio("reduction_tol", self.reduction_tol)
         if not (np.isfinite(self.basis_rotation) and 0 < self.basis_rotation <= 0.5):
             raise OptionError(
                 f"basis_rotation must be in (0, 0.5] rad, got {self.basis_rotation!r}"
@@ -171,10 +190,29 @@ def elastic_response(
             f"robot {robot.name!r} has nq = {nq} (a motion of another robot?)"
         )
     recorder = ResponseRecorder(layout, trajectory, frame=frame, options=options, stress=stress)
-    if _reduced(options, stress):
-        return reduced_response(
-            layout, trajectory, frame=frame, options=options, recorder=recorder, progress=progress
-        )
+    if not _reduced(options, stress, bool(getattr(robot, "loops", ()))):
+        return _full_response(layout, trajectory, frame, options, recorder, progress)
+    reduced = reduced_response(
+        layout, trajectory, frame=frame, options=options, recorder=recorder, progress=progress
+    )
+    estimate = reduced.reduction["error_estimate_relative"]
+    if estimate <= options.reduction_tol:
+        return reduced
+    warnings.warn(
+        f"the reduced basis estimates its error at {estimate:.2g} of the peak deviation, above "
+        f"reduction_tol = {options.reduction_tol:g}: the full model runs instead (use "
+        "--reduction none to skip the reduced run, or a smaller --basis-rotation)",
+        ReductionWarning,
+        stacklevel=3,
+    )
+    recorder = ResponseRecorder(layout, trajectory, frame=frame, options=options, stress=stress)
+    full = _full_response(layout, trajectory, frame, options, recorder, progress)
+    return full.with_reduction({"method": "none", "rejected": reduced.reduction})
+
+
+def _full_response(layout, trajectory, frame, options, recorder, progress) -> Response:
+    """The response on the full model at every sample (the module doc's loop)."""
+    robot = layout.robot
     stepper = NewmarkStepper(trajectory.dt, quasi_static=options.quasi_static)
     # the sample's modes: its damping, and f1 along the motion (quasi-static: f1 only)
     modes = SampleDamping(options)
@@ -212,10 +250,10 @@ def elastic_response(
     return recorder.response(stepper.state)
 
 
-def _reduced(options: DynamicsOptions, stress: bool) -> bool:
+def _reduced(options: DynamicsOptions, stress: bool, loops: bool) -> bool:
     """Whether the response runs on the reduced basis (``DynamicsOptions.reduction``)."""
     if options.reduction == "auto":
-        return options.model == "ked" and not stress
+        return options.model == "ked" and not stress and not loops
     if options.reduction == "modal" and (options.model != "ked" or stress):
         raise OptionError(
             "reduction='modal' runs model='ked' without stresses; use reduction='none' for "

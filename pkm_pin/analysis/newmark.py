@@ -199,7 +199,7 @@ class SampleDamping:
 
     def warn_resolution(self, dt: float) -> None:
         """Warn when ``dt`` does not resolve the modes met (:func:`warn_resolution`)."""
-        warn_resolution(self.highest_w2, dt, stacklevel=5)
+        warn_resolution(self.highest_w2, dt, stacklevel=6)  # the caller of elastic_response
 
 
 def warn_resolution(highest_w2, dt: float, stacklevel: int = 4) -> None:

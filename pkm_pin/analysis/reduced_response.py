@@ -4,8 +4,8 @@ The equations are those of :mod:`pkm_pin.analysis.dynamics`, ``M u'' + C u' + K 
 sought in a basis ``Phi`` of Ritz vectors (:mod:`pkm_pin.analysis.reduced_basis`: the lowest
 modes, warm-started from the last window end by one step of subspace iteration, and the
 static corrections of the motion's principal load directions), rebuilt at the ends of
-windows (:func:`~pkm_pin.analysis.reduced_basis.window_ends`: a body turns by at most
-``basis_rotation`` within one). Each end's basis is rotated onto the last one's (orthogonal
+windows (:func:`_ends`: the path turns by at most ``basis_rotation`` within one, and the basis
+by at most :data:`ALIGN_COS`). Each end's basis is rotated onto the last one's (orthogonal
 Procrustes, :func:`~pkm_pin.analysis.reduced_basis.transported`), so the reduced coordinates keep
 their meaning and the state passes from window to window unchanged; within a window the
 reduced operators are interpolated linearly between its ends. The loads are exact at every
@@ -19,7 +19,7 @@ of the reduced state is turned into the static correction it misses, ``e = K^-1 
 largest frame translation over the ends is ``Response.reduction["error_estimate_m"]`` (the
 quasi-static part of what the basis leaves out, which dominates when the loads' content lies
 below the modes left out). f1 along the motion: the lowest Ritz value at each end (an upper
-bound), linear in between.
+bound), linear in the path between.
 """
 
 from __future__ import annotations
@@ -39,7 +39,6 @@ from pkm_pin.analysis.reduced_basis import (
     ritz_basis,
     transported,
     path_parameter,
-    window_ends,
 )
 from pkm_pin.elastic.load_matrix import field_parameters, load_matrix
 from pkm_pin.elastic.loads import RigidMotion, rigid_motion
@@ -100,7 +99,9 @@ class _Run:
         self.rigid_position = np.einsum("nij,j->ni", self.R[:, fj], local) + self.O[:, fj]
         self.nodal_rows = 6 * layout.n_nodes if recorder.nodal is not None else None
         self.m = options.damping_modes
-        self.basis_modes = max(options.basis_modes, options.damping_modes)
+        loops = bool(getattr(layout.robot, "loops", ()))
+        modes = options.basis_modes or (LOOP_MODES if loops else TREE_MODES)
+        self.basis_modes = max(modes, options.damping_modes)
         self.directions = load_directions(self.p)
         self.first = self.pose(0)  # the first window end; the robot's size from its nodes
         self.size = robot_size(self.first.model.structure.nodes) or 1.0
@@ -163,11 +164,14 @@ class _Run:
             C = a * maps.M + b * maps.K
         return w2, replace(maps, C=C)
 
-    def estimate(self, pose, Phi, state, C):
-        """The frame translation of ``K^-1 r``, ``r`` the full residual at a window end."""
+    def estimate(self, pose, Phi, state, maps):
+        """The frame translation of ``K^-1 r``, ``r`` the full residual at a window end (the
+        damping force ``M Phi M_r^-1 C_r eta'``: the full space's whose projection is
+        ``C_r eta'``)."""
         y, yd, ydd = (Phi @ s for s in state)
         f = pose.reduce(pose.loads.apply(self.p[pose.k])[:, 0])
-        r = f - pose.K @ y - pose.M @ ydd - pose.M @ (Phi @ (C @ state[1]))
+        damping = pose.M @ (Phi @ np.linalg.solve(maps.M, maps.C @ state[1]))
+        r = f - pose.K @ y - pose.M @ ydd - damping
         e = pose.model.expand(pose.solve(r))
         dev = pose.model.frame_displacement(self.frame, e)
         self.errors.append(float(np.linalg.norm(dev[:3])))
@@ -186,36 +190,57 @@ class _End:
     pose: object
 
 
+#: the lowest modes of the basis when ``basis_modes`` is not given: a tree robot's (serial
+#: arm's) response lies in its lowest few; a closed loop's soft couplers spread it further up
+#: (the shipped 3T1R against the full model: 1.5e-3 of the peak with 10, 1.2e-3 with 20)
+TREE_MODES, LOOP_MODES = 10, 20
+
+#: the error of the run on every window end is at most this times its difference from the run
+#: on every other end when the error falls at least as (window length)^0.58 (1 / (2^p - 1) <= 2):
+#: measured on seven serial arms, the error was 0.1 to 1.3 times the difference
+RICHARDSON = 2.0
+
 #: a window end whose basis turns by more than this (the cosine of the largest principal
 #: angle between its basis and the last one's, carried) halves its window
 ALIGN_COS = 0.998
+#: the next window is sized for this fraction of the turn the last one allows (fewer halvings)
+GROW = 0.6
 
 
-def _ends(run, ends):
-    """The :class:`_End` records in order (a generator: each end built from the last; a
-    window whose basis turns by more than :data:`ALIGN_COS` allows is halved)."""
+def _ends(run):
+    """The :class:`_End` records in order (a generator: each end built from the last).
+
+    A window spans at most ``basis_samples`` samples and ``basis_rotation`` of the path
+    ``s``; its length follows how fast the basis turns: a window whose span turns by more
+    than :data:`ALIGN_COS` allows is halved, and the next one is sized for the same turn
+    (``1 - cos`` grows as the square of the path).
+    """
+    o, s, n = run.o, run.s, run.tr.t.size
     a = run.first
     ritz_a = Phi = run.ritz(a)[1]
     w2, maps = run.maps(a, Phi)
     run.track(w2)
     yield _End(0, float(run.tr.t[0]), Phi, maps, w2, a)
-    pending, k0 = list(ends[1:]), 0
-    while pending:
-        k1 = pending[0]
+    k0, span, most = 0, o.basis_rotation, o.basis_samples
+    while k0 < n - 1:
+        k1 = min(k0 + most, n - 1, int(np.searchsorted(s, s[k0] + span, "right")))
+        k1 = max(k1, k0 + 1)
         b = run.pose(k1)
         Ra, Rb = run.R[k0], run.R[k1]
         w2, ritz = run.ritz(b, carry(a.model, Ra, ritz_a[:, : run.basis_modes], b.model, Rb))
         carried = carry(a.model, Ra, Phi, b.model, Rb)
         if ritz.shape[1] < Phi.shape[1]:  # a direction fell out: its smoothed carried one
-            w2, ritz = ritz_basis(
-                b.K, b.M, np.column_stack([ritz, b.solve(b.M @ carried)])
-            )
+            w2, ritz = ritz_basis(b.K, b.M, np.column_stack([ritz, b.solve(b.M @ carried)]))
         # the r lowest Ritz vectors: the basis keeps its size and its lowest modes
         moved, cos = transported(ritz[:, : Phi.shape[1]], b.M, carried)
-        if cos < ALIGN_COS and k1 - k0 > 1:
-            pending.insert(0, (k0 + k1) // 2)
+        moved_by = s[k1] - s[k0]
+        if cos < ALIGN_COS and k1 - k0 > 1:  # halved, in samples and in path
+            span, most = 0.5 * moved_by, max((k1 - k0) // 2, 1)
             continue
-        pending.pop(0)
+        most = o.basis_samples
+        if moved_by > 0:
+            grow = np.sqrt((1.0 - ALIGN_COS) / max(1.0 - cos, 1e-16))
+            span = min(o.basis_rotation, GROW * grow * moved_by)
         Phi = moved
         w2a, maps = run.maps(b, Phi)
         run.track(w2a)
@@ -304,10 +329,9 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
     t0 = time.perf_counter()
     run = _Run(layout, tr, frame, o, recorder)
     n = tr.t.size
-    ends = window_ends(run.R, run.O, run.size, o.basis_rotation, o.basis_samples)
     timing["loads"] += time.perf_counter() - t0
     records, state = [], None
-    built = _ends(run, ends)
+    built = _ends(run)
 
     def integrate(w):  # window w, once its cubic's last end exists
         nonlocal state
@@ -317,9 +341,10 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
         start, end = records[w], records[w + 1]
         ks = slice(start.k + 1, end.k + 1)
         _outputs(run, nodes, c, eta, etadd, ks)
-        run.estimate(end.pose, end.Phi, state, end.maps.C)
+        run.estimate(end.pose, end.Phi, state, end.maps)
+        path = run.s if run.s[end.k] > run.s[start.k] else tr.t  # along the path, or in time
         recorder.f1_hz[ks] = np.interp(
-            tr.t[ks], [start.t, end.t], [_hz(start.w2[0]), _hz(end.w2[0])]
+            path[ks], path[[start.k, end.k]], [_hz(start.w2[0]), _hz(end.w2[0])]
         )
         start.pose = None
         if w:  # no window's cubic reads it any more
@@ -343,7 +368,7 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
     for w in range(max(len(records) - 2, 0), len(records) - 1):
         integrate(w)
     if not o.quasi_static:
-        warn_resolution(run.highest, tr.dt)
+        warn_resolution(run.highest, tr.dt, stacklevel=5)  # the caller of elastic_response
     last = records[-1]
     final = NewmarkState(*(last.Phi @ s for s in state), last.pose.model, last.pose.model.structure.joint_R)
     resp = recorder.response(final)
@@ -351,7 +376,7 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
     coarse = _coarse_deviation(run, records)
     timing["integration"] += time.perf_counter() - t1
     peak = resp.peak_deviation_m
-    interp = float(np.linalg.norm(coarse[:, :3] - resp.deviation[:, :3], axis=1).max())
+    interp = RICHARDSON * float(np.linalg.norm(coarse[:, :3] - resp.deviation[:, :3], axis=1).max())
     est = max(run.errors, default=0.0) + interp
     return resp.with_reduction(
         {
@@ -359,6 +384,8 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
             "basis_updates": len(records),
             "basis_size": int(last.Phi.shape[1]),
             "error_estimate_m": est,
+            "residual_m": max(run.errors, default=0.0),
+            "interpolation_m": interp,
             "error_estimate_relative": est / peak if peak > 0 else 0.0,
         }
     )

@@ -99,6 +99,31 @@ def register(sub, add) -> None:
         "spin softening; Coriolis coupling of the elastic velocities) and the deviation to "
         "second order (foreshortening); about 5x the time per sample; the JSON says which ran",
     )
+    p.add_argument(
+        "--reduction",
+        choices=("auto", "modal", "none"),
+        default="auto",
+        help="modal: on a pose-dependent reduced basis (lowest modes and static corrections "
+        "of the motion's loads, rebuilt as the bodies turn; it states its error estimate, and "
+        "gives way to the full model when that exceeds --reduction-tol); none: the full model "
+        "at every sample; auto (default): modal for a serial arm with --model ked and no "
+        "--stress, none otherwise (closed loops, stresses, ked-geometric); the JSON says which "
+        "ran",
+    )
+    p.add_argument(
+        "--basis-rotation",
+        type=positive(),
+        default=0.03,
+        help="largest rotation of a body between two rebuilds of the reduced basis "
+        "(rad, default %(default)s)",
+    )
+    p.add_argument(
+        "--reduction-tol",
+        type=float,
+        default=0.01,
+        help="error estimate of the reduced run, relative to the peak deviation, above which "
+        "the full model runs instead (default %(default)s)",
+    )
     p.add_argument("--no-gravity", action="store_true", help="leave gravity out")
     p.add_argument("--quasi-static", action="store_true", help="no elastic inertia (K u = f)")
     p.add_argument(
@@ -138,6 +163,9 @@ def motion_request(args) -> dict:
         "quasi_static",
         "band",
         "model",
+        "reduction",
+        "basis_rotation",
+        "reduction_tol",
         "mass",
         "condensation",
         "base",
@@ -189,6 +217,10 @@ def run_motion(args, geometry: bool = False):
         condensation=args.condensation,
         band=args.band,
         model=getattr(args, "model", "ked"),
+        # a request replayed from an older JSON may lack them: the defaults
+        reduction=getattr(args, "reduction", None) or "auto",
+        basis_rotation=getattr(args, "basis_rotation", None) or 0.03,
+        reduction_tol=getattr(args, "reduction_tol", None) or 0.01,
     )
     traj = _trajectory(robot, args)
     with warnings.catch_warnings(record=True) as caught:
@@ -260,6 +292,7 @@ def cmd_dynamics(args) -> int:
         "  largest |elastic - rigid| torque: "
         + ", ".join(f"{j} {v:.4g}" for j, v in zip(r.joints, d["peak_torque_difference"])),
     ]
+    lines.append("  " + _reduction_line(d["reduction"]))
     if d.get("f1_range_hz"):
         lo, hi = d["f1_range_hz"]
         lines.append(f"  lowest elastic frequency f1 along the motion: {lo:.4g} to {hi:.4g} Hz")
@@ -270,3 +303,19 @@ def cmd_dynamics(args) -> int:
         ]
     lines += [f"  wrote {w}" for w in written]
     return emit(args, data, "\n".join(lines))
+
+
+def _reduction_line(info: dict) -> str:
+    """How the response was computed, for the text output."""
+    if info["method"] == "modal":
+        return (
+            f"reduced basis: {info['basis_size']} vectors, rebuilt at {info['basis_updates']} "
+            f"poses; error estimate {info['error_estimate_relative']:.2g} of the peak deviation"
+        )
+    rejected = info.get("rejected")
+    if rejected:
+        return (
+            f"full model (the reduced basis estimated {rejected['error_estimate_relative']:.2g}"
+            " of the peak: above --reduction-tol)"
+        )
+    return "full model at every sample"
