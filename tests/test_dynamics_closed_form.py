@@ -367,10 +367,16 @@ def test_quasi_static_limit():
     tr = quintic(robot(), [0.0, 0.0], [0.5, 0.0], T, dt=dt)
     with pytest.warns(UserWarning, match="resolves the first 2 mode"):
         dyn = elastic_response(
-            layout(), tr, frame="tip", options=DynamicsOptions(gravity=False, damping=0.05, reduction="none")
+            layout(),
+            tr,
+            frame="tip",
+            options=DynamicsOptions(gravity=False, damping=0.05, reduction="none"),
         )
     qs = elastic_response(
-        layout(), tr, frame="tip", options=DynamicsOptions(gravity=False, quasi_static=True, reduction="none")
+        layout(),
+        tr,
+        frame="tip",
+        options=DynamicsOptions(gravity=False, quasi_static=True, reduction="none"),
     )
     a = tr.a[:, 0]
     closed = -RHO_A * a * L**4 / (8 * EI)

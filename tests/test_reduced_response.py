@@ -206,10 +206,12 @@ def test_quasi_static_reduced_answers_are_the_static_ones():
 def test_sliding_cantilever_within_beam_theory():
     """Against the modal Duhamel solution: the full model's Newmark bound plus the reduced
     run's estimate."""
-    tr = beam.quintic(beam.robot(), [0.0, 0.0], [beam.STROKE, 0.0], beam.T_MOVE, dt=beam.DT,
-                      settle=beam.T_SETTLE)
-    red = respond(beam.layout(), tr, "tip", gravity=False, damping=0.0, damping_modes=6,
-                  reduction="modal")
+    tr = beam.quintic(
+        beam.robot(), [0.0, 0.0], [beam.STROKE, 0.0], beam.T_MOVE, dt=beam.DT, settle=beam.T_SETTLE
+    )
+    red = respond(
+        beam.layout(), tr, "tip", gravity=False, damping=0.0, damping_modes=6, reduction="modal"
+    )
     ref = beam.reference_tip(tr.t)
     shares, peak = beam.tip_shares(tr.t)
     bound = beam.newmark_bound(tr.t[-1], shares) + red.reduction["error_estimate_relative"]
@@ -268,9 +270,7 @@ def test_an_estimate_above_the_tolerance_gives_way_to_the_full_model():
     full = respond(lay, tr, reduction="none")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        out = elastic_response(
-            lay, tr, frame="tool0", options=DynamicsOptions(reduction_tol=1e-15)
-        )
+        out = elastic_response(lay, tr, frame="tool0", options=DynamicsOptions(reduction_tol=1e-15))
     assert any(issubclass(w.category, ReductionWarning) for w in caught)
     np.testing.assert_array_equal(out.deviation, full.deviation)
     assert out.reduction["method"] == "none"

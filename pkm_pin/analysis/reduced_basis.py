@@ -1,21 +1,19 @@
 """A pose-dependent reduced basis for an elastic response: Ritz vectors and their pose maps.
 
 Along a motion the response ``y`` of the full model (n coordinates) is sought in a basis
-``Phi`` (n, r), ``r << n``, rebuilt at a few poses (the window ends, :func:`window_ends`):
+``Phi`` (n, r), ``r << n``, rebuilt at a few poses (the window ends of
+:mod:`pkm_pin.analysis.reduced_response`):
 
-* the lowest ``m`` modes (exact at the first pose; after it one step of subspace iteration
-  ``K^-1 M Phi_m`` from the carried modes of the last window, warm-started as the issue asks);
-* static corrections ``K^-1 f`` of the loads the window will meet (mode acceleration: the
-  quasi-static part of every mode left out);
-* the carried state ``y, y', y''`` (the switch of basis then loses nothing of it).
-
-:func:`ritz_basis` orthonormalises them in ``M`` (columns whose share falls below ``rtol``
-dropped) and turns them into Ritz vectors (``Phi^T K Phi`` diagonal, ``Phi^T M Phi = 1``).
-:func:`pose_maps` projects one pose's ``K``, ``M``, load matrix
-(:class:`~pkm_pin.elastic.load_matrix.LoadMatrix`), frame, nodes and actuator torques on a
-basis; a window interpolates them linearly between its two ends, the basis carried with the
-bodies (:func:`~pkm_pin.analysis.newmark.carry`), so a sample inside costs a few products of
-size ``r``. The loop is :mod:`pkm_pin.analysis.reduced_response`.
+* :func:`ritz_basis`: Ritz vectors of ``(K, M)`` on a span (columns M-orthonormalised by
+  :func:`orthonormal_map`, dependent ones dropped): there, the lowest modes and the static
+  corrections ``K^-1 f`` of the motion's principal load directions (:func:`load_directions`);
+* :func:`transported`: the last end's basis, carried with the bodies, continued in the fresh
+  span (orthogonal Procrustes keeping its Gram matrix), with how far the span turned;
+* :func:`pose_maps`: one pose's ``K``, ``M``, load matrix
+  (:class:`~pkm_pin.elastic.load_matrix.LoadMatrix`), frame, nodes and actuator torques on a
+  basis (:class:`PoseMaps`);
+* :func:`path_parameter`: the motion's geometric path, along which those operators are
+  interpolated between the ends.
 """
 
 from __future__ import annotations
@@ -33,32 +31,7 @@ __all__ = [
     "path_parameter",
     "pose_maps",
     "ritz_basis",
-    "window_ends",
 ]
-
-
-def window_ends(R, origins, size: float, rotation: float, samples: int) -> list[int]:
-    """Sample indices where the basis is rebuilt: 0, then the first sample where some body
-    has turned by more than ``rotation`` (rad) or moved by more than ``rotation * size``
-    (m) since the last end, or ``samples`` samples after it; the last sample always ends one.
-
-    Args:
-        R: (n, njoints, 3, 3) joint rotations of every sample; origins: (n, njoints, 3).
-        size: the robot's size (m), scaling translations to angles.
-        rotation: the largest rotation of a body within a window (rad).
-        samples: the largest number of samples in a window.
-    """
-    n = R.shape[0]
-    ends, k = [0], 0
-    while k < n - 1:
-        stop = min(k + samples, n - 1)
-        rel = np.einsum("jab,njab->nj", R[k], R[k + 1 : stop + 1])  # trace of R_k^T R_i
-        angle = np.arccos(np.clip(0.5 * (rel - 1.0), -1.0, 1.0)).max(axis=1)
-        move = np.linalg.norm(origins[k + 1 : stop + 1] - origins[k], axis=2).max(axis=1)
-        over = np.flatnonzero((angle > rotation) | (move > rotation * size))
-        k = k + 1 + int(over[0]) if over.size else stop
-        ends.append(k)
-    return ends
 
 
 def path_parameter(R, origins, size: float) -> np.ndarray:
@@ -175,9 +148,9 @@ def pose_maps(K, M, Phi, X, loads, frame, torque_rows, nodal_rows: int | None, C
     Args:
         K, M: the pose's dense matrices; loads: its
             :class:`~pkm_pin.elastic.load_matrix.LoadMatrix`.
-        frame: ``(node, G)`` of the frame (:meth:`~pkm_pin.elastic.model.ElasticModel.frame_offset`):
-            its displacement is ``G x[6 node : 6 node + 6]``; torque_rows: ``(Ud, Ua)``
-            (n_a, n_raw) each.
+        frame: ``(node, G)`` of the frame
+            (:meth:`~pkm_pin.elastic.model.ElasticModel.frame_offset`): its displacement is
+            ``G x[6 node : 6 node + 6]``; torque_rows: ``(Ud, Ua)`` (n_a, n_raw) each.
         nodal_rows: the number of nodal rows (``6 n_nodes``) to keep, None for none.
     """
     KP, MP = K @ Phi, M @ Phi

@@ -141,7 +141,9 @@ def load_matrix(model) -> LoadMatrix:
         j = lay.node_joint[nodes]
         R = st.joint_R[j]
         inertia = R @ lay.rigid_inertia @ R.transpose(0, 2, 1)
-        blocks = _body_rows(np.asarray(lay.rigid_mass, float), inertia, st.nodes[nodes] - st.joint_t[j])
+        blocks = _body_rows(
+            np.asarray(lay.rigid_mass, float), inertia, st.nodes[nodes] - st.joint_t[j]
+        )
         groups.append((6 * nodes[:, None] + np.arange(6), j, blocks))
     if lay.point_masses:
         node, jp, p, m, inertia = (np.array(v) for v in zip(*lay.point_masses))
@@ -152,4 +154,3 @@ def load_matrix(model) -> LoadMatrix:
         blocks = G_batch(P - st.nodes[node]).transpose(0, 2, 1) @ body
         groups.append((6 * node[:, None] + np.arange(6), jp, blocks))
     return LoadMatrix(lay.n_raw, nj, tuple(groups))
-
