@@ -283,3 +283,43 @@ def test_the_json_says_how_the_response_was_computed():
     assert respond(lay, tr, reduction="none").to_dict(series=False)["reduction"] == {
         "method": "none"
     }
+
+
+def test_rayleigh_damping_on_the_reduced_basis():
+    """C = alpha M + beta K projected: the same damping as the full model's, exactly."""
+    lay, tr = frame_layout(), frame_motion()
+    full = respond(lay, tr, rayleigh=(2.0, 1e-5), reduction="none")
+    red = respond(lay, tr, rayleigh=(2.0, 1e-5), reduction="modal")
+    assert deviation_error(red, full) <= min(1e-3, red.reduction["error_estimate_relative"])
+
+
+def test_cli_reduction_options_and_summary(capsys):
+    import json
+
+    from pkm_pin.cli import main
+
+    argv = ["dynamics", "ur5", "--from", "0 -1.2 1.5 0 0.7 0", "--to", "0.3 -1.1 1.4 0 0.7 0",
+            "--duration", "0.1", "--settle", "0", "--dt", "0.002", "--frame", "tool0"]  # fmt: skip
+    assert main([*argv, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["reduction"]["method"] == "modal" and d["request"]["reduction"] == "auto"
+    assert main([*argv, "--reduction", "none", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["reduction"] == {"method": "none"}
+    assert main(argv) == 0
+    assert "reduced basis:" in capsys.readouterr().out
+    assert main([*argv, "--reduction", "pod"]) == 2  # argparse's choices
+    capsys.readouterr()
+    assert main([*argv, "--basis-rotation", "2"]) == 2  # out of (0, 0.5]: an OptionError
+    assert "basis_rotation" in capsys.readouterr().err
+
+
+def test_a_free_floating_robot_is_refused_as_the_full_model_refuses_it():
+    from pkm_pin.errors import MechanismError
+
+    solo = robot("solo12")
+    lay = pp.build_layout(solo, resolve_spec(solo))
+    q = solo.q0.copy()
+    tr = pp.quintic(solo, q, q, 0.01, dt=1e-3)
+    for reduction in ("modal", "none"):
+        with pytest.raises(MechanismError, match="no static equilibrium to start from"):
+            respond(lay, tr, solo.model.frames[-1].name, reduction=reduction)

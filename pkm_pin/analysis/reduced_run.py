@@ -100,9 +100,14 @@ class ReducedRun:
         try:
             cho = sla.cho_factor(K, check_finite=False)
         except np.linalg.LinAlgError:
+            what = (
+                "no static equilibrium to start from (lock or stiffen a joint)"
+                if k == 0  # as the full model says it
+                else "its stiffness is singular there (lock or stiffen a joint, or use "
+                "reduction 'none': the full model steps through it)"
+            )
             raise MechanismError(
-                f"the structure is a mechanism at t = {self.tr.t[k]:.6g} s: its stiffness "
-                "is singular (lock or stiffen a joint, or use reduction 'none')"
+                f"the structure is a mechanism at t = {self.tr.t[k]:.6g} s: {what}"
             ) from None
         return BasisPose(model, K, M, cho, load_matrix(model), k)
 
