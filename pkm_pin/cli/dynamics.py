@@ -223,28 +223,40 @@ def run_motion(args, geometry: bool = False):
         reduction_tol=getattr(args, "reduction_tol", None) or 0.01,
     )
     traj = _trajectory(robot, args)
+    show, bar = _progress(traj.t.size)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        resp = elastic_response(
-            layout,
-            traj,
-            frame=args.frame,
-            options=options,
-            progress=_progress(traj.t.size),
-            stress=getattr(args, "stress", False),
-        )
+        try:
+            resp = elastic_response(
+                layout,
+                traj,
+                frame=args.frame,
+                options=options,
+                progress=show,
+                stress=getattr(args, "stress", False),
+            )
+        finally:
+            if bar is not None:
+                bar.close()
     for w in caught:
         print(f"{PROG}: warning: {w.message}", file=sys.stderr)
     return layout, traj, resp
 
 
 def _progress(n):
+    """(the ``progress(k, n)`` callback, the bar to close) of a motion of ``n`` samples; both
+    None without a bar."""
     from pkm_pin.progress import progress_bar
 
     bar = progress_bar(n, "dynamics", "step", terminal_only=True)
     if bar is None:
-        return None
-    return lambda k, total: bar.update(1) if k < total else bar.close()
+        return None, None
+
+    def show(k, total):  # k samples done (a reduced run reports window by window; a full
+        bar.n = k  # run after a rejected reduced one starts again from 1)
+        bar.refresh()
+
+    return show, bar
 
 
 def cmd_dynamics(args) -> int:
