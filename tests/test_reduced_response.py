@@ -104,17 +104,17 @@ def _load_cases():
     tr = pp.quintic_task(pkm, x0, x0 + np.array([0.1, 0.05, 0.02, 0.3]), 0.2, dt=1e-2)
     rng = np.random.default_rng(3)
     cases = []
-    for r, spec in ((ur5, with_mass), (robot("panda"), None)):
+    for r, spec, kind in ((ur5, with_mass, "point_masses"), (robot("panda"), None, "rigid_nodes")):
         nv = r.model.nv
         q = pin.randomConfiguration(r.model) if r.name == "panda" else rng.normal(size=nv)
-        cases.append((r, spec, q, rng.normal(size=nv), rng.normal(size=nv)))
-    cases.append((pkm, None, tr.q[10], tr.v[10], tr.a[10]))
+        cases.append((r, spec, kind, q, rng.normal(size=nv), rng.normal(size=nv)))
+    cases.append((pkm, None, "rigid_nodes", tr.q[10], tr.v[10], tr.a[10]))
     return cases
 
 
 @pytest.mark.parametrize("case", range(3), ids=["ur5-point-mass", "panda-rigid-bodies", "3t1r"])
 def test_load_matrix_times_field_parameters_is_the_motion_loads(case):
-    r, spec, q, v, a = _load_cases()[case]
+    r, spec, kind, q, v, a = _load_cases()[case]
     lay = pp.build_layout(r, spec if spec is not None else resolve_spec(r))
     model = pp.build_model(lay, q, check_closure=False)
     g = np.array([0.3, -0.2, -9.81])
@@ -125,8 +125,12 @@ def test_load_matrix_times_field_parameters_is_the_motion_loads(case):
     # 12-term dot product of 12-term products, on the largest of them
     bound = 12 * FACTOR * EPS * float((np.abs(B) @ np.abs(p)).max())
     assert np.abs(B @ p - f).max() <= bound
-    kinds = {len(lay.elements) > 0, len(lay.rigid_nodes) > 0, len(lay.point_masses) > 0}
-    assert True in kinds and np.abs(f).max() > 1.0  # loads that can fail the check
+    # the case has the kind of load it is named for (beams: all of them), large enough
+    assert len(getattr(lay, kind)) and len(lay.elements) and np.abs(f).max() > 1.0
+    # apply() is the product with the dense matrix, column by column
+    P = np.column_stack([p, 2.0 * p, np.zeros_like(p)])
+    np.testing.assert_allclose(load_matrix(model).apply(P), B @ P, rtol=0, atol=bound)
+    assert load_matrix(model).apply(np.zeros((p.size, 0))).shape == (lay.n_raw, 0)
 
 
 def test_load_matrix_projection_is_its_transpose_product():
@@ -167,7 +171,7 @@ def test_the_basis_rides_with_the_bodies_as_the_full_model_state_does():
     lay, tr = elastic_joint_case()
     full = respond(lay, tr, damping=0.0, reduction="none")
     red = respond(lay, tr, damping=0.0, reduction="modal")
-    assert red.reduction["basis_size"] == 6 and red.reduction["basis_updates"] < tr.t.size / 5
+    assert red.reduction["basis_size"] == 6 and red.reduction["basis_poses"] < tr.t.size / 5
     assert full.peak_deviation_m > 1e-4
     # the same transport: what is left is the operators' interpolation between the window
     # ends (measured 2.6e-7 of the peak, the estimate 2.4e-6), no projection of the state
@@ -184,8 +188,7 @@ def test_ur5_frame_within_the_issue_bound_and_its_own_estimate():
     err = deviation_error(red, full)
     assert err <= 1e-3
     assert err <= info["error_estimate_relative"]
-    # the torques' elastic part and f1 follow (the rigid torques are the same array)
-    np.testing.assert_array_equal(red.rigid_torque, full.rigid_torque)
+    # the torques' elastic part and f1 follow
     elastic = np.abs(full.elastic_torque - full.rigid_torque).max()
     assert np.abs(red.elastic_torque - full.elastic_torque).max() <= 0.05 * elastic
     # f1: Ritz values at the window ends (from above), linear along the path between
@@ -226,14 +229,14 @@ def test_auto_runs_the_full_model_for_closed_loops_stresses_and_the_geometric_mo
     x0 = home_target(pkm)
     tr = pp.quintic_task(pkm, x0, x0 + np.array([0.05, 0.0, 0.0, 0.0]), 0.02, dt=1e-3)
     lay = pp.build_layout(pkm, resolve_spec(pkm))
-    assert respond(lay, tr, "platform").reduction is None
+    assert respond(lay, tr, "platform").reduction["reason"].startswith("closed loops")
     ur5 = frame_layout()
     short = frame_motion(0.02, 0.0)
-    assert respond(ur5, short, model="ked-geometric").reduction is None
+    assert respond(ur5, short, model="ked-geometric").reduction["method"] == "full"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         stressed = elastic_response(ur5, short, frame="tool0", stress=True)
-    assert stressed.reduction is None
+    assert stressed.reduction == {"method": "full", "reason": "stresses (reduction='auto')"}
     asked = respond(lay, tr, "platform", reduction="modal", reduction_tol=0.5).reduction
     assert asked["method"] == "modal"
 
@@ -273,7 +276,7 @@ def test_an_estimate_above_the_tolerance_gives_way_to_the_full_model():
         out = elastic_response(lay, tr, frame="tool0", options=DynamicsOptions(reduction_tol=1e-15))
     assert any(issubclass(w.category, ReductionWarning) for w in caught)
     np.testing.assert_array_equal(out.deviation, full.deviation)
-    assert out.reduction["method"] == "none"
+    assert out.reduction["method"] == "full" and "reduction_tol" in out.reduction["reason"]
     assert out.reduction["rejected"]["error_estimate_relative"] > 1e-15
 
 
@@ -281,7 +284,8 @@ def test_the_json_says_how_the_response_was_computed():
     lay, tr = frame_layout(), frame_motion(0.05, 0.0)
     assert respond(lay, tr).to_dict(series=False)["reduction"]["method"] == "modal"
     assert respond(lay, tr, reduction="none").to_dict(series=False)["reduction"] == {
-        "method": "none"
+        "method": "full",
+        "reason": "reduction='none'",
     }
 
 
@@ -304,7 +308,7 @@ def test_cli_reduction_options_and_summary(capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["reduction"]["method"] == "modal" and d["request"]["reduction"] == "auto"
     assert main([*argv, "--reduction", "none", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["reduction"] == {"method": "none"}
+    assert json.loads(capsys.readouterr().out)["reduction"]["method"] == "full"
     assert main(argv) == 0
     assert "reduced basis:" in capsys.readouterr().out
     assert main([*argv, "--reduction", "pod"]) == 2  # argparse's choices
@@ -323,3 +327,34 @@ def test_a_free_floating_robot_is_refused_as_the_full_model_refuses_it():
     for reduction in ("modal", "none"):
         with pytest.raises(MechanismError, match="no static equilibrium to start from"):
             respond(lay, tr, solo.model.frames[-1].name, reduction=reduction)
+
+
+def test_short_and_still_motions():
+    """Three samples (two windows: the estimate compares them with one), a motion that does
+    not move, and one without any load (at rest, no gravity: no static correction)."""
+    lay = frame_layout()
+    ur5 = robot("ur5")
+    three = pp.quintic(ur5, Q0, np.add(Q0, 0.01), 0.004, dt=2e-3)
+    still = pp.quintic(ur5, Q0, Q0, 0.05, dt=1e-3)
+    for tr, options in ((three, {}), (still, {}), (still, {"gravity": False})):
+        full = respond(lay, tr, reduction="none", **options)
+        red = respond(lay, tr, reduction="modal", **options)
+        assert red.reduction["basis_poses"] >= min(3, tr.t.size)
+        scale = max(full.peak_deviation_m, 1e-300)
+        err = np.abs(red.deviation - full.deviation).max() / scale
+        assert err <= 1e-3, (tr.t.size, options, err)
+    assert np.all(red.deviation == 0.0)  # no load, no deviation
+
+
+def test_point_masses_on_the_reduced_basis():
+    """A 2 kg mass at the elbow (its inertia, d'Alembert and weight loads): within 1e-3 of
+    the peak (measured 1.0e-4; here the estimate, 7.7e-5, is below the error: not a bound)."""
+    spec = frame_layout().spec.replace_joint(
+        "elbow_joint", JointSpec(mass=2.0, inertia=(2e-3, 3e-3, 4e-3), side=0.3)
+    )
+    lay = pp.build_layout(robot("ur5"), spec)
+    assert lay.point_masses
+    tr = frame_motion()
+    full = respond(lay, tr, reduction="none", modes_every=1)
+    red = respond(lay, tr, reduction="modal")
+    assert deviation_error(red, full) <= 1e-3

@@ -94,11 +94,11 @@ class DynamicsOptions(ModelChoices):
             static corrections and the carried state, rebuilt as the bodies turn:
             :mod:`pkm_pin.analysis.reduced_response`, with its error estimate);
             ``"none"``: the full model at every sample; ``"auto"`` (default): ``modal`` for a
-            tree robot (a serial arm: 7e-6 of the peak deviation on the UR5 frame, 5x
-            faster) with ``model="ked"`` and no stresses, else ``none`` (a closed loop's soft
-            couplers spread its response over many modes: 1.2e-3 of the peak on the shipped
-            3T1R with 20 modes; ``modal`` there is on request). What ran is
-            ``Response.reduction``.
+            tree robot (a serial arm: 7e-6 of the peak deviation on the UR5 frame, 4.2x
+            faster per sample) with ``model="ked"`` and no stresses, else ``none`` (a closed
+            loop's soft couplers spread its response over many modes: 1.2e-3 of the peak on
+            the shipped 3T1R with 20 modes; ``modal`` there is on request). What ran, and
+            why, is ``Response.reduction``.
         basis_rotation: the largest rotation of a body (rad; translations scaled by the
             robot's size) between two rebuilds of the reduced basis.
         basis_samples: the largest number of samples between two rebuilds.
@@ -110,8 +110,9 @@ class DynamicsOptions(ModelChoices):
             above which its answer is not used: the full model runs instead, with a
             :class:`ReductionWarning` (``Response.reduction`` keeps the rejected estimate).
             Default 1 %: below the linear model's own error against a nonlinear simulation
-            (1.1 % UR5, 2.5 % panda, ``tests/test_dynamics_reference.py``); the estimate is
-            conservative (2 to 25 times the error measured on seven serial arms).
+            (1.1 % UR5, 2.5 % panda, ``tests/test_dynamics_reference.py``). The estimate is
+            no bound: on seven serial arms it was 2 to 25 times the error, on a UR5 with a
+            point mass 0.77 times it.
     """
 
     damping: float = 0.02
@@ -170,7 +171,9 @@ def elastic_response(
         trajectory: The rigid motion (:mod:`pkm_pin.kinematics.trajectory`).
         frame: Frame whose deviation is reported (a tool or platform frame).
         options: :class:`DynamicsOptions`.
-        progress: Optional callable ``progress(k, n)`` after each sample.
+        progress: Optional callable ``progress(k, n)``: ``k`` of the ``n`` samples done (after
+            each sample; on the reduced basis after each window, and again from the start
+            when the full model runs after a rejected reduced run).
         stress: Also record the section stresses of every sample (``Response.stress``,
             :mod:`pkm_pin.analysis.stress_history`).
 
@@ -190,24 +193,32 @@ def elastic_response(
             f"robot {robot.name!r} has nq = {nq} (a motion of another robot?)"
         )
     recorder = ResponseRecorder(layout, trajectory, frame=frame, options=options, stress=stress)
-    if not _reduced(options, stress, bool(getattr(robot, "loops", ()))):
-        return _full_response(layout, trajectory, frame, options, recorder, progress)
-    reduced = reduced_response(
-        layout, trajectory, frame=frame, options=options, recorder=recorder, progress=progress
-    )
+    why = _full_reason(options, stress, bool(getattr(robot, "loops", ())))
+    if why is not None:
+        full = _full_response(layout, trajectory, frame, options, recorder, progress)
+        return full.with_reduction({"method": "full", "reason": why})
+    with warnings.catch_warnings(record=True) as caught:  # kept only if its answer is
+        warnings.simplefilter("always")
+        reduced = reduced_response(
+            layout, trajectory, frame=frame, options=options, recorder=recorder, progress=progress
+        )
     estimate = reduced.reduction["error_estimate_relative"]
     if estimate <= options.reduction_tol:
+        for w in caught:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         return reduced
     warnings.warn(
         f"the reduced basis estimates its error at {estimate:.2g} of the peak deviation, above "
-        f"reduction_tol = {options.reduction_tol:g}: the full model runs instead (use "
-        "--reduction none to skip the reduced run, or a smaller --basis-rotation)",
+        f"reduction_tol = {options.reduction_tol:g}: the full model runs instead "
+        "(reduction='none' skips the reduced run; a smaller basis_rotation shortens its "
+        "windows)",
         ReductionWarning,
         stacklevel=3,
     )
     recorder = ResponseRecorder(layout, trajectory, frame=frame, options=options, stress=stress)
     full = _full_response(layout, trajectory, frame, options, recorder, progress)
-    return full.with_reduction({"method": "none", "rejected": reduced.reduction})
+    why = "the reduced run's error estimate was above reduction_tol"
+    return full.with_reduction({"method": "full", "reason": why, "rejected": reduced.reduction})
 
 
 def _full_response(layout, trajectory, frame, options, recorder, progress) -> Response:
@@ -250,13 +261,23 @@ def _full_response(layout, trajectory, frame, options, recorder, progress) -> Re
     return recorder.response(stepper.state)
 
 
-def _reduced(options: DynamicsOptions, stress: bool, loops: bool) -> bool:
-    """Whether the response runs on the reduced basis (``DynamicsOptions.reduction``)."""
-    if options.reduction == "auto":
-        return options.model == "ked" and not stress and not loops
-    if options.reduction == "modal" and (options.model != "ked" or stress):
-        raise OptionError(
-            "reduction='modal' runs model='ked' without stresses; use reduction='none' for "
-            f"{'stresses' if stress else repr(options.model)}"
-        )
-    return options.reduction == "modal"
+def _full_reason(options: DynamicsOptions, stress: bool, loops: bool) -> str | None:
+    """Why the response runs on the full model (``DynamicsOptions.reduction``), None when it
+    runs on the reduced basis.
+
+    Raises:
+        OptionError: ``reduction="modal"`` with stresses or ``model="ked-geometric"``.
+    """
+    if options.reduction == "none":
+        return "reduction='none'"
+    if options.model != "ked" or stress:
+        what = "stresses" if stress else f"model={options.model!r}"
+        if options.reduction == "modal":
+            raise OptionError(
+                f"reduction='modal' runs model='ked' without stresses; use reduction='none' "
+                f"for {what}"
+            )
+        return f"{what} (reduction='auto')"
+    if loops and options.reduction == "auto":
+        return "closed loops (reduction='auto'; 'modal' on request)"
+    return None

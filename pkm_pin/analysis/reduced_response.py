@@ -10,10 +10,12 @@ its basis turns by more than :data:`ALIGN_COS`. Each end continues the last end'
 carried, in its fresh span (:func:`~pkm_pin.analysis.reduced_basis.transported`), so the
 reduced coordinates keep their meaning and the state passes from window to window unchanged
 (a complete basis moves it exactly as the full model does). Within a window the operators
-are the cubic in the path through the neighbouring ends (:mod:`pkm_pin.analysis.reduced_windows`);
-the loads are exact at every sample of it, ``f_r = (X^T B) p(t)``
-(:mod:`pkm_pin.elastic.load_matrix`); the steps are the full model's Newmark update; damping
-is modal over the lowest ``damping_modes`` Ritz pairs, or Rayleigh on the reduced matrices.
+are the cubic in the path through the neighbouring ends
+(:mod:`pkm_pin.analysis.reduced_windows`); the loads are ``f_r = (X^T B) p(t)``
+(:mod:`pkm_pin.elastic.load_matrix`): the field parameters ``p`` of every sample exact, the
+pose's ``X^T B`` interpolated as the rest. The steps are the full model's Newmark update;
+damping is modal over the lowest ``damping_modes`` Ritz pairs, or Rayleigh on the reduced
+matrices.
 
 Error estimate (``Response.reduction``): at every window end the full model's residual
 ``r = f - K y - C y' - M y''`` of the reduced state turned into its static correction
@@ -81,10 +83,12 @@ def _ends(run):
     w2, maps = run.maps(a, Phi)
     run.track(w2)
     yield _End(0, float(run.tr.t[0]), Phi, maps, w2, a)
-    k0, span, most = 0, o.basis_rotation, o.basis_samples
+    # at least two windows: the estimate compares the run with one on every other end
+    longest = max(min(o.basis_samples, (n - 1) // 2), 1)
+    k0, span, most = 0, o.basis_rotation, longest
     while k0 < n - 1:
-        k1 = min(k0 + most, n - 1, int(np.searchsorted(s, s[k0] + span, "right")))
-        k1 = max(k1, k0 + 1)
+        within = int(np.searchsorted(s, s[k0] + span, "right")) - 1  # the last within span
+        k1 = max(min(k0 + most, n - 1, within), k0 + 1)
         b = run.pose(k1)
         Ra, Rb = run.R[k0], run.R[k1]
         w2, ritz = run.ritz(b, carry(a.model, Ra, ritz_a[:, : run.basis_modes], b.model, Rb))
@@ -97,7 +101,7 @@ def _ends(run):
         if cos < ALIGN_COS and k1 - k0 > 1:  # halved, in samples and in path
             span, most = 0.5 * moved_by, max((k1 - k0) // 2, 1)
             continue
-        most = o.basis_samples
+        most = longest
         if moved_by > 0:
             grow = np.sqrt((1.0 - ALIGN_COS) / max(1.0 - cos, 1e-16))
             span = min(o.basis_rotation, GROW * grow * moved_by)
@@ -115,7 +119,7 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
         layout, trajectory, frame, options: as
             :func:`~pkm_pin.analysis.dynamics.elastic_response`.
         recorder: the :class:`~pkm_pin.analysis.recorder.ResponseRecorder` of the response.
-        progress: optional ``progress(k, n)`` after each sample.
+        progress: optional ``progress(k, n)`` after each window (``k`` samples done).
 
     Raises:
         MechanismError: The stiffness is singular at a window end.
@@ -162,6 +166,8 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
         t1 = time.perf_counter()
     for w in range(max(len(records) - 2, 0), len(records) - 1):
         integrate(w)
+    if len(records) == 1 and progress is not None:  # a single sample: no window
+        progress(n, n)
     if not o.quasi_static:
         warn_resolution(run.highest, tr.dt, stacklevel=5)  # the caller of elastic_response
     last = records[-1]
@@ -178,7 +184,7 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
     return resp.with_reduction(
         {
             "method": "modal",
-            "basis_updates": len(records),
+            "basis_poses": len(records),
             "basis_size": int(last.Phi.shape[1]),
             "error_estimate_m": est,
             "residual_m": max(run.errors, default=0.0),

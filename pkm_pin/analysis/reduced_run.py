@@ -32,7 +32,8 @@ __all__ = ["LOOP_MODES", "TREE_MODES", "BasisPose", "ReducedRun"]
 
 #: the lowest modes of the basis when ``basis_modes`` is not given: a tree robot's (serial
 #: arm's) response lies in its lowest few; a closed loop's soft couplers spread it further up
-#: (the shipped 3T1R against the full model: 1.5e-3 of the peak with 10, 1.2e-3 with 20)
+#: (the shipped 3T1R against the full model, default windows: 2.7e-3 of the peak with 10,
+#: 1.2e-3 with 20)
 TREE_MODES, LOOP_MODES = 10, 20
 
 
@@ -119,8 +120,10 @@ class ReducedRun:
             start = lowest_eigenpairs(pose.K, pose.M, min(self.basis_modes, pose.K.shape[0]))[1]
         else:
             start = pose.solve(pose.M @ modes)
-        static = pose.solve(pose.reduce(pose.loads.apply(self.directions)))
-        return ritz_basis(pose.K, pose.M, np.column_stack([start, static]))
+        cols = [start]
+        if self.directions.shape[1]:  # no loads at all (at rest, no gravity): none
+            cols.append(pose.solve(pose.reduce(pose.loads.apply(self.directions))))
+        return ritz_basis(pose.K, pose.M, np.column_stack(cols))
 
     def track(self, w2) -> None:
         """Keep the highest of the lowest ``m`` Ritz values met, mode by mode (the time

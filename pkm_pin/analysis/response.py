@@ -53,10 +53,12 @@ class Response:
             carried modes: an upper bound, see :class:`~pkm_pin.analysis.newmark.SampleDamping`).
         stress: the :class:`~pkm_pin.analysis.stress_history.StressHistory` (``stress=True``),
             else None.
-        reduction: how the response was reduced, None for the full model: ``method``
-            (``"modal"``), ``basis_updates``, ``basis_size`` (min, max), ``error_estimate_m``
-            and ``error_estimate_relative`` (to the peak deviation), see
-            :mod:`pkm_pin.analysis.reduced_response`.
+        reduction: how the response was computed: ``method`` ``"modal"`` (the reduced
+            basis: ``basis_poses``, ``basis_size``, ``error_estimate_m`` and its parts
+            ``residual_m``, ``interpolation_m``, ``error_estimate_relative`` to the peak
+            deviation, :mod:`pkm_pin.analysis.reduced_response`) or ``"full"`` (the full model
+            at every sample, with its ``reason``; ``rejected``: the reduced run it replaced);
+            None for a response built by hand.
         timing: seconds spent per stage (model rebuild, loads, integration, outputs); not part
             of :meth:`to_dict` (results are reproducible, timings are not).
     """
@@ -124,7 +126,8 @@ class Response:
             out["f1_range_hz"] = [float(f1.min()), float(f1.max())] if f1.size else None
         if self.stress is not None:
             out["stress"] = self.stress.to_dict()
-        out["reduction"] = self.reduction or {"method": "none"}
+        if self.reduction is not None:
+            out["reduction"] = self.reduction
         if series:
             out.update(
                 t=self.t.tolist(),

@@ -121,8 +121,8 @@ def register(sub, add) -> None:
         "--reduction-tol",
         type=float,
         default=0.01,
-        help="error estimate of the reduced run, relative to the peak deviation, above which "
-        "the full model runs instead (default %(default)s)",
+        help="error estimate of the reduced run, relative to the peak deviation, in [0, 1), "
+        "above which the full model runs instead (default %(default)s)",
     )
     p.add_argument("--no-gravity", action="store_true", help="leave gravity out")
     p.add_argument("--quasi-static", action="store_true", help="no elastic inertia (K u = f)")
@@ -218,9 +218,9 @@ def run_motion(args, geometry: bool = False):
         band=args.band,
         model=getattr(args, "model", "ked"),
         # a request replayed from an older JSON may lack them: the defaults
-        reduction=getattr(args, "reduction", None) or "auto",
-        basis_rotation=getattr(args, "basis_rotation", None) or 0.03,
-        reduction_tol=getattr(args, "reduction_tol", None) or 0.01,
+        reduction=_given(args, "reduction", "auto"),
+        basis_rotation=_given(args, "basis_rotation", 0.03),
+        reduction_tol=_given(args, "reduction_tol", 0.01),
     )
     traj = _trajectory(robot, args)
     show, bar = _progress(traj.t.size)
@@ -241,6 +241,12 @@ def run_motion(args, geometry: bool = False):
     for w in caught:
         print(f"{PROG}: warning: {w.message}", file=sys.stderr)
     return layout, traj, resp
+
+
+def _given(args, name, default):
+    """``args.name``, or ``default`` when a request replayed from an older JSON lacks it."""
+    value = getattr(args, name, None)
+    return default if value is None else value
 
 
 def _progress(n):
@@ -321,13 +327,13 @@ def _reduction_line(info: dict) -> str:
     """How the response was computed, for the text output."""
     if info["method"] == "modal":
         return (
-            f"reduced basis: {info['basis_size']} vectors, rebuilt at {info['basis_updates']} "
+            f"reduced basis: {info['basis_size']} vectors, built at {info['basis_poses']} "
             f"poses; error estimate {info['error_estimate_relative']:.2g} of the peak deviation"
         )
     rejected = info.get("rejected")
     if rejected:
         return (
-            f"full model (the reduced basis estimated {rejected['error_estimate_relative']:.2g}"
-            " of the peak: above --reduction-tol)"
+            f"full model at every sample (the reduced basis estimated "
+            f"{rejected['error_estimate_relative']:.2g} of the peak: above --reduction-tol)"
         )
-    return "full model at every sample"
+    return f"full model at every sample ({info['reason']})"

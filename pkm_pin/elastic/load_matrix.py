@@ -103,8 +103,12 @@ class LoadMatrix:
 
     def apply(self, p) -> np.ndarray:
         """Raw loads ``B p`` (n_raw, c) of field parameters ``p`` (12 njoints, c)."""
-        p = np.asarray(p, float).reshape(self.njoints, PER_JOINT, -1)
-        out = np.zeros((self.n_raw, p.shape[2]))
+        p = np.asarray(p, float)
+        c = p.shape[1] if p.ndim == 2 else 1
+        p = p.reshape(self.njoints, PER_JOINT, c)
+        out = np.zeros((self.n_raw, c))
+        if not c:
+            return out
         for rows, joint, blocks in self.groups:
             np.add.at(out, rows.ravel(), (blocks @ p[joint]).reshape(-1, p.shape[2]))
         return out
