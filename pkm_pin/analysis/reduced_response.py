@@ -91,8 +91,10 @@ def _ends(run):
         k1 = max(min(k0 + most, n - 1, within), k0 + 1)
         b = run.pose(k1)
         Ra, Rb = run.R[k0], run.R[k1]
-        w2, ritz = run.ritz(b, carry(a.model, Ra, ritz_a[:, : run.basis_modes], b.model, Rb))
-        carried = carry(a.model, Ra, Phi, b.model, Rb)
+        m = min(run.basis_modes, ritz_a.shape[1])  # both carried in one pass
+        both = carry(a.model, Ra, np.column_stack([ritz_a[:, :m], Phi]), b.model, Rb)
+        w2, ritz = run.ritz(b, both[:, :m])
+        carried = both[:, m:]
         if ritz.shape[1] < Phi.shape[1]:  # a direction fell out: its smoothed carried one
             w2, ritz = ritz_basis(b.K, b.M, np.column_stack([ritz, b.solve(b.M @ carried)]))
         # the r lowest Ritz vectors: the basis keeps its size and its lowest modes
