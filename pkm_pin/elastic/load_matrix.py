@@ -95,11 +95,14 @@ class LoadMatrix:
     def project(self, X) -> np.ndarray:
         """``X^T B`` (c, 12 njoints) of raw columns ``X`` (n_raw, c)."""
         X = np.asarray(X, float)
-        out = np.zeros((self.njoints, X.shape[1], PER_JOINT))
+        c = X.shape[1]
+        out = np.zeros((self.njoints, c * PER_JOINT))
         for rows, joint, blocks in self.groups:
-            part = np.einsum("bdc,bdp->bcp", X[rows], blocks)
-            np.add.at(out, joint, part)
-        return out.transpose(1, 0, 2).reshape(X.shape[1], -1)
+            part = np.matmul(X[rows].transpose(0, 2, 1), blocks)  # (n_b, c, 12)
+            owner = np.zeros((self.njoints, joint.size))  # each block summed into its joint
+            owner[joint, np.arange(joint.size)] = 1.0
+            out += owner @ part.reshape(joint.size, -1)
+        return out.reshape(self.njoints, c, PER_JOINT).transpose(1, 0, 2).reshape(c, -1)
 
     def apply(self, p) -> np.ndarray:
         """Raw loads ``B p`` (n_raw, c) of field parameters ``p`` (12 njoints, c)."""
