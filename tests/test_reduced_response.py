@@ -358,3 +358,19 @@ def test_point_masses_on_the_reduced_basis():
     full = respond(lay, tr, reduction="none", modes_every=1)
     red = respond(lay, tr, reduction="modal")
     assert deviation_error(red, full) <= 1e-3
+
+
+def test_a_run_dominated_by_its_interpolation_is_retried_on_shorter_windows():
+    """The estimate above the tolerance, mostly the windows' interpolation: once more on
+    windows RETRY_SHORTER times shorter (the answer kept if that one passes)."""
+    lay, tr = frame_layout(), frame_motion()
+    first = respond(lay, tr, reduction="modal", reduction_tol=0.9).reduction
+    assert first["interpolation_m"] > first["residual_m"]
+    tol = 0.5 * first["error_estimate_relative"]  # the first run fails it
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ReductionWarning)
+        out = respond(lay, tr, reduction="modal", reduction_tol=tol)
+    assert out.reduction.get("retried", out.reduction.get("rejected", {}).get("retried")) == first
+    if out.reduction["method"] == "modal":
+        assert out.options.basis_rotation == pytest.approx(0.03 / 3)
+        assert out.reduction["error_estimate_relative"] <= tol

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -57,10 +57,15 @@ from pkm_pin.errors import OptionError
 from pkm_pin.linalg.decisions import dense
 from pkm_pin.options import check_choice, check_count, check_ratio
 
-__all__ = ["REDUCTIONS", "DynamicsOptions", "ReductionWarning", "elastic_response"]
+__all__ = ["REDUCTIONS", "RETRY_SHORTER", "DynamicsOptions", "ReductionWarning", "elastic_response"]
 
 #: how the response is computed: reduced basis, full model, or the default rule
 REDUCTIONS = ("auto", "modal", "none")
+
+
+#: a reduced run whose estimate is above ``reduction_tol``, mostly from the interpolation
+#: between its window ends, runs once more on windows this many times shorter
+RETRY_SHORTER = 3.0
 
 
 class ReductionWarning(UserWarning):
@@ -107,8 +112,11 @@ class DynamicsOptions(ModelChoices):
             robot, 20 for one with closed loops
             (:data:`~pkm_pin.analysis.reduced_response.TREE_MODES`, ``LOOP_MODES``).
         reduction_tol: the reduced run's error estimate (relative to the peak deviation)
-            above which its answer is not used: the full model runs instead, with a
-            :class:`ReductionWarning` (``Response.reduction`` keeps the rejected estimate).
+            above which its answer is not used. When the estimate is mostly the windows'
+            interpolation, the run is repeated once on windows :data:`RETRY_SHORTER` times
+            shorter (``Response.reduction["retried"]``: the first run's); if that is still
+            above, the full model runs, with a :class:`ReductionWarning`
+            (``Response.reduction["rejected"]``).
             Default 1 %: below the linear model's own error against a nonlinear simulation
             (1.1 % UR5, 2.5 % panda, ``tests/test_dynamics_reference.py``). The estimate is
             no bound: on seven serial arms it was 2 to 25 times the error, on a UR5 with a
@@ -197,11 +205,15 @@ def elastic_response(
     if why is not None:
         full = _full_response(layout, trajectory, frame, options, recorder, progress)
         return full.with_reduction({"method": "full", "reason": why})
-    with warnings.catch_warnings(record=True) as caught:  # kept only if its answer is
-        warnings.simplefilter("always")
-        reduced = reduced_response(
-            layout, trajectory, frame=frame, options=options, recorder=recorder, progress=progress
-        )
+    reduced, caught = _reduced_run(layout, trajectory, frame, options, recorder, progress)
+    info = reduced.reduction
+    if info["error_estimate_relative"] > options.reduction_tol > 0 and (
+        info["interpolation_m"] > info["residual_m"]
+    ):  # the windows' interpolation dominates: once more on windows a third as long
+        shorter = replace(options, basis_rotation=options.basis_rotation / RETRY_SHORTER)
+        recorder = ResponseRecorder(layout, trajectory, frame=frame, options=shorter, stress=stress)
+        reduced, caught = _reduced_run(layout, trajectory, frame, shorter, recorder, progress)
+        reduced = reduced.with_reduction({**reduced.reduction, "retried": info})
     estimate = reduced.reduction["error_estimate_relative"]
     if estimate <= options.reduction_tol:
         for w in caught:
@@ -219,6 +231,17 @@ def elastic_response(
     full = _full_response(layout, trajectory, frame, options, recorder, progress)
     why = "the reduced run's error estimate was above reduction_tol"
     return full.with_reduction({"method": "full", "reason": why, "rejected": reduced.reduction})
+
+
+def _reduced_run(layout, trajectory, frame, options, recorder, progress):
+    """The reduced response and the warnings it raised (kept for its caller to emit only if
+    its answer is used)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        resp = reduced_response(
+            layout, trajectory, frame=frame, options=options, recorder=recorder, progress=progress
+        )
+    return resp, caught
 
 
 def _full_response(layout, trajectory, frame, options, recorder, progress) -> Response:

@@ -171,7 +171,7 @@ def reduced_response(layout, trajectory, *, frame, options, recorder, progress=N
     if len(records) == 1 and progress is not None:  # a single sample: no window
         progress(n, n)
     if not o.quasi_static:
-        warn_resolution(run.highest, tr.dt, stacklevel=5)  # the caller of elastic_response
+        warn_resolution(run.highest, tr.dt, stacklevel=6)  # the caller of elastic_response
     last = records[-1]
     final = NewmarkState(
         *(last.Phi @ s for s in state), last.pose.model, last.pose.model.structure.joint_R
