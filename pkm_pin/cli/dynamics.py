@@ -326,9 +326,11 @@ def cmd_dynamics(args) -> int:
 def _reduction_line(info: dict) -> str:
     """How the response was computed, for the text output."""
     if info["method"] == "modal":
+        again = " (retried on shorter windows)" if "retried" in info else ""
         return (
             f"reduced basis: {info['basis_size']} vectors, built at {info['basis_poses']} "
-            f"poses; error estimate {info['error_estimate_relative']:.2g} of the peak deviation"
+            f"poses{again}; error estimate {info['error_estimate_relative']:.2g} of the peak "
+            "deviation"
         )
     rejected = info.get("rejected")
     if rejected:
