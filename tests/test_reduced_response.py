@@ -14,7 +14,7 @@ Checks:
     ends is left, within the run's estimate;
   - the UR5 steel frame (144 coordinates, 19 in the basis): within 1e-3 of the peak (the
     issue's bound; measured 5.7e-5 on this 0.3 s motion) and within the run's own error
-    estimate (measured 8.8e-5: :data:`~pkm_pin.analysis.reduced_response.RICHARDSON`);
+    estimate (measured 8.8e-5: :data:`~pkm_pin.analysis.reduced.response.RICHARDSON`);
   - quasi-static: the basis holds the static corrections of every load direction, so the
     reduced static answers are the full ones within the interpolation's estimate;
 * against beam theory (the sliding cantilever of ``test_dynamics_closed_form``): within the

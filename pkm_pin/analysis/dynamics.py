@@ -48,7 +48,7 @@ from pkm_pin._blas import limited_blas
 from pkm_pin.analysis.motion_terms import MODELS, motion_terms
 from pkm_pin.analysis.newmark import NewmarkStepper, SampleDamping
 from pkm_pin.analysis.recorder import ResponseRecorder
-from pkm_pin.analysis.reduced_response import reduced_response
+from pkm_pin.analysis.reduced.response import reduced_response
 from pkm_pin.analysis.response import Response
 from pkm_pin.elastic.loads import motion_loads
 from pkm_pin.elastic.model import build_model
@@ -97,7 +97,7 @@ class DynamicsOptions(ModelChoices):
             frame's deviation to second order (:mod:`pkm_pin.analysis.second_order`).
         reduction: ``"modal"``: the response on a pose-dependent reduced basis (lowest modes,
             static corrections and the carried state, rebuilt as the bodies turn:
-            :mod:`pkm_pin.analysis.reduced_response`, with its error estimate);
+            :mod:`pkm_pin.analysis.reduced.response`, with its error estimate);
             ``"none"``: the full model at every sample; ``"auto"`` (default): ``modal`` for a
             tree robot (a serial arm: 7e-6 of the peak deviation on the UR5 frame, 4.2x
             faster per sample) with ``model="ked"`` and no stresses, else ``none`` (a closed
@@ -110,7 +110,7 @@ class DynamicsOptions(ModelChoices):
         basis_modes: the lowest modes in the reduced basis (at least ``damping_modes``),
             besides the static corrections of the motion's loads; default 10 for a tree
             robot, 20 for one with closed loops
-            (:data:`~pkm_pin.analysis.reduced_response.TREE_MODES`, ``LOOP_MODES``).
+            (:data:`~pkm_pin.analysis.reduced.response.TREE_MODES`, ``LOOP_MODES``).
         reduction_tol: the reduced run's error estimate (relative to the peak deviation)
             above which its answer is not used. When the estimate is mostly the windows'
             interpolation, the run is repeated once on windows :data:`RETRY_SHORTER` times

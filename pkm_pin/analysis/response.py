@@ -56,7 +56,7 @@ class Response:
         reduction: how the response was computed: ``method`` ``"modal"`` (the reduced
             basis: ``basis_poses``, ``basis_size``, ``error_estimate_m`` and its parts
             ``residual_m``, ``interpolation_m``, ``error_estimate_relative`` to the peak
-            deviation, :mod:`pkm_pin.analysis.reduced_response`) or ``"full"`` (the full model
+            deviation, :mod:`pkm_pin.analysis.reduced.response`) or ``"full"`` (the full model
             at every sample, with its ``reason``; ``rejected``: the reduced run it replaced);
             None for a response built by hand.
         timing: seconds spent per stage (model rebuild, loads, integration, outputs); not part

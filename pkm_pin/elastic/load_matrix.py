@@ -13,7 +13,7 @@ only; ``p`` is what pinocchio's forward kinematics of second order gives at each
 (:func:`field_parameters`). :class:`LoadMatrix` keeps ``B`` by blocks (one 12 x 12 block a
 beam element, 6 x 12 a rigid body or a point mass) and projects it, ``X^T B``, without
 forming it (:meth:`LoadMatrix.project`): the reduced loads of a basis ``X`` at any sample are
-then ``(X^T B) p`` (:mod:`pkm_pin.analysis.reduced_basis`).
+then ``(X^T B) p`` (:mod:`pkm_pin.analysis.reduced.basis`).
 """
 
 from __future__ import annotations

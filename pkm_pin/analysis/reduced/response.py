@@ -1,17 +1,17 @@
 """Elastic response along a motion on a pose-dependent reduced basis (``reduction="modal"``).
 
 The equations are those of :mod:`pkm_pin.analysis.dynamics`, ``M u'' + C u' + K u = f``,
-sought in a basis of ~20 Ritz vectors (:mod:`pkm_pin.analysis.reduced_run`): the lowest
+sought in a basis of ~20 Ritz vectors (:mod:`pkm_pin.analysis.reduced.run`): the lowest
 modes (exact at the first pose, then one step of subspace iteration from the last window
 end's, carried with the bodies) and the static corrections of the motion's principal load
 directions. The basis is rebuilt at window ends (:func:`_ends`): a window spans at most
 ``basis_rotation`` of the geometric path and ``basis_samples`` samples, and is halved when
 its basis turns by more than :data:`ALIGN_COS`. Each end continues the last end's basis,
-carried, in its fresh span (:func:`~pkm_pin.analysis.reduced_basis.transported`), so the
+carried, in its fresh span (:func:`~pkm_pin.analysis.reduced.basis.transported`), so the
 reduced coordinates keep their meaning and the state passes from window to window unchanged
 (a complete basis moves it exactly as the full model does). Within a window the operators
 are the cubic in the path through the neighbouring ends
-(:mod:`pkm_pin.analysis.reduced_windows`); the loads are ``f_r = (X^T B) p(t)``
+(:mod:`pkm_pin.analysis.reduced.windows`); the loads are ``f_r = (X^T B) p(t)``
 (:mod:`pkm_pin.elastic.load_matrix`): the field parameters ``p`` of every sample exact, the
 pose's ``X^T B`` interpolated as the rest. The steps are the full model's Newmark update;
 damping is modal over the lowest ``damping_modes`` Ritz pairs, or Rayleigh on the reduced
@@ -32,9 +32,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from pkm_pin.analysis.newmark import NewmarkState, carry, warn_resolution
-from pkm_pin.analysis.reduced_basis import ritz_basis, transported
-from pkm_pin.analysis.reduced_run import ReducedRun
-from pkm_pin.analysis.reduced_windows import (
+from pkm_pin.analysis.reduced.basis import ritz_basis, transported
+from pkm_pin.analysis.reduced.run import ReducedRun
+from pkm_pin.analysis.reduced.windows import (
     coarse_deviation,
     integrate_window,
     record_window,

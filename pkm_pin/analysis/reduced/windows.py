@@ -1,7 +1,7 @@
-"""Integrating a reduced response window by window (:mod:`pkm_pin.analysis.reduced_response`).
+"""Integrating a reduced response window by window (:mod:`pkm_pin.analysis.reduced.response`).
 
 Within a window the reduced operators of its ends
-(:class:`~pkm_pin.analysis.reduced_basis.PoseMaps`) are mixed by the Lagrange weights of the
+(:class:`~pkm_pin.analysis.reduced.basis.PoseMaps`) are mixed by the Lagrange weights of the
 cubic through the window's ends and their neighbours in the geometric path ``s``
 (:func:`window_weights`); the samples are stepped by Newmark's update
 (:func:`integrate_window`) and recorded through the same weights (:func:`record_window`).

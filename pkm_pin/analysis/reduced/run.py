@@ -1,10 +1,10 @@
 """The state of one reduced response: the motion's fields, the window ends' models, bases
-and operators (:mod:`pkm_pin.analysis.reduced_response`).
+and operators (:mod:`pkm_pin.analysis.reduced.response`).
 
 Up front, pinocchio's forward kinematics of every sample gives the joint rotations, origins
 and the load field parameters ``p`` (:func:`~pkm_pin.elastic.load_matrix.field_parameters`),
 the principal load directions of the whole motion
-(:func:`~pkm_pin.analysis.reduced_basis.load_directions`) and the geometric path ``s``. At a
+(:func:`~pkm_pin.analysis.reduced.basis.load_directions`) and the geometric path ``s``. At a
 window end, :class:`BasisPose` holds the full model and its Cholesky factor;
 :meth:`ReducedRun.ritz` builds the Ritz basis there, :meth:`ReducedRun.maps` its operators
 (with modal or Rayleigh damping), :meth:`ReducedRun.estimate` the residual part of the error
@@ -20,7 +20,7 @@ import scipy.linalg as sla
 
 from pkm_pin.analysis.linearity import robot_size
 from pkm_pin.analysis.modal import lowest_eigenpairs
-from pkm_pin.analysis.reduced_basis import load_directions, path_parameter, pose_maps, ritz_basis
+from pkm_pin.analysis.reduced.basis import load_directions, path_parameter, pose_maps, ritz_basis
 from pkm_pin.elastic.load_matrix import field_parameters, load_matrix
 from pkm_pin.elastic.loads import RigidMotion, rigid_motion
 from pkm_pin.elastic.model import build_model
@@ -133,7 +133,7 @@ class ReducedRun:
 
     def maps(self, pose, Phi):
         """The Ritz values of the basis ``Phi`` at ``pose`` and its
-        :class:`~pkm_pin.analysis.reduced_basis.PoseMaps` (modal damping: the lowest
+        :class:`~pkm_pin.analysis.reduced.basis.PoseMaps` (modal damping: the lowest
         ``damping_modes`` Ritz pairs, ``C = M Phi_m diag(2 zeta w) Phi_m^T M``)."""
         model, o = pose.model, self.o
         Ud, Ua, self.mask = self.rec.torque_rows(model)

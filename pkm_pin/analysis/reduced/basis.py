@@ -2,7 +2,7 @@
 
 Along a motion the response ``y`` of the full model (n coordinates) is sought in a basis
 ``Phi`` (n, r), ``r << n``, rebuilt at a few poses (the window ends of
-:mod:`pkm_pin.analysis.reduced_response`):
+:mod:`pkm_pin.analysis.reduced.response`):
 
 * :func:`ritz_basis`: Ritz vectors of ``(K, M)`` on a span (columns M-orthonormalised by
   :func:`orthonormal_map`, dependent ones dropped): there, the lowest modes and the static
@@ -110,7 +110,7 @@ class PoseMaps:
     """One pose's operators on a basis (r columns).
 
     Subtracting two of them (``b - a``) gives the change along a window, which a sample
-    inside adds in proportion (:mod:`pkm_pin.analysis.reduced_response`).
+    inside adds in proportion (:mod:`pkm_pin.analysis.reduced.response`).
 
     Attributes:
         K, M: (r, r) reduced stiffness and mass ``Phi^T K Phi``, ``Phi^T M Phi``.
