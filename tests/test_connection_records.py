@@ -10,7 +10,7 @@ import pkm_pin as pp
 from pkm_pin.elastic.bodies import BodyPlan, classify_bodies
 from pkm_pin.elastic.connections import FixedConnection, JointConnection, LoopConnection
 from pkm_pin.elastic.derivatives import resolved_joint
-from pkm_pin.elastic.joint_rules import is_free_root, joint_state, resolved_joint_spec
+from pkm_pin.elastic.joints.rules import is_free_root, joint_state, resolved_joint_spec
 from pkm_pin.elastic.layout_records import ElementProps, NodeMass
 from pkm_pin.robot.inertia import link_inertias
 from pkm_pin.robot.tree import LinkTree

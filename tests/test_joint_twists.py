@@ -1,4 +1,4 @@
-"""Joint matrices H of the placed structure (pkm_pin.elastic.joint_twists) against pinocchio's
+"""Joint matrices H of the placed structure (pkm_pin.elastic.joints.twists) against pinocchio's
 own joint Jacobians: each column of a tree connection's H is the world twist of one kept joint
 coordinate (``getJointJacobian`` in LOCAL_WORLD_ALIGNED, at the joint origin) carried to the
 connection point, ``v_P = v + w x (P - t_k)``; and P is the joint point in the world."""

@@ -5,7 +5,7 @@ Timoshenko: :mod:`pkm_pin.elastic.beam`) and the joint springs
 ``1/2 theta^T K_theta theta`` (seed eq. 34); ``M_raw`` sums the beam masses (consistent,
 seed eq. 39, or lumped, eq. 35-36), the rigid-body dyads at the centres of mass
 ``diag(m 1, R I_G R^T)`` (eq. 35) and point masses moved to their node by ``G^T M G``: the
-spec's ``[[masses]]`` and the joints' own masses (seed §5.3, :mod:`pkm_pin.elastic.joint_masses`).
+spec's ``[[masses]]`` and the joints' own masses (seed §5.3, :mod:`pkm_pin.elastic.joints.masses`).
 Both are dense arrays up to :data:`DENSE_ASSEMBLY` raw DOFs and scipy CSR matrices above,
 scattered by one ``bincount`` (:mod:`~pkm_pin.elastic.scatter`); constraints are eliminated
 afterwards.

@@ -20,7 +20,7 @@ from pkm_pin.elastic.connections import (
     JointConnection,
     LoopConnection,
 )
-from pkm_pin.elastic.joint_rules import joint_state, resolved_joint_spec
+from pkm_pin.elastic.joints.rules import joint_state, resolved_joint_spec
 from pkm_pin.geometry import rotate_twists
 
 __all__ = ["choose_slave", "loop_connections", "tree_connections"]

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pkm_pin.elastic.joint_rules import resolved_joint_spec
+from pkm_pin.elastic.joints.rules import resolved_joint_spec
 from pkm_pin.elastic.layout import Layout, build_layout
 from pkm_pin.elastic.layout_records import NodeMass
 from pkm_pin.elastic.model import layout_loops
@@ -85,7 +85,7 @@ def element_link(layout: Layout) -> np.ndarray:
 
 def resolved_joint(layout: Layout, name: str) -> JointSpec:
     """The JointSpec joint ``name`` of a layout gets (its table, else the spec's rules:
-    :func:`~pkm_pin.elastic.joint_rules.resolved_joint_spec`)."""
+    :func:`~pkm_pin.elastic.joints.rules.resolved_joint_spec`)."""
     robot = layout.robot
     loop = any(c.kind == "loop" and c.name == name for c in layout.connections)
     actuated = getattr(robot, "actuated", ())
@@ -248,7 +248,7 @@ def _derivative(layout: Layout, path: str) -> RawDerivative:
 
 def _unit_joint_masses(layout: Layout, name: str, js: JointSpec) -> tuple:
     """The point masses of a unit mass of joint ``name`` (no inertia), where the layout puts
-    them (a layout of the same robot with only that mass, :mod:`pkm_pin.elastic.joint_masses`)."""
+    them (a layout of the same robot with only that mass, :mod:`pkm_pin.elastic.joints.masses`)."""
     spec = layout.spec
     bare = lambda s: None if s is None else dataclasses.replace(s, mass=0.0, inertia=(0, 0, 0))  # noqa: E731
     joints = {n: bare(s) for n, s in spec.joints.items()}

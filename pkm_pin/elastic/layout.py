@@ -8,7 +8,7 @@ nodes, and how every frame of the model is attached to a node. Nothing here depe
 
 Which links are bodies, and of which kind, is decided first (:mod:`pkm_pin.elastic.bodies`);
 the builder here makes their nodes and elements, then the connections
-(:mod:`pkm_pin.elastic.connect`) and the point masses (:mod:`pkm_pin.elastic.joint_masses`).
+(:mod:`pkm_pin.elastic.connect`) and the point masses (:mod:`pkm_pin.elastic.joints.masses`).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import pinocchio as pin
 from pkm_pin.elastic.bodies import BodyPlan, classify_bodies
 from pkm_pin.elastic.connect import loop_connections, tree_connections
 from pkm_pin.elastic.connections import Connection
-from pkm_pin.elastic.joint_masses import joint_point_masses
+from pkm_pin.elastic.joints.masses import joint_point_masses
 from pkm_pin.elastic.layout_records import ElementProps, NodeMass
 from pkm_pin.elastic.plans import LayoutPlans
 from pkm_pin.errors import UnknownNameError, UrdfError
@@ -85,7 +85,7 @@ class Layout:
         connections: the joints of the elastic model (tree first, then loop closures).
         frames: pinocchio frame name -> (node, position in the node's joint frame).
         point_masses: the :class:`~pkm_pin.elastic.layout_records.NodeMass` records: the
-            spec's point masses, then the joints' own masses (:mod:`pkm_pin.elastic.joint_masses`).
+            spec's point masses, then the joints' own masses (:mod:`pkm_pin.elastic.joints.masses`).
         n_raw: number of raw DOFs (6 per node + joint coordinates).
     """
 

@@ -14,7 +14,7 @@ field              what                                         built by
                    per DOF numbering (dense or sparse)
 ``columns``        column of ``z`` of each raw DOF of the tree   :mod:`~pkm_pin.elastic.elimination`
 ``split``          which slave rows fold, vanish or stay         :mod:`~pkm_pin.elastic.elimination`
-``twists``         where each column of the joint matrices H     ``elastic/joint_twists.py``
+``twists``         where each column of the joint matrices H     ``elastic/joints/twists.py``
                    comes from
 ``condensed``      raw DOFs the cammarata condensation takes     :mod:`~pkm_pin.elastic.model`
 ``derivatives``    ``dK/dp``, ``dM/dp`` element by element, per  :mod:`~pkm_pin.elastic.derivatives`
@@ -51,7 +51,7 @@ class LayoutPlans(Plans):
         scatter: (dense, DOF numbering) -> :class:`~pkm_pin.elastic.scatter.ScatterPlan`.
         columns: ``(z_of_raw, n_z)`` of the tree elimination, or None until built.
         split: the :class:`~pkm_pin.elastic.elimination.SplitPlan`, or None until built.
-        twists: the :class:`~pkm_pin.elastic.joint_twists.TwistPlan`, or None until built.
+        twists: the :class:`~pkm_pin.elastic.joints.twists.TwistPlan`, or None until built.
         condensed: raw DOFs of the coordinates the cammarata condensation takes, or None.
         derivatives: parameter path -> :class:`~pkm_pin.elastic.derivatives.RawDerivative`.
         bases: mass model -> local ``(BK, BM)`` bases of the derivative forms.

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.beam import element_frames
-from pkm_pin.elastic.joint_twists import joint_twists, twist_plan
+from pkm_pin.elastic.joints.twists import joint_twists, twist_plan
 from pkm_pin.elastic.layout import Layout
 from pkm_pin.elastic.paths import MIN_LENGTH
 from pkm_pin.errors import GeometryError

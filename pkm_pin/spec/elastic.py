@@ -319,7 +319,7 @@ class ElasticSpec:
            not empty) are passive (the mechanism's passive joints), every other joint locked.
 
         A spec knows no robot: the keywords are its context (the elastic model's call:
-        :func:`pkm_pin.elastic.joint_rules.resolved_joint_spec`); none: a fixed serial arm's.
+        :func:`pkm_pin.elastic.joints.rules.resolved_joint_spec`); none: a fixed serial arm's.
         """
         if name in self.joints:
             return self.joints[name]

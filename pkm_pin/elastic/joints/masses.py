@@ -19,7 +19,7 @@ as for any other mass. The rule implemented here:
   single node, the body node nearest its frame: both parts are lumped there.
 
 Movable tree joints and loop joints follow the resolved JointSpec
-(:func:`~pkm_pin.elastic.joint_rules.resolved_joint_spec`: their table, else the defaults);
+(:func:`~pkm_pin.elastic.joints.rules.resolved_joint_spec`: their table, else the defaults);
 fixed joints carry a mass only when named in ``[joints.<name>]``.
 """
 
@@ -29,7 +29,7 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_pin.elastic.connections import FixedConnection, LoopConnection
-from pkm_pin.elastic.joint_rules import resolved_joint_spec
+from pkm_pin.elastic.joints.rules import resolved_joint_spec
 from pkm_pin.elastic.layout_records import NodeMass
 
 _JOINT_FRAMES = (pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT)
