@@ -109,8 +109,8 @@ def load_directions(p, rtol: float = 1e-6, most: int = 12) -> np.ndarray:
 class PoseMaps:
     """One pose's operators on a basis (r columns).
 
-    Subtracting two of them (``b - a``) gives the change along a window, which a sample
-    inside adds in proportion (:mod:`pkm_pin.analysis.reduced.response`).
+    A sample inside a window mixes its ends' by Lagrange weights
+    (:mod:`pkm_pin.analysis.reduced.windows`).
 
     Attributes:
         K, M: (r, r) reduced stiffness and mass ``Phi^T K Phi``, ``Phi^T M Phi``.
@@ -130,15 +130,6 @@ class PoseMaps:
     Td: np.ndarray
     Ta: np.ndarray
     C: np.ndarray
-
-    def __sub__(self, other: PoseMaps) -> PoseMaps:
-        return PoseMaps(
-            *(None if x is None else x - y for x, y in zip(self.fields(), other.fields()))
-        )
-
-    def fields(self) -> tuple:
-        """The operators in the order of the attributes."""
-        return (self.K, self.M, self.P, self.D, self.N, self.Td, self.Ta, self.C)
 
 
 def pose_maps(K, M, Phi, X, loads, frame, torque_rows, nodal_rows: int | None, C):

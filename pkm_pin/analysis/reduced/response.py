@@ -46,11 +46,10 @@ __all__ = ["ALIGN_COS", "RICHARDSON", "reduced_response"]
 
 @dataclass(eq=False)
 class _End:
-    """One window end: its sample, aligned basis, maps and Ritz values (``pose`` kept until
-    the integration has passed it, for the residual)."""
+    """One window end: its sample, basis, maps and Ritz values (``pose`` kept until the
+    integration has passed it, for the residual)."""
 
     k: int
-    t: float
     Phi: np.ndarray
     maps: object
     w2: np.ndarray
@@ -58,8 +57,8 @@ class _End:
 
 
 #: the error of the run on every window end is at most this times its difference from the run
-#: on every other end when the error falls at least as (window length)^0.58 (1 / (2^p - 1) <= 2):
-#: measured on seven serial arms, the error was 0.1 to 1.3 times the difference
+#: on every other end when the error falls at least as (window length)^0.58 (1 / (2^p - 1) <= 2);
+#: an estimate, not a bound: the error need not fall monotonically (docs/architecture.md §11)
 RICHARDSON = 2.0
 
 #: a window end whose basis turns by more than this (the cosine of the largest principal
@@ -73,16 +72,16 @@ def _ends(run):
     """The :class:`_End` records in order (a generator: each end built from the last).
 
     A window spans at most ``basis_samples`` samples and ``basis_rotation`` of the path
-    ``s``; its length follows how fast the basis turns: a window whose span turns by more
-    than :data:`ALIGN_COS` allows is halved, and the next one is sized for the same turn
-    (``1 - cos`` grows as the square of the path).
+    ``s``, and a motion has at least two; its length follows how fast the basis turns: a
+    window whose span turns by more than :data:`ALIGN_COS` allows is halved, and the next
+    one is sized for :data:`GROW` of that turn (``1 - cos`` grows as the square of the path).
     """
     o, s, n = run.o, run.s, run.tr.t.size
     a = run.first
     ritz_a = Phi = run.ritz(a)[1]
     w2, maps = run.maps(a, Phi)
     run.track(w2)
-    yield _End(0, float(run.tr.t[0]), Phi, maps, w2, a)
+    yield _End(0, Phi, maps, w2, a)
     # at least two windows: the estimate compares the run with one on every other end
     longest = max(min(o.basis_samples, (n - 1) // 2), 1)
     k0, span, most = 0, o.basis_rotation, longest
@@ -93,10 +92,10 @@ def _ends(run):
         Ra, Rb = run.R[k0], run.R[k1]
         m = min(run.basis_modes, ritz_a.shape[1])  # both carried in one pass
         both = carry(a.model, Ra, np.column_stack([ritz_a[:, :m], Phi]), b.model, Rb)
-        w2, ritz = run.ritz(b, both[:, :m])
+        ritz = run.ritz(b, both[:, :m])[1]  # its Ritz values: the maps' below
         carried = both[:, m:]
         if ritz.shape[1] < Phi.shape[1]:  # a direction fell out: its smoothed carried one
-            w2, ritz = ritz_basis(b.K, b.M, np.column_stack([ritz, b.solve(b.M @ carried)]))
+            ritz = ritz_basis(b.K, b.M, np.column_stack([ritz, b.solve(b.M @ carried)]))[1]
         # the r lowest Ritz vectors: the basis keeps its size and its lowest modes
         moved, cos = transported(ritz[:, : Phi.shape[1]], b.M, carried)
         moved_by = s[k1] - s[k0]
@@ -110,7 +109,7 @@ def _ends(run):
         Phi = moved
         w2a, maps = run.maps(b, Phi)
         run.track(w2a)
-        yield _End(k1, float(run.tr.t[k1]), Phi, maps, w2a, b)
+        yield _End(k1, Phi, maps, w2a, b)
         a, k0, ritz_a = b, k1, ritz
 
 
